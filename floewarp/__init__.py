@@ -1,0 +1,30 @@
+"""floewarp: wave-driven collisions of floating ice floes, as Warp ensembles on CPUs and GPUs.
+
+The two-disk model of Yiew, Bennetts, Meylan, Thomas & French (2017), *Wave-induced collisions
+of thin floating disks*, Phys. Fluids 29, 127102, integrated for many experiments at once.
+
+    import floewarp
+    result = floewarp.simulate(floewarp.paper_cases())
+    result.summary[["frequency", "a_over_s0", "regime", "f_col", "v_col_mean"]]
+"""
+
+from .cases import INPUT_COLUMNS, grid, validate_cases
+from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
+from .engine import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, SimulationResult, regime_of, simulate
+from .device import available_devices
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "EVENT_COLUMNS",
+    "INPUT_COLUMNS",
+    "SUMMARY_OUTPUT_COLUMNS",
+    "SimulationResult",
+    "available_devices",
+    "frequency_from_wavenumber",
+    "grid",
+    "regime_of",
+    "simulate",
+    "validate_cases",
+    "wavenumber_from_frequency",
+]

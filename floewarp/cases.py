@@ -1,0 +1,199 @@
+"""The cases table: one row per two-disk experiment, its columns, defaults and checks.
+
+Every input column is optional and defaults to the laboratory set-up of Yiew et al. (2017),
+Sec. II A and III A. Columns named ``paper_...`` are carried through untouched; any other
+unknown column is an error. ``validate_cases`` raises ``ValueError`` naming the column, the
+offending rows and the allowed range before anything is launched.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .dispersion import wavenumber_from_frequency
+
+
+@dataclass(frozen=True)
+class InputColumn:
+    """One input column: its default, unit, meaning and allowed range.
+
+    ``low``/``high`` bound the values; ``low_open`` makes the lower bound strict.
+    """
+
+    default: float
+    unit: str
+    meaning: str
+    low: float = -np.inf
+    high: float = np.inf
+    low_open: bool = False
+
+    def describe_range(self) -> str:
+        left = "(" if self.low_open else "["
+        low = "-inf" if self.low == -np.inf else f"{self.low:g}"
+        high = "inf" if self.high == np.inf else f"{self.high:g}"
+        return f"{left}{low}, {high}" + ("]" if np.isfinite(self.high) else ")")
+
+
+LAB_DIAMETER = 0.4
+LAB_S0 = 0.02
+
+#: Input columns of ``simulate``, SI units, with the paper's laboratory defaults.
+INPUT_COLUMNS: dict[str, InputColumn] = {
+    "frequency": InputColumn(1.0, "Hz", "incident-wave frequency f (or give wavelength)", 0.0, low_open=True),
+    "wavelength": InputColumn(np.nan, "m", "incident wavelength λ (instead of frequency)", 0.0, low_open=True),
+    "amplitude": InputColumn(0.02, "m", "steady wave amplitude a_m (Eq. 6)", 0.0),
+    "phase": InputColumn(0.0, "rad", "wave phase φ₀ at x = 0, t = 0 (Eq. 6)"),
+    "t_s": InputColumn(10.0, "s", "end of the transient envelope â = α t^β (Sec. III A)", 0.0),
+    "beta": InputColumn(2.0, "-", "exponent β of the transient envelope", 0.0),
+    "depth": InputColumn(0.83, "m", "water depth h", 0.0, low_open=True),
+    "diameter": InputColumn(LAB_DIAMETER, "m", "disk diameter D", 0.0, low_open=True),
+    "thickness": InputColumn(0.015, "m", "disk thickness H (descriptive: Eq. 5 uses the mass)", 0.0, low_open=True),
+    "mass": InputColumn(1.2, "kg", "disk mass m", 0.0, low_open=True),
+    "c_m": InputColumn(0.1, "-", "added-mass coefficient", 0.0),
+    "c_d": InputColumn(0.005, "-", "drag coefficient (Eq. 5)", 0.0),
+    "K": InputColumn(0.32, "N/m", "mooring spring constant", 0.0),
+    "C": InputColumn(0.5, "N s/m", "mooring damping constant", 0.0),
+    "restitution": InputColumn(1.0, "-", "restitution coefficient ε (Eq. 11b)", 0.0, 1.0),
+    "s0": InputColumn(LAB_S0, "m", "initial gap between the closest edges", 0.0, low_open=True),
+    "duration": InputColumn(60.0, "s", "length of the record", 0.0, low_open=True),
+    "M_s": InputColumn(0.0, "N", "maximum scattering force (Eq. 15)"),
+    "M_d": InputColumn(0.0, "N", "maximum drift force (Eq. 15)"),
+    "kappa": InputColumn(10.0, "1/s", "sigmoid steepness κ (Eq. 15)", 0.0, low_open=True),
+    "t_m": InputColumn(np.nan, "s", "sigmoid inflection time t_m (Eq. 15); default t_s / 2"),
+    "water_density": InputColumn(1000.0, "kg/m^3", "water density ρ", 0.0, low_open=True),
+    "gravity": InputColumn(9.81, "m/s^2", "gravitational acceleration g", 0.0, low_open=True),
+}
+
+def default_t_m(t_s):
+    """Default sigmoid inflection t_m [s] of Eq. 15: the middle of the transient, t_s / 2."""
+    return 0.5 * np.asarray(t_s, dtype=np.float64)
+
+
+def _bad_rows(frame: pd.DataFrame, mask: np.ndarray) -> str:
+    labels = list(frame.index[mask])
+    shown = ", ".join(repr(label) for label in labels[:10])
+    more = f" and {len(labels) - 10} more" if len(labels) > 10 else ""
+    return f"row(s) {shown}{more}"
+
+
+def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
+    """Check a cases table and return it completed with every input column (float64).
+
+    Raises ``ValueError`` naming the column, the offending rows and the allowed range for an
+    unknown column, a missing frequency/wavelength choice, NaN or inf, or a value out of range.
+    The index labels of ``cases`` are kept; they name the cases in every output table.
+    """
+    if not isinstance(cases, pd.DataFrame):
+        raise TypeError(f"cases must be a pandas DataFrame, got {type(cases).__name__}")
+    if len(cases) == 0:
+        raise ValueError("cases is empty: give at least one row")
+    if not cases.index.is_unique:
+        raise ValueError("cases index has duplicate labels; each case needs its own label (use reset_index())")
+    unknown = [c for c in cases.columns if c not in INPUT_COLUMNS and not str(c).startswith("paper_")]
+    if unknown:
+        raise ValueError(
+            f"unknown column(s) {unknown}; allowed: {sorted(INPUT_COLUMNS)} or names starting with 'paper_'"
+        )
+    if "frequency" in cases.columns and "wavelength" in cases.columns:
+        raise ValueError("columns 'frequency' and 'wavelength' both given: give one of them")
+    out = pd.DataFrame(index=cases.index)
+    for name, column in INPUT_COLUMNS.items():
+        if name in cases.columns:
+            try:
+                values = pd.to_numeric(cases[name], errors="raise").to_numpy(dtype=np.float64)
+            except (ValueError, TypeError) as error:
+                raise ValueError(f"column '{name}' must be numeric [{column.unit}]: {error}") from None
+            bad = ~np.isfinite(values)
+            if bad.any():
+                raise ValueError(
+                    f"column '{name}' has NaN or inf in {_bad_rows(cases, bad)}; "
+                    f"allowed range {column.describe_range()} {column.unit}"
+                )
+            out[name] = values
+        elif name == "wavelength" or (name == "frequency" and "wavelength" in cases.columns):
+            continue
+        else:
+            out[name] = column.default
+    for name, column in INPUT_COLUMNS.items():
+        if name not in cases.columns:
+            continue  # defaults are in range
+        values = out[name].to_numpy()
+        below = values <= column.low if column.low_open else values < column.low
+        bad = below | (values > column.high)
+        if bad.any():
+            raise ValueError(
+                f"column '{name}' out of range in {_bad_rows(cases, bad)} "
+                f"(values {values[bad][:5].tolist()}); allowed range {column.describe_range()} {column.unit}"
+            )
+    if "t_m" not in cases.columns:
+        out["t_m"] = default_t_m(out["t_s"].to_numpy())
+    for name in cases.columns:
+        if str(name).startswith("paper_"):
+            out[name] = cases[name]
+    return out
+
+
+def wave_quantities(complete: pd.DataFrame) -> dict[str, np.ndarray]:
+    """Wavenumber k [1/m], angular frequency ω [rad/s], frequency [Hz], wavelength [m] and
+    coth(kh) of a validated cases table, from the finite-depth dispersion relation."""
+    depth = complete["depth"].to_numpy()
+    gravity = complete["gravity"].to_numpy()
+    if "wavelength" in complete.columns:
+        wavenumber = 2.0 * np.pi / complete["wavelength"].to_numpy()
+        omega = np.sqrt(gravity * wavenumber * np.tanh(wavenumber * depth))
+    else:
+        omega = 2.0 * np.pi * complete["frequency"].to_numpy()
+        wavenumber = wavenumber_from_frequency(complete["frequency"].to_numpy(), depth, gravity)
+    return {
+        "wavenumber": wavenumber,
+        "omega": omega,
+        "frequency": omega / (2.0 * np.pi),
+        "wavelength": 2.0 * np.pi / wavenumber,
+        "coth_kh": 1.0 / np.tanh(wavenumber * depth),
+    }
+
+
+def grid(**axes_and_fixed) -> pd.DataFrame:
+    """Cartesian product of the axes given, as a cases table.
+
+    Each keyword is an input column (or ``a_over_s0``, amplitude/s0, or ``wavelength_over_D``,
+    wavelength/diameter). A list or array is an axis; a scalar is held fixed. Axis order is
+    the keyword order; the last axis varies fastest. Example::
+
+        grid(a_over_s0=[0.5, 1, 2], wavelength_over_D=np.linspace(1.5, 15, 64), c_d=0.005)
+    """
+    axes = {}
+    fixed = {}
+    for name, value in axes_and_fixed.items():
+        if name not in INPUT_COLUMNS and name not in ("a_over_s0", "wavelength_over_D"):
+            raise ValueError(
+                f"grid: unknown column '{name}'; allowed: {sorted(INPUT_COLUMNS)}, 'a_over_s0', 'wavelength_over_D'"
+            )
+        if np.ndim(value) == 0:
+            fixed[name] = value
+        else:
+            values = np.asarray(value)
+            if values.size == 0:
+                raise ValueError(f"grid: axis '{name}' is empty")
+            axes[name] = values
+    if axes:
+        mesh = np.meshgrid(*axes.values(), indexing="ij")
+        frame = pd.DataFrame({name: m.ravel() for name, m in zip(axes, mesh)})
+    else:
+        frame = pd.DataFrame(index=[0])
+    for name, value in fixed.items():
+        frame[name] = value
+    s0 = frame["s0"] if "s0" in frame else INPUT_COLUMNS["s0"].default
+    diameter = frame["diameter"] if "diameter" in frame else INPUT_COLUMNS["diameter"].default
+    if "a_over_s0" in frame:
+        if "amplitude" in frame:
+            raise ValueError("grid: give 'amplitude' or 'a_over_s0', not both")
+        frame["amplitude"] = frame.pop("a_over_s0") * s0
+    if "wavelength_over_D" in frame:
+        if "wavelength" in frame or "frequency" in frame:
+            raise ValueError("grid: give 'wavelength_over_D' or a dimensional wave, not both")
+        frame["wavelength"] = frame.pop("wavelength_over_D") * diameter
+    return frame

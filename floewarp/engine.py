@@ -1,0 +1,364 @@
+"""simulate(): cases table → packed device arrays → the two-disk kernel → pandas tables."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .cases import validate_cases, wave_quantities
+from .device import resolve_device, warp
+
+METHODS = {"dopri5": 0, "rk4": 1}
+
+STATUS_WORDS = {
+    1: "nonfinite",
+    2: "event_overflow",
+    4: "max_steps",
+    8: "step_underflow",
+    16: "resting_contact",
+}
+#: Status words after which a case's numbers are not trustworthy and are returned as NaN.
+FAILED_STATUS = 1 | 4 | 8
+
+SUMMARY_OUTPUT_COLUMNS = {
+    "n_collisions": ("-", "number of collisions over the record"),
+    "f_col": ("Hz", "collision frequency: 1 / mean interval between successive collisions (0 with fewer than two)"),
+    "v_col_mean": ("m/s", "mean collision velocity ½|V1 − V2| (Eq. 13); NaN without collisions"),
+    "v_col_max": ("m/s", "largest collision velocity; NaN without collisions"),
+    "t_first": ("s", "time of the first collision; NaN without collisions"),
+    "regime": ("-", "I: no collision; III: 1–3 collisions; II: more than 3 (Sec. II D)"),
+    "separation_mean": ("m", "mean in-plane gap X2 − X1 − D (Eq. 2) over the steady window"),
+    "midpoint_drift": ("m", "mean displacement of the disks' midpoint over the steady window"),
+    "surge_amplitude_1": ("m", "disk 1 surge amplitude at the wave frequency over the steady window"),
+    "surge_phase_1": ("rad", "disk 1 surge phase φ1, X1 − X1(0) ≈ a cos(ωt − φ1)"),
+    "surge_rao_1": ("-", "disk 1 surge RAO a_surge tanh(kh) / a_m (Eq. 1)"),
+    "surge_amplitude_2": ("m", "disk 2 surge amplitude"),
+    "surge_phase_2": ("rad", "disk 2 surge phase φ2"),
+    "surge_rao_2": ("-", "disk 2 surge RAO (Eq. 1)"),
+    "relative_surge": ("m", "ΔSurge = |ā(e^{iφ1} − e^{iφ2})| (Eq. 4) from the two surges"),
+    "min_gap": ("m", "smallest pitch-corrected gap (Eq. 9) over the record; ≤ 0 at a contact"),
+    "steady_start": ("s", "start of the steady window (an integer number of wave periods before the end)"),
+    "events_logged": ("-", "collisions written to the event table"),
+    "events_dropped": ("-", "collisions past event_capacity (counted in the statistics, not in the event table)"),
+    "resting_contacts": ("-", "contacts slower than resting_speed, applied without being counted as collisions"),
+    "steps_accepted": ("-", "accepted integrator steps"),
+    "steps_rejected": ("-", "rejected integrator steps"),
+    "status": ("-", "'ok', or words joined by '|': nonfinite, max_steps, step_underflow (numbers are NaN), "
+               "event_overflow, resting_contact"),
+}
+
+EVENT_COLUMNS = {
+    "case": ("-", "index label of the case's row in the cases table"),
+    "k": ("-", "collision index within the case, from 0"),
+    "t": ("s", "collision time"),
+    "v1": ("m/s", "disk 1 velocity going into the collision"),
+    "v2": ("m/s", "disk 2 velocity going into the collision"),
+    "v_col": ("m/s", "collision velocity ½|v1 − v2| (Eq. 13)"),
+}
+
+
+def regime_of(n_collisions):
+    """Collision regime of Sec. II D from collision counts: 'I' (0), 'III' (1–3), 'II' (> 3)."""
+    n = np.asarray(n_collisions)
+    return np.where(n == 0, "I", np.where(n <= 3, "III", "II"))
+
+
+@dataclass
+class SimulationResult:
+    """What ``simulate`` returns.
+
+    summary: one row per case, indexed like the cases table: every input column (completed
+    with defaults), derived ``wavenumber`` [1/m], ``frequency`` [Hz], ``wavelength`` [m],
+    ``a_over_s0``, ``wavelength_over_D``, and the outputs of ``SUMMARY_OUTPUT_COLUMNS``.
+    events: one row per logged collision, columns of ``EVENT_COLUMNS``.
+    trajectories: one row per sample of the selected cases: case, t [s], X1, X2 [m],
+    V1, V2 [m/s]; empty unless requested.
+    settings: the integrator options used.
+    """
+
+    summary: pd.DataFrame
+    events: pd.DataFrame
+    trajectories: pd.DataFrame
+    settings: dict = field(default_factory=dict)
+
+    def to_files(self, directory, formats=("parquet", "csv")) -> list[Path]:
+        """Write summary, events and (if any) trajectories to ``directory``; returns the paths."""
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        written = []
+        tables = {"summary": self.summary, "events": self.events}
+        if len(self.trajectories):
+            tables["trajectories"] = self.trajectories
+        for name, table in tables.items():
+            for fmt in formats:
+                path = directory / f"{name}.{fmt}"
+                if fmt == "parquet":
+                    table.to_parquet(path)
+                elif fmt == "csv":
+                    table.to_csv(path)
+                else:
+                    raise ValueError(f"unknown format '{fmt}'; use 'parquet' or 'csv'")
+                written.append(path)
+        return written
+
+
+def _check_option(name, value, low, high, unit, low_open=True):
+    ok = np.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+    if not ok:
+        left = "(" if low_open else "["
+        raise ValueError(f"option '{name}' = {value!r} out of range; allowed {left}{low:g}, {high:g}] {unit}")
+
+
+def _steady_start(duration, t_s, period, steady_window):
+    """Start [s] of a window of whole wave periods ending at ``duration``, after the transient,
+    at most ``steady_window`` long; ``duration`` (an empty window) where not one period fits."""
+    longest = np.minimum(steady_window, duration - np.maximum(t_s, 0.0))
+    periods = np.floor(np.maximum(longest, 0.0) / period * (1 + 1e-12))
+    return np.where(periods >= 1, duration - periods * period, duration)
+
+
+def simulate(
+    cases: pd.DataFrame,
+    device: str = "cpu",
+    *,
+    method: str = "dopri5",
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    dt: float = 1e-3,
+    max_step_periods: float = 1.0 / 16.0,
+    max_steps: int = 5_000_000,
+    event_capacity: int = 256,
+    resting_speed: float = 1e-6,
+    steady_window: float = 30.0,
+    trajectories=None,
+    sample_rate: float = 200.0,
+) -> SimulationResult:
+    """Integrate every two-disk experiment of ``cases`` in parallel on ``device``.
+
+    cases: DataFrame, one row per experiment, columns of ``floewarp.INPUT_COLUMNS`` (all
+    optional, SI units) and any ``paper_...`` columns to carry through.
+    device: "cpu", "cuda" or "cuda:N"; the same kernel runs on each.
+    method: "dopri5" (adaptive Dormand–Prince 5(4), as the paper's ode45) or "rk4" (fixed step dt [s]).
+    rtol, atol: error tolerances of "dopri5" (atol in m and m/s).
+    max_step_periods: largest step as a fraction of each case's wave period (≤ 1/4); it also
+    bounds how far apart the contact test samples lie.
+    max_steps: step budget per case; a case that exhausts it is flagged 'max_steps'.
+    event_capacity: event-table rows per case; collisions past it are counted in
+    ``events_dropped`` and flagged 'event_overflow' (the summary statistics stay exact).
+    resting_speed: contacts slower than this [m/s] are resting, not collisions.
+    steady_window: length [s] of the steady window at the end of the record (whole periods).
+    trajectories: None, True (every case) or a list of case labels to sample at ``sample_rate`` [Hz].
+
+    Float64 throughout: a 60 s record spans ~600 rad of wave phase and the accuracy contract
+    (0.1 mm, 2 ms against a float64 reference) sits below float32 round-off of the time loop.
+    """
+    complete = validate_cases(cases)
+    if method not in METHODS:
+        raise ValueError(f"option 'method' = {method!r} unknown; allowed {sorted(METHODS)}")
+    _check_option("rtol", rtol, 1e-14, 1e-2, "")
+    _check_option("atol", atol, 0.0, 1e-2, "m or m/s")
+    _check_option("max_step_periods", max_step_periods, 0.0, 0.25, "wave periods")
+    _check_option("resting_speed", resting_speed, 0.0, 1.0, "m/s", low_open=False)
+    _check_option("steady_window", steady_window, 0.0, np.inf, "s")
+    _check_option("sample_rate", sample_rate, 0.0, 1e6, "Hz")
+    if not isinstance(max_steps, (int, np.integer)) or not 0 < max_steps <= 2**31 - 1:
+        raise ValueError(f"option 'max_steps' = {max_steps!r} must be an integer in [1, 2147483647]")
+    if not isinstance(event_capacity, (int, np.integer)) or not 0 <= event_capacity <= 1_000_000:
+        raise ValueError(f"option 'event_capacity' = {event_capacity!r} must be an integer in [0, 1000000]")
+
+    waves = wave_quantities(complete)
+    period = 1.0 / waves["frequency"]
+    if method == "rk4":
+        _check_option("dt", dt, 0.0, 0.25 * float(period.min()), "s (at most a quarter of the shortest wave period)")
+        steps_needed = float(np.max(complete["duration"].to_numpy() / dt))
+        if steps_needed > max_steps:
+            raise ValueError(f"option 'dt' = {dt!r} needs {steps_needed:.3g} steps, more than max_steps = {max_steps}")
+    device = resolve_device(device)
+
+    labels = list(complete.index)
+    case_count = len(labels)
+    if trajectories is None or trajectories is False:
+        selected = []
+    elif trajectories is True:
+        selected = labels
+    else:
+        selected = list(trajectories)
+        missing = [label for label in selected if label not in complete.index]
+        if missing:
+            raise ValueError(f"option 'trajectories' names case(s) {missing} that are not in the cases table")
+    slot_of = {label: slot for slot, label in enumerate(dict.fromkeys(selected))}
+    slots = np.array([slot_of.get(label, -1) for label in labels], dtype=np.int32)
+    sample_interval = 1.0 / sample_rate
+    sample_count = int(math.floor(float(complete["duration"].max()) * sample_rate * (1 + 1e-12))) + 1 if slot_of else 1
+
+    diameter = complete["diameter"].to_numpy()
+    duration = complete["duration"].to_numpy()
+    steady_start = _steady_start(duration, complete["t_s"].to_numpy(), period, steady_window)
+    packed = {
+        "wavenumber": waves["wavenumber"],
+        "omega": waves["omega"],
+        "amplitude": complete["amplitude"].to_numpy(),
+        "phase": complete["phase"].to_numpy(),
+        "t_s": complete["t_s"].to_numpy(),
+        "beta": complete["beta"].to_numpy(),
+        "coth_kh": waves["coth_kh"],
+        "mass": complete["mass"].to_numpy(),
+        "c_m": complete["c_m"].to_numpy(),
+        "c_d": complete["c_d"].to_numpy(),
+        "wetted_area": np.pi * diameter**2 / 4.0,
+        "water_density": complete["water_density"].to_numpy(),
+        "gravity": complete["gravity"].to_numpy(),
+        "K": complete["K"].to_numpy(),
+        "C": complete["C"].to_numpy(),
+        "M_s": complete["M_s"].to_numpy(),
+        "M_d": complete["M_d"].to_numpy(),
+        "kappa": complete["kappa"].to_numpy(),
+        "t_m": complete["t_m"].to_numpy(),
+        "diameter": diameter,
+        "restitution": complete["restitution"].to_numpy(),
+        "rest_position_1": np.zeros(case_count),
+        "rest_position_2": diameter + complete["s0"].to_numpy(),
+        "duration": duration,
+        "steady_start": steady_start,
+        "max_step": max_step_periods * period,
+        "initial_step": 0.01 * max_step_periods * period,
+    }
+    raw = _launch(packed, device, METHODS[method], rtol, atol, dt, max_steps, event_capacity,
+                  resting_speed, sample_interval, slots, sample_count, len(slot_of))
+    settings = dict(method=method, rtol=rtol, atol=atol, dt=dt if method == "rk4" else None,
+                    max_step_periods=max_step_periods, max_steps=max_steps, event_capacity=event_capacity,
+                    resting_speed=resting_speed, steady_window=steady_window, device=str(device),
+                    sample_rate=sample_rate if slot_of else None)
+    return _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_interval, settings)
+
+
+def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
+            sample_interval, slots, sample_count, trajectory_count):
+    from floewarp.kernels import two_disk
+
+    wp = warp()
+    case_count = len(slots)
+    cases = two_disk.TwoDiskCases()
+    for name in two_disk.TwoDiskCases.vars:
+        setattr(cases, name, wp.array(np.ascontiguousarray(packed[name], dtype=np.float64), dtype=wp.float64, device=device))
+    settings = two_disk.IntegratorSettings()
+    settings.method = method
+    settings.rtol = rtol
+    settings.atol = atol
+    settings.fixed_step = dt
+    settings.max_steps = int(max_steps)
+    settings.event_capacity = int(event_capacity)
+    settings.resting_speed = resting_speed
+    settings.sample_interval = sample_interval
+    out = two_disk.TwoDiskOutputs()
+    for name, var in two_disk.TwoDiskOutputs.vars.items():
+        if name in ("event_time", "event_velocity_1", "event_velocity_2"):
+            setattr(out, name, wp.zeros((case_count, max(event_capacity, 1)), dtype=wp.float64, device=device))
+        elif name == "trajectory_slot":
+            out.trajectory_slot = wp.array(slots, dtype=wp.int32, device=device)
+        elif name == "trajectory":
+            out.trajectory = wp.zeros((max(trajectory_count, 1), sample_count), dtype=wp.vec4d, device=device)
+        else:
+            setattr(out, name, wp.zeros(case_count, dtype=var.type.dtype, device=device))
+    wp.launch(two_disk.integrate_two_disk, dim=case_count, inputs=[cases, settings, out], device=device)
+    return {name: getattr(out, name).numpy() for name in two_disk.TwoDiskOutputs.vars}
+
+
+def _status_words(bits):
+    words = [word for bit, word in STATUS_WORDS.items() if bits & bit]
+    return "|".join(words) if words else "ok"
+
+
+def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_interval, settings):
+    labels = complete.index
+    summary = complete.copy()
+    summary["wavenumber"] = waves["wavenumber"]
+    summary["frequency"] = waves["frequency"]
+    summary["wavelength"] = waves["wavelength"]
+    summary["a_over_s0"] = summary["amplitude"] / summary["s0"]
+    summary["wavelength_over_D"] = summary["wavelength"] / summary["diameter"]
+
+    count = raw["collision_count"].astype(np.int64)
+    failed = (raw["status"] & FAILED_STATUS) != 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        interval = (raw["t_last"] - raw["t_first"]) / np.maximum(count - 1, 1)
+        f_col = np.where(count >= 2, 1.0 / interval, 0.0)
+        has = count > 0
+        window = raw["steady_duration"]
+        in_window = window > 0
+        tanh_kh = np.tanh(waves["wavenumber"] * complete["depth"].to_numpy())
+        amplitude = complete["amplitude"].to_numpy()
+        surge = {}
+        for j in (1, 2):
+            c, s = raw[f"surge_cos_{j}"], raw[f"surge_sin_{j}"]
+            a = np.where(in_window, 2.0 * np.hypot(c, s) / window, np.nan)
+            surge[j] = (a, np.where(in_window, np.mod(np.arctan2(s, c), 2 * np.pi), np.nan))
+        mean_surge = 0.5 * (surge[1][0] + surge[2][0])
+        relative = mean_surge * np.abs(np.exp(1j * surge[1][1]) - np.exp(1j * surge[2][1]))
+        values = {
+            "n_collisions": count,
+            "f_col": f_col,
+            "v_col_mean": np.where(has, raw["v_col_sum"] / np.maximum(count, 1), np.nan),
+            "v_col_max": np.where(has, raw["v_col_max"], np.nan),
+            "t_first": np.where(has, raw["t_first"], np.nan),
+            "regime": regime_of(count),
+            "separation_mean": np.where(in_window, raw["gap_integral"] / window, np.nan),
+            "midpoint_drift": np.where(in_window, raw["midpoint_integral"] / window, np.nan),
+            "surge_amplitude_1": surge[1][0],
+            "surge_phase_1": surge[1][1],
+            "surge_rao_1": surge[1][0] * tanh_kh / np.where(amplitude > 0, amplitude, np.nan),
+            "surge_amplitude_2": surge[2][0],
+            "surge_phase_2": surge[2][1],
+            "surge_rao_2": surge[2][0] * tanh_kh / np.where(amplitude > 0, amplitude, np.nan),
+            "relative_surge": relative,
+            "min_gap": raw["min_gap"],
+            "steady_start": np.where(in_window, steady_start, np.nan),
+            "events_logged": np.minimum(count, event_capacity),
+            "events_dropped": raw["events_dropped"].astype(np.int64),
+            "resting_contacts": raw["resting_contacts"].astype(np.int64),
+            "steps_accepted": raw["steps_accepted"].astype(np.int64),
+            "steps_rejected": raw["steps_rejected"].astype(np.int64),
+            "status": [_status_words(int(bits)) for bits in raw["status"]],
+        }
+    for name, column in values.items():
+        summary[name] = column
+    numeric = [name for name in SUMMARY_OUTPUT_COLUMNS if name not in ("status", "regime", "steps_accepted", "steps_rejected")]
+    if failed.any():
+        for name in numeric:
+            summary[name] = summary[name].astype(np.float64)
+        summary.loc[failed, numeric] = np.nan
+        summary.loc[failed, "regime"] = None
+
+    logged = np.where(failed, 0, np.minimum(count, event_capacity))
+    rows = np.repeat(np.arange(len(labels)), logged)
+    k = np.concatenate([np.arange(n) for n in logged]) if len(logged) else np.zeros(0, dtype=np.int64)
+    v1 = raw["event_velocity_1"][rows, k]
+    v2 = raw["event_velocity_2"][rows, k]
+    events = pd.DataFrame({
+        "case": np.asarray(labels)[rows],
+        "k": k.astype(np.int64),
+        "t": raw["event_time"][rows, k],
+        "v1": v1,
+        "v2": v2,
+        "v_col": 0.5 * np.abs(v1 - v2),
+    })
+
+    frames = []
+    for label, slot in slot_of.items():
+        position = labels.get_loc(label)
+        if failed[position]:
+            continue
+        n = int(math.floor(float(complete["duration"].iloc[position]) / sample_interval * (1 + 1e-12))) + 1
+        samples = raw["trajectory"][slot, :n]
+        frames.append(pd.DataFrame({
+            "case": [label] * n,
+            "t": np.arange(n) * sample_interval,
+            "X1": samples[:, 0], "X2": samples[:, 1], "V1": samples[:, 2], "V2": samples[:, 3],
+        }))
+    columns = ["case", "t", "X1", "X2", "V1", "V2"]
+    trajectories = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
+    return SimulationResult(summary=summary, events=events, trajectories=trajectories, settings=settings)

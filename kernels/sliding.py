@@ -1,0 +1,75 @@
+"""Slope-sliding equation of motion of one floating disk (Eqs. 5, 14 and 15).
+
+m(1+c_m) Ẍ = −m g ∂η/∂x + ρ c_d W |V̂| V̂ − K (X − X(0)) − C V + F_s + F_d,
+with V̂ = V_w − V (Eq. 7), W = πR², and the sigmoid scattering and drift forces of Eq. 15.
+The extended forces vanish when M_s = M_d = 0, which is the paper's basic model (Eq. 5).
+"""
+
+import warp as wp
+
+from .waves import surface_particle_velocity, surface_slope, wave_envelope, wave_phase
+
+f64 = wp.float64
+
+
+@wp.struct
+class DiskForcing:
+    """Per-case constants of Eq. 14 for one experiment (all float64, SI).
+
+    wavenumber [1/m], omega [rad/s], amplitude a_m [m], phase φ₀ [rad], t_s [s], beta [-],
+    coth_kh [-], mass m [kg], added_mass c_m [-], drag c_d [-], wetted_area W = πR² [m²],
+    water_density ρ [kg/m³], gravity g [m/s²], mooring_stiffness K [N/m], mooring_damping C [N s/m],
+    scattering_force M_s [N], drift_force M_d [N], sigmoid_rate κ [1/s], sigmoid_midpoint t_m [s].
+    """
+
+    wavenumber: wp.float64
+    omega: wp.float64
+    amplitude: wp.float64
+    phase: wp.float64
+    t_s: wp.float64
+    beta: wp.float64
+    coth_kh: wp.float64
+    mass: wp.float64
+    added_mass: wp.float64
+    drag: wp.float64
+    wetted_area: wp.float64
+    water_density: wp.float64
+    gravity: wp.float64
+    mooring_stiffness: wp.float64
+    mooring_damping: wp.float64
+    scattering_force: wp.float64
+    drift_force: wp.float64
+    sigmoid_rate: wp.float64
+    sigmoid_midpoint: wp.float64
+
+
+@wp.func
+def sigmoid_ramp(t: wp.float64, rate: wp.float64, midpoint: wp.float64):
+    """σ(t) = 1 / (1 + exp(−κ (t − t_m))) [-] of Eq. 15."""
+    return f64(1.0) / (f64(1.0) + wp.exp(-rate * (t - midpoint)))
+
+
+@wp.func
+def disk_acceleration(
+    forcing: DiskForcing,
+    t: wp.float64,
+    position: wp.float64,
+    velocity: wp.float64,
+    rest_position: wp.float64,
+    scattering_sign: wp.float64,
+):
+    """Acceleration Ẍ_j [m/s²] of disk j from Eq. 14 (Eq. 5 when M_s = M_d = 0).
+
+    ``scattering_sign`` is (−1)^j: −1 for disk 1 (wave side), +1 for disk 2 (beach side), so the
+    scattering force pushes the disks apart while the drift force pushes both down-wave.
+    """
+    envelope = wave_envelope(t, forcing.amplitude, forcing.t_s, forcing.beta)
+    theta = wave_phase(position, t, forcing.wavenumber, forcing.omega, forcing.phase)
+    slope = surface_slope(envelope, forcing.wavenumber, theta)
+    relative_velocity = surface_particle_velocity(envelope, forcing.omega, forcing.coth_kh, theta) - velocity
+    force = -forcing.mass * forcing.gravity * slope
+    force += forcing.water_density * forcing.drag * forcing.wetted_area * wp.abs(relative_velocity) * relative_velocity
+    force -= forcing.mooring_stiffness * (position - rest_position) + forcing.mooring_damping * velocity
+    ramp = sigmoid_ramp(t, forcing.sigmoid_rate, forcing.sigmoid_midpoint)
+    force += (scattering_sign * forcing.scattering_force + forcing.drift_force) * ramp
+    return force / (forcing.mass * (f64(1.0) + forcing.added_mass))

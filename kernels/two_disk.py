@@ -1,0 +1,433 @@
+"""The two-disk ensemble kernel: one thread integrates one whole experiment (Sec. III).
+
+Each thread owns one case of the cases table. It integrates Eq. 14 for both disks with
+Dormand–Prince 5(4) (adaptive, as ode45) or fixed-step RK4, locates every contact inside the
+step on the dense output, applies the restitution impulse of Eq. 12 there, and restarts the
+integration, as the paper's Sec. III B describes. The time loop never leaves the device: the
+thread accumulates its collision statistics, a bounded event log and optional sampled
+trajectories, and writes them once.
+
+State y = (X1, X2, V1, V2): disk centre positions [m] and velocities [m/s].
+"""
+
+import warp as wp
+
+from .contact import collision_velocities, pitched_half_chord
+from .integrators import dense_state, make_steppers, scaled_error_norm, step_size_factor
+from .sliding import DiskForcing, disk_acceleration
+
+f64 = wp.float64
+
+METHOD_DOPRI5 = wp.constant(0)
+METHOD_RK4 = wp.constant(1)
+
+# Status bits of a case; floewarp.engine turns them into words.
+STATUS_NONFINITE = wp.constant(1)
+STATUS_EVENT_OVERFLOW = wp.constant(2)
+STATUS_MAX_STEPS = wp.constant(4)
+STATUS_STEP_UNDERFLOW = wp.constant(8)
+STATUS_RESTING_CONTACT = wp.constant(16)
+
+# Contact search: the closing predicate is tested at CONTACT_SAMPLES evenly spaced points of
+# every accepted step (steps are capped at a fraction of the wave period, so the gap cannot
+# dip below zero and recover between two samples), then bisected on the dense output.
+CONTACT_SAMPLES = wp.constant(4)
+CONTACT_BISECTIONS = wp.constant(44)
+
+
+@wp.struct
+class TwoDiskCase:
+    """One experiment: forcing of Eq. 14, geometry, restitution and the time windows.
+
+    diameter D [m], restitution ε [-], rest positions X_j(0) [m], duration [s], and
+    steady_start [s], the start of the steady window (an integer number of wave periods
+    ending at ``duration``) over which separation, drift and surge are averaged; max_step and
+    initial_step [s] of the adaptive integrator (fractions of this case's wave period, so a
+    case integrates the same way whatever else is in the batch).
+    """
+
+    forcing: DiskForcing
+    diameter: wp.float64
+    restitution: wp.float64
+    rest_position_1: wp.float64
+    rest_position_2: wp.float64
+    duration: wp.float64
+    steady_start: wp.float64
+    max_step: wp.float64
+    initial_step: wp.float64
+
+
+@wp.struct
+class TwoDiskCases:
+    """Struct of arrays of the packed cases table; every field has shape (case_count,), SI units."""
+
+    wavenumber: wp.array(dtype=wp.float64)
+    omega: wp.array(dtype=wp.float64)
+    amplitude: wp.array(dtype=wp.float64)
+    phase: wp.array(dtype=wp.float64)
+    t_s: wp.array(dtype=wp.float64)
+    beta: wp.array(dtype=wp.float64)
+    coth_kh: wp.array(dtype=wp.float64)
+    mass: wp.array(dtype=wp.float64)
+    c_m: wp.array(dtype=wp.float64)
+    c_d: wp.array(dtype=wp.float64)
+    wetted_area: wp.array(dtype=wp.float64)
+    water_density: wp.array(dtype=wp.float64)
+    gravity: wp.array(dtype=wp.float64)
+    K: wp.array(dtype=wp.float64)
+    C: wp.array(dtype=wp.float64)
+    M_s: wp.array(dtype=wp.float64)
+    M_d: wp.array(dtype=wp.float64)
+    kappa: wp.array(dtype=wp.float64)
+    t_m: wp.array(dtype=wp.float64)
+    diameter: wp.array(dtype=wp.float64)
+    restitution: wp.array(dtype=wp.float64)
+    rest_position_1: wp.array(dtype=wp.float64)
+    rest_position_2: wp.array(dtype=wp.float64)
+    duration: wp.array(dtype=wp.float64)
+    steady_start: wp.array(dtype=wp.float64)
+    max_step: wp.array(dtype=wp.float64)
+    initial_step: wp.array(dtype=wp.float64)
+
+
+@wp.struct
+class IntegratorSettings:
+    """Integrator controls shared by every case of a launch.
+
+    method: METHOD_DOPRI5 or METHOD_RK4; rtol [-] and atol [m, m/s] of the error control;
+    fixed_step [s] for RK4; max_steps per case (accepted plus rejected); event_capacity, the
+    event-log rows per case; resting_speed [m/s], the collision speed below which a contact
+    is treated as resting (applied at the end of the step, not logged); sample_interval [s]
+    of the trajectory samples.
+    """
+
+    method: int
+    rtol: wp.float64
+    atol: wp.float64
+    fixed_step: wp.float64
+    max_steps: int
+    event_capacity: int
+    resting_speed: wp.float64
+    sample_interval: wp.float64
+
+
+@wp.struct
+class TwoDiskOutputs:
+    """Per-case results, shape (case_count,) unless stated.
+
+    Counters (int32): collision_count, events_dropped (collisions past event_capacity),
+    resting_contacts, status (STATUS_* bits), steps_accepted, steps_rejected.
+    Collision statistics [s, m/s]: t_first, t_last, v_col_sum, v_col_max.
+    Gap: min_gap [m], the smallest pitch-corrected gap (Eq. 9) seen, including at contact.
+    Steady window (t ≥ steady_start) integrals over time: steady_duration [s],
+    gap_integral [m s] of the in-plane gap X2 − X1 − D (Eq. 2), midpoint_integral [m s] of the
+    midpoint displacement, surge_cos_j / surge_sin_j [m s] of (X_j − X_j(0)) cos ωt / sin ωt.
+    time_end [s]: where the integration stopped.
+    Event log, shape (case_count, event_capacity): event_time [s], event_velocity_1 and
+    event_velocity_2 [m/s] going into the collision.
+    Trajectories, shape (trajectory_count, sample_count) of vec4d (X1, X2, V1, V2), written for
+    cases whose trajectory_slot is not −1.
+    """
+
+    collision_count: wp.array(dtype=wp.int32)
+    events_dropped: wp.array(dtype=wp.int32)
+    resting_contacts: wp.array(dtype=wp.int32)
+    status: wp.array(dtype=wp.int32)
+    steps_accepted: wp.array(dtype=wp.int32)
+    steps_rejected: wp.array(dtype=wp.int32)
+    t_first: wp.array(dtype=wp.float64)
+    t_last: wp.array(dtype=wp.float64)
+    v_col_sum: wp.array(dtype=wp.float64)
+    v_col_max: wp.array(dtype=wp.float64)
+    min_gap: wp.array(dtype=wp.float64)
+    steady_duration: wp.array(dtype=wp.float64)
+    gap_integral: wp.array(dtype=wp.float64)
+    midpoint_integral: wp.array(dtype=wp.float64)
+    surge_cos_1: wp.array(dtype=wp.float64)
+    surge_sin_1: wp.array(dtype=wp.float64)
+    surge_cos_2: wp.array(dtype=wp.float64)
+    surge_sin_2: wp.array(dtype=wp.float64)
+    time_end: wp.array(dtype=wp.float64)
+    event_time: wp.array2d(dtype=wp.float64)
+    event_velocity_1: wp.array2d(dtype=wp.float64)
+    event_velocity_2: wp.array2d(dtype=wp.float64)
+    trajectory_slot: wp.array(dtype=wp.int32)
+    trajectory: wp.array2d(dtype=wp.vec4d)
+
+
+@wp.func
+def load_case(cases: TwoDiskCases, i: int):
+    """Gather case i of the struct of arrays into one TwoDiskCase value."""
+    case = TwoDiskCase()
+    case.forcing.wavenumber = cases.wavenumber[i]
+    case.forcing.omega = cases.omega[i]
+    case.forcing.amplitude = cases.amplitude[i]
+    case.forcing.phase = cases.phase[i]
+    case.forcing.t_s = cases.t_s[i]
+    case.forcing.beta = cases.beta[i]
+    case.forcing.coth_kh = cases.coth_kh[i]
+    case.forcing.mass = cases.mass[i]
+    case.forcing.added_mass = cases.c_m[i]
+    case.forcing.drag = cases.c_d[i]
+    case.forcing.wetted_area = cases.wetted_area[i]
+    case.forcing.water_density = cases.water_density[i]
+    case.forcing.gravity = cases.gravity[i]
+    case.forcing.mooring_stiffness = cases.K[i]
+    case.forcing.mooring_damping = cases.C[i]
+    case.forcing.scattering_force = cases.M_s[i]
+    case.forcing.drift_force = cases.M_d[i]
+    case.forcing.sigmoid_rate = cases.kappa[i]
+    case.forcing.sigmoid_midpoint = cases.t_m[i]
+    case.diameter = cases.diameter[i]
+    case.restitution = cases.restitution[i]
+    case.rest_position_1 = cases.rest_position_1[i]
+    case.rest_position_2 = cases.rest_position_2[i]
+    case.duration = cases.duration[i]
+    case.steady_start = cases.steady_start[i]
+    case.max_step = cases.max_step[i]
+    case.initial_step = cases.initial_step[i]
+    return case
+
+
+@wp.func
+def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2)."""
+    return wp.vec4d(
+        y[2],
+        y[3],
+        disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0)),
+        disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0)),
+    )
+
+
+two_disk_dopri5_step, two_disk_rk4_step = make_steppers(two_disk_rhs, TwoDiskCase, wp.vec4d)
+
+
+@wp.func
+def contact_gap(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """Gap X_2f − X_1r [m] between the pitch-corrected closest edges (Eqs. 2, 9, 10); ≤ 0 is contact."""
+    f = case.forcing
+    half_1 = pitched_half_chord(
+        case.diameter, y[0], t, f.amplitude, f.t_s, f.beta, f.wavenumber, f.omega, f.phase
+    )
+    half_2 = pitched_half_chord(
+        case.diameter, y[1], t, f.amplitude, f.t_s, f.beta, f.wavenumber, f.omega, f.phase
+    )
+    return (y[1] - half_2) - (y[0] + half_1)
+
+
+@wp.func
+def is_colliding(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """True where the edges touch or overlap and disk 1 moves toward disk 2 (V1 > V2)."""
+    return contact_gap(case, t, y) <= f64(0.0) and y[2] > y[3]
+
+
+@wp.func
+def next_stop(case: TwoDiskCase, t: wp.float64):
+    """The next time [s] a step must land on: the end of the transient t_s, the start of the
+    steady window, or the end of the record, whichever comes first after t."""
+    stop = case.duration
+    if case.forcing.t_s > t and case.forcing.t_s < stop:
+        stop = case.forcing.t_s
+    if case.steady_start > t and case.steady_start < stop:
+        stop = case.steady_start
+    return stop
+
+
+@wp.func
+def steady_integrand(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """(in-plane gap [m], midpoint displacement [m], (X1−X1(0))cos ωt, (X1−X1(0))sin ωt,
+    (X2−X2(0))cos ωt, (X2−X2(0))sin ωt [m]) at one instant, integrated over the steady window."""
+    displacement_1 = y[0] - case.rest_position_1
+    displacement_2 = y[1] - case.rest_position_2
+    c = wp.cos(case.forcing.omega * t)
+    s = wp.sin(case.forcing.omega * t)
+    gap = y[1] - y[0] - case.diameter
+    midpoint = f64(0.5) * (displacement_1 + displacement_2)
+    return wp.vec4d(gap, midpoint, displacement_1 * c, displacement_1 * s), wp.vec2d(
+        displacement_2 * c, displacement_2 * s
+    )
+
+
+@wp.kernel
+def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: TwoDiskOutputs):
+    """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count."""
+    i = wp.tid()
+    case = load_case(cases, i)
+
+    t = f64(0.0)
+    y = wp.vec4d(case.rest_position_1, case.rest_position_2, f64(0.0), f64(0.0))
+    dydt = two_disk_rhs(case, t, y)
+    h = case.initial_step
+    if settings.method == METHOD_RK4:
+        h = settings.fixed_step
+    last_accepted = bool(True)
+
+    status = int(0)
+    collision_count = int(0)
+    events_dropped = int(0)
+    resting_contacts = int(0)
+    steps_accepted = int(0)
+    steps_rejected = int(0)
+    t_first = f64(0.0)
+    t_last = f64(0.0)
+    v_col_sum = f64(0.0)
+    v_col_max = f64(0.0)
+    min_gap = contact_gap(case, t, y)
+    steady_duration = f64(0.0)
+    steady_a = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
+    steady_b = wp.vec2d(f64(0.0), f64(0.0))
+
+    slot = out.trajectory_slot[i]
+    sample_count = out.trajectory.shape[1]
+    sample_index = int(0)
+    if slot >= 0:
+        out.trajectory[slot, 0] = y
+        sample_index = 1
+
+    while t < case.duration:
+        if steps_accepted + steps_rejected >= settings.max_steps:
+            status = status | STATUS_MAX_STEPS
+            break
+        stop = next_stop(case, t)
+        h_step = wp.min(h, stop - t)
+        lands_on_stop = h >= stop - t
+
+        error_norm = f64(0.0)
+        if settings.method == METHOD_RK4:
+            y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_rk4_step(case, t, y, dydt, h_step)
+        else:
+            y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_dopri5_step(case, t, y, dydt, h_step)
+            error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
+
+        if error_norm > f64(1.0):
+            steps_rejected += 1
+            h = h_step * step_size_factor(error_norm, False)
+            last_accepted = False
+            if h < f64(1.0e-12) * wp.max(f64(1.0), t):
+                status = status | STATUS_STEP_UNDERFLOW
+                break
+            continue
+        steps_accepted += 1
+        if not wp.isfinite(y_new[0] + y_new[1] + y_new[2] + y_new[3]):
+            status = status | STATUS_NONFINITE
+            break
+
+        # Locate the first contact inside the step on the dense output.
+        theta_end = f64(1.0)
+        collided = bool(False)
+        theta_before = f64(0.0)
+        for sample in range(1, CONTACT_SAMPLES + 1):
+            theta = f64(sample) / f64(CONTACT_SAMPLES)
+            y_sample = dense_state(y, q1, q2, q3, q4, theta)
+            t_sample = t + theta * h_step
+            if is_colliding(case, t_sample, y_sample):
+                low = theta_before
+                high = theta
+                for _bisection in range(CONTACT_BISECTIONS):
+                    middle = f64(0.5) * (low + high)
+                    if is_colliding(case, t + middle * h_step, dense_state(y, q1, q2, q3, q4, middle)):
+                        high = middle
+                    else:
+                        low = middle
+                theta_end = high
+                collided = True
+                break
+            min_gap = wp.min(min_gap, contact_gap(case, t_sample, y_sample))
+            theta_before = theta
+
+        y_contact = dense_state(y, q1, q2, q3, q4, theta_end)
+        if collided and f64(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
+            # A contact too slow to be a collision: keep the whole step and apply the impulse
+            # at its end, so that sustained contact cannot stall the integration.
+            collided = False
+            theta_end = f64(1.0)
+        if collided:
+            min_gap = wp.min(min_gap, contact_gap(case, t + theta_end * h_step, y_contact))
+        t_end = t + theta_end * h_step
+        if lands_on_stop and not collided:
+            t_end = stop
+
+        if t >= case.steady_start:
+            # Simpson's rule on the dense output over the accepted part of the step.
+            span = t_end - t
+            a0, b0 = steady_integrand(case, t, y)
+            a1, b1 = steady_integrand(
+                case, t + f64(0.5) * span, dense_state(y, q1, q2, q3, q4, f64(0.5) * theta_end)
+            )
+            y_end = y_new
+            if collided:
+                y_end = y_contact
+            a2, b2 = steady_integrand(case, t_end, y_end)
+            steady_a += (span / f64(6.0)) * (a0 + f64(4.0) * a1 + a2)
+            steady_b += (span / f64(6.0)) * (b0 + f64(4.0) * b1 + b2)
+            steady_duration += span
+
+        if slot >= 0:
+            while sample_index < sample_count:
+                t_sample = f64(sample_index) * settings.sample_interval
+                if t_sample > t_end:
+                    break
+                out.trajectory[slot, sample_index] = dense_state(y, q1, q2, q3, q4, (t_sample - t) / h_step)
+                sample_index += 1
+
+        if collided:
+            v1 = y_contact[2]
+            v2 = y_contact[3]
+            v_col = f64(0.5) * wp.abs(v1 - v2)
+            v1_after, v2_after = collision_velocities(
+                v1, v2, case.forcing.mass, case.forcing.mass, case.restitution
+            )
+            y = wp.vec4d(y_contact[0], y_contact[1], v1_after, v2_after)
+            if collision_count < settings.event_capacity:
+                out.event_time[i, collision_count] = t_end
+                out.event_velocity_1[i, collision_count] = v1
+                out.event_velocity_2[i, collision_count] = v2
+            else:
+                events_dropped += 1
+                status = status | STATUS_EVENT_OVERFLOW
+            collision_count += 1
+            if collision_count == 1:
+                t_first = t_end
+            t_last = t_end
+            v_col_sum += v_col
+            v_col_max = wp.max(v_col_max, v_col)
+            dydt = two_disk_rhs(case, t_end, y)
+        else:
+            y = y_new
+            dydt = dydt_new
+            if is_colliding(case, t_end, y):
+                v1_after, v2_after = collision_velocities(
+                    y[2], y[3], case.forcing.mass, case.forcing.mass, case.restitution
+                )
+                y = wp.vec4d(y[0], y[1], v1_after, v2_after)
+                dydt = two_disk_rhs(case, t_end, y)
+                resting_contacts += 1
+                status = status | STATUS_RESTING_CONTACT
+
+        if settings.method == METHOD_RK4:
+            h = settings.fixed_step
+        else:
+            h = wp.min(case.max_step, h_step * step_size_factor(error_norm, last_accepted))
+        last_accepted = True
+        t = t_end
+
+    out.collision_count[i] = collision_count
+    out.events_dropped[i] = events_dropped
+    out.resting_contacts[i] = resting_contacts
+    out.status[i] = status
+    out.steps_accepted[i] = steps_accepted
+    out.steps_rejected[i] = steps_rejected
+    out.t_first[i] = t_first
+    out.t_last[i] = t_last
+    out.v_col_sum[i] = v_col_sum
+    out.v_col_max[i] = v_col_max
+    out.min_gap[i] = min_gap
+    out.steady_duration[i] = steady_duration
+    out.gap_integral[i] = steady_a[0]
+    out.midpoint_integral[i] = steady_a[1]
+    out.surge_cos_1[i] = steady_a[2]
+    out.surge_sin_1[i] = steady_a[3]
+    out.surge_cos_2[i] = steady_b[0]
+    out.surge_sin_2[i] = steady_b[1]
+    out.time_end[i] = t
