@@ -31,6 +31,8 @@ class InputColumn:
     low_open: bool = False
 
     def describe_range(self) -> str:
+        if self.low == -np.inf and self.high == np.inf:
+            return "any finite value"
         left = "(" if self.low_open else "["
         low = "-inf" if self.low == -np.inf else f"{self.low:g}"
         high = "inf" if self.high == np.inf else f"{self.high:g}"
@@ -46,7 +48,7 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
     "wavelength": InputColumn(np.nan, "m", "incident wavelength λ (instead of frequency)", 0.0, low_open=True),
     "amplitude": InputColumn(0.02, "m", "steady wave amplitude a_m (Eq. 6)", 0.0),
     "phase": InputColumn(0.0, "rad", "wave phase φ₀ at x = 0, t = 0 (Eq. 6)"),
-    "t_s": InputColumn(10.0, "s", "end of the transient envelope â = α t^β (Sec. III A)", 0.0),
+    "t_s": InputColumn(2.0, "s", "end of the transient envelope â = α t^β (Sec. III A)", 0.0),
     "beta": InputColumn(2.0, "-", "exponent β of the transient envelope", 0.0),
     "depth": InputColumn(0.83, "m", "water depth h", 0.0, low_open=True),
     "diameter": InputColumn(LAB_DIAMETER, "m", "disk diameter D", 0.0, low_open=True),

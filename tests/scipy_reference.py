@@ -1,0 +1,109 @@
+"""Independent float64 reference of the two-disk model, written from the paper's equations.
+
+Yiew et al. (2017): Eq. 5/14 (slope sliding with drag, mooring and the Eq. 15 forces), Eq. 6
+(wave with the transient envelope of Sec. III A), Eq. 7 (relative velocity), Eqs. 9–10
+(pitch-corrected edges) and Eq. 12 (restitution). It is integrated with scipy's solve_ivp
+(DOP853 by default) and exact terminal events on the gap, restarting after each collision
+as the paper's Sec. III B does. It shares no code with floewarp.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+LAB = dict(
+    frequency=1.0, amplitude=0.02, phase=0.0, t_s=10.0, beta=2.0, depth=0.83, diameter=0.4,
+    mass=1.2, c_m=0.1, c_d=0.005, K=0.32, C=0.5, restitution=1.0, s0=0.02, duration=60.0,
+    M_s=0.0, M_d=0.0, kappa=10.0, t_m=None, water_density=1000.0, gravity=9.81,
+)
+
+
+def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_periods=1 / 32, t_eval=None):
+    """Integrate one case; returns dict(events=[(t, v1, v2)], t=..., y=...) at ``t_eval``.
+
+    ``case`` takes the input columns of floewarp (missing keys get the lab values above).
+    Trajectory samples are only returned up to the first collision (for position checks).
+    """
+    p = {**LAB, **case}
+    if p["t_m"] is None:
+        p["t_m"] = 0.5 * p["t_s"]
+    g, h = p["gravity"], p["depth"]
+    omega = 2 * math.pi * p["frequency"]
+    k = brentq(lambda kk: g * kk * math.tanh(kk * h) - omega**2, 1e-9, 1e4, xtol=1e-15, rtol=1e-15)
+    coth = 1 / math.tanh(k * h)
+    m, D = p["mass"], p["diameter"]
+    W = math.pi * D**2 / 4
+    X0 = np.array([0.0, D + p["s0"]])
+    sign = np.array([-1.0, 1.0])
+
+    def envelope(t):
+        if p["t_s"] <= 0 or t >= p["t_s"]:
+            return p["amplitude"]
+        return p["amplitude"] * (max(t, 0.0) / p["t_s"]) ** p["beta"]
+
+    def rhs(t, y):
+        X, V = y[:2], y[2:]
+        a = envelope(t)
+        arg = k * X - omega * t + p["phase"]
+        slope = a * k * np.cos(arg)
+        vhat = omega * a * np.sin(arg) * coth - V
+        ramp = 1 / (1 + math.exp(-p["kappa"] * (t - p["t_m"])))
+        force = (-m * g * slope + p["water_density"] * p["c_d"] * W * np.abs(vhat) * vhat
+                 - p["K"] * (X - X0) - p["C"] * V + (sign * p["M_s"] + p["M_d"]) * ramp)
+        return np.concatenate([V, force / (m * (1 + p["c_m"]))])
+
+    def gap(t, y):
+        a = envelope(t)
+        slope = a * k * np.cos(k * y[:2] - omega * t + p["phase"])
+        half = D / (2 * np.sqrt(1 + slope**2))
+        return (y[1] - half[1]) - (y[0] + half[0])
+
+    gap.terminal = True
+    gap.direction = -1
+
+    eps = p["restitution"]
+    T_end = p["duration"]
+    breaks = sorted({b for b in (p["t_s"], T_end) if 0 < b <= T_end})
+    max_step = max_step_periods / p["frequency"]
+    t, y = 0.0, np.array([X0[0], X0[1], 0.0, 0.0])
+    events = []
+    samples_t, samples_y = [], []
+    first = True
+    while t < T_end - 1e-12:
+        stop = next(b for b in breaks if b > t + 1e-12)
+        evals = None
+        if t_eval is not None and first:
+            evals = t_eval[(t_eval >= t) & (t_eval <= stop)]
+        sol = solve_ivp(rhs, (t, stop), y, method=method, rtol=rtol, atol=atol, max_step=max_step,
+                        events=gap, t_eval=evals)
+        if evals is not None:
+            if sol.status == 1:
+                keep = sol.t < sol.t_events[0][0]
+                samples_t.append(sol.t[keep])
+                samples_y.append(sol.y[:, keep])
+            else:
+                samples_t.append(sol.t)
+                samples_y.append(sol.y)
+        if sol.status == 1:
+            tc = sol.t_events[0][0]
+            yc = sol.y_events[0][0].copy()
+            v1, v2 = yc[2], yc[3]
+            if v1 > v2:
+                events.append((tc, v1, v2))
+                yc[2] = ((1 - eps) * v1 + (1 + eps) * v2) / 2
+                yc[3] = ((1 + eps) * v1 + (1 - eps) * v2) / 2
+                first = False
+            t, y = tc, yc
+        elif sol.status == 0:
+            t, y = stop, sol.y[:, -1]
+        else:
+            raise RuntimeError(sol.message)
+    out = dict(events=events)
+    if t_eval is not None:
+        out["t"] = np.concatenate(samples_t) if samples_t else np.zeros(0)
+        out["y"] = np.concatenate(samples_y, axis=1) if samples_y else np.zeros((4, 0))
+    return out
