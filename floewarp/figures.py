@@ -1,0 +1,142 @@
+"""Matplotlib figures of the validation, in the style of the paper's Figs. 10–13."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+REGIME_COLOURS = {"I": "#bbbbbb", "II": "#9fd89f", "III": "#c9a8e0"}
+TARGET_AMPLITUDES_MM = (10, 20, 40)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _edges(trajectory, diameter=0.4):
+    """In-plane closest edges X_1r = X1 + D/2 and X_2f = X2 − D/2 [m] (Eq. 2)."""
+    return trajectory["X1"] + diameter / 2, trajectory["X2"] - diameter / 2
+
+
+def _displacement_panel(ax, result, label, colour_1="tab:blue", colour_2="tab:green", style="-", name=None):
+    trajectory = result.trajectories[result.trajectories["case"] == label]
+    x1r, x2f = _edges(trajectory, result.summary.loc[label, "diameter"])
+    ax.plot(trajectory["t"], 1000 * x1r, style, color=colour_1, lw=0.8, label=f"$X_{{1,r}}$ {name or ''}".strip())
+    ax.plot(trajectory["t"], 1000 * x2f, style, color=colour_2, lw=0.8, label=f"$X_{{2,f}}$ {name or ''}".strip())
+    events = result.events[result.events["case"] == label]
+    if len(events):
+        at = np.interp(events["t"], trajectory["t"], 1000 * x1r)
+        ax.plot(events["t"], at, "o", color="red", ms=4, label="collision" if name is None else None)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("x [mm]")
+
+
+def agreement_map(ax, table):
+    """Fig. 12 style: observed regimes as background, model agreement as markers."""
+    for _, row in table.iterrows():
+        ax.scatter(row["wavelength_over_D"], row["a_over_s0"], s=900, marker="s",
+                   color=REGIME_COLOURS[row["paper_regime"]], zorder=1)
+    agree = table["model_regime"] == table["paper_regime"]
+    matches_model = table["regime_ok"]
+    ax.scatter(table.loc[agree, "wavelength_over_D"], table.loc[agree, "a_over_s0"], color="black", zorder=3,
+               label="model regime = observed")
+    ax.scatter(table.loc[~agree & matches_model, "wavelength_over_D"], table.loc[~agree & matches_model, "a_over_s0"],
+               color="red", marker="^", zorder=3, label="differs from observed, as the paper's model does")
+    ax.scatter(table.loc[~matches_model, "wavelength_over_D"], table.loc[~matches_model, "a_over_s0"],
+               color="red", marker="x", s=80, zorder=3, label="differs from the paper's model")
+    for regime, colour in REGIME_COLOURS.items():
+        ax.scatter([], [], s=120, marker="s", color=colour, label=f"observed regime {regime}")
+    ax.set_xscale("log")
+    ax.set_xlabel("λ / D")
+    ax.set_ylabel("a / s₀ (target)")
+    ax.set_yticks([0.5, 1, 2])
+    ax.legend(fontsize=7, loc="upper right")
+
+
+def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> list[Path]:
+    """Write the five validation figures as PNG into ``out``; returns their paths."""
+    plt = _pyplot()
+    paths = []
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    agreement_map(ax, table)
+    ax.set_title("Model regimes against the paper's observations (cf. Fig. 12)")
+    paths.append(_save(fig, out / "fig12_agreement.png"))
+
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for ax, label in zip(axes, fig10.summary.index):
+        row = fig10.summary.loc[label]
+        _displacement_panel(ax, fig10, label)
+        ax.set_title(f"λ/D = 3.9, a/s₀ = 1, c_d = {row['c_d']:g}: f_col = {row['f_col']:.3f} Hz (cf. Fig. 10)", fontsize=9)
+    axes[0].legend(fontsize=7, ncol=3)
+    paths.append(_save(fig, out / "fig10_displacements.png"))
+
+    fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
+    for column, amplitude_mm in enumerate(TARGET_AMPLITUDES_MM):
+        rows = table[np.isclose(table["a_over_s0"], amplitude_mm / 20)]
+        for row_index, (name, low, high, unit, scale) in enumerate(
+            (("f_col", "paper_f_col_min", "paper_f_col_max", "Hz", 1.0),
+             ("v_col_mean", "paper_v_col_min", "paper_v_col_max", "mm/s", 1000.0))):
+            ax = axes[row_index, column]
+            ii = rows[rows["paper_regime"] == "II"]
+            if len(ii):
+                ax.fill_between([ii["frequency"].min() - 0.03, ii["frequency"].max() + 0.03],
+                                scale * ii[low].iloc[0], scale * ii[high].iloc[0], color="gold", alpha=0.3,
+                                label="paper: measured range, regime II")
+            ax.plot(rows["frequency"], scale * rows[name].fillna(0), "o", color="goldenrod", label="floewarp")
+            none = rows["n_collisions"] == 0
+            ax.plot(rows.loc[none, "frequency"], np.zeros(none.sum()), "kx", label="no collision")
+            printed = rows["paper_v_col" if name == "v_col_mean" else "paper_f_col"]
+            ax.plot(rows["frequency"], scale * printed, "^", mfc="none", color="k", label="paper: printed value")
+            ax.set_ylabel(f"{'mean f_col' if name == 'f_col' else 'mean V_col'} [{unit}]")
+            ax.set_title(f"a/s₀ = {amplitude_mm / 20:g}", fontsize=9)
+            ax.set_xlabel("f [Hz]")
+    axes[0, 0].legend(fontsize=7)
+    paths.append(_save(fig, out / "fig11_fcol_vcol.png"))
+
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for ax, (extended_label, basic_label, title) in zip(axes, (
+            ("fig13a_extended", "fig13a_basic", "λ/D = 2.0, a/s₀ = 0.5, M_d = 0.005 N, M_s = 0.002 N"),
+            ("fig13b_extended", "fig13b_basic_cd1", "λ/D = 1.7, a/s₀ = 1, M_d = 0.085 N, M_s = 0.03 N; basic model c_d = 1"))):
+        _displacement_panel(ax, extended, basic_label, "0.6", "0.75", "-", name="basic")
+        _displacement_panel(ax, extended, extended_label, "tab:blue", "tab:green", "-", name="extended")
+        row = extended.summary.loc[extended_label]
+        ax.set_title(f"{title}: separation {1000 * row['separation_mean']:.0f} mm (cf. Fig. 13)", fontsize=9)
+        ax.legend(fontsize=7, ncol=3)
+    paths.append(_save(fig, out / "fig13_extended.png"))
+
+    fig, axes = plt.subplots(3, 3, figsize=(12, 8), sharex="col")
+    for column, (axis, label) in enumerate((("t_s", "t_s [s]"), ("beta", "β"), ("phase", "φ₀ [rad]"))):
+        rows = sensitivity[sensitivity["axis"] == axis].sort_values("value")
+        axes[0, column].plot(rows["value"], rows["regime_match_fraction"], "o-")
+        axes[0, column].set_ylim(0, 1.05)
+        axes[0, column].set_ylabel("regimes as paper's model")
+        axes[1, column].plot(rows["value"], rows["fig10_f_col"], "o-")
+        axes[1, column].axhspan(0.143 * 0.99, 0.143 * 1.01, color="gold", alpha=0.4)
+        axes[1, column].set_ylabel("Fig. 10 f_col [Hz]")
+        axes[2, column].plot(rows["value"], 1000 * rows["fig13a_separation"], "o-", label="Fig. 13a")
+        axes[2, column].plot(rows["value"], 1000 * rows["fig13b_separation"], "s-", label="Fig. 13b")
+        for target in (34, 210):
+            axes[2, column].axhspan(target * 0.85, target * 1.15, color="gold", alpha=0.3)
+        axes[2, column].set_yscale("log")
+        axes[2, column].set_ylabel("separation [mm]")
+        axes[2, column].set_xlabel(label)
+    axes[2, 0].legend(fontsize=7)
+    fig.suptitle("Sensitivity of the reported results to the envelope (one input at a time; bands: paper)")
+    paths.append(_save(fig, out / "sensitivity_envelope.png"))
+    return paths
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path

@@ -1,0 +1,173 @@
+"""Validation against the paper: the 22 conditions, Figs. 10–13, and a sensitivity study.
+
+``run_validation`` writes a table of the paper's reported regimes and numbers beside the
+model's (CSV and Parquet) and the figures, and returns the tables. Tolerances are the
+model–data differences the paper itself reports for its basic model (Sec. IV B).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .cases import INPUT_COLUMNS
+from .engine import simulate
+from .paper import extended_cases, paper_cases
+
+#: f_col tolerance: the paper's largest stated model–data difference in f_col is 9.8 % (Sec. IV B).
+F_COL_TOLERANCE = 0.10
+#: V_col tolerance: the paper's mean model–data difference in V_col reaches 23.2 % (a/s0 = 2).
+V_COL_TOLERANCE = 0.25
+#: Extended model (Sec. V, Fig. 13): steady separations within 15 %.
+SEPARATION_TOLERANCE = 0.15
+#: Fig. 10: the model with c_d = 0.005 is within 1 % of the measured 0.143 Hz.
+FIG10_F_COL = {0.005: 0.143, 0.05: 0.125}
+FIG10_TOLERANCE = 0.01
+#: Fig. 10 test: λ/D = 3.9 (f = 1 Hz), a/s0 = 1 (a_m = 0.86 × 20 mm).
+FIG10_CASE = dict(frequency=1.0, amplitude=0.86 * 0.020)
+
+
+def _within(value, low, high, tolerance):
+    return (value >= low * (1 - tolerance)) & (value <= high * (1 + tolerance))
+
+
+def compare_with_paper(summary: pd.DataFrame) -> pd.DataFrame:
+    """Paper against model for the 22 conditions: one row per condition.
+
+    Columns: frequency [Hz], wavelength_over_D, a_over_s0 (target), paper_regime (observed),
+    paper_model_regime, model_regime, regime_ok (model regime equals the paper's basic model),
+    f_col [Hz] and paper_f_col_min/max, f_col_ok, v_col_mean [m/s] and paper_v_col_min/max,
+    v_col_ok (regime II conditions only, within the stated ranges widened by the paper's own
+    model error), and agreement (Fig. 12 class: model regime against the observed regime).
+    """
+    table = pd.DataFrame(index=summary.index)
+    table["frequency"] = summary["frequency"]
+    table["wavelength_over_D"] = summary["wavelength_over_D"]
+    table["a_over_s0"] = summary["paper_a_over_s0"]
+    table["paper_regime"] = summary["paper_regime"]
+    table["paper_model_regime"] = summary["paper_model_regime"]
+    table["model_regime"] = summary["regime"]
+    table["n_collisions"] = summary["n_collisions"]
+    table["regime_ok"] = summary["regime"] == summary["paper_model_regime"]
+    regime_ii = summary["paper_regime"] == "II"
+    for name, value, low, high, tolerance in (
+        ("f_col", summary["f_col"], summary["paper_f_col_min"], summary["paper_f_col_max"], F_COL_TOLERANCE),
+        ("v_col", summary["v_col_mean"], summary["paper_v_col_min"], summary["paper_v_col_max"], V_COL_TOLERANCE),
+    ):
+        table[name if name == "f_col" else "v_col_mean"] = value
+        table[f"paper_{name}_min"] = low
+        table[f"paper_{name}_max"] = high
+        table[f"{name}_ok"] = np.where(regime_ii, _within(value, low, high, tolerance), np.nan)
+    table["paper_f_col"] = summary["paper_f_col"]
+    table["paper_v_col"] = summary["paper_v_col"]
+    table["agreement"] = np.where(summary["regime"] == summary["paper_regime"], "regime agrees", "regime differs")
+    return table
+
+
+def compare_extended(summary: pd.DataFrame) -> pd.DataFrame:
+    """Sec. V checks: separation within 15 %, midpoint, and regime against the paper's extended model."""
+    table = summary[["frequency", "a_over_s0", "M_d", "M_s", "c_d", "paper_regime", "paper_extended_regime",
+                     "regime", "n_collisions", "separation_mean", "paper_separation", "midpoint_drift",
+                     "paper_midpoint"]].copy()
+    table["separation_ok"] = np.where(
+        np.isfinite(table["paper_separation"]),
+        np.abs(table["separation_mean"] / table["paper_separation"] - 1) <= SEPARATION_TOLERANCE, np.nan)
+    table["regime_ok"] = table["regime"] == table["paper_extended_regime"]
+    return table
+
+
+def sensitivity_cases(quick: bool = False) -> pd.DataFrame:
+    """Paper conditions, the Fig. 10 case and the Fig. 13 extended cases, repeated over one-at-a-time
+    changes of the envelope from its defaults: t_s in 1–20 s, β in 1–3, φ₀ in [0, 2π)."""
+    base = pd.concat([paper_cases(), extended_cases().loc[["fig13a_extended", "fig13b_extended"]],
+                      pd.DataFrame([FIG10_CASE], index=["fig10"])])
+    for name in ("c_d", "M_d", "M_s", "t_s", "beta", "phase"):
+        default = INPUT_COLUMNS[name].default
+        base[name] = base[name].fillna(default) if name in base else default
+    axes = {
+        "t_s": np.array([1, 1.5, 2, 2.5, 3, 4, 5, 7, 10, 15, 20.0]),
+        "beta": np.linspace(1, 3, 9),
+        "phase": np.linspace(0, 2 * np.pi, 17)[:-1],
+    }
+    if quick:
+        axes = {name: values[:: 3] for name, values in axes.items()}
+    frames = []
+    for name, values in axes.items():
+        for value in values:
+            frame = base.copy()
+            frame[name] = value
+            frame["paper_sensitivity_axis"] = name
+            frame["paper_sensitivity_value"] = value
+            frame["paper_condition"] = frame.index
+            frame.index = [f"{label}|{name}={value:.4g}" for label in base.index]
+            frames.append(frame)
+    return pd.concat(frames)
+
+
+def sensitivity_summary(summary: pd.DataFrame) -> pd.DataFrame:
+    """Per (axis, value): fraction of the 22 regimes matching the paper's basic model, the Fig. 10
+    f_col [Hz], and the Fig. 13 steady separations [m]."""
+    rows = []
+    for (axis, value), group in summary.groupby(["paper_sensitivity_axis", "paper_sensitivity_value"]):
+        conditions = group[group["paper_model_regime"].notna()]
+        by_label = group.set_index("paper_condition")
+        rows.append({
+            "axis": axis, "value": value,
+            "regime_match_fraction": float((conditions["regime"] == conditions["paper_model_regime"]).mean()),
+            "fig10_f_col": by_label.loc["fig10", "f_col"],
+            "fig13a_separation": by_label.loc["fig13a_extended", "separation_mean"],
+            "fig13b_separation": by_label.loc["fig13b_extended", "separation_mean"],
+            "fig13b_midpoint": by_label.loc["fig13b_extended", "midpoint_drift"],
+        })
+    return pd.DataFrame(rows)
+
+
+def run_validation(out_dir="floewarp-output/validate", device="cpu", quick=False, progress=print) -> dict:
+    """Run the paper validation and write tables and figures to ``out_dir``.
+
+    Returns dict(conditions=..., extended=..., fig10=..., sensitivity=..., files=[paths]).
+    ``quick`` thins the sensitivity sweep. ``progress`` receives one line per stage.
+    """
+    from . import figures
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+
+    progress(f"[1/4] the 22 conditions of Table I on {device}")
+    conditions = simulate(paper_cases(), device=device)
+    table = compare_with_paper(conditions.summary)
+
+    progress("[2/4] Fig. 10 (c_d = 0.005, 0.05) and the extended model of Sec. V")
+    fig10_cases = pd.DataFrame([{**FIG10_CASE, "c_d": c_d} for c_d in FIG10_F_COL], index=["fig10_cd0.005", "fig10_cd0.05"])
+    fig10 = simulate(fig10_cases, device=device, trajectories=True)
+    fig10_table = fig10.summary[["c_d", "n_collisions", "f_col", "v_col_mean", "regime"]].copy()
+    fig10_table["paper_f_col"] = list(FIG10_F_COL.values())
+    fig10_table["f_col_ok"] = np.abs(fig10_table["f_col"] / fig10_table["paper_f_col"] - 1) <= FIG10_TOLERANCE
+    extended_input = extended_cases()
+    # Fig. 13(a)'s grey curve: the basic model of the same test (its catalogue drag).
+    basic_twin = extended_input.loc[["fig13a_extended"]].assign(M_d=0.0, M_s=0.0, c_d=conditions.summary.loc["a10_f1.4", "c_d"])
+    basic_twin.index = ["fig13a_basic"]
+    extended = simulate(pd.concat([extended_input, basic_twin]), device=device, trajectories=True)
+    extended_table = compare_extended(extended.summary.loc[extended_input.index])
+
+    progress("[3/4] sensitivity to the envelope: t_s, beta, phase")
+    sensitivity = simulate(sensitivity_cases(quick), device=device)
+    sensitivity_table = sensitivity_summary(sensitivity.summary)
+
+    progress("[4/4] tables and figures")
+    files = []
+    for name, frame in (("validation_conditions", table), ("validation_fig10", fig10_table),
+                        ("validation_extended", extended_table), ("validation_sensitivity", sensitivity_table),
+                        ("summary_conditions", conditions.summary), ("events_conditions", conditions.events)):
+        for suffix, write in ((".csv", frame.to_csv), (".parquet", frame.to_parquet)):
+            path = out / f"{name}{suffix}"
+            write(path)
+            files.append(path)
+    files += figures.write_validation_figures(out, table, fig10, extended, sensitivity_table)
+    progress(f"done in {time.perf_counter() - started:.1f} s")
+    return dict(conditions=table, extended=extended_table, fig10=fig10_table, sensitivity=sensitivity_table,
+                files=files)
