@@ -65,6 +65,8 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
     "M_d": InputColumn(0.0, "N", "maximum drift force (Eq. 15)"),
     "kappa": InputColumn(10.0, "1/s", "sigmoid steepness κ (Eq. 15)", 0.0, low_open=True),
     "t_m": InputColumn(np.nan, "s", "sigmoid inflection time t_m (Eq. 15); default t_s / 2"),
+    "initial_velocity_1": InputColumn(0.0, "m/s", "disk 1 velocity at t = 0 (Eq. 8: 0)"),
+    "initial_velocity_2": InputColumn(0.0, "m/s", "disk 2 velocity at t = 0 (Eq. 8: 0)"),
     "water_density": InputColumn(1000.0, "kg/m^3", "water density ρ", 0.0, low_open=True),
     "gravity": InputColumn(9.81, "m/s^2", "gravitational acceleration g", 0.0, low_open=True),
 }

@@ -226,6 +226,8 @@ def simulate(
         "steady_start": steady_start,
         "max_step": max_step_periods * period,
         "initial_step": 0.01 * max_step_periods * period,
+        "initial_velocity_1": complete["initial_velocity_1"].to_numpy(),
+        "initial_velocity_2": complete["initial_velocity_2"].to_numpy(),
     }
     raw = _launch(packed, device, METHODS[method], rtol, atol, dt, max_steps, event_capacity,
                   resting_speed, sample_interval, slots, sample_count, len(slot_of))
@@ -265,7 +267,39 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
         else:
             setattr(out, name, wp.zeros(case_count, dtype=var.type.dtype, device=device))
     wp.launch(two_disk.integrate_two_disk, dim=case_count, inputs=[cases, settings, out], device=device)
-    return {name: getattr(out, name).numpy() for name in two_disk.TwoDiskOutputs.vars}
+    raw = {name: getattr(out, name).numpy() for name in two_disk.TwoDiskOutputs.vars}
+    raw["_s0"] = packed["rest_position_2"] - packed["rest_position_1"] - packed["diameter"]
+    return raw
+
+
+def _surge_fit(raw, omega, steady_start, in_window):
+    """Surge amplitude [m] and phase [rad] of each disk over the steady window.
+
+    Least-squares fit of d_j(t) = X_j − X_j(0) ≈ c0 + c1 τ + A cos ωt + B sin ωt over the window
+    (whole periods, τ from its centre), from the integrals the kernel accumulates; the linear
+    term keeps slow drift from leaking into the surge, as an FFT peak (Sec. II B) would let it.
+    X_j − X_j(0) ≈ a cos(ωt − φ) gives a = hypot(A, B), φ = atan2(B, A).
+    Returns {j: (amplitude, phase)}, NaN where the window is empty.
+    """
+    length = np.where(in_window, raw["steady_duration"], 1.0)
+    theta0 = omega * steady_start
+    n = len(length)
+    gram = np.zeros((n, 4, 4))
+    gram[:, 0, 0] = length
+    gram[:, 1, 1] = length**3 / 12.0
+    gram[:, 1, 2] = gram[:, 2, 1] = length * np.sin(theta0) / omega
+    gram[:, 1, 3] = gram[:, 3, 1] = -length * np.cos(theta0) / omega
+    gram[:, 2, 2] = gram[:, 3, 3] = length / 2.0
+    gap_minus_s0 = raw["gap_integral"] - raw["_s0"] * raw["steady_duration"]
+    means = {1: raw["midpoint_integral"] - 0.5 * gap_minus_s0, 2: raw["midpoint_integral"] + 0.5 * gap_minus_s0}
+    surge = {}
+    for j in (1, 2):
+        moments = np.stack([means[j], raw[f"surge_trend_{j}"], raw[f"surge_cos_{j}"], raw[f"surge_sin_{j}"]], axis=1)
+        coefficients = np.linalg.solve(gram, moments[..., None])[..., 0]
+        a, b = coefficients[:, 2], coefficients[:, 3]
+        surge[j] = (np.where(in_window, np.hypot(a, b), np.nan),
+                    np.where(in_window, np.mod(np.arctan2(b, a), 2 * np.pi), np.nan))
+    return surge
 
 
 def _status_words(bits):
@@ -292,11 +326,7 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
         in_window = window > 0
         tanh_kh = np.tanh(waves["wavenumber"] * complete["depth"].to_numpy())
         amplitude = complete["amplitude"].to_numpy()
-        surge = {}
-        for j in (1, 2):
-            c, s = raw[f"surge_cos_{j}"], raw[f"surge_sin_{j}"]
-            a = np.where(in_window, 2.0 * np.hypot(c, s) / window, np.nan)
-            surge[j] = (a, np.where(in_window, np.mod(np.arctan2(s, c), 2 * np.pi), np.nan))
+        surge = _surge_fit(raw, waves["omega"], steady_start, in_window)
         mean_surge = 0.5 * (surge[1][0] + surge[2][0])
         relative = mean_surge * np.abs(np.exp(1j * surge[1][1]) - np.exp(1j * surge[2][1]))
         values = {
@@ -339,7 +369,7 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
     v1 = raw["event_velocity_1"][rows, k]
     v2 = raw["event_velocity_2"][rows, k]
     events = pd.DataFrame({
-        "case": np.asarray(labels)[rows],
+        "case": labels.take(rows),
         "k": k.astype(np.int64),
         "t": raw["event_time"][rows, k],
         "v1": v1,

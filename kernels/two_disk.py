@@ -43,7 +43,8 @@ class TwoDiskCase:
     steady_start [s], the start of the steady window (an integer number of wave periods
     ending at ``duration``) over which separation, drift and surge are averaged; max_step and
     initial_step [s] of the adaptive integrator (fractions of this case's wave period, so a
-    case integrates the same way whatever else is in the batch).
+    case integrates the same way whatever else is in the batch); initial velocities [m/s]
+    (zero in the paper, Eq. 8).
     """
 
     forcing: DiskForcing
@@ -55,6 +56,8 @@ class TwoDiskCase:
     steady_start: wp.float64
     max_step: wp.float64
     initial_step: wp.float64
+    initial_velocity_1: wp.float64
+    initial_velocity_2: wp.float64
 
 
 @wp.struct
@@ -88,6 +91,8 @@ class TwoDiskCases:
     steady_start: wp.array(dtype=wp.float64)
     max_step: wp.array(dtype=wp.float64)
     initial_step: wp.array(dtype=wp.float64)
+    initial_velocity_1: wp.array(dtype=wp.float64)
+    initial_velocity_2: wp.array(dtype=wp.float64)
 
 
 @wp.struct
@@ -121,7 +126,8 @@ class TwoDiskOutputs:
     Gap: min_gap [m], the smallest pitch-corrected gap (Eq. 9) seen, including at contact.
     Steady window (t ≥ steady_start) integrals over time: steady_duration [s],
     gap_integral [m s] of the in-plane gap X2 − X1 − D (Eq. 2), midpoint_integral [m s] of the
-    midpoint displacement, surge_cos_j / surge_sin_j [m s] of (X_j − X_j(0)) cos ωt / sin ωt.
+    midpoint displacement, surge_cos_j / surge_sin_j [m s] of (X_j − X_j(0)) cos ωt / sin ωt,
+    surge_trend_j [m s²] of (X_j − X_j(0)) τ, τ the time from the window centre.
     time_end [s]: where the integration stopped.
     Event log, shape (case_count, event_capacity): event_time [s], event_velocity_1 and
     event_velocity_2 [m/s] going into the collision.
@@ -147,6 +153,8 @@ class TwoDiskOutputs:
     surge_sin_1: wp.array(dtype=wp.float64)
     surge_cos_2: wp.array(dtype=wp.float64)
     surge_sin_2: wp.array(dtype=wp.float64)
+    surge_trend_1: wp.array(dtype=wp.float64)
+    surge_trend_2: wp.array(dtype=wp.float64)
     time_end: wp.array(dtype=wp.float64)
     event_time: wp.array2d(dtype=wp.float64)
     event_velocity_1: wp.array2d(dtype=wp.float64)
@@ -186,6 +194,8 @@ def load_case(cases: TwoDiskCases, i: int):
     case.steady_start = cases.steady_start[i]
     case.max_step = cases.max_step[i]
     case.initial_step = cases.initial_step[i]
+    case.initial_velocity_1 = cases.initial_velocity_1[i]
+    case.initial_velocity_2 = cases.initial_velocity_2[i]
     return case
 
 
@@ -236,16 +246,19 @@ def next_stop(case: TwoDiskCase, t: wp.float64):
 
 @wp.func
 def steady_integrand(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
-    """(in-plane gap [m], midpoint displacement [m], (X1−X1(0))cos ωt, (X1−X1(0))sin ωt,
-    (X2−X2(0))cos ωt, (X2−X2(0))sin ωt [m]) at one instant, integrated over the steady window."""
+    """Integrands over the steady window at one instant, with d_j = X_j − X_j(0) and
+    τ = t − (window centre): (in-plane gap X2 − X1 − D [m], midpoint displacement [m],
+    d1 cos ωt, d1 sin ωt [m]) and (d2 cos ωt, d2 sin ωt [m], d1 τ, d2 τ [m s]). They give the
+    least-squares fit d_j ≈ c0 + c1 τ + A cos ωt + B sin ωt, i.e. surge free of slow drift."""
     displacement_1 = y[0] - case.rest_position_1
     displacement_2 = y[1] - case.rest_position_2
     c = wp.cos(case.forcing.omega * t)
     s = wp.sin(case.forcing.omega * t)
     gap = y[1] - y[0] - case.diameter
     midpoint = f64(0.5) * (displacement_1 + displacement_2)
-    return wp.vec4d(gap, midpoint, displacement_1 * c, displacement_1 * s), wp.vec2d(
-        displacement_2 * c, displacement_2 * s
+    tau = t - f64(0.5) * (case.steady_start + case.duration)
+    return wp.vec4d(gap, midpoint, displacement_1 * c, displacement_1 * s), wp.vec4d(
+        displacement_2 * c, displacement_2 * s, displacement_1 * tau, displacement_2 * tau
     )
 
 
@@ -256,7 +269,7 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
     case = load_case(cases, i)
 
     t = f64(0.0)
-    y = wp.vec4d(case.rest_position_1, case.rest_position_2, f64(0.0), f64(0.0))
+    y = wp.vec4d(case.rest_position_1, case.rest_position_2, case.initial_velocity_1, case.initial_velocity_2)
     dydt = two_disk_rhs(case, t, y)
     h = case.initial_step
     if settings.method == METHOD_RK4:
@@ -276,7 +289,7 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
     min_gap = contact_gap(case, t, y)
     steady_duration = f64(0.0)
     steady_a = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
-    steady_b = wp.vec2d(f64(0.0), f64(0.0))
+    steady_b = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
 
     slot = out.trajectory_slot[i]
     sample_count = out.trajectory.shape[1]
@@ -430,4 +443,6 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
     out.surge_sin_1[i] = steady_a[3]
     out.surge_cos_2[i] = steady_b[0]
     out.surge_sin_2[i] = steady_b[1]
+    out.surge_trend_1[i] = steady_b[2]
+    out.surge_trend_2[i] = steady_b[3]
     out.time_end[i] = t

@@ -73,21 +73,19 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     events = []
     samples_t, samples_y = [], []
     first = True
+    last_sample = -np.inf
     while t < T_end - 1e-12:
         stop = next(b for b in breaks if b > t + 1e-12)
-        evals = None
-        if t_eval is not None and first:
-            evals = t_eval[(t_eval >= t) & (t_eval <= stop)]
+        sample = t_eval is not None and first
         sol = solve_ivp(rhs, (t, stop), y, method=method, rtol=rtol, atol=atol, max_step=max_step,
-                        events=gap, t_eval=evals)
-        if evals is not None:
-            if sol.status == 1:
-                keep = sol.t < sol.t_events[0][0]
-                samples_t.append(sol.t[keep])
-                samples_y.append(sol.y[:, keep])
-            else:
-                samples_t.append(sol.t)
-                samples_y.append(sol.y)
+                        events=gap, dense_output=sample)
+        if sample:
+            end = sol.t_events[0][0] if sol.status == 1 else stop
+            times = t_eval[(t_eval > last_sample) & ((t_eval < end) if sol.status == 1 else (t_eval <= end))]
+            if len(times):
+                samples_t.append(times)
+                samples_y.append(sol.sol(times).reshape(4, -1))
+                last_sample = times[-1]
         if sol.status == 1:
             tc = sol.t_events[0][0]
             yc = sol.y_events[0][0].copy()
