@@ -128,9 +128,10 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
         below = values <= column.low if column.low_open else values < column.low
         bad = below | (values > column.high)
         if bad.any():
+            hint = "; s0 <= 0 would start the disks overlapping" if name == "s0" else ""
             raise ValueError(
                 f"column '{name}' out of range in {_bad_rows(cases, bad)} "
-                f"(values {values[bad][:5].tolist()}); allowed range {column.describe_range()} {column.unit}"
+                f"(values {values[bad][:5].tolist()}); allowed range {column.describe_range()} {column.unit}{hint}"
             )
     if "t_m" not in cases.columns:
         out["t_m"] = default_t_m(out["t_s"].to_numpy())

@@ -1,0 +1,75 @@
+"""The public contract: grid(), tables, trajectories, files and the command line."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import floewarp
+from floewarp.cli import main
+
+
+def test_grid_is_the_cartesian_product_in_dimensionless_axes():
+    """grid(a_over_s0, wavelength_over_D, fixed...) spans every combination, last axis fastest."""
+    cases = floewarp.grid(a_over_s0=[0.5, 1, 2], wavelength_over_D=[2.0, 4.0], c_d=0.01)
+    assert len(cases) == 6
+    np.testing.assert_allclose(cases["amplitude"], np.repeat([0.01, 0.02, 0.04], 2))
+    np.testing.assert_allclose(cases["wavelength"], np.tile([0.8, 1.6], 3))
+    summary = floewarp.simulate(cases, max_step_periods=0.25).summary
+    np.testing.assert_allclose(summary["wavelength_over_D"], np.tile([2.0, 4.0], 3))
+    np.testing.assert_allclose(summary["a_over_s0"], np.repeat([0.5, 1, 2], 2))
+    with pytest.raises(ValueError, match="unknown column 'speed'"):
+        floewarp.grid(speed=[1, 2])
+
+
+def test_summary_and_event_columns():
+    """Every documented output column is present; events carry the case label and V_col = ½|v1 − v2|."""
+    result = floewarp.simulate(pd.DataFrame({"amplitude": [0.02]}, index=["fig10"]))
+    for column in floewarp.SUMMARY_OUTPUT_COLUMNS:
+        assert column in result.summary.columns
+    for column in floewarp.INPUT_COLUMNS:
+        if column != "wavelength":
+            assert column in result.summary.columns
+    assert list(result.events.columns) == list(floewarp.EVENT_COLUMNS)
+    assert (result.events["case"] == "fig10").all()
+    np.testing.assert_allclose(result.events["v_col"], 0.5 * np.abs(result.events["v1"] - result.events["v2"]))
+    assert list(result.events["k"]) == list(range(len(result.events)))
+    assert result.summary["regime"].iloc[0] == floewarp.regime_of(result.summary["n_collisions"])[0]
+
+
+def test_trajectories_sampled_at_the_tracking_rate():
+    """Selected cases get X1, X2, V1, V2 sampled at 200 Hz from t = 0 to the end of the record."""
+    cases = pd.DataFrame({"amplitude": [0.02, 0.01], "duration": [10.0, 10.0]}, index=["x", "y"])
+    result = floewarp.simulate(cases, trajectories=["y"], sample_rate=200.0)
+    trajectory = result.trajectories
+    assert set(trajectory["case"]) == {"y"}
+    assert len(trajectory) == 2001
+    np.testing.assert_allclose(np.diff(trajectory["t"]), 0.005)
+    np.testing.assert_allclose(trajectory.iloc[0][["X1", "X2", "V1", "V2"]].to_numpy(dtype=float), [0, 0.42, 0, 0])
+
+
+def test_results_write_parquet_and_csv(tmp_path):
+    """to_files writes summary and events as Parquet and CSV that read back equal."""
+    result = floewarp.simulate(pd.DataFrame({"amplitude": [0.02]}))
+    paths = result.to_files(tmp_path)
+    assert {p.name for p in paths} == {"summary.parquet", "summary.csv", "events.parquet", "events.csv"}
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "events.parquet"), result.events)
+
+
+def test_cli_simulate_and_bad_input(tmp_path, capsys):
+    """`floewarp simulate CASES.csv` writes the tables; bad input exits 2 with the message."""
+    path = tmp_path / "cases.csv"
+    pd.DataFrame({"frequency": [1.0, 1.2], "amplitude": [0.02, 0.01]}, index=["p", "q"]).to_csv(path)
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out")]) == 0
+    assert (tmp_path / "out" / "summary.parquet").exists()
+    pd.DataFrame({"frequency": [1.0], "K": [-1.0]}).to_csv(path)
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out")]) == 2
+    assert "'K' out of range" in capsys.readouterr().err
+
+
+def test_cli_validate_quick(tmp_path):
+    """`floewarp validate --quick` writes the comparison tables and the five figures."""
+    assert main(["validate", "--quick", "--out", str(tmp_path)]) == 0
+    table = pd.read_parquet(tmp_path / "validation_conditions.parquet")
+    assert len(table) == 22 and table["regime_ok"].all()
+    for name in ("fig12_agreement", "fig10_displacements", "fig11_fcol_vcol", "fig13_extended", "sensitivity_envelope"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
