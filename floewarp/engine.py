@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import math
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -78,12 +81,15 @@ class SimulationResult:
     trajectories: one row per sample of the selected cases: case, t [s], X1, X2 [m],
     V1, V2 [m/s]; empty unless requested.
     settings: the integrator options used.
+    timings: wall-clock seconds of the stages: "prepare" (checks and packing), "kernel" (the
+    launch, synchronised), "tables" (copy back and pandas).
     """
 
     summary: pd.DataFrame
     events: pd.DataFrame
     trajectories: pd.DataFrame
     settings: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
 
     def to_files(self, directory, formats=("parquet", "csv")) -> list[Path]:
         """Write summary, events and (if any) trajectories to ``directory``; returns the paths."""
@@ -136,6 +142,7 @@ def simulate(
     steady_window: float = 30.0,
     trajectories=None,
     sample_rate: float = 200.0,
+    threads: int | None = None,
 ) -> SimulationResult:
     """Integrate every two-disk experiment of ``cases`` in parallel on ``device``.
 
@@ -152,10 +159,12 @@ def simulate(
     resting_speed: contacts slower than this [m/s] are resting, not collisions.
     steady_window: length [s] of the steady window at the end of the record (whole periods).
     trajectories: None, True (every case) or a list of case labels to sample at ``sample_rate`` [Hz].
+    threads: CPU threads to shard the cases over (default: every core); ignored on CUDA.
 
     Float64 throughout: a 60 s record spans ~600 rad of wave phase and the accuracy contract
     (0.1 mm, 2 ms against a float64 reference) sits below float32 round-off of the time loop.
     """
+    started = time.perf_counter()
     complete = validate_cases(cases)
     if method not in METHODS:
         raise ValueError(f"option 'method' = {method!r} unknown; allowed {sorted(METHODS)}")
@@ -178,6 +187,10 @@ def simulate(
         if steps_needed > max_steps:
             raise ValueError(f"option 'dt' = {dt!r} needs {steps_needed:.3g} steps, more than max_steps = {max_steps}")
     device = resolve_device(device)
+    if threads is None:
+        threads = os.cpu_count() or 1
+    if not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"option 'threads' = {threads!r} must be a positive integer")
 
     labels = list(complete.index)
     case_count = len(labels)
@@ -229,24 +242,31 @@ def simulate(
         "initial_velocity_1": complete["initial_velocity_1"].to_numpy(),
         "initial_velocity_2": complete["initial_velocity_2"].to_numpy(),
     }
+    timings = {}
     raw = _launch(packed, device, METHODS[method], rtol, atol, dt, max_steps, event_capacity,
-                  resting_speed, sample_interval, slots, sample_count, len(slot_of))
+                  resting_speed, sample_interval, slots, sample_count, len(slot_of), timings, started, threads)
+    tables_started = time.perf_counter()
     settings = dict(method=method, rtol=rtol, atol=atol, dt=dt if method == "rk4" else None,
                     max_step_periods=max_step_periods, max_steps=max_steps, event_capacity=event_capacity,
                     resting_speed=resting_speed, steady_window=steady_window, device=str(device),
                     sample_rate=sample_rate if slot_of else None)
-    return _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_interval, settings)
+    result = _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_interval, settings)
+    timings["tables"] += time.perf_counter() - tables_started
+    result.timings = timings
+    return result
 
 
 def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
-            sample_interval, slots, sample_count, trajectory_count):
+            sample_interval, slots, sample_count, trajectory_count, timings, started, threads):
+    """Pack, launch and copy back; on the CPU, contiguous shards run concurrently in ``threads``
+    threads (a Warp CPU launch runs on one core and releases the GIL). Cases are independent, so
+    the shards give the same bits as one launch."""
     from floewarp.kernels import two_disk
 
     wp = warp()
     case_count = len(slots)
-    cases = two_disk.TwoDiskCases()
-    for name in two_disk.TwoDiskCases.vars:
-        setattr(cases, name, wp.array(np.ascontiguousarray(packed[name], dtype=np.float64), dtype=wp.float64, device=device))
+    shard_count = max(1, min(threads, case_count // 16)) if device.is_cpu else 1
+    bounds = [int(b) for b in np.linspace(0, case_count, shard_count + 1)]
     settings = two_disk.IntegratorSettings()
     settings.method = method
     settings.rtol = rtol
@@ -256,19 +276,53 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
     settings.event_capacity = int(event_capacity)
     settings.resting_speed = resting_speed
     settings.sample_interval = sample_interval
-    out = two_disk.TwoDiskOutputs()
-    for name, var in two_disk.TwoDiskOutputs.vars.items():
-        if name in ("event_time", "event_velocity_1", "event_velocity_2"):
-            setattr(out, name, wp.zeros((case_count, max(event_capacity, 1)), dtype=wp.float64, device=device))
-        elif name == "trajectory_slot":
-            out.trajectory_slot = wp.array(slots, dtype=wp.int32, device=device)
-        elif name == "trajectory":
-            out.trajectory = wp.zeros((max(trajectory_count, 1), sample_count), dtype=wp.vec4d, device=device)
-        else:
-            setattr(out, name, wp.zeros(case_count, dtype=var.type.dtype, device=device))
-    wp.launch(two_disk.integrate_two_disk, dim=case_count, inputs=[cases, settings, out], device=device)
-    raw = {name: getattr(out, name).numpy() for name in two_disk.TwoDiskOutputs.vars}
+
+    shards = []
+    for start, stop in zip(bounds[:-1], bounds[1:]):
+        count = stop - start
+        cases = two_disk.TwoDiskCases()
+        for name in two_disk.TwoDiskCases.vars:
+            values = np.ascontiguousarray(packed[name][start:stop], dtype=np.float64)
+            setattr(cases, name, wp.array(values, dtype=wp.float64, device=device))
+        shard_slots = slots[start:stop].copy()
+        selected = shard_slots >= 0
+        if selected.any():
+            shard_slots[selected] -= shard_slots[selected].min()
+        out = two_disk.TwoDiskOutputs()
+        for name, var in two_disk.TwoDiskOutputs.vars.items():
+            if name in ("event_time", "event_velocity_1", "event_velocity_2"):
+                setattr(out, name, wp.zeros((count, max(event_capacity, 1)), dtype=wp.float64, device=device))
+            elif name == "trajectory_slot":
+                out.trajectory_slot = wp.array(shard_slots, dtype=wp.int32, device=device)
+            elif name == "trajectory":
+                out.trajectory = wp.zeros((max(int(selected.sum()), 1), sample_count), dtype=wp.vec4d, device=device)
+            else:
+                setattr(out, name, wp.zeros(count, dtype=var.type.dtype, device=device))
+        shards.append((count, cases, out, int(selected.sum())))
+
+    def run(shard):
+        count, cases, out, _ = shard
+        wp.launch(two_disk.integrate_two_disk, dim=count, inputs=[cases, settings, out], device=device)
+
+    wp.synchronize_device(device)
+    launched = time.perf_counter()
+    timings["prepare"] = launched - started
+    if len(shards) == 1:
+        run(shards[0])
+    else:
+        with ThreadPoolExecutor(len(shards)) as pool:
+            list(pool.map(run, shards))
+    wp.synchronize_device(device)
+    finished = time.perf_counter()
+    timings["kernel"] = finished - launched
+    raw = {}
+    for name in two_disk.TwoDiskOutputs.vars:
+        parts = [getattr(out, name).numpy() for _, _, out, selected in shards if name != "trajectory" or selected]
+        raw[name] = np.concatenate(parts) if parts else shards[0][2].trajectory.numpy()
+    raw["trajectory_slot"] = slots
     raw["_s0"] = packed["rest_position_2"] - packed["rest_position_1"] - packed["diameter"]
+    timings["tables"] = time.perf_counter() - finished
+    timings["threads"] = len(shards)
     return raw
 
 

@@ -75,3 +75,16 @@ def test_rerun_is_bit_identical(random_cases):
     pd.testing.assert_frame_equal(first.summary, second.summary, check_exact=True)
     pd.testing.assert_frame_equal(first.events, second.events, check_exact=True)
     pd.testing.assert_frame_equal(first.trajectories, second.trajectories, check_exact=True)
+
+
+def test_cpu_thread_shards_give_the_same_bits(random_cases):
+    """Sharding the batch over CPU threads (one Warp launch per shard) changes no bit of the tables."""
+    cases = pd.concat([random_cases] * 3)
+    cases.index = [f"{label}_{i}" for i, label in enumerate(cases.index)]
+    chosen = list(cases.index[[5, 40, 70]])
+    one = floewarp.simulate(cases, threads=1, trajectories=chosen, sample_rate=20)
+    two = floewarp.simulate(cases, threads=2, trajectories=chosen, sample_rate=20)
+    assert one.timings["threads"] == 1 and two.timings["threads"] == 2
+    pd.testing.assert_frame_equal(one.summary, two.summary, check_exact=True)
+    pd.testing.assert_frame_equal(one.events, two.events, check_exact=True)
+    pd.testing.assert_frame_equal(one.trajectories, two.trajectories, check_exact=True)
