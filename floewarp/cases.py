@@ -112,9 +112,11 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
                 raise ValueError(f"column '{name}' must be numeric [{column.unit}]: {error}") from None
             bad = ~np.isfinite(values)
             if bad.any():
+                default = "" if np.isnan(column.default) else f"; the default is {column.default:g}"
                 raise ValueError(
                     f"column '{name}' has NaN or inf in {_bad_rows(cases, bad)}; "
-                    f"allowed range {column.describe_range()} {column.unit}"
+                    f"allowed range {column.describe_range()} {column.unit}{default} "
+                    f"(NaN often comes from concatenating tables with different columns)"
                 )
             out[name] = values
         elif name == "wavelength" or (name == "frequency" and "wavelength" in cases.columns):

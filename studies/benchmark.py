@@ -1,0 +1,113 @@
+"""Benchmark: floewarp against the paper's own approach, side by side in one process.
+
+The paper's approach is an ode45 loop, one experiment at a time, with a contact check and a
+restart after every collision. Its stand-in here is scipy's solve_ivp (RK45, the same
+Dormand–Prince pair) with terminal events, at the same tolerances and step cap as floewarp,
+one case at a time (tests/scipy_reference.py). floewarp runs the same paper cases, tiled to
+1 000 and 10 000 (each 60 s), on the chosen device. Prints cases/s, disk-steps/s and ratios,
+and writes a JSON record.
+
+    python studies/benchmark.py                   # CPU, every core
+    python studies/benchmark.py --device cuda     # GPU sizes 10^3 .. 10^6
+    python studies/benchmark.py --quick           # small sizes, a few scipy cases
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+import floewarp  # noqa: E402
+from floewarp.paper import paper_cases  # noqa: E402
+
+RTOL, ATOL, MAX_STEP_PERIODS = 1e-8, 1e-10, 1 / 16
+
+
+def tiled_paper_cases(count: int, seed: int = 0) -> pd.DataFrame:
+    """``count`` cases cycling through the 22 paper conditions, each with a random wave phase
+    (so the tiles are distinct experiments of the same cost)."""
+    base = paper_cases().reset_index()
+    cases = base.iloc[np.arange(count) % len(base)].reset_index(drop=True)
+    cases["phase"] = np.random.default_rng(seed).uniform(0, 2 * np.pi, count)
+    return cases.drop(columns=["label"])
+
+
+def time_floewarp(count: int, device: str, repeats: int, threads: int | None):
+    cases = tiled_paper_cases(count)
+    best = None
+    for _ in range(repeats):
+        started = time.perf_counter()
+        result = floewarp.simulate(cases, device=device, rtol=RTOL, atol=ATOL, max_step_periods=MAX_STEP_PERIODS,
+                                   event_capacity=32, threads=threads)
+        elapsed = time.perf_counter() - started
+        if best is None or elapsed < best[0]:
+            best = (elapsed, result)
+    elapsed, result = best
+    steps = int(result.summary["steps_accepted"].sum() + result.summary["steps_rejected"].sum())
+    return dict(cases=count, seconds=elapsed, kernel_seconds=result.timings["kernel"],
+                cases_per_second=count / elapsed, kernel_cases_per_second=count / result.timings["kernel"],
+                disk_steps_per_second=2 * steps / result.timings["kernel"], steps_per_case=steps / count,
+                threads=result.timings["threads"], collisions=int(result.summary["n_collisions"].sum()))
+
+
+def time_scipy(count: int):
+    from scipy_reference import reference_run
+
+    cases = tiled_paper_cases(count)
+    started = time.perf_counter()
+    collisions = 0
+    for _, row in cases.iterrows():
+        out = reference_run(row.to_dict(), rtol=RTOL, atol=ATOL, method="RK45", max_step_periods=MAX_STEP_PERIODS)
+        collisions += len(out["events"])
+    elapsed = time.perf_counter() - started
+    return dict(cases=count, seconds=elapsed, cases_per_second=count / elapsed, collisions=collisions)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--device", default="cpu", help="'cpu' or 'cuda[:N]' (default: %(default)s)")
+    parser.add_argument("--sizes", type=int, nargs="*", help="batch sizes (default: 1000 10000 on the CPU; up to 10^6 on CUDA)")
+    parser.add_argument("--scipy-cases", type=int, default=44, help="cases timed in the scipy loop (default: %(default)s)")
+    parser.add_argument("--threads", type=int, default=None, help="CPU threads for floewarp (default: every core)")
+    parser.add_argument("--repeats", type=int, default=2, help="floewarp repeats per size, best kept (default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help="sizes 200 and 1000, 8 scipy cases")
+    parser.add_argument("--out", default="floewarp-output/benchmark.json", help="JSON record (default: %(default)s)")
+    args = parser.parse_args(argv)
+    print(f"reproduce: python studies/benchmark.py {' '.join(sys.argv[1:])}".strip())
+    sizes = args.sizes or ([200, 1000] if args.quick else
+                           ([1000, 10000] if args.device == "cpu" else [1000, 10000, 100000, 1000000]))
+    scipy_cases = 8 if args.quick else args.scipy_cases
+
+    floewarp.simulate(tiled_paper_cases(4), device=args.device)  # compile or load the kernel first
+    record = dict(device=args.device, host=platform.node(), cpu_count=os.cpu_count(), rtol=RTOL, atol=ATOL,
+                  max_step_periods=MAX_STEP_PERIODS, floewarp=[], scipy=None)
+    print(f"scipy solve_ivp RK45 + events, one case at a time: {scipy_cases} cases ...", flush=True)
+    record["scipy"] = time_scipy(scipy_cases)
+    scipy_rate = record["scipy"]["cases_per_second"]
+    print(f"  {scipy_rate:.3g} cases/s ({record['scipy']['seconds']:.1f} s)")
+    for size in sizes:
+        row = time_floewarp(size, args.device, args.repeats, args.threads)
+        row["ratio_to_scipy"] = row["cases_per_second"] / scipy_rate
+        record["floewarp"].append(row)
+        print(f"floewarp {args.device} {size:>8} cases: {row['cases_per_second']:.4g} cases/s end to end "
+              f"({row['kernel_cases_per_second']:.4g} in the kernel, {row['disk_steps_per_second']:.3g} disk-steps/s, "
+              f"{row['threads']} thread(s)); {row['ratio_to_scipy']:.0f}x the scipy loop", flush=True)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(record, indent=2))
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,62 @@
+"""Same code, two devices: the paper cases and 2 000 random cases on the CPU and on a GPU.
+
+Reports the largest differences in collision counts, times and velocities between devices
+(the kernels are identical; only the devices' float64 libm results may differ in the last bit).
+
+    python studies/device_agreement.py --device cuda:0 [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import floewarp
+from floewarp.paper import paper_cases
+
+
+def random_cases(count, seed=1):
+    rng = np.random.default_rng(seed)
+    return pd.DataFrame({
+        "frequency": rng.uniform(0.5, 1.5, count), "amplitude": rng.uniform(0.005, 0.06, count),
+        "c_d": rng.uniform(0, 0.1, count), "phase": rng.uniform(0, 2 * np.pi, count),
+        "M_d": rng.uniform(0, 0.05, count) * (rng.random(count) < 0.5), "M_s": rng.uniform(0, 0.02, count),
+    }, index=[f"r{i}" for i in range(count)])
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--device", default="cuda:0")
+    parser.add_argument("--quick", action="store_true", help="200 random cases instead of 2 000")
+    parser.add_argument("--out", default="floewarp-output/device_agreement.json")
+    args = parser.parse_args(argv)
+    print(f"reproduce: python studies/device_agreement.py {' '.join(sys.argv[1:])}".strip())
+    cases = pd.concat([paper_cases().drop(columns=[c for c in paper_cases().columns if c.startswith("paper_")]),
+                       random_cases(200 if args.quick else 2000)])
+    cases = cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0})
+    cpu = floewarp.simulate(cases, device="cpu")
+    gpu = floewarp.simulate(cases, device=args.device)
+    same_count = cpu.summary["n_collisions"] == gpu.summary["n_collisions"]
+    record = {"cases": len(cases), "same_collision_count": int(same_count.sum()),
+              "bit_identical_summary": bool(cpu.summary.equals(gpu.summary))}
+    agree = same_count[same_count].index
+    a = cpu.events[cpu.events["case"].isin(agree)].reset_index(drop=True)
+    b = gpu.events[gpu.events["case"].isin(agree)].reset_index(drop=True)
+    record["max_event_time_difference_s"] = float(np.max(np.abs(a["t"] - b["t"]))) if len(a) else 0.0
+    record["max_v_col_relative_difference"] = float(np.max(np.abs(a["v_col"] / b["v_col"] - 1))) if len(a) else 0.0
+    record["regime_agreement"] = float((cpu.summary["regime"] == gpu.summary["regime"]).mean())
+    record["paper_regimes_gpu"] = gpu.summary.loc[paper_cases().index, "regime"].tolist()
+    record["differing_cases"] = list(same_count[~same_count].index[:20])
+    print(json.dumps(record, indent=2))
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(record, indent=2))
+
+
+if __name__ == "__main__":
+    main()
