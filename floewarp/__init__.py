@@ -12,6 +12,8 @@ from .cases import INPUT_COLUMNS, grid, validate_cases
 from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
 from .engine import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, SimulationResult, regime_of, simulate
 from .device import available_devices
+from .paper import drag_catalogue, extended_cases, paper_cases
+from .validation import compare_with_paper, run_validation
 
 __version__ = "0.1.0"
 
@@ -21,9 +23,14 @@ __all__ = [
     "SUMMARY_OUTPUT_COLUMNS",
     "SimulationResult",
     "available_devices",
+    "compare_with_paper",
+    "drag_catalogue",
+    "extended_cases",
     "frequency_from_wavenumber",
     "grid",
+    "paper_cases",
     "regime_of",
+    "run_validation",
     "simulate",
     "validate_cases",
     "wavenumber_from_frequency",

@@ -8,6 +8,22 @@ import floewarp
 from floewarp.cli import main
 
 
+def test_public_names_are_exported_once():
+    """The public API lives at the package top level."""
+    for name in ("simulate", "grid", "paper_cases", "extended_cases", "run_validation", "INPUT_COLUMNS"):
+        assert name in floewarp.__all__ and hasattr(floewarp, name)
+    assert len(floewarp.paper_cases()) == 22
+
+
+def test_readme_documents_every_column():
+    """Every input and output column appears in the README's tables."""
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    for name in list(floewarp.INPUT_COLUMNS) + list(floewarp.SUMMARY_OUTPUT_COLUMNS) + list(floewarp.EVENT_COLUMNS):
+        assert f"`{name}`" in readme, name
+
+
 def test_grid_is_the_cartesian_product_in_dimensionless_axes():
     """grid(a_over_s0, wavelength_over_D, fixed...) spans every combination, last axis fastest."""
     cases = floewarp.grid(a_over_s0=[0.5, 1, 2], wavelength_over_D=[2.0, 4.0], c_d=0.01)
