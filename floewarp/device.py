@@ -10,7 +10,7 @@ def warp():
     """Import and initialise warp once, quietly; returns the ``warp`` module."""
     import warp as wp
 
-    wp.config.quiet = True
+    wp.config.log_level = wp.LOG_WARNING  # no start-up banner or module-load lines
     wp.init()
     return wp
 

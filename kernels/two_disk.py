@@ -18,6 +18,9 @@ from .sliding import DiskForcing, disk_acceleration
 
 f64 = wp.float64
 
+# Forward integration only: no adjoint code, which halves the compile time.
+wp.set_module_options({"enable_backward": False})
+
 METHOD_DOPRI5 = wp.constant(0)
 METHOD_RK4 = wp.constant(1)
 
