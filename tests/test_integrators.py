@@ -3,7 +3,6 @@ batch independence and bit-for-bit reruns."""
 
 import numpy as np
 import pandas as pd
-import pytest
 
 import floewarp
 
