@@ -17,6 +17,83 @@ def _read_table(path: Path):
     raise SystemExit(f"floewarp: cannot read {path}: use a .csv (first column = case label) or .parquet file")
 
 
+def _parse_number(text: str) -> float:
+    text = text.strip().replace("2pi", str(2 * 3.141592653589793)).replace("pi", str(3.141592653589793))
+    return float(text)
+
+
+def _parse_pairs(items, what):
+    pairs = {}
+    for item in items or []:
+        if "=" not in item:
+            raise SystemExit(f"floewarp sweep: --{what} {item!r} must look like NAME=...")
+        name, value = item.split("=", 1)
+        pairs[name.strip()] = value.strip()
+    return pairs
+
+
+def _axis_spec(text: str) -> dict:
+    if "," in text:
+        return {"values": [_parse_number(v) for v in text.split(",")]}
+    parts = text.split(":")
+    if len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] not in ("log", "linear")):
+        raise SystemExit(f"floewarp sweep: axis {text!r} must be START:STOP:NUM[:log] or v1,v2,...")
+    spec = {"start": _parse_number(parts[0]), "stop": _parse_number(parts[1]), "num": int(parts[2])}
+    if len(parts) == 4:
+        spec["spacing"] = parts[3]
+    return spec
+
+
+def _uncertain_spec(text: str) -> dict:
+    if text.startswith("+-") or text.startswith("±"):
+        return {"half_width": _parse_number(text.lstrip("+-±"))}
+    low, _, high = text.partition(":")
+    return {"low": _parse_number(low), "high": _parse_number(high)}
+
+
+def sweep_config(args):
+    """SweepConfig from the TOML file (if any) overridden by the flags."""
+    from .sweep import SweepConfig, SweepError
+
+    settings = {}
+    if args.config:
+        try:
+            import tomllib
+        except ImportError:  # Python 3.10
+            import tomli as tomllib
+        try:
+            document = tomllib.loads(args.config.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as error:
+            raise SweepError(f"cannot read {args.config}: {error}") from None
+        unknown = set(document) - {"sweep", "axes", "fixed", "uncertain", "simulate"}
+        if unknown:
+            raise SweepError(f"{args.config}: unknown table(s) {sorted(unknown)}; use [sweep], [axes], [fixed], [uncertain], [simulate]")
+        settings.update(document.get("sweep", {}))
+        for table in ("axes", "fixed", "uncertain", "simulate"):
+            if table in document:
+                settings[table] = document[table]
+    if args.axis:
+        settings["axes"] = {name: _axis_spec(value) for name, value in _parse_pairs(args.axis, "axis").items()}
+    if args.fixed:
+        settings.setdefault("fixed", {}).update({n: _parse_number(v) for n, v in _parse_pairs(args.fixed, "fixed").items()})
+    if args.no_uncertain:
+        settings["uncertain"] = {}
+    if args.uncertain:
+        settings["uncertain"] = {n: _uncertain_spec(v) for n, v in _parse_pairs(args.uncertain, "uncertain").items()}
+    for name in ("out", "replicates", "seed", "device", "threads", "workers", "scheduler"):
+        if getattr(args, name) is not None:
+            settings[name] = getattr(args, name)
+    if args.chunk_cells is not None:
+        settings["chunk_cells"] = args.chunk_cells
+    if args.rtol is not None:
+        settings.setdefault("simulate", {})["rtol"] = args.rtol
+    known = {f.name for f in __import__("dataclasses").fields(SweepConfig)}
+    unknown = set(settings) - known
+    if unknown:
+        raise SweepError(f"unknown sweep setting(s) {sorted(unknown)}; allowed: {sorted(known)}")
+    return SweepConfig(**settings)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="floewarp", description="Wave-driven collisions of floating disks (Yiew et al. 2017) on Warp.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -35,6 +112,34 @@ def main(argv=None) -> int:
     run.add_argument("--atol", type=float, default=1e-10, help="absolute tolerance of dopri5 [m, m/s] (default: %(default)s)")
     run.add_argument("--dt", type=float, default=1e-3, help="fixed step of rk4 [s] (default: %(default)s)")
     run.add_argument("--event-capacity", type=int, default=256, help="event rows kept per case (default: %(default)s)")
+
+    sweep = commands.add_parser(
+        "sweep", help="sweep a grid with Monte-Carlo replicates: per-case Parquet parts, per-cell statistics, maps",
+        description="Sweep a grid of cases with seeded replicates over uncertain inputs. Default: the lab set-up over "
+                    "a/s0 0.1-3 x lambda/D 1.5-15 (64 x 64 cells, 8 replicates). Settings come from --config (TOML), "
+                    "then the flags. Units are SI: m, s, Hz, N, N/m, N s/m, rad.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    sweep.add_argument("--config", type=Path, help="TOML file with [sweep], [axes], [fixed], [uncertain], [simulate] tables")
+    sweep.add_argument("--out", help="output folder [default: floewarp-output/sweep]")
+    sweep.add_argument("--axis", action="append", default=None, metavar="NAME=START:STOP:NUM[:log]",
+                       help="an axis (repeatable; replaces the default axes): an input column [SI] or a_over_s0 / "
+                            "wavelength_over_D, e.g. wavelength_over_D=1.5:15:64:log; or NAME=v1,v2,v3")
+    sweep.add_argument("--fixed", action="append", default=None, metavar="NAME=VALUE",
+                       help="hold an input column at VALUE [SI] for every case, e.g. c_d=0.01 (repeatable)")
+    sweep.add_argument("--uncertain", action="append", default=None, metavar="NAME=LOW:HIGH|NAME=+-HALF",
+                       help="draw NAME uniformly on [LOW, HIGH] or within +-HALF of its value [SI] (repeatable; "
+                            "replaces the defaults K=+-0.05 N/m, C=+-0.1 N s/m, phase=0:2pi rad, t_s=1:4 s, beta=1.5:2.5)")
+    sweep.add_argument("--no-uncertain", action="store_true", help="no Monte-Carlo inputs (replicates are then identical)")
+    sweep.add_argument("--replicates", type=int, help="replicates per cell [default: 8]")
+    sweep.add_argument("--seed", type=int, help="random seed of the replicates [default: 0]")
+    sweep.add_argument("--chunk-cells", type=int, help="cells per chunk, the unit written and resumed [default: 128]")
+    sweep.add_argument("--device", help="'cpu', 'cuda' or 'cuda:N' [default: cpu]")
+    sweep.add_argument("--threads", type=int, help="CPU threads [default: every core]")
+    sweep.add_argument("--workers", type=int, help="run chunks on a local dask.distributed cluster of N worker processes")
+    sweep.add_argument("--scheduler", help="run chunks on the Dask scheduler at tcp://host:port")
+    sweep.add_argument("--resume", action="store_true", help="continue the sweep already in --out (same configuration)")
+    sweep.add_argument("--rtol", type=float, help="relative tolerance of the integrator [default: 1e-8]")
+    sweep.add_argument("--quiet", action="store_true", help="no progress line")
 
     commands.add_parser("devices", help="list the devices Warp sees")
 
@@ -63,6 +168,14 @@ def main(argv=None) -> int:
             print(f"{len(result.summary)} cases, {len(result.events)} collisions; wrote:")
             for path in paths:
                 print(f"  {path}")
+        elif args.command == "sweep":
+            from .sweep import SweepError, run_sweep
+
+            try:
+                run_sweep(sweep_config(args), resume=args.resume, progress=not args.quiet)
+            except SweepError as error:
+                print(f"floewarp sweep: {error}", file=sys.stderr)
+                return 2
         elif args.command == "devices":
             from .device import available_devices
 

@@ -155,7 +155,8 @@ def simulate(
     bounds how far apart the contact test samples lie.
     max_steps: step budget per case; a case that exhausts it is flagged 'max_steps'.
     event_capacity: event-table rows per case; collisions past it are counted in
-    ``events_dropped`` and flagged 'event_overflow' (the summary statistics stay exact).
+    ``events_dropped`` and flagged 'event_overflow' (the summary statistics stay exact);
+    0 keeps no event table at all (sweeps), with nothing flagged.
     resting_speed: contacts slower than this [m/s] are resting, not collisions.
     steady_window: length [s] of the steady window at the end of the record (whole periods).
     trajectories: None, True (every case) or a list of case labels to sample at ``sample_rate`` [Hz].

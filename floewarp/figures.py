@@ -19,6 +19,17 @@ def _pyplot():
     return plt
 
 
+def _wavelength_axis(ax):
+    """Log λ/D axis with plain tick labels."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(FixedLocator([1.5, 2, 3, 4, 6, 8, 10, 15]))
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("λ / D")
+
+
 def _edges(trajectory, diameter=0.4):
     """In-plane closest edges X_1r = X1 + D/2 and X_2f = X2 − D/2 [m] (Eq. 2)."""
     return trajectory["X1"] + diameter / 2, trajectory["X2"] - diameter / 2
@@ -52,8 +63,7 @@ def agreement_map(ax, table):
                color="red", marker="x", s=80, zorder=3, label="differs from the paper's model")
     for regime, colour in REGIME_COLOURS.items():
         ax.scatter([], [], s=120, marker="s", color=colour, label=f"observed regime {regime}")
-    ax.set_xscale("log")
-    ax.set_xlabel("λ / D")
+    _wavelength_axis(ax)
     ax.set_ylabel("a / s₀ (target)")
     ax.set_yticks([0.5, 1, 2])
     ax.legend(fontsize=7, loc="upper right")
@@ -140,3 +150,57 @@ def _save(fig, path: Path) -> Path:
 
     plt.close(fig)
     return path
+
+
+def _cell_grid(cells, column):
+    """(λ/D, a/s0, values) as 2D arrays for pcolormesh from a per-cell table of a 2-axis sweep."""
+    table = cells.pivot_table(index="a_over_s0", columns="wavelength_over_D", values=column, aggfunc="first", dropna=False)
+    return table.columns.to_numpy(), table.index.to_numpy(), table.to_numpy()
+
+
+def _paper_points(ax):
+    from .paper import paper_cases
+
+    cases = paper_cases()
+    markers = {"I": ("x", "black"), "II": ("o", "tab:green"), "III": ("s", "purple")}
+    for regime, (marker, colour) in markers.items():
+        chosen = cases[cases["paper_regime"] == regime]
+        ax.scatter(chosen["paper_wavelength"] / 0.4, chosen["amplitude"] / 0.02, marker=marker,
+                   facecolors="none" if marker != "x" else colour, edgecolors=colour if marker != "x" else None,
+                   color=colour if marker == "x" else None, s=40, linewidths=1.5, label=f"paper test: {regime}", zorder=4)
+
+
+def write_sweep_figures(out: Path, cells, config) -> list[Path]:
+    """Regime-probability maps (Fig. 5 style, the paper's tests overlaid, and the ΔSurge/s0 = 1
+    contour of Eq. 4 from the model's solitary-disk RAO), and f_col / V_col maps."""
+    plt = _pyplot()
+    paths = []
+    x, y, predictor = _cell_grid(cells, "surge_predictor")
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
+    for ax, regime, cmap in zip(axes, ("I", "II", "III"), ("Greys", "Greens", "Purples")):
+        _, _, p = _cell_grid(cells, f"p_{regime}")
+        mesh = ax.pcolormesh(x, y, p, cmap=cmap, vmin=0, vmax=1, shading="nearest")
+        fig.colorbar(mesh, ax=ax, label=f"P(regime {regime})")
+        if np.isfinite(predictor).any() and np.nanmax(predictor) > 1 > np.nanmin(predictor):
+            ax.contour(x, y, predictor, levels=[1.0], colors="tab:red", linestyles="--", linewidths=1.2)
+        _paper_points(ax)
+        _wavelength_axis(ax)
+        ax.set_title(f"regime {regime}")
+    axes[0].set_ylabel("a_m / s₀")
+    axes[0].plot([], [], "--", color="tab:red", label="ΔSurge/s₀ = 1 (Eq. 4, solitary-disk RAO)")
+    axes[0].legend(fontsize=7, loc="upper left")
+    fig.suptitle(f"Regime probabilities over {config.replicates} replicates per cell (cf. Fig. 5)")
+    paths.append(_save(fig, out / "regime_probability.png"))
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
+    for ax, (column, label, scale) in zip(axes, (("f_col_mean", "mean f_col [Hz]", 1.0),
+                                                 ("v_col_mean_mean", "mean V_col [mm/s]", 1000.0))):
+        _, _, values = _cell_grid(cells, column)
+        mesh = ax.pcolormesh(x, y, scale * values, cmap="viridis", shading="nearest")
+        fig.colorbar(mesh, ax=ax, label=label)
+        _paper_points(ax)
+        _wavelength_axis(ax)
+    axes[0].set_ylabel("a_m / s₀")
+    axes[0].legend(fontsize=7, loc="upper left")
+    paths.append(_save(fig, out / "collision_maps.png"))
+    return paths

@@ -399,7 +399,8 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
                 out.event_time[i, collision_count] = t_end
                 out.event_velocity_1[i, collision_count] = v1
                 out.event_velocity_2[i, collision_count] = v2
-            else:
+            elif settings.event_capacity > 0:
+                # Capacity 0 asks for no event log at all, so nothing overflows.
                 events_dropped += 1
                 status = status | STATUS_EVENT_OVERFLOW
             collision_count += 1
