@@ -300,11 +300,17 @@ def _record(out: Path, manifest: dict, chunk: int, table: pd.DataFrame):
     _atomic_write_bytes(out / "manifest.json", json.dumps(manifest, indent=1).encode())
 
 
-def _dask_client(config: SweepConfig):
+def _require_dask():
     try:
-        from dask.distributed import Client, LocalCluster
+        import dask.distributed as distributed
     except ImportError:
         raise SweepError("Dask is not installed: pip install \"floewarp[dist]\" (or pip install \"dask[distributed]\")") from None
+    return distributed
+
+
+def _dask_client(config: SweepConfig):
+    distributed = _require_dask()
+    Client, LocalCluster = distributed.Client, distributed.LocalCluster
     if config.scheduler:
         return Client(config.scheduler), None
     cluster = LocalCluster(n_workers=config.workers, threads_per_worker=1, processes=True, dashboard_address=None)
@@ -315,6 +321,7 @@ def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, 
     """Run (or resume) a sweep and write its tables and figures. Returns
     dict(out=folder, cells=per-cell table, cases=case_count, seconds=..., chunks_run=...)."""
     config.check()
+    distributed = _require_dask() if (config.workers or config.scheduler) else None
     started = time.perf_counter()
     out, manifest = _prepare_output(config, resume)
     todo = [c for c in range(config.chunk_count) if str(c) not in manifest["chunks"]]
@@ -326,8 +333,7 @@ def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, 
     bar = Progress(config.case_count, config.chunk_count, done_cases, enabled=progress)
     science = config.science()
     if config.workers or config.scheduler:
-        from dask.distributed import as_completed
-
+        as_completed = distributed.as_completed
         client, cluster = _dask_client(config)
         try:
             futures = [client.submit(run_chunk, science, chunk, config.device, 1, key=f"floewarp-chunk-{config.digest()}-{chunk}")

@@ -1,0 +1,186 @@
+"""Sweeps: deterministic replicates, statistics, atomic parts, resume after SIGKILL, refusal of
+changed configurations and unwritable or full outputs, Dask workers, configuration files."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import floewarp
+from floewarp.cli import main, sweep_config
+from floewarp.sweep import SweepConfig, SweepError, cell_cases, read_cases, run_sweep
+
+
+def small(tmp_path, name="sweep", **changes):
+    settings = dict(axes={"a_over_s0": {"start": 0.3, "stop": 2.0, "num": 6},
+                          "wavelength_over_D": {"start": 2.0, "stop": 8.0, "num": 4, "spacing": "log"}},
+                    replicates=2, chunk_cells=5, out=str(tmp_path / name), simulate={"max_step_periods": 0.125})
+    settings.update(changes)
+    return SweepConfig(**settings)
+
+
+def quiet(*_):
+    pass
+
+
+def test_replicate_inputs_depend_only_on_the_configuration():
+    """A case's Monte-Carlo inputs depend on (seed, cell), not on how cells are chunked; the
+    uniform draws stay inside their ranges (K ± 0.05, C ± 0.1, phase in [0, 2π))."""
+    config = SweepConfig(replicates=4)
+    whole = cell_cases(config, 0, 64)
+    pieces = pd.concat([cell_cases(config, 0, 10), cell_cases(config, 10, 64)])
+    pd.testing.assert_frame_equal(whole, pieces)
+    assert whole["K"].between(0.27, 0.37).all() and whole["C"].between(0.4, 0.6).all()
+    assert whole["phase"].between(0, 2 * np.pi).all() and whole["phase"].std() > 1.0
+    other = cell_cases(SweepConfig(replicates=4, seed=1), 0, 64)
+    assert not np.allclose(other["phase"], whole["phase"])
+
+
+def test_sweep_tables_match_direct_simulation(tmp_path):
+    """Each per-case row equals a direct simulate() of the same inputs, and the per-cell regime
+    probabilities are the replicate fractions."""
+    config = small(tmp_path)
+    result = run_sweep(config, progress=False, log=quiet)
+    cases = read_cases(config.out)
+    assert len(cases) == config.case_count == 48
+    direct = floewarp.simulate(cell_cases(config, 0, config.cell_count), max_step_periods=0.125, event_capacity=0).summary
+    np.testing.assert_array_equal(cases["n_collisions"], direct["n_collisions"])
+    np.testing.assert_array_equal(cases["f_col"], direct["f_col"])
+    cells = result["cells"]
+    np.testing.assert_allclose(cells[["p_I", "p_II", "p_III"]].sum(axis=1) + cells["p_failed"], 1.0)
+    manual = (cases["regime"] == "II").groupby(cases["cell"]).mean()
+    np.testing.assert_allclose(cells["p_II"], manual)
+    for name in ("cells.parquet", "cells.csv", "regime_probability.png", "collision_maps.png"):
+        assert (tmp_path / "sweep" / name).exists()
+    assert (cells["surge_predictor"] > 0).all()
+
+
+def test_chunking_does_not_change_results(tmp_path):
+    """Different chunk sizes give the same per-case table, bit for bit."""
+    a = read_cases(run_sweep(small(tmp_path, "a", chunk_cells=3), progress=False, log=quiet)["out"])
+    b = read_cases(run_sweep(small(tmp_path, "b", chunk_cells=24), progress=False, log=quiet)["out"])
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
+    """A real `floewarp sweep` killed with SIGKILL mid-run and resumed with --resume ends with the
+    same per-case and per-cell tables as an uninterrupted run."""
+    out = tmp_path / "killed"
+    args = [sys.executable, "-m", "floewarp.cli", "sweep", "--out", str(out), "--axis", "a_over_s0=0.3:2.0:48",
+            "--axis", "wavelength_over_D=2:8:4:log", "--replicates", "2", "--chunk-cells", "2", "--quiet",
+            "--threads", "1"]
+    process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    manifest = out / "manifest.json"
+    deadline = time.time() + 120
+    done = 0
+    while time.time() < deadline and process.poll() is None:
+        if manifest.exists():
+            try:
+                done = len(json.loads(manifest.read_text())["chunks"])
+            except (json.JSONDecodeError, KeyError):
+                done = 0
+            if done >= 5:
+                break
+        time.sleep(0.02)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    partial = len(json.loads(manifest.read_text())["chunks"])
+    assert 5 <= partial < 96, f"the run was not killed mid-way ({partial} of 96 chunks)"
+    assert not [p for p in (out / "cases").iterdir() if p.name.startswith(".")], "a temporary part was left visible"
+
+    assert main(args[3:] + ["--resume"]) == 0
+    resumed = read_cases(out)
+    reference = SweepConfig(axes={"a_over_s0": {"start": 0.3, "stop": 2.0, "num": 48},
+                                  "wavelength_over_D": {"start": 2.0, "stop": 8.0, "num": 4, "spacing": "log"}},
+                            replicates=2, chunk_cells=2, out=str(tmp_path / "whole"), threads=1)
+    whole = run_sweep(reference, progress=False, log=quiet)
+    pd.testing.assert_frame_equal(resumed, read_cases(whole["out"]))
+    pd.testing.assert_frame_equal(pd.read_parquet(out / "cells.parquet"), whole["cells"])
+
+
+def test_changed_configuration_refuses_to_resume(tmp_path):
+    """Resuming into a folder made by another configuration is refused, naming what changed;
+    reusing a folder without --resume is refused too."""
+    run_sweep(small(tmp_path), progress=False, log=quiet)
+    with pytest.raises(SweepError, match="different configuration.*seed"):
+        run_sweep(small(tmp_path, seed=3), resume=True, progress=False, log=quiet)
+    with pytest.raises(SweepError, match="--resume"):
+        run_sweep(small(tmp_path), progress=False, log=quiet)
+    again = run_sweep(small(tmp_path), resume=True, progress=False, log=quiet)
+    assert again["chunks_run"] == 0
+
+
+def test_unwritable_or_full_output_fails_at_once(tmp_path, monkeypatch):
+    """An output folder that cannot be created, or a disk without room, fails before any case runs."""
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    with pytest.raises(SweepError, match="not writable"):
+        run_sweep(small(tmp_path, out=str(blocker / "sweep")), progress=False, log=quiet)
+    import shutil
+
+    real = shutil.disk_usage
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: real(path)._replace(free=1000))
+    with pytest.raises(SweepError, match="not enough free disk space"):
+        run_sweep(small(tmp_path, "full"), progress=False, log=quiet)
+    assert not list((tmp_path / "full" / "cases").iterdir())
+
+
+def test_dask_local_cluster_gives_identical_tables(tmp_path):
+    """Chunks run on a dask.distributed LocalCluster of 2 worker processes give the same tables
+    as a local run."""
+    pytest.importorskip("dask.distributed")
+    local = run_sweep(small(tmp_path, "local"), progress=False, log=quiet)
+    dask = run_sweep(small(tmp_path, "dask", workers=2), progress=False, log=quiet)
+    pd.testing.assert_frame_equal(read_cases(local["out"]), read_cases(dask["out"]))
+    pd.testing.assert_frame_equal(local["cells"], dask["cells"])
+
+
+def test_missing_dask_says_how_to_install(tmp_path, monkeypatch):
+    """Without Dask, --workers says how to install it."""
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)
+    with pytest.raises(SweepError, match=r"pip install \"floewarp\[dist\]\""):
+        run_sweep(small(tmp_path, workers=2), progress=False, log=quiet)
+
+
+def test_toml_configuration_and_flags(tmp_path, capsys):
+    """A TOML file sets the sweep; flags override it; --help lists the options with units."""
+    path = tmp_path / "sweep.toml"
+    path.write_text("""
+[sweep]
+replicates = 3
+seed = 7
+[axes]
+a_over_s0 = {start = 0.5, stop = 1.5, num = 3}
+frequency = {values = [0.8, 1.2]}
+[fixed]
+c_d = 0.02
+[uncertain]
+phase = {low = 0.0, high = 1.0}
+""")
+    from floewarp.cli import main as cli_main
+    import argparse
+
+    with pytest.raises(SystemExit):
+        cli_main(["sweep", "--help"])
+    text = capsys.readouterr().out
+    for option in ("--axis", "--fixed", "--uncertain", "--replicates", "--resume", "--workers", "--scheduler", "--config"):
+        assert option in text
+    assert "N/m" in text and "rad" in text
+
+    parser_args = argparse.Namespace(config=path, out=str(tmp_path / "t"), axis=None, fixed=["K=0.3"], uncertain=None,
+                                     no_uncertain=False, replicates=None, seed=None, chunk_cells=None, device=None,
+                                     threads=None, workers=None, scheduler=None, resume=False, rtol=None, quiet=True)
+    config = sweep_config(parser_args)
+    assert config.replicates == 3 and config.seed == 7
+    assert config.fixed == {"c_d": 0.02, "K": 0.3}
+    assert config.cell_count == 6 and config.case_count == 18
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[axes]\nspeed = {values = [1]}\n")
+    with pytest.raises(SweepError, match="unknown axis column"):
+        sweep_config(argparse.Namespace(**{**vars(parser_args), "config": bad, "fixed": None})).check()
