@@ -13,6 +13,7 @@ from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
 from .engine import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, SimulationResult, regime_of, simulate
 from .device import available_devices
 from .paper import drag_catalogue, extended_cases, paper_cases
+from .sweep import SweepConfig, SweepError, read_cases, run_sweep
 from .validation import compare_with_paper, run_validation
 
 __version__ = "0.1.0"
@@ -22,6 +23,8 @@ __all__ = [
     "INPUT_COLUMNS",
     "SUMMARY_OUTPUT_COLUMNS",
     "SimulationResult",
+    "SweepConfig",
+    "SweepError",
     "available_devices",
     "compare_with_paper",
     "drag_catalogue",
@@ -29,7 +32,9 @@ __all__ = [
     "frequency_from_wavenumber",
     "grid",
     "paper_cases",
+    "read_cases",
     "regime_of",
+    "run_sweep",
     "run_validation",
     "simulate",
     "validate_cases",

@@ -133,7 +133,8 @@ def main(argv=None) -> int:
     sweep.add_argument("--replicates", type=int, help="replicates per cell [default: 8]")
     sweep.add_argument("--seed", type=int, help="random seed of the replicates [default: 0]")
     sweep.add_argument("--chunk-cells", type=int, help="cells per chunk, the unit written and resumed [default: 128]")
-    sweep.add_argument("--device", help="'cpu', 'cuda' or 'cuda:N' [default: cpu]")
+    sweep.add_argument("--device", help="'cpu', 'cuda', 'cuda:N', 'cuda:all' (every GPU of the host) or a list "
+                                        "such as 'cuda:0,cuda:1' [default: cpu]")
     sweep.add_argument("--threads", type=int, help="CPU threads [default: every core]")
     sweep.add_argument("--workers", type=int, help="run chunks on a local dask.distributed cluster of N worker processes")
     sweep.add_argument("--scheduler", help="run chunks on the Dask scheduler at tcp://host:port")

@@ -317,6 +317,70 @@ def _dask_client(config: SweepConfig):
     return Client(cluster), cluster
 
 
+def expand_devices(device: str) -> list[str]:
+    """Device list of a sweep: "cpu", "cuda:N", "cuda:all" (every CUDA device of this host) or a
+    comma-separated list such as "cuda:0,cuda:1" ("cpu,cpu" shards over CPU threads as fake
+    devices, for testing)."""
+    if device == "cuda:all":
+        from .device import warp
+
+        names = [str(d) for d in warp().get_cuda_devices()]
+        if not names:
+            raise SweepError("device 'cuda:all': this host has no CUDA device")
+        return names
+    names = [name.strip() for name in device.split(",") if name.strip()]
+    if not names:
+        raise SweepError(f"device {device!r} names no device")
+    return names
+
+
+def _run_on_devices(science: dict, chunks: list[int], devices: list[str]):
+    """Run chunks over several devices at once: one host thread per device, each pulling the next
+    chunk from a shared queue and launching on its own stream. Yields (chunk, table) as they
+    finish; the caller records them, so the manifest is written by one thread."""
+    import queue
+    import threading
+
+    from .device import resolve_device, warp
+
+    for name in devices:
+        resolve_device(name)  # refuse an unknown device before any work
+    pending: queue.Queue = queue.Queue()
+    for chunk in chunks:
+        pending.put(chunk)
+    finished: queue.Queue = queue.Queue()
+
+    def serve(name):
+        wp = warp()
+        device = wp.get_device(name)
+        stream = wp.Stream(device) if device.is_cuda else None
+        try:
+            while True:
+                try:
+                    chunk = pending.get_nowait()
+                except queue.Empty:
+                    return
+                if stream is not None:
+                    with wp.ScopedStream(stream):
+                        table = run_chunk(science, chunk, name, 1)
+                else:
+                    table = run_chunk(science, chunk, name, 1)
+                finished.put((chunk, table, None))
+        except BaseException as error:  # hand the failure to the recording thread
+            finished.put((None, None, error))
+
+    threads = [threading.Thread(target=serve, args=(name,), daemon=True) for name in devices]
+    for thread in threads:
+        thread.start()
+    for _ in chunks:
+        chunk, table, error = finished.get()
+        if error is not None:
+            raise error
+        yield chunk, table
+    for thread in threads:
+        thread.join()
+
+
 def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, log=print) -> dict:
     """Run (or resume) a sweep and write its tables and figures. Returns
     dict(out=folder, cells=per-cell table, cases=case_count, seconds=..., chunks_run=...)."""
@@ -348,10 +412,16 @@ def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, 
             if cluster is not None:
                 cluster.close()
     else:
-        for chunk in todo:
-            table = run_chunk(science, chunk, config.device, config.threads)
-            _record(out, manifest, chunk, table)
-            bar.update(len(table), len(manifest["chunks"]))
+        devices = expand_devices(config.device)
+        if len(devices) == 1:
+            for chunk in todo:
+                table = run_chunk(science, chunk, devices[0], config.threads)
+                _record(out, manifest, chunk, table)
+                bar.update(len(table), len(manifest["chunks"]))
+        else:
+            for chunk, table in _run_on_devices(science, todo, devices):
+                _record(out, manifest, chunk, table)
+                bar.update(len(table), len(manifest["chunks"]))
     bar.close()
     cells = finish_sweep(config, out)
     seconds = time.perf_counter() - started
@@ -410,8 +480,8 @@ def solitary_surge_predictor(config: SweepConfig, cells: pd.DataFrame) -> pd.Ser
     s0 = float(fixed.get("s0", INPUT_COLUMNS["s0"].default))
     diameter = float(fixed.get("diameter", INPUT_COLUMNS["diameter"].default))
     cases = cases.assign(s0=50.0, c_d=0.0, K=0.0, C=0.0)
-    summary = simulate(cases, device=config.device if not (config.workers or config.scheduler) else "cpu",
-                       threads=config.threads, event_capacity=0).summary
+    device = "cpu" if (config.workers or config.scheduler) else expand_devices(config.device)[0]
+    summary = simulate(cases, device=device, threads=config.threads, event_capacity=0).summary
     depth = summary["depth"]
     surge = summary["surge_rao_1"] * summary["amplitude"] / np.tanh(summary["wavenumber"] * depth)
     return 2 * surge * np.abs(np.sin(summary["wavenumber"] * (diameter + s0) / 2)) / s0

@@ -81,6 +81,7 @@ def main(argv=None):
     parser.add_argument("--scipy-cases", type=int, default=44, help="cases timed in the scipy loop (default: %(default)s)")
     parser.add_argument("--threads", type=int, default=None, help="CPU threads for floewarp (default: every core)")
     parser.add_argument("--repeats", type=int, default=2, help="floewarp repeats per size, best kept (default: %(default)s)")
+    parser.add_argument("--scaling", action="store_true", help="CPU only: also time each size on 1 thread, for the 1 -> N core speed-up")
     parser.add_argument("--quick", action="store_true", help="sizes 200 and 1000, 8 scipy cases")
     parser.add_argument("--out", default="floewarp-output/benchmark.json", help="JSON record (default: %(default)s)")
     args = parser.parse_args(argv)
@@ -103,6 +104,15 @@ def main(argv=None):
         print(f"floewarp {args.device} {size:>8} cases: {row['cases_per_second']:.4g} cases/s end to end "
               f"({row['kernel_cases_per_second']:.4g} in the kernel, {row['disk_steps_per_second']:.3g} disk-steps/s, "
               f"{row['threads']} thread(s)); {row['ratio_to_scipy']:.0f}x the scipy loop", flush=True)
+    if args.scaling and args.device == "cpu":
+        record["scaling"] = []
+        for row in record["floewarp"]:
+            single = time_floewarp(row["cases"], "cpu", args.repeats, 1)
+            speedup = single["seconds"] / row["seconds"]
+            record["scaling"].append(dict(cases=row["cases"], one_thread=single["cases_per_second"],
+                                          all_threads=row["cases_per_second"], threads=row["threads"], speedup=speedup))
+            print(f"scaling {row['cases']:>8} cases: 1 thread {single['cases_per_second']:.4g} cases/s, "
+                  f"{row['threads']} threads {row['cases_per_second']:.4g} cases/s: {speedup:.2f}x", flush=True)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(record, indent=2))

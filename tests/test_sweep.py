@@ -184,3 +184,14 @@ phase = {low = 0.0, high = 1.0}
     bad.write_text("[axes]\nspeed = {values = [1]}\n")
     with pytest.raises(SweepError, match="unknown axis column"):
         sweep_config(argparse.Namespace(**{**vars(parser_args), "config": bad, "fixed": None})).check()
+
+
+def test_sharding_over_fake_devices_gives_the_same_tables(tmp_path):
+    """Chunks sharded over several devices at once (here three CPU 'devices', one host thread
+    each, as --device cuda:all does with GPUs) give the same tables as one device."""
+    one = run_sweep(small(tmp_path, "one", chunk_cells=2), progress=False, log=quiet)
+    many = run_sweep(small(tmp_path, "many", chunk_cells=2, device="cpu,cpu,cpu"), progress=False, log=quiet)
+    pd.testing.assert_frame_equal(read_cases(one["out"]), read_cases(many["out"]))
+    pd.testing.assert_frame_equal(one["cells"], many["cells"])
+    with pytest.raises(ValueError, match="unknown device"):
+        run_sweep(small(tmp_path, "bad", device="cpu,cuda:9"), progress=False, log=quiet)
