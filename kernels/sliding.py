@@ -50,6 +50,32 @@ def sigmoid_ramp(t: wp.float64, rate: wp.float64, midpoint: wp.float64):
 
 
 @wp.func
+def sliding_force(
+    mass: wp.float64,
+    gravity: wp.float64,
+    slope: wp.float64,
+    water_density: wp.float64,
+    drag: wp.float64,
+    wetted_area: wp.float64,
+    water_velocity: wp.float64,
+    velocity: wp.float64,
+    displacement: wp.float64,
+    mooring_stiffness: wp.float64,
+    mooring_damping: wp.float64,
+):
+    """Right-hand side of Eq. 5 [N]: −m g ∂η/∂x + ρ c_d W |V̂| V̂ − K X̃ − C V, with V̂ = V_w − V.
+
+    slope ∂η/∂x [-] and water_velocity V_w [m/s] at the floe; displacement X̃ = X − X(0) [m].
+    Shared by the two-disk kernel and the floe chains.
+    """
+    relative_velocity = water_velocity - velocity
+    force = -mass * gravity * slope
+    force += water_density * drag * wetted_area * wp.abs(relative_velocity) * relative_velocity
+    force -= mooring_stiffness * displacement + mooring_damping * velocity
+    return force
+
+
+@wp.func
 def disk_acceleration(
     forcing: DiskForcing,
     t: wp.float64,
@@ -65,11 +91,19 @@ def disk_acceleration(
     """
     envelope = wave_envelope(t, forcing.amplitude, forcing.t_s, forcing.beta)
     theta = wave_phase(position, t, forcing.wavenumber, forcing.omega, forcing.phase)
-    slope = surface_slope(envelope, forcing.wavenumber, theta)
-    relative_velocity = surface_particle_velocity(envelope, forcing.omega, forcing.coth_kh, theta) - velocity
-    force = -forcing.mass * forcing.gravity * slope
-    force += forcing.water_density * forcing.drag * forcing.wetted_area * wp.abs(relative_velocity) * relative_velocity
-    force -= forcing.mooring_stiffness * (position - rest_position) + forcing.mooring_damping * velocity
+    force = sliding_force(
+        forcing.mass,
+        forcing.gravity,
+        surface_slope(envelope, forcing.wavenumber, theta),
+        forcing.water_density,
+        forcing.drag,
+        forcing.wetted_area,
+        surface_particle_velocity(envelope, forcing.omega, forcing.coth_kh, theta),
+        velocity,
+        position - rest_position,
+        forcing.mooring_stiffness,
+        forcing.mooring_damping,
+    )
     ramp = sigmoid_ramp(t, forcing.sigmoid_rate, forcing.sigmoid_midpoint)
     force += (scattering_sign * forcing.scattering_force + forcing.drift_force) * ramp
     return force / (forcing.mass * (f64(1.0) + forcing.added_mass))

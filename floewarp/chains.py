@@ -1,0 +1,436 @@
+"""simulate_chains(): many independent 1D chains of floes, one row per chain in, tables out.
+
+Beyond the paper: N floes on a line (Shen & Ackley 1991), each forced by Eq. 5 at its own
+position, under a regular wave or a JONSWAP sea, colliding with its neighbours by restitution
+(unequal masses) or a spring–dashpot, with periodic, open or moored ends.
+
+Wave attenuation implied by the collisions (energy-flux balance): with a ∝ exp(−α x), the
+wave energy flux F = E c_g = (1/16) ρ g H_s² c_g [W/m] (for a regular wave H_s = 2√2 a)
+obeys dF/dx = −2α F = −ε_d, where ε_d [W/m²] is the energy the collisions dissipate per unit
+time per unit sea-surface area; so α = ε_d / (2 F) [1/m].
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from .device import resolve_device, warp
+from .dispersion import wavenumber_from_frequency
+
+BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
+CONTACTS = {"hard": 0, "soft": 1}
+
+#: Chain input columns: default, unit, meaning, lower bound, lower bound open.
+CHAIN_COLUMNS = {
+    "floe_count": (16, "-", "floes in the chain", 1, False),
+    "diameter": (0.4, "m", "floe diameter (mean)", 0.0, True),
+    "diameter_spread": (0.0, "-", "relative half-width of a uniform spread of diameters", 0.0, False),
+    "thickness": (0.015, "m", "floe thickness", 0.0, True),
+    "ice_density": (636.0, "kg/m^3", "floe density (mass = density x area x thickness)", 0.0, True),
+    "concentration": (0.95, "-", "fraction of the line covered by floes, (0, 1]", 0.0, True),
+    "boundary": ("periodic", "-", "'periodic', 'open' or 'moored' (end floes moored with K, C)", None, None),
+    "contact": ("hard", "-", "'hard' (restitution) or 'soft' (spring-dashpot)", None, None),
+    "restitution": (1.0, "-", "restitution coefficient ε", 0.0, False),
+    "contact_stiffness": (1000.0, "N/m", "spring of the soft contact", 0.0, False),
+    "contact_damping": (1.0, "N s/m", "dashpot of the soft contact", 0.0, False),
+    "sea": ("regular", "-", "'regular' or 'jonswap'", None, None),
+    "frequency": (1.0, "Hz", "regular-wave frequency", 0.0, True),
+    "amplitude": (0.02, "m", "regular-wave amplitude", 0.0, False),
+    "phase": (0.0, "rad", "regular-wave phase", -np.inf, False),
+    "hs": (1.0, "m", "JONSWAP significant wave height", 0.0, False),
+    "tp": (10.0, "s", "JONSWAP peak period", 0.0, True),
+    "gamma": (3.3, "-", "JONSWAP peak enhancement", 1.0, False),
+    "components": (32, "-", "JONSWAP components", 1, False),
+    "seed": (0, "-", "seed of the JONSWAP phases and diameter spread", 0, False),
+    "depth": (0.83, "m", "water depth", 0.0, True),
+    "attenuation": (0.0, "1/m", "exponential amplitude decay along x (not with periodic ends)", 0.0, False),
+    "t_s": (2.0, "s", "end of the transient envelope", 0.0, False),
+    "beta": (2.0, "-", "exponent of the transient envelope", 0.0, False),
+    "c_m": (0.1, "-", "added mass", 0.0, False),
+    "c_d": (0.005, "-", "drag coefficient", 0.0, False),
+    "K": (0.32, "N/m", "mooring spring of each moored floe", 0.0, False),
+    "C": (0.5, "N s/m", "mooring damping of each moored floe", 0.0, False),
+    "M_d": (0.0, "N", "drift force per floe (Eq. 15)", -np.inf, False),
+    "kappa": (10.0, "1/s", "sigmoid steepness", 0.0, True),
+    "t_m": (1.0, "s", "sigmoid inflection time", -np.inf, False),
+    "water_density": (1000.0, "kg/m^3", "water density", 0.0, True),
+    "gravity": (9.81, "m/s^2", "gravity", 0.0, True),
+    "duration": (60.0, "s", "simulated time", 0.0, True),
+}
+TEXT_COLUMNS = {"boundary": BOUNDARIES, "contact": CONTACTS, "sea": {"regular": 0, "jonswap": 1}}
+INTEGER_COLUMNS = {"floe_count", "components", "seed"}
+#: Per-floe table columns (optional ``floes`` argument): chain label, position [m], diameter [m],
+#: mass [kg], velocity [m/s] (initial).
+FLOE_COLUMNS = ("chain", "position", "diameter", "mass", "velocity")
+
+
+@dataclass
+class ChainResult:
+    """summary: one row per chain (inputs and statistics); floes: final state per floe (optional);
+    events: one row per logged collision (optional); timings [s]."""
+
+    summary: pd.DataFrame
+    floes: pd.DataFrame
+    events: pd.DataFrame
+    timings: dict = field(default_factory=dict)
+
+
+def _bad(frame, mask):
+    labels = list(frame.index[mask])
+    return ", ".join(repr(x) for x in labels[:10]) + (f" and {len(labels) - 10} more" if len(labels) > 10 else "")
+
+
+def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
+    """Complete a chains table with defaults and check it; ValueError names column, rows, range."""
+    if not isinstance(chains, pd.DataFrame) or len(chains) == 0:
+        raise ValueError("chains must be a non-empty pandas DataFrame, one row per chain")
+    unknown = [c for c in chains.columns if c not in CHAIN_COLUMNS]
+    if unknown:
+        raise ValueError(f"unknown chain column(s) {unknown}; allowed: {sorted(CHAIN_COLUMNS)}")
+    out = pd.DataFrame(index=chains.index)
+    for name, (default, unit, _, low, low_open) in CHAIN_COLUMNS.items():
+        values = chains[name] if name in chains.columns else pd.Series(default, index=chains.index)
+        if name in TEXT_COLUMNS:
+            allowed = TEXT_COLUMNS[name]
+            bad = ~values.isin(list(allowed))
+            if bad.any():
+                raise ValueError(f"column '{name}' has {values[bad].iloc[0]!r} in row(s) {_bad(chains, bad.to_numpy())}; allowed: {sorted(allowed)}")
+            out[name] = values
+            continue
+        numbers = pd.to_numeric(values, errors="coerce").to_numpy(dtype=np.float64)
+        bad = ~np.isfinite(numbers)
+        if bad.any():
+            raise ValueError(f"column '{name}' has NaN, inf or text in row(s) {_bad(chains, bad)} [{unit}]")
+        bad = (numbers <= low) if low_open else (numbers < low)
+        if name in ("restitution", "concentration"):
+            bad |= numbers > 1.0
+        if name in INTEGER_COLUMNS:
+            bad |= numbers != np.round(numbers)
+        if bad.any():
+            left = "(" if low_open else "["
+            high = "1]" if name in ("restitution", "concentration") else "inf)"
+            raise ValueError(f"column '{name}' out of range in row(s) {_bad(chains, bad)} (values {numbers[bad][:5].tolist()}); "
+                             f"allowed range {left}{low:g}, {high} {unit}")
+        out[name] = numbers.astype(np.int64) if name in INTEGER_COLUMNS else numbers
+    periodic_decay = (out["boundary"] == "periodic") & (out["attenuation"] > 0)
+    if periodic_decay.any():
+        raise ValueError(f"column 'attenuation' > 0 with periodic ends in row(s) {_bad(out, periodic_decay.to_numpy())}: "
+                         "a decaying sea is not periodic; use 'open' or 'moored' ends")
+    no_energy = ((out["sea"] == "jonswap") & (out["hs"] <= 0)) | ((out["sea"] == "regular") & (out["amplitude"] <= 0)
+                                                                   & (out["M_d"] == 0))
+    if no_energy.any():
+        raise ValueError(f"sea with no energy (hs or amplitude 0, and no drift force) in row(s) {_bad(out, no_energy.to_numpy())}")
+    too_small = (out["spread_ok"] if "spread_ok" in out else out["diameter_spread"] >= 1.0)
+    if too_small.any():
+        raise ValueError(f"column 'diameter_spread' must be below 1 (diameters stay positive); row(s) {_bad(out, too_small.to_numpy())}")
+    return out
+
+
+def jonswap_components(hs, tp, gamma, count, depth, gravity, rng, period_length=None):
+    """JONSWAP sea split into ``count`` components: (amplitude [m], wavenumber [1/m], omega [rad/s],
+    phase [rad]). Frequencies evenly spaced over 0.5–3 f_p; amplitudes a_m = sqrt(2 S(f_m) Δf), scaled
+    so that 4 sqrt(Σ a_m²/2) = H_s; phases uniform from ``rng``; k from finite-depth dispersion, or,
+    on a periodic line of length L, rounded to the nearest multiple of 2π/L (ω then from k)."""
+    fp = 1.0 / tp
+    frequencies = np.linspace(0.5 * fp, 3.0 * fp, count) if count > 1 else np.array([fp])
+    width = frequencies[1] - frequencies[0] if count > 1 else fp
+    sigma = np.where(frequencies <= fp, 0.07, 0.09)
+    shape = frequencies**-5 * np.exp(-1.25 * (fp / frequencies) ** 4) * gamma ** np.exp(-((frequencies - fp) ** 2) / (2 * sigma**2 * fp**2))
+    amplitude = np.sqrt(2 * shape * width)
+    amplitude *= hs / (4 * np.sqrt(np.sum(amplitude**2) / 2))
+    phase = rng.uniform(0, 2 * np.pi, count)
+    wavenumber = wavenumber_from_frequency(frequencies, depth, gravity)
+    if period_length is not None:
+        wavenumber = np.maximum(np.round(wavenumber * period_length / (2 * np.pi)), 1) * 2 * np.pi / period_length
+    omega = np.sqrt(gravity * wavenumber * np.tanh(wavenumber * depth))
+    return amplitude, wavenumber, omega, phase
+
+
+def _layout_floes(complete, floes_table):
+    """Per-floe arrays (diameter, mass, position, velocity) and per-chain domain length."""
+    per_chain = []
+    for label, row in complete.iterrows():
+        n = int(row["floe_count"])
+        rng = np.random.default_rng([int(row["seed"]), 7])
+        if floes_table is not None and label in set(floes_table["chain"]):
+            own = floes_table[floes_table["chain"] == label]
+            if len(own) != n:
+                raise ValueError(f"floes table has {len(own)} floes for chain {label!r}, floe_count says {n}")
+            diameter = own["diameter"].to_numpy(float) if "diameter" in own else np.full(n, row["diameter"])
+            mass = own["mass"].to_numpy(float) if "mass" in own else row["ice_density"] * np.pi * diameter**2 / 4 * row["thickness"]
+            position = own["position"].to_numpy(float)
+            velocity = own["velocity"].to_numpy(float) if "velocity" in own else np.zeros(n)
+            length = (position[-1] - position[0]) + 0.5 * (diameter[0] + diameter[-1]) + (diameter.mean() * (1 / row["concentration"] - 1))
+        else:
+            diameter = row["diameter"] * (1 + row["diameter_spread"] * rng.uniform(-1, 1, n))
+            mass = row["ice_density"] * np.pi * diameter**2 / 4 * row["thickness"]
+            gap = diameter.mean() * (1 / row["concentration"] - 1)
+            edges = np.concatenate([[0.0], np.cumsum(diameter[:-1] / 2 + diameter[1:] / 2 + gap)])
+            position = edges
+            velocity = np.zeros(n)
+            length = float(np.sum(diameter) + n * gap)
+        if np.any(diameter <= 0) or np.any(mass <= 0):
+            raise ValueError(f"chain {label!r}: non-positive floe diameter or mass")
+        gaps = np.diff(position) - 0.5 * (diameter[1:] + diameter[:-1])
+        if np.any(gaps < 0):
+            raise ValueError(f"chain {label!r}: floes {int(np.argmax(gaps < 0))} and {int(np.argmax(gaps < 0)) + 1} overlap initially "
+                             f"(gap {gaps.min():.3g} m); lower the concentration or move them apart")
+        if row["boundary"] == "periodic" and n >= 1:
+            wrap_gap = position[0] + length - position[-1] - 0.5 * (diameter[0] + diameter[-1])
+            if wrap_gap < -1e-12:
+                raise ValueError(f"chain {label!r}: the periodic domain ({length:.3g} m) is too short for its floes")
+        per_chain.append((diameter, mass, position, velocity, length))
+    return per_chain
+
+
+def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
+                    contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False) -> ChainResult:
+    """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
+
+    floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
+    dt: fixed RK4 step [s] (at most 1/20 of the shortest wave period; with soft contacts also
+    below 0.2 sqrt(m/k)). contact_rounds: even/odd pass rounds per step (each resolves one more
+    link of a contact cluster); pair-steps still overlapping and approaching afterwards are
+    counted in ``unresolved_contacts`` and flagged. event_capacity: event rows kept per chain.
+    keep_floes: return the final per-floe state.
+
+    Summary columns per chain (besides the inputs): floe_count, length [m] (line the floes
+    occupy, or the periodic domain), collisions, collision_rate_per_floe [1/s], v_col_mean,
+    v_col_q05/q25/q50/q75/q95 [m/s] (from the V_col histogram, 64 log bins over 1e-4–100 m/s:
+    ±12 %), dissipation_rate [W/m²] (energy the collisions dissipate per unit time per unit area,
+    the area being length × mean diameter), wave_energy_flux [W/m], attenuation_rate [1/m]
+    (α = ε_d / (2F), module docstring), contact_fraction (pairs in contact at the end),
+    gap_cv (std / mean of the final gaps, a herding measure), max_overlap [m], unresolved_contacts,
+    events_dropped, status.
+    """
+    started = time.perf_counter()
+    complete = validate_chains(chains)
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"option 'dt' = {dt!r} must be positive [s]")
+    if not isinstance(contact_rounds, (int, np.integer)) or contact_rounds < 1:
+        raise ValueError(f"option 'contact_rounds' = {contact_rounds!r} must be a positive integer")
+    if not isinstance(event_capacity, (int, np.integer)) or event_capacity < 0:
+        raise ValueError(f"option 'event_capacity' = {event_capacity!r} must be a non-negative integer")
+    shortest = np.where(complete["sea"] == "jonswap", complete["tp"] / 3.0, 1.0 / complete["frequency"])
+    if dt > shortest.min() / 20:
+        raise ValueError(f"option 'dt' = {dt} s is above 1/20 of the shortest wave period ({shortest.min():.3g} s)")
+    if floes is not None:
+        missing = {"chain", "position"} - set(floes.columns)
+        unknown = set(floes.columns) - set(FLOE_COLUMNS)
+        if missing or unknown:
+            raise ValueError(f"floes table: missing {sorted(missing)} / unknown {sorted(unknown)} columns; allowed {FLOE_COLUMNS}")
+    device = resolve_device(device)
+    per_chain = _layout_floes(complete, floes)
+    soft = complete["contact"] == "soft"
+    for (label, row), (diameter, mass, *_rest) in zip(complete.iterrows(), per_chain):
+        if row["contact"] == "soft" and dt > 0.2 * math.sqrt(mass.min() / max(row["contact_stiffness"], 1e-300)):
+            raise ValueError(f"chain {label!r}: dt = {dt} s is too long for the soft contact "
+                             f"(needs dt <= 0.2 sqrt(m/k) = {0.2 * math.sqrt(mass.min() / row['contact_stiffness']):.3g} s)")
+
+    wp = warp()
+    from floewarp.kernels import chain as kernels
+
+    counts = np.array([len(p[0]) for p in per_chain], dtype=np.int32)
+    offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32)
+    total = int(counts.sum())
+    diameter = np.concatenate([p[0] for p in per_chain])
+    mass = np.concatenate([p[1] for p in per_chain])
+    position = np.concatenate([p[2] for p in per_chain])
+    velocity = np.concatenate([p[3] for p in per_chain])
+    lengths = np.array([p[4] for p in per_chain])
+    floe_chain = np.repeat(np.arange(len(per_chain), dtype=np.int32), counts)
+    index_in_chain = np.arange(total) - np.repeat(offsets, counts)
+    boundary = complete["boundary"].to_numpy()
+    moored = (boundary[floe_chain] == "moored") & ((index_in_chain == 0) | (index_in_chain == np.repeat(counts, counts) - 1))
+    K = np.where(moored, complete["K"].to_numpy()[floe_chain], 0.0)
+    C = np.where(moored, complete["C"].to_numpy()[floe_chain], 0.0)
+
+    components = []
+    for (label, row), length in zip(complete.iterrows(), lengths):
+        periodic = length if row["boundary"] == "periodic" else None
+        if row["sea"] == "jonswap":
+            rng = np.random.default_rng([int(row["seed"]), 11])
+            components.append(jonswap_components(row["hs"], row["tp"], row["gamma"], int(row["components"]), row["depth"],
+                                                 row["gravity"], rng, periodic))
+        else:
+            k = float(wavenumber_from_frequency(row["frequency"], row["depth"], row["gravity"]))
+            if periodic is not None:
+                k = max(round(k * periodic / (2 * np.pi)), 1) * 2 * np.pi / periodic
+            omega = math.sqrt(row["gravity"] * k * math.tanh(k * row["depth"]))
+            components.append((np.array([row["amplitude"]]), np.array([k]), np.array([omega]), np.array([row["phase"]])))
+    component_count = np.array([len(c[0]) for c in components], dtype=np.int32)
+    component_offset = np.concatenate([[0], np.cumsum(component_count)[:-1]]).astype(np.int32)
+    depth_of = np.repeat(complete["depth"].to_numpy(), component_count)
+    wavenumber = np.concatenate([c[1] for c in components])
+
+    def f64(values):
+        return wp.array(np.ascontiguousarray(values, dtype=np.float64), dtype=wp.float64, device=device)
+
+    def i32(values):
+        return wp.array(np.ascontiguousarray(values, dtype=np.int32), dtype=wp.int32, device=device)
+
+    sea = kernels.ChainSea()
+    sea.component_offset, sea.component_count = i32(component_offset), i32(component_count)
+    sea.amplitude = f64(np.concatenate([c[0] for c in components]))
+    sea.wavenumber = f64(wavenumber)
+    sea.omega = f64(np.concatenate([c[2] for c in components]))
+    sea.phase = f64(np.concatenate([c[3] for c in components]))
+    sea.coth_kh = f64(1 / np.tanh(wavenumber * depth_of))
+    for name in ("t_s", "beta", "attenuation", "c_m", "water_density", "gravity", "M_d", "kappa", "t_m"):
+        setattr(sea, name, f64(complete[name].to_numpy()))
+    sea.origin = f64(position[offsets])
+    layout = kernels.ChainLayout()
+    layout.floe_offset, layout.floe_count = i32(offsets), i32(counts)
+    layout.boundary = i32([BOUNDARIES[b] for b in boundary])
+    layout.length = f64(lengths)
+    layout.contact = i32([CONTACTS[c] for c in complete["contact"]])
+    layout.restitution = f64(complete["restitution"].to_numpy())
+    layout.stiffness = f64(complete["contact_stiffness"].to_numpy())
+    layout.damping = f64(complete["contact_damping"].to_numpy())
+    layout.floe_chain = i32(floe_chain)
+    state = kernels.Floes()
+    state.diameter, state.mass = f64(diameter), f64(mass)
+    state.c_d = f64(complete["c_d"].to_numpy()[floe_chain])
+    state.K, state.C = f64(K), f64(C)
+    state.rest_position, state.position, state.velocity = f64(position), f64(position), f64(velocity)
+    state.position_start, state.velocity_start = f64(position), f64(velocity)
+    state.half_extent = f64(diameter / 2)
+    state.half_extent_start = f64(diameter / 2)
+    state.touched = wp.zeros(total, dtype=wp.int32, device=device)
+    stats = kernels.PairStatistics()
+    stats.collisions = wp.zeros(total, dtype=wp.int32, device=device)
+    for name in ("v_col_sum", "dissipated", "max_overlap"):
+        setattr(stats, name, wp.zeros(total, dtype=wp.float64, device=device))
+    stats.in_contact = wp.zeros(total, dtype=wp.int32, device=device)
+    chain_count = len(per_chain)
+    stats.v_col_histogram = wp.zeros((chain_count, 64), dtype=wp.int32, device=device)
+    stats.unresolved = wp.zeros(chain_count, dtype=wp.int32, device=device)
+    stats.event_count = wp.zeros(chain_count, dtype=wp.int32, device=device)
+    capacity = max(event_capacity, 1)
+    stats.event_time = wp.zeros((chain_count, capacity), dtype=wp.float64, device=device)
+    stats.event_pair = wp.zeros((chain_count, capacity), dtype=wp.int32, device=device)
+    stats.event_v_back = wp.zeros((chain_count, capacity), dtype=wp.float64, device=device)
+    stats.event_v_front = wp.zeros((chain_count, capacity), dtype=wp.float64, device=device)
+    clock = wp.zeros(1, dtype=wp.int32, device=device)
+
+    durations = complete["duration"].to_numpy()
+    if not np.allclose(durations, durations[0]):
+        raise ValueError("column 'duration' must be the same for every chain of one call (run groups separately)")
+    steps = int(round(durations[0] / dt))
+
+    def one_step():
+        wp.launch(kernels.advance_floes, dim=total, inputs=[sea, layout, state, clock, dt], device=device)
+        for contact_round in range(contact_rounds):
+            for parity in (0, 1, 2):
+                wp.launch(kernels.resolve_pairs, dim=total, inputs=[layout, state, stats, clock, dt, parity,
+                                                                    1 if contact_round == 0 else 0], device=device)
+        wp.launch(kernels.count_unresolved, dim=total, inputs=[layout, state, stats], device=device)
+        wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
+
+    prepared = time.perf_counter()
+    if device.is_cuda and steps > 1:
+        one_step()  # load modules outside the capture
+        wp.synchronize_device(device)
+        clock.zero_()
+        for array in (stats.collisions, stats.v_col_sum, stats.dissipated, stats.max_overlap, stats.in_contact,
+                      stats.v_col_histogram, stats.unresolved, stats.event_count):
+            array.zero_()
+        state.position.assign(f64(position))
+        state.velocity.assign(f64(velocity))
+        with wp.ScopedCapture(device=device) as capture:
+            one_step()
+        for _ in range(steps):
+            wp.capture_launch(capture.graph)
+    else:
+        for _ in range(steps):
+            one_step()
+    wp.synchronize_device(device)
+    finished = time.perf_counter()
+    summary, floe_table, events = _chain_tables(complete, per_chain, counts, offsets, lengths, components, state, stats,
+                                                steps * dt, event_capacity, keep_floes)
+    timings = {"prepare": prepared - started, "kernel": finished - prepared, "tables": time.perf_counter() - finished,
+               "floe_steps": total * steps}
+    return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
+
+
+def _chain_tables(complete, per_chain, counts, offsets, lengths, components, state, stats, duration, event_capacity, keep_floes):
+    position = state.position.numpy()
+    velocity = state.velocity.numpy()
+    diameter = state.diameter.numpy()
+    half = state.half_extent.numpy()
+    collisions = stats.collisions.numpy().astype(np.int64)
+    v_col_sum = stats.v_col_sum.numpy()
+    dissipated = stats.dissipated.numpy()
+    overlap = stats.max_overlap.numpy()
+    histogram = stats.v_col_histogram.numpy()
+    event_count = stats.event_count.numpy()
+    edges = 10 ** (-4 + 6 * np.arange(65) / 64)
+    rows = []
+    for c, (label, row) in enumerate(complete.iterrows()):
+        start, n = offsets[c], counts[c]
+        own = slice(start, start + n)
+        count = int(collisions[own].sum())
+        x, d, h = position[own], diameter[own], half[own]
+        gaps = (x[1:] - h[1:]) - (x[:-1] + h[:-1])
+        if row["boundary"] == "periodic" and n >= 2:
+            gaps = np.append(gaps, (x[0] + lengths[c] - h[0]) - (x[-1] + h[-1]))
+        span = lengths[c] if row["boundary"] == "periodic" else (x[-1] - x[0]) + 0.5 * (d[0] + d[-1])
+        area = span * d.mean()
+        amplitude, wavenumber, omega, _ = components[c]
+        energy = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2)
+        kh = wavenumber * row["depth"]
+        group = 0.5 * omega / wavenumber * (1 + 2 * kh / np.sinh(np.minimum(2 * kh, 700)))
+        flux = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2 * group)
+        rate = dissipated[own].sum() / (duration * area)
+        cumulative = np.cumsum(histogram[c])
+        quantiles = {}
+        for q in (0.05, 0.25, 0.5, 0.75, 0.95):
+            if count == 0:
+                quantiles[f"v_col_q{round(q * 100):02d}"] = np.nan
+                continue
+            b = int(np.searchsorted(cumulative, q * cumulative[-1]))
+            quantiles[f"v_col_q{round(q * 100):02d}"] = math.sqrt(edges[b] * edges[b + 1])
+        unresolved = int(stats.unresolved.numpy()[c])
+        dropped = max(int(event_count[c]) - event_capacity, 0) if event_capacity > 0 else 0
+        finite = np.all(np.isfinite(x)) and np.all(np.isfinite(velocity[own]))
+        words = [w for w, bad in (("nonfinite", not finite), ("unresolved_contacts", unresolved > 0),
+                                  ("event_overflow", dropped > 0)) if bad]
+        rows.append({
+            "length": span, "collisions": count, "collision_rate_per_floe": count / (n * duration),
+            "v_col_mean": v_col_sum[own].sum() / count if count else np.nan, **quantiles,
+            "dissipated_energy": dissipated[own].sum(), "dissipation_rate": rate, "wave_energy": energy,
+            "wave_energy_flux": flux, "attenuation_rate": rate / (2 * flux) if flux > 0 else np.nan,
+            "contact_fraction": float(np.mean(gaps <= 1e-9)) if len(gaps) else np.nan,
+            "gap_cv": float(np.std(gaps) / np.mean(gaps)) if len(gaps) and np.mean(gaps) > 0 else np.nan,
+            "max_overlap": float(overlap[own].max()), "unresolved_contacts": unresolved,
+            "events_dropped": dropped, "status": "|".join(words) if words else "ok",
+        })
+    summary = pd.concat([complete, pd.DataFrame(rows, index=complete.index)], axis=1)
+    failed = summary["status"].str.contains("nonfinite")
+    if failed.any():
+        numeric = [c for c in rows[0] if c != "status"]
+        summary.loc[failed, numeric] = np.nan
+    floe_table = pd.DataFrame()
+    if keep_floes:
+        chain_label = np.repeat(np.asarray(complete.index), counts)
+        floe_table = pd.DataFrame({"chain": chain_label, "index": np.concatenate([np.arange(n) for n in counts]),
+                                   "position": position, "velocity": velocity, "diameter": diameter,
+                                   "mass": state.mass.numpy(), "collisions": collisions})
+    events = pd.DataFrame(columns=["chain", "pair", "t", "v_back", "v_front", "v_col"])
+    if event_capacity > 0:
+        frames = []
+        times, pairs = stats.event_time.numpy(), stats.event_pair.numpy()
+        backs, fronts = stats.event_v_back.numpy(), stats.event_v_front.numpy()
+        for c, label in enumerate(complete.index):
+            n = min(int(event_count[c]), event_capacity)
+            frames.append(pd.DataFrame({"chain": [label] * n, "pair": pairs[c, :n], "t": times[c, :n],
+                                        "v_back": backs[c, :n], "v_front": fronts[c, :n]}))
+        events = pd.concat(frames, ignore_index=True)
+        events["v_col"] = 0.5 * np.abs(events["v_back"] - events["v_front"])
+        events = events.sort_values(["chain", "t", "pair"], kind="stable").reset_index(drop=True)
+    return summary, floe_table, events
