@@ -121,11 +121,11 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
     if periodic_decay.any():
         raise ValueError(f"column 'attenuation' > 0 with periodic ends in row(s) {_bad(out, periodic_decay.to_numpy())}: "
                          "a decaying sea is not periodic; use 'open' or 'moored' ends")
-    no_energy = ((out["sea"] == "jonswap") & (out["hs"] <= 0)) | ((out["sea"] == "regular") & (out["amplitude"] <= 0)
-                                                                   & (out["M_d"] == 0))
+    no_energy = (out["sea"] == "jonswap") & (out["hs"] <= 0)
     if no_energy.any():
-        raise ValueError(f"sea with no energy (hs or amplitude 0, and no drift force) in row(s) {_bad(out, no_energy.to_numpy())}")
-    too_small = (out["spread_ok"] if "spread_ok" in out else out["diameter_spread"] >= 1.0)
+        raise ValueError(f"JONSWAP spectrum with no energy (hs = 0) in row(s) {_bad(out, no_energy.to_numpy())}; "
+                         "for an unforced chain use sea 'regular' with amplitude 0")
+    too_small = out["diameter_spread"] >= 1.0
     if too_small.any():
         raise ValueError(f"column 'diameter_spread' must be below 1 (diameters stay positive); row(s) {_bad(out, too_small.to_numpy())}")
     return out
@@ -177,8 +177,8 @@ def _layout_floes(complete, floes_table):
         if np.any(diameter <= 0) or np.any(mass <= 0):
             raise ValueError(f"chain {label!r}: non-positive floe diameter or mass")
         gaps = np.diff(position) - 0.5 * (diameter[1:] + diameter[:-1])
-        if np.any(gaps < 0):
-            raise ValueError(f"chain {label!r}: floes {int(np.argmax(gaps < 0))} and {int(np.argmax(gaps < 0)) + 1} overlap initially "
+        if np.any(gaps < -1e-9):
+            raise ValueError(f"chain {label!r}: floes {int(np.argmax(gaps < -1e-9))} and {int(np.argmax(gaps < -1e-9)) + 1} overlap initially "
                              f"(gap {gaps.min():.3g} m); lower the concentration or move them apart")
         if row["boundary"] == "periodic" and n >= 1:
             wrap_gap = position[0] + length - position[-1] - 0.5 * (diameter[0] + diameter[-1])
@@ -323,10 +323,13 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         raise ValueError("column 'duration' must be the same for every chain of one call (run groups separately)")
     steps = int(round(durations[0] / dt))
 
+    # The third pass exists only for the wrap-around pair of periodic chains with an odd floe count.
+    parities = (0, 1, 2) if np.any((boundary == "periodic") & (counts % 2 == 1) & (counts > 1)) else (0, 1)
+
     def one_step():
         wp.launch(kernels.advance_floes, dim=total, inputs=[sea, layout, state, clock, dt], device=device)
         for contact_round in range(contact_rounds):
-            for parity in (0, 1, 2):
+            for parity in parities:
                 wp.launch(kernels.resolve_pairs, dim=total, inputs=[layout, state, stats, clock, dt, parity,
                                                                     1 if contact_round == 0 else 0], device=device)
         wp.launch(kernels.count_unresolved, dim=total, inputs=[layout, state, stats], device=device)

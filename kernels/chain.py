@@ -33,6 +33,8 @@ BOUNDARY_MOORED = wp.constant(2)
 CONTACT_HARD = wp.constant(0)
 CONTACT_SOFT = wp.constant(1)
 HISTOGRAM_BINS = wp.constant(64)
+# Contacts slower than this V_col [m/s] are resting: resolved, but not counted as collisions.
+RESTING_SPEED = wp.constant(f64(1.0e-6))
 # V_col histogram: log-spaced bins from 1e-4 to 1e2 m/s.
 HISTOGRAM_LOG_LOW = wp.constant(f64(-4.0))
 HISTOGRAM_LOG_SPAN = wp.constant(f64(6.0))
@@ -133,7 +135,9 @@ def sea_at(sea: ChainSea, chain: int, x: wp.float64, t: wp.float64):
     """(surface slope ∂η/∂x [-], surface particle velocity V_w [m/s]) of the chain's sea at x, t:
     the sum over its components of Eqs. 6–7b, with envelope and attenuation."""
     envelope = wave_envelope(t, f64(1.0), sea.t_s[chain], sea.beta[chain])
-    decay = wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
+    decay = f64(1.0)
+    if sea.attenuation[chain] > f64(0.0):
+        decay = wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
     slope = f64(0.0)
     water_velocity = f64(0.0)
     start = sea.component_offset[chain]
@@ -286,7 +290,8 @@ def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, cloc
             vc_back = vs_back + theta * (v_back - vs_back)
             vc_front = vs_front + theta * (v_front - vs_front)
         after_back, after_front = collision_velocities(vc_back, vc_front, m_back, m_front, restitution)
-        record_collision(stats, chain, f, pair, t_end - (f64(1.0) - theta) * dt, vc_back, vc_front, reduced_mass, restitution)
+        if f64(0.5) * (vc_back - vc_front) >= RESTING_SPEED:
+            record_collision(stats, chain, f, pair, t_end - (f64(1.0) - theta) * dt, vc_back, vc_front, reduced_mass, restitution)
         if theta < f64(1.0):
             # Fly the rest of the step with the post-collision velocities and the free accelerations.
             remaining = (f64(1.0) - theta) * dt

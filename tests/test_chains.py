@@ -1,0 +1,183 @@
+"""Floe chains: agreement with the two-disk engine, conservation laws, Newton's cradle,
+interpenetration, periodic wrap-around, layout independence, determinism, bad input."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import floewarp
+from floewarp.chains import simulate_chains
+from floewarp.paper import paper_cases
+
+LAB_DENSITY = 1.2 / (np.pi * 0.2**2 * 0.015)  # the paper's 1.2 kg disks
+
+
+def _free(**columns):
+    """Unforced, unmoored, drag-free chains: a regular sea of zero amplitude."""
+    base = dict(amplitude=0.0, c_d=0.0, t_s=0.0, boundary="open", duration=2.0)
+    base.update(columns)
+    return pd.DataFrame([base])
+
+
+def test_two_floe_moored_chain_reproduces_the_two_disk_engine():
+    """A 2-floe chain with both (end) floes moored is the paper's two-disk model: on the 22 paper
+    conditions it gives the same collision count, regime, and V_col within 1 %."""
+    cases = paper_cases()
+    chains = pd.DataFrame({"floe_count": 2, "boundary": "moored", "frequency": cases["frequency"],
+                           "amplitude": cases["amplitude"], "c_d": cases["c_d"], "concentration": 0.4 / 0.42,
+                           "ice_density": LAB_DENSITY}, index=cases.index)
+    chain = simulate_chains(chains).summary
+    disks = floewarp.simulate(cases).summary
+    np.testing.assert_array_equal(chain["collisions"], disks["n_collisions"])
+    collided = disks["n_collisions"] > 0
+    np.testing.assert_allclose(chain.loc[collided, "v_col_mean"], disks.loc[collided, "v_col_mean"], rtol=0.01)
+
+
+def _floes(velocities, gaps, diameter=0.4, mass=1.0):
+    n = len(velocities)
+    position = np.concatenate([[0.0], np.cumsum(np.full(n - 1, diameter) + np.asarray(gaps))])
+    return pd.DataFrame({"chain": 0, "position": position, "diameter": diameter, "mass": mass, "velocity": velocities})
+
+
+def test_momentum_is_conserved_exactly_through_collisions():
+    """Unforced chain of unequal masses and inelastic contacts: total momentum is unchanged by the
+    collisions (to round-off), and many collisions happened."""
+    rng = np.random.default_rng(3)
+    n = 12
+    floes = _floes(rng.uniform(-0.3, 0.3, n), rng.uniform(0.001, 0.05, n - 1))
+    floes["mass"] = rng.uniform(0.5, 3.0, n)
+    chains = _free(floe_count=n, restitution=0.6)
+    result = simulate_chains(chains, floes=floes, keep_floes=True, dt=1e-3)
+    assert result.summary["collisions"].iloc[0] >= 10
+    before = np.sum(floes["mass"] * floes["velocity"])
+    after = np.sum(result.floes["mass"] * result.floes["velocity"])
+    np.testing.assert_allclose(after, before, rtol=0, atol=1e-12)
+
+
+def test_unforced_elastic_chain_conserves_energy():
+    """Unforced elastic chain (ε = 1): kinetic energy is unchanged by the collisions."""
+    rng = np.random.default_rng(4)
+    n = 10
+    floes = _floes(rng.uniform(-0.3, 0.3, n), rng.uniform(0.001, 0.05, n - 1))
+    floes["mass"] = rng.uniform(0.5, 3.0, n)
+    result = simulate_chains(_free(floe_count=n), floes=floes, keep_floes=True, dt=1e-3)
+    assert result.summary["collisions"].iloc[0] >= 10
+    energy = lambda table: 0.5 * np.sum(table["mass"] * table["velocity"] ** 2)  # noqa: E731
+    np.testing.assert_allclose(energy(result.floes), energy(floes), rtol=1e-12)
+    assert result.summary["dissipated_energy"].iloc[0] == 0
+
+
+def test_newtons_cradle_passes_the_velocity_to_the_last_floe():
+    """Five equal elastic floes in contact, the first moving: the velocity ends on the last floe."""
+    floes = _floes([0.2, 0, 0, 0, 0], [0.0] * 4)
+    floes.loc[0, "position"] -= 0.01  # the striker starts 1 cm away
+    result = simulate_chains(_free(floe_count=5),
+                             floes=floes, keep_floes=True, contact_rounds=4, dt=1e-3)
+    np.testing.assert_allclose(result.floes["velocity"], [0, 0, 0, 0, 0.2], atol=1e-12)
+    assert result.summary["collisions"].iloc[0] == 4
+    assert result.summary["unresolved_contacts"].iloc[0] == 0
+
+
+def test_too_few_contact_rounds_are_reported():
+    """A floe squeezed from both sides needs several even/odd rounds in one step: with one round the
+    pair left overlapping and approaching is counted and flagged, not hidden; with more it is resolved."""
+    floes = _floes([0.1, 0.0, -0.1], [0.0, 0.0])
+    one = simulate_chains(_free(floe_count=3, duration=0.01), floes=floes, contact_rounds=1, dt=1e-3).summary.iloc[0]
+    assert one["unresolved_contacts"] > 0 and "unresolved_contacts" in one["status"]
+    four = simulate_chains(_free(floe_count=3, duration=0.01), floes=floes, contact_rounds=4, dt=1e-3).summary.iloc[0]
+    assert four["unresolved_contacts"] == 0 and four["status"] == "ok"
+
+
+@pytest.fixture(scope="module")
+def forced_chains():
+    return pd.DataFrame({
+        "floe_count": [24, 31, 16], "frequency": [1.0, 1.3, 0.8], "amplitude": [0.03, 0.02, 0.04],
+        "concentration": [0.9, 0.95, 0.85], "boundary": ["periodic", "periodic", "open"],
+        "diameter_spread": [0.2, 0.1, 0.0], "restitution": [0.8, 1.0, 0.5], "duration": 20.0,
+    }, index=["p24", "p31", "o16"])
+
+
+def test_no_interpenetration_beyond_tolerance(forced_chains):
+    """Forced chains with many collisions: no pair overlaps at a step end by more than 1 mm plus
+    what pitching alone can do to the two chords (Eq. 9: D/2 (1 − cos Θ) each, with tan Θ ≤ a k)."""
+    summary = simulate_chains(forced_chains).summary
+    assert (summary["collisions"] > 20).all()
+    k = floewarp.wavenumber_from_frequency(summary["frequency"].to_numpy(), summary["depth"].to_numpy())
+    slope = summary["amplitude"] * k
+    pitch = summary["diameter"] * (1 + summary["diameter_spread"]) * (1 - 1 / np.sqrt(1 + slope**2))
+    assert (summary["max_overlap"] < 1e-3 + pitch).all(), (summary["max_overlap"], pitch)
+
+
+def test_periodic_wrap_around_collides_through_the_boundary():
+    """Periodic chain of 3: the last floe moving down-wave hits the first floe's image through the
+    wrap-around pair (pair index 2), conserving momentum and energy."""
+    floes = _floes([0.0, 0.0, 0.1], [0.02, 0.02])
+    chains = _free(floe_count=3, boundary="periodic", concentration=1.2 / 1.26)
+    result = simulate_chains(chains, floes=floes, keep_floes=True, event_capacity=8, dt=1e-3)
+    events = result.events
+    # The moving floe passes its velocity on round the ring: wrap pair 2, then 0, then 1, ...
+    assert list(events["pair"].iloc[:3]) == [2, 0, 1]
+    np.testing.assert_allclose(result.floes["velocity"].sum(), 0.1, atol=1e-12)
+    np.testing.assert_allclose(np.sum(result.floes["velocity"] ** 2), 0.01, rtol=1e-12)
+
+
+def test_results_do_not_depend_on_layout_and_repeat_bit_for_bit(forced_chains):
+    """Chains laid out in another order give the same per-chain results; reruns are bit-identical."""
+    first = simulate_chains(forced_chains).summary
+    again = simulate_chains(forced_chains).summary
+    pd.testing.assert_frame_equal(first, again, check_exact=True)
+    reordered = simulate_chains(forced_chains.iloc[::-1]).summary.loc[first.index]
+    pd.testing.assert_frame_equal(first, reordered, check_exact=True)
+
+
+def test_jonswap_sea_statistics_and_attenuation():
+    """A JONSWAP sea: components carry the requested Hs (4 sqrt(m0)); collisions dissipate energy
+    and the implied attenuation is α = ε_d / (2 F) (energy-flux balance)."""
+    from floewarp.chains import jonswap_components
+
+    amplitude, k, omega, _ = jonswap_components(2.0, 8.0, 3.3, 64, 1000.0, 9.81, np.random.default_rng(0))
+    np.testing.assert_allclose(4 * np.sqrt(np.sum(amplitude**2) / 2), 2.0, rtol=1e-12)
+    np.testing.assert_allclose(omega**2, 9.81 * k * np.tanh(k * 1000.0), rtol=1e-12)
+    chains = pd.DataFrame({"sea": "jonswap", "hs": 1.0, "tp": 8.0, "depth": 100.0, "diameter": 2.0, "thickness": 0.1,
+                           "ice_density": 917.0, "floe_count": 40, "concentration": 0.9, "restitution": 0.5,
+                           "boundary": "open", "c_d": 0.01, "duration": 30.0}, index=["field"])
+    summary = simulate_chains(chains, dt=0.01).summary.iloc[0]
+    assert summary["collisions"] > 0 and summary["dissipation_rate"] > 0
+    np.testing.assert_allclose(summary["attenuation_rate"], summary["dissipation_rate"] / (2 * summary["wave_energy_flux"]))
+
+
+def test_soft_contact_spring_dashpot():
+    """Spring–dashpot contact: an unforced head-on pair bounces, losing energy to the dashpot only."""
+    floes = _floes([0.1, -0.1], [0.01], mass=1.0)
+    result = simulate_chains(_free(floe_count=2, contact="soft", contact_stiffness=500.0, contact_damping=2.0),
+                             floes=floes, keep_floes=True, dt=1e-3)
+    v = result.floes["velocity"].to_numpy()
+    assert v[0] < 0 < v[1]
+    lost = 0.5 * (0.1**2 * 2) - 0.5 * np.sum(v**2)
+    assert lost > 0
+    np.testing.assert_allclose(result.summary["dissipated_energy"].iloc[0], lost, rtol=0.1)
+
+
+@pytest.mark.parametrize("column, value, message", [
+    ("floe_count", 0, "'floe_count' out of range"),
+    ("diameter", 0.0, "'diameter' out of range"),
+    ("thickness", -0.1, "'thickness' out of range"),
+    ("concentration", 1.5, "'concentration' out of range"),
+    ("restitution", 2.0, "'restitution' out of range"),
+    ("boundary", "wrapped", "'boundary' has 'wrapped'"),
+    ("hs", 0.0, "no energy"),
+])
+def test_bad_chain_input_is_refused(column, value, message):
+    """Bad chain input (non-positive sizes, concentrations above 1, unknown boundaries, seas with
+    no energy, ...) is refused with the column and rows before any launch."""
+    chains = pd.DataFrame({"sea": ["jonswap"], "hs": [1.0], "tp": [8.0], "depth": [100.0]})
+    chains[column] = value
+    with pytest.raises(ValueError, match=message):
+        simulate_chains(chains, dt=0.01)
+
+
+def test_overlapping_initial_floes_are_refused():
+    """Floes placed overlapping are refused, naming the chain and the floes."""
+    floes = _floes([0, 0, 0], [0.01, -0.05])
+    with pytest.raises(ValueError, match="overlap initially"):
+        simulate_chains(_free(floe_count=3), floes=floes)
