@@ -13,6 +13,7 @@ time per unit sea-surface area; so α = ε_d / (2 F) [1/m].
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -189,7 +190,8 @@ def _layout_floes(complete, floes_table):
 
 
 def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
-                    contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False) -> ChainResult:
+                    contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False,
+                    threads: int | None = None) -> ChainResult:
     """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
 
     floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
@@ -197,7 +199,9 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     below 0.2 sqrt(m/k)). contact_rounds: even/odd pass rounds per step (each resolves one more
     link of a contact cluster); pair-steps still overlapping and approaching afterwards are
     counted in ``unresolved_contacts`` and flagged. event_capacity: event rows kept per chain.
-    keep_floes: return the final per-floe state.
+    keep_floes: return the final per-floe state. threads: on the CPU, groups of whole chains run
+    in this many threads at once (default: every core); chains are independent, so the tables
+    are the same bits as in one thread.
 
     Summary columns per chain (besides the inputs): floe_count, length [m] (line the floes
     occupy, or the periodic domain), collisions, collision_rate_per_floe [1/s], v_col_mean,
@@ -225,6 +229,10 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         if missing or unknown:
             raise ValueError(f"floes table: missing {sorted(missing)} / unknown {sorted(unknown)} columns; allowed {FLOE_COLUMNS}")
     device = resolve_device(device)
+    threads = (os.cpu_count() or 1) if threads is None else threads
+    if device.is_cpu and threads > 1 and len(complete) > 1:
+        return _run_in_threads(chains, floes, str(device), threads, dict(dt=dt, contact_rounds=contact_rounds,
+                               event_capacity=event_capacity, keep_floes=keep_floes), complete)
     per_chain = _layout_floes(complete, floes)
     soft = complete["contact"] == "soft"
     for (label, row), (diameter, mass, *_rest) in zip(complete.iterrows(), per_chain):
@@ -358,6 +366,31 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
                                                 steps * dt, event_capacity, keep_floes)
     timings = {"prepare": prepared - started, "kernel": finished - prepared, "tables": time.perf_counter() - finished,
                "floe_steps": total * steps}
+    return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
+
+
+def _run_in_threads(chains, floes, device, threads, options, complete):
+    """Split the chains into contiguous groups of similar floe counts and run each group in its
+    own thread (a Warp CPU launch runs on one core and releases the GIL)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    weight = np.cumsum(complete["floe_count"].to_numpy(dtype=float))
+    groups = np.minimum((weight - 0.5 * complete["floe_count"].to_numpy()) / weight[-1] * threads, threads - 1).astype(int)
+    parts = [np.flatnonzero(groups == g) for g in range(threads) if np.any(groups == g)]
+
+    def run(rows):
+        own = chains.iloc[rows]
+        own_floes = None if floes is None else floes[floes["chain"].isin(own.index)]
+        return simulate_chains(own, own_floes, device, threads=1, **options)
+
+    started = time.perf_counter()
+    with ThreadPoolExecutor(len(parts)) as pool:
+        results = list(pool.map(run, parts))
+    summary = pd.concat([r.summary for r in results]).loc[complete.index]
+    floe_table = pd.concat([r.floes for r in results], ignore_index=True)
+    events = pd.concat([r.events for r in results], ignore_index=True)
+    timings = {"kernel": time.perf_counter() - started, "floe_steps": sum(r.timings["floe_steps"] for r in results),
+               "threads": len(parts)}
     return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
 
 

@@ -158,8 +158,50 @@ def floe_acceleration(sea: ChainSea, floes: Floes, chain: int, f: int, t: wp.flo
     force = sliding_force(mass, sea.gravity[chain], slope, sea.water_density[chain], floes.c_d[f],
                           f64(0.25) * f64(3.141592653589793) * diameter * diameter, water_velocity, v,
                           x - floes.rest_position[f], floes.K[f], floes.C[f])
-    force += sea.M_d[chain] * sigmoid_ramp(t, sea.kappa[chain], sea.t_m[chain])
+    if sea.M_d[chain] != f64(0.0):
+        force += sea.M_d[chain] * sigmoid_ramp(t, sea.kappa[chain], sea.t_m[chain])
     return force / (mass * (f64(1.0) + sea.c_m[chain]))
+
+
+@wp.func
+def sincos_small(delta: wp.float64):
+    """(sin δ, cos δ) for |δ| ≲ 0.4 by Taylor series to δ¹⁴ (error below 1e-17 there)."""
+    d2 = delta * delta
+    s = delta * (f64(1.0) - d2 / f64(6.0) * (f64(1.0) - d2 / f64(20.0) * (f64(1.0) - d2 / f64(42.0) * (
+        f64(1.0) - d2 / f64(72.0) * (f64(1.0) - d2 / f64(110.0) * (f64(1.0) - d2 / f64(156.0)))))))
+    c = f64(1.0) - d2 / f64(2.0) * (f64(1.0) - d2 / f64(12.0) * (f64(1.0) - d2 / f64(30.0) * (
+        f64(1.0) - d2 / f64(56.0) * (f64(1.0) - d2 / f64(90.0) * (f64(1.0) - d2 / f64(132.0) * (
+            f64(1.0) - d2 / f64(182.0)))))))
+    return s, c
+
+
+@wp.func
+def regular_acceleration(sea: ChainSea, floes: Floes, chain: int, f: int, m: int, t: wp.float64, x: wp.float64,
+                         v: wp.float64, sin_phase: wp.float64, cos_phase: wp.float64):
+    """Ẍ [m/s²] of floe f under a one-component sea whose phase sin/cos at (x, t) are given:
+    the same law as ``floe_acceleration`` without the trigonometric calls."""
+    envelope = wave_envelope(t, sea.amplitude[m], sea.t_s[chain], sea.beta[chain])
+    decay = f64(1.0)
+    if sea.attenuation[chain] > f64(0.0):
+        decay = wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
+    amplitude = envelope * decay
+    slope = amplitude * sea.wavenumber[m] * cos_phase
+    water_velocity = sea.omega[m] * amplitude * sin_phase * sea.coth_kh[m]
+    diameter = floes.diameter[f]
+    mass = floes.mass[f]
+    force = sliding_force(mass, sea.gravity[chain], slope, sea.water_density[chain], floes.c_d[f],
+                          f64(0.25) * f64(3.141592653589793) * diameter * diameter, water_velocity, v,
+                          x - floes.rest_position[f], floes.K[f], floes.C[f])
+    if sea.M_d[chain] != f64(0.0):
+        force += sea.M_d[chain] * sigmoid_ramp(t, sea.kappa[chain], sea.t_m[chain])
+    return force / (mass * (f64(1.0) + sea.c_m[chain]))
+
+
+@wp.func
+def rotate(sin_phase: wp.float64, cos_phase: wp.float64, delta: wp.float64):
+    """(sin, cos) of the phase advanced by a small δ [rad] (angle addition)."""
+    s, c = sincos_small(delta)
+    return sin_phase * c + cos_phase * s, cos_phase * c - sin_phase * s
 
 
 @wp.kernel
@@ -175,6 +217,34 @@ def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, clock: wp.ar
     floes.half_extent_start[f] = floes.half_extent[f]
     floes.touched[f] = 0
     half = f64(0.5) * dt
+    if sea.component_count[chain] == 1:
+        # One component: one sin/cos per step; the stages rotate the phase by small angles.
+        m = sea.component_offset[chain]
+        k = sea.wavenumber[m]
+        w = sea.omega[m]
+        phase = k * x - w * t + sea.phase[m]
+        s0 = wp.sin(phase)
+        c0 = wp.cos(phase)
+        a1 = regular_acceleration(sea, floes, chain, f, m, t, x, v, s0, c0)
+        s2, c2 = rotate(s0, c0, half * (k * v - w))
+        a2 = regular_acceleration(sea, floes, chain, f, m, t + half, x + half * v, v + half * a1, s2, c2)
+        v2 = v + half * a1
+        s3, c3 = rotate(s0, c0, half * (k * v2 - w))
+        a3 = regular_acceleration(sea, floes, chain, f, m, t + half, x + half * v2, v + half * a2, s3, c3)
+        v3 = v + half * a2
+        s4, c4 = rotate(s0, c0, dt * (k * v3 - w))
+        a4 = regular_acceleration(sea, floes, chain, f, m, t + dt, x + dt * v3, v + dt * a3, s4, c4)
+        v4 = v + dt * a3
+        x_new = x + (dt / f64(6.0)) * (v + f64(2.0) * (v2 + v3) + v4)
+        floes.position[f] = x_new
+        floes.velocity[f] = v + (dt / f64(6.0)) * (a1 + f64(2.0) * (a2 + a3) + a4)
+        s5, c5 = rotate(s0, c0, k * (x_new - x) - w * dt)
+        envelope = wave_envelope(t + dt, sea.amplitude[m], sea.t_s[chain], sea.beta[chain])
+        decay = f64(1.0)
+        if sea.attenuation[chain] > f64(0.0):
+            decay = wp.exp(-sea.attenuation[chain] * (x_new - sea.origin[chain]))
+        floes.half_extent[f] = half_chord(floes.diameter[f], envelope * decay * k * c5)
+        return
     a1 = floe_acceleration(sea, floes, chain, f, t, x, v)
     a2 = floe_acceleration(sea, floes, chain, f, t + half, x + half * v, v + half * a1)
     v2 = v + half * a1
