@@ -200,8 +200,8 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     link of a contact cluster); pair-steps still overlapping and approaching afterwards are
     counted in ``unresolved_contacts`` and flagged. event_capacity: event rows kept per chain.
     keep_floes: return the final per-floe state. threads: on the CPU, groups of whole chains run
-    in this many threads at once (default: every core); chains are independent, so the tables
-    are the same bits as in one thread.
+    in this many threads at once (default: every core) once there are at least 10 000 floes per
+    thread; chains are independent, so the tables are the same bits as in one thread.
 
     Summary columns per chain (besides the inputs): floe_count, length [m] (line the floes
     occupy, or the periodic domain), collisions, collision_rate_per_floe [1/s], v_col_mean,
@@ -230,7 +230,8 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
             raise ValueError(f"floes table: missing {sorted(missing)} / unknown {sorted(unknown)} columns; allowed {FLOE_COLUMNS}")
     device = resolve_device(device)
     threads = (os.cpu_count() or 1) if threads is None else threads
-    if device.is_cpu and threads > 1 and len(complete) > 1:
+    # Threads pay off only when each has enough floes per step to outweigh Python's launch loop.
+    if device.is_cpu and threads > 1 and len(complete) > 1 and complete["floe_count"].sum() >= 10_000 * threads:
         return _run_in_threads(chains, floes, str(device), threads, dict(dt=dt, contact_rounds=contact_rounds,
                                event_capacity=event_capacity, keep_floes=keep_floes), complete)
     per_chain = _layout_floes(complete, floes)

@@ -181,3 +181,13 @@ def test_overlapping_initial_floes_are_refused():
     floes = _floes([0, 0, 0], [0.01, -0.05])
     with pytest.raises(ValueError, match="overlap initially"):
         simulate_chains(_free(floe_count=3), floes=floes)
+
+
+def test_thread_groups_give_the_same_bits():
+    """Groups of chains run in CPU threads give the same tables as one thread."""
+    chains = pd.DataFrame({"floe_count": [12000, 9000, 3000], "frequency": 1.0, "amplitude": 0.02, "duration": 0.05,
+                           "concentration": 0.97, "restitution": 0.7}, index=["a", "b", "c"])
+    one = simulate_chains(chains, threads=1)
+    two = simulate_chains(chains, threads=2)
+    assert two.timings["threads"] == 2
+    pd.testing.assert_frame_equal(one.summary, two.summary, check_exact=True)
