@@ -9,6 +9,7 @@ of thin floating disks*, Phys. Fluids 29, 127102, integrated for many experiment
 """
 
 from .cases import INPUT_COLUMNS, grid, validate_cases
+from .chains import CHAIN_COLUMNS, ChainResult, jonswap_components, simulate_chains
 from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
 from .engine import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, SimulationResult, regime_of, simulate
 from .device import available_devices
@@ -19,6 +20,8 @@ from .validation import compare_with_paper, run_validation
 __version__ = "0.1.0"
 
 __all__ = [
+    "CHAIN_COLUMNS",
+    "ChainResult",
     "EVENT_COLUMNS",
     "INPUT_COLUMNS",
     "SUMMARY_OUTPUT_COLUMNS",
@@ -31,11 +34,13 @@ __all__ = [
     "extended_cases",
     "frequency_from_wavenumber",
     "grid",
+    "jonswap_components",
     "paper_cases",
     "read_cases",
     "regime_of",
     "run_sweep",
     "run_validation",
+    "simulate_chains",
     "simulate",
     "validate_cases",
     "wavenumber_from_frequency",

@@ -142,6 +142,17 @@ def main(argv=None) -> int:
     sweep.add_argument("--rtol", type=float, help="relative tolerance of the integrator [default: 1e-8]")
     sweep.add_argument("--quiet", action="store_true", help="no progress line")
 
+    chain = commands.add_parser("chain", help="simulate 1D chains of floes (one row per chain); without a table, a demo",
+                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    chain.add_argument("chains", type=Path, nargs="?", help="chains table (.csv, first column = chain label, or .parquet); "
+                                                             "columns as floewarp.CHAIN_COLUMNS")
+    chain.add_argument("--floes", type=Path, help="optional per-floe table: chain, position [m], diameter [m], mass [kg], velocity [m/s]")
+    chain.add_argument("--out", default="floewarp-output/chain", help="output folder")
+    chain.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N'")
+    chain.add_argument("--dt", type=float, default=1e-3, help="fixed step [s]")
+    chain.add_argument("--contact-rounds", type=int, default=2, help="even/odd pass rounds per step")
+    chain.add_argument("--event-capacity", type=int, default=0, help="collision rows kept per chain (0: none)")
+
     commands.add_parser("devices", help="list the devices Warp sees")
 
     args = parser.parse_args(argv)
@@ -177,6 +188,29 @@ def main(argv=None) -> int:
             except SweepError as error:
                 print(f"floewarp sweep: {error}", file=sys.stderr)
                 return 2
+        elif args.command == "chain":
+            import pandas as pd
+
+            from .chains import simulate_chains
+
+            if args.chains is None:
+                chains = pd.DataFrame({"floe_count": [32, 32, 32], "frequency": [0.75, 1.0, 1.3], "amplitude": 0.02,
+                                       "concentration": 0.9, "restitution": 0.8}, index=["f0.75", "f1.0", "f1.3"])
+                print("no chains table given: a demo of three lab-scale periodic chains of 32 disks")
+            else:
+                chains = _read_table(args.chains)
+            floes = None if args.floes is None else _read_table(args.floes).reset_index()
+            result = simulate_chains(chains, floes, args.device, dt=args.dt, contact_rounds=args.contact_rounds,
+                                     event_capacity=args.event_capacity, keep_floes=True)
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            for name, table in (("chains", result.summary), ("floes", result.floes), ("events", result.events)):
+                if len(table):
+                    table.to_parquet(out / f"{name}.parquet")
+                    table.to_csv(out / f"{name}.csv")
+            print(result.summary[["floe_count", "collisions", "collision_rate_per_floe", "v_col_mean", "dissipation_rate",
+                                  "attenuation_rate", "status"]].to_string(float_format="%.4g"))
+            print(f"{result.timings['floe_steps'] / result.timings['kernel']:.3g} floe-steps/s; wrote {out}/")
         elif args.command == "devices":
             from .device import available_devices
 
