@@ -208,7 +208,8 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     v_col_q05/q25/q50/q75/q95 [m/s] (from the V_col histogram, 64 log bins over 1e-4–100 m/s:
     ±12 %), dissipation_rate [W/m²] (energy the collisions dissipate per unit time per unit area,
     the area being length × mean diameter), wave_energy_flux [W/m], attenuation_rate [1/m]
-    (α = ε_d / (2F), module docstring), contact_fraction (pairs in contact at the end),
+    (α = ε_d / (2F), module docstring), peak_wavelength [m] (of the largest component, after
+    rounding to the periodic line), contact_fraction (pairs in contact at the end),
     gap_cv (std / mean of the final gaps, a herding measure), max_overlap [m], unresolved_contacts,
     events_dropped, status.
     """
@@ -444,6 +445,7 @@ def _chain_tables(complete, per_chain, counts, offsets, lengths, components, sta
             "wave_energy_flux": flux, "attenuation_rate": rate / (2 * flux) if flux > 0 else np.nan,
             "contact_fraction": float(np.mean(gaps <= 1e-9)) if len(gaps) else np.nan,
             "gap_cv": float(np.std(gaps) / np.mean(gaps)) if len(gaps) and np.mean(gaps) > 0 else np.nan,
+            "peak_wavelength": float(2 * np.pi / wavenumber[np.argmax(amplitude)]),
             "max_overlap": float(overlap[own].max()), "unresolved_contacts": unresolved,
             "events_dropped": dropped, "status": "|".join(words) if words else "ok",
         })

@@ -21,7 +21,7 @@ LAB_DENSITY = 1.2 / (np.pi * 0.2**2 * 0.015)
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--floes", type=int, default=16, help="floes per periodic chain (default: %(default)s)")
+    parser.add_argument("--floes", type=int, default=16, help="least floes per periodic chain (default: %(default)s)")
     parser.add_argument("--quick", action="store_true", help="20 s records instead of 60 s")
     parser.add_argument("--out", default="floewarp-output/chain_statistics")
     args = parser.parse_args()
@@ -32,12 +32,21 @@ def main():
     common = dict(frequency=cases["frequency"], amplitude=cases["amplitude"], c_d=cases["c_d"], ice_density=LAB_DENSITY,
                   concentration=0.4 / 0.42, duration=duration)
     pair = floewarp.simulate_chains(pd.DataFrame({**common, "floe_count": 2, "boundary": "moored"}, index=cases.index)).summary
-    chain = floewarp.simulate_chains(pd.DataFrame({**common, "floe_count": args.floes, "boundary": "periodic"},
+    # A periodic line holds a whole number of wavelengths: take, per condition, the smallest floe
+    # count >= --floes whose line (0.42 m per disk) is within 3 % of a whole number of wavelengths.
+    counts = []
+    for wavelength in cases["paper_wavelength"]:
+        n = args.floes
+        while abs(n * 0.42 / wavelength - round(n * 0.42 / wavelength)) * wavelength > 0.03 * wavelength or n * 0.42 < wavelength:
+            n += 1
+        counts.append(n)
+    chain = floewarp.simulate_chains(pd.DataFrame({**common, "floe_count": counts, "boundary": "periodic"},
                                                   index=cases.index)).summary
     table = pd.DataFrame({
         "frequency": cases["frequency"], "a_over_s0": cases["paper_a_over_s0"], "paper_regime": cases["paper_regime"],
         "two_disk_collisions": disks["n_collisions"], "two_disk_rate_per_disk": disks["n_collisions"] / (2 * duration),
         "two_disk_v_col": disks["v_col_mean"], "pair_chain_collisions": pair["collisions"],
+        "chain_floes": chain["floe_count"], "chain_wavelength": chain["peak_wavelength"],
         "chain_rate_per_floe": chain["collision_rate_per_floe"], "chain_v_col": chain["v_col_mean"],
         "chain_dissipation_rate": chain["dissipation_rate"], "chain_gap_cv": chain["gap_cv"], "chain_status": chain["status"],
     })

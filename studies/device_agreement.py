@@ -29,18 +29,31 @@ def random_cases(count, seed=1):
     }, index=[f"r{i}" for i in range(count)])
 
 
+def agreement_cases(quick: bool) -> pd.DataFrame:
+    """The 22 paper conditions (inputs only) and 200 or 2 000 random cases."""
+    cases = pd.concat([paper_cases().drop(columns=[c for c in paper_cases().columns if c.startswith("paper_")]),
+                       random_cases(200 if quick else 2000)])
+    return cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0})
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cuda:0")
     parser.add_argument("--quick", action="store_true", help="200 random cases instead of 2 000")
     parser.add_argument("--out", default="floewarp-output/device_agreement.json")
+    parser.add_argument("--compare", help="folder with gpu_summary.parquet and gpu_events.parquet from studies/gpu_session.py")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/device_agreement.py {' '.join(sys.argv[1:])}".strip())
-    cases = pd.concat([paper_cases().drop(columns=[c for c in paper_cases().columns if c.startswith("paper_")]),
-                       random_cases(200 if args.quick else 2000)])
-    cases = cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0})
+    cases = agreement_cases(args.quick)
     cpu = floewarp.simulate(cases, device="cpu")
-    gpu = floewarp.simulate(cases, device=args.device)
+    if args.compare:
+        # GPU tables written on a GPU host by studies/gpu_session.py (its warp has no CPU compiler).
+        from types import SimpleNamespace
+
+        gpu = SimpleNamespace(summary=pd.read_parquet(Path(args.compare) / "gpu_summary.parquet"),
+                              events=pd.read_parquet(Path(args.compare) / "gpu_events.parquet"))
+    else:
+        gpu = floewarp.simulate(cases, device=args.device)
     same_count = cpu.summary["n_collisions"] == gpu.summary["n_collisions"]
     record = {"cases": len(cases), "same_collision_count": int(same_count.sum()),
               "bit_identical_summary": bool(cpu.summary.equals(gpu.summary))}
