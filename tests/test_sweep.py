@@ -75,7 +75,8 @@ def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
     args = [sys.executable, "-m", "floewarp.cli", "sweep", "--out", str(out), "--axis", "a_over_s0=0.3:2.0:48",
             "--axis", "wavelength_over_D=2:8:4:log", "--replicates", "2", "--chunk-cells", "2", "--quiet",
             "--threads", "1"]
-    process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # From another folder, so that the installed package (not the source tree) is imported.
+    process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=tmp_path)
     manifest = out / "manifest.json"
     deadline = time.time() + 120
     done = 0
@@ -88,10 +89,13 @@ def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
             if done >= 5:
                 break
         time.sleep(0.02)
+    exited = process.poll()
     process.send_signal(signal.SIGKILL)
     process.wait()
+    errors = process.stderr.read().decode(errors="replace")[-2000:]
+    assert exited is None, f"the sweep ended before it could be killed (exit {exited}): {errors}"
     partial = len(json.loads(manifest.read_text())["chunks"])
-    assert 5 <= partial < 96, f"the run was not killed mid-way ({partial} of 96 chunks)"
+    assert 5 <= partial < 96, f"the run was not killed mid-way ({partial} of 96 chunks): {errors}"
     assert not [p for p in (out / "cases").iterdir() if p.name.startswith(".")], "a temporary part was left visible"
 
     assert main(args[3:] + ["--resume"]) == 0
