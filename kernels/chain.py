@@ -131,18 +131,24 @@ class PairStatistics:
 
 
 @wp.func
+def sea_scale(sea: ChainSea, chain: int, x: wp.float64, t: wp.float64):
+    """Factor [-] on every component's amplitude at x, t: transient envelope × attenuation."""
+    scale = wave_envelope(t, f64(1.0), sea.t_s[chain], sea.beta[chain])
+    if sea.attenuation[chain] > f64(0.0):
+        scale = scale * wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
+    return scale
+
+
+@wp.func
 def sea_at(sea: ChainSea, chain: int, x: wp.float64, t: wp.float64):
     """(surface slope ∂η/∂x [-], surface particle velocity V_w [m/s]) of the chain's sea at x, t:
     the sum over its components of Eqs. 6–7b, with envelope and attenuation."""
-    envelope = wave_envelope(t, f64(1.0), sea.t_s[chain], sea.beta[chain])
-    decay = f64(1.0)
-    if sea.attenuation[chain] > f64(0.0):
-        decay = wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
+    scale = sea_scale(sea, chain, x, t)
     slope = f64(0.0)
     water_velocity = f64(0.0)
     start = sea.component_offset[chain]
     for m in range(start, start + sea.component_count[chain]):
-        amplitude = envelope * decay * sea.amplitude[m]
+        amplitude = scale * sea.amplitude[m]
         theta = sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m]
         slope += surface_slope(amplitude, sea.wavenumber[m], theta)
         water_velocity += surface_particle_velocity(amplitude, sea.omega[m], sea.coth_kh[m], theta)
@@ -153,6 +159,13 @@ def sea_at(sea: ChainSea, chain: int, x: wp.float64, t: wp.float64):
 def floe_acceleration(sea: ChainSea, floes: Floes, chain: int, f: int, t: wp.float64, x: wp.float64, v: wp.float64):
     """Ẍ [m/s²] of floe f: Eq. 5 at its own position plus the drift force M_d σ(t) of Eq. 15."""
     slope, water_velocity = sea_at(sea, chain, x, t)
+    return acceleration_in_sea(sea, floes, chain, f, t, x, v, slope, water_velocity)
+
+
+@wp.func
+def acceleration_in_sea(sea: ChainSea, floes: Floes, chain: int, f: int, t: wp.float64, x: wp.float64, v: wp.float64,
+                        slope: wp.float64, water_velocity: wp.float64):
+    """Ẍ [m/s²] of floe f at x [m], v [m/s] from the sea's slope and surface velocity there."""
     diameter = floes.diameter[f]
     mass = floes.mass[f]
     force = sliding_force(mass, sea.gravity[chain], slope, sea.water_density[chain], floes.c_d[f],
@@ -178,23 +191,12 @@ def sincos_small(delta: wp.float64):
 @wp.func
 def regular_acceleration(sea: ChainSea, floes: Floes, chain: int, f: int, m: int, t: wp.float64, x: wp.float64,
                          v: wp.float64, sin_phase: wp.float64, cos_phase: wp.float64):
-    """Ẍ [m/s²] of floe f under a one-component sea whose phase sin/cos at (x, t) are given:
-    the same law as ``floe_acceleration`` without the trigonometric calls."""
-    envelope = wave_envelope(t, sea.amplitude[m], sea.t_s[chain], sea.beta[chain])
-    decay = f64(1.0)
-    if sea.attenuation[chain] > f64(0.0):
-        decay = wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
-    amplitude = envelope * decay
+    """Ẍ [m/s²] of floe f under the one-component sea m whose phase sin/cos at (x, t) are given:
+    ``floe_acceleration`` without the trigonometric calls."""
+    amplitude = sea_scale(sea, chain, x, t) * sea.amplitude[m]
     slope = amplitude * sea.wavenumber[m] * cos_phase
     water_velocity = sea.omega[m] * amplitude * sin_phase * sea.coth_kh[m]
-    diameter = floes.diameter[f]
-    mass = floes.mass[f]
-    force = sliding_force(mass, sea.gravity[chain], slope, sea.water_density[chain], floes.c_d[f],
-                          f64(0.25) * f64(3.141592653589793) * diameter * diameter, water_velocity, v,
-                          x - floes.rest_position[f], floes.K[f], floes.C[f])
-    if sea.M_d[chain] != f64(0.0):
-        force += sea.M_d[chain] * sigmoid_ramp(t, sea.kappa[chain], sea.t_m[chain])
-    return force / (mass * (f64(1.0) + sea.c_m[chain]))
+    return acceleration_in_sea(sea, floes, chain, f, t, x, v, slope, water_velocity)
 
 
 @wp.func
@@ -239,11 +241,8 @@ def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, clock: wp.ar
         floes.position[f] = x_new
         floes.velocity[f] = v + (dt / f64(6.0)) * (a1 + f64(2.0) * (a2 + a3) + a4)
         s5, c5 = rotate(s0, c0, k * (x_new - x) - w * dt)
-        envelope = wave_envelope(t + dt, sea.amplitude[m], sea.t_s[chain], sea.beta[chain])
-        decay = f64(1.0)
-        if sea.attenuation[chain] > f64(0.0):
-            decay = wp.exp(-sea.attenuation[chain] * (x_new - sea.origin[chain]))
-        floes.half_extent[f] = half_chord(floes.diameter[f], envelope * decay * k * c5)
+        end_amplitude = sea_scale(sea, chain, x_new, t + dt) * sea.amplitude[m]
+        floes.half_extent[f] = half_chord(floes.diameter[f], end_amplitude * k * c5)
         return
     a1 = floe_acceleration(sea, floes, chain, f, t, x, v)
     a2 = floe_acceleration(sea, floes, chain, f, t + half, x + half * v, v + half * a1)
