@@ -357,6 +357,12 @@ def _surge_fit(raw, omega, steady_start, in_window):
     return surge
 
 
+def _status_column(bits: np.ndarray) -> np.ndarray:
+    """Status words of every case, one dictionary lookup per distinct bit pattern."""
+    patterns, inverse = np.unique(bits, return_inverse=True)
+    return np.array([_status_words(int(p)) for p in patterns], dtype=object)[inverse.ravel()]
+
+
 def _status_words(bits):
     words = [word for bit, word in STATUS_WORDS.items() if bits & bit]
     return "|".join(words) if words else "ok"
@@ -407,7 +413,7 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
             "resting_contacts": raw["resting_contacts"].astype(np.int64),
             "steps_accepted": raw["steps_accepted"].astype(np.int64),
             "steps_rejected": raw["steps_rejected"].astype(np.int64),
-            "status": [_status_words(int(bits)) for bits in raw["status"]],
+            "status": _status_column(raw["status"]),
         }
     for name, column in values.items():
         summary[name] = column
@@ -420,7 +426,8 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
 
     logged = np.where(failed, 0, np.minimum(count, event_capacity))
     rows = np.repeat(np.arange(len(labels)), logged)
-    k = np.concatenate([np.arange(n) for n in logged]) if len(logged) else np.zeros(0, dtype=np.int64)
+    starts = np.cumsum(logged) - logged
+    k = np.arange(int(logged.sum()), dtype=np.int64) - np.repeat(starts, logged)
     v1 = raw["event_velocity_1"][rows, k]
     v2 = raw["event_velocity_2"][rows, k]
     events = pd.DataFrame({
