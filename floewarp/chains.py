@@ -236,7 +236,6 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         return _run_in_threads(chains, floes, str(device), threads, dict(dt=dt, contact_rounds=contact_rounds,
                                event_capacity=event_capacity, keep_floes=keep_floes), complete)
     per_chain = _layout_floes(complete, floes)
-    soft = complete["contact"] == "soft"
     for (label, row), (diameter, mass, *_rest) in zip(complete.iterrows(), per_chain):
         if row["contact"] == "soft" and dt > 0.2 * math.sqrt(mass.min() / max(row["contact_stiffness"], 1e-300)):
             raise ValueError(f"chain {label!r}: dt = {dt} s is too long for the soft contact "

@@ -2,7 +2,6 @@
 changed configurations and unwritable or full outputs, Dask workers, configuration files."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
