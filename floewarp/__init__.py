@@ -13,6 +13,7 @@ from .chains import CHAIN_COLUMNS, ChainResult, jonswap_components, simulate_cha
 from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
 from .engine import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, SimulationResult, regime_of, simulate
 from .device import available_devices
+from . import experiments
 from .paper import drag_catalogue, extended_cases, paper_cases
 from .sweep import SweepConfig, SweepError, read_cases, run_sweep
 from .validation import compare_with_paper, run_validation
@@ -31,6 +32,7 @@ __all__ = [
     "available_devices",
     "compare_with_paper",
     "drag_catalogue",
+    "experiments",
     "extended_cases",
     "frequency_from_wavenumber",
     "grid",

@@ -153,6 +153,19 @@ def main(argv=None) -> int:
     chain.add_argument("--contact-rounds", type=int, default=2, help="even/odd pass rounds per step")
     chain.add_argument("--event-capacity", type=int, default=0, help="collision rows kept per chain (0: none)")
 
+    analyze = commands.add_parser("analyze", help="collision tables from tracked runs (QTM TSV) and wave probes, "
+                                                  "optionally beside simulations", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    analyze.add_argument("runsheet", type=Path, help="CSV with columns run, tracks (TSV path), probes (optional path), "
+                                                     "frequency [Hz], amplitude [m], s0 [m]; paths relative to the sheet")
+    analyze.add_argument("--out", default="floewarp-output/analyze", help="output folder")
+    analyze.add_argument("--direction", type=int, default=1, choices=[1, -1], help="+1 if the tracker's x axis points with the waves")
+    analyze.add_argument("--eps", type=float, default=0.003, help="contact band on the gap [m] (Sec. II C)")
+    analyze.add_argument("--method", default="paper", choices=["paper", "apex"], help="detection method")
+    analyze.add_argument("--simulate", action="store_true", help="also simulate each run (fitted envelope where probes are given)")
+    analyze.add_argument("--noise", type=float, default=0.0, help="noise [m] added to the simulated tracks")
+    analyze.add_argument("--figure", help="run to draw as a Fig. 4-style gap figure")
+    analyze.add_argument("--device", default="cpu", help="device of the simulations")
+
     commands.add_parser("devices", help="list the devices Warp sees")
 
     args = parser.parse_args(argv)
@@ -211,6 +224,28 @@ def main(argv=None) -> int:
             print(result.summary[["floe_count", "collisions", "collision_rate_per_floe", "v_col_mean", "dissipation_rate",
                                   "attenuation_rate", "status"]].to_string(float_format="%.4g"))
             print(f"{result.timings['floe_steps'] / result.timings['kernel']:.3g} floe-steps/s; wrote {out}/")
+        elif args.command == "analyze":
+            import pandas as pd
+
+            from .experiments import MeasurementFileError, analyze_runs
+
+            try:
+                sheet = pd.read_csv(args.runsheet)
+            except (OSError, pd.errors.ParserError) as error:
+                print(f"floewarp analyze: cannot read {args.runsheet}: {error}", file=sys.stderr)
+                return 2
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            try:
+                table = analyze_runs(sheet, args.runsheet.parent, args.direction, args.eps, args.simulate, args.device,
+                                     method=args.method, noise=args.noise, figure_run=args.figure, out=out)
+            except MeasurementFileError as error:
+                print(f"floewarp analyze: {error}", file=sys.stderr)
+                return 2
+            table.to_csv(out / "runs.csv", index=False)
+            table.to_parquet(out / "runs.parquet")
+            print(table.to_string(index=False, float_format="%.4g"))
+            print(f"wrote {out}/runs.csv, runs.parquet" + (f", gap_{args.figure}.png" if args.figure else ""))
         elif args.command == "devices":
             from .device import available_devices
 

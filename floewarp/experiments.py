@@ -237,11 +237,14 @@ def write_probes(path, time, elevation: dict, zero=None, gain=None, crlf=False) 
     return Path(path)
 
 
-def gap_signal(tracks: pd.DataFrame, s0: float, bodies=None, direction: int = 1) -> pd.DataFrame:
+def gap_signal(tracks: pd.DataFrame, s0: float, bodies=None, direction: int = 1, diameter: float | None = None) -> pd.DataFrame:
     """Gap s(t) = s0 + d [(x2 − x2(0)) − (x1 − x1(0))] [m] between the closest edges (Sec. II C),
     from each body's displacement along the tracker's x axis; d = +1 when that axis points with
     the waves, −1 against. bodies = (disk 1 on the wave side, disk 2); default: the first two.
-    Returns time [s], x1, x2 [m] (displacements along the waves) and gap [m], lost frames dropped."""
+    With ``diameter`` [m] and the tracker's pitch, the edges are pitched as in Eq. 9: the gap
+    gains (D/2)(1 − cos θ1) + (D/2)(1 − cos θ2) (relative to t = 0), which the paper's in-plane
+    definition leaves out. Returns time [s], x1, x2 [m] (displacements along the waves) and
+    gap [m], lost frames dropped."""
     if direction not in (1, -1):
         raise ValueError(f"direction = {direction!r} must be +1 (tracker x with the waves) or -1")
     names = list(bodies or tracks.attrs.get("bodies") or tracks["body"].unique()[:2])
@@ -254,23 +257,39 @@ def gap_signal(tracks: pd.DataFrame, s0: float, bodies=None, direction: int = 1)
     wide = wide[names].dropna()
     x1 = direction * (wide[names[0]] - wide[names[0]].iloc[0])
     x2 = direction * (wide[names[1]] - wide[names[1]].iloc[0])
-    return pd.DataFrame({"time": wide.index.to_numpy(), "x1": x1.to_numpy(), "x2": x2.to_numpy(),
-                         "gap": s0 + (x2 - x1).to_numpy()})
+    gap = s0 + (x2 - x1).to_numpy()
+    if diameter is not None:
+        if "pitch" not in tracks.columns:
+            raise ValueError("gap_signal: a diameter was given for pitched edges but the tracks have no pitch")
+        pitch = tracks.pivot_table(index="time", columns="body", values="pitch", dropna=False).loc[wide.index, names]
+        chord = 0.5 * diameter * (1 - np.cos(pitch.to_numpy()))
+        gap = gap + (chord - chord[0]).sum(axis=1)
+    return pd.DataFrame({"time": wide.index.to_numpy(), "x1": x1.to_numpy(), "x2": x2.to_numpy(), "gap": gap})
 
 
 def detect_collisions(signal: pd.DataFrame, eps: float = 0.003, merge_radius: float = 2.0, fit_samples: int = 10,
-                      case=0):
-    """Collisions by the paper's method (Sec. II C) from a ``gap_signal`` table.
+                      case=0, method: str = "paper", apex_tolerance: float = 0.001):
+    """Collisions from a ``gap_signal`` table, by the paper's method (Sec. II C) or with a
+    sub-sample refinement of it.
 
-    A contact is a run of samples with s(t) ≤ eps (the ε band absorbs the in-plane edge
-    approximation and tracker noise; default 3 mm). Contacts within ``merge_radius`` (2 s) of
-    the previous collision are merged into it. The collision time is the sample of smallest gap
-    in its first run; each disk's velocity is the slope of a linear fit of its displacement over
-    the ``fit_samples`` (10) samples before it, and V_col = ½|V1 − V2| (Eq. 3).
+    method="paper": a contact is a run of samples with s(t) ≤ eps (the ε band absorbs the
+    in-plane edge approximation, the sampling and tracker noise; default 3 mm); the collision
+    time is the sample of smallest gap in the run. The paper then confirmed events on video,
+    which is not done here, so approaches closer than eps that never touch count as collisions.
+    method="apex": each such run is tested for contact: lines fitted to the gap over the
+    ``fit_samples`` samples before and after its smallest sample must close and open, and meet
+    (the V's apex) at a gap ≤ apex_tolerance [m]; a smooth near miss has its apex near its
+    minimum gap and is rejected. The collision time is the apex time (between samples).
+    In both, contacts within ``merge_radius`` (2 s) of the previous collision are merged into it,
+    and each disk's velocity is the slope of a linear fit of its displacement over the
+    ``fit_samples`` (10) samples before the contact; V_col = ½|V1 − V2| (Eq. 3).
     Returns (events, summary row) with the columns of ``simulate``'s events and summary.
     """
+    if method not in ("paper", "apex"):
+        raise ValueError(f"method = {method!r}: use 'paper' or 'apex'")
     t = signal["time"].to_numpy()
     gap = signal["gap"].to_numpy()
+    x1, x2 = signal["x1"].to_numpy(), signal["x2"].to_numpy()
     below = gap <= eps
     starts = np.flatnonzero(below & ~np.concatenate([[False], below[:-1]]))
     stops = np.flatnonzero(below & ~np.concatenate([below[1:], [False]]))
@@ -279,13 +298,25 @@ def detect_collisions(signal: pd.DataFrame, eps: float = 0.003, merge_radius: fl
         if events and t[start] - events[-1]["t"] <= merge_radius:
             continue
         contact = start + int(np.argmin(gap[start:stop + 1]))
-        first = max(contact - fit_samples, 0)
-        window = slice(first, contact)
-        if contact - first < 2:
+        before = slice(max(contact - fit_samples, 0), contact)
+        if before.stop - before.start < 2:
             continue
-        v1 = np.polyfit(t[window], signal["x1"].to_numpy()[window], 1)[0]
-        v2 = np.polyfit(t[window], signal["x2"].to_numpy()[window], 1)[0]
-        events.append({"case": case, "k": len(events), "t": t[contact], "v1": v1, "v2": v2, "v_col": 0.5 * abs(v1 - v2)})
+        time = t[contact]
+        if method == "apex":
+            after = slice(contact + 1, min(contact + 1 + fit_samples, len(t)))
+            if after.stop - after.start < 2:
+                continue
+            closing, offset_before = np.polyfit(t[before] - t[contact], gap[before], 1)
+            opening, offset_after = np.polyfit(t[after] - t[contact], gap[after], 1)
+            if not (closing < 0 < opening):
+                continue
+            apex = (offset_after - offset_before) / (closing - opening)
+            if closing * apex + offset_before > apex_tolerance or abs(apex) > fit_samples * (t[1] - t[0]):
+                continue
+            time = t[contact] + apex
+        v1 = np.polyfit(t[before], x1[before], 1)[0]
+        v2 = np.polyfit(t[before], x2[before], 1)[0]
+        events.append({"case": case, "k": len(events), "t": time, "v1": v1, "v2": v2, "v_col": 0.5 * abs(v1 - v2)})
     table = pd.DataFrame(events, columns=["case", "k", "t", "v1", "v2", "v_col"])
     return table, collision_summary(table)
 
@@ -390,15 +421,22 @@ def fit_envelope(time, elevation, frequency: float, t_end: float | None = None, 
 def simulated_tracks(result, label, noise: float = 0.0, seed: int = 0, direction: int = 1,
                      bodies=("Disk1", "Disk2")) -> pd.DataFrame:
     """A simulated case's sampled trajectories (``simulate(..., trajectories=...)``) as tracker
-    tracks: the same tidy table ``read_qtm_tsv`` returns, x along the tracker axis (direction d),
-    with optional Gaussian noise of ``noise`` [m] on every coordinate."""
+    tracks: the same tidy table ``read_qtm_tsv`` returns, x along the tracker axis (direction d)
+    and the model's pitch (Eq. 10: the local wave slope), with optional Gaussian noise of
+    ``noise`` [m] on x."""
     trajectory = result.trajectories[result.trajectories["case"] == label]
+    case = result.summary.loc[label]
+    t = trajectory["t"].to_numpy()
+    ramp = np.where(t < case["t_s"], (t / case["t_s"]) ** case["beta"], 1.0) if case["t_s"] > 0 else np.ones_like(t)
     rng = np.random.default_rng(seed)
     frames = []
     for body, column in zip(bodies, ("X1", "X2")):
-        x = direction * trajectory[column].to_numpy() + noise * rng.standard_normal(len(trajectory))
-        frames.append(pd.DataFrame({"frame": np.arange(1, len(trajectory) + 1), "time": trajectory["t"].to_numpy(),
-                                    "body": body, "x": x}))
+        position = trajectory[column].to_numpy()
+        slope = case["amplitude"] * ramp * case["wavenumber"] * np.cos(
+            case["wavenumber"] * position - 2 * np.pi * case["frequency"] * t + case["phase"])
+        x = direction * position + noise * rng.standard_normal(len(trajectory))
+        frames.append(pd.DataFrame({"frame": np.arange(1, len(trajectory) + 1), "time": t, "body": body, "x": x,
+                                    "pitch": np.arctan(slope)}))
     tracks = pd.concat(frames, ignore_index=True)
     tracks.attrs["bodies"] = list(bodies)
     return tracks
@@ -408,11 +446,13 @@ RUNSHEET_COLUMNS = ("run", "tracks", "probes", "frequency", "amplitude", "s0")
 
 
 def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int = 1, eps: float = 0.003,
-                 simulate_runs: bool = False, device: str = "cpu", bodies=None) -> pd.DataFrame:
+                 simulate_runs: bool = False, device: str = "cpu", bodies=None, method: str = "paper",
+                 noise: float = 0.0, figure_run=None, out: Path | None = None) -> pd.DataFrame:
     """One row per run: measured run, n_collisions, f_col, v_col_mean, v_col_max, t_first, regime
     (from the tracks by ``detect_collisions``) and, with ``simulate_runs``, the same from
-    ``simulate`` (the fitted envelope where a probe file is given) sampled at the tracker's rate
-    and put through the same detection, as sim_... columns; envelope fit columns fit_...."""
+    ``simulate`` (the fitted envelope where a probe file is given) sampled at the tracker's rate,
+    with ``noise`` [m] added, and put through the same detection, as sim_... columns; envelope
+    fit columns fit_.... With ``figure_run`` and ``out``, a Fig. 4-style gap figure of that run."""
     from .engine import simulate
 
     missing = [c for c in ("run", "tracks", "frequency", "amplitude", "s0") if c not in runsheet.columns]
@@ -422,7 +462,9 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
     for _, run in runsheet.iterrows():
         tracks = read_qtm_tsv(base / run["tracks"])
         signal = gap_signal(tracks, float(run["s0"]), bodies, direction)
-        _, measured = detect_collisions(signal, eps=eps, case=run["run"])
+        events, measured = detect_collisions(signal, eps=eps, case=run["run"], method=method)
+        if figure_run is not None and out is not None and str(run["run"]) == str(figure_run):
+            gap_figure(signal, events, Path(out) / f"gap_{run['run']}.png", eps, f"run {run['run']}: gap and detected collisions")
         row = {"run": run["run"], **measured}
         inputs = {"frequency": float(run["frequency"]), "amplitude": float(run["amplitude"]), "s0": float(run["s0"]),
                   "duration": float(signal["time"].iloc[-1])}
@@ -437,8 +479,8 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
         if simulate_runs:
             rate = tracks.attrs.get("frequency") or 200.0
             result = simulate(pd.DataFrame([inputs], index=[run["run"]]), device=device, trajectories=True, sample_rate=rate)
-            simulated = gap_signal(simulated_tracks(result, run["run"]), inputs["s0"])
-            _, sim = detect_collisions(simulated, eps=eps, case=run["run"])
+            simulated = gap_signal(simulated_tracks(result, run["run"], noise=noise), inputs["s0"])
+            _, sim = detect_collisions(simulated, eps=eps, case=run["run"], method=method)
             row.update({f"sim_{k}": v for k, v in sim.items()})
         rows.append(row)
     return pd.DataFrame(rows)

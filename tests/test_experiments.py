@@ -105,3 +105,73 @@ def test_detection_merges_noise_and_measures_velocities():
     np.testing.assert_allclose(events["t"], contacts, atol=0.02)
     np.testing.assert_allclose(events["v_col"], 0.05, rtol=0.15)  # 0.2 mm noise: ~9 % error per 10-sample slope
     assert summary["f_col"] == pytest.approx(3 / 21, rel=0.01)
+
+
+@pytest.fixture(scope="module")
+def simulated_paper_runs():
+    import floewarp
+
+    cases = floewarp.paper_cases()
+    return cases, floewarp.simulate(cases, trajectories=True, sample_rate=200.0)
+
+
+def _score(cases, result, method, noise):
+    same, found, errors = 0, [], []
+    for label in cases.index:
+        truth = result.events[result.events["case"] == label]
+        signal = ex.gap_signal(ex.simulated_tracks(result, label, noise=noise, seed=3), 0.02, diameter=0.4)
+        events, _ = ex.detect_collisions(signal, method=method)
+        same += len(events) == len(truth)
+        for t, v in zip(truth["t"], truth["v_col"]):
+            distance = np.abs(events["t"].to_numpy() - t) if len(events) else np.array([np.inf])
+            j = int(np.argmin(distance))
+            found.append(distance[j] <= 0.01)
+            if distance[j] <= 0.01:
+                errors.append(abs(events["v_col"].iloc[j] / v - 1))
+    return same, float(np.mean(found)), float(np.median(errors))
+
+
+def test_detection_recovers_simulated_runs(simulated_paper_runs):
+    """The 22 paper runs simulated, sampled at 200 Hz (pitched edges from the model's pitch):
+    noise-free, the apex detection finds every run's collision count and ≥ 98 % of collisions
+    within 10 ms; with 0.5 mm tracker noise, 20 of 22 counts and ≥ 95 % within 10 ms. The
+    10-sample regressions lag the contact by 25 ms, so V_col is off by a median 6–9 %."""
+    cases, result = simulated_paper_runs
+    same, found, error = _score(cases, result, "apex", 0.0)
+    assert same == 22 and found >= 0.98 and error < 0.10
+    same, found, error = _score(cases, result, "apex", 0.0005)
+    assert same >= 20 and found >= 0.95 and error < 0.12
+
+
+def test_paper_threshold_alone_counts_near_misses(simulated_paper_runs):
+    """The paper's ε band without its video check counts approaches closer than 3 mm that never
+    touch: on the noise-free simulated runs it gets fewer counts right than the apex test."""
+    cases, result = simulated_paper_runs
+    paper, _, _ = _score(cases, result, "paper", 0.0)
+    apex, _, _ = _score(cases, result, "apex", 0.0)
+    assert paper < apex == 22
+
+
+def test_analyze_cli_measured_beside_simulated(tmp_path):
+    """`floewarp analyze RUNSHEET --simulate` reads tracks and probes, fits the envelope, detects the
+    collisions and writes measured and sim_ columns; the gap figure is drawn."""
+    import floewarp
+    from floewarp.cli import main
+
+    case = pd.DataFrame({"frequency": [1.0], "amplitude": [0.0172], "t_s": [3.0], "beta": [1.5], "phase": [0.4]}, index=["r1"])
+    result = floewarp.simulate(case, trajectories=True, sample_rate=200.0)
+    tracks = ex.simulated_tracks(result, "r1")
+    t = tracks[tracks["body"] == "Disk1"]["time"].to_numpy()
+    ex.write_qtm_tsv(tmp_path / "r1.tsv", t, {"Disk1": tracks[tracks["body"] == "Disk1"]["x"].to_numpy(),
+                                               "Disk2": tracks[tracks["body"] == "Disk2"]["x"].to_numpy()})
+    probe_t = np.arange(0, 60, 0.01)
+    ex.write_probes(tmp_path / "r1_probe.txt", probe_t, {"Ch0_Incident": ex.envelope_model(probe_t, 0.0172, 3.0, 1.5, 0.4, 1.0)})
+    pd.DataFrame({"run": ["r1"], "tracks": ["r1.tsv"], "probes": ["r1_probe.txt"], "frequency": [1.0],
+                  "amplitude": [0.0172], "s0": [0.02]}).to_csv(tmp_path / "sheet.csv", index=False)
+    assert main(["analyze", str(tmp_path / "sheet.csv"), "--simulate", "--out", str(tmp_path / "out"), "--figure", "r1"]) == 0
+    table = pd.read_parquet(tmp_path / "out" / "runs.parquet")
+    row = table.iloc[0]
+    assert row["fit_t_s"] == pytest.approx(3.0, rel=0.02) and row["fit_beta"] == pytest.approx(1.5, rel=0.03)
+    assert row["n_collisions"] == row["sim_n_collisions"] == result.summary.loc["r1", "n_collisions"]
+    assert row["regime"] == row["sim_regime"]
+    assert (tmp_path / "out" / "gap_r1.png").exists()
