@@ -280,8 +280,8 @@ def detect_collisions(signal: pd.DataFrame, eps: float = 0.003, merge_radius: fl
     ``fit_samples`` samples before and after its smallest sample must close and open, and meet
     (the V's apex) at a gap ≤ apex_tolerance [m]; a smooth near miss has its apex near its
     minimum gap and is rejected. The collision time is the apex time (between samples).
-    In both, contacts within ``merge_radius`` (2 s) of the previous collision are merged into it,
-    and each disk's velocity is the slope of a linear fit of its displacement over the
+    In both, contacts within ``merge_radius`` (2 s) of the first of a group are merged into one
+    collision, the one that came closest (smallest gap, or apex gap), and each disk's velocity is the slope of a linear fit of its displacement over the
     ``fit_samples`` (10) samples before the contact; V_col = ½|V1 − V2| (Eq. 3).
     Returns (events, summary row) with the columns of ``simulate``'s events and summary.
     """
@@ -293,10 +293,8 @@ def detect_collisions(signal: pd.DataFrame, eps: float = 0.003, merge_radius: fl
     below = gap <= eps
     starts = np.flatnonzero(below & ~np.concatenate([[False], below[:-1]]))
     stops = np.flatnonzero(below & ~np.concatenate([below[1:], [False]]))
-    events = []
+    candidates = []
     for start, stop in zip(starts, stops):
-        if events and t[start] - events[-1]["t"] <= merge_radius:
-            continue
         contact = start + int(np.argmin(gap[start:stop + 1]))
         before = slice(max(contact - fit_samples, 0), contact)
         if before.stop - before.start < 2:
@@ -314,9 +312,25 @@ def detect_collisions(signal: pd.DataFrame, eps: float = 0.003, merge_radius: fl
             if closing * apex + offset_before > apex_tolerance or abs(apex) > fit_samples * (t[1] - t[0]):
                 continue
             time = t[contact] + apex
+            depth = closing * apex + offset_before
+        else:
+            depth = gap[contact]
         v1 = np.polyfit(t[before], x1[before], 1)[0]
         v2 = np.polyfit(t[before], x2[before], 1)[0]
-        events.append({"case": case, "k": len(events), "t": time, "v1": v1, "v2": v2, "v_col": 0.5 * abs(v1 - v2)})
+        candidates.append({"t": time, "v1": v1, "v2": v2, "depth": depth})
+    # Merge: candidates within merge_radius of the first of a group are one collision, the one
+    # that came closest (a near miss shortly before a contact does not take its place).
+    events = []
+    group: list[dict] = []
+    for candidate in candidates + [None]:
+        if candidate is not None and group and candidate["t"] - group[0]["t"] <= merge_radius:
+            group.append(candidate)
+            continue
+        if group:
+            chosen = min(group, key=lambda c: c["depth"])
+            events.append({"case": case, "k": len(events), "t": chosen["t"], "v1": chosen["v1"], "v2": chosen["v2"],
+                           "v_col": 0.5 * abs(chosen["v1"] - chosen["v2"])})
+        group = [candidate] if candidate is not None else []
     table = pd.DataFrame(events, columns=["case", "k", "t", "v1", "v2", "v_col"])
     return table, collision_summary(table)
 

@@ -133,12 +133,12 @@ def _score(cases, result, method, noise):
 
 def test_detection_recovers_simulated_runs(simulated_paper_runs):
     """The 22 paper runs simulated, sampled at 200 Hz (pitched edges from the model's pitch):
-    noise-free, the apex detection finds every run's collision count and ≥ 98 % of collisions
-    within 10 ms; with 0.5 mm tracker noise, 20 of 22 counts and ≥ 95 % within 10 ms. The
-    10-sample regressions lag the contact by 25 ms, so V_col is off by a median 6–9 %."""
+    noise-free, the apex detection recovers every run's collision count and every collision
+    within 10 ms (two samples); with 0.5 mm tracker noise, 20 of 22 counts and ≥ 95 % within
+    10 ms. The 10-sample regressions lag the contact by 25 ms, so V_col is off by a median 6–9 %."""
     cases, result = simulated_paper_runs
     same, found, error = _score(cases, result, "apex", 0.0)
-    assert same == 22 and found >= 0.98 and error < 0.10
+    assert same == 22 and found == 1.0 and error < 0.10
     same, found, error = _score(cases, result, "apex", 0.0005)
     assert same >= 20 and found >= 0.95 and error < 0.12
 
