@@ -205,7 +205,9 @@ def simulate(
         if missing:
             raise ValueError(f"option 'trajectories' names case(s) {missing} that are not in the cases table")
     slot_of = {label: slot for slot, label in enumerate(dict.fromkeys(selected))}
-    slots = np.array([slot_of.get(label, -1) for label in labels], dtype=np.int32)
+    slots = np.full(case_count, -1, dtype=np.int32)
+    if slot_of:
+        slots[:] = [slot_of.get(label, -1) for label in labels]
     sample_interval = 1.0 / sample_rate
     sample_count = int(math.floor(float(complete["duration"].max()) * sample_rate * (1 + 1e-12))) + 1 if slot_of else 1
 
