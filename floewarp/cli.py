@@ -138,7 +138,7 @@ def main(argv=None) -> int:
     sweep.add_argument("--threads", type=int, help="CPU threads [default: every core]")
     sweep.add_argument("--workers", type=int, help="run chunks on a local dask.distributed cluster of N worker processes")
     sweep.add_argument("--scheduler", help="run chunks on the Dask scheduler at tcp://host:port")
-    sweep.add_argument("--resume", action="store_true", help="continue the sweep already in --out (same configuration)")
+    sweep.add_argument("--resume", action="store_true", help="continue the sweep already in --out after a crash (same configuration; a rerun does the same)")
     sweep.add_argument("--rtol", type=float, help="relative tolerance of the integrator [default: 1e-8]")
     sweep.add_argument("--quiet", action="store_true", help="no progress line")
 

@@ -5,8 +5,9 @@ A sweep is a frozen ``SweepConfig``. Its cells are the cartesian product of its 
 cell is run ``replicates`` times with the uncertain inputs drawn from a generator seeded by
 (seed, cell index), so a case's inputs depend only on the configuration, never on where or
 when it runs. Cells are cut into chunks; each finished chunk is written atomically as a
-Parquet part and recorded in ``manifest.json``. ``resume`` skips recorded chunks, and refuses
-an output folder written by a different configuration. After the last chunk the per-cell
+Parquet part and recorded in ``manifest.json``. Running the same configuration into the same
+folder again (``--resume`` after a crash says so explicitly) skips the recorded chunks; an
+output folder written by a different configuration is refused. After the last chunk the per-cell
 statistics table and the figures are written.
 
 Output folder:
@@ -280,14 +281,13 @@ def _prepare_output(config: SweepConfig, resume: bool) -> tuple[Path, dict]:
                 "chunk_count": config.chunk_count, "case_count": config.case_count, "chunks": {}}
     if path.exists():
         old = json.loads(path.read_text())
-        if not resume:
-            raise SweepError(f"{out} already holds a sweep ({len(old.get('chunks', {}))}/{old.get('chunk_count')} "
-                             f"chunks); pass --resume to continue it, or choose another --out")
+        # The same configuration continues (nothing is recomputed that is already written);
+        # another configuration never writes into this folder.
         if old.get("digest") != manifest["digest"]:
             changed = sorted(k for k in set(old.get("config", {})) | set(manifest["config"])
                              if old.get("config", {}).get(k) != manifest["config"].get(k))
-            raise SweepError(f"cannot resume into {out}: its sweep was made with a different configuration "
-                             f"(changed: {', '.join(changed)}); use another --out or the old settings")
+            raise SweepError(f"cannot {'resume' if resume else 'write'} into {out}: its sweep was made with a different "
+                             f"configuration (changed: {', '.join(changed)}); use another --out or the old settings")
         manifest["chunks"] = {k: v for k, v in old["chunks"].items() if (out / "cases" / v["file"]).exists()}
     _atomic_write_bytes(path, json.dumps(manifest, indent=1).encode())
     return out, manifest
@@ -391,7 +391,8 @@ def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, 
     todo = [c for c in range(config.chunk_count) if str(c) not in manifest["chunks"]]
     done_cases = sum(v["rows"] for v in manifest["chunks"].values())
     if manifest["chunks"]:
-        log(f"resuming {out}: {len(manifest['chunks'])}/{config.chunk_count} chunks already done")
+        log(f"{'resuming' if resume else 'continuing the sweep already in'} {out}: "
+            f"{len(manifest['chunks'])}/{config.chunk_count} chunks already done")
     log(f"sweep: {config.cell_count} cells x {config.replicates} replicates = {config.case_count} cases "
         f"in {config.chunk_count} chunks, on {config.device if not (config.workers or config.scheduler) else 'Dask'}")
     bar = Progress(config.case_count, config.chunk_count, done_cases, enabled=progress)

@@ -108,15 +108,16 @@ def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
 
 
 def test_changed_configuration_refuses_to_resume(tmp_path):
-    """Resuming into a folder made by another configuration is refused, naming what changed;
-    reusing a folder without --resume is refused too."""
+    """Resuming (or writing) into a folder made by another configuration is refused, naming what
+    changed; the same configuration run again recomputes nothing."""
     run_sweep(small(tmp_path), progress=False, log=quiet)
     with pytest.raises(SweepError, match="different configuration.*seed"):
         run_sweep(small(tmp_path, seed=3), resume=True, progress=False, log=quiet)
-    with pytest.raises(SweepError, match="--resume"):
-        run_sweep(small(tmp_path), progress=False, log=quiet)
-    again = run_sweep(small(tmp_path), resume=True, progress=False, log=quiet)
-    assert again["chunks_run"] == 0
+    with pytest.raises(SweepError, match="cannot write.*replicates"):
+        run_sweep(small(tmp_path, replicates=3), progress=False, log=quiet)
+    for resume in (True, False):
+        again = run_sweep(small(tmp_path), resume=resume, progress=False, log=quiet)
+        assert again["chunks_run"] == 0
 
 
 def test_unwritable_or_full_output_fails_at_once(tmp_path, monkeypatch):
