@@ -27,15 +27,18 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True)
     parser.add_argument("--device", default="cuda:0")
+    parser.add_argument("--quick", action="store_true", help="small sizes, to check the script on a CPU")
     args = parser.parse_args()
+    print(f"reproduce: python studies/gpu_session.py {' '.join(sys.argv[1:])}".strip())
+    profile_cases, map_cells, map_replicates = (2_000, 16, 2) if args.quick else (100_000, 256, 16)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    result = floewarp.simulate(agreement_cases(False), device=args.device)
+    result = floewarp.simulate(agreement_cases(args.quick), device=args.device)
     result.summary.to_parquet(out / "gpu_summary.parquet")
     result.events.to_parquet(out / "gpu_events.parquet")
 
     profile = []
-    cases = tiled_paper_cases(100_000)
+    cases = tiled_paper_cases(profile_cases)
     for rtol, cap in ((1e-8, 1 / 16), (1e-6, 1 / 16), (1e-8, 1 / 4), (1e-6, 1 / 4)):
         run = floewarp.simulate(cases, device=args.device, rtol=rtol, atol=rtol * 1e-2, max_step_periods=cap, event_capacity=8)
         steps = float((run.summary["steps_accepted"] + run.summary["steps_rejected"]).mean())
@@ -46,8 +49,8 @@ def main():
     (out / "profile.json").write_text(json.dumps(profile, indent=2))
 
     started = time.perf_counter()
-    axes = {name: {**spec, "num": 256} for name, spec in DEFAULT_AXES.items()}
-    sweep = run_sweep(SweepConfig(axes=axes, replicates=16, out=str(out / "regime_map"), device=args.device,
+    axes = {name: {**spec, "num": map_cells} for name, spec in DEFAULT_AXES.items()}
+    sweep = run_sweep(SweepConfig(axes=axes, replicates=map_replicates, out=str(out / "regime_map"), device=args.device,
                                   chunk_cells=16384), progress=False)
     record = dict(cases=sweep["cases"], seconds=time.perf_counter() - started,
                   p=sweep["cells"][["p_I", "p_II", "p_III"]].mean().to_dict())
