@@ -441,15 +441,16 @@ def read_cases(out) -> pd.DataFrame:
     return pd.concat(parts).sort_index() if parts else pd.DataFrame()
 
 
-def cell_statistics(cases: pd.DataFrame) -> pd.DataFrame:
+def cell_statistics(cases: pd.DataFrame, cell_inputs=()) -> pd.DataFrame:
     """Per-cell statistics: p_I, p_II, p_III (fractions of replicates in each regime), p_failed,
     n_collisions_mean, f_col and v_col_mean: mean, std and quantiles q05..q95 over the replicates
-    (V_col over replicates with collisions)."""
+    (V_col over replicates with collisions). ``cell_inputs``: further input columns that are
+    constant within a cell (the sweep's other axes and fixed values), copied to the table."""
     ok = cases[cases["regime"].notna()]
     grouped = ok.groupby("cell")
     table = pd.DataFrame(index=pd.Index(np.sort(cases["cell"].unique()), name="cell"))
     first = cases.groupby("cell").first()
-    for column in ("a_over_s0", "wavelength_over_D", "frequency", "wavelength", "amplitude"):
+    for column in ("a_over_s0", "wavelength_over_D", "frequency", "wavelength", "amplitude", *cell_inputs):
         table[column] = first[column]
     counts = cases.groupby("cell").size()
     table["replicates"] = counts
@@ -473,13 +474,11 @@ def solitary_surge_predictor(config: SweepConfig, cells: pd.DataFrame) -> pd.Ser
     ΔSurge = 2 a_surge |sin(k (D + s0) / 2)| with the lab s0 (φ2 − φ1 = k (D + s0))."""
     from .engine import simulate
 
-    fixed = {k: v for k, v in config.fixed.items() if k in INPUT_COLUMNS}
     cases = pd.DataFrame({"amplitude": cells["amplitude"], "wavelength": cells["wavelength"]}, index=cells.index)
-    for name, value in fixed.items():
-        if name not in ("frequency", "wavelength", "amplitude"):
-            cases[name] = value
-    s0 = float(fixed.get("s0", INPUT_COLUMNS["s0"].default))
-    diameter = float(fixed.get("diameter", INPUT_COLUMNS["diameter"].default))
+    for name in _cell_inputs(config):
+        cases[name] = cells[name]
+    s0 = cases["s0"].to_numpy() if "s0" in cases else INPUT_COLUMNS["s0"].default
+    diameter = cases["diameter"].to_numpy() if "diameter" in cases else INPUT_COLUMNS["diameter"].default
     cases = cases.assign(s0=50.0, c_d=0.0, K=0.0, C=0.0)
     device = "cpu" if (config.workers or config.scheduler) else expand_devices(config.device)[0]
     summary = simulate(cases, device=device, threads=config.threads, event_capacity=0).summary
@@ -488,9 +487,15 @@ def solitary_surge_predictor(config: SweepConfig, cells: pd.DataFrame) -> pd.Ser
     return 2 * surge * np.abs(np.sin(summary["wavenumber"] * (diameter + s0) / 2)) / s0
 
 
+def _cell_inputs(config: SweepConfig) -> list[str]:
+    """Input columns constant within a cell other than the wave itself: axes and fixed values."""
+    wave = {"frequency", "wavelength", "amplitude", "a_over_s0", "wavelength_over_D"}
+    return [name for name in list(config.axes) + list(config.fixed) if name in INPUT_COLUMNS and name not in wave]
+
+
 def finish_sweep(config: SweepConfig, out: Path) -> pd.DataFrame:
     """Per-cell table (with the ΔSurge/s0 predictor) and figures of a completed sweep."""
-    cells = cell_statistics(read_cases(out))
+    cells = cell_statistics(read_cases(out), _cell_inputs(config))
     cells["surge_predictor"] = solitary_surge_predictor(config, cells)
     import io
 

@@ -199,3 +199,14 @@ def test_sharding_over_fake_devices_gives_the_same_tables(tmp_path):
     pd.testing.assert_frame_equal(one["cells"], many["cells"])
     with pytest.raises(ValueError, match="unknown device"):
         run_sweep(small(tmp_path, "bad", device="cpu,cuda:9"), progress=False, log=quiet)
+
+
+def test_cells_carry_their_other_inputs(tmp_path):
+    """A sweep over depth keeps each cell's depth in the cell table, and the ΔSurge predictor
+    (Eq. 4 from the solitary-disk RAO) uses it: deeper water, same wavelength, other surge."""
+    config = SweepConfig(axes={"depth": {"values": [0.3, 3.0]}, "wavelength_over_D": {"values": [6.0]}},
+                         fixed={"amplitude": 0.02}, replicates=1, uncertain={}, out=str(tmp_path / "depth"),
+                         simulate={"max_step_periods": 0.125})
+    cells = run_sweep(config, progress=False, log=quiet)["cells"]
+    assert list(cells["depth"]) == [0.3, 3.0]
+    assert cells["surge_predictor"].iloc[0] != pytest.approx(cells["surge_predictor"].iloc[1], rel=0.05)
