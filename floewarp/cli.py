@@ -117,8 +117,7 @@ def main(argv=None) -> int:
         "sweep", help="sweep a grid with Monte-Carlo replicates: per-case Parquet parts, per-cell statistics, maps",
         description="Sweep a grid of cases with seeded replicates over uncertain inputs. Default: the lab set-up over "
                     "a/s0 0.1-3 x lambda/D 1.5-15 (64 x 64 cells, 8 replicates). Settings come from --config (TOML), "
-                    "then the flags. Units are SI: m, s, Hz, N, N/m, N s/m, rad.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                    "then the flags. Units are SI: m, s, Hz, N, N/m, N s/m, rad.")
     sweep.add_argument("--config", type=Path, help="TOML file with [sweep], [axes], [fixed], [uncertain], [simulate] tables")
     sweep.add_argument("--out", help="output folder [default: floewarp-output/sweep]")
     sweep.add_argument("--axis", action="append", default=None, metavar="NAME=START:STOP:NUM[:log]",
