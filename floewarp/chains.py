@@ -332,15 +332,20 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         raise ValueError("column 'duration' must be the same for every chain of one call (run groups separately)")
     steps = int(round(durations[0] / dt))
 
-    # The third pass exists only for the wrap-around pair of periodic chains with an odd floe count.
-    parities = (0, 1, 2) if np.any((boundary == "periodic") & (counts % 2 == 1) & (counts > 1)) else (0, 1)
+    # The pairs of each pass, by back floe: even pairs, odd pairs, and (pass 2) the wrap-around
+    # pair of periodic chains with an odd floe count, which shares a floe with pair 0.
+    pass_of = np.where(index_in_chain < np.repeat(counts, counts) - 1, index_in_chain % 2, -1)
+    periodic_last = (boundary[floe_chain] == "periodic") & (index_in_chain == np.repeat(counts, counts) - 1) & (
+        np.repeat(counts, counts) >= 2)
+    pass_of = np.where(periodic_last, np.where(np.repeat(counts, counts) % 2 == 1, 2, 1), pass_of)
+    passes = [i32(np.flatnonzero(pass_of == p)) for p in (0, 1, 2) if np.any(pass_of == p)]
 
     def one_step():
         wp.launch(kernels.advance_floes, dim=total, inputs=[sea, layout, state, clock, dt], device=device)
         for contact_round in range(contact_rounds):
-            for parity in parities:
-                wp.launch(kernels.resolve_pairs, dim=total, inputs=[layout, state, stats, clock, dt, parity,
-                                                                    1 if contact_round == 0 else 0], device=device)
+            for pairs in passes:
+                wp.launch(kernels.resolve_pairs, dim=pairs.shape[0], inputs=[layout, state, stats, clock, dt, pairs,
+                                                                             1 if contact_round == 0 else 0], device=device)
         wp.launch(kernels.count_unresolved, dim=total, inputs=[layout, state, stats], device=device)
         wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
 

@@ -301,11 +301,12 @@ def record_collision(stats: PairStatistics, chain: int, f: int, pair: int, t: wp
 
 @wp.kernel
 def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                  dt: wp.float64, parity: int, first_round: int):
-    """One pass of contact resolution over the pairs of one parity; launch with dim = floe count."""
-    f = wp.tid()
-    j, wrap, pair_parity = pair_of(layout, f)
-    if j < 0 or pair_parity != parity:
+                  dt: wp.float64, pairs: wp.array(dtype=wp.int32), first_round: int):
+    """One pass of contact resolution over the pairs of one parity, given by their back floes
+    ``pairs`` (no two share a floe); launch with dim = len(pairs)."""
+    f = pairs[wp.tid()]
+    j, wrap, _parity = pair_of(layout, f)
+    if j < 0:
         return
     chain = layout.floe_chain[f]
     pair = f - layout.floe_offset[chain]
