@@ -193,14 +193,21 @@ def grid(**axes_and_fixed) -> pd.DataFrame:
         frame = pd.DataFrame(index=[0])
     for name, value in fixed.items():
         frame[name] = value
+    return dimensional_wave(frame)
+
+
+def dimensional_wave(frame: pd.DataFrame) -> pd.DataFrame:
+    """Replace ``a_over_s0`` by ``amplitude`` [m] = a_over_s0 × s0 and ``wavelength_over_D`` by
+    ``wavelength`` [m] = wavelength_over_D × diameter (the frame's s0 and diameter, or the lab
+    defaults), in place; giving both forms of the same quantity is an error. Returns the frame."""
     s0 = frame["s0"] if "s0" in frame else INPUT_COLUMNS["s0"].default
     diameter = frame["diameter"] if "diameter" in frame else INPUT_COLUMNS["diameter"].default
     if "a_over_s0" in frame:
         if "amplitude" in frame:
-            raise ValueError("grid: give 'amplitude' or 'a_over_s0', not both")
+            raise ValueError("give 'amplitude' or 'a_over_s0', not both")
         frame["amplitude"] = frame.pop("a_over_s0") * s0
     if "wavelength_over_D" in frame:
         if "wavelength" in frame or "frequency" in frame:
-            raise ValueError("grid: give 'wavelength_over_D' or a dimensional wave, not both")
+            raise ValueError("give 'wavelength_over_D' or a dimensional wave, not both")
         frame["wavelength"] = frame.pop("wavelength_over_D") * diameter
     return frame

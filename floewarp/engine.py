@@ -64,6 +64,15 @@ EVENT_COLUMNS = {
 }
 
 
+def collision_frequency(n_collisions, t_first, t_last):
+    """f_col [Hz] = 1 / mean interval between successive collisions = (n − 1) / (t_last − t_first);
+    0 with fewer than two collisions (Sec. IV). Arrays or scalars."""
+    n = np.asarray(n_collisions)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        interval = (np.asarray(t_last, dtype=float) - np.asarray(t_first, dtype=float)) / np.maximum(n - 1, 1)
+        return np.where(n >= 2, 1.0 / interval, 0.0)
+
+
 def regime_of(n_collisions):
     """Collision regime of Sec. II D from collision counts: 'I' (0), 'III' (1–3), 'II' (> 3)."""
     n = np.asarray(n_collisions)
@@ -382,8 +391,7 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
     count = raw["collision_count"].astype(np.int64)
     failed = (raw["status"] & FAILED_STATUS) != 0
     with np.errstate(invalid="ignore", divide="ignore"):
-        interval = (raw["t_last"] - raw["t_first"]) / np.maximum(count - 1, 1)
-        f_col = np.where(count >= 2, 1.0 / interval, 0.0)
+        f_col = collision_frequency(count, raw["t_first"], raw["t_last"])
         has = count > 0
         window = raw["steady_duration"]
         in_window = window > 0

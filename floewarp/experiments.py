@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .engine import regime_of
+from .engine import collision_frequency, regime_of
 
 QTM_REQUIRED = ("NO_OF_FRAMES", "FREQUENCY", "NO_OF_BODIES", "BODY_NAMES", "DATA_INCLUDED")
 QTM_FIELDS = ("X", "Y", "Z", "Roll", "Pitch", "Yaw", "Residual") + tuple(f"Rot[{i}]" for i in range(9))
@@ -340,7 +340,7 @@ def collision_summary(events: pd.DataFrame) -> dict:
     events, defined as in ``simulate``."""
     n = len(events)
     times = events["t"].to_numpy()
-    return {"n_collisions": n, "f_col": (n - 1) / (times[-1] - times[0]) if n >= 2 else 0.0,
+    return {"n_collisions": n, "f_col": float(collision_frequency(n, times[0], times[-1])) if n else 0.0,
             "v_col_mean": float(events["v_col"].mean()) if n else np.nan,
             "v_col_max": float(events["v_col"].max()) if n else np.nan,
             "t_first": float(times[0]) if n else np.nan, "regime": str(regime_of(n))}
@@ -386,10 +386,18 @@ def drift_velocity(time, x, start: float, stop: float, phase_speed: float) -> fl
     return float(np.polyfit(time[keep], x[keep], 1)[0] / phase_speed)
 
 
+def envelope_ramp(time, t_s, beta):
+    """â(t) / a_m [-] of the transient envelope: (t/t_s)^β up to t_s, 1 after (Sec. III A)."""
+    time = np.asarray(time, float)
+    if t_s <= 0:
+        return np.ones_like(time)
+    return np.where(time < t_s, np.clip(time / t_s, 0, None) ** beta, 1.0)
+
+
 def envelope_model(time, amplitude, t_s, beta, phase, frequency):
     """η(0, t) = â(t) sin(−ωt + φ) with â = a_m (t/t_s)^β up to t_s, a_m after (Eq. 6, Sec. III A)."""
     time = np.asarray(time, float)
-    ramp = np.where(time < t_s, np.clip(time / max(t_s, 1e-300), 0, None) ** beta, 1.0) if t_s > 0 else np.ones_like(time)
+    ramp = envelope_ramp(time, t_s, beta)
     return amplitude * ramp * np.sin(-2 * math.pi * frequency * time + phase)
 
 
@@ -409,7 +417,7 @@ def fit_envelope(time, elevation, frequency: float, t_end: float | None = None, 
     omega = 2 * math.pi * frequency
 
     def solve(t_s, beta):
-        ramp = np.where(time < t_s, (time / t_s) ** beta, 1.0)
+        ramp = envelope_ramp(time, t_s, beta)
         basis = np.stack([ramp * np.sin(-omega * time), ramp * np.cos(-omega * time)], axis=1)
         (c, s), *_ = np.linalg.lstsq(basis, elevation, rcond=None)
         residual = float(np.sqrt(np.mean((basis @ np.array([c, s]) - elevation) ** 2)))
@@ -441,7 +449,7 @@ def simulated_tracks(result, label, noise: float = 0.0, seed: int = 0, direction
     trajectory = result.trajectories[result.trajectories["case"] == label]
     case = result.summary.loc[label]
     t = trajectory["t"].to_numpy()
-    ramp = np.where(t < case["t_s"], (t / case["t_s"]) ** case["beta"], 1.0) if case["t_s"] > 0 else np.ones_like(t)
+    ramp = envelope_ramp(t, case["t_s"], case["beta"])
     rng = np.random.default_rng(seed)
     frames = []
     for body, column in zip(bodies, ("X1", "X2")):

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .cases import INPUT_COLUMNS
+from .cases import INPUT_COLUMNS, dimensional_wave
 
 #: Uncertain inputs the paper reports or does not print, and their default spreads:
 #: K ± 0.05 N/m and C ± 0.1 N s/m (Sec. III A), phase uniform on [0, 2π), and the envelope
@@ -182,13 +182,7 @@ def cell_cases(config: SweepConfig, first_cell: int, stop_cell: int) -> pd.DataF
         else:
             low, high = spec["low"], spec["high"]
         columns[name] = low + (high - low) * draws[:, j]
-    frame = pd.DataFrame(columns, index=pd.Index(rows * replicates + replicate, name="case"))
-    s0 = frame["s0"] if "s0" in frame else INPUT_COLUMNS["s0"].default
-    diameter = frame["diameter"] if "diameter" in frame else INPUT_COLUMNS["diameter"].default
-    if "a_over_s0" in frame:
-        frame["amplitude"] = frame.pop("a_over_s0") * s0
-    if "wavelength_over_D" in frame:
-        frame["wavelength"] = frame.pop("wavelength_over_D") * diameter
+    frame = dimensional_wave(pd.DataFrame(columns, index=pd.Index(rows * replicates + replicate, name="case")))
     frame["paper_cell"] = rows
     frame["paper_replicate"] = replicate
     return frame
