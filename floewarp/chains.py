@@ -255,9 +255,6 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     floe_chain = np.repeat(np.arange(len(per_chain), dtype=np.int32), counts)
     index_in_chain = np.arange(total) - np.repeat(offsets, counts)
     boundary = complete["boundary"].to_numpy()
-    moored = (boundary[floe_chain] == "moored") & ((index_in_chain == 0) | (index_in_chain == np.repeat(counts, counts) - 1))
-    K = np.where(moored, complete["K"].to_numpy()[floe_chain], 0.0)
-    C = np.where(moored, complete["C"].to_numpy()[floe_chain], 0.0)
 
     components = []
     for (label, row), length in zip(complete.iterrows(), lengths):
@@ -290,7 +287,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     sea.omega = f64(np.concatenate([c[2] for c in components]))
     sea.phase = f64(np.concatenate([c[3] for c in components]))
     sea.coth_kh = f64(1 / np.tanh(wavenumber * depth_of))
-    for name in ("t_s", "beta", "attenuation", "c_m", "water_density", "gravity", "M_d", "kappa", "t_m"):
+    for name in ("t_s", "beta", "attenuation", "c_m", "c_d", "water_density", "gravity", "M_d", "kappa", "t_m"):
         setattr(sea, name, f64(complete[name].to_numpy()))
     sea.origin = f64(position[offsets])
     layout = kernels.ChainLayout()
@@ -301,16 +298,17 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     layout.restitution = f64(complete["restitution"].to_numpy())
     layout.stiffness = f64(complete["contact_stiffness"].to_numpy())
     layout.damping = f64(complete["contact_damping"].to_numpy())
+    layout.mooring_stiffness = f64(complete["K"].to_numpy())
+    layout.mooring_damping = f64(complete["C"].to_numpy())
     layout.floe_chain = i32(floe_chain)
     state = kernels.Floes()
-    state.diameter, state.mass = f64(diameter), f64(mass)
-    state.c_d = f64(complete["c_d"].to_numpy()[floe_chain])
-    state.K, state.C = f64(K), f64(C)
-    state.rest_position, state.position, state.velocity = f64(position), f64(position), f64(velocity)
-    state.position_start, state.velocity_start = f64(position), f64(velocity)
-    state.half_extent = f64(diameter / 2)
-    state.half_extent_start = f64(diameter / 2)
+    state.diameter, state.mass, state.rest_position = f64(diameter), f64(mass), f64(position)
+    # Double-buffered state: row step % 2 starts the step, the other row receives it.
+    state.position = f64(np.stack([position, position]))
+    state.velocity = f64(np.stack([velocity, velocity]))
+    state.half_extent = f64(np.stack([diameter / 2, diameter / 2]))
     state.touched = wp.zeros(total, dtype=wp.int32, device=device)
+    state.active_region = wp.zeros(-(-total // int(kernels.REGION_FLOES)), dtype=wp.int32, device=device)
     stats = kernels.PairStatistics()
     stats.collisions = wp.zeros(total, dtype=wp.int32, device=device)
     for name in ("v_col_sum", "dissipated", "max_overlap"):
@@ -340,13 +338,18 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     pass_of = np.where(periodic_last, np.where(np.repeat(counts, counts) % 2 == 1, 2, 1), pass_of)
     passes = [i32(np.flatnonzero(pass_of == p)) for p in (0, 1, 2) if np.any(pass_of == p)]
 
+    # Floes per thread of the RK4 kernel: one on a GPU; on a CPU core a run amortises the copy of
+    # the kernel's arguments that Warp makes for every thread.
+    run = 1 if device.is_cuda else 256
+
     def one_step():
-        wp.launch(kernels.advance_floes, dim=total, inputs=[sea, layout, state, clock, dt], device=device)
+        wp.launch(kernels.advance_floes, dim=-(-total // run), inputs=[sea, layout, state, clock, dt, run], device=device)
+        wp.launch(kernels.detect_contacts, dim=total, inputs=[layout, state, stats, clock], device=device)
         for contact_round in range(contact_rounds):
             for pairs in passes:
                 wp.launch(kernels.resolve_pairs, dim=pairs.shape[0], inputs=[layout, state, stats, clock, dt, pairs,
                                                                              1 if contact_round == 0 else 0], device=device)
-        wp.launch(kernels.count_unresolved, dim=total, inputs=[layout, state, stats], device=device)
+        wp.launch(kernels.count_unresolved, dim=total, inputs=[layout, state, stats, clock], device=device)
         wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
 
     prepared = time.perf_counter()
@@ -357,8 +360,11 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         for array in (stats.collisions, stats.v_col_sum, stats.dissipated, stats.max_overlap, stats.in_contact,
                       stats.v_col_histogram, stats.unresolved, stats.event_count):
             array.zero_()
-        state.position.assign(f64(position))
-        state.velocity.assign(f64(velocity))
+        state.position.assign(f64(np.stack([position, position])))
+        state.velocity.assign(f64(np.stack([velocity, velocity])))
+        state.half_extent.assign(f64(np.stack([diameter / 2, diameter / 2])))
+        state.touched.zero_()
+        state.active_region.zero_()
         with wp.ScopedCapture(device=device) as capture:
             one_step()
         for _ in range(steps):
@@ -369,7 +375,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     wp.synchronize_device(device)
     finished = time.perf_counter()
     summary, floe_table, events = _chain_tables(complete, per_chain, counts, offsets, lengths, components, state, stats,
-                                                steps * dt, event_capacity, keep_floes)
+                                                steps * dt, event_capacity, keep_floes, final_row=steps % 2)
     timings = {"prepare": prepared - started, "kernel": finished - prepared, "tables": time.perf_counter() - finished,
                "floe_steps": total * steps}
     return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
@@ -400,11 +406,12 @@ def _run_in_threads(chains, floes, device, threads, options, complete):
     return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
 
 
-def _chain_tables(complete, per_chain, counts, offsets, lengths, components, state, stats, duration, event_capacity, keep_floes):
-    position = state.position.numpy()
-    velocity = state.velocity.numpy()
+def _chain_tables(complete, per_chain, counts, offsets, lengths, components, state, stats, duration, event_capacity, keep_floes,
+                  final_row):
+    position = state.position.numpy()[final_row]
+    velocity = state.velocity.numpy()[final_row]
     diameter = state.diameter.numpy()
-    half = state.half_extent.numpy()
+    half = state.half_extent.numpy()[final_row]
     collisions = stats.collisions.numpy().astype(np.int64)
     v_col_sum = stats.v_col_sum.numpy()
     dissipated = stats.dissipated.numpy()

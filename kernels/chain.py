@@ -4,14 +4,23 @@ Each floe obeys Eq. 5 at its own position (slope sliding, drag, optional mooring
 sigmoid drift force of Eq. 15, under a sea that is a sum of components (one for a regular
 wave, many for a JONSWAP sea), optionally attenuated along x. A step is:
 
-1. ``advance_floes``: fixed-step RK4 of every floe's free motion (no contact), keeping the
-   state at the start of the step;
-2. ``resolve_pairs``: hard contact by restitution (Eqs. 11–12 for unequal masses), one pair per
+1. ``advance_floes``: fixed-step RK4 of every floe's free motion (no contact). The state is
+   double-buffered, shape (2, floe_count): row ``step % 2`` holds the state at the start of the
+   step and is left untouched, the other row receives the end of the step;
+2. ``detect_contacts``: marks the regions (runs of ``REGION_FLOES`` consecutive floes) holding a
+   pair that overlaps while approaching (or, for soft contact, overlaps or was in contact);
+3. ``resolve_pairs``: hard contact by restitution (Eqs. 11–12 for unequal masses), one pair per
    thread, in passes over pairs of one parity at a time, so that no floe is touched by two
    threads at once (deterministic and race-free); the first contact of an untouched pair is
    moved back to its time of impact inside the step. Or a spring–dashpot contact (Shen &
-   Ackley 1991), applied as an impulse over the step;
-3. ``count_unresolved``: pairs still overlapping and approaching after the passes, reported.
+   Ackley 1991), applied as an impulse over the step. Only marked regions are visited; a
+   resolution marks the regions of the two neighbouring pairs, whose floes it changed, so a
+   skipped pair is one that no pass could change: the result is the same as visiting all;
+4. ``count_unresolved``: pairs still overlapping and approaching after the passes, reported.
+
+Marks and the "touched" flags are step stamps (step + 1), so nothing is cleared between steps.
+Most floe-steps thus cost one RK4 and two reads of the pair's edges; this matters because the
+GPU run is bound by memory traffic, not arithmetic.
 
 All floes of all chains are flattened into one set of arrays (struct of arrays); a chain is a
 contiguous run of floes. Units SI; positions of floe centres [m], velocities [m/s].
@@ -21,7 +30,7 @@ import warp as wp
 
 from .contact import collision_velocities, half_chord
 from .sliding import sigmoid_ramp, sliding_force
-from .waves import surface_particle_velocity, surface_slope, wave_envelope
+from .waves import sin_cos, wave_envelope
 
 f64 = wp.float64
 
@@ -33,11 +42,14 @@ BOUNDARY_MOORED = wp.constant(2)
 CONTACT_HARD = wp.constant(0)
 CONTACT_SOFT = wp.constant(1)
 HISTOGRAM_BINS = wp.constant(64)
+# Floes per contact region: one mark covers the pairs whose back floes are in the run.
+REGION_FLOES = wp.constant(32)
 # Contacts slower than this V_col [m/s] are resting: resolved, but not counted as collisions.
 RESTING_SPEED = wp.constant(f64(1.0e-6))
 # V_col histogram: log-spaced bins from 1e-4 to 1e2 m/s.
 HISTOGRAM_LOG_LOW = wp.constant(f64(-4.0))
 HISTOGRAM_LOG_SPAN = wp.constant(f64(6.0))
+QUARTER_PI = wp.constant(f64(0.7853981633974483))
 
 
 @wp.struct
@@ -47,7 +59,7 @@ class ChainSea:
     component_offset/component_count: the chain's run of components; amplitude a_m [m],
     wavenumber k_m [1/m], omega ω_m [rad/s], phase φ_m [rad], coth_kh coth(k_m h).
     t_s [s], beta: transient envelope on every component; attenuation [1/m]: amplitudes decay as
-    exp(−attenuation (x − origin)); origin [m]; c_m; water_density [kg/m³]; gravity [m/s²];
+    exp(−attenuation (x − origin)); origin [m]; c_m, c_d; water_density [kg/m³]; gravity [m/s²];
     M_d [N] drift force per floe, kappa [1/s], t_m [s] (Eq. 15).
     """
 
@@ -63,6 +75,7 @@ class ChainSea:
     attenuation: wp.array(dtype=wp.float64)
     origin: wp.array(dtype=wp.float64)
     c_m: wp.array(dtype=wp.float64)
+    c_d: wp.array(dtype=wp.float64)
     water_density: wp.array(dtype=wp.float64)
     gravity: wp.array(dtype=wp.float64)
     M_d: wp.array(dtype=wp.float64)
@@ -74,7 +87,8 @@ class ChainSea:
 class ChainLayout:
     """Chains as runs of floes: floe_offset, floe_count, boundary (BOUNDARY_*), length [m] of a
     periodic domain, contact (CONTACT_*), restitution ε, stiffness [N/m] and damping [N s/m] of the
-    soft contact; all shape (chain_count,). floe_chain: chain of each floe, shape (floe_count,)."""
+    soft contact, mooring K [N/m] and C [N s/m] of the two end floes of a moored chain; all shape
+    (chain_count,). floe_chain: chain of each floe, shape (floe_count,)."""
 
     floe_offset: wp.array(dtype=wp.int32)
     floe_count: wp.array(dtype=wp.int32)
@@ -84,29 +98,27 @@ class ChainLayout:
     restitution: wp.array(dtype=wp.float64)
     stiffness: wp.array(dtype=wp.float64)
     damping: wp.array(dtype=wp.float64)
+    mooring_stiffness: wp.array(dtype=wp.float64)
+    mooring_damping: wp.array(dtype=wp.float64)
     floe_chain: wp.array(dtype=wp.int32)
 
 
 @wp.struct
 class Floes:
-    """Per-floe properties and state, shape (floe_count,): diameter D [m], mass [kg], c_d, mooring
-    K [N/m] and C [N s/m], rest_position [m]; state position, velocity, their values at the start
-    of the step, and the pitched half extents (Eqs. 9–10) now and at the start of the step [m];
-    touched: 1 once a contact has changed the floe in this step."""
+    """Per-floe properties, shape (floe_count,): diameter D [m], mass [kg], rest_position [m] (read
+    by moored floes only). Double-buffered state, shape (2, floe_count), row step % 2 at the start of
+    a step: position, velocity, and the pitched half extent (Eqs. 9–10) [m]. touched: step + 1 once a
+    contact has changed the floe in that step. active_region: step + 1 while the region's pairs need
+    contact passes, shape (ceil(floe_count / REGION_FLOES),)."""
 
     diameter: wp.array(dtype=wp.float64)
     mass: wp.array(dtype=wp.float64)
-    c_d: wp.array(dtype=wp.float64)
-    K: wp.array(dtype=wp.float64)
-    C: wp.array(dtype=wp.float64)
     rest_position: wp.array(dtype=wp.float64)
-    position: wp.array(dtype=wp.float64)
-    velocity: wp.array(dtype=wp.float64)
-    position_start: wp.array(dtype=wp.float64)
-    velocity_start: wp.array(dtype=wp.float64)
-    half_extent: wp.array(dtype=wp.float64)
-    half_extent_start: wp.array(dtype=wp.float64)
+    position: wp.array2d(dtype=wp.float64)
+    velocity: wp.array2d(dtype=wp.float64)
+    half_extent: wp.array2d(dtype=wp.float64)
     touched: wp.array(dtype=wp.int32)
+    active_region: wp.array(dtype=wp.int32)
 
 
 @wp.struct
@@ -130,73 +142,119 @@ class PairStatistics:
     event_v_front: wp.array2d(dtype=wp.float64)
 
 
+@wp.struct
+class FloeForcing:
+    """Constants of one floe's Eq. 5 (+ Eq. 15 drift) for a step, read once from the arrays: mass
+    [kg], wetted area W [m²], 1/(m(1+c_m)) [1/kg], mooring K [N/m], C [N s/m] and rest position [m]
+    (zero K and C for a free floe); the chain's gravity [m/s²], water density [kg/m³], c_d, drift
+    M_d [N], κ [1/s], t_m [s]; its envelope t_s [s], β and attenuation [1/m] from origin [m]."""
+
+    mass: wp.float64
+    wetted_area: wp.float64
+    inverse_inertia: wp.float64
+    mooring_stiffness: wp.float64
+    mooring_damping: wp.float64
+    rest_position: wp.float64
+    gravity: wp.float64
+    water_density: wp.float64
+    drag: wp.float64
+    drift_force: wp.float64
+    sigmoid_rate: wp.float64
+    sigmoid_midpoint: wp.float64
+    t_s: wp.float64
+    beta: wp.float64
+    attenuation: wp.float64
+    origin: wp.float64
+
+
 @wp.func
-def sea_scale(sea: ChainSea, chain: int, x: wp.float64, t: wp.float64):
+def floe_forcing(layout: ChainLayout, floes: Floes, sea: ChainSea, chain: int, f: int):
+    """The FloeForcing of floe f of ``chain``: only the two end floes of a moored chain are moored."""
+    forcing = FloeForcing()
+    diameter = floes.diameter[f]
+    forcing.mass = floes.mass[f]
+    forcing.wetted_area = QUARTER_PI * diameter * diameter
+    forcing.inverse_inertia = f64(1.0) / (forcing.mass * (f64(1.0) + sea.c_m[chain]))
+    forcing.mooring_stiffness = f64(0.0)
+    forcing.mooring_damping = f64(0.0)
+    forcing.rest_position = f64(0.0)
+    if layout.boundary[chain] == BOUNDARY_MOORED:
+        i = f - layout.floe_offset[chain]
+        if i == 0 or i == layout.floe_count[chain] - 1:
+            forcing.mooring_stiffness = layout.mooring_stiffness[chain]
+            forcing.mooring_damping = layout.mooring_damping[chain]
+            forcing.rest_position = floes.rest_position[f]
+    forcing.gravity = sea.gravity[chain]
+    forcing.water_density = sea.water_density[chain]
+    forcing.drag = sea.c_d[chain]
+    forcing.drift_force = sea.M_d[chain]
+    forcing.sigmoid_rate = sea.kappa[chain]
+    forcing.sigmoid_midpoint = sea.t_m[chain]
+    forcing.t_s = sea.t_s[chain]
+    forcing.beta = sea.beta[chain]
+    forcing.attenuation = sea.attenuation[chain]
+    forcing.origin = sea.origin[chain]
+    return forcing
+
+
+@wp.func
+def sea_scale(forcing: FloeForcing, x: wp.float64, t: wp.float64):
     """Factor [-] on every component's amplitude at x, t: transient envelope × attenuation."""
-    scale = wave_envelope(t, f64(1.0), sea.t_s[chain], sea.beta[chain])
-    if sea.attenuation[chain] > f64(0.0):
-        scale = scale * wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
+    scale = wave_envelope(t, f64(1.0), forcing.t_s, forcing.beta)
+    if forcing.attenuation > f64(0.0):
+        scale = scale * wp.exp(-forcing.attenuation * (x - forcing.origin))
     return scale
 
 
 @wp.func
-def sea_at(sea: ChainSea, chain: int, x: wp.float64, t: wp.float64):
+def sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.float64, t: wp.float64):
     """(surface slope ∂η/∂x [-], surface particle velocity V_w [m/s]) of the chain's sea at x, t:
     the sum over its components of Eqs. 6–7b, with envelope and attenuation."""
-    scale = sea_scale(sea, chain, x, t)
+    scale = sea_scale(forcing, x, t)
     slope = f64(0.0)
     water_velocity = f64(0.0)
     start = sea.component_offset[chain]
     for m in range(start, start + sea.component_count[chain]):
         amplitude = scale * sea.amplitude[m]
-        theta = sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m]
-        slope += surface_slope(amplitude, sea.wavenumber[m], theta)
-        water_velocity += surface_particle_velocity(amplitude, sea.omega[m], sea.coth_kh[m], theta)
+        sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
+        slope += amplitude * sea.wavenumber[m] * cos_theta
+        water_velocity += sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
     return slope, water_velocity
 
 
 @wp.func
-def floe_acceleration(sea: ChainSea, floes: Floes, chain: int, f: int, t: wp.float64, x: wp.float64, v: wp.float64):
-    """Ẍ [m/s²] of floe f: Eq. 5 at its own position plus the drift force M_d σ(t) of Eq. 15."""
-    slope, water_velocity = sea_at(sea, chain, x, t)
-    return acceleration_in_sea(sea, floes, chain, f, t, x, v, slope, water_velocity)
+def acceleration_in_sea(forcing: FloeForcing, t: wp.float64, x: wp.float64, v: wp.float64,
+                        slope: wp.float64, water_velocity: wp.float64):
+    """Ẍ [m/s²] of a floe at x [m], v [m/s]: Eq. 5 from the sea's slope and surface velocity there,
+    plus the drift force M_d σ(t) of Eq. 15."""
+    force = sliding_force(forcing.mass, forcing.gravity, slope, forcing.water_density, forcing.drag,
+                          forcing.wetted_area, water_velocity, v, x - forcing.rest_position,
+                          forcing.mooring_stiffness, forcing.mooring_damping)
+    if forcing.drift_force != f64(0.0):
+        force += forcing.drift_force * sigmoid_ramp(t, forcing.sigmoid_rate, forcing.sigmoid_midpoint)
+    return force * forcing.inverse_inertia
 
 
 @wp.func
-def acceleration_in_sea(sea: ChainSea, floes: Floes, chain: int, f: int, t: wp.float64, x: wp.float64, v: wp.float64,
-                        slope: wp.float64, water_velocity: wp.float64):
-    """Ẍ [m/s²] of floe f at x [m], v [m/s] from the sea's slope and surface velocity there."""
-    diameter = floes.diameter[f]
-    mass = floes.mass[f]
-    force = sliding_force(mass, sea.gravity[chain], slope, sea.water_density[chain], floes.c_d[f],
-                          f64(0.25) * f64(3.141592653589793) * diameter * diameter, water_velocity, v,
-                          x - floes.rest_position[f], floes.K[f], floes.C[f])
-    if sea.M_d[chain] != f64(0.0):
-        force += sea.M_d[chain] * sigmoid_ramp(t, sea.kappa[chain], sea.t_m[chain])
-    return force / (mass * (f64(1.0) + sea.c_m[chain]))
+def floe_acceleration(sea: ChainSea, forcing: FloeForcing, chain: int, t: wp.float64, x: wp.float64, v: wp.float64):
+    """Ẍ [m/s²] of a floe under the chain's whole sea (every component) at x, t."""
+    slope, water_velocity = sea_at(sea, forcing, chain, x, t)
+    return acceleration_in_sea(forcing, t, x, v, slope, water_velocity)
 
 
 @wp.func
 def sincos_small(delta: wp.float64):
-    """(sin δ, cos δ) for |δ| ≲ 0.4 by Taylor series to δ¹⁴ (error below 1e-17 there)."""
+    """(sin δ, cos δ) for |δ| ≲ 0.4 by Taylor series to δ¹⁴ (truncation below 1e-17 there); below
+    |δ| = 5e-4 (the usual in-step phase corrections) three terms reach the same accuracy."""
     d2 = delta * delta
-    s = delta * (f64(1.0) - d2 / f64(6.0) * (f64(1.0) - d2 / f64(20.0) * (f64(1.0) - d2 / f64(42.0) * (
-        f64(1.0) - d2 / f64(72.0) * (f64(1.0) - d2 / f64(110.0) * (f64(1.0) - d2 / f64(156.0)))))))
-    c = f64(1.0) - d2 / f64(2.0) * (f64(1.0) - d2 / f64(12.0) * (f64(1.0) - d2 / f64(30.0) * (
-        f64(1.0) - d2 / f64(56.0) * (f64(1.0) - d2 / f64(90.0) * (f64(1.0) - d2 / f64(132.0) * (
-            f64(1.0) - d2 / f64(182.0)))))))
+    if wp.abs(delta) < f64(5.0e-4):
+        return delta - delta * d2 * f64(1.0 / 6.0), f64(1.0) - f64(0.5) * d2 + d2 * d2 * f64(1.0 / 24.0)
+    s = delta + delta * d2 * (f64(-1.0 / 6.0) + d2 * (f64(1.0 / 120.0) + d2 * (f64(-1.0 / 5040.0) + d2 * (
+        f64(1.0 / 362880.0) + d2 * (f64(-1.0 / 39916800.0) + d2 * f64(1.0 / 6227020800.0))))))
+    c = f64(1.0) + d2 * (f64(-0.5) + d2 * (f64(1.0 / 24.0) + d2 * (f64(-1.0 / 720.0) + d2 * (
+        f64(1.0 / 40320.0) + d2 * (f64(-1.0 / 3628800.0) + d2 * (f64(1.0 / 479001600.0)
+                                                                 + d2 * f64(-1.0 / 87178291200.0)))))))
     return s, c
-
-
-@wp.func
-def regular_acceleration(sea: ChainSea, floes: Floes, chain: int, f: int, m: int, t: wp.float64, x: wp.float64,
-                         v: wp.float64, sin_phase: wp.float64, cos_phase: wp.float64):
-    """Ẍ [m/s²] of floe f under the one-component sea m whose phase sin/cos at (x, t) are given:
-    ``floe_acceleration`` without the trigonometric calls."""
-    amplitude = sea_scale(sea, chain, x, t) * sea.amplitude[m]
-    slope = amplitude * sea.wavenumber[m] * cos_phase
-    water_velocity = sea.omega[m] * amplitude * sin_phase * sea.coth_kh[m]
-    return acceleration_in_sea(sea, floes, chain, f, t, x, v, slope, water_velocity)
 
 
 @wp.func
@@ -206,57 +264,79 @@ def rotate(sin_phase: wp.float64, cos_phase: wp.float64, delta: wp.float64):
     return sin_phase * c + cos_phase * s, cos_phase * c - sin_phase * s
 
 
+@wp.func
+def regular_acceleration(forcing: FloeForcing, amplitude: wp.float64, wavenumber: wp.float64, omega: wp.float64,
+                         coth_kh: wp.float64, t: wp.float64, x: wp.float64, v: wp.float64, sin_phase: wp.float64,
+                         cos_phase: wp.float64):
+    """Ẍ [m/s²] of a floe under one regular component (a_m [m], k [1/m], ω [rad/s], coth kh) whose
+    phase sin/cos at (x, t) are given: ``floe_acceleration`` without the trigonometry."""
+    scaled = sea_scale(forcing, x, t) * amplitude
+    return acceleration_in_sea(forcing, t, x, v, scaled * wavenumber * cos_phase, omega * scaled * sin_phase * coth_kh)
+
+
 @wp.kernel
-def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, clock: wp.array(dtype=wp.int32), dt: wp.float64):
-    """One RK4 step of every floe's free motion; launch with dim = total floe count."""
-    f = wp.tid()
-    chain = layout.floe_chain[f]
-    t = f64(clock[0]) * dt
-    x = floes.position[f]
-    v = floes.velocity[f]
-    floes.position_start[f] = x
-    floes.velocity_start[f] = v
-    floes.half_extent_start[f] = floes.half_extent[f]
-    floes.touched[f] = 0
+def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, clock: wp.array(dtype=wp.int32), dt: wp.float64,
+                  floes_per_thread: int):
+    """One RK4 step of every floe's free motion, from state row step % 2 into the other row; each
+    thread advances a run of ``floes_per_thread`` floes (1 on a GPU; a long run on a CPU core
+    amortises the per-thread cost of the arguments); launch with dim = ceil(floe_count / run)."""
+    step = clock[0]
+    start = step % 2
+    end = 1 - start
+    t = f64(step) * dt
     half = f64(0.5) * dt
-    if sea.component_count[chain] == 1:
-        # One component: one sin/cos per step; the stages rotate the phase by small angles.
-        m = sea.component_offset[chain]
-        k = sea.wavenumber[m]
-        w = sea.omega[m]
-        phase = k * x - w * t + sea.phase[m]
-        s0 = wp.sin(phase)
-        c0 = wp.cos(phase)
-        a1 = regular_acceleration(sea, floes, chain, f, m, t, x, v, s0, c0)
-        s2, c2 = rotate(s0, c0, half * (k * v - w))
-        a2 = regular_acceleration(sea, floes, chain, f, m, t + half, x + half * v, v + half * a1, s2, c2)
-        v2 = v + half * a1
-        s3, c3 = rotate(s0, c0, half * (k * v2 - w))
-        a3 = regular_acceleration(sea, floes, chain, f, m, t + half, x + half * v2, v + half * a2, s3, c3)
-        v3 = v + half * a2
-        s4, c4 = rotate(s0, c0, dt * (k * v3 - w))
-        a4 = regular_acceleration(sea, floes, chain, f, m, t + dt, x + dt * v3, v + dt * a3, s4, c4)
-        v4 = v + dt * a3
-        x_new = x + (dt / f64(6.0)) * (v + f64(2.0) * (v2 + v3) + v4)
-        floes.position[f] = x_new
-        floes.velocity[f] = v + (dt / f64(6.0)) * (a1 + f64(2.0) * (a2 + a3) + a4)
-        s5, c5 = rotate(s0, c0, k * (x_new - x) - w * dt)
-        end_amplitude = sea_scale(sea, chain, x_new, t + dt) * sea.amplitude[m]
-        floes.half_extent[f] = half_chord(floes.diameter[f], end_amplitude * k * c5)
-        return
-    a1 = floe_acceleration(sea, floes, chain, f, t, x, v)
-    a2 = floe_acceleration(sea, floes, chain, f, t + half, x + half * v, v + half * a1)
-    v2 = v + half * a1
-    a3 = floe_acceleration(sea, floes, chain, f, t + half, x + half * v2, v + half * a2)
-    v3 = v + half * a2
-    a4 = floe_acceleration(sea, floes, chain, f, t + dt, x + dt * v3, v + dt * a3)
-    v4 = v + dt * a3
-    x_new = x + (dt / f64(6.0)) * (v + f64(2.0) * (v2 + v3) + v4)
-    v_new = v + (dt / f64(6.0)) * (a1 + f64(2.0) * (a2 + a3) + a4)
-    floes.position[f] = x_new
-    floes.velocity[f] = v_new
-    slope, _water_velocity = sea_at(sea, chain, x_new, t + dt)
-    floes.half_extent[f] = half_chord(floes.diameter[f], slope)
+    sixth = dt * f64(1.0 / 6.0)
+    first = wp.tid() * floes_per_thread
+    for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
+        chain = layout.floe_chain[f]
+        x = floes.position[start, f]
+        v = floes.velocity[start, f]
+        forcing = floe_forcing(layout, floes, sea, chain, f)
+        if sea.component_count[chain] == 1:
+            # One component: one sin/cos per step. Stage 2 sits at phase θ + δ, δ = ½dt (kv − ω); stages
+            # 3 and 4 and the end of the step differ from θ + δ and θ + 2δ by angles of order k a dt²,
+            # so the accelerations wait only on a short rotation, not on a trigonometric call.
+            m = sea.component_offset[chain]
+            k = sea.wavenumber[m]
+            w = sea.omega[m]
+            amplitude = sea.amplitude[m]
+            coth_kh = sea.coth_kh[m]
+            s0, c0 = sin_cos(k * x - w * t + sea.phase[m])
+            delta = half * (k * v - w)
+            sin_delta, cos_delta = sincos_small(delta)
+            s2 = s0 * cos_delta + c0 * sin_delta
+            c2 = c0 * cos_delta - s0 * sin_delta
+            s22 = s2 * cos_delta + c2 * sin_delta
+            c22 = c2 * cos_delta - s2 * sin_delta
+            a1 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t, x, v, s0, c0)
+            a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
+            v2 = v + half * a1
+            s3, c3 = rotate(s2, c2, k * half * half * a1)
+            a3 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v2, v + half * a2, s3, c3)
+            v3 = v + half * a2
+            s4, c4 = rotate(s22, c22, k * dt * half * a2)
+            a4 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + dt, x + dt * v3, v + dt * a3, s4, c4)
+            v4 = v + dt * a3
+            displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
+            x_new = x + displacement
+            floes.position[end, f] = x_new
+            floes.velocity[end, f] = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
+            s5, c5 = rotate(s22, c22, k * (displacement - dt * v))
+            end_amplitude = sea_scale(forcing, x_new, t + dt) * amplitude
+            floes.half_extent[end, f] = half_chord(floes.diameter[f], end_amplitude * k * c5)
+        else:
+            a1 = floe_acceleration(sea, forcing, chain, t, x, v)
+            a2 = floe_acceleration(sea, forcing, chain, t + half, x + half * v, v + half * a1)
+            v2 = v + half * a1
+            a3 = floe_acceleration(sea, forcing, chain, t + half, x + half * v2, v + half * a2)
+            v3 = v + half * a2
+            a4 = floe_acceleration(sea, forcing, chain, t + dt, x + dt * v3, v + dt * a3)
+            v4 = v + dt * a3
+            x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
+            floes.position[end, f] = x_new
+            floes.velocity[end, f] = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
+            slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
+            floes.half_extent[end, f] = half_chord(floes.diameter[f], slope)
 
 
 @wp.func
@@ -276,6 +356,31 @@ def pair_of(layout: ChainLayout, f: int):
             parity = 2
         return first, layout.length[chain], parity
     return -1, f64(0.0), 0
+
+
+@wp.func
+def previous_floe(layout: ChainLayout, f: int):
+    """The up-wave neighbour of floe f (the back floe of the pair whose front is f), or −1."""
+    chain = layout.floe_chain[f]
+    first = layout.floe_offset[chain]
+    if f > first:
+        return f - 1
+    if layout.boundary[chain] == BOUNDARY_PERIODIC and layout.floe_count[chain] >= 2:
+        return first + layout.floe_count[chain] - 1
+    return -1
+
+
+@wp.func
+def mark_region(floes: Floes, f: int, stamp: int):
+    """Mark the region of the pair whose back floe is f for this step's contact passes."""
+    if f >= 0:
+        floes.active_region[f // REGION_FLOES] = stamp
+
+
+@wp.func
+def pair_gap(floes: Floes, row: int, f: int, j: int, wrap: wp.float64):
+    """Gap [m] between the pitched edges of back floe f and front floe j (wrap added to j) in state row."""
+    return (floes.position[row, j] + wrap - floes.half_extent[row, j]) - (floes.position[row, f] + floes.half_extent[row, f])
 
 
 @wp.func
@@ -300,26 +405,53 @@ def record_collision(stats: PairStatistics, chain: int, f: int, pair: int, t: wp
 
 
 @wp.kernel
-def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                  dt: wp.float64, pairs: wp.array(dtype=wp.int32), first_round: int):
-    """One pass of contact resolution over the pairs of one parity, given by their back floes
-    ``pairs`` (no two share a floe); launch with dim = len(pairs)."""
-    f = pairs[wp.tid()]
+def detect_contacts(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32)):
+    """Mark the regions holding a pair that needs a contact pass after the free flight, and record the
+    overlap of pairs that overlap without approaching; launch with dim = total floe count."""
+    f = wp.tid()
     j, wrap, _parity = pair_of(layout, f)
     if j < 0:
         return
+    step = clock[0]
+    row = 1 - step % 2
+    gap = pair_gap(floes, row, f, j, wrap)
+    if layout.contact[layout.floe_chain[f]] == CONTACT_SOFT:
+        if gap < f64(0.0) or stats.in_contact[f] != 0:
+            mark_region(floes, f, step + 1)
+        return
+    if gap < f64(0.0):
+        if floes.velocity[row, f] > floes.velocity[row, j]:
+            mark_region(floes, f, step + 1)
+        else:
+            stats.max_overlap[f] = wp.max(stats.max_overlap[f], -gap)
+
+
+@wp.kernel
+def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
+                  dt: wp.float64, pairs: wp.array(dtype=wp.int32), first_round: int):
+    """One pass of contact resolution over the pairs of one parity, given by their back floes
+    ``pairs`` (no two share a floe), in marked regions only; launch with dim = len(pairs)."""
+    f = pairs[wp.tid()]
+    step = clock[0]
+    stamp = step + 1
+    if floes.active_region[f // REGION_FLOES] != stamp:
+        return
+    j, wrap, _parity = pair_of(layout, f)
+    if j < 0:
+        return
+    start = step % 2
+    row = 1 - start
     chain = layout.floe_chain[f]
     pair = f - layout.floe_offset[chain]
+    gap = pair_gap(floes, row, f, j, wrap)
+    x_back = floes.position[row, f]
+    x_front = floes.position[row, j] + wrap
+    v_back = floes.velocity[row, f]
+    v_front = floes.velocity[row, j]
     m_back = floes.mass[f]
     m_front = floes.mass[j]
     reduced_mass = m_back * m_front / (m_back + m_front)
-    restitution = layout.restitution[chain]
-    t_end = f64(clock[0] + 1) * dt
-    x_back = floes.position[f]
-    x_front = floes.position[j] + wrap
-    v_back = floes.velocity[f]
-    v_front = floes.velocity[j]
-    gap = (x_front - floes.half_extent[j]) - (x_back + floes.half_extent[f])
+    t_end = f64(stamp) * dt
 
     if layout.contact[chain] == CONTACT_SOFT:
         if first_round == 0:
@@ -333,8 +465,8 @@ def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, cloc
                 record_collision(stats, chain, f, pair, t_end, v_back, v_front, reduced_mass, f64(1.0))
             stats.in_contact[f] = 1
             push = wp.max(layout.stiffness[chain] * overlap + layout.damping[chain] * closing, f64(0.0)) * dt
-            floes.velocity[f] = v_back - push / m_back
-            floes.velocity[j] = v_front + push / m_front
+            floes.velocity[row, f] = v_back - push / m_back
+            floes.velocity[row, j] = v_front + push / m_front
             # Work of the dashpot over the step is the energy the soft contact dissipates.
             stats.dissipated[f] = stats.dissipated[f] + layout.damping[chain] * closing * closing * dt
             stats.max_overlap[f] = wp.max(stats.max_overlap[f], overlap)
@@ -343,17 +475,17 @@ def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, cloc
         return
 
     if gap < f64(0.0) and v_back > v_front:
+        restitution = layout.restitution[chain]
         theta = f64(1.0)
-        if first_round == 1 and floes.touched[f] == 0 and floes.touched[j] == 0:
-            gap_start = (floes.position_start[j] + wrap - floes.half_extent_start[j]) - (
-                floes.position_start[f] + floes.half_extent_start[f])
+        if first_round == 1 and floes.touched[f] != stamp and floes.touched[j] != stamp:
+            gap_start = pair_gap(floes, start, f, j, wrap)
             if gap_start > f64(0.0):
                 theta = gap_start / (gap_start - gap)
         # State at the time of impact, linear within the step, then the impulse (Eq. 12).
-        xs_back = floes.position_start[f]
-        xs_front = floes.position_start[j] + wrap
-        vs_back = floes.velocity_start[f]
-        vs_front = floes.velocity_start[j]
+        xs_back = floes.position[start, f]
+        xs_front = floes.position[start, j] + wrap
+        vs_back = floes.velocity[start, f]
+        vs_front = floes.velocity[start, j]
         vc_back = v_back
         vc_front = v_front
         if theta < f64(1.0):
@@ -369,32 +501,38 @@ def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, cloc
             a_front = (v_front - vs_front) / dt
             xc_back = xs_back + theta * (x_back - xs_back)
             xc_front = xs_front + theta * (x_front - xs_front)
-            floes.position[f] = xc_back + after_back * remaining + f64(0.5) * a_back * remaining * remaining
-            floes.position[j] = xc_front + after_front * remaining + f64(0.5) * a_front * remaining * remaining - wrap
+            floes.position[row, f] = xc_back + after_back * remaining + f64(0.5) * a_back * remaining * remaining
+            floes.position[row, j] = xc_front + after_front * remaining + f64(0.5) * a_front * remaining * remaining - wrap
             after_back = after_back + a_back * remaining
             after_front = after_front + a_front * remaining
-        floes.velocity[f] = after_back
-        floes.velocity[j] = after_front
-        floes.touched[f] = 1
-        floes.touched[j] = 1
-        new_gap = (floes.position[j] + wrap - floes.half_extent[j]) - (floes.position[f] + floes.half_extent[f])
-        stats.max_overlap[f] = wp.max(stats.max_overlap[f], -new_gap)
+        floes.velocity[row, f] = after_back
+        floes.velocity[row, j] = after_front
+        floes.touched[f] = stamp
+        floes.touched[j] = stamp
+        # The neighbouring pairs share a floe that just changed: they need the next passes.
+        mark_region(floes, previous_floe(layout, f), stamp)
+        mark_region(floes, j, stamp)
+        stats.max_overlap[f] = wp.max(stats.max_overlap[f], -pair_gap(floes, row, f, j, wrap))
     elif gap < f64(0.0):
         stats.max_overlap[f] = wp.max(stats.max_overlap[f], -gap)
 
 
 @wp.kernel
-def count_unresolved(layout: ChainLayout, floes: Floes, stats: PairStatistics):
-    """Count pairs of hard-contact chains still overlapping and approaching after the passes."""
+def count_unresolved(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32)):
+    """Count pairs of hard-contact chains still overlapping and approaching after the passes (only
+    marked regions can hold one)."""
     f = wp.tid()
+    step = clock[0]
+    if floes.active_region[f // REGION_FLOES] != step + 1:
+        return
     j, wrap, _parity = pair_of(layout, f)
     if j < 0:
         return
     chain = layout.floe_chain[f]
     if layout.contact[chain] != CONTACT_HARD:
         return
-    gap = (floes.position[j] + wrap - floes.half_extent[j]) - (floes.position[f] + floes.half_extent[f])
-    if gap < f64(-1.0e-12) and floes.velocity[f] > floes.velocity[j]:
+    row = 1 - step % 2
+    if pair_gap(floes, row, f, j, wrap) < f64(-1.0e-12) and floes.velocity[row, f] > floes.velocity[row, j]:
         wp.atomic_add(stats.unresolved, chain, 1)
 
 
