@@ -25,6 +25,9 @@ from .dispersion import wavenumber_from_frequency
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
+# Replay the step as a CUDA graph on a GPU; studies/chain_benchmark.py --profile turns it off to
+# time each kernel.
+_CUDA_GRAPHS = True
 
 #: Chain input columns: default, unit, meaning, lower bound, lower bound open.
 CHAIN_COLUMNS = {
@@ -353,7 +356,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
 
     prepared = time.perf_counter()
-    if device.is_cuda and steps > 1:
+    if device.is_cuda and steps > 1 and _CUDA_GRAPHS:
         one_step()  # load modules outside the capture
         wp.synchronize_device(device)
         clock.zero_()
