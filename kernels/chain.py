@@ -30,7 +30,7 @@ import warp as wp
 
 from .contact import collision_velocities, half_chord
 from .sliding import sigmoid_ramp, sliding_force
-from .waves import sin_cos, wave_envelope
+from .waves import C2, C4, C6, C8, C10, C12, C14, S3, S5, S7, S9, S11, S13, sin_cos, wave_envelope
 
 f64 = wp.float64
 
@@ -248,12 +248,9 @@ def sincos_small(delta: wp.float64):
     |δ| = 5e-4 (the usual in-step phase corrections) three terms reach the same accuracy."""
     d2 = delta * delta
     if wp.abs(delta) < f64(5.0e-4):
-        return delta - delta * d2 * f64(1.0 / 6.0), f64(1.0) - f64(0.5) * d2 + d2 * d2 * f64(1.0 / 24.0)
-    s = delta + delta * d2 * (f64(-1.0 / 6.0) + d2 * (f64(1.0 / 120.0) + d2 * (f64(-1.0 / 5040.0) + d2 * (
-        f64(1.0 / 362880.0) + d2 * (f64(-1.0 / 39916800.0) + d2 * f64(1.0 / 6227020800.0))))))
-    c = f64(1.0) + d2 * (f64(-0.5) + d2 * (f64(1.0 / 24.0) + d2 * (f64(-1.0 / 720.0) + d2 * (
-        f64(1.0 / 40320.0) + d2 * (f64(-1.0 / 3628800.0) + d2 * (f64(1.0 / 479001600.0)
-                                                                 + d2 * f64(-1.0 / 87178291200.0)))))))
+        return delta + delta * d2 * S3, f64(1.0) + d2 * (C2 + d2 * C4)
+    s = delta + delta * d2 * (S3 + d2 * (S5 + d2 * (S7 + d2 * (S9 + d2 * (S11 + d2 * S13)))))
+    c = f64(1.0) + d2 * (C2 + d2 * (C4 + d2 * (C6 + d2 * (C8 + d2 * (C10 + d2 * (C12 + d2 * C14))))))
     return s, c
 
 
@@ -285,7 +282,7 @@ def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, clock: wp.ar
     end = 1 - start
     t = f64(step) * dt
     half = f64(0.5) * dt
-    sixth = dt * f64(1.0 / 6.0)
+    sixth = dt / f64(6.0)
     first = wp.tid() * floes_per_thread
     for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
         chain = layout.floe_chain[f]

@@ -43,6 +43,24 @@ def surface_particle_velocity(
     return omega * envelope * wp.sin(wave_phase_value) * coth_kh
 
 
+# Taylor coefficients of sin (S3 … S15) and cos (C2 … C16), evaluated here in Python: inside a
+# kernel, f64(1.0 / 6.0) would divide two float32 literals first.
+S3 = wp.constant(f64(-1 / 6.0))
+S5 = wp.constant(f64(1 / 120.0))
+S7 = wp.constant(f64(-1 / 5040.0))
+S9 = wp.constant(f64(1 / 362880.0))
+S11 = wp.constant(f64(-1 / 39916800.0))
+S13 = wp.constant(f64(1 / 6227020800.0))
+S15 = wp.constant(f64(-1 / 1307674368000.0))
+C2 = wp.constant(f64(-1 / 2.0))
+C4 = wp.constant(f64(1 / 24.0))
+C6 = wp.constant(f64(-1 / 720.0))
+C8 = wp.constant(f64(1 / 40320.0))
+C10 = wp.constant(f64(-1 / 3628800.0))
+C12 = wp.constant(f64(1 / 479001600.0))
+C14 = wp.constant(f64(-1 / 87178291200.0))
+C16 = wp.constant(f64(1 / 20922789888000.0))
+
 # π/2 split for the Cody–Waite reduction (fdlibm's pio2_1, pio2_1t): n × PIO2_HIGH is exact for
 # |n| < 2^20, so the reduced argument keeps full precision for |θ| up to about 1.6e6 rad.
 PIO2_HIGH = wp.constant(f64(1.57079632673412561417e00))
@@ -58,17 +76,13 @@ def sin_cos(theta: wp.float64):
     quadrant = wp.floor(theta * TWO_OVER_PI + f64(0.5))
     r = (theta - quadrant * PIO2_HIGH) - quadrant * PIO2_LOW
     r2 = r * r
-    s = r + r * r2 * (f64(-1.0 / 6.0) + r2 * (f64(1.0 / 120.0) + r2 * (f64(-1.0 / 5040.0) + r2 * (
-        f64(1.0 / 362880.0) + r2 * (f64(-1.0 / 39916800.0) + r2 * (f64(1.0 / 6227020800.0)
-                                                                   + r2 * f64(-1.0 / 1307674368000.0)))))))
-    c = f64(1.0) + r2 * (f64(-0.5) + r2 * (f64(1.0 / 24.0) + r2 * (f64(-1.0 / 720.0) + r2 * (
-        f64(1.0 / 40320.0) + r2 * (f64(-1.0 / 3628800.0) + r2 * (f64(1.0 / 479001600.0) + r2 * (
-            f64(-1.0 / 87178291200.0) + r2 * f64(1.0 / 20922789888000.0))))))))
-    q = int(quadrant - f64(4.0) * wp.floor(quadrant * f64(0.25)))
-    if q == 0:
-        return s, c
-    if q == 1:
-        return c, -s
-    if q == 2:
-        return -s, -c
-    return -c, s
+    s = r + r * r2 * (S3 + r2 * (S5 + r2 * (S7 + r2 * (S9 + r2 * (S11 + r2 * (S13 + r2 * S15))))))
+    c = f64(1.0) + r2 * (C2 + r2 * (C4 + r2 * (C6 + r2 * (C8 + r2 * (C10 + r2 * (C12 + r2 * (C14 + r2 * C16)))))))
+    # Quadrant q = quadrant mod 4 picks (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s): written as
+    # (s A + c B, c A − s B) with (A, B) = (cos qπ/2, sin qπ/2), without branches, because q is
+    # random from floe to floe and a mispredicted branch costs more than the arithmetic.
+    q = quadrant - f64(4.0) * wp.floor(quadrant * f64(0.25))
+    odd = q - f64(2.0) * wp.floor(q * f64(0.5))
+    cos_q = (f64(1.0) - odd) * (f64(1.0) - q)
+    sin_q = odd * (f64(2.0) - q)
+    return s * cos_q + c * sin_q, c * cos_q - s * sin_q

@@ -81,3 +81,37 @@ def test_chain_impulse_conserves_momentum_for_unequal_masses():
     a, b = out.numpy()
     np.testing.assert_allclose(2.0 * a + 0.5 * b, 2.0 * 0.3 + 0.5 * -0.1, atol=1e-15)
     np.testing.assert_allclose(b - a, 0.6 * 0.4, atol=1e-15)
+
+
+def test_phase_sin_cos_matches_libm_to_a_few_ulp():
+    """The chain kernels' one-reduction sin_cos and the small-angle rotation series agree with
+    numpy's correctly rounded sin/cos: |error| ≤ 4e-16 for phases up to 1e6 rad (the Cody–Waite
+    split keeps the reduced angle exact there), and ≤ 2e-16 for in-step angles below 0.4 rad,
+    on both branches of the small-angle series."""
+    import warp as wp
+
+    from floewarp.kernels.chain import sincos_small
+    from floewarp.kernels.waves import sin_cos
+
+    @wp.kernel
+    def evaluate(theta: wp.array(dtype=wp.float64), out: wp.array2d(dtype=wp.float64)):
+        i = wp.tid()
+        s, c = sin_cos(theta[i])
+        out[0, i] = s
+        out[1, i] = c
+        s, c = sincos_small(theta[i])
+        out[2, i] = s
+        out[3, i] = c
+
+    rng = np.random.default_rng(3)
+    phases = np.concatenate([np.linspace(-20, 20, 20001), rng.uniform(-1e6, 1e6, 20000), np.arange(-2000, 2000) * np.pi / 4])
+    small = np.concatenate([np.linspace(-0.4, 0.4, 8001), rng.uniform(-5e-4, 5e-4, 2000)])
+    theta = np.concatenate([phases, small])
+    out = wp.zeros((4, theta.size), dtype=wp.float64, device="cpu")
+    wp.launch(evaluate, dim=theta.size, inputs=[wp.array(theta, dtype=wp.float64, device="cpu"), out], device="cpu")
+    values = out.numpy()
+    n = phases.size
+    assert np.abs(values[0, :n] - np.sin(phases)).max() <= 4e-16
+    assert np.abs(values[1, :n] - np.cos(phases)).max() <= 4e-16
+    assert np.abs(values[2, n:] - np.sin(small)).max() <= 2e-16
+    assert np.abs(values[3, n:] - np.cos(small)).max() <= 2e-16
