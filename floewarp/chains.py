@@ -341,18 +341,18 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     pass_of = np.where(periodic_last, np.where(np.repeat(counts, counts) % 2 == 1, 2, 1), pass_of)
     passes = [i32(np.flatnonzero(pass_of == p)) for p in (0, 1, 2) if np.any(pass_of == p)]
 
-    # Floes per thread of the RK4 kernel: one on a GPU; on a CPU core a run amortises the copy of
-    # the kernel's arguments that Warp makes for every thread.
+    # Floes (or pairs) per thread of each kernel: one on a GPU; on a CPU core a run amortises the
+    # copy of the kernel's arguments that Warp makes for every thread.
     run = 1 if device.is_cuda else 256
 
     def one_step():
         wp.launch(kernels.advance_floes, dim=-(-total // run), inputs=[sea, layout, state, clock, dt, run], device=device)
-        wp.launch(kernels.detect_contacts, dim=total, inputs=[layout, state, stats, clock], device=device)
+        wp.launch(kernels.detect_contacts, dim=-(-total // run), inputs=[layout, state, stats, clock, run], device=device)
         for contact_round in range(contact_rounds):
             for pairs in passes:
-                wp.launch(kernels.resolve_pairs, dim=pairs.shape[0], inputs=[layout, state, stats, clock, dt, pairs,
-                                                                             1 if contact_round == 0 else 0], device=device)
-        wp.launch(kernels.count_unresolved, dim=total, inputs=[layout, state, stats, clock], device=device)
+                wp.launch(kernels.resolve_pairs, dim=-(-pairs.shape[0] // run), inputs=[
+                    layout, state, stats, clock, dt, pairs, 1 if contact_round == 0 else 0, run], device=device)
+        wp.launch(kernels.count_unresolved, dim=-(-total // run), inputs=[layout, state, stats, clock, run], device=device)
         wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
 
     prepared = time.perf_counter()

@@ -401,15 +401,13 @@ def record_collision(stats: PairStatistics, chain: int, f: int, pair: int, t: wp
         stats.event_v_front[chain, slot] = v_front
 
 
-@wp.kernel
-def detect_contacts(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32)):
-    """Mark the regions holding a pair that needs a contact pass after the free flight, and record the
-    overlap of pairs that overlap without approaching; launch with dim = total floe count."""
-    f = wp.tid()
+@wp.func
+def detect_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int, step: int):
+    """Mark the region of pair f if it needs a contact pass after the free flight; record its overlap
+    if it overlaps without approaching."""
     j, wrap, _parity = pair_of(layout, f)
     if j < 0:
         return
-    step = clock[0]
     row = 1 - step % 2
     gap = pair_gap(floes, row, f, j, wrap)
     if layout.contact[layout.floe_chain[f]] == CONTACT_SOFT:
@@ -423,16 +421,12 @@ def detect_contacts(layout: ChainLayout, floes: Floes, stats: PairStatistics, cl
             stats.max_overlap[f] = wp.max(stats.max_overlap[f], -gap)
 
 
-@wp.kernel
-def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                  dt: wp.float64, pairs: wp.array(dtype=wp.int32), first_round: int):
-    """One pass of contact resolution over the pairs of one parity, given by their back floes
-    ``pairs`` (no two share a floe), in marked regions only; launch with dim = len(pairs)."""
-    f = pairs[wp.tid()]
-    step = clock[0]
+@wp.func
+def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, f: int,
+                 first_round: int):
+    """Resolve the contact of pair f (back floe f), if any: restitution impulse at the time of impact
+    (hard) or spring–dashpot impulse over the step (soft)."""
     stamp = step + 1
-    if floes.active_region[f // REGION_FLOES] != stamp:
-        return
     j, wrap, _parity = pair_of(layout, f)
     if j < 0:
         return
@@ -514,14 +508,9 @@ def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, cloc
         stats.max_overlap[f] = wp.max(stats.max_overlap[f], -gap)
 
 
-@wp.kernel
-def count_unresolved(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32)):
-    """Count pairs of hard-contact chains still overlapping and approaching after the passes (only
-    marked regions can hold one)."""
-    f = wp.tid()
-    step = clock[0]
-    if floes.active_region[f // REGION_FLOES] != step + 1:
-        return
+@wp.func
+def count_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int, step: int):
+    """Count pair f if its hard contact is still overlapping and approaching after the passes."""
     j, wrap, _parity = pair_of(layout, f)
     if j < 0:
         return
@@ -531,6 +520,44 @@ def count_unresolved(layout: ChainLayout, floes: Floes, stats: PairStatistics, c
     row = 1 - step % 2
     if pair_gap(floes, row, f, j, wrap) < f64(-1.0e-12) and floes.velocity[row, f] > floes.velocity[row, j]:
         wp.atomic_add(stats.unresolved, chain, 1)
+
+
+@wp.kernel
+def detect_contacts(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
+                    floes_per_thread: int):
+    """Mark the regions holding a pair that needs a contact pass after the free flight, and record the
+    overlap of pairs that overlap without approaching; each thread takes a run of back floes (see
+    ``advance_floes``); launch with dim = ceil(floe_count / run)."""
+    step = clock[0]
+    first = wp.tid() * floes_per_thread
+    for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
+        detect_pair(layout, floes, stats, f, step)
+
+
+@wp.kernel
+def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
+                  dt: wp.float64, pairs: wp.array(dtype=wp.int32), first_round: int, pairs_per_thread: int):
+    """One pass of contact resolution over the pairs of one parity, given by their back floes
+    ``pairs`` (no two share a floe), in marked regions only; each thread takes a run of pairs;
+    launch with dim = ceil(len(pairs) / run)."""
+    step = clock[0]
+    first = wp.tid() * pairs_per_thread
+    for p in range(first, wp.min(first + pairs_per_thread, pairs.shape[0])):
+        f = pairs[p]
+        if floes.active_region[f // REGION_FLOES] == step + 1:
+            resolve_pair(layout, floes, stats, step, dt, f, first_round)
+
+
+@wp.kernel
+def count_unresolved(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
+                     floes_per_thread: int):
+    """Count pairs of hard-contact chains still overlapping and approaching after the passes (only
+    marked regions can hold one); each thread takes a run of back floes."""
+    step = clock[0]
+    first = wp.tid() * floes_per_thread
+    for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
+        if floes.active_region[f // REGION_FLOES] == step + 1:
+            count_pair(layout, floes, stats, f, step)
 
 
 @wp.kernel
