@@ -342,12 +342,18 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     passes = [i32(np.flatnonzero(pass_of == p)) for p in (0, 1, 2) if np.any(pass_of == p)]
 
     # Floes (or pairs) per thread of each kernel: one on a GPU; on a CPU core a run amortises the
-    # copy of the kernel's arguments that Warp makes for every thread.
+    # copy of the kernel's arguments that Warp makes for every thread. The RK4 kernel classifies
+    # the pairs inside its runs; detect_contacts takes those across two runs (and wrap-arounds).
     run = 1 if device.is_cuda else 256
+    has_pair = pass_of >= 0
+    across = has_pair & ((np.arange(total) + 1) % run == 0) | periodic_last
+    back_floes = i32(np.flatnonzero(across) if run > 1 else np.zeros(1, dtype=np.int32))
+    detect_dim = int(across.sum()) if run > 1 else total
 
     def one_step():
-        wp.launch(kernels.advance_floes, dim=-(-total // run), inputs=[sea, layout, state, clock, dt, run], device=device)
-        wp.launch(kernels.detect_contacts, dim=-(-total // run), inputs=[layout, state, stats, clock, run], device=device)
+        wp.launch(kernels.advance_floes, dim=-(-total // run), inputs=[sea, layout, state, stats, clock, dt, run], device=device)
+        wp.launch(kernels.detect_contacts, dim=detect_dim, inputs=[layout, state, stats, clock, back_floes, int(run > 1)],
+                  device=device)
         for contact_round in range(contact_rounds):
             for pairs in passes:
                 wp.launch(kernels.resolve_pairs, dim=-(-pairs.shape[0] // run), inputs=[

@@ -271,69 +271,87 @@ def regular_acceleration(forcing: FloeForcing, amplitude: wp.float64, wavenumber
     return acceleration_in_sea(forcing, t, x, v, scaled * wavenumber * cos_phase, omega * scaled * sin_phase * coth_kh)
 
 
-@wp.kernel
-def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, clock: wp.array(dtype=wp.int32), dt: wp.float64,
-                  floes_per_thread: int):
-    """One RK4 step of every floe's free motion, from state row step % 2 into the other row; each
-    thread advances a run of ``floes_per_thread`` floes (1 on a GPU; a long run on a CPU core
-    amortises the per-thread cost of the arguments); launch with dim = ceil(floe_count / run)."""
-    step = clock[0]
+@wp.func
+def free_flight(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: int, dt: wp.float64):
+    """(position [m], velocity [m/s], pitched half extent [m]) of floe f after one RK4 step of its free
+    motion (Eq. 5 + Eq. 15 drift) from its state at the start of step ``step``."""
     start = step % 2
-    end = 1 - start
     t = f64(step) * dt
     half = f64(0.5) * dt
     sixth = dt / f64(6.0)
+    chain = layout.floe_chain[f]
+    x = floes.position[start, f]
+    v = floes.velocity[start, f]
+    forcing = floe_forcing(layout, floes, sea, chain, f)
+    if sea.component_count[chain] == 1:
+        # One component: one sin/cos per step. Stage 2 sits at phase θ + δ, δ = ½dt (kv − ω); stages
+        # 3 and 4 and the end of the step differ from θ + δ and θ + 2δ by angles of order k a dt²,
+        # so the accelerations wait only on a short rotation, not on a trigonometric call.
+        m = sea.component_offset[chain]
+        k = sea.wavenumber[m]
+        w = sea.omega[m]
+        amplitude = sea.amplitude[m]
+        coth_kh = sea.coth_kh[m]
+        s0, c0 = sin_cos(k * x - w * t + sea.phase[m])
+        delta = half * (k * v - w)
+        sin_delta, cos_delta = sincos_small(delta)
+        s2 = s0 * cos_delta + c0 * sin_delta
+        c2 = c0 * cos_delta - s0 * sin_delta
+        s22 = s2 * cos_delta + c2 * sin_delta
+        c22 = c2 * cos_delta - s2 * sin_delta
+        a1 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t, x, v, s0, c0)
+        a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
+        v2 = v + half * a1
+        s3, c3 = rotate(s2, c2, k * half * half * a1)
+        a3 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v2, v + half * a2, s3, c3)
+        v3 = v + half * a2
+        s4, c4 = rotate(s22, c22, k * dt * half * a2)
+        a4 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + dt, x + dt * v3, v + dt * a3, s4, c4)
+        v4 = v + dt * a3
+        displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
+        x_new = x + displacement
+        v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
+        s5, c5 = rotate(s22, c22, k * (displacement - dt * v))
+        end_amplitude = sea_scale(forcing, x_new, t + dt) * amplitude
+        return x_new, v_new, half_chord(floes.diameter[f], end_amplitude * k * c5)
+    else:
+        a1 = floe_acceleration(sea, forcing, chain, t, x, v)
+        a2 = floe_acceleration(sea, forcing, chain, t + half, x + half * v, v + half * a1)
+        v2 = v + half * a1
+        a3 = floe_acceleration(sea, forcing, chain, t + half, x + half * v2, v + half * a2)
+        v3 = v + half * a2
+        a4 = floe_acceleration(sea, forcing, chain, t + dt, x + dt * v3, v + dt * a3)
+        v4 = v + dt * a3
+        x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
+        v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
+        slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
+        return x_new, v_new, half_chord(floes.diameter[f], slope)
+
+
+@wp.kernel
+def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
+                  dt: wp.float64, floes_per_thread: int):
+    """One RK4 step of every floe's free motion, from state row step % 2 into the other row. Each
+    thread advances a run of ``floes_per_thread`` floes (1 on a GPU; a long run on a CPU core
+    amortises the per-thread cost of the arguments) and classifies the pairs inside its run as
+    ``detect_contacts`` does, from the values it holds; launch with dim = ceil(floe_count / run)."""
+    step = clock[0]
+    end = 1 - step % 2
     first = wp.tid() * floes_per_thread
+    back_chain = int(-1)
+    back_v = f64(0.0)
+    back_edge = f64(0.0)
     for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
+        x_new, v_new, half_extent = free_flight(sea, layout, floes, f, step, dt)
+        floes.position[end, f] = x_new
+        floes.velocity[end, f] = v_new
+        floes.half_extent[end, f] = half_extent
         chain = layout.floe_chain[f]
-        x = floes.position[start, f]
-        v = floes.velocity[start, f]
-        forcing = floe_forcing(layout, floes, sea, chain, f)
-        if sea.component_count[chain] == 1:
-            # One component: one sin/cos per step. Stage 2 sits at phase θ + δ, δ = ½dt (kv − ω); stages
-            # 3 and 4 and the end of the step differ from θ + δ and θ + 2δ by angles of order k a dt²,
-            # so the accelerations wait only on a short rotation, not on a trigonometric call.
-            m = sea.component_offset[chain]
-            k = sea.wavenumber[m]
-            w = sea.omega[m]
-            amplitude = sea.amplitude[m]
-            coth_kh = sea.coth_kh[m]
-            s0, c0 = sin_cos(k * x - w * t + sea.phase[m])
-            delta = half * (k * v - w)
-            sin_delta, cos_delta = sincos_small(delta)
-            s2 = s0 * cos_delta + c0 * sin_delta
-            c2 = c0 * cos_delta - s0 * sin_delta
-            s22 = s2 * cos_delta + c2 * sin_delta
-            c22 = c2 * cos_delta - s2 * sin_delta
-            a1 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t, x, v, s0, c0)
-            a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
-            v2 = v + half * a1
-            s3, c3 = rotate(s2, c2, k * half * half * a1)
-            a3 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v2, v + half * a2, s3, c3)
-            v3 = v + half * a2
-            s4, c4 = rotate(s22, c22, k * dt * half * a2)
-            a4 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + dt, x + dt * v3, v + dt * a3, s4, c4)
-            v4 = v + dt * a3
-            displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
-            x_new = x + displacement
-            floes.position[end, f] = x_new
-            floes.velocity[end, f] = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
-            s5, c5 = rotate(s22, c22, k * (displacement - dt * v))
-            end_amplitude = sea_scale(forcing, x_new, t + dt) * amplitude
-            floes.half_extent[end, f] = half_chord(floes.diameter[f], end_amplitude * k * c5)
-        else:
-            a1 = floe_acceleration(sea, forcing, chain, t, x, v)
-            a2 = floe_acceleration(sea, forcing, chain, t + half, x + half * v, v + half * a1)
-            v2 = v + half * a1
-            a3 = floe_acceleration(sea, forcing, chain, t + half, x + half * v2, v + half * a2)
-            v3 = v + half * a2
-            a4 = floe_acceleration(sea, forcing, chain, t + dt, x + dt * v3, v + dt * a3)
-            v4 = v + dt * a3
-            x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
-            floes.position[end, f] = x_new
-            floes.velocity[end, f] = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
-            slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
-            floes.half_extent[end, f] = half_chord(floes.diameter[f], slope)
+        if chain == back_chain:
+            classify_pair(layout, floes, stats, f - 1, chain, step, (x_new - half_extent) - back_edge, back_v, v_new)
+        back_chain = chain
+        back_v = v_new
+        back_edge = x_new + half_extent
 
 
 @wp.func
@@ -402,23 +420,30 @@ def record_collision(stats: PairStatistics, chain: int, f: int, pair: int, t: wp
 
 
 @wp.func
-def detect_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int, step: int):
-    """Mark the region of pair f if it needs a contact pass after the free flight; record its overlap
-    if it overlaps without approaching."""
-    j, wrap, _parity = pair_of(layout, f)
-    if j < 0:
-        return
-    row = 1 - step % 2
-    gap = pair_gap(floes, row, f, j, wrap)
-    if layout.contact[layout.floe_chain[f]] == CONTACT_SOFT:
+def classify_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int, chain: int, step: int,
+                  gap: wp.float64, v_back: wp.float64, v_front: wp.float64):
+    """After the free flight: mark the region of pair f (gap [m], velocities [m/s]) if it overlaps while
+    approaching (soft contact: overlaps or was in contact), else record an overlap without approach."""
+    if layout.contact[chain] == CONTACT_SOFT:
         if gap < f64(0.0) or stats.in_contact[f] != 0:
             mark_region(floes, f, step + 1)
         return
     if gap < f64(0.0):
-        if floes.velocity[row, f] > floes.velocity[row, j]:
+        if v_back > v_front:
             mark_region(floes, f, step + 1)
         else:
             stats.max_overlap[f] = wp.max(stats.max_overlap[f], -gap)
+
+
+@wp.func
+def detect_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int, step: int):
+    """``classify_pair`` for pair f from the state arrays."""
+    j, wrap, _parity = pair_of(layout, f)
+    if j < 0:
+        return
+    row = 1 - step % 2
+    classify_pair(layout, floes, stats, f, layout.floe_chain[f], step, pair_gap(floes, row, f, j, wrap),
+                  floes.velocity[row, f], floes.velocity[row, j])
 
 
 @wp.func
@@ -524,14 +549,14 @@ def count_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int,
 
 @wp.kernel
 def detect_contacts(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                    floes_per_thread: int):
-    """Mark the regions holding a pair that needs a contact pass after the free flight, and record the
-    overlap of pairs that overlap without approaching; each thread takes a run of back floes (see
-    ``advance_floes``); launch with dim = ceil(floe_count / run)."""
-    step = clock[0]
-    first = wp.tid() * floes_per_thread
-    for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
-        detect_pair(layout, floes, stats, f, step)
+                    back_floes: wp.array(dtype=wp.int32), listed: int):
+    """Classify the pairs that ``advance_floes`` could not: each pair whose floes lie in two runs
+    (every pair when a run is one floe). listed = 1: the pairs are given by their back floes
+    ``back_floes``, launch with dim = len(back_floes); listed = 0: launch with dim = floe count."""
+    f = wp.tid()
+    if listed != 0:
+        f = back_floes[f]
+    detect_pair(layout, floes, stats, f, clock[0])
 
 
 @wp.kernel
