@@ -333,13 +333,13 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         raise ValueError("column 'duration' must be the same for every chain of one call (run groups separately)")
     steps = int(round(durations[0] / dt))
 
-    # The pairs of each pass, by back floe: even pairs, odd pairs, and (pass 2) the wrap-around
-    # pair of periodic chains with an odd floe count, which shares a floe with pair 0.
+    # The passes: even pairs, odd pairs, and (pass 2) the wrap-around pair of periodic chains with
+    # an odd floe count, which shares a floe with pair 0 (kernels.pair_of).
     pass_of = np.where(index_in_chain < np.repeat(counts, counts) - 1, index_in_chain % 2, -1)
     periodic_last = (boundary[floe_chain] == "periodic") & (index_in_chain == np.repeat(counts, counts) - 1) & (
         np.repeat(counts, counts) >= 2)
     pass_of = np.where(periodic_last, np.where(np.repeat(counts, counts) % 2 == 1, 2, 1), pass_of)
-    passes = [i32(np.flatnonzero(pass_of == p)) for p in (0, 1, 2) if np.any(pass_of == p)]
+    parities = [p for p in (0, 1, 2) if np.any(pass_of == p)]
 
     # Floes (or pairs) per thread of each kernel: one on a GPU; on a CPU core a run amortises the
     # copy of the kernel's arguments that Warp makes for every thread. The RK4 kernel classifies
@@ -350,15 +350,19 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     back_floes = i32(np.flatnonzero(across) if run > 1 else np.zeros(1, dtype=np.int32))
     detect_dim = int(across.sum()) if run > 1 else total
 
+    regions = state.active_region.shape[0]
+    region_run = max(run // int(kernels.REGION_FLOES), 1)
+
     def one_step():
         wp.launch(kernels.advance_floes, dim=-(-total // run), inputs=[sea, layout, state, stats, clock, dt, run], device=device)
         wp.launch(kernels.detect_contacts, dim=detect_dim, inputs=[layout, state, stats, clock, back_floes, int(run > 1)],
                   device=device)
         for contact_round in range(contact_rounds):
-            for pairs in passes:
-                wp.launch(kernels.resolve_pairs, dim=-(-pairs.shape[0] // run), inputs=[
-                    layout, state, stats, clock, dt, pairs, 1 if contact_round == 0 else 0, run], device=device)
-        wp.launch(kernels.count_unresolved, dim=-(-total // run), inputs=[layout, state, stats, clock, run], device=device)
+            for parity in parities:
+                wp.launch(kernels.resolve_pairs, dim=-(-regions // region_run), inputs=[
+                    layout, state, stats, clock, dt, parity, 1 if contact_round == 0 else 0, region_run], device=device)
+        wp.launch(kernels.count_unresolved, dim=-(-regions // region_run), inputs=[layout, state, stats, clock, region_run],
+                  device=device)
         wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
 
     prepared = time.perf_counter()

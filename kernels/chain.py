@@ -43,7 +43,7 @@ CONTACT_HARD = wp.constant(0)
 CONTACT_SOFT = wp.constant(1)
 HISTOGRAM_BINS = wp.constant(64)
 # Floes per contact region: one mark covers the pairs whose back floes are in the run.
-REGION_FLOES = wp.constant(32)
+REGION_FLOES = wp.constant(8)
 # Contacts slower than this V_col [m/s] are resting: resolved, but not counted as collisions.
 RESTING_SPEED = wp.constant(f64(1.0e-6))
 # V_col histogram: log-spaced bins from 1e-4 to 1e2 m/s.
@@ -561,28 +561,33 @@ def detect_contacts(layout: ChainLayout, floes: Floes, stats: PairStatistics, cl
 
 @wp.kernel
 def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                  dt: wp.float64, pairs: wp.array(dtype=wp.int32), first_round: int, pairs_per_thread: int):
-    """One pass of contact resolution over the pairs of one parity, given by their back floes
-    ``pairs`` (no two share a floe), in marked regions only; each thread takes a run of pairs;
-    launch with dim = ceil(len(pairs) / run)."""
+                  dt: wp.float64, parity: int, first_round: int, regions_per_thread: int):
+    """One pass of contact resolution over the pairs of one parity (``pair_of``: no two share a
+    floe), in marked regions only; each thread takes a run of regions; launch with
+    dim = ceil(region count / run)."""
     step = clock[0]
-    first = wp.tid() * pairs_per_thread
-    for p in range(first, wp.min(first + pairs_per_thread, pairs.shape[0])):
-        f = pairs[p]
-        if floes.active_region[f // REGION_FLOES] == step + 1:
-            resolve_pair(layout, floes, stats, step, dt, f, first_round)
+    floe_count = floes.mass.shape[0]
+    first = wp.tid() * regions_per_thread
+    for region in range(first, wp.min(first + regions_per_thread, floes.active_region.shape[0])):
+        if floes.active_region[region] == step + 1:
+            for f in range(region * REGION_FLOES, wp.min((region + 1) * REGION_FLOES, floe_count)):
+                j, _wrap, pair_parity = pair_of(layout, f)
+                if j >= 0 and pair_parity == parity:
+                    resolve_pair(layout, floes, stats, step, dt, f, first_round)
 
 
 @wp.kernel
 def count_unresolved(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                     floes_per_thread: int):
+                     regions_per_thread: int):
     """Count pairs of hard-contact chains still overlapping and approaching after the passes (only
-    marked regions can hold one); each thread takes a run of back floes."""
+    marked regions can hold one); each thread takes a run of regions."""
     step = clock[0]
-    first = wp.tid() * floes_per_thread
-    for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
-        if floes.active_region[f // REGION_FLOES] == step + 1:
-            count_pair(layout, floes, stats, f, step)
+    floe_count = floes.mass.shape[0]
+    first = wp.tid() * regions_per_thread
+    for region in range(first, wp.min(first + regions_per_thread, floes.active_region.shape[0])):
+        if floes.active_region[region] == step + 1:
+            for f in range(region * REGION_FLOES, wp.min((region + 1) * REGION_FLOES, floe_count)):
+                count_pair(layout, floes, stats, f, step)
 
 
 @wp.kernel
