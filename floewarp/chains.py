@@ -194,7 +194,7 @@ def _layout_floes(complete, floes_table):
 
 def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
                     contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False,
-                    threads: int | None = None) -> ChainResult:
+                    threads: int | None = None, visit_every_pair: bool = False) -> ChainResult:
     """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
 
     floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
@@ -205,6 +205,8 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     keep_floes: return the final per-floe state. threads: on the CPU, groups of whole chains run
     in this many threads at once (default: every core) once there are at least 10 000 floes per
     thread; chains are independent, so the tables are the same bits as in one thread.
+    visit_every_pair: let the contact passes visit every pair, not only the marked regions (slower;
+    the results are the same bits, which the tests check).
 
     Summary columns per chain (besides the inputs): floe_count, length [m] (line the floes
     occupy, or the periodic domain), collisions, collision_rate_per_floe [1/s], v_col_mean,
@@ -237,7 +239,8 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     # Threads pay off only when each has enough floes per step to outweigh Python's launch loop.
     if device.is_cpu and threads > 1 and len(complete) > 1 and complete["floe_count"].sum() >= 10_000 * threads:
         return _run_in_threads(chains, floes, str(device), threads, dict(dt=dt, contact_rounds=contact_rounds,
-                               event_capacity=event_capacity, keep_floes=keep_floes), complete)
+                               event_capacity=event_capacity, keep_floes=keep_floes,
+                               visit_every_pair=visit_every_pair), complete)
     per_chain = _layout_floes(complete, floes)
     for (label, row), (diameter, mass, *_rest) in zip(complete.iterrows(), per_chain):
         if row["contact"] == "soft" and dt > 0.2 * math.sqrt(mass.min() / max(row["contact_stiffness"], 1e-300)):
@@ -357,6 +360,8 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         wp.launch(kernels.advance_floes, dim=-(-total // run), inputs=[sea, layout, state, stats, clock, dt, run], device=device)
         wp.launch(kernels.detect_contacts, dim=detect_dim, inputs=[layout, state, stats, clock, back_floes, int(run > 1)],
                   device=device)
+        if visit_every_pair:
+            wp.launch(kernels.mark_every_region, dim=regions, inputs=[state, clock], device=device)
         for contact_round in range(contact_rounds):
             for parity in parities:
                 wp.launch(kernels.resolve_pairs, dim=-(-regions // region_run), inputs=[

@@ -591,6 +591,12 @@ def count_unresolved(layout: ChainLayout, floes: Floes, stats: PairStatistics, c
 
 
 @wp.kernel
+def mark_every_region(floes: Floes, clock: wp.array(dtype=wp.int32)):
+    """Mark every region for this step's passes (a check that skipping regions changes nothing)."""
+    floes.active_region[wp.tid()] = clock[0] + 1
+
+
+@wp.kernel
 def tick(clock: wp.array(dtype=wp.int32)):
     """Advance the device step counter (time = step × dt), so a captured graph can replay steps."""
     clock[0] = clock[0] + 1

@@ -130,6 +130,27 @@ def test_results_do_not_depend_on_layout_and_repeat_bit_for_bit(forced_chains):
     pd.testing.assert_frame_equal(first, reordered, check_exact=True)
 
 
+def test_contact_passes_skip_only_pairs_they_could_not_change():
+    """The contact passes visit only marked regions (pairs overlapping while approaching after the
+    free flight, and neighbours of resolved pairs). Visiting every pair instead gives the same
+    bits: summary, final floe states and event log, over hard, soft, periodic, open, moored and
+    JONSWAP chains, including chains longer than a CPU thread's run of floes, whose pairs across
+    two runs are classified by a separate kernel."""
+    chains = pd.DataFrame({
+        "floe_count": [600, 300, 40, 7], "boundary": ["periodic", "open", "periodic", "moored"],
+        "contact": ["hard", "hard", "soft", "hard"], "sea": ["regular", "jonswap", "regular", "regular"],
+        "hs": 0.04, "tp": 1.0, "components": 8, "concentration": [0.9, 0.95, 0.97, 0.9],
+        "diameter_spread": [0.0, 0.3, 0.1, 0.0], "restitution": [0.8, 0.5, 1.0, 0.6], "amplitude": 0.03,
+        "t_s": 0.5, "duration": 4.0,
+    }, index=["long", "jonswap", "soft", "moored"])
+    skipping = simulate_chains(chains, event_capacity=500, keep_floes=True)
+    visiting = simulate_chains(chains, event_capacity=500, keep_floes=True, visit_every_pair=True)
+    assert skipping.summary.loc[["long", "jonswap", "soft"], "collisions"].min() > 10
+    pd.testing.assert_frame_equal(skipping.summary, visiting.summary, check_exact=True)
+    pd.testing.assert_frame_equal(skipping.floes, visiting.floes, check_exact=True)
+    pd.testing.assert_frame_equal(skipping.events, visiting.events, check_exact=True)
+
+
 def test_jonswap_sea_statistics_and_attenuation():
     """A JONSWAP sea: components carry the requested Hs (4 sqrt(m0)); collisions dissipate energy
     and the implied attenuation is α = ε_d / (2 F) (energy-flux balance)."""
