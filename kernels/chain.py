@@ -271,6 +271,87 @@ def regular_acceleration(forcing: FloeForcing, amplitude: wp.float64, wavenumber
     return acceleration_in_sea(forcing, t, x, v, scaled * wavenumber * cos_phase, omega * scaled * sin_phase * coth_kh)
 
 
+# Largest in-step phase shift k_m E [rad] for which the moment series (through E³) of SeaMoments
+# is used: its first neglected term is (k E)⁴ / 24 < 5e-18 of the sum's scale.
+MOMENT_SHIFT_LIMIT = wp.constant(f64(1.0e-4))
+
+
+@wp.struct
+class SeaMoments:
+    """One pass over a many-component sea for one floe and step (before envelope × attenuation).
+
+    slope_start, water_start: Σ a_m k_m cos θ_m and Σ w_m sin θ_m at the start, θ_m = k_m x − ω_m t + φ_m,
+    w_m = ω_m a_m coth(k_m h) (Eqs. 6–7b). mid_* about θ_m + δ_m, δ_m = ½dt (k_m v − ω_m) (the
+    phase of RK4 stage 2), end_* about θ_m + 2δ_m (stage 4 and the step's end, less their shift):
+    slope moments [Σ a k cos, Σ a k² sin, Σ a k³ cos, Σ a k⁴ sin], water moments [Σ w sin,
+    Σ w k cos, Σ w k² sin, Σ w k³ cos]. largest_wavenumber [1/m] bounds the series' error."""
+
+    slope_start: wp.float64
+    water_start: wp.float64
+    mid_slope: wp.vec4d
+    mid_water: wp.vec4d
+    end_slope: wp.vec4d
+    end_water: wp.vec4d
+    largest_wavenumber: wp.float64
+
+
+@wp.func
+def add_moments(slope: wp.vec4d, water: wp.vec4d, amplitude: wp.float64, wavenumber: wp.float64, weight: wp.float64,
+                sin_phase: wp.float64, cos_phase: wp.float64):
+    """Add one component (a_m, k_m, w_m) at a phase to the slope and water-velocity moments."""
+    k2 = wavenumber * wavenumber
+    ak = amplitude * wavenumber
+    wk = weight * wavenumber
+    slope = slope + wp.vec4d(ak * cos_phase, ak * wavenumber * sin_phase, ak * k2 * cos_phase, ak * k2 * wavenumber * sin_phase)
+    water = water + wp.vec4d(weight * sin_phase, wk * cos_phase, wk * wavenumber * sin_phase, wk * k2 * cos_phase)
+    return slope, water
+
+
+@wp.func
+def sea_moments(sea: ChainSea, chain: int, x: wp.float64, v: wp.float64, t: wp.float64, half: wp.float64):
+    """The SeaMoments of the chain's sea for a floe at x [m] with velocity v [m/s] at t [s], step 2 half."""
+    moments = SeaMoments()
+    moments.slope_start = f64(0.0)
+    moments.water_start = f64(0.0)
+    moments.largest_wavenumber = f64(0.0)
+    mid_slope = wp.vec4d()
+    mid_water = wp.vec4d()
+    end_slope = wp.vec4d()
+    end_water = wp.vec4d()
+    start = sea.component_offset[chain]
+    for m in range(start, start + sea.component_count[chain]):
+        k = sea.wavenumber[m]
+        amplitude = sea.amplitude[m]
+        weight = sea.omega[m] * amplitude * sea.coth_kh[m]
+        s0, c0 = sin_cos(k * x - sea.omega[m] * t + sea.phase[m])
+        moments.slope_start += amplitude * k * c0
+        moments.water_start += weight * s0
+        sin_delta, cos_delta = sincos_small(half * (k * v - sea.omega[m]))
+        s2 = s0 * cos_delta + c0 * sin_delta
+        c2 = c0 * cos_delta - s0 * sin_delta
+        mid_slope, mid_water = add_moments(mid_slope, mid_water, amplitude, k, weight, s2, c2)
+        end_slope, end_water = add_moments(end_slope, end_water, amplitude, k, weight,
+                                           s2 * cos_delta + c2 * sin_delta, c2 * cos_delta - s2 * sin_delta)
+        moments.largest_wavenumber = wp.max(moments.largest_wavenumber, k)
+    moments.mid_slope = mid_slope
+    moments.mid_water = mid_water
+    moments.end_slope = end_slope
+    moments.end_water = end_water
+    return moments
+
+
+@wp.func
+def shifted_slope(moments: wp.vec4d, shift: wp.float64):
+    """Σ a_m k_m cos(b_m + k_m E) from slope moments about b_m, for the shift E [m] (through E³)."""
+    return moments[0] - shift * (moments[1] + shift * (f64(0.5) * moments[2] - shift * moments[3] / f64(6.0)))
+
+
+@wp.func
+def shifted_water(moments: wp.vec4d, shift: wp.float64):
+    """Σ w_m sin(b_m + k_m E) from water-velocity moments about b_m, for the shift E [m] (through E³)."""
+    return moments[0] + shift * (moments[1] - shift * (f64(0.5) * moments[2] + shift * moments[3] / f64(6.0)))
+
+
 @wp.func
 def free_flight(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: int, dt: wp.float64):
     """(position [m], velocity [m/s], pitched half extent [m]) of floe f after one RK4 step of its free
@@ -315,16 +396,44 @@ def free_flight(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: 
         end_amplitude = sea_scale(forcing, x_new, t + dt) * amplitude
         return x_new, v_new, half_chord(floes.diameter[f], end_amplitude * k * c5)
     else:
-        a1 = floe_acceleration(sea, forcing, chain, t, x, v)
-        a2 = floe_acceleration(sea, forcing, chain, t + half, x + half * v, v + half * a1)
+        # Many components: one pass over them gives the stage-1 and stage-2 sums exactly and, for
+        # stages 3, 4 and the end of the step, moments about the phases θ + δ_m and θ + 2δ_m, from
+        # which those sums follow by a series in the small in-step shift k_m E (SeaMoments).
+        moments = sea_moments(sea, chain, x, v, t, half)
+        scale = sea_scale(forcing, x, t)
+        a1 = acceleration_in_sea(forcing, t, x, v, scale * moments.slope_start, scale * moments.water_start)
+        x2 = x + half * v
+        scale = sea_scale(forcing, x2, t + half)
+        a2 = acceleration_in_sea(forcing, t + half, x2, v + half * a1, scale * moments.mid_slope[0],
+                                 scale * moments.mid_water[0])
         v2 = v + half * a1
-        a3 = floe_acceleration(sea, forcing, chain, t + half, x + half * v2, v + half * a2)
+        x3 = x + half * v2
+        shift = half * half * a1
+        if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
+            scale = sea_scale(forcing, x3, t + half)
+            a3 = acceleration_in_sea(forcing, t + half, x3, v + half * a2, scale * shifted_slope(moments.mid_slope, shift),
+                                     scale * shifted_water(moments.mid_water, shift))
+        else:
+            a3 = floe_acceleration(sea, forcing, chain, t + half, x3, v + half * a2)
         v3 = v + half * a2
-        a4 = floe_acceleration(sea, forcing, chain, t + dt, x + dt * v3, v + dt * a3)
+        x4 = x + dt * v3
+        shift = dt * half * a2
+        if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
+            scale = sea_scale(forcing, x4, t + dt)
+            a4 = acceleration_in_sea(forcing, t + dt, x4, v + dt * a3, scale * shifted_slope(moments.end_slope, shift),
+                                     scale * shifted_water(moments.end_water, shift))
+        else:
+            a4 = floe_acceleration(sea, forcing, chain, t + dt, x4, v + dt * a3)
         v4 = v + dt * a3
-        x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
+        displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
+        x_new = x + displacement
         v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
-        slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
+        shift = displacement - dt * v
+        slope = f64(0.0)
+        if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
+            slope = sea_scale(forcing, x_new, t + dt) * shifted_slope(moments.end_slope, shift)
+        else:
+            slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
         return x_new, v_new, half_chord(floes.diameter[f], slope)
 
 

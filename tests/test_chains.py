@@ -130,6 +130,51 @@ def test_results_do_not_depend_on_layout_and_repeat_bit_for_bit(forced_chains):
     pd.testing.assert_frame_equal(first, reordered, check_exact=True)
 
 
+@pytest.mark.parametrize("dt", [1e-3, 1e-2])
+def test_free_floe_under_jonswap_sea_matches_a_numpy_rk4_of_eq5(dt):
+    """A lone floe under an attenuated 24-component JONSWAP sea with the transient envelope follows
+    Eq. 5 (slope sliding plus quadratic drag, added mass) summed over the components, integrated by
+    the same fixed-step RK4 in plain numpy float64 with direct sin/cos at every stage. The engine
+    sums the components once per step and reaches the later stages by a series in the in-step
+    phase shift (dt = 1 ms), or falls back to direct sums where the shift is too large (10 ms);
+    both agree with the reference to 1e-11 m in position and 1e-10 m/s in velocity after 20 s."""
+    from floewarp.chains import jonswap_components, validate_chains
+
+    chain = pd.DataFrame({"floe_count": [1], "boundary": "open", "sea": "jonswap", "hs": 0.05, "tp": 1.0,
+                          "components": 24, "attenuation": 0.02, "t_s": 2.0, "beta": 2.0, "c_d": 0.05,
+                          "duration": 20.0}, index=["lone"])
+    result = simulate_chains(chain, dt=dt, keep_floes=True)
+    row = validate_chains(chain).iloc[0]
+    amplitude, wavenumber, omega, phase = jonswap_components(
+        row["hs"], row["tp"], row["gamma"], int(row["components"]), row["depth"], row["gravity"],
+        np.random.default_rng([int(row["seed"]), 11]))
+    coth = 1 / np.tanh(wavenumber * row["depth"])
+    area = np.pi * row["diameter"] ** 2 / 4
+    mass = row["ice_density"] * area * row["thickness"]
+
+    def acceleration(t, x, v):
+        envelope = 1.0 if t >= row["t_s"] else (t / row["t_s"]) ** row["beta"]
+        scale = envelope * np.exp(-row["attenuation"] * x)
+        theta = wavenumber * x - omega * t + phase
+        slope = scale * np.sum(amplitude * wavenumber * np.cos(theta))
+        relative = scale * np.sum(omega * amplitude * coth * np.sin(theta)) - v
+        force = -mass * row["gravity"] * slope + row["water_density"] * row["c_d"] * area * abs(relative) * relative
+        return force / (mass * (1 + row["c_m"]))
+
+    x, v = 0.0, 0.0
+    for n in range(int(round(row["duration"] / dt))):
+        t = n * dt
+        a1 = acceleration(t, x, v)
+        a2 = acceleration(t + dt / 2, x + dt / 2 * v, v + dt / 2 * a1)
+        a3 = acceleration(t + dt / 2, x + dt / 2 * (v + dt / 2 * a1), v + dt / 2 * a2)
+        a4 = acceleration(t + dt, x + dt * (v + dt / 2 * a2), v + dt * a3)
+        x, v = (x + dt / 6 * (v + 2 * (v + dt / 2 * a1) + 2 * (v + dt / 2 * a2) + (v + dt * a3)),
+                v + dt / 6 * (a1 + 2 * (a2 + a3) + a4))
+    assert abs(x) > 1e-3  # the floe did move
+    np.testing.assert_allclose(result.floes["position"].iloc[0], x, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(result.floes["velocity"].iloc[0], v, rtol=0, atol=1e-10)
+
+
 def test_contact_passes_skip_only_pairs_they_could_not_change():
     """The contact passes visit only marked regions (pairs overlapping while approaching after the
     free flight, and neighbours of resolved pairs). Visiting every pair instead gives the same
