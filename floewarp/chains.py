@@ -354,10 +354,14 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     detect_dim = int(across.sum()) if run > 1 else total
 
     regions = state.active_region.shape[0]
+    # One RK4 kernel per kind of sea present (each skips the other kind's floes).
+    advance_kernels = [kernel for kernel, present in ((kernels.advance_regular_floes, np.any(component_count == 1)),
+                                                      (kernels.advance_spectral_floes, np.any(component_count > 1))) if present]
     region_run = max(run // int(kernels.REGION_FLOES), 1)
 
     def one_step():
-        wp.launch(kernels.advance_floes, dim=-(-total // run), inputs=[sea, layout, state, stats, clock, dt, run], device=device)
+        for advance in advance_kernels:
+            wp.launch(advance, dim=-(-total // run), inputs=[sea, layout, state, stats, clock, dt, run], device=device)
         wp.launch(kernels.detect_contacts, dim=detect_dim, inputs=[layout, state, stats, clock, back_floes, int(run > 1)],
                   device=device)
         if visit_every_pair:

@@ -4,7 +4,7 @@ Each floe obeys Eq. 5 at its own position (slope sliding, drag, optional mooring
 sigmoid drift force of Eq. 15, under a sea that is a sum of components (one for a regular
 wave, many for a JONSWAP sea), optionally attenuated along x. A step is:
 
-1. ``advance_floes``: fixed-step RK4 of every floe's free motion (no contact). The state is
+1. ``advance_regular_floes`` / ``advance_spectral_floes``: fixed-step RK4 of every floe's free motion (no contact). The state is
    double-buffered, shape (2, floe_count): row ``step % 2`` holds the state at the start of the
    step and is left untouched, the other row receives the end of the step;
 2. ``detect_contacts``: marks the regions (runs of ``REGION_FLOES`` consecutive floes) holding a
@@ -353,9 +353,9 @@ def shifted_water(moments: wp.vec4d, shift: wp.float64):
 
 
 @wp.func
-def free_flight(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: int, dt: wp.float64):
-    """(position [m], velocity [m/s], pitched half extent [m]) of floe f after one RK4 step of its free
-    motion (Eq. 5 + Eq. 15 drift) from its state at the start of step ``step``."""
+def free_flight_regular(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: int, dt: wp.float64):
+    """(position [m], velocity [m/s], pitched half extent [m]) of floe f, under a one-component sea,
+    after one RK4 step of its free motion (Eq. 5 + Eq. 15 drift) from its state at step ``step``."""
     start = step % 2
     t = f64(step) * dt
     half = f64(0.5) * dt
@@ -364,103 +364,132 @@ def free_flight(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: 
     x = floes.position[start, f]
     v = floes.velocity[start, f]
     forcing = floe_forcing(layout, floes, sea, chain, f)
-    if sea.component_count[chain] == 1:
-        # One component: one sin/cos per step. Stage 2 sits at phase θ + δ, δ = ½dt (kv − ω); stages
-        # 3 and 4 and the end of the step differ from θ + δ and θ + 2δ by angles of order k a dt²,
-        # so the accelerations wait only on a short rotation, not on a trigonometric call.
-        m = sea.component_offset[chain]
-        k = sea.wavenumber[m]
-        w = sea.omega[m]
-        amplitude = sea.amplitude[m]
-        coth_kh = sea.coth_kh[m]
-        s0, c0 = sin_cos(k * x - w * t + sea.phase[m])
-        delta = half * (k * v - w)
-        sin_delta, cos_delta = sincos_small(delta)
-        s2 = s0 * cos_delta + c0 * sin_delta
-        c2 = c0 * cos_delta - s0 * sin_delta
-        s22 = s2 * cos_delta + c2 * sin_delta
-        c22 = c2 * cos_delta - s2 * sin_delta
-        a1 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t, x, v, s0, c0)
-        a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
-        v2 = v + half * a1
-        s3, c3 = rotate(s2, c2, k * half * half * a1)
-        a3 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v2, v + half * a2, s3, c3)
-        v3 = v + half * a2
-        s4, c4 = rotate(s22, c22, k * dt * half * a2)
-        a4 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + dt, x + dt * v3, v + dt * a3, s4, c4)
-        v4 = v + dt * a3
-        displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
-        x_new = x + displacement
-        v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
-        s5, c5 = rotate(s22, c22, k * (displacement - dt * v))
-        end_amplitude = sea_scale(forcing, x_new, t + dt) * amplitude
-        return x_new, v_new, half_chord(floes.diameter[f], end_amplitude * k * c5)
+    # One component: one sin/cos per step. Stage 2 sits at phase θ + δ, δ = ½dt (kv − ω); stages
+    # 3 and 4 and the end of the step differ from θ + δ and θ + 2δ by angles of order k a dt²,
+    # so the accelerations wait only on a short rotation, not on a trigonometric call.
+    m = sea.component_offset[chain]
+    k = sea.wavenumber[m]
+    w = sea.omega[m]
+    amplitude = sea.amplitude[m]
+    coth_kh = sea.coth_kh[m]
+    s0, c0 = sin_cos(k * x - w * t + sea.phase[m])
+    delta = half * (k * v - w)
+    sin_delta, cos_delta = sincos_small(delta)
+    s2 = s0 * cos_delta + c0 * sin_delta
+    c2 = c0 * cos_delta - s0 * sin_delta
+    s22 = s2 * cos_delta + c2 * sin_delta
+    c22 = c2 * cos_delta - s2 * sin_delta
+    a1 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t, x, v, s0, c0)
+    a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
+    v2 = v + half * a1
+    s3, c3 = rotate(s2, c2, k * half * half * a1)
+    a3 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v2, v + half * a2, s3, c3)
+    v3 = v + half * a2
+    s4, c4 = rotate(s22, c22, k * dt * half * a2)
+    a4 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + dt, x + dt * v3, v + dt * a3, s4, c4)
+    v4 = v + dt * a3
+    displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
+    x_new = x + displacement
+    v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
+    s5, c5 = rotate(s22, c22, k * (displacement - dt * v))
+    end_amplitude = sea_scale(forcing, x_new, t + dt) * amplitude
+    return x_new, v_new, half_chord(floes.diameter[f], end_amplitude * k * c5)
+
+
+@wp.func
+def free_flight_spectral(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: int, dt: wp.float64):
+    """``free_flight_regular`` under a sea of many components."""
+    start = step % 2
+    t = f64(step) * dt
+    half = f64(0.5) * dt
+    sixth = dt / f64(6.0)
+    chain = layout.floe_chain[f]
+    x = floes.position[start, f]
+    v = floes.velocity[start, f]
+    forcing = floe_forcing(layout, floes, sea, chain, f)
+    # Many components: one pass over them gives the stage-1 and stage-2 sums exactly and, for
+    # stages 3, 4 and the end of the step, moments about the phases θ + δ_m and θ + 2δ_m, from
+    # which those sums follow by a series in the small in-step shift k_m E (SeaMoments).
+    moments = sea_moments(sea, chain, x, v, t, half)
+    scale = sea_scale(forcing, x, t)
+    a1 = acceleration_in_sea(forcing, t, x, v, scale * moments.slope_start, scale * moments.water_start)
+    x2 = x + half * v
+    scale = sea_scale(forcing, x2, t + half)
+    a2 = acceleration_in_sea(forcing, t + half, x2, v + half * a1, scale * moments.mid_slope[0],
+                             scale * moments.mid_water[0])
+    v2 = v + half * a1
+    x3 = x + half * v2
+    shift = half * half * a1
+    if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
+        scale = sea_scale(forcing, x3, t + half)
+        a3 = acceleration_in_sea(forcing, t + half, x3, v + half * a2, scale * shifted_slope(moments.mid_slope, shift),
+                                 scale * shifted_water(moments.mid_water, shift))
     else:
-        # Many components: one pass over them gives the stage-1 and stage-2 sums exactly and, for
-        # stages 3, 4 and the end of the step, moments about the phases θ + δ_m and θ + 2δ_m, from
-        # which those sums follow by a series in the small in-step shift k_m E (SeaMoments).
-        moments = sea_moments(sea, chain, x, v, t, half)
-        scale = sea_scale(forcing, x, t)
-        a1 = acceleration_in_sea(forcing, t, x, v, scale * moments.slope_start, scale * moments.water_start)
-        x2 = x + half * v
-        scale = sea_scale(forcing, x2, t + half)
-        a2 = acceleration_in_sea(forcing, t + half, x2, v + half * a1, scale * moments.mid_slope[0],
-                                 scale * moments.mid_water[0])
-        v2 = v + half * a1
-        x3 = x + half * v2
-        shift = half * half * a1
-        if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
-            scale = sea_scale(forcing, x3, t + half)
-            a3 = acceleration_in_sea(forcing, t + half, x3, v + half * a2, scale * shifted_slope(moments.mid_slope, shift),
-                                     scale * shifted_water(moments.mid_water, shift))
-        else:
-            a3 = floe_acceleration(sea, forcing, chain, t + half, x3, v + half * a2)
-        v3 = v + half * a2
-        x4 = x + dt * v3
-        shift = dt * half * a2
-        if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
-            scale = sea_scale(forcing, x4, t + dt)
-            a4 = acceleration_in_sea(forcing, t + dt, x4, v + dt * a3, scale * shifted_slope(moments.end_slope, shift),
-                                     scale * shifted_water(moments.end_water, shift))
-        else:
-            a4 = floe_acceleration(sea, forcing, chain, t + dt, x4, v + dt * a3)
-        v4 = v + dt * a3
-        displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
-        x_new = x + displacement
-        v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
-        shift = displacement - dt * v
-        slope = f64(0.0)
-        if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
-            slope = sea_scale(forcing, x_new, t + dt) * shifted_slope(moments.end_slope, shift)
-        else:
-            slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
-        return x_new, v_new, half_chord(floes.diameter[f], slope)
+        a3 = floe_acceleration(sea, forcing, chain, t + half, x3, v + half * a2)
+    v3 = v + half * a2
+    x4 = x + dt * v3
+    shift = dt * half * a2
+    if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
+        scale = sea_scale(forcing, x4, t + dt)
+        a4 = acceleration_in_sea(forcing, t + dt, x4, v + dt * a3, scale * shifted_slope(moments.end_slope, shift),
+                                 scale * shifted_water(moments.end_water, shift))
+    else:
+        a4 = floe_acceleration(sea, forcing, chain, t + dt, x4, v + dt * a3)
+    v4 = v + dt * a3
+    displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
+    x_new = x + displacement
+    v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
+    shift = displacement - dt * v
+    slope = f64(0.0)
+    if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
+        slope = sea_scale(forcing, x_new, t + dt) * shifted_slope(moments.end_slope, shift)
+    else:
+        slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
+    return x_new, v_new, half_chord(floes.diameter[f], slope)
 
 
-@wp.kernel
-def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                  dt: wp.float64, floes_per_thread: int):
-    """One RK4 step of every floe's free motion, from state row step % 2 into the other row. Each
-    thread advances a run of ``floes_per_thread`` floes (1 on a GPU; a long run on a CPU core
-    amortises the per-thread cost of the arguments) and classifies the pairs inside its run as
-    ``detect_contacts`` does, from the values it holds; launch with dim = ceil(floe_count / run)."""
-    step = clock[0]
-    end = 1 - step % 2
-    first = wp.tid() * floes_per_thread
-    back_chain = int(-1)
-    back_v = f64(0.0)
-    back_edge = f64(0.0)
-    for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
-        x_new, v_new, half_extent = free_flight(sea, layout, floes, f, step, dt)
-        floes.position[end, f] = x_new
-        floes.velocity[end, f] = v_new
-        floes.half_extent[end, f] = half_extent
-        chain = layout.floe_chain[f]
-        if chain == back_chain:
-            classify_pair(layout, floes, stats, f - 1, chain, step, (x_new - half_extent) - back_edge, back_v, v_new)
-        back_chain = chain
-        back_v = v_new
-        back_edge = x_new + half_extent
+def _advance_floes_kernel(many_components: bool):
+    """The RK4 kernel for the floes of one kind of sea (one component, or many): two kernels, so
+    that the one-component kernel keeps the few registers it needs on a GPU."""
+
+    def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairStatistics,
+                      clock: wp.array(dtype=wp.int32), dt: wp.float64, floes_per_thread: int):
+        """One RK4 step of the free motion of the floes of this kernel's kind of sea, from state row
+        step % 2 into the other row. Each thread advances a run of ``floes_per_thread`` floes (1 on a
+        GPU; a long run on a CPU core amortises the per-thread cost of the arguments) and classifies
+        the pairs inside its run as ``detect_contacts`` does, from the values it holds; launch with
+        dim = ceil(floe_count / run)."""
+        step = clock[0]
+        end = 1 - step % 2
+        first = wp.tid() * floes_per_thread
+        back_chain = int(-1)
+        back_v = f64(0.0)
+        back_edge = f64(0.0)
+        for f in range(first, wp.min(first + floes_per_thread, floes.mass.shape[0])):
+            chain = layout.floe_chain[f]
+            if (sea.component_count[chain] > 1) != wp.static(many_components):
+                continue
+            x_new = f64(0.0)
+            v_new = f64(0.0)
+            half_extent = f64(0.0)
+            if wp.static(many_components):
+                x_new, v_new, half_extent = free_flight_spectral(sea, layout, floes, f, step, dt)
+            else:
+                x_new, v_new, half_extent = free_flight_regular(sea, layout, floes, f, step, dt)
+            floes.position[end, f] = x_new
+            floes.velocity[end, f] = v_new
+            floes.half_extent[end, f] = half_extent
+            if chain == back_chain:
+                classify_pair(layout, floes, stats, f - 1, chain, step, (x_new - half_extent) - back_edge, back_v, v_new)
+            back_chain = chain
+            back_v = v_new
+            back_edge = x_new + half_extent
+
+    return wp.kernel(advance_floes, name="advance_spectral_floes" if many_components else "advance_regular_floes")
+
+
+advance_regular_floes = _advance_floes_kernel(False)
+advance_spectral_floes = _advance_floes_kernel(True)
 
 
 @wp.func
@@ -659,7 +688,7 @@ def count_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int,
 @wp.kernel
 def detect_contacts(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
                     back_floes: wp.array(dtype=wp.int32), listed: int):
-    """Classify the pairs that ``advance_floes`` could not: each pair whose floes lie in two runs
+    """Classify the pairs that the RK4 kernels could not: each pair whose floes lie in two runs
     (every pair when a run is one floe). listed = 1: the pairs are given by their back floes
     ``back_floes``, launch with dim = len(back_floes); listed = 0: launch with dim = floe count."""
     f = wp.tid()

@@ -56,8 +56,9 @@ def profile(floes, chain_size, steps, device):
     engine._CUDA_GRAPHS = True
     per_kernel = {}
     for r in results:
-        name = next((k for k in ("advance_floes", "detect_contacts", "resolve_pairs", "count_unresolved", "tick")
-                     if k in r.name), r.name)
+        kernels = ("advance_regular_floes", "advance_spectral_floes", "detect_contacts", "resolve_pairs",
+                   "count_unresolved", "tick")
+        name = next((k for k in kernels if k in r.name), r.name)
         per_kernel[name] = per_kernel.get(name, 0.0) + r.elapsed / 1000.0 / steps  # ms -> s, per step
     total = sum(per_kernel.values())
     for name, seconds in per_kernel.items():
