@@ -2,9 +2,12 @@
 
 CPU: 10^5 floes (two periodic chains of 5×10^4, one per core) × 10^4 steps of 1 ms, a regular
 1 Hz lab wave at 90 % concentration. GPU: 10^6 and 10^7 floes (chains of 10^5) × 10^4 steps,
-with the step captured in a CUDA graph. Also a JONSWAP sea of 32 components, which costs 32
-sin/cos pairs per stage instead of one per step (fewer steps). --profile times each kernel of
-the step (without the graph) for the largest regular chain set.
+with the step captured in a CUDA graph. Also a JONSWAP sea of 32 components (fewer steps).
+--profile times each kernel of the step (without the graph) for the largest regular chain set.
+
+The alternative beside it, in the same process: the same periodic chains stepped by a plain
+vectorised numpy float64 code of the kind people write (RK4 of Eq. 5 over all floes at once,
+then even/odd restitution passes of whole arrays, no time-of-impact correction), on one core.
 
     python studies/chain_benchmark.py                  # CPU
     python studies/chain_benchmark.py --device cuda    # GPU
@@ -15,8 +18,10 @@ the step (without the graph) for the largest regular chain set.
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 import floewarp
@@ -39,6 +44,58 @@ def run(floes, chain_size, steps, device, sea="regular"):
     return dict(floes=int(chains["floe_count"].sum()), steps=steps, sea=sea, device=device, seconds=result.timings["kernel"],
                 floe_steps_per_second=rate, collisions=collisions, threads=result.timings.get("threads", 1),
                 unresolved=int(result.summary["unresolved_contacts"].sum()))
+
+
+def numpy_rate(floes, chain_size, steps, contact_rounds=2):
+    """Floe-steps/s of the numpy alternative on the benchmark's regular-wave chains."""
+    from floewarp.chains import validate_chains
+    from floewarp.dispersion import wavenumber_from_frequency
+
+    row = validate_chains(chains_table(floes, chain_size, steps).iloc[:1]).iloc[0]
+    chains, n = max(floes // chain_size, 1), chain_size
+    gap = row["diameter"] * (1 / row["concentration"] - 1)
+    spacing = row["diameter"] + gap
+    length = n * spacing
+    k = float(wavenumber_from_frequency(row["frequency"], row["depth"], row["gravity"]))
+    k = max(round(k * length / (2 * np.pi)), 1) * 2 * np.pi / length
+    omega = np.sqrt(row["gravity"] * k * np.tanh(k * row["depth"]))
+    coth = 1 / np.tanh(k * row["depth"])
+    area = np.pi * row["diameter"] ** 2 / 4
+    mass = row["ice_density"] * area * row["thickness"]
+    drag = row["water_density"] * row["c_d"] * area
+    inertia = mass * (1 + row["c_m"])
+    a, g, eps = row["amplitude"], row["gravity"], row["restitution"]
+    x = np.tile(np.arange(n) * spacing, (chains, 1))
+    v = np.zeros_like(x)
+
+    def acceleration(t, x, v):
+        theta = k * x - omega * t
+        relative = omega * a * coth * np.sin(theta) - v
+        return (-mass * g * a * k * np.cos(theta) + drag * np.abs(relative) * relative) / inertia
+
+    dt = 1e-3
+    started = time.perf_counter()
+    for step in range(steps):
+        t = step * dt
+        a1 = acceleration(t, x, v)
+        a2 = acceleration(t + dt / 2, x + dt / 2 * v, v + dt / 2 * a1)
+        a3 = acceleration(t + dt / 2, x + dt / 2 * (v + dt / 2 * a1), v + dt / 2 * a2)
+        a4 = acceleration(t + dt, x + dt * (v + dt / 2 * a2), v + dt * a3)
+        x, v = (x + dt / 6 * (6 * v + dt * (a1 + a2 + a3)), v + dt / 6 * (a1 + 2 * (a2 + a3) + a4))
+        half = 0.5 * row["diameter"] / np.sqrt(1 + (a * k * np.cos(k * x - omega * (t + dt))) ** 2)
+        front_x = np.concatenate([x[:, 1:], x[:, :1] + length], axis=1)
+        for _ in range(contact_rounds):
+            for parity in (0, 1):
+                back = np.arange(parity, n, 2)
+                front = (back + 1) % n
+                gaps = (front_x[:, back] - half[:, front]) - (x[:, back] + half[:, back])
+                v_back, v_front = v[:, back], v[:, front]
+                hit = (gaps < 0) & (v_back > v_front)
+                mean = 0.5 * (v_back + v_front)
+                spread = 0.5 * eps * (v_back - v_front)
+                v[:, back] = np.where(hit, mean - spread, v_back)
+                v[:, front] = np.where(hit, mean + spread, v_front)
+    return chains * n * steps / (time.perf_counter() - started)
 
 
 def profile(floes, chain_size, steps, device):
@@ -95,6 +152,12 @@ def main():
             print(f"{record['floes']:>9} floes x {steps} steps, {sea}, {args.device}: {record['floe_steps_per_second']:.3g} "
                   f"floe-steps/s ({record['seconds']:.1f} s, {record['threads']} thread(s), {record['collisions']} collisions, "
                   f"{record['unresolved']} unresolved pair-steps)", flush=True)
+        alternative = numpy_rate(100_000, 50_000, max(200 // scale, 20))
+        best = max(r["floe_steps_per_second"] for r in records if r["sea"] == "regular")
+        records.append({"alternative": "numpy, vectorised, one core", "floes": 100_000, "floe_steps_per_second": alternative,
+                        "ratio": best / alternative})
+        print(f"numpy alternative, 100000 floes, regular: {alternative:.3g} floe-steps/s; "
+              f"floewarp on {args.device} (best regular above) is {best / alternative:.1f}x faster")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(records, indent=2))
