@@ -194,7 +194,8 @@ def _layout_floes(complete, floes_table):
 
 def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
                     contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False,
-                    threads: int | None = None, visit_every_pair: bool = False) -> ChainResult:
+                    threads: int | None = None, visit_every_pair: bool = False,
+                    floes_per_thread: int | None = None) -> ChainResult:
     """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
 
     floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
@@ -206,7 +207,9 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     in this many threads at once (default: every core) once there are at least 10 000 floes per
     thread; chains are independent, so the tables are the same bits as in one thread.
     visit_every_pair: let the contact passes visit every pair, not only the marked regions (slower;
-    the results are the same bits, which the tests check).
+    the results are the same bits, which the tests check). floes_per_thread: floes each kernel
+    thread takes (default 1 on a GPU, 256 on a CPU, where a run amortises Warp's per-thread
+    cost); any value gives the same bits, so the GPU's layout is tested on the CPU.
 
     Summary columns per chain (besides the inputs): floe_count, length [m] (line the floes
     occupy, or the periodic domain), collisions, collision_rate_per_floe [1/s], v_col_mean,
@@ -224,6 +227,8 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         raise ValueError(f"option 'dt' = {dt!r} must be positive [s]")
     if not isinstance(contact_rounds, (int, np.integer)) or contact_rounds < 1:
         raise ValueError(f"option 'contact_rounds' = {contact_rounds!r} must be a positive integer")
+    if floes_per_thread is not None and (not isinstance(floes_per_thread, (int, np.integer)) or floes_per_thread < 1):
+        raise ValueError(f"option 'floes_per_thread' = {floes_per_thread!r} must be a positive integer")
     if not isinstance(event_capacity, (int, np.integer)) or event_capacity < 0:
         raise ValueError(f"option 'event_capacity' = {event_capacity!r} must be a non-negative integer")
     shortest = np.where(complete["sea"] == "jonswap", complete["tp"] / 3.0, 1.0 / complete["frequency"])
@@ -240,7 +245,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     if device.is_cpu and threads > 1 and len(complete) > 1 and complete["floe_count"].sum() >= 10_000 * threads:
         return _run_in_threads(chains, floes, str(device), threads, dict(dt=dt, contact_rounds=contact_rounds,
                                event_capacity=event_capacity, keep_floes=keep_floes,
-                               visit_every_pair=visit_every_pair), complete)
+                               visit_every_pair=visit_every_pair, floes_per_thread=floes_per_thread), complete)
     per_chain = _layout_floes(complete, floes)
     for (label, row), (diameter, mass, *_rest) in zip(complete.iterrows(), per_chain):
         if row["contact"] == "soft" and dt > 0.2 * math.sqrt(mass.min() / max(row["contact_stiffness"], 1e-300)):
@@ -347,7 +352,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     # Floes (or pairs) per thread of each kernel: one on a GPU; on a CPU core a run amortises the
     # copy of the kernel's arguments that Warp makes for every thread. The RK4 kernel classifies
     # the pairs inside its runs; detect_contacts takes those across two runs (and wrap-arounds).
-    run = 1 if device.is_cuda else 256
+    run = floes_per_thread or (1 if device.is_cuda else 256)
     has_pair = pass_of >= 0
     across = has_pair & ((np.arange(total) + 1) % run == 0) | periodic_last
     back_floes = i32(np.flatnonzero(across) if run > 1 else np.zeros(1, dtype=np.int32))
@@ -357,7 +362,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     # One RK4 kernel per kind of sea present (each skips the other kind's floes).
     advance_kernels = [kernel for kernel, present in ((kernels.advance_regular_floes, np.any(component_count == 1)),
                                                       (kernels.advance_spectral_floes, np.any(component_count > 1))) if present]
-    region_run = max(run // int(kernels.REGION_FLOES), 1)
+    region_run = max(run // int(kernels.REGION_FLOES), 1)  # regions per thread of the passes
 
     def one_step():
         for advance in advance_kernels:

@@ -180,7 +180,8 @@ def test_contact_passes_skip_only_pairs_they_could_not_change():
     free flight, and neighbours of resolved pairs). Visiting every pair instead gives the same
     bits: summary, final floe states and event log, over hard, soft, periodic, open, moored and
     JONSWAP chains, including chains longer than a CPU thread's run of floes, whose pairs across
-    two runs are classified by a separate kernel."""
+    two runs are classified by a separate kernel; and any run length (1 floe per thread, as on a
+    GPU, or 7) gives the same bits too."""
     chains = pd.DataFrame({
         "floe_count": [600, 300, 40, 7], "boundary": ["periodic", "open", "periodic", "moored"],
         "contact": ["hard", "hard", "soft", "hard"], "sea": ["regular", "jonswap", "regular", "regular"],
@@ -194,6 +195,13 @@ def test_contact_passes_skip_only_pairs_they_could_not_change():
     pd.testing.assert_frame_equal(skipping.summary, visiting.summary, check_exact=True)
     pd.testing.assert_frame_equal(skipping.floes, visiting.floes, check_exact=True)
     pd.testing.assert_frame_equal(skipping.events, visiting.events, check_exact=True)
+    # The GPU's layout (one floe per thread, every pair classified by detect_contacts) and an odd
+    # run length give the same bits on the CPU.
+    for run in (1, 7):
+        other = simulate_chains(chains, event_capacity=500, keep_floes=True, floes_per_thread=run)
+        pd.testing.assert_frame_equal(skipping.summary, other.summary, check_exact=True)
+        pd.testing.assert_frame_equal(skipping.floes, other.floes, check_exact=True)
+        pd.testing.assert_frame_equal(skipping.events, other.events, check_exact=True)
 
 
 def test_jonswap_sea_statistics_and_attenuation():
@@ -240,6 +248,17 @@ def test_bad_chain_input_is_refused(column, value, message):
     chains[column] = value
     with pytest.raises(ValueError, match=message):
         simulate_chains(chains, dt=0.01)
+
+
+@pytest.mark.parametrize("options, fragment", [
+    (dict(dt=0.0), "'dt'"), (dict(dt=0.2), "'dt'"), (dict(contact_rounds=0), "'contact_rounds'"),
+    (dict(event_capacity=-1), "'event_capacity'"), (dict(floes_per_thread=0), "'floes_per_thread'"),
+])
+def test_bad_chain_options_are_refused(options, fragment):
+    """Steps, pass rounds, capacities and run lengths outside their range raise ValueError naming the
+    option, before anything runs."""
+    with pytest.raises(ValueError, match=fragment):
+        simulate_chains(_free(floe_count=3, duration=0.01), **options)
 
 
 def test_overlapping_initial_floes_are_refused():
