@@ -1,25 +1,28 @@
-"""Long 1D chains of floes: one thread per floe per step, neighbours collide through per-pair kernels.
+"""Long 1D chains of floes: neighbours collide through per-pair kernels.
 
 Each floe obeys Eq. 5 at its own position (slope sliding, drag, optional mooring) plus the
 sigmoid drift force of Eq. 15, under a sea that is a sum of components (one for a regular
 wave, many for a JONSWAP sea), optionally attenuated along x. A step is:
 
-1. ``advance_regular_floes`` / ``advance_spectral_floes``: fixed-step RK4 of every floe's free motion (no contact). The state is
-   double-buffered, shape (2, floe_count): row ``step % 2`` holds the state at the start of the
-   step and is left untouched, the other row receives the end of the step;
-2. ``detect_contacts``: marks the regions (runs of ``REGION_FLOES`` consecutive floes) holding a
-   pair that overlaps while approaching (or, for soft contact, overlaps or was in contact);
-3. ``resolve_pairs``: hard contact by restitution (Eqs. 11–12 for unequal masses), one pair per
-   thread, in passes over pairs of one parity at a time, so that no floe is touched by two
-   threads at once (deterministic and race-free); the first contact of an untouched pair is
-   moved back to its time of impact inside the step. Or a spring–dashpot contact (Shen &
-   Ackley 1991), applied as an impulse over the step. Only marked regions are visited; a
-   resolution marks the regions of the two neighbouring pairs, whose floes it changed, so a
-   skipped pair is one that no pass could change: the result is the same as visiting all;
+1. ``advance_regular_floes`` / ``advance_spectral_floes``: fixed-step RK4 of every floe's free
+   motion (no contact), one kernel per kind of sea. The state is double-buffered, shape
+   (2, floe_count): row ``step % 2`` holds the state at the start of the step and is left
+   untouched, the other row receives the end of the step. A thread takes a run of floes (one
+   on a GPU) and classifies the pairs inside its run;
+2. ``detect_contacts``: classifies the other pairs. Classifying marks the region (a run of
+   ``REGION_FLOES`` consecutive floes) of a pair that overlaps while approaching (or, for soft
+   contact, overlaps or was in contact);
+3. ``resolve_pairs``: hard contact by restitution (Eqs. 11–12 for unequal masses) in passes
+   over the pairs of one parity at a time, so that no floe is touched by two threads at once
+   (deterministic and race-free); the first contact of an untouched pair is moved back to its
+   time of impact inside the step. Or a spring–dashpot contact (Shen & Ackley 1991), applied
+   as an impulse over the step. Only marked regions are visited; a resolution marks the
+   regions of the two neighbouring pairs, whose floes it changed, so a skipped pair is one that
+   no pass could change: the result is the same bits as visiting every pair;
 4. ``count_unresolved``: pairs still overlapping and approaching after the passes, reported.
 
 Marks and the "touched" flags are step stamps (step + 1), so nothing is cleared between steps.
-Most floe-steps thus cost one RK4 and two reads of the pair's edges; this matters because the
+Most floe-steps thus cost one RK4 and one read of the pair's edges; this matters because the
 GPU run is bound by memory traffic, not arithmetic.
 
 All floes of all chains are flattened into one set of arrays (struct of arrays); a chain is a
