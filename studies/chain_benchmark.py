@@ -35,10 +35,10 @@ def chains_table(floes, chain_size, steps, sea="regular"):
     return chains
 
 
-def run(floes, chain_size, steps, device, sea="regular"):
+def run(floes, chain_size, steps, device, sea="regular", floes_per_thread=None):
     chains = chains_table(floes, chain_size, steps, sea)
     floewarp.simulate_chains(chains.assign(duration=2e-3), device=device)  # compile / load first
-    result = floewarp.simulate_chains(chains, device=device)
+    result = floewarp.simulate_chains(chains, device=device, floes_per_thread=floes_per_thread)
     rate = result.timings["floe_steps"] / result.timings["kernel"]
     collisions = int(result.summary["collisions"].sum())
     return dict(floes=int(chains["floe_count"].sum()), steps=steps, sea=sea, device=device, seconds=result.timings["kernel"],
@@ -98,7 +98,7 @@ def numpy_rate(floes, chain_size, steps, contact_rounds=2):
     return chains * n * steps / (time.perf_counter() - started)
 
 
-def profile(floes, chain_size, steps, device):
+def profile(floes, chain_size, steps, device, floes_per_thread=None):
     """Seconds per step of each kernel, from Warp's CUDA-event timing of ungraphed launches."""
     import warp as wp
 
@@ -108,7 +108,7 @@ def profile(floes, chain_size, steps, device):
     floewarp.simulate_chains(chains.assign(duration=2e-3), device=device, threads=1)
     engine._CUDA_GRAPHS = False
     wp.timing_begin(cuda_filter=wp.TIMING_KERNEL)
-    floewarp.simulate_chains(chains, device=device, threads=1)
+    floewarp.simulate_chains(chains, device=device, threads=1, floes_per_thread=floes_per_thread)
     results = wp.timing_end()
     engine._CUDA_GRAPHS = True
     per_kernel = {}
@@ -129,6 +129,8 @@ def main():
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--quick", action="store_true", help="a tenth of the steps")
     parser.add_argument("--profile", action="store_true", help="time each kernel instead (ungraphed)")
+    parser.add_argument("--floes-per-thread", type=int, default=None,
+                        help="floes per kernel thread (default: 1 on a GPU, 256 on a CPU)")
     parser.add_argument("--out", default="floewarp-output/chain_benchmark.json")
     args = parser.parse_args()
     print(f"reproduce: python studies/chain_benchmark.py {' '.join(sys.argv[1:])}".strip())
@@ -138,7 +140,7 @@ def main():
     big = 100_000 if args.device == "cpu" else 10_000_000
     if args.profile:
         print(f"{big} floes x {200 // scale} steps, per kernel on {args.device}:")
-        records = [{"profile": profile(big, 50_000 if args.device == "cpu" else 100_000, 200 // scale, args.device)}]
+        records = [{"profile": profile(big, 100_000, 200 // scale, args.device, args.floes_per_thread)}]
     else:
         if args.device == "cpu":
             plan = [(100_000, 50_000, 10_000 // scale, "regular"), (100_000, 50_000, 1_000 // scale, "jonswap")]
@@ -147,7 +149,7 @@ def main():
                     (1_000_000, 100_000, 1_000 // scale, "jonswap")]
         records = []
         for floes, chain_size, steps, sea in plan:
-            record = run(floes, chain_size, steps, args.device, sea)
+            record = run(floes, chain_size, steps, args.device, sea, args.floes_per_thread)
             records.append(record)
             print(f"{record['floes']:>9} floes x {steps} steps, {sea}, {args.device}: {record['floe_steps_per_second']:.3g} "
                   f"floe-steps/s ({record['seconds']:.1f} s, {record['threads']} thread(s), {record['collisions']} collisions, "
