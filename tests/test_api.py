@@ -89,3 +89,26 @@ def test_cli_validate_quick(tmp_path):
     assert len(table) == 22 and table["regime_ok"].all()
     for name in ("fig12_agreement", "fig10_displacements", "fig11_fcol_vcol", "fig13_extended", "sensitivity_envelope"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("module_name", ["floewarp.kernels.two_disk", "floewarp.kernels.chain"])
+def test_kernel_modules_compile_for_a_gpu_without_one(module_name, tmp_path):
+    """CI has no GPU, yet the GPU runs the same kernels: each kernel module is compiled here for an
+    H100 (sm_90, PTX through Warp's bundled NVRTC), so a construct that only the CUDA code path
+    rejects fails in CI instead of on the lent machine."""
+    import importlib
+
+    import warp as wp
+
+    module = importlib.import_module(module_name)
+    try:
+        paths = wp.compile_aot_module(module, arch=90, module_dir=tmp_path, use_ptx=True)
+    except RuntimeError as error:  # a Warp build without NVRTC; a compile error raises Exception
+        if "nvrtc" in str(error).lower():
+            pytest.skip(f"no CUDA compiler in this Warp build: {error}")
+        raise
+    ptx = paths[0].read_text()
+    kernels = [name for name, value in vars(module).items() if isinstance(value, wp.Kernel)]
+    assert kernels
+    for name in kernels:
+        assert f"{getattr(module, name).key}" in ptx
