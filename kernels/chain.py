@@ -356,6 +356,19 @@ def shifted_water(moments: wp.vec4d, shift: wp.float64):
 
 
 @wp.func
+def shifted_acceleration(sea: ChainSea, forcing: FloeForcing, chain: int, largest_wavenumber: wp.float64,
+                         slope_moments: wp.vec4d, water_moments: wp.vec4d, shift: wp.float64,
+                         t: wp.float64, x: wp.float64, v: wp.float64):
+    """Ẍ [m/s²] at an RK4 stage (t, x, v) whose phases are the moments' base phases shifted by k_m E,
+    E = ``shift`` [m]: from the moments while the series holds, else by the direct sum."""
+    if largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
+        scale = sea_scale(forcing, x, t)
+        return acceleration_in_sea(forcing, t, x, v, scale * shifted_slope(slope_moments, shift),
+                                   scale * shifted_water(water_moments, shift))
+    return floe_acceleration(sea, forcing, chain, t, x, v)
+
+
+@wp.func
 def free_flight_regular(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: int, dt: wp.float64):
     """(position [m], velocity [m/s], pitched half extent [m]) of floe f, under a one-component sea,
     after one RK4 step of its free motion (Eq. 5 + Eq. 15 drift) from its state at step ``step``."""
@@ -416,35 +429,22 @@ def free_flight_spectral(sea: ChainSea, layout: ChainLayout, floes: Floes, f: in
     moments = sea_moments(sea, chain, x, v, t, half)
     scale = sea_scale(forcing, x, t)
     a1 = acceleration_in_sea(forcing, t, x, v, scale * moments.slope_start, scale * moments.water_start)
-    x2 = x + half * v
-    scale = sea_scale(forcing, x2, t + half)
-    a2 = acceleration_in_sea(forcing, t + half, x2, v + half * a1, scale * moments.mid_slope[0],
-                             scale * moments.mid_water[0])
+    k_max = moments.largest_wavenumber
+    a2 = shifted_acceleration(sea, forcing, chain, k_max, moments.mid_slope, moments.mid_water, f64(0.0),
+                              t + half, x + half * v, v + half * a1)
     v2 = v + half * a1
-    x3 = x + half * v2
-    shift = half * half * a1
-    if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
-        scale = sea_scale(forcing, x3, t + half)
-        a3 = acceleration_in_sea(forcing, t + half, x3, v + half * a2, scale * shifted_slope(moments.mid_slope, shift),
-                                 scale * shifted_water(moments.mid_water, shift))
-    else:
-        a3 = floe_acceleration(sea, forcing, chain, t + half, x3, v + half * a2)
+    a3 = shifted_acceleration(sea, forcing, chain, k_max, moments.mid_slope, moments.mid_water, half * half * a1,
+                              t + half, x + half * v2, v + half * a2)
     v3 = v + half * a2
-    x4 = x + dt * v3
-    shift = dt * half * a2
-    if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
-        scale = sea_scale(forcing, x4, t + dt)
-        a4 = acceleration_in_sea(forcing, t + dt, x4, v + dt * a3, scale * shifted_slope(moments.end_slope, shift),
-                                 scale * shifted_water(moments.end_water, shift))
-    else:
-        a4 = floe_acceleration(sea, forcing, chain, t + dt, x4, v + dt * a3)
+    a4 = shifted_acceleration(sea, forcing, chain, k_max, moments.end_slope, moments.end_water, dt * half * a2,
+                              t + dt, x + dt * v3, v + dt * a3)
     v4 = v + dt * a3
     displacement = sixth * (v + f64(2.0) * (v2 + v3) + v4)
     x_new = x + displacement
     v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
     shift = displacement - dt * v
     slope = f64(0.0)
-    if moments.largest_wavenumber * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
+    if k_max * wp.abs(shift) < MOMENT_SHIFT_LIMIT:
         slope = sea_scale(forcing, x_new, t + dt) * shifted_slope(moments.end_slope, shift)
     else:
         slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
