@@ -111,10 +111,10 @@ def profile(floes, chain_size, steps, device, floes_per_thread=None):
     floewarp.simulate_chains(chains, device=device, threads=1, floes_per_thread=floes_per_thread)
     results = wp.timing_end()
     engine._CUDA_GRAPHS = True
+    kernels = ("advance_regular_floes", "advance_spectral_floes", "detect_contacts", "resolve_pairs",
+               "count_unresolved", "tick")
     per_kernel = {}
     for r in results:
-        kernels = ("advance_regular_floes", "advance_spectral_floes", "detect_contacts", "resolve_pairs",
-                   "count_unresolved", "tick")
         name = next((k for k in kernels if k in r.name), r.name)
         per_kernel[name] = per_kernel.get(name, 0.0) + r.elapsed / 1000.0 / steps  # ms -> s, per step
     total = sum(per_kernel.values())
@@ -137,10 +137,9 @@ def main():
     if args.profile and not args.device.startswith("cuda"):
         parser.error("--profile times CUDA kernels; it needs --device cuda")
     scale = 10 if args.quick else 1
-    big = 100_000 if args.device == "cpu" else 10_000_000
     if args.profile:
-        print(f"{big} floes x {200 // scale} steps, per kernel on {args.device}:")
-        records = [{"profile": profile(big, 100_000, 200 // scale, args.device, args.floes_per_thread)}]
+        print(f"10000000 floes x {200 // scale} steps, per kernel on {args.device}:")
+        records = [{"profile": profile(10_000_000, 100_000, 200 // scale, args.device, args.floes_per_thread)}]
     else:
         if args.device == "cpu":
             plan = [(100_000, 50_000, 10_000 // scale, "regular"), (100_000, 50_000, 1_000 // scale, "jonswap")]
