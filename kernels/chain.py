@@ -258,10 +258,16 @@ def sincos_small(delta: wp.float64):
 
 
 @wp.func
+def add_angle(sin_phase: wp.float64, cos_phase: wp.float64, sin_delta: wp.float64, cos_delta: wp.float64):
+    """(sin, cos) of a phase advanced by an angle δ whose sin and cos are given (angle addition)."""
+    return sin_phase * cos_delta + cos_phase * sin_delta, cos_phase * cos_delta - sin_phase * sin_delta
+
+
+@wp.func
 def rotate(sin_phase: wp.float64, cos_phase: wp.float64, delta: wp.float64):
-    """(sin, cos) of the phase advanced by a small δ [rad] (angle addition)."""
+    """(sin, cos) of the phase advanced by a small δ [rad]."""
     s, c = sincos_small(delta)
-    return sin_phase * c + cos_phase * s, cos_phase * c - sin_phase * s
+    return add_angle(sin_phase, cos_phase, s, c)
 
 
 @wp.func
@@ -330,11 +336,10 @@ def sea_moments(sea: ChainSea, chain: int, x: wp.float64, v: wp.float64, t: wp.f
         moments.slope_start += amplitude * k * c0
         moments.water_start += weight * s0
         sin_delta, cos_delta = sincos_small(half * (k * v - sea.omega[m]))
-        s2 = s0 * cos_delta + c0 * sin_delta
-        c2 = c0 * cos_delta - s0 * sin_delta
+        s2, c2 = add_angle(s0, c0, sin_delta, cos_delta)
         mid_slope, mid_water = add_moments(mid_slope, mid_water, amplitude, k, weight, s2, c2)
-        end_slope, end_water = add_moments(end_slope, end_water, amplitude, k, weight,
-                                           s2 * cos_delta + c2 * sin_delta, c2 * cos_delta - s2 * sin_delta)
+        s22, c22 = add_angle(s2, c2, sin_delta, cos_delta)
+        end_slope, end_water = add_moments(end_slope, end_water, amplitude, k, weight, s22, c22)
         moments.largest_wavenumber = wp.max(moments.largest_wavenumber, k)
     moments.mid_slope = mid_slope
     moments.mid_water = mid_water
@@ -369,17 +374,13 @@ def shifted_acceleration(sea: ChainSea, forcing: FloeForcing, chain: int, larges
 
 
 @wp.func
-def free_flight_regular(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: int, dt: wp.float64):
-    """(position [m], velocity [m/s], pitched half extent [m]) of floe f, under a one-component sea,
-    after one RK4 step of its free motion (Eq. 5 + Eq. 15 drift) from its state at step ``step``."""
-    start = step % 2
-    t = f64(step) * dt
+def free_flight_regular(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain: int, f: int, t: wp.float64,
+                        x: wp.float64, v: wp.float64, dt: wp.float64):
+    """(position [m], velocity [m/s], pitched half extent [m]) of floe f of ``chain``, under a
+    one-component sea, after one RK4 step of its free motion (Eq. 5 + Eq. 15 drift) from x [m],
+    v [m/s] at t [s]."""
     half = f64(0.5) * dt
     sixth = dt / f64(6.0)
-    chain = layout.floe_chain[f]
-    x = floes.position[start, f]
-    v = floes.velocity[start, f]
-    forcing = floe_forcing(layout, floes, sea, chain, f)
     # One component: one sin/cos per step. Stage 2 sits at phase θ + δ, δ = ½dt (kv − ω); stages
     # 3 and 4 and the end of the step differ from θ + δ and θ + 2δ by angles of order k a dt²,
     # so the accelerations wait only on a short rotation, not on a trigonometric call.
@@ -391,10 +392,8 @@ def free_flight_regular(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int
     s0, c0 = sin_cos(k * x - w * t + sea.phase[m])
     delta = half * (k * v - w)
     sin_delta, cos_delta = sincos_small(delta)
-    s2 = s0 * cos_delta + c0 * sin_delta
-    c2 = c0 * cos_delta - s0 * sin_delta
-    s22 = s2 * cos_delta + c2 * sin_delta
-    c22 = c2 * cos_delta - s2 * sin_delta
+    s2, c2 = add_angle(s0, c0, sin_delta, cos_delta)
+    s22, c22 = add_angle(s2, c2, sin_delta, cos_delta)
     a1 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t, x, v, s0, c0)
     a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
     v2 = v + half * a1
@@ -413,16 +412,11 @@ def free_flight_regular(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int
 
 
 @wp.func
-def free_flight_spectral(sea: ChainSea, layout: ChainLayout, floes: Floes, f: int, step: int, dt: wp.float64):
+def free_flight_spectral(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain: int, f: int, t: wp.float64,
+                         x: wp.float64, v: wp.float64, dt: wp.float64):
     """``free_flight_regular`` under a sea of many components."""
-    start = step % 2
-    t = f64(step) * dt
     half = f64(0.5) * dt
     sixth = dt / f64(6.0)
-    chain = layout.floe_chain[f]
-    x = floes.position[start, f]
-    v = floes.velocity[start, f]
-    forcing = floe_forcing(layout, floes, sea, chain, f)
     # Many components: one pass over them gives the stage-1 and stage-2 sums exactly and, for
     # stages 3, 4 and the end of the step, moments about the phases θ + δ_m and θ + 2δ_m, from
     # which those sums follow by a series in the small in-step shift k_m E (SeaMoments).
@@ -463,7 +457,9 @@ def _advance_floes_kernel(many_components: bool):
         the pairs inside its run as ``detect_contacts`` does, from the values it holds; launch with
         dim = ceil(floe_count / run)."""
         step = clock[0]
-        end = 1 - step % 2
+        start = step % 2
+        end = 1 - start
+        t = f64(step) * dt
         first = wp.tid() * floes_per_thread
         back_chain = int(-1)
         back_v = f64(0.0)
@@ -472,13 +468,16 @@ def _advance_floes_kernel(many_components: bool):
             chain = layout.floe_chain[f]
             if (sea.component_count[chain] > 1) != wp.static(many_components):
                 continue
+            x = floes.position[start, f]
+            v = floes.velocity[start, f]
+            forcing = floe_forcing(layout, floes, sea, chain, f)
             x_new = f64(0.0)
             v_new = f64(0.0)
             half_extent = f64(0.0)
             if wp.static(many_components):
-                x_new, v_new, half_extent = free_flight_spectral(sea, layout, floes, f, step, dt)
+                x_new, v_new, half_extent = free_flight_spectral(sea, forcing, floes, chain, f, t, x, v, dt)
             else:
-                x_new, v_new, half_extent = free_flight_regular(sea, layout, floes, f, step, dt)
+                x_new, v_new, half_extent = free_flight_regular(sea, forcing, floes, chain, f, t, x, v, dt)
             floes.position[end, f] = x_new
             floes.velocity[end, f] = v_new
             floes.half_extent[end, f] = half_extent
