@@ -414,10 +414,16 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             y = y_new
             dydt = dydt_new
             if is_colliding(case, t_end, y):
+                # Resting contact: the free flight of this step let the pressed disks overlap.
+                # The impulse stops the approach, and each disk moves back by half the overlap
+                # (equal masses: the centre of mass stays), so that the overlap of one step
+                # (½ |ΔẌ| h²) never builds up over the steps of a sustained contact.
+                overlap_gap = contact_gap(case, t_end, y)
+                min_gap = wp.min(min_gap, overlap_gap)
                 v1_after, v2_after = collision_velocities(
                     y[2], y[3], case.forcing.mass, case.forcing.mass, case.restitution
                 )
-                y = wp.vec4d(y[0], y[1], v1_after, v2_after)
+                y = wp.vec4d(y[0] + f64(0.5) * overlap_gap, y[1] - f64(0.5) * overlap_gap, v1_after, v2_after)
                 dydt = two_disk_rhs(case, t_end, y)
                 resting_contacts += 1
                 status = status | STATUS_RESTING_CONTACT

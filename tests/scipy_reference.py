@@ -74,11 +74,14 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     samples_t, samples_y = [], []
     first = True
     last_sample = -np.inf
+    accepted = evaluations = 0
     while t < T_end - 1e-12:
         stop = next(b for b in breaks if b > t + 1e-12)
         sample = t_eval is not None and first
         sol = solve_ivp(rhs, (t, stop), y, method=method, rtol=rtol, atol=atol, max_step=max_step,
                         events=gap, dense_output=sample)
+        accepted += len(sol.t) - 1
+        evaluations += sol.nfev
         if sample:
             end = sol.t_events[0][0] if sol.status == 1 else stop
             times = t_eval[(t_eval > last_sample) & ((t_eval < end) if sol.status == 1 else (t_eval <= end))]
@@ -100,8 +103,98 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
             t, y = stop, sol.y[:, -1]
         else:
             raise RuntimeError(sol.message)
-    out = dict(events=events)
+    # Steps attempted: an explicit RK method evaluates the right-hand side once per stage of every
+    # attempted step, plus twice per restart to choose its first step (scipy's select_initial_step).
+    out = dict(events=events, steps_accepted=accepted, evaluations=evaluations)
     if t_eval is not None:
         out["t"] = np.concatenate(samples_t) if samples_t else np.zeros(0)
         out["y"] = np.concatenate(samples_y, axis=1) if samples_y else np.zeros((4, 0))
     return out
+
+
+def reference_run_pressed(case: dict, t_eval, rtol=1e-11, atol=1e-13, method="DOP853", max_step_periods=1 / 32):
+    """Integrate one case on a flat sea (amplitude 0) in which steady forces may press the disks
+    together, with a resting-contact mode; returns dict(events=[(t, v1, v2)], t=t_eval, y=(4, n)).
+
+    Free flight is Eq. 14 for each disk. At a contact (gap X2 − X1 − D = 0 while closing) the
+    restitution law of Eq. 12 applies; if afterwards the pair is still pressed together (relative
+    velocity zero and the free accelerations closing, as after ε = 0), it moves as one body with
+    X2 = X1 + D: (m'1 + m'2) A = F1 + F2, m' = m (1 + c_m), F_j every force of Eq. 14 on disk j at
+    its own position and the common velocity. The contact force on disk 2, N = F1 − m'1 A, is
+    compressive while positive; the pair separates where N falls to zero. Only collisions faster
+    than ``resting_speed`` [m/s] are events. On a flat sea the edges are not pitched (Eq. 9 with
+    Θ = 0), so the contact constraint is linear in the centres.
+    """
+    p = {**LAB, **case}
+    if p["amplitude"] != 0:
+        raise ValueError("the pressed-contact reference needs a flat sea (amplitude 0)")
+    if p["t_m"] is None:
+        p["t_m"] = 0.5 * p["t_s"]
+    m, D = p["mass"], p["diameter"]
+    inertia = m * (1 + p["c_m"])
+    W = math.pi * D**2 / 4
+    X0 = np.array([0.0, D + p["s0"]])
+    sign = np.array([-1.0, 1.0])
+    eps = p["restitution"]
+    resting_speed = p.get("resting_speed", 1e-6)
+
+    def forces(t, X, V):
+        ramp = 1 / (1 + math.exp(-p["kappa"] * (t - p["t_m"])))
+        vhat = -V
+        return (p["water_density"] * p["c_d"] * W * np.abs(vhat) * vhat - p["K"] * (X - X0) - p["C"] * V
+                + (sign * p["M_s"] + p["M_d"]) * ramp)
+
+    def free(t, y):
+        return np.concatenate([y[2:], forces(t, y[:2], y[2:]) / inertia])
+
+    def stuck(t, z):  # z = (X1, V)
+        X = np.array([z[0], z[0] + D])
+        F = forces(t, X, np.array([z[1], z[1]]))
+        return np.array([z[1], F.sum() / (2 * inertia)])
+
+    def gap(t, y):
+        return y[1] - y[0] - D
+
+    gap.terminal, gap.direction = True, -1
+
+    def contact_force(t, z):
+        X = np.array([z[0], z[0] + D])
+        F = forces(t, X, np.array([z[1], z[1]]))
+        return F[0] - inertia * F.sum() / (2 * inertia)
+
+    contact_force.terminal, contact_force.direction = True, -1
+
+    max_step = max_step_periods / p["frequency"]
+    T_end = p["duration"]
+    t, y, pressed = 0.0, np.array([X0[0], X0[1], 0.0, 0.0]), False
+    events, times, states = [], [], []
+    while t < T_end - 1e-12:
+        if pressed:
+            sol = solve_ivp(stuck, (t, T_end), [y[0], y[2]], method=method, rtol=rtol, atol=atol, max_step=max_step,
+                            events=contact_force, dense_output=True)
+            end = sol.t_events[0][0] if sol.status == 1 else T_end
+            keep = (t_eval >= t) & (t_eval < end if sol.status == 1 else t_eval <= end)
+            z = sol.sol(t_eval[keep])
+            times.append(t_eval[keep])
+            states.append(np.stack([z[0], z[0] + D, z[1], z[1]]))
+            z_end = sol.y[:, -1]
+            t, y, pressed = end, np.array([z_end[0], z_end[0] + D, z_end[1], z_end[1]]), False
+            continue
+        sol = solve_ivp(free, (t, T_end), y, method=method, rtol=rtol, atol=atol, max_step=max_step, events=gap,
+                        dense_output=True)
+        end = sol.t_events[0][0] if sol.status == 1 else T_end
+        keep = (t_eval >= t) & (t_eval < end if sol.status == 1 else t_eval <= end)
+        times.append(t_eval[keep])
+        states.append(sol.sol(t_eval[keep]))
+        if sol.status != 1:
+            break
+        yc = sol.y_events[0][0].copy()
+        v1, v2 = yc[2], yc[3]
+        if 0.5 * (v1 - v2) >= resting_speed:
+            events.append((end, v1, v2))
+        yc[2] = ((1 - eps) * v1 + (1 + eps) * v2) / 2
+        yc[3] = ((1 + eps) * v1 + (1 - eps) * v2) / 2
+        accelerations = forces(end, yc[:2], yc[2:]) / inertia
+        pressed = abs(yc[2] - yc[3]) <= resting_speed and accelerations[0] > accelerations[1]
+        t, y = end, yc
+    return dict(events=events, t=np.concatenate(times), y=np.concatenate(states, axis=1))
