@@ -47,9 +47,40 @@ def test_summary_and_event_columns():
             assert column in result.summary.columns
     assert list(result.events.columns) == list(floewarp.EVENT_COLUMNS)
     assert (result.events["case"] == "fig10").all()
-    np.testing.assert_allclose(result.events["v_col"], 0.5 * np.abs(result.events["v1"] - result.events["v2"]))
     assert list(result.events["k"]) == list(range(len(result.events)))
-    assert result.summary["regime"].iloc[0] == floewarp.regime_of(result.summary["n_collisions"])[0]
+
+
+def test_event_velocities_are_the_disks_velocities_going_into_contact():
+    """Each event's v1, v2 are the disks' velocities just before the contact: the 2 kHz sampled
+    trajectory 0.5 ms before the event time agrees within what the forcing changes in 0.5 ms
+    (|Ẍ| < 1 m/s², so 0.5 mm/s), and V_col (Eq. 13) is half their difference; the disks then
+    separate (the trajectory just after has V1 < V2)."""
+    result = floewarp.simulate(pd.DataFrame({"amplitude": [0.02]}, index=["fig10"]), trajectories=True,
+                               sample_rate=2000.0)
+    trajectory = result.trajectories.set_index("t")
+    times = trajectory.index.to_numpy()
+    assert len(result.events) >= 4
+    for _, event in result.events.iterrows():
+        before = times[np.searchsorted(times, event["t"]) - 1]
+        after = times[np.searchsorted(times, event["t"]) + 1]
+        assert event["t"] - before <= 5e-4 + 1e-12
+        np.testing.assert_allclose(event["v1"], trajectory.loc[before, "V1"], atol=5e-4)
+        np.testing.assert_allclose(event["v2"], trajectory.loc[before, "V2"], atol=5e-4)
+        sampled = 0.5 * abs(trajectory.loc[before, "V1"] - trajectory.loc[before, "V2"])
+        np.testing.assert_allclose(event["v_col"], sampled, atol=5e-4)
+        assert trajectory.loc[after, "V1"] < trajectory.loc[after, "V2"]
+
+
+def test_regimes_follow_the_papers_definition():
+    """Sec. II D: regime I is no collision, III is one to three collisions, II is more than three,
+    from literal counts; and an engine run whose record holds exactly three collisions (the
+    Fig. 10 condition cut at 26 s: collisions near 8.8, 15.8 and 22.8 s, the next near 29.8 s)
+    is regime III."""
+    np.testing.assert_array_equal(floewarp.regime_of([0, 1, 2, 3, 4, 5, 40]), ["I", "III", "III", "III", "II", "II", "II"])
+    cases = floewarp.paper_cases().loc[["a20_f1"]].assign(duration=26.0)
+    row = floewarp.simulate(cases).summary.iloc[0]
+    assert row["n_collisions"] == 3
+    assert row["regime"] == "III"
 
 
 def test_trajectories_sampled_at_the_tracking_rate():

@@ -28,9 +28,37 @@ def test_two_floe_moored_chain_reproduces_the_two_disk_engine():
                            "ice_density": LAB_DENSITY}, index=cases.index)
     chain = simulate_chains(chains).summary
     disks = floewarp.simulate(cases).summary
+    assert (chain["status"] == "ok").all() and (disks["status"] == "ok").all()
     np.testing.assert_array_equal(chain["collisions"], disks["n_collisions"])
     collided = disks["n_collisions"] > 0
     np.testing.assert_allclose(chain.loc[collided, "v_col_mean"], disks.loc[collided, "v_col_mean"], rtol=0.01)
+
+
+def test_short_chain_matches_an_independent_scipy_reference():
+    """Four floes of unequal size (D = 0.3–0.5 m, lab density and thickness) in an open chain under a
+    1 Hz, 30 mm wave with its transient envelope, drag, a drift force and ε = 0.8, against a float64
+    scipy reference written from the equations (tests/chain_reference.py: Eq. 5 per floe, pitched
+    edges, Eq. 11 for unequal masses, exact events). At dt = 0.25 ms the same collisions happen on
+    the same pairs in the same order, each within 1 ms, with V_col (Eq. 13) within 1 %. A missing
+    pitch correction moves the contacts by ~10 ms; a wrong mass in the impulse changes V_col."""
+    from chain_reference import chain_reference
+
+    diameter = np.array([0.3, 0.4, 0.5, 0.35])
+    mass = 636.0 * np.pi * diameter**2 / 4 * 0.015
+    position = np.concatenate([[0.0], np.cumsum(diameter[:-1] / 2 + diameter[1:] / 2 + 0.03)])
+    floes = pd.DataFrame({"chain": "c", "position": position, "diameter": diameter, "mass": mass, "velocity": 0.0})
+    inputs = dict(frequency=1.0, amplitude=0.03, c_d=0.01, restitution=0.8, M_d=0.002, t_s=2.0, duration=10.0)
+    chains = pd.DataFrame([dict(floe_count=4, boundary="open", concentration=0.9, **inputs)], index=["c"])
+    result = simulate_chains(chains, floes=floes, event_capacity=100, keep_floes=True, dt=2.5e-4)
+    assert result.summary["status"].iloc[0] == "ok"
+    reference = chain_reference(position, diameter, mass, np.zeros(4), **inputs)
+    expected = pd.DataFrame(reference["events"], columns=["t", "pair", "v_back", "v_front"])
+    events = result.events
+    assert len(expected) >= 5
+    assert list(events["pair"]) == list(expected["pair"])
+    np.testing.assert_allclose(events["t"], expected["t"], rtol=0, atol=1e-3)
+    np.testing.assert_allclose(events["v_col"], 0.5 * (expected["v_back"] - expected["v_front"]), rtol=1e-2)
+    np.testing.assert_allclose(result.floes["position"], reference["x"], rtol=0, atol=5e-3)
 
 
 def _floes(velocities, gaps, diameter=0.4, mass=1.0):
@@ -49,6 +77,7 @@ def test_momentum_is_conserved_exactly_through_collisions():
     chains = _free(floe_count=n, restitution=0.6)
     result = simulate_chains(chains, floes=floes, keep_floes=True, dt=1e-3)
     assert result.summary["collisions"].iloc[0] >= 10
+    assert result.summary["status"].iloc[0] == "ok"
     before = np.sum(floes["mass"] * floes["velocity"])
     after = np.sum(result.floes["mass"] * result.floes["velocity"])
     np.testing.assert_allclose(after, before, rtol=0, atol=1e-12)
@@ -62,6 +91,7 @@ def test_unforced_elastic_chain_conserves_energy():
     floes["mass"] = rng.uniform(0.5, 3.0, n)
     result = simulate_chains(_free(floe_count=n), floes=floes, keep_floes=True, dt=1e-3)
     assert result.summary["collisions"].iloc[0] >= 10
+    assert result.summary["status"].iloc[0] == "ok"
     energy = lambda table: 0.5 * np.sum(table["mass"] * table["velocity"] ** 2)  # noqa: E731
     np.testing.assert_allclose(energy(result.floes), energy(floes), rtol=1e-12)
     assert result.summary["dissipated_energy"].iloc[0] == 0
@@ -75,7 +105,7 @@ def test_newtons_cradle_passes_the_velocity_to_the_last_floe():
                              floes=floes, keep_floes=True, contact_rounds=4, dt=1e-3)
     np.testing.assert_allclose(result.floes["velocity"], [0, 0, 0, 0, 0.2], atol=1e-12)
     assert result.summary["collisions"].iloc[0] == 4
-    assert result.summary["unresolved_contacts"].iloc[0] == 0
+    assert result.summary["unresolved_contacts"].iloc[0] == 0 and result.summary["status"].iloc[0] == "ok"
 
 
 def test_too_few_contact_rounds_are_reported():
@@ -102,6 +132,7 @@ def test_no_interpenetration_beyond_tolerance(forced_chains):
     what pitching alone can do to the two chords (Eq. 9: D/2 (1 − cos Θ) each, with tan Θ ≤ a k)."""
     summary = simulate_chains(forced_chains).summary
     assert (summary["collisions"] > 20).all()
+    assert (summary["status"] == "ok").all() and (summary["unresolved_contacts"] == 0).all()
     k = floewarp.wavenumber_from_frequency(summary["frequency"].to_numpy(), summary["depth"].to_numpy())
     slope = summary["amplitude"] * k
     pitch = summary["diameter"] * (1 + summary["diameter_spread"]) * (1 - 1 / np.sqrt(1 + slope**2))
@@ -115,6 +146,7 @@ def test_periodic_wrap_around_collides_through_the_boundary():
     chains = _free(floe_count=3, boundary="periodic", concentration=1.2 / 1.26)
     result = simulate_chains(chains, floes=floes, keep_floes=True, event_capacity=8, dt=1e-3)
     events = result.events
+    assert result.summary["status"].iloc[0] == "ok"
     # The moving floe passes its velocity on round the ring: wrap pair 2, then 0, then 1, ...
     assert list(events["pair"].iloc[:3]) == [2, 0, 1]
     np.testing.assert_allclose(result.floes["velocity"].sum(), 0.1, atol=1e-12)
@@ -125,6 +157,7 @@ def test_results_do_not_depend_on_layout_and_repeat_bit_for_bit(forced_chains):
     """Chains laid out in another order give the same per-chain results; reruns are bit-identical."""
     first = simulate_chains(forced_chains).summary
     again = simulate_chains(forced_chains).summary
+    assert (first["status"] == "ok").all()
     pd.testing.assert_frame_equal(first, again, check_exact=True)
     reordered = simulate_chains(forced_chains.iloc[::-1]).summary.loc[first.index]
     pd.testing.assert_frame_equal(first, reordered, check_exact=True)
@@ -144,6 +177,7 @@ def test_free_floe_under_jonswap_sea_matches_a_numpy_rk4_of_eq5(dt):
                           "components": 24, "attenuation": 0.02, "t_s": 2.0, "beta": 2.0, "c_d": 0.05,
                           "duration": 20.0}, index=["lone"])
     result = simulate_chains(chain, dt=dt, keep_floes=True)
+    assert result.summary["status"].iloc[0] == "ok"
     row = validate_chains(chain).iloc[0]
     amplitude, wavenumber, omega, phase = jonswap_components(
         row["hs"], row["tp"], row["gamma"], int(row["components"]), row["depth"], row["gravity"],
@@ -192,6 +226,9 @@ def test_contact_passes_skip_only_pairs_they_could_not_change():
     skipping = simulate_chains(chains, event_capacity=500, keep_floes=True)
     visiting = simulate_chains(chains, event_capacity=500, keep_floes=True, visit_every_pair=True)
     assert skipping.summary.loc[["long", "jonswap", "soft"], "collisions"].min() > 10
+    # The event log holds 500 rows per chain, so the two busiest chains overflow it (reported).
+    # TODO(issue 12): the dense JONSWAP chain still leaves contacts unresolved with fixed passes.
+    assert list(skipping.summary["status"]) == ["event_overflow", "unresolved_contacts|event_overflow", "ok", "ok"]
     pd.testing.assert_frame_equal(skipping.summary, visiting.summary, check_exact=True)
     pd.testing.assert_frame_equal(skipping.floes, visiting.floes, check_exact=True)
     pd.testing.assert_frame_equal(skipping.events, visiting.events, check_exact=True)
@@ -205,8 +242,13 @@ def test_contact_passes_skip_only_pairs_they_could_not_change():
 
 
 def test_jonswap_sea_statistics_and_attenuation():
-    """A JONSWAP sea: components carry the requested Hs (4 sqrt(m0)); collisions dissipate energy
-    and the implied attenuation is α = ε_d / (2 F) (energy-flux balance)."""
+    """A JONSWAP sea: components carry the requested Hs (4 sqrt(m0)) on the finite-depth dispersion
+    relation. The chain's dissipation rate is the energy of its logged collisions, ½ μ (1 − ε²)
+    (v_back − v_front)² each (Eq. 11), per unit time and area (span × mean diameter); its wave
+    energy flux is Σ ½ ρ g a_m² c_g,m with c_g from linear theory (recomputed here with scipy's
+    root finder), and the implied attenuation is α = ε_d / (2 F)."""
+    from scipy.optimize import brentq
+
     from floewarp.chains import jonswap_components
 
     amplitude, k, omega, _ = jonswap_components(2.0, 8.0, 3.3, 64, 1000.0, 9.81, np.random.default_rng(0))
@@ -214,10 +256,47 @@ def test_jonswap_sea_statistics_and_attenuation():
     np.testing.assert_allclose(omega**2, 9.81 * k * np.tanh(k * 1000.0), rtol=1e-12)
     chains = pd.DataFrame({"sea": "jonswap", "hs": 1.0, "tp": 8.0, "depth": 100.0, "diameter": 2.0, "thickness": 0.1,
                            "ice_density": 917.0, "floe_count": 40, "concentration": 0.9, "restitution": 0.5,
-                           "boundary": "open", "c_d": 0.01, "duration": 30.0}, index=["field"])
-    summary = simulate_chains(chains, dt=0.01).summary.iloc[0]
+                           "boundary": "open", "c_d": 0.01, "duration": 30.0, "components": 32}, index=["field"])
+    result = simulate_chains(chains, dt=0.01, event_capacity=20000, keep_floes=True)
+    summary = result.summary.iloc[0]
     assert summary["collisions"] > 0 and summary["dissipation_rate"] > 0
-    np.testing.assert_allclose(summary["attenuation_rate"], summary["dissipation_rate"] / (2 * summary["wave_energy_flux"]))
+    # TODO(issue 12): fixed pass rounds leave some contacts of this dense pack unresolved.
+    assert summary["status"] == "unresolved_contacts"
+    events, floes = result.events, result.floes
+    assert len(events) == summary["collisions"]
+    mass = floes["mass"].to_numpy()
+    back, front = mass[events["pair"]], mass[events["pair"] + 1]
+    lost = np.sum(0.5 * back * front / (back + front) * (1 - 0.5**2) * (events["v_back"] - events["v_front"]) ** 2)
+    np.testing.assert_allclose(summary["dissipated_energy"], lost, rtol=1e-10)
+    x, d = floes["position"].to_numpy(), floes["diameter"].to_numpy()
+    area = ((x[-1] - x[0]) + 0.5 * (d[0] + d[-1])) * d.mean()
+    rate = lost / (30.0 * area)
+    np.testing.assert_allclose(summary["dissipation_rate"], rate, rtol=1e-10)
+    a, _, w, _ = jonswap_components(1.0, 8.0, 3.3, 32, 100.0, 9.81, np.random.default_rng([0, 11]))
+    wavenumber = np.array([brentq(lambda q: 9.81 * q * np.tanh(q * 100.0) - wm**2, 1e-8, 10.0, xtol=1e-15) for wm in w])
+    group = 0.5 * w / wavenumber * (1 + 2 * wavenumber * 100.0 / np.sinh(2 * wavenumber * 100.0))
+    flux = 0.5 * 1000.0 * 9.81 * np.sum(a**2 * group)
+    np.testing.assert_allclose(summary["wave_energy_flux"], flux, rtol=1e-9)
+    np.testing.assert_allclose(summary["attenuation_rate"], rate / (2 * flux), rtol=1e-9)
+
+
+def test_hard_contact_dissipation_is_the_kinetic_energy_lost():
+    """Two unforced floes of unequal mass (1 and 3 kg) meet head-on with ε = 0.6: momentum is kept,
+    the separation speed is ε times the approach speed (Eq. 11), and the logged dissipation equals
+    the kinetic energy before minus after, ½ μ (1 − ε²) Δv² with μ the reduced mass."""
+    floes = _floes([0.3, -0.1], [0.02], mass=1.0)
+    floes.loc[1, "mass"] = 3.0
+    result = simulate_chains(_free(floe_count=2, restitution=0.6), floes=floes, keep_floes=True, dt=1e-3)
+    summary = result.summary.iloc[0]
+    assert summary["collisions"] == 1 and summary["status"] == "ok"
+    v = result.floes["velocity"].to_numpy()
+    np.testing.assert_allclose(1.0 * v[0] + 3.0 * v[1], 1.0 * 0.3 + 3.0 * -0.1, atol=1e-14)
+    np.testing.assert_allclose(v[1] - v[0], 0.6 * 0.4, atol=1e-14)
+    before = 0.5 * (1.0 * 0.3**2 + 3.0 * 0.1**2)
+    after = 0.5 * (1.0 * v[0] ** 2 + 3.0 * v[1] ** 2)
+    mu = 1.0 * 3.0 / 4.0
+    np.testing.assert_allclose(before - after, 0.5 * mu * (1 - 0.6**2) * 0.4**2, rtol=1e-12)
+    np.testing.assert_allclose(summary["dissipated_energy"], before - after, rtol=1e-12)
 
 
 def test_soft_contact_spring_dashpot():
@@ -227,6 +306,7 @@ def test_soft_contact_spring_dashpot():
                              floes=floes, keep_floes=True, dt=1e-3)
     v = result.floes["velocity"].to_numpy()
     assert v[0] < 0 < v[1]
+    assert result.summary["status"].iloc[0] == "ok"
     lost = 0.5 * (0.1**2 * 2) - 0.5 * np.sum(v**2)
     assert lost > 0
     np.testing.assert_allclose(result.summary["dissipated_energy"].iloc[0], lost, rtol=0.1)
@@ -275,4 +355,5 @@ def test_thread_groups_give_the_same_bits():
     one = simulate_chains(chains, threads=1)
     two = simulate_chains(chains, threads=2)
     assert two.timings["threads"] == 2
+    assert (one.summary["status"] == "ok").all()
     pd.testing.assert_frame_equal(one.summary, two.summary, check_exact=True)

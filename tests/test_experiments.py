@@ -83,7 +83,8 @@ def test_envelope_fit_recovers_alpha_beta_phase():
     assert fit["t_s"] == pytest.approx(truth["t_s"], rel=0.02)
     assert fit["beta"] == pytest.approx(truth["beta"], rel=0.03)
     assert fit["phase"] == pytest.approx(truth["phase"], abs=0.01)
-    assert fit["alpha"] == pytest.approx(fit["amplitude"] / fit["t_s"] ** fit["beta"])
+    # α of â = α t^β: the truth is a_m / t_s^β = 0.0172 / 4^1.7; errors in t_s and β largely cancel in it.
+    assert fit["alpha"] == pytest.approx(0.0172 / 4.0**1.7, rel=0.03)
 
 
 def test_detection_merges_noise_and_measures_velocities():
@@ -173,5 +174,28 @@ def test_analyze_cli_measured_beside_simulated(tmp_path):
     row = table.iloc[0]
     assert row["fit_t_s"] == pytest.approx(3.0, rel=0.02) and row["fit_beta"] == pytest.approx(1.5, rel=0.03)
     assert row["n_collisions"] == row["sim_n_collisions"] == result.summary.loc["r1", "n_collisions"]
-    assert row["regime"] == row["sim_regime"]
+    expected = "I" if row["n_collisions"] == 0 else ("III" if row["n_collisions"] <= 3 else "II")  # Sec. II D
+    assert row["regime"] == row["sim_regime"] == expected
     assert (tmp_path / "out" / "gap_r1.png").exists()
+
+
+def test_mirrored_tracks_read_against_the_waves_give_the_same_gap_and_events(simulated_paper_runs):
+    """A tracker whose x axis points against the waves records every x as −x. Read with
+    direction = −1, such mirrored tracks give the same gap signal (to round-off) and the same
+    collisions (times and V_col) as the original tracks read with direction = +1; read with the
+    wrong direction, the gap is wrong (the disks seem to move apart as they approach)."""
+    cases, result = simulated_paper_runs
+    for label in ("a20_f1", "a40_f0.5"):
+        original = ex.simulated_tracks(result, label, direction=1)
+        mirrored = ex.simulated_tracks(result, label, direction=-1)
+        np.testing.assert_allclose(mirrored["x"], -original["x"], rtol=0, atol=0)
+        forward = ex.gap_signal(original, 0.02, direction=1)
+        backward = ex.gap_signal(mirrored, 0.02, direction=-1)
+        np.testing.assert_allclose(backward["gap"], forward["gap"], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(backward[["x1", "x2"]], forward[["x1", "x2"]], rtol=0, atol=1e-15)
+        events_forward, summary_forward = ex.detect_collisions(forward, method="apex")
+        events_backward, summary_backward = ex.detect_collisions(backward, method="apex")
+        assert summary_forward["n_collisions"] == summary_backward["n_collisions"] > 0
+        pd.testing.assert_frame_equal(events_forward, events_backward)
+        wrong = ex.gap_signal(mirrored, 0.02, direction=1)
+        assert np.abs(wrong["gap"] - forward["gap"]).max() > 0.01

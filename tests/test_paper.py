@@ -23,12 +23,29 @@ KNOWN_MISSES = {
 }
 
 
+# Observed regimes as Sec. IV A states them, keyed (a/s0, f [Hz]): a/s0 = 0.5: II only at 1.2 and
+# 1.3 Hz, a single weak collision at 1.1 Hz; a/s0 = 1: II for 0.75–1.3 Hz, III at 1.4 and 1.5 Hz,
+# I at 0.5 Hz; a/s0 = 2: II for 0.5–1.1 Hz, III at 1.3 and 1.4 Hz.
+SEC_IV_A_REGIMES = {
+    (0.5, 0.5): "I", (0.5, 0.75): "I", (0.5, 1.0): "I", (0.5, 1.1): "III", (0.5, 1.2): "II", (0.5, 1.3): "II",
+    (0.5, 1.4): "I", (0.5, 1.5): "I",
+    (1.0, 0.5): "I", (1.0, 0.75): "II", (1.0, 1.0): "II", (1.0, 1.1): "II", (1.0, 1.2): "II", (1.0, 1.3): "II",
+    (1.0, 1.4): "III", (1.0, 1.5): "III",
+    (2.0, 0.5): "II", (2.0, 0.75): "II", (2.0, 1.0): "II", (2.0, 1.1): "II", (2.0, 1.3): "III", (2.0, 1.4): "III",
+}
+
+
 def test_paper_cases_table():
-    """Table I: 22 analysed conditions (a = 40 mm lacks 1.2 and 1.5 Hz), wavelengths as printed."""
+    """Table I: 22 analysed conditions (a = 40 mm lacks 1.2 and 1.5 Hz), wavelengths as printed,
+    measured amplitudes 14 % below target (Sec. II A), and each condition's observed regime as
+    Sec. IV A states it, carried through to the summary."""
     cases = paper_cases()
     assert len(cases) == 22
-    summary = floewarp.simulate(cases.iloc[:1]).summary
-    assert "paper_regime" in summary.columns
+    observed = {(row["paper_a_over_s0"], row["frequency"]): row["paper_regime"] for _, row in cases.iterrows()}
+    assert observed == SEC_IV_A_REGIMES
+    np.testing.assert_allclose(cases["amplitude"], 0.86 * cases["paper_a_over_s0"] * 0.02)
+    summary = floewarp.simulate(cases.iloc[:3]).summary
+    assert list(summary["paper_regime"]) == list(cases["paper_regime"].iloc[:3])
     waves = floewarp.wavenumber_from_frequency(cases["frequency"].to_numpy(), 0.83)
     np.testing.assert_allclose(2 * np.pi / waves, cases["paper_wavelength"], atol=0.006)
 

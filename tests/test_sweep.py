@@ -36,9 +36,28 @@ def test_replicate_inputs_depend_only_on_the_configuration():
     pieces = pd.concat([cell_cases(config, 0, 10), cell_cases(config, 10, 64)])
     pd.testing.assert_frame_equal(whole, pieces)
     assert whole["K"].between(0.27, 0.37).all() and whole["C"].between(0.4, 0.6).all()
-    assert whole["phase"].between(0, 2 * np.pi).all() and whole["phase"].std() > 1.0
+    assert whole["phase"].between(0, 2 * np.pi).all()
     other = cell_cases(SweepConfig(replicates=4, seed=1), 0, 64)
     assert not np.allclose(other["phase"], whole["phase"])
+
+
+def test_each_cell_draws_its_own_replicates():
+    """Monte-Carlo replicates are independent between cells: no two cells of a sweep draw the same
+    inputs (every one of the 64 × 4 phases is distinct, and the per-cell draws of neighbouring
+    cells are uncorrelated: |r| < 0.2 over 63 pairs of cells), while cell c alone, drawn again or
+    inside another range of cells, gets the same bits for the same seed."""
+    config = SweepConfig(replicates=4)
+    whole = cell_cases(config, 0, 64)
+    phases = whole["phase"].to_numpy().reshape(64, 4)
+    assert len(np.unique(phases)) == phases.size
+    for name in ("phase", "K", "t_s"):
+        draws = whole[name].to_numpy().reshape(64, 4)
+        correlation = np.corrcoef(draws[:-1].ravel(), draws[1:].ravel())[0, 1]
+        assert abs(correlation) < 0.2, (name, correlation)
+    for cell in (0, 17, 63):
+        alone = cell_cases(config, cell, cell + 1)
+        pd.testing.assert_frame_equal(alone, whole.loc[alone.index])
+        pd.testing.assert_frame_equal(alone, cell_cases(config, cell, cell + 1))
 
 
 def test_sweep_tables_match_direct_simulation(tmp_path):
@@ -52,12 +71,23 @@ def test_sweep_tables_match_direct_simulation(tmp_path):
     np.testing.assert_array_equal(cases["n_collisions"], direct["n_collisions"])
     np.testing.assert_array_equal(cases["f_col"], direct["f_col"])
     cells = result["cells"]
-    np.testing.assert_allclose(cells[["p_I", "p_II", "p_III"]].sum(axis=1) + cells["p_failed"], 1.0)
-    manual = (cases["regime"] == "II").groupby(cases["cell"]).mean()
-    np.testing.assert_allclose(cells["p_II"], manual)
+    for cell, own in cases.groupby("cell"):
+        counts = own["n_collisions"].to_numpy()
+        failed = own["status"].str.contains("nonfinite|max_steps|step_underflow").to_numpy()
+        assert cells.loc[cell, "p_I"] == np.mean((counts == 0) & ~failed)
+        assert cells.loc[cell, "p_III"] == np.mean((counts >= 1) & (counts <= 3) & ~failed)
+        assert cells.loc[cell, "p_II"] == np.mean((counts > 3) & ~failed)
+        assert cells.loc[cell, "p_failed"] == np.mean(failed)
     for name in ("cells.parquet", "cells.csv", "regime_probability.png", "collision_maps.png"):
         assert (tmp_path / "sweep" / name).exists()
-    assert (cells["surge_predictor"] > 0).all()
+    # The ΔSurge/s0 predictor (Eq. 4) in its linear limit: slope sliding without drag or mooring
+    # gives a_surge = a / ((1 + c_m) tanh kh), so ΔSurge/s0 = 2 a_surge |sin(k (D + s0) / 2)| / s0;
+    # within 3 % where the waves are gentle (a k < 0.05).
+    k = 2 * np.pi / cells["wavelength"]
+    linear = 2 * cells["amplitude"] / (1.1 * np.tanh(k * 0.83)) * np.abs(np.sin(k * 0.42 / 2)) / 0.02
+    gentle = cells["amplitude"] * k < 0.05
+    assert gentle.sum() >= 5
+    np.testing.assert_allclose(cells.loc[gentle, "surge_predictor"], linear[gentle], rtol=0.03)
 
 
 def test_chunking_does_not_change_results(tmp_path):
@@ -203,10 +233,15 @@ def test_sharding_over_fake_devices_gives_the_same_tables(tmp_path):
 
 def test_cells_carry_their_other_inputs(tmp_path):
     """A sweep over depth keeps each cell's depth in the cell table, and the ΔSurge predictor
-    (Eq. 4 from the solitary-disk RAO) uses it: deeper water, same wavelength, other surge."""
+    (Eq. 4 from the solitary-disk RAO) uses it: deeper water, same wavelength, less surge, as the
+    linear slope-sliding limit a_surge = a / ((1 + c_m) tanh kh) says within 3 %."""
     config = SweepConfig(axes={"depth": {"values": [0.3, 3.0]}, "wavelength_over_D": {"values": [6.0]}},
-                         fixed={"amplitude": 0.02}, replicates=1, uncertain={}, out=str(tmp_path / "depth"),
+                         fixed={"amplitude": 0.01}, replicates=1, uncertain={}, out=str(tmp_path / "depth"),
                          simulate={"max_step_periods": 0.125})
     cells = run_sweep(config, progress=False, log=quiet)["cells"]
     assert list(cells["depth"]) == [0.3, 3.0]
-    assert cells["surge_predictor"].iloc[0] != pytest.approx(cells["surge_predictor"].iloc[1], rel=0.05)
+    # Linear slope sliding: a_surge = a / ((1 + c_m) tanh kh) depends on the cell's own depth.
+    k = 2 * np.pi / cells["wavelength"]
+    linear = 2 * 0.01 / (1.1 * np.tanh(k * cells["depth"])) * np.abs(np.sin(k * 0.42 / 2)) / 0.02
+    np.testing.assert_allclose(cells["surge_predictor"], linear, rtol=0.03)
+    assert linear.iloc[0] > 1.2 * linear.iloc[1]
