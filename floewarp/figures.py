@@ -181,7 +181,8 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
         _, _, p = _cell_grid(cells, f"p_{regime}")
         mesh = ax.pcolormesh(x, y, p, cmap=cmap, vmin=0, vmax=1, shading="nearest")
         fig.colorbar(mesh, ax=ax, label=f"P(regime {regime})")
-        if np.isfinite(predictor).any() and np.nanmax(predictor) > 1 > np.nanmin(predictor):
+        # A contour needs at least a 2 x 2 grid; a sweep with one value on an axis draws none.
+        if min(predictor.shape) >= 2 and np.isfinite(predictor).any() and np.nanmax(predictor) > 1 > np.nanmin(predictor):
             ax.contour(x, y, predictor, levels=[1.0], colors="tab:red", linestyles="--", linewidths=1.2)
         _paper_points(ax)
         _wavelength_axis(ax)

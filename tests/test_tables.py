@@ -131,6 +131,30 @@ def test_sweep_cell_table_from_its_cases(tmp_path):
             assert np.isnan(row["v_col_mean_mean"])
 
 
+def test_sweep_cells_leave_failed_cases_out_of_the_statistics(tmp_path):
+    """With a step budget too small for the shorter waves (more steps per record), their cases are
+    flagged max_steps: p_failed is the fraction of such cases, and the regime probabilities and
+    f_col statistics come from the cases that ran, as the replicate rows say."""
+    config = SweepConfig(axes={"a_over_s0": {"values": [1.0]}, "wavelength_over_D": {"values": [2.5, 4.0, 7.0]}},
+                         replicates=4, chunk_cells=3, out=str(tmp_path / "budget"),
+                         simulate={"max_step_periods": 0.125, "max_steps": 2400})
+    cells = run_sweep(config, progress=False, log=lambda *_: None)["cells"]
+    cases = read_cases(config.out)
+    failed = cases["status"].str.contains("max_steps")
+    assert 0 < failed.sum() < len(cases)
+    for cell, own in cases.groupby("cell"):
+        bad = own["status"].str.contains("max_steps").to_numpy()
+        ran = own[~bad]
+        assert cells.loc[cell, "p_failed"] == bad.mean()
+        for regime, selected in (("I", ran["n_collisions"] == 0), ("II", ran["n_collisions"] > 3),
+                                 ("III", (ran["n_collisions"] >= 1) & (ran["n_collisions"] <= 3))):
+            assert cells.loc[cell, f"p_{regime}"] == selected.sum() / len(own), (cell, regime)
+        if len(ran):
+            np.testing.assert_allclose(cells.loc[cell, "f_col_mean"], ran["f_col"].mean(), rtol=1e-12)
+        else:
+            assert np.isnan(cells.loc[cell, "f_col_mean"])
+
+
 def test_chain_summary_from_its_floes_and_events():
     """An unforced open chain of 30 floes with random velocities and ε = 0.7 (a granular gas): its
     collision count is the number of events and the sum of the floes' counts; the rate per floe is

@@ -1,0 +1,209 @@
+"""Mutation check: does the test suite fail when the physics or the statistics are wrong?
+
+Each mutation below is a plausible one-line bug (a sign, a factor, a dropped term, an off-by-one)
+in a kernel or in the host code. The harness applies one at a time to the source tree, runs the
+tests that should catch it, restores the file, and reports the mutations that survived (every
+test passed with the bug in place). Mutation tools such as mutmut do not know Warp kernels, so
+this is plain text substitution; Warp recompiles a mutated kernel module on its own (the module
+hash changes) and finds the original again in its cache afterwards.
+
+It needs an editable install (``pip install -e ".[test]"``), so that the tests import the
+mutated source, and is slow (about a minute per mutation), so it stays out of CI.
+
+    python studies/mutation_check.py                # every mutation
+    python studies/mutation_check.py --list         # what they are
+    python studies/mutation_check.py --only chain-dissipation-epsilon regime-boundary
+    python studies/mutation_check.py --quick        # the first five, to check the harness
+
+docs/testing.md says how to add a mutation when fixing a bug.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Mutation:
+    """A one-line bug: in ``path`` (from the repository root), replace ``old`` (which must occur
+    exactly once) by ``new``; ``tests`` are the pytest arguments that should fail with it."""
+
+    name: str
+    path: str
+    old: str
+    new: str
+    tests: tuple[str, ...]
+    why: str
+
+
+K = "tests/test_reference.py"
+CH = "tests/test_chains.py"
+TB = "tests/test_tables.py"
+
+MUTATIONS = [
+    # --- physics: forcing, waves, contact -----------------------------------------------------
+    Mutation("drag-sign", "kernels/sliding.py", "force += water_density * drag", "force -= water_density * drag",
+             (K,), "drag accelerates instead of damping (Eq. 5)"),
+    Mutation("mooring-damping-dropped", "kernels/sliding.py",
+             "force -= mooring_stiffness * displacement + mooring_damping * velocity",
+             "force -= mooring_stiffness * displacement", (K,), "mooring damping C left out (Eq. 5)"),
+    Mutation("coth-dropped", "kernels/waves.py", "* wp.sin(wave_phase_value) * coth_kh", "* wp.sin(wave_phase_value)",
+             (K,), "deep-water particle velocity at finite depth (Eq. 7b)"),
+    Mutation("envelope-exponent", "kernels/waves.py", "return amplitude * wp.pow(t / t_s, beta)",
+             "return amplitude * wp.pow(t / t_s, f64(2.0) * beta)", (K,), "transient envelope â = α t^(2β)"),
+    Mutation("pitch-dropped", "kernels/contact.py", "return f64(0.5) * diameter / wp.sqrt(f64(1.0) + slope * slope)",
+             "return f64(0.5) * diameter", (CH, K), "edges not pitched to the slope (Eqs. 9-10)"),
+    Mutation("restitution-sign", "kernels/contact.py", "(momentum - mass_front * restitution * approach)",
+             "(momentum + mass_front * restitution * approach)", (K, CH), "wrong sign in Eq. 11b"),
+    Mutation("sigmoid-sign", "kernels/sliding.py", "wp.exp(-rate * (t - midpoint))", "wp.exp(rate * (t - midpoint))",
+             ("tests/test_paper.py",), "Eq. 15 ramp runs backwards"),
+    Mutation("scattering-sign-dropped", "kernels/sliding.py",
+             "(scattering_sign * forcing.scattering_force + forcing.drift_force)",
+             "(forcing.scattering_force + forcing.drift_force)", (K, "tests/test_paper.py"),
+             "scattering force pushes both disks the same way (Eq. 15)"),
+    # --- integrators ----------------------------------------------------------------------------
+    Mutation("dopri-error-weight", "kernels/integrators.py", "E5 = wp.constant(f64(-17253.0 / 339200.0))",
+             "E5 = wp.constant(f64(-17253.0 / 339100.0))", (K,), "a typo in one error weight: converges, 458x the steps"),
+    Mutation("step-control-exponent", "kernels/integrators.py", "wp.pow(error_norm, f64(-0.2))",
+             "wp.pow(error_norm, f64(-0.5))", (K,), "step-size controller of the wrong order"),
+    Mutation("dense-output-coefficient", "kernels/integrators.py",
+             "P42 = wp.constant(f64(-1754552775.0 / 470086768.0))",
+             "P42 = wp.constant(f64(-1754552775.0 / 47008676.0))", (K,), "a dropped digit in the continuous extension"),
+    Mutation("rk4-weights", "kernels/integrators.py", "(k1 + f64(2.0) * (k2 + k3) + k4)", "(k1 + f64(2.0) * k2 + k3 + k4)",
+             ("tests/test_integrators.py",), "RK4 with wrong weights (first order)"),
+    # --- the two-disk kernel --------------------------------------------------------------------
+    Mutation("resting-impulse-deleted", "kernels/two_disk.py",
+             "y = wp.vec4d(y[0] + f64(0.5) * overlap_gap, y[1] - f64(0.5) * overlap_gap, v1_after, v2_after)",
+             "y = wp.vec4d(y[0] + f64(0.5) * overlap_gap, y[1] - f64(0.5) * overlap_gap, y[2], y[3])",
+             (K,), "resting contact without its impulse"),
+    Mutation("resting-overlap-kept", "kernels/two_disk.py",
+             "y = wp.vec4d(y[0] + f64(0.5) * overlap_gap, y[1] - f64(0.5) * overlap_gap, v1_after, v2_after)",
+             "y = wp.vec4d(y[0], y[1], v1_after, v2_after)", (K,), "pressed disks sink into each other"),
+    Mutation("few-bisections", "kernels/two_disk.py", "CONTACT_BISECTIONS = wp.constant(44)",
+             "CONTACT_BISECTIONS = wp.constant(3)", (K,), "contact located to an eighth of a sample interval only"),
+    Mutation("contact-predicate", "kernels/two_disk.py", "return contact_gap(case, t, y) <= f64(0.0) and y[2] > y[3]",
+             "return contact_gap(case, t, y) <= f64(0.002) and y[2] > y[3]", (K,), "contact 2 mm early"),
+    Mutation("simpson-weight", "kernels/two_disk.py", "(a0 + f64(4.0) * a1 + a2)", "(a0 + f64(2.0) * a1 + a2)",
+             (TB,), "steady-window integrals with a wrong quadrature weight"),
+    # --- the chain kernels and their host code ---------------------------------------------------
+    Mutation("chain-dissipation-epsilon", "kernels/chain.py",
+             "(f64(1.0) - restitution * restitution) * approach * approach",
+             "(f64(1.0) - restitution) * approach * approach", (CH,), "(1 - ε) for (1 - ε²) in the dissipation"),
+    Mutation("chain-vcol-factor", "kernels/chain.py", "v_col = f64(0.5) * wp.abs(v_back - v_front)",
+             "v_col = wp.abs(v_back - v_front)", (CH,), "V_col without the ½ of Eq. 13"),
+    Mutation("chain-rk4-weights", "kernels/chain.py", "v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)\n    s5",
+             "v_new = v + sixth * (a1 + f64(2.0) * a2 + a3 + a4)\n    s5", (CH,), "chain RK4 with wrong weights"),
+    Mutation("chain-time-of-impact", "kernels/chain.py", "theta = gap_start / (gap_start - gap)",
+             "theta = f64(0.5) * gap_start / (gap_start - gap)", (CH,), "time of impact halfway off"),
+    Mutation("chain-wrap-pass-skipped", "floewarp/chains.py", "parities = [p for p in (0, 1, 2) if np.any(pass_of == p)]",
+             "parities = [p for p in (0, 1) if np.any(pass_of == p)]", (CH,), "the wrap-around pass of odd rings skipped"),
+    Mutation("chain-flux-group-velocity", "floewarp/chains.py", "group = 0.5 * omega / wavenumber", "group = omega / wavenumber",
+             (CH,), "phase speed for group speed in the energy flux"),
+    # --- host statistics -------------------------------------------------------------------------
+    Mutation("regime-boundary", "floewarp/engine.py", 'np.where(n <= 3, "III", "II")', 'np.where(n < 3, "III", "II")',
+             ("tests/test_api.py",), "three collisions counted as regime II (Sec. II D)"),
+    Mutation("f-col-intervals", "floewarp/engine.py", "/ np.maximum(n - 1, 1)", "/ np.maximum(n, 1)",
+             (TB,), "f_col from n instead of n − 1 intervals"),
+    Mutation("surge-phase-swapped", "floewarp/engine.py", "np.mod(np.arctan2(b, a), 2 * np.pi)",
+             "np.mod(np.arctan2(a, b), 2 * np.pi)", (TB,), "surge phase with sine and cosine swapped"),
+    Mutation("sweep-seed-per-cell", "floewarp/sweep.py", "np.random.default_rng([config.seed, int(cell)])",
+             "np.random.default_rng(config.seed)", ("tests/test_sweep.py",), "every cell draws the same replicates"),
+    Mutation("sweep-std-ddof", "floewarp/sweep.py", 'table[f"{column}_std"] = values.std()',
+             'table[f"{column}_std"] = values.std(ddof=0)', (TB,), "population std instead of the sample std"),
+    Mutation("sweep-failed-fraction", "floewarp/sweep.py", "ok = cases[cases[\"regime\"].notna()]", "ok = cases",
+             ("tests/test_sweep.py", TB), "failed cases counted in the regime probabilities"),
+    Mutation("validation-tolerance-sign", "floewarp/validation.py", "(value >= low * (1 - tolerance))",
+             "(value >= low * (1 + tolerance))", (TB,), "the lower tolerance bound raised instead of lowered"),
+    # --- readers and detection -------------------------------------------------------------------
+    Mutation("tracker-direction-ignored", "floewarp/experiments.py",
+             "x1 = direction * (wide[names[0]] - wide[names[0]].iloc[0])", "x1 = (wide[names[0]] - wide[names[0]].iloc[0])",
+             ("tests/test_experiments.py",), "gap_signal ignores the tracker's direction for disk 1"),
+    Mutation("probe-zero-ignored", "floewarp/experiments.py", "elevation = (samples[:, 1:] - zero) * gain / 1000.0",
+             "elevation = samples[:, 1:] * gain / 1000.0", ("tests/test_experiments.py",), "probe zero not subtracted"),
+    Mutation("qtm-millimetres", "floewarp/experiments.py", "rows.append((frame, time, body, x / 1000,",
+             "rows.append((frame, time, body, x / 100,", ("tests/test_experiments.py",), "QTM mm read as cm"),
+    Mutation("detection-fit-window", "floewarp/experiments.py", "before = slice(max(contact - fit_samples, 0), contact)",
+             "before = slice(max(contact - 2 * fit_samples, 0), contact)", ("tests/test_experiments.py",),
+             "velocity fit over 20 samples, not the paper's 10"),
+]
+
+
+def run_one(mutation: Mutation, timeout: float) -> dict:
+    """Apply one mutation, run its tests, restore the file; returns the outcome."""
+    path = ROOT / mutation.path
+    original = path.read_text()
+    count = original.count(mutation.old)
+    if count != 1:
+        return dict(name=mutation.name, outcome="stale", detail=f"the original text occurs {count} times in {mutation.path}")
+    started = time.perf_counter()
+    try:
+        path.write_text(original.replace(mutation.old, mutation.new))
+        command = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-m", "not slow", *mutation.tests]
+        try:
+            completed = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+            outcome = "survived" if completed.returncode == 0 else "killed"
+            lines = [line for line in completed.stdout.splitlines() if line.startswith(("FAILED", "ERROR"))]
+            detail = lines[0] if lines else completed.stdout.strip().splitlines()[-1] if completed.stdout.strip() else ""
+        except subprocess.TimeoutExpired:
+            outcome, detail = "killed", f"tests ran past {timeout:.0f} s (a hang counts as caught)"
+    finally:
+        path.write_text(original)
+    return dict(name=mutation.name, outcome=outcome, detail=detail, seconds=round(time.perf_counter() - started, 1),
+                path=mutation.path, why=mutation.why)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--only", nargs="*", help="names of the mutations to run (default: all)")
+    parser.add_argument("--list", action="store_true", help="list the mutations and exit")
+    parser.add_argument("--quick", action="store_true", help="the first five mutations only")
+    parser.add_argument("--timeout", type=float, default=600.0, help="seconds per mutation's tests (default: %(default)s)")
+    parser.add_argument("--out", default="floewarp-output/mutation_check.json", help="JSON record (default: %(default)s)")
+    args = parser.parse_args(argv)
+    print(f"reproduce: python studies/mutation_check.py {' '.join(sys.argv[1:])}".strip(), flush=True)
+    if args.list:
+        for m in MUTATIONS:
+            print(f"{m.name:28} {m.path:26} {m.why}")
+        return 0
+    import floewarp
+
+    if ROOT not in Path(floewarp.__file__).resolve().parents:
+        sys.exit(f"floewarp is imported from {floewarp.__file__}, not from this tree: pip install -e \".[test]\" first")
+    chosen = MUTATIONS
+    if args.only:
+        unknown = set(args.only) - {m.name for m in MUTATIONS}
+        if unknown:
+            parser.error(f"unknown mutation(s) {sorted(unknown)}; see --list")
+        chosen = [m for m in MUTATIONS if m.name in args.only]
+    if args.quick:
+        chosen = chosen[:5]
+    results = []
+    for index, mutation in enumerate(chosen, 1):
+        result = run_one(mutation, args.timeout)
+        results.append(result)
+        print(f"[{index:2}/{len(chosen)}] {result['outcome']:8} {mutation.name:28} {result.get('seconds', 0):6.1f} s  "
+              f"{result['detail'][:90]}", flush=True)
+    survivors = [r for r in results if r["outcome"] == "survived"]
+    stale = [r for r in results if r["outcome"] == "stale"]
+    rate = len(survivors) / max(len(results) - len(stale), 1)
+    print(f"\n{len(results) - len(stale)} mutations run: {len(survivors)} survived ({rate:.0%}), "
+          f"{len(stale)} stale (their original text is gone: update them)")
+    for r in survivors + stale:
+        print(f"  {r['outcome']}: {r['name']} ({r.get('path', '')}): {r.get('why', r['detail'])}")
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(dict(results=results, survival_rate=rate), indent=2))
+    print(f"wrote {out}")
+    return 1 if survivors or stale else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
