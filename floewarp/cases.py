@@ -18,25 +18,43 @@ from .dispersion import wavenumber_from_frequency
 
 @dataclass(frozen=True)
 class InputColumn:
-    """One input column: its default, unit, meaning and allowed range.
+    """One input column of a cases or chains table: its default, unit, meaning and allowed values.
 
-    ``low``/``high`` bound the values; ``low_open`` makes the lower bound strict.
+    ``low``/``high`` bound the values; ``low_open``/``high_open`` make a bound strict; ``choices``
+    makes it a text column of those words; ``integer`` requires whole numbers. The two-disk
+    cases (``INPUT_COLUMNS``) and the chains (``floewarp.CHAIN_COLUMNS``) share these entries.
     """
 
-    default: float
+    default: float | str
     unit: str
     meaning: str
     low: float = -np.inf
     high: float = np.inf
     low_open: bool = False
+    high_open: bool = False
+    choices: tuple = ()
+    integer: bool = False
 
     def describe_range(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
         if self.low == -np.inf and self.high == np.inf:
             return "any finite value"
         left = "(" if self.low_open else "["
         low = "-inf" if self.low == -np.inf else f"{self.low:g}"
         high = "inf" if self.high == np.inf else f"{self.high:g}"
-        return f"{left}{low}, {high}" + ("]" if np.isfinite(self.high) else ")")
+        whole = " (whole numbers)" if self.integer else ""
+        right = "]" if np.isfinite(self.high) and not self.high_open else ")"
+        return f"{left}{low}, {high}{right}{whole}"
+
+    def out_of_range(self, values: np.ndarray) -> np.ndarray:
+        """Mask of the finite ``values`` outside the allowed range (or not whole, for integers)."""
+        below = values <= self.low if self.low_open else values < self.low
+        above = values >= self.high if self.high_open else values > self.high
+        bad = below | above
+        if self.integer:
+            bad |= values != np.round(values)
+        return bad
 
 
 LAB_DIAMETER = 0.4
@@ -127,8 +145,7 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
         if name not in cases.columns:
             continue  # defaults are in range
         values = out[name].to_numpy()
-        below = values <= column.low if column.low_open else values < column.low
-        bad = below | (values > column.high)
+        bad = column.out_of_range(values)
         if bad.any():
             hint = "; s0 <= 0 would start the disks overlapping" if name == "s0" else ""
             raise ValueError(

@@ -12,6 +12,7 @@ time per unit sea-surface area; so α = ε_d / (2 F) [1/m].
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -20,54 +21,60 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .cases import INPUT_COLUMNS, InputColumn, default_t_m
 from .device import resolve_device, warp
 from .dispersion import wavenumber_from_frequency
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
-# Replay the step as a CUDA graph on a GPU; studies/chain_benchmark.py --profile turns it off to
-# time each kernel.
-_CUDA_GRAPHS = True
 
-#: Chain input columns: default, unit, meaning, lower bound, lower bound open.
-CHAIN_COLUMNS = {
-    "floe_count": (16, "-", "floes in the chain", 1, False),
-    "diameter": (0.4, "m", "floe diameter (mean)", 0.0, True),
-    "diameter_spread": (0.0, "-", "relative half-width of a uniform spread of diameters", 0.0, False),
-    "thickness": (0.015, "m", "floe thickness", 0.0, True),
-    "ice_density": (636.0, "kg/m^3", "floe density (mass = density x area x thickness)", 0.0, True),
-    "concentration": (0.95, "-", "fraction of the line covered by floes, (0, 1]", 0.0, True),
-    "boundary": ("periodic", "-", "'periodic', 'open' or 'moored' (end floes moored with K, C)", None, None),
-    "contact": ("hard", "-", "'hard' (restitution) or 'soft' (spring-dashpot)", None, None),
-    "restitution": (1.0, "-", "restitution coefficient ε", 0.0, False),
-    "contact_stiffness": (1000.0, "N/m", "spring of the soft contact", 0.0, False),
-    "contact_damping": (1.0, "N s/m", "dashpot of the soft contact", 0.0, False),
-    "sea": ("regular", "-", "'regular' or 'jonswap'", None, None),
-    "frequency": (1.0, "Hz", "regular-wave frequency", 0.0, True),
-    "amplitude": (0.02, "m", "regular-wave amplitude", 0.0, False),
-    "phase": (0.0, "rad", "regular-wave phase", -np.inf, False),
-    "hs": (1.0, "m", "JONSWAP significant wave height", 0.0, False),
-    "tp": (10.0, "s", "JONSWAP peak period", 0.0, True),
-    "gamma": (3.3, "-", "JONSWAP peak enhancement", 1.0, False),
-    "components": (32, "-", "JONSWAP components", 1, False),
-    "seed": (0, "-", "seed of the JONSWAP phases and diameter spread", 0, False),
-    "depth": (0.83, "m", "water depth", 0.0, True),
-    "attenuation": (0.0, "1/m", "exponential amplitude decay along x (not with periodic ends)", 0.0, False),
-    "t_s": (2.0, "s", "end of the transient envelope", 0.0, False),
-    "beta": (2.0, "-", "exponent of the transient envelope", 0.0, False),
-    "c_m": (0.1, "-", "added mass", 0.0, False),
-    "c_d": (0.005, "-", "drag coefficient", 0.0, False),
-    "K": (0.32, "N/m", "mooring spring of each moored floe", 0.0, False),
-    "C": (0.5, "N s/m", "mooring damping of each moored floe", 0.0, False),
-    "M_d": (0.0, "N", "drift force per floe (Eq. 15)", -np.inf, False),
-    "kappa": (10.0, "1/s", "sigmoid steepness", 0.0, True),
-    "t_m": (1.0, "s", "sigmoid inflection time", -np.inf, False),
-    "water_density": (1000.0, "kg/m^3", "water density", 0.0, True),
-    "gravity": (9.81, "m/s^2", "gravity", 0.0, True),
-    "duration": (60.0, "s", "simulated time", 0.0, True),
+
+def _shared(name: str, meaning: str | None = None) -> InputColumn:
+    """A two-disk input column reused by the chains (same default, unit and range)."""
+    column = INPUT_COLUMNS[name]
+    return column if meaning is None else dataclasses.replace(column, meaning=meaning)
+
+
+#: Chain input columns (one row per chain): the two-disk model's own columns where the physics is
+#: the same (``floewarp.INPUT_COLUMNS``: same defaults, units and ranges), and the chain's own.
+CHAIN_COLUMNS: dict[str, InputColumn] = {
+    "floe_count": InputColumn(16, "-", "floes in the chain", 1, integer=True),
+    "diameter": _shared("diameter", "floe diameter D (the mean, with diameter_spread)"),
+    "diameter_spread": InputColumn(0.0, "-", "relative half-width of a uniform spread of diameters (below 1: diameters stay positive)",
+                                   0.0, 1.0, high_open=True),
+    "thickness": _shared("thickness", "floe thickness (mass = ice_density × area × thickness)"),
+    "ice_density": InputColumn(636.0, "kg/m^3", "floe density (mass = density x area x thickness)", 0.0, low_open=True),
+    "concentration": InputColumn(0.95, "-", "fraction of the line covered by floes", 0.0, 1.0, low_open=True),
+    "boundary": InputColumn("periodic", "-", "ends of the chain: moored ends have the mooring K, C",
+                            choices=tuple(BOUNDARIES)),
+    "contact": InputColumn("hard", "-", "'hard' (restitution) or 'soft' (spring-dashpot)", choices=tuple(CONTACTS)),
+    "restitution": _shared("restitution"),
+    "contact_stiffness": InputColumn(1000.0, "N/m", "spring of the soft contact", 0.0),
+    "contact_damping": InputColumn(1.0, "N s/m", "dashpot of the soft contact", 0.0),
+    "sea": InputColumn("regular", "-", "'regular' (one component) or 'jonswap'", choices=("regular", "jonswap")),
+    "frequency": _shared("frequency", "regular-wave frequency f"),
+    "amplitude": _shared("amplitude", "regular-wave amplitude"),
+    "phase": _shared("phase", "regular-wave phase at x = 0, t = 0"),
+    "hs": InputColumn(1.0, "m", "JONSWAP significant wave height", 0.0),
+    "tp": InputColumn(10.0, "s", "JONSWAP peak period", 0.0, low_open=True),
+    "gamma": InputColumn(3.3, "-", "JONSWAP peak enhancement", 1.0),
+    "components": InputColumn(32, "-", "JONSWAP components", 1, integer=True),
+    "seed": InputColumn(0, "-", "seed of the JONSWAP phases and diameter spread", 0, integer=True),
+    "depth": _shared("depth"),
+    "attenuation": InputColumn(0.0, "1/m", "exponential amplitude decay along x (not with periodic ends)", 0.0),
+    "t_s": _shared("t_s"),
+    "beta": _shared("beta"),
+    "c_m": _shared("c_m"),
+    "c_d": _shared("c_d"),
+    "K": _shared("K", "mooring spring of each moored end floe"),
+    "C": _shared("C", "mooring damping of each moored end floe"),
+    "M_d": _shared("M_d", "drift force per floe (Eq. 15)"),
+    "kappa": _shared("kappa"),
+    "t_m": _shared("t_m"),
+    "water_density": _shared("water_density"),
+    "gravity": _shared("gravity"),
+    "duration": _shared("duration", "simulated time"),
 }
-TEXT_COLUMNS = {"boundary": BOUNDARIES, "contact": CONTACTS, "sea": {"regular": 0, "jonswap": 1}}
-INTEGER_COLUMNS = {"floe_count", "components", "seed"}
 #: Per-floe table columns (optional ``floes`` argument): chain label, position [m], diameter [m],
 #: mass [kg], velocity [m/s] (initial).
 FLOE_COLUMNS = ("chain", "position", "diameter", "mass", "velocity")
@@ -93,34 +100,38 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
     """Complete a chains table with defaults and check it; ValueError names column, rows, range."""
     if not isinstance(chains, pd.DataFrame) or len(chains) == 0:
         raise ValueError("chains must be a non-empty pandas DataFrame, one row per chain")
+    if not chains.index.is_unique:
+        raise ValueError("chains index has duplicate labels; each chain needs its own label (use reset_index())")
     unknown = [c for c in chains.columns if c not in CHAIN_COLUMNS]
     if unknown:
         raise ValueError(f"unknown chain column(s) {unknown}; allowed: {sorted(CHAIN_COLUMNS)}")
     out = pd.DataFrame(index=chains.index)
-    for name, (default, unit, _, low, low_open) in CHAIN_COLUMNS.items():
-        values = chains[name] if name in chains.columns else pd.Series(default, index=chains.index)
-        if name in TEXT_COLUMNS:
-            allowed = TEXT_COLUMNS[name]
-            bad = ~values.isin(list(allowed))
+    for name, column in CHAIN_COLUMNS.items():
+        if name not in chains.columns:
+            if name == "t_m":
+                continue  # set below from t_s, as for two disks
+            out[name] = column.default
+            continue
+        values = chains[name]
+        if column.choices:
+            bad = ~values.isin(list(column.choices))
             if bad.any():
-                raise ValueError(f"column '{name}' has {values[bad].iloc[0]!r} in row(s) {_bad(chains, bad.to_numpy())}; allowed: {sorted(allowed)}")
+                raise ValueError(f"column '{name}' has {values[bad].iloc[0]!r} in row(s) {_bad(chains, bad.to_numpy())}; "
+                                 f"allowed: {sorted(column.choices)}")
             out[name] = values
             continue
         numbers = pd.to_numeric(values, errors="coerce").to_numpy(dtype=np.float64)
         bad = ~np.isfinite(numbers)
         if bad.any():
-            raise ValueError(f"column '{name}' has NaN, inf or text in row(s) {_bad(chains, bad)} [{unit}]")
-        bad = (numbers <= low) if low_open else (numbers < low)
-        if name in ("restitution", "concentration"):
-            bad |= numbers > 1.0
-        if name in INTEGER_COLUMNS:
-            bad |= numbers != np.round(numbers)
+            raise ValueError(f"column '{name}' has NaN, inf or text in row(s) {_bad(chains, bad)} [{column.unit}]")
+        bad = column.out_of_range(numbers)
         if bad.any():
-            left = "(" if low_open else "["
-            high = "1]" if name in ("restitution", "concentration") else "inf)"
             raise ValueError(f"column '{name}' out of range in row(s) {_bad(chains, bad)} (values {numbers[bad][:5].tolist()}); "
-                             f"allowed range {left}{low:g}, {high} {unit}")
-        out[name] = numbers.astype(np.int64) if name in INTEGER_COLUMNS else numbers
+                             f"allowed range {column.describe_range()} {column.unit}")
+        out[name] = numbers.astype(np.int64) if column.integer else numbers
+    if "t_m" not in chains.columns:
+        out["t_m"] = default_t_m(out["t_s"].to_numpy())
+    out = out[list(CHAIN_COLUMNS)]
     periodic_decay = (out["boundary"] == "periodic") & (out["attenuation"] > 0)
     if periodic_decay.any():
         raise ValueError(f"column 'attenuation' > 0 with periodic ends in row(s) {_bad(out, periodic_decay.to_numpy())}: "
@@ -129,9 +140,6 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
     if no_energy.any():
         raise ValueError(f"JONSWAP spectrum with no energy (hs = 0) in row(s) {_bad(out, no_energy.to_numpy())}; "
                          "for an unforced chain use sea 'regular' with amplitude 0")
-    too_small = out["diameter_spread"] >= 1.0
-    if too_small.any():
-        raise ValueError(f"column 'diameter_spread' must be below 1 (diameters stay positive); row(s) {_bad(out, too_small.to_numpy())}")
     return out
 
 
@@ -195,7 +203,7 @@ def _layout_floes(complete, floes_table):
 def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
                     contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False,
                     threads: int | None = None, visit_every_pair: bool = False,
-                    floes_per_thread: int | None = None) -> ChainResult:
+                    floes_per_thread: int | None = None, cuda_graph: bool = True) -> ChainResult:
     """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
 
     floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
@@ -209,7 +217,9 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     visit_every_pair: let the contact passes visit every pair, not only the marked regions (slower;
     the results are the same bits, which the tests check). floes_per_thread: floes each kernel
     thread takes (default 1 on a GPU, 256 on a CPU, where a run amortises Warp's per-thread
-    cost); any value gives the same bits, so the GPU's layout is tested on the CPU.
+    cost); any value gives the same bits, so the GPU's layout is tested on the CPU. cuda_graph: on
+    a GPU, capture one step as a CUDA graph and replay it (False launches every kernel of every
+    step, so that each kernel can be timed, as ``studies/chain_benchmark.py --profile`` does).
 
     Summary columns per chain (besides the inputs): floe_count, length [m] (line the floes
     occupy, or the periodic domain), collisions, collision_rate_per_floe [1/s], v_col_mean,
@@ -380,7 +390,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
 
     prepared = time.perf_counter()
-    if device.is_cuda and steps > 1 and _CUDA_GRAPHS:
+    if device.is_cuda and steps > 1 and cuda_graph:
         one_step()  # load modules outside the capture
         wp.synchronize_device(device)
         clock.zero_()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import os
 import time
@@ -12,8 +13,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .cases import validate_cases, wave_quantities
+from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 from .device import resolve_device, warp
+from .kernels import two_disk
+from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
+from .tables import write_table
 
 METHODS = {"dopri5": 0, "rk4": 1}
 
@@ -26,43 +30,6 @@ STATUS_WORDS = {
 }
 #: Status words after which a case's numbers are not trustworthy and are returned as NaN.
 FAILED_STATUS = 1 | 4 | 8
-
-SUMMARY_OUTPUT_COLUMNS = {
-    "n_collisions": ("-", "number of collisions over the record"),
-    "f_col": ("Hz", "collision frequency: 1 / mean interval between successive collisions (0 with fewer than two)"),
-    "v_col_mean": ("m/s", "mean collision velocity ½|V1 − V2| (Eq. 13); NaN without collisions"),
-    "v_col_max": ("m/s", "largest collision velocity; NaN without collisions"),
-    "t_first": ("s", "time of the first collision; NaN without collisions"),
-    "regime": ("-", "I: no collision; III: 1–3 collisions; II: more than 3 (Sec. II D)"),
-    "separation_mean": ("m", "mean in-plane gap X2 − X1 − D (Eq. 2) over the steady window"),
-    "midpoint_drift": ("m", "mean displacement of the disks' midpoint over the steady window"),
-    "surge_amplitude_1": ("m", "disk 1 surge amplitude at the wave frequency over the steady window"),
-    "surge_phase_1": ("rad", "disk 1 surge phase φ1, X1 − X1(0) ≈ a cos(ωt − φ1)"),
-    "surge_rao_1": ("-", "disk 1 surge RAO a_surge tanh(kh) / a_m (Eq. 1)"),
-    "surge_amplitude_2": ("m", "disk 2 surge amplitude"),
-    "surge_phase_2": ("rad", "disk 2 surge phase φ2"),
-    "surge_rao_2": ("-", "disk 2 surge RAO (Eq. 1)"),
-    "relative_surge": ("m", "ΔSurge = |ā(e^{iφ1} − e^{iφ2})| (Eq. 4) from the two surges"),
-    "min_gap": ("m", "smallest pitch-corrected gap (Eq. 9) over the record; ≤ 0 at a contact"),
-    "steady_start": ("s", "start of the steady window (an integer number of wave periods before the end)"),
-    "events_logged": ("-", "collisions written to the event table"),
-    "events_dropped": ("-", "collisions past event_capacity (counted in the statistics, not in the event table)"),
-    "resting_contacts": ("-", "contacts slower than resting_speed, applied without being counted as collisions"),
-    "steps_accepted": ("-", "accepted integrator steps"),
-    "steps_rejected": ("-", "rejected integrator steps"),
-    "status": ("-", "'ok', or words joined by '|': nonfinite, max_steps, step_underflow (numbers are NaN), "
-               "event_overflow, resting_contact"),
-}
-
-EVENT_COLUMNS = {
-    "case": ("-", "index label of the case's row in the cases table"),
-    "k": ("-", "collision index within the case, from 0"),
-    "t": ("s", "collision time"),
-    "v1": ("m/s", "disk 1 velocity going into the collision"),
-    "v2": ("m/s", "disk 2 velocity going into the collision"),
-    "v_col": ("m/s", "collision velocity ½|v1 − v2| (Eq. 13)"),
-}
-
 
 def collision_frequency(n_collisions, t_first, t_last):
     """f_col [Hz] = 1 / mean interval between successive collisions = (n − 1) / (t_last − t_first);
@@ -101,28 +68,89 @@ class SimulationResult:
     timings: dict = field(default_factory=dict)
 
     def to_files(self, directory, formats=("parquet", "csv")) -> list[Path]:
-        """Write summary, events and (if any) trajectories to ``directory``; returns the paths."""
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
-        written = []
-        tables = {"summary": self.summary, "events": self.events}
+        """Write summary, events and (if any) trajectories to ``directory`` as Parquet (units and
+        descriptions in the schema) and CSV; returns the paths."""
+        schemas = (SUMMARY_OUTPUT_COLUMNS, DERIVED_COLUMNS, INPUT_COLUMNS)
+        written = write_table(self.summary, directory, "summary", "summary", schemas, formats)
+        written += write_table(self.events, directory, "events", "events", (EVENT_COLUMNS,), formats, index=False)
         if len(self.trajectories):
-            tables["trajectories"] = self.trajectories
-        for name, table in tables.items():
-            for fmt in formats:
-                path = directory / f"{name}.{fmt}"
-                if fmt == "parquet":
-                    table.to_parquet(path)
-                elif fmt == "csv":
-                    table.to_csv(path)
-                else:
-                    raise ValueError(f"unknown format '{fmt}'; use 'parquet' or 'csv'")
-                written.append(path)
+            written += write_table(self.trajectories, directory, "trajectories", "trajectories", (TRAJECTORY_COLUMNS,),
+                                   formats, index=False)
         return written
 
 
+class LongRunWarning(UserWarning):
+    """A run estimated to take long (the estimate is in the message)."""
+
+
+#: Case-steps per second assumed for the work estimate: one CPU thread, and one GPU (the measured
+#: rates of the README's Speed table, rounded down). A run estimated past LONG_RUN_SECONDS warns.
+STEP_RATE_CPU_THREAD = 1.0e6
+STEP_RATE_GPU = 5.0e8
+LONG_RUN_SECONDS = 600.0
+PROGRESS_AFTER_SECONDS = 10.0
+
+
+def check_simulate_options(method="dopri5", rtol=1e-8, atol=1e-10, dt=1e-3, max_step_periods=1.0 / 16.0,
+                           max_steps=5_000_000, event_capacity=256, resting_speed=1e-6, steady_window=30.0,
+                           sample_rate=200.0, threads=None, progress=None, **unknown) -> None:
+    """Check the keyword options of ``simulate`` (all but the cases, device and trajectories)
+    without running anything: ValueError naming an unknown option or one out of its range."""
+    if unknown:
+        allowed = sorted(set(SIMULATE_OPTIONS) - {"cases", "device"})
+        raise ValueError(f"unknown option(s) {sorted(unknown)} of simulate; allowed: {allowed}")
+    if method not in METHODS:
+        raise ValueError(f"option 'method' = {method!r} unknown; allowed {sorted(METHODS)}")
+    _check_option("rtol", rtol, 1e-14, 1e-2, "")
+    _check_option("atol", atol, 0.0, 1e-2, "m or m/s")
+    _check_option("dt", dt, 0.0, 10.0, "s")
+    _check_option("max_step_periods", max_step_periods, 0.0, 0.25, "wave periods")
+    _check_option("resting_speed", resting_speed, 0.0, 1.0, "m/s", low_open=False)
+    _check_option("steady_window", steady_window, 0.0, np.inf, "s")
+    _check_option("sample_rate", sample_rate, 0.0, 1e6, "Hz")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or not 0 < max_steps <= 2**31 - 1:
+        raise ValueError(f"option 'max_steps' = {max_steps!r} must be an integer in [1, 2147483647]")
+    if isinstance(event_capacity, bool) or not isinstance(event_capacity, (int, np.integer)) or not 0 <= event_capacity <= 1_000_000:
+        raise ValueError(f"option 'event_capacity' = {event_capacity!r} must be an integer in [0, 1000000]")
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1):
+        raise ValueError(f"option 'threads' = {threads!r} must be a positive integer")
+
+
+def estimate_steps(complete, period, method, dt, max_step_periods, max_steps) -> np.ndarray:
+    """Fewest integrator steps each case can take [-]: duration / dt for RK4, and duration over the
+    step cap (max_step_periods × period) for Dormand–Prince, whose steps are never longer. A case
+    whose fewest steps exceed ``max_steps`` would stop unfinished: it is refused here, naming it."""
+    duration = complete["duration"].to_numpy()
+    if method == "rk4":
+        _check_option("dt", dt, 0.0, 0.25 * float(period.min()), "s (at most a quarter of the shortest wave period)")
+        steps = duration / dt
+    else:
+        steps = duration / (max_step_periods * period)
+    over = steps > max_steps
+    if over.any():
+        labels = list(complete.index[over])
+        shown = ", ".join(repr(x) for x in labels[:5]) + (f" and {len(labels) - 5} more" if len(labels) > 5 else "")
+        how = "duration / dt" if method == "rk4" else "duration / (max_step_periods × wave period)"
+        raise ValueError(f"case(s) {shown} need at least {steps[over].max():.3g} steps ({how}), more than "
+                         f"max_steps = {max_steps}: shorten 'duration' (largest {duration[over].max():.3g} s) or raise max_steps")
+    return steps
+
+
+def _warn_long_run(steps, device, threads) -> float:
+    """Warn (LongRunWarning) when the estimated kernel time passes LONG_RUN_SECONDS; returns it [s]."""
+    rate = STEP_RATE_GPU if device.is_cuda else STEP_RATE_CPU_THREAD * min(threads, max(len(steps), 1))
+    seconds = float(np.sum(steps)) / rate
+    if seconds > LONG_RUN_SECONDS:
+        import warnings
+
+        warnings.warn(f"this run needs at least {np.sum(steps):.3g} integrator steps: about {seconds / 60:.0f} min on "
+                      f"{device} at {rate:.2g} steps/s (a rough estimate); Ctrl-C stops it", LongRunWarning, stacklevel=3)
+    return seconds
+
+
 def _check_option(name, value, low, high, unit, low_open=True):
-    ok = np.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+    ok = (isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) and np.isfinite(value)
+          and (value > low if low_open else value >= low) and value <= high)
     if not ok:
         left = "(" if low_open else "["
         raise ValueError(f"option '{name}' = {value!r} out of range; allowed {left}{low:g}, {high:g}] {unit}")
@@ -152,6 +180,7 @@ def simulate(
     trajectories=None,
     sample_rate: float = 200.0,
     threads: int | None = None,
+    progress: bool | None = None,
 ) -> SimulationResult:
     """Integrate every two-disk experiment of ``cases`` in parallel on ``device``.
 
@@ -170,37 +199,24 @@ def simulate(
     steady_window: length [s] of the steady window at the end of the record (whole periods).
     trajectories: None, True (every case) or a list of case labels to sample at ``sample_rate`` [Hz].
     threads: CPU threads to shard the cases over (default: every core); ignored on CUDA.
+    progress: show a progress bar (tqdm, on stderr) counting finished cases; None (default) shows
+    one when the run is estimated to take more than PROGRESS_AFTER_SECONDS (10 s).
 
     Float64 throughout: a 60 s record spans ~600 rad of wave phase and the accuracy contract
     (0.1 mm, 2 ms against a float64 reference) sits below float32 round-off of the time loop.
     """
     started = time.perf_counter()
     complete = validate_cases(cases)
-    if method not in METHODS:
-        raise ValueError(f"option 'method' = {method!r} unknown; allowed {sorted(METHODS)}")
-    _check_option("rtol", rtol, 1e-14, 1e-2, "")
-    _check_option("atol", atol, 0.0, 1e-2, "m or m/s")
-    _check_option("max_step_periods", max_step_periods, 0.0, 0.25, "wave periods")
-    _check_option("resting_speed", resting_speed, 0.0, 1.0, "m/s", low_open=False)
-    _check_option("steady_window", steady_window, 0.0, np.inf, "s")
-    _check_option("sample_rate", sample_rate, 0.0, 1e6, "Hz")
-    if not isinstance(max_steps, (int, np.integer)) or not 0 < max_steps <= 2**31 - 1:
-        raise ValueError(f"option 'max_steps' = {max_steps!r} must be an integer in [1, 2147483647]")
-    if not isinstance(event_capacity, (int, np.integer)) or not 0 <= event_capacity <= 1_000_000:
-        raise ValueError(f"option 'event_capacity' = {event_capacity!r} must be an integer in [0, 1000000]")
-
+    check_simulate_options(method=method, rtol=rtol, atol=atol, dt=dt, max_step_periods=max_step_periods,
+                           max_steps=max_steps, event_capacity=event_capacity, resting_speed=resting_speed,
+                           steady_window=steady_window, sample_rate=sample_rate, threads=threads)
     waves = wave_quantities(complete)
     period = 1.0 / waves["frequency"]
-    if method == "rk4":
-        _check_option("dt", dt, 0.0, 0.25 * float(period.min()), "s (at most a quarter of the shortest wave period)")
-        steps_needed = float(np.max(complete["duration"].to_numpy() / dt))
-        if steps_needed > max_steps:
-            raise ValueError(f"option 'dt' = {dt!r} needs {steps_needed:.3g} steps, more than max_steps = {max_steps}")
+    estimated_steps = estimate_steps(complete, period, method, dt, max_step_periods, max_steps)
     device = resolve_device(device)
     if threads is None:
         threads = os.cpu_count() or 1
-    if not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"option 'threads' = {threads!r} must be a positive integer")
+    estimated_seconds = _warn_long_run(estimated_steps, device, threads)
 
     labels = list(complete.index)
     case_count = len(labels)
@@ -255,8 +271,10 @@ def simulate(
         "initial_velocity_2": complete["initial_velocity_2"].to_numpy(),
     }
     timings = {}
+    if progress is None:
+        progress = estimated_seconds > PROGRESS_AFTER_SECONDS
     raw = _launch(packed, device, METHODS[method], rtol, atol, dt, max_steps, event_capacity,
-                  resting_speed, sample_interval, slots, sample_count, len(slot_of), timings, started, threads)
+                  resting_speed, sample_interval, slots, sample_count, timings, started, threads, progress)
     tables_started = time.perf_counter()
     settings = dict(method=method, rtol=rtol, atol=atol, dt=dt if method == "rk4" else None,
                     max_step_periods=max_step_periods, max_steps=max_steps, event_capacity=event_capacity,
@@ -268,16 +286,21 @@ def simulate(
     return result
 
 
+SIMULATE_OPTIONS = tuple(inspect.signature(simulate).parameters)
+
+
 def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
-            sample_interval, slots, sample_count, trajectory_count, timings, started, threads):
+            sample_interval, slots, sample_count, timings, started, threads, progress=False):
     """Pack, launch and copy back; on the CPU, contiguous shards run concurrently in ``threads``
     threads (a Warp CPU launch runs on one core and releases the GIL). Cases are independent, so
-    the shards give the same bits as one launch."""
-    from floewarp.kernels import two_disk
-
+    the shards give the same bits as one launch. With ``progress``, the cases run in more, smaller
+    shards (one after another on a GPU), and a progress bar counts them as they finish."""
     wp = warp()
     case_count = len(slots)
-    shard_count = max(1, min(threads, case_count // 16)) if device.is_cpu else 1
+    if progress:
+        shard_count = max(1, min(case_count, 8 * threads if device.is_cpu else 16))
+    else:
+        shard_count = max(1, min(threads, case_count // 16)) if device.is_cpu else 1
     bounds = [int(b) for b in np.linspace(0, case_count, shard_count + 1)]
     settings = two_disk.IntegratorSettings()
     settings.method = method
@@ -312,19 +335,29 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
                 setattr(out, name, wp.zeros(count, dtype=var.type.dtype, device=device))
         shards.append((count, cases, out, int(selected.sum())))
 
+    bar = _progress_bar(case_count, "cases", progress)
+
     def run(shard):
         count, cases, out, _ = shard
         wp.launch(two_disk.integrate_two_disk, dim=count, inputs=[cases, settings, out], device=device)
+        if bar is not None:
+            wp.synchronize_device(device)
+            bar.update(count)
 
     wp.synchronize_device(device)
     launched = time.perf_counter()
     timings["prepare"] = launched - started
-    if len(shards) == 1:
-        run(shards[0])
-    else:
-        with ThreadPoolExecutor(len(shards)) as pool:
-            list(pool.map(run, shards))
-    wp.synchronize_device(device)
+    try:
+        if len(shards) == 1 or device.is_cuda:
+            for shard in shards:
+                run(shard)
+        else:
+            with ThreadPoolExecutor(min(threads, len(shards))) as pool:
+                list(pool.map(run, shards))
+        wp.synchronize_device(device)
+    finally:
+        if bar is not None:
+            bar.close()
     finished = time.perf_counter()
     timings["kernel"] = finished - launched
     raw = {}
@@ -334,8 +367,17 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
     raw["trajectory_slot"] = slots
     raw["_s0"] = packed["rest_position_2"] - packed["rest_position_1"] - packed["diameter"]
     timings["tables"] = time.perf_counter() - finished
-    timings["threads"] = len(shards)
+    timings["threads"] = min(threads, len(shards)) if device.is_cpu else 1
     return raw
+
+
+def _progress_bar(total, unit, enabled):
+    """A tqdm progress bar on stderr, or None when not ``enabled``."""
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit=f" {unit}", unit_scale=True, dynamic_ncols=True, leave=False)
 
 
 def _surge_fit(raw, omega, steady_start, in_window):

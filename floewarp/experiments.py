@@ -1,240 +1,58 @@
 """Measurement toolkit: tracked disks and wave probes in, the tables ``simulate`` writes out.
 
-Readers for Qualisys Track Manager 6DOF TSV exports and for wave-probe ASCII files, the
-paper's collision detection (Sec. II C), surge, relative surge and drift (Sec. II B, E), and
-the fit of the transient wave envelope (Sec. III A) whose result ``simulate`` takes directly:
+The paper's collision detection (Sec. II C), surge, relative surge and drift (Sec. II B, E), the
+fit of the transient wave envelope (Sec. III A) whose result ``simulate`` takes directly, and the
+analysis of whole run sheets:
 
     envelope = floewarp.experiments.fit_envelope(probes_time, probes_elevation, frequency=1.0)
     result = floewarp.simulate(pd.DataFrame([{"frequency": 1.0, **envelope}]))
+
+The file formats (Qualisys 6D TSV, wave-probe ASCII) are read and written by
+``floewarp.measurement_files``; their readers and writers are re-exported here. A small example
+campaign in those formats ships with the package: ``example_campaign(directory)``.
 
 All outputs are SI: m, s, rad.
 """
 
 from __future__ import annotations
 
+import gzip
 import math
+import shutil
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from .engine import collision_frequency, regime_of
+from .measurement_files import (MeasurementFileError, MeasurementWarning, QTM_FIELDS, QTM_LAYOUTS, TRACK_COLUMNS,
+                                read_probes, read_qtm_tsv, write_probes, write_qtm_tsv)
 
-QTM_REQUIRED = ("NO_OF_FRAMES", "FREQUENCY", "NO_OF_BODIES", "BODY_NAMES", "DATA_INCLUDED")
-QTM_FIELDS = ("X", "Y", "Z", "Roll", "Pitch", "Yaw", "Residual") + tuple(f"Rot[{i}]" for i in range(9))
-TRACK_COLUMNS = ("frame", "time", "body", "x", "y", "z", "roll", "pitch", "yaw", "residual")
-
-
-class MeasurementFileError(ValueError):
-    """A measurement file that cannot be read; the message names the file, line and field."""
-
-
-def _lines(path: Path) -> list[str]:
-    """The file's lines (LF or CRLF). A last line without its line end is marked by a trailing
-    None entry: the file was cut while it was written."""
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as error:
-        raise MeasurementFileError(f"{path}: cannot read: {error.strerror or error}") from None
-    lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
-    if lines[-1] == "":
-        return lines[:-1]
-    return lines + [None]
+__all__ = ["EnvelopeFit", "MeasurementFileError", "MeasurementWarning", "QTM_FIELDS", "QTM_LAYOUTS", "RUNSHEET_COLUMNS",
+           "TRACK_COLUMNS", "analyze_runs", "collision_summary", "detect_collisions", "drift_velocity", "envelope_model",
+           "envelope_ramp", "example_campaign", "fit_envelope", "gap_signal", "read_probes", "read_qtm_tsv",
+           "relative_surge", "simulated_tracks", "surge", "surge_rao", "write_probes", "write_qtm_tsv"]
 
 
-def _number(text: str, path, line_no: int, field: str) -> float:
-    text = text.strip()
-    if text == "":
-        return math.nan
-    try:
-        return float(text)
-    except ValueError:
-        raise MeasurementFileError(f"{path}:{line_no}: field '{field}' is {text!r}, not a number") from None
+class EnvelopeFit(dict):
+    """The transient envelope fitted to a probe record (``fit_envelope``).
 
+    As a dict it holds exactly the input columns of ``simulate`` it determines: amplitude a_m [m],
+    t_s [s], beta [-] and phase φ₀ [rad], so ``{"frequency": f, **fit}`` is a cases row. The
+    fit's alpha = a_m / t_s^β [m / s^β] and rms (the residual [m]) are attributes."""
 
-def read_qtm_tsv(path) -> pd.DataFrame:
-    """Read a Qualisys Track Manager 6DOF TSV export into a tidy table.
+    def __init__(self, amplitude: float, t_s: float, beta: float, phase: float, rms: float):
+        super().__init__(amplitude=amplitude, t_s=t_s, beta=beta, phase=phase)
+        self.rms = rms
 
-    Returns one row per frame and body: frame, time [s], body, x, y, z [m], roll, pitch, yaw
-    [rad], residual [m]. Lost frames (empty cells) are NaN. A body named in BODY_NAMES without
-    columns is left out and named in ``attrs["missing_bodies"]``; a truncated last line is
-    dropped and reported in ``attrs["warnings"]``. ``attrs`` also holds the header (frequency
-    [Hz], bodies, description, time stamp). CRLF line ends are accepted. Anything else that
-    cannot be read raises MeasurementFileError naming the file, the line and the field.
-    """
-    lines = _lines(path)
-    cut = lines[-1] is None
-    lines = [line for line in lines if line is not None]
-    header: dict[str, list[str]] = {}
-    line_no = 0
-    while line_no < len(lines) and not lines[line_no].startswith("Frame"):
-        fields = lines[line_no].split("\t")
-        if fields[0].strip():
-            header[fields[0].strip()] = [f.strip() for f in fields[1:]]
-        line_no += 1
-    missing = [key for key in QTM_REQUIRED if key not in header]
-    if missing:
-        raise MeasurementFileError(f"{path}: header lacks {missing} (a QTM 6D TSV export has {list(QTM_REQUIRED)})")
-    if line_no == len(lines):
-        raise MeasurementFileError(f"{path}: no column row starting with 'Frame'")
-    if header["DATA_INCLUDED"][:1] != ["6D"]:
-        raise MeasurementFileError(f"{path}:DATA_INCLUDED is {header['DATA_INCLUDED']}, expected 6D")
-    frequency = _number(header["FREQUENCY"][0] if header["FREQUENCY"] else "", path, 0, "FREQUENCY")
-    bodies = [b for b in header["BODY_NAMES"] if b]
-    columns = lines[line_no].split("\t")
-    column_line = line_no + 1
-    starts = {}
-    for body in bodies:
-        name = f"{body} X"
-        if name in columns:
-            starts[body] = columns.index(name)
-    missing_bodies = [b for b in bodies if b not in starts]
-    if "Time" not in columns:
-        raise MeasurementFileError(f"{path}:{column_line}: column row lacks 'Time'")
-    time_index = columns.index("Time")
-    warnings = []
-    rows = []
-    data = [(i + 1, line) for i, line in enumerate(lines) if i > line_no and line.strip()]
-    for position, (number, line) in enumerate(data):
-        fields = line.split("\t")
-        last = position == len(data) - 1
-        if last and cut:
-            warnings.append(f"{path}:{number}: truncated last line dropped")
-            continue
-        if len(fields) < len(columns):
-            if last:
-                warnings.append(f"{path}:{number}: truncated last line dropped")
-                continue
-            raise MeasurementFileError(f"{path}:{number}: {len(fields)} fields, the column row has {len(columns)}")
-        try:
-            frame = int(_number(fields[0], path, number, "Frame"))
-            time = _number(fields[time_index], path, number, "Time")
-            values = {body: [_number(fields[start + i], path, number, f"{body} {QTM_FIELDS[i]}" if i == 0 else QTM_FIELDS[i])
-                             for i in range(7)] for body, start in starts.items()}
-        except MeasurementFileError:
-            if last:
-                warnings.append(f"{path}:{number}: truncated last line dropped")
-                continue
-            raise
-        for body, (x, y, z, roll, pitch, yaw, residual) in values.items():
-            rows.append((frame, time, body, x / 1000, y / 1000, z / 1000, math.radians(roll), math.radians(pitch),
-                         math.radians(yaw), residual / 1000))
-    table = pd.DataFrame(rows, columns=TRACK_COLUMNS)
-    table.attrs.update(frequency=frequency, bodies=[b for b in bodies if b in starts], missing_bodies=missing_bodies,
-                       description=" ".join(header.get("DESCRIPTION", [])), time_stamp=" ".join(header.get("TIME_STAMP", [])),
-                       warnings=warnings, source=str(path))
-    return table
+    @property
+    def alpha(self) -> float:
+        return self["amplitude"] / self["t_s"] ** self["beta"] if self["t_s"] > 0 else self["amplitude"]
 
-
-def write_qtm_tsv(path, time, positions: dict, frequency=200.0, crlf=False, lost_frames=(), truncate_last=False,
-                  extra_bodies=()) -> Path:
-    """Write a synthetic QTM 6D TSV export: ``positions`` maps body name -> x along the tracker's
-    axis [m] per sample of ``time`` [s]; y = 0, z = 0 and angles 0. ``lost_frames`` (indices) are
-    written as empty cells; ``extra_bodies`` are named in BODY_NAMES without columns (a missing
-    body); ``truncate_last`` cuts the last line in the middle of a number."""
-    bodies = list(positions)
-    names = bodies + list(extra_bodies)
-    end = "\r\n" if crlf else "\n"
-    lines = [f"NO_OF_FRAMES\t{len(time)}", "NO_OF_CAMERAS\t8", f"NO_OF_BODIES\t{len(names)}", f"FREQUENCY\t{frequency:g}",
-             "NO_OF_ANALOG\t0", "ANALOG_FREQUENCY\t0", "DESCRIPTION\t--", "TIME_STAMP\t2016-06-01, 12:00:00",
-             "DATA_INCLUDED\t6D", "BODY_NAMES\t" + "\t".join(names)]
-    columns = ["Frame", "Time"]
-    for i, body in enumerate(bodies):
-        if i:
-            columns.append("")
-        columns += [f"{body} X"] + list(QTM_FIELDS[1:])
-    lines.append("\t".join(columns))
-    lost = set(lost_frames)
-    for n, t in enumerate(time):
-        fields = [str(n + 1), f"{t:.5f}"]
-        for i, body in enumerate(bodies):
-            if i:
-                fields.append("")
-            if n in lost:
-                fields += [""] * len(QTM_FIELDS)
-            else:
-                fields += [f"{1000 * positions[body][n]:.4f}", "0.0000", "15.0000", "0.000", "0.000", "0.000", "0.500"]
-                fields += ["1.000", "0.000", "0.000", "0.000", "1.000", "0.000", "0.000", "0.000", "1.000"]
-        lines.append("\t".join(fields))
-    text = end.join(lines) + end
-    if truncate_last:  # the writer stopped half-way through the last line
-        text = text[: len(text) - len(end) - len(lines[-1]) // 2]
-    Path(path).write_text(text, encoding="utf-8", newline="")
-    return Path(path)
-
-
-def read_probes(path) -> pd.DataFrame:
-    """Read a wave-probe ASCII file (Tecplot-like POINT zones) into a tidy table.
-
-    Format: '#' comment lines naming the channels ("# Ch0_Incident WP   Moving   5.7187(x - zero)"),
-    a TITLE="Calibration" zone of two rows (time 0: each channel's zero [V]; time 1: each
-    channel's gain [mm/V]), then a TITLE="Data" zone of Time [s] and one column per channel [V].
-    Returns one row per sample and channel: time [s], channel, elevation [m] = (V − zero) × gain.
-    ``attrs`` holds zero [V], gain [mm/V] and the channel descriptions.
-    """
-    lines = _lines(path)
-    if lines[-1] is None:  # a cut last line is dropped
-        lines = lines[:-2]
-    channels, descriptions = [], {}
-    zone = None
-    calibration, data = [], []
-    for number, raw in enumerate(lines, start=1):
-        line = raw.strip()
-        if not line:
-            continue
-        if line.startswith("#"):
-            words = line[1:].split()
-            if words:
-                channels.append(words[0])
-                descriptions[words[0]] = " ".join(words[1:])
-            continue
-        upper = line.upper()
-        if upper.startswith("TITLE"):
-            zone = line.split("=", 1)[1].strip().strip('"').lower() if "=" in line else None
-            if zone not in ("calibration", "data"):
-                raise MeasurementFileError(f"{path}:{number}: unknown zone {line!r}; expected TITLE=\"Calibration\" or TITLE=\"Data\"")
-            continue
-        if upper.startswith("VARIABLES") or upper.startswith("ZONE"):
-            continue
-        if zone is None:
-            raise MeasurementFileError(f"{path}:{number}: numbers before any TITLE= zone")
-        fields = line.replace(",", " ").split()
-        if len(fields) != len(channels) + 1:
-            if zone == "data" and number == max(i for i, l in enumerate(lines, start=1) if l.strip()):
-                continue  # a truncated last line
-            raise MeasurementFileError(f"{path}:{number}: {len(fields)} fields, expected Time and {len(channels)} channels")
-        names = ["Time"] + channels
-        values = [_number(f, path, number, names[i]) for i, f in enumerate(fields)]
-        (calibration if zone == "calibration" else data).append(values)
-    if not channels:
-        raise MeasurementFileError(f"{path}: no '#' lines naming the channels")
-    if len(calibration) != 2:
-        raise MeasurementFileError(f"{path}: the Calibration zone needs 2 rows (zero, gain), found {len(calibration)}")
-    zero, gain = np.array(calibration[0][1:]), np.array(calibration[1][1:])
-    samples = np.array(data) if data else np.zeros((0, len(channels) + 1))
-    elevation = (samples[:, 1:] - zero) * gain / 1000.0
-    table = pd.DataFrame({"time": np.repeat(samples[:, 0], len(channels)),
-                          "channel": np.tile(channels, len(samples)),
-                          "elevation": elevation.ravel()})
-    table.attrs.update(zero=dict(zip(channels, zero)), gain=dict(zip(channels, gain)), descriptions=descriptions, source=str(path))
-    return table
-
-
-def write_probes(path, time, elevation: dict, zero=None, gain=None, crlf=False) -> Path:
-    """Write a synthetic wave-probe file: ``elevation`` maps channel -> η [m] per sample of ``time``."""
-    channels = list(elevation)
-    zero = zero or {c: 0.1 * (i + 1) for i, c in enumerate(channels)}
-    gain = gain or {c: 20.0 + i for i, c in enumerate(channels)}
-    end = "\r\n" if crlf else "\n"
-    lines = [f"# {c}   Moving   {gain[c]:.4f}(x - zero)" for c in channels]
-    variables = "VARIABLES=\"Time\" " + " ".join(f'"{c}"' for c in channels)
-    lines += ['TITLE="Calibration"', variables, "ZONE I=2, F=POINT",
-              "0 " + " ".join(f"{zero[c]:.6f}" for c in channels), "1 " + " ".join(f"{gain[c]:.6f}" for c in channels),
-              'TITLE="Data"', variables, f"ZONE I={len(time)}, F=POINT"]
-    for n, t in enumerate(time):
-        lines.append(f"{t:.5f} " + " ".join(f"{zero[c] + 1000 * elevation[c][n] / gain[c]:.7f}" for c in channels))
-    Path(path).write_text(end.join(lines) + end, encoding="utf-8", newline="")
-    return Path(path)
+    def diagnostics(self) -> dict:
+        """The four inputs with alpha and rms, e.g. for a table of fits."""
+        return {**self, "alpha": self.alpha, "rms": self.rms}
 
 
 def gap_signal(tracks: pd.DataFrame, s0: float, bodies=None, direction: int = 1, diameter: float | None = None) -> pd.DataFrame:
@@ -407,8 +225,9 @@ def fit_envelope(time, elevation, frequency: float, t_end: float | None = None, 
     time [s] (shifted by ``time_offset``, e.g. the travel time from the probe to disk 1),
     elevation [m], frequency [Hz], t_end [s]: fit only up to it (default: whole record).
     For each (t_s, β) on a coarse-to-fine grid the model is linear in (a_m cos φ, a_m sin φ)
-    and is solved by least squares. Returns {"amplitude", "t_s", "beta", "phase", "alpha",
-    "rms"}: the first four are input columns of ``simulate``.
+    and is solved by least squares. Returns an ``EnvelopeFit``: a dict of the input columns
+    amplitude [m], t_s [s], beta and phase [rad] that ``simulate`` takes as they are, with the
+    fit's alpha = a_m / t_s^β and its rms residual [m] as attributes.
     """
     time = np.asarray(time, float) - time_offset
     elevation = np.asarray(elevation, float)
@@ -436,8 +255,7 @@ def fit_envelope(time, elevation, frequency: float, t_end: float | None = None, 
         t_grid = np.linspace(max(best[3] - 2 * t_step, 1e-3), best[3] + 2 * t_step, 21)
         b_grid = np.linspace(max(best[4] - 2 * b_step, 1e-3), best[4] + 2 * b_step, 21)
     residual, amplitude, phase, t_s, beta = best
-    return {"amplitude": amplitude, "t_s": float(t_s), "beta": float(beta), "phase": phase,
-            "alpha": amplitude / t_s**beta, "rms": residual}
+    return EnvelopeFit(amplitude=amplitude, t_s=float(t_s), beta=float(beta), phase=phase, rms=residual)
 
 
 def simulated_tracks(result, label, noise: float = 0.0, seed: int = 0, direction: int = 1,
@@ -465,39 +283,112 @@ def simulated_tracks(result, label, noise: float = 0.0, seed: int = 0, direction
 
 
 RUNSHEET_COLUMNS = ("run", "tracks", "probes", "frequency", "amplitude", "s0")
+#: Allowed ranges of the options of ``analyze_runs``: (low, high, unit).
+ANALYSIS_OPTION_RANGES = {"eps": (0.0, 0.1, "m"), "noise": (0.0, 0.1, "m"), "merge_radius": (0.0, 60.0, "s")}
+
+
+def check_analysis_options(direction=1, eps=0.003, method="paper", noise=0.0, merge_radius=2.0) -> None:
+    """ValueError naming the option for a direction other than ±1, an unknown method, or eps,
+    noise or merge_radius outside ``ANALYSIS_OPTION_RANGES``."""
+    if direction not in (1, -1):
+        raise ValueError(f"option 'direction' = {direction!r}: use +1 (tracker x with the waves) or -1")
+    if method not in ("paper", "apex"):
+        raise ValueError(f"option 'method' = {method!r}: use 'paper' or 'apex'")
+    for name, value in (("eps", eps), ("noise", noise), ("merge_radius", merge_radius)):
+        low, high, unit = ANALYSIS_OPTION_RANGES[name]
+        if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value) and low <= value <= high):
+            raise ValueError(f"option '{name}' = {value!r} out of range; allowed [{low:g}, {high:g}] {unit}")
+
+
+def check_runsheet(runsheet: pd.DataFrame, base: Path = Path(".")) -> pd.DataFrame:
+    """The run sheet with its checks done: required columns, unique run labels, numbers in range
+    (frequency > 0 Hz, amplitude ≥ 0 m, s0 > 0 m) and files that exist; ValueError or
+    MeasurementFileError naming the column, the runs and the files otherwise."""
+    missing = [c for c in ("run", "tracks", "frequency", "amplitude", "s0") if c not in runsheet.columns]
+    if missing:
+        raise ValueError(f"run sheet lacks column(s) {missing}; it needs {list(RUNSHEET_COLUMNS)} (probes optional)")
+    if len(runsheet) == 0:
+        raise ValueError("the run sheet has no runs")
+    sheet = runsheet.copy()
+    sheet["run"] = sheet["run"].astype(str)
+    duplicated = sheet["run"][sheet["run"].duplicated()].tolist()
+    if duplicated:
+        raise ValueError(f"run sheet: run label(s) {duplicated} appear more than once")
+    for name, low, low_open, unit in (("frequency", 0.0, True, "Hz"), ("amplitude", 0.0, False, "m"), ("s0", 0.0, True, "m")):
+        values = pd.to_numeric(sheet[name], errors="coerce").to_numpy(dtype=float)
+        bad = ~np.isfinite(values) | ((values <= low) if low_open else (values < low))
+        if bad.any():
+            runs = sheet["run"][bad].tolist()
+            raise ValueError(f"run sheet column '{name}' is not a number or out of range for run(s) {runs} "
+                             f"(values {sheet[name][bad].tolist()[:5]}); allowed {'(' if low_open else '['}{low:g}, inf) {unit}")
+        sheet[name] = values
+    for column in ("tracks", "probes"):
+        if column not in sheet:
+            continue
+        for run, name in zip(sheet["run"], sheet[column]):
+            if column == "probes" and not (isinstance(name, str) and name):
+                continue
+            if not (Path(base) / str(name)).is_file():
+                raise MeasurementFileError(f"run {run}: {column} file {Path(base) / str(name)} does not exist")
+    return sheet
 
 
 def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int = 1, eps: float = 0.003,
                  simulate_runs: bool = False, device: str = "cpu", bodies=None, method: str = "paper",
-                 noise: float = 0.0, figure_run=None, out: Path | None = None) -> pd.DataFrame:
+                 noise: float = 0.0, figure_run=None, out: Path | None = None, allow_partial: bool = False,
+                 log=None) -> pd.DataFrame:
     """One row per run: measured run, n_collisions, f_col, v_col_mean, v_col_max, t_first, regime
-    (from the tracks by ``detect_collisions``) and, with ``simulate_runs``, the same from
-    ``simulate`` (the fitted envelope where a probe file is given) sampled at the tracker's rate,
-    with ``noise`` [m] added, and put through the same detection, as sim_... columns; envelope
-    fit columns fit_.... With ``figure_run`` and ``out``, a Fig. 4-style gap figure of that run."""
+    (from the tracks by ``detect_collisions``), record_fraction (frames read / announced) and,
+    with ``simulate_runs``, the same from ``simulate`` (the fitted envelope where a probe file is
+    given) sampled at the tracker's rate, with ``noise`` [m] added, and put through the same
+    detection, as sim_... columns; envelope fit columns fit_.... With ``figure_run`` and ``out``,
+    a Fig. 4-style gap figure of that run.
+
+    Everything is checked before any file is analysed: the options, the run sheet, that its files
+    exist and that ``figure_run`` is one of its runs. A tracker file that holds less than the
+    frames its header announces is refused (MeasurementFileError stating how much it holds)
+    unless ``allow_partial``. ``log`` receives one line per run (file layout, frames)."""
+    from . import figures
     from .engine import simulate
 
-    missing = [c for c in ("run", "tracks", "frequency", "amplitude", "s0") if c not in runsheet.columns]
-    if missing:
-        raise ValueError(f"run sheet lacks column(s) {missing}; it needs {list(RUNSHEET_COLUMNS)} (probes optional)")
+    check_analysis_options(direction, eps, method, noise)
+    sheet = check_runsheet(runsheet, base)
+    if figure_run is not None and str(figure_run) not in set(sheet["run"]):
+        raise ValueError(f"option 'figure' = {figure_run!r} is not a run of the run sheet; its runs are {list(sheet['run'])}")
     rows = []
-    for _, run in runsheet.iterrows():
-        tracks = read_qtm_tsv(base / run["tracks"])
+    for _, run in sheet.iterrows():
+        path = Path(base) / run["tracks"]
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MeasurementWarning)  # reported below, once, with the run's name
+            tracks = read_qtm_tsv(path)
+        fraction = tracks.attrs["record_fraction"]
+        if fraction < 1.0 and not allow_partial:
+            raise MeasurementFileError(
+                f"run {run['run']}: {path} holds {tracks.attrs['frames_read']} of the {tracks.attrs['frames_announced']} "
+                f"frames its header announces ({100 * fraction:.2f} % of the record); a cut record gives too few "
+                "collisions. Re-export it, or pass allow_partial=True (--allow-partial) to analyse what it holds")
+        if log is not None:
+            log(f"run {run['run']}: {path.name}: {tracks.attrs['layout_description']}, bodies {tracks.attrs['bodies']}, "
+                f"{tracks.attrs['frames_read']}/{tracks.attrs['frames_announced']} frames at {tracks.attrs['frequency']:g} Hz"
+                + "".join(f"; warning: {w}" for w in tracks.attrs["warnings"]))
         signal = gap_signal(tracks, float(run["s0"]), bodies, direction)
         events, measured = detect_collisions(signal, eps=eps, case=run["run"], method=method)
         if figure_run is not None and out is not None and str(run["run"]) == str(figure_run):
-            gap_figure(signal, events, Path(out) / f"gap_{run['run']}.png", eps, f"run {run['run']}: gap and detected collisions")
-        row = {"run": run["run"], **measured}
+            figures.gap_figure(signal, events, Path(out) / f"gap_{run['run']}.png", eps,
+                               f"run {run['run']}: gap and detected collisions")
+        row = {"run": run["run"], **measured, "record_fraction": fraction}
         inputs = {"frequency": float(run["frequency"]), "amplitude": float(run["amplitude"]), "s0": float(run["s0"]),
                   "duration": float(signal["time"].iloc[-1])}
         probes = run.get("probes")
         if isinstance(probes, str) and probes:
-            record = read_probes(base / probes)
-            first = record["channel"].iloc[0]
+            record = read_probes(Path(base) / probes)
+            first = record.attrs["channels"][0]
             channel = record[record["channel"] == first]
             envelope = fit_envelope(channel["time"], channel["elevation"], inputs["frequency"])
-            row.update({f"fit_{k}": v for k, v in envelope.items()})
-            inputs.update({k: envelope[k] for k in ("amplitude", "t_s", "beta", "phase")})
+            row.update({f"fit_{k}": v for k, v in envelope.diagnostics().items()})
+            inputs.update(envelope)
         if simulate_runs:
             rate = tracks.attrs.get("frequency") or 200.0
             result = simulate(pd.DataFrame([inputs], index=[run["run"]]), device=device, trajectories=True, sample_rate=rate)
@@ -508,23 +399,25 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
     return pd.DataFrame(rows)
 
 
-def gap_figure(signal: pd.DataFrame, events: pd.DataFrame, path, eps: float = 0.003, title: str = ""):
-    """Fig. 4 style: the gap signal with the ε band and the detected collisions."""
-    import matplotlib
+EXAMPLE_CAMPAIGN = "example_campaign"
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(9, 3.5))
-    ax.plot(signal["time"], 1000 * signal["gap"], lw=0.8, label="gap s(t)")
-    ax.axhline(1000 * eps, color="gray", ls="--", lw=0.8, label=f"ε = {1000 * eps:g} mm")
-    at = np.interp(events["t"], signal["time"], signal["gap"])
-    ax.plot(events["t"], 1000 * at, "o", color="red", label="collision")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("gap [mm]")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+def example_campaign(directory) -> Path:
+    """Write the example basin campaign that ships with floewarp into ``directory``; returns the
+    path of its run sheet, ready for ``analyze_runs`` or ``floewarp analyze``.
+
+    Three runs of the paper's set-up (D = 0.4 m, s0 = 20 mm), simulated with floewarp and
+    written in the real export formats with tracker and probe noise: per run a Qualisys 6D TSV
+    of the two bodies "Ice 2 V2" (wave side) and "Ice 3" (200 Hz, 60 s, CRLF, one empty field
+    between bodies) and a four-channel wave-probe file; and ``runsheet.csv``. Made by
+    ``studies/make_example_campaign.py``, whose run table is in the sheet's ``note`` column."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    source = resources.files("floewarp").joinpath("data", EXAMPLE_CAMPAIGN)
+    for entry in source.iterdir():
+        if entry.name.endswith(".gz"):
+            (directory / entry.name[:-3]).write_bytes(gzip.decompress(entry.read_bytes()))
+        elif entry.is_file():
+            with entry.open("rb") as handle, open(directory / entry.name, "wb") as target:
+                shutil.copyfileobj(handle, target)
+    return directory / "runsheet.csv"

@@ -205,3 +205,21 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
     axes[0].legend(fontsize=7, loc="upper left")
     paths.append(_save(fig, out / "collision_maps.png"))
     return paths
+
+
+def gap_figure(signal: pd.DataFrame, events: pd.DataFrame, path, eps: float = 0.003, title: str = ""):
+    """Fig. 4 style: the gap signal with the ε band and the detected collisions."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    ax.plot(signal["time"], 1000 * signal["gap"], lw=0.8, label="gap s(t)")
+    ax.axhline(1000 * eps, color="gray", ls="--", lw=0.8, label=f"ε = {1000 * eps:g} mm")
+    at = np.interp(events["t"], signal["time"], signal["gap"])
+    ax.plot(events["t"], 1000 * at, "o", color="red", label="collision")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("gap [mm]")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)

@@ -6,7 +6,9 @@ output. Both return the step's dense output as polynomial coefficients in θ ∈
 y(t + θh) = y + θ(q1 + θ(q2 + θ(q3 + θ q4))), so contact can be located inside a step.
 
 ``make_steppers(rhs, system_type, state_type)`` builds the ``@wp.func`` steppers for a
-right-hand side ``rhs(system, t, y) -> dy/dt``; the floe chains reuse them with their own state.
+right-hand side ``rhs(system, t, y) -> dy/dt``; the two-disk kernel uses them. The floe chains
+step each floe with their own RK4 (``kernels/chain.py``), which reaches the later stages' wave
+phases by rotations instead of evaluating the right-hand side from scratch.
 """
 
 import warp as wp

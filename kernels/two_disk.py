@@ -131,7 +131,6 @@ class TwoDiskOutputs:
     gap_integral [m s] of the in-plane gap X2 − X1 − D (Eq. 2), midpoint_integral [m s] of the
     midpoint displacement, surge_cos_j / surge_sin_j [m s] of (X_j − X_j(0)) cos ωt / sin ωt,
     surge_trend_j [m s²] of (X_j − X_j(0)) τ, τ the time from the window centre.
-    time_end [s]: where the integration stopped.
     Event log, shape (case_count, event_capacity): event_time [s], event_velocity_1 and
     event_velocity_2 [m/s] going into the collision.
     Trajectories, shape (trajectory_count, sample_count) of vec4d (X1, X2, V1, V2), written for
@@ -158,7 +157,6 @@ class TwoDiskOutputs:
     surge_sin_2: wp.array(dtype=wp.float64)
     surge_trend_1: wp.array(dtype=wp.float64)
     surge_trend_2: wp.array(dtype=wp.float64)
-    time_end: wp.array(dtype=wp.float64)
     event_time: wp.array2d(dtype=wp.float64)
     event_velocity_1: wp.array2d(dtype=wp.float64)
     event_velocity_2: wp.array2d(dtype=wp.float64)
@@ -455,4 +453,3 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
     out.surge_sin_2[i] = steady_b[1]
     out.surge_trend_1[i] = steady_b[2]
     out.surge_trend_2[i] = steady_b[3]
-    out.time_end[i] = t

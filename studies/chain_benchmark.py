@@ -102,17 +102,11 @@ def profile(floes, chain_size, steps, device, floes_per_thread=None):
     """Seconds per step of each kernel, from Warp's CUDA-event timing of ungraphed launches."""
     import warp as wp
 
-    import floewarp.chains as engine
-
     chains = chains_table(floes, chain_size, steps)
     floewarp.simulate_chains(chains.assign(duration=2e-3), device=device, threads=1)
-    engine._CUDA_GRAPHS = False
-    try:
-        wp.timing_begin(cuda_filter=wp.TIMING_KERNEL)
-        floewarp.simulate_chains(chains, device=device, threads=1, floes_per_thread=floes_per_thread)
-        results = wp.timing_end()
-    finally:
-        engine._CUDA_GRAPHS = True
+    wp.timing_begin(cuda_filter=wp.TIMING_KERNEL)
+    floewarp.simulate_chains(chains, device=device, threads=1, floes_per_thread=floes_per_thread, cuda_graph=False)
+    results = wp.timing_end()
     kernels = ("advance_regular_floes", "advance_spectral_floes", "detect_contacts", "resolve_pairs",
                "count_unresolved", "tick")
     per_kernel = {}

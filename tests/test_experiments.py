@@ -24,14 +24,17 @@ def test_qtm_reader_round_trips_and_survives_bad_lines(tmp_path, motion):
     t, x1, x2 = motion
     path = ex.write_qtm_tsv(tmp_path / "run.tsv", t, {"Disk1": x1, "Disk2": x2}, crlf=True, lost_frames=[3, 50],
                             truncate_last=True, extra_bodies=["Marker"])
-    tracks = ex.read_qtm_tsv(path)
+    with pytest.warns(ex.MeasurementWarning, match="holds 3999 of the 4000 frames"):
+        tracks = ex.read_qtm_tsv(path)
     assert tracks.attrs["frequency"] == 200 and tracks.attrs["missing_bodies"] == ["Marker"]
-    assert len(tracks.attrs["warnings"]) == 1 and "truncated" in tracks.attrs["warnings"][0]
+    assert len(tracks.attrs["warnings"]) == 2 and "truncated" in tracks.attrs["warnings"][0]
+    assert tracks.attrs["frames_read"] == 3999 and tracks.attrs["layout"] == "separated"
     disk1 = tracks[tracks["body"] == "Disk1"].reset_index(drop=True)
     assert len(disk1) == len(t) - 1
     assert disk1.loc[[3, 50], "x"].isna().all()
     good = disk1["x"].notna()
-    np.testing.assert_allclose(disk1.loc[good, "x"], x1[: len(disk1)][good], atol=1e-7)
+    # QTM writes millimetres with 3 decimals: a resolution of 1 µm.
+    np.testing.assert_allclose(disk1.loc[good, "x"], x1[: len(disk1)][good], atol=5.1e-7)
     np.testing.assert_allclose(disk1["time"], t[: len(disk1)], atol=1e-5)
 
 
@@ -59,7 +62,8 @@ def test_probe_reader_round_trips_with_calibration(tmp_path):
         path = ex.write_probes(tmp_path / f"p{crlf}.txt", t, eta, crlf=crlf)
         table = ex.read_probes(path)
         for channel, values in eta.items():
-            np.testing.assert_allclose(table[table["channel"] == channel]["elevation"], values, atol=1e-8)
+            # Volts with 6 decimals at 20-21 mm/V: a resolution of about 1e-8 m.
+            np.testing.assert_allclose(table[table["channel"] == channel]["elevation"], values, atol=1.1e-8)
         assert table.attrs["gain"]["Ch1_Transmitted"] == 21.0
 
 
@@ -84,7 +88,8 @@ def test_envelope_fit_recovers_alpha_beta_phase():
     assert fit["beta"] == pytest.approx(truth["beta"], rel=0.03)
     assert fit["phase"] == pytest.approx(truth["phase"], abs=0.01)
     # α of â = α t^β: the truth is a_m / t_s^β = 0.0172 / 4^1.7; errors in t_s and β largely cancel in it.
-    assert fit["alpha"] == pytest.approx(0.0172 / 4.0**1.7, rel=0.03)
+    assert fit.alpha == pytest.approx(0.0172 / 4.0**1.7, rel=0.03)
+    assert set(fit) == {"amplitude", "t_s", "beta", "phase"} and 1e-4 < fit.rms < 3e-4  # the added noise is 2e-4 m
 
 
 def test_detection_merges_noise_and_measures_velocities():

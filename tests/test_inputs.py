@@ -105,10 +105,33 @@ def test_nonfinite_case_is_flagged_not_returned():
 
 
 def test_step_budget_exhaustion_is_flagged():
-    """A case that runs out of steps is flagged 'max_steps' with NaN statistics."""
-    summary = floewarp.simulate(_cases(), max_steps=50).summary
+    """A case that runs out of steps (here: a tolerance of 1e-13 needs far more steps than the cap
+    alone, whose 960–1152 steps fit in the budget of 1200) is flagged 'max_steps' with NaN
+    statistics."""
+    summary = floewarp.simulate(_cases(), max_steps=1200, rtol=1e-13, atol=1e-15).summary
     assert (summary["status"] == "max_steps").all()
     assert summary["f_col"].isna().all()
+
+
+def test_records_too_long_for_the_step_budget_are_refused_before_running():
+    """duration = 1e9 s needs at least duration / (T/16) = 1.6e10 steps, past max_steps: refused at
+    once (naming the case, the step count and what to change) instead of running into max_steps;
+    with RK4, duration / dt counts the same way."""
+    cases = _cases(duration=[60.0, 1e9, 60.0])
+    with pytest.raises(ValueError, match=r"case\(s\) 'b' need at least 1.92e\+10 steps .* max_steps = 5000000: shorten 'duration'"):
+        floewarp.simulate(cases)
+    with pytest.raises(ValueError, match=r"'b' need at least 1e\+12 steps \(duration / dt\)"):
+        floewarp.simulate(cases, method="rk4", dt=1e-3)
+
+
+def test_a_long_run_warns_with_its_estimate(monkeypatch):
+    """A run whose estimated kernel time passes the stated limit warns with the estimate before it
+    starts (here the limit is lowered to 0.1 ms so that a short run shows it)."""
+    import floewarp.engine as engine
+
+    monkeypatch.setattr(engine, "LONG_RUN_SECONDS", 1e-4)
+    with pytest.warns(engine.LongRunWarning, match="needs at least .* integrator steps: about"):
+        floewarp.simulate(_cases(duration=[600.0, 600.0, 600.0]), max_step_periods=0.25)
 
 
 def test_event_overflow_is_counted_and_reported():

@@ -1,0 +1,168 @@
+"""One schema per kind of table floewarp writes: each column's unit and meaning.
+
+Input columns are described by ``floewarp.INPUT_COLUMNS`` (two disks) and
+``floewarp.CHAIN_COLUMNS`` (chains); the output columns of each kind of table are here. The one
+writer of tables (``floewarp.tables.write_table``) puts these units and descriptions into the
+Parquet schema metadata of every table, where ``pyarrow.parquet.read_schema`` finds them, and
+the NetCDF export (``floewarp.read_cells``) into CF-style ``units`` and ``long_name`` attributes.
+"""
+
+from __future__ import annotations
+
+import re
+
+#: Derived inputs added to the two-disk summary: unit, meaning.
+DERIVED_COLUMNS = {
+    "wavenumber": ("1/m", "wavenumber k from the finite-depth dispersion relation ω² = g k tanh kh"),
+    "frequency": ("Hz", "incident-wave frequency f"),
+    "wavelength": ("m", "incident wavelength λ = 2π / k"),
+    "a_over_s0": ("-", "steady (measured) amplitude a_m over the initial gap s0"),
+    "wavelength_over_D": ("-", "wavelength over disk diameter λ / D"),
+}
+
+SUMMARY_OUTPUT_COLUMNS = {
+    "n_collisions": ("-", "number of collisions over the record"),
+    "f_col": ("Hz", "collision frequency: 1 / mean interval between successive collisions (0 with fewer than two)"),
+    "v_col_mean": ("m/s", "mean collision velocity ½|V1 − V2| (Eq. 13); NaN without collisions"),
+    "v_col_max": ("m/s", "largest collision velocity; NaN without collisions"),
+    "t_first": ("s", "time of the first collision; NaN without collisions"),
+    "regime": ("-", "I: no collision; III: 1–3 collisions; II: more than 3 (Sec. II D)"),
+    "separation_mean": ("m", "mean in-plane gap X2 − X1 − D (Eq. 2) over the steady window"),
+    "midpoint_drift": ("m", "mean displacement of the disks' midpoint over the steady window"),
+    "surge_amplitude_1": ("m", "disk 1 surge amplitude at the wave frequency over the steady window"),
+    "surge_phase_1": ("rad", "disk 1 surge phase φ1, X1 − X1(0) ≈ a cos(ωt − φ1)"),
+    "surge_rao_1": ("-", "disk 1 surge RAO a_surge tanh(kh) / a_m (Eq. 1)"),
+    "surge_amplitude_2": ("m", "disk 2 surge amplitude"),
+    "surge_phase_2": ("rad", "disk 2 surge phase φ2"),
+    "surge_rao_2": ("-", "disk 2 surge RAO (Eq. 1)"),
+    "relative_surge": ("m", "ΔSurge = |ā(e^{iφ1} − e^{iφ2})| (Eq. 4) from the two surges"),
+    "min_gap": ("m", "smallest pitch-corrected gap (Eq. 9) over the record; ≤ 0 at a contact"),
+    "steady_start": ("s", "start of the steady window (an integer number of wave periods before the end)"),
+    "events_logged": ("-", "collisions written to the event table"),
+    "events_dropped": ("-", "collisions past event_capacity (counted in the statistics, not in the event table)"),
+    "resting_contacts": ("-", "steps of sustained contact slower than resting_speed: impulse applied, overlap removed, "
+                              "not counted as collisions"),
+    "steps_accepted": ("-", "accepted integrator steps"),
+    "steps_rejected": ("-", "rejected integrator steps"),
+    "status": ("-", "'ok', or words joined by '|': nonfinite, max_steps, step_underflow (numbers are NaN), "
+               "event_overflow, resting_contact"),
+}
+
+EVENT_COLUMNS = {
+    "case": ("-", "index label of the case's row in the cases table"),
+    "k": ("-", "collision index within the case, from 0"),
+    "t": ("s", "collision time"),
+    "v1": ("m/s", "disk 1 velocity going into the collision"),
+    "v2": ("m/s", "disk 2 velocity going into the collision"),
+    "v_col": ("m/s", "collision velocity ½|v1 − v2| (Eq. 13)"),
+}
+
+TRAJECTORY_COLUMNS = {
+    "case": ("-", "index label of the case"),
+    "t": ("s", "sample time"),
+    "X1": ("m", "disk 1 centre position (0 at rest)"),
+    "X2": ("m", "disk 2 centre position (D + s0 at rest)"),
+    "V1": ("m/s", "disk 1 velocity"),
+    "V2": ("m/s", "disk 2 velocity"),
+}
+
+CHAIN_SUMMARY_COLUMNS = {
+    "length": ("m", "line the floes occupy (open or moored) or the periodic domain"),
+    "collisions": ("-", "collisions over the run"),
+    "collision_rate_per_floe": ("1/s", "collisions per floe per second"),
+    "v_col_mean": ("m/s", "mean collision velocity ½|v_back − v_front| (Eq. 13)"),
+    "v_col_q05": ("m/s", "5 % quantile of V_col (64-bin log histogram, ±12 %)"),
+    "v_col_q25": ("m/s", "25 % quantile of V_col"),
+    "v_col_q50": ("m/s", "median V_col"),
+    "v_col_q75": ("m/s", "75 % quantile of V_col"),
+    "v_col_q95": ("m/s", "95 % quantile of V_col"),
+    "dissipated_energy": ("J", "kinetic energy the contacts dissipated"),
+    "dissipation_rate": ("W/m^2", "dissipated energy per unit time per unit area (span × mean diameter)"),
+    "wave_energy": ("J/m^2", "wave energy density ½ ρ g Σ a_m²"),
+    "wave_energy_flux": ("W/m", "wave energy flux ½ ρ g Σ a_m² c_g,m"),
+    "attenuation_rate": ("1/m", "implied attenuation α = ε_d / (2F) of an exponential decay"),
+    "contact_fraction": ("-", "fraction of pairs in contact at the end"),
+    "gap_cv": ("-", "standard deviation over mean of the final gaps (a clustering measure)"),
+    "peak_wavelength": ("m", "wavelength of the largest sea component"),
+    "max_overlap": ("m", "largest overlap of any pair at a step's end"),
+    "unresolved_contacts": ("-", "pair-steps left overlapping and approaching after the contact passes"),
+    "events_dropped": ("-", "collisions past event_capacity (counted, not logged)"),
+    "status": ("-", "'ok', or words joined by '|': nonfinite, unresolved_contacts, event_overflow"),
+}
+
+CHAIN_FLOE_COLUMNS = {
+    "chain": ("-", "chain label"),
+    "index": ("-", "floe index along the chain, from the up-wave end"),
+    "position": ("m", "final centre position"),
+    "velocity": ("m/s", "final velocity"),
+    "diameter": ("m", "floe diameter"),
+    "mass": ("kg", "floe mass"),
+    "collisions": ("-", "collisions of the pair (this floe, its down-wave neighbour)"),
+}
+
+CHAIN_EVENT_COLUMNS = {
+    "chain": ("-", "chain label"),
+    "pair": ("-", "pair index: its up-wave (back) floe's index along the chain"),
+    "t": ("s", "collision time (time of impact inside the step)"),
+    "v_back": ("m/s", "velocity of the up-wave floe going into the collision"),
+    "v_front": ("m/s", "velocity of the down-wave floe going into the collision"),
+    "v_col": ("m/s", "collision velocity ½|v_back − v_front| (Eq. 13)"),
+}
+
+CELL_COLUMNS = {
+    "cell": ("-", "cell index (row-major over the sweep's axes)"),
+    "replicates": ("-", "replicate cases run in the cell"),
+    "p_I": ("-", "fraction of the cell's replicates in regime I (no collision)"),
+    "p_II": ("-", "fraction in regime II (more than 3 collisions)"),
+    "p_III": ("-", "fraction in regime III (1–3 collisions)"),
+    "p_failed": ("-", "fraction of replicates whose integration failed (nonfinite, max_steps, step_underflow)"),
+    "n_collisions_mean": ("-", "mean collision count over the replicates"),
+    "relative_surge_mean": ("m", "mean ΔSurge (Eq. 4) over the replicates"),
+    "surge_predictor": ("-", "ΔSurge/s0 (Eq. 4) from the model's solitary-disk RAO; ≥ 1 predicts surge-driven collisions"),
+}
+
+CASE_COLUMNS = {
+    "cell": ("-", "cell index of the case"),
+    "replicate": ("-", "replicate index within the cell"),
+}
+
+RUN_COLUMNS = {
+    "run": ("-", "run label from the run sheet"),
+    "record_fraction": ("-", "frames in the tracker file over the frames its header announces"),
+}
+
+VALIDATION_COLUMNS = {
+    "model_regime": ("-", "floewarp's regime"),
+    "regime_ok": ("-", "model regime equals the paper's basic model"),
+    "f_col_ok": ("-", "f_col inside the paper's range ±10 % (regime II tests)"),
+    "v_col_ok": ("-", "V_col inside the paper's range ±25 % (regime II tests)"),
+    "agreement": ("-", "model regime against the observed regime (Fig. 12)"),
+}
+
+_STATISTIC_SUFFIX = re.compile(r"^(?P<base>.+)_(?P<stat>mean|std|max|q\d\d)$")
+_STATISTIC_NAMES = {"mean": "mean", "std": "standard deviation", "max": "largest value"}
+
+
+def describe(column: str, *schemas: dict) -> tuple[str, str]:
+    """(unit, description) of ``column``: from the first of ``schemas`` (dicts of column ->
+    (unit, description) or objects with ``unit``/``meaning``) that has it, then from the naming
+    conventions (``paper_...``, ``sim_...``, ``fit_...``, ``..._mean``/``_std``/``_qNN``)."""
+    for schema in schemas:
+        if column in schema:
+            entry = schema[column]
+            if isinstance(entry, tuple):
+                return entry[0], entry[1]
+            return entry.unit, entry.meaning
+    for prefix, what in (("paper_", "reported by the paper (Yiew et al. 2017)"), ("sim_", "of the simulated run"),
+                         ("fit_", "of the envelope fit to the probe record")):
+        if column.startswith(prefix):
+            unit, meaning = describe(column[len(prefix):], *schemas)
+            return unit, f"{meaning}, {what}" if meaning else what
+    match = _STATISTIC_SUFFIX.match(column)
+    if match:
+        unit, meaning = describe(match["base"], *schemas)
+        if meaning:
+            stat = match["stat"]
+            name = _STATISTIC_NAMES.get(stat, f"{int(stat[1:])} % quantile")
+            return unit, f"{name} over the replicates of: {meaning}"
+    return "", ""
