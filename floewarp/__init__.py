@@ -11,11 +11,13 @@ of thin floating disks*, Phys. Fluids 29, 127102, integrated for many experiment
 from .cases import INPUT_COLUMNS, grid, validate_cases
 from .chains import CHAIN_COLUMNS, ChainResult, jonswap_components, simulate_chains
 from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
-from .engine import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, SimulationResult, regime_of, simulate
-from .device import available_devices
+from .engine import LongRunWarning, SimulationResult, regime_of, simulate
+from .device import available_devices, default_device
 from . import experiments
+from .input_files import InputFileError, read_table_file
 from .paper import drag_catalogue, extended_cases, paper_cases
-from .sweep import SweepConfig, SweepError, read_cases, run_sweep
+from .schema import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS
+from .sweep import SweepConfig, SweepError, read_cases, read_cells, run_sweep
 from .validation import compare_with_paper, run_validation
 
 __version__ = "0.1.0"
@@ -25,12 +27,15 @@ __all__ = [
     "ChainResult",
     "EVENT_COLUMNS",
     "INPUT_COLUMNS",
+    "InputFileError",
+    "LongRunWarning",
     "SUMMARY_OUTPUT_COLUMNS",
     "SimulationResult",
     "SweepConfig",
     "SweepError",
     "available_devices",
     "compare_with_paper",
+    "default_device",
     "drag_catalogue",
     "experiments",
     "extended_cases",
@@ -39,6 +44,8 @@ __all__ = [
     "jonswap_components",
     "paper_cases",
     "read_cases",
+    "read_cells",
+    "read_table_file",
     "regime_of",
     "run_sweep",
     "run_validation",

@@ -24,6 +24,7 @@ import pandas as pd
 from .cases import INPUT_COLUMNS, InputColumn, default_t_m
 from .device import resolve_device, warp
 from .dispersion import wavenumber_from_frequency
+from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
@@ -78,6 +79,10 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
 #: Per-floe table columns (optional ``floes`` argument): chain label, position [m], diameter [m],
 #: mass [kg], velocity [m/s] (initial).
 FLOE_COLUMNS = ("chain", "position", "diameter", "mass", "velocity")
+#: Column descriptions of the chain tables, for the table writer.
+CHAIN_SUMMARY_SCHEMAS = (CHAIN_SUMMARY_COLUMNS, CHAIN_COLUMNS)
+CHAIN_FLOE_SCHEMAS = (CHAIN_FLOE_COLUMNS,)
+CHAIN_EVENT_SCHEMAS = (CHAIN_EVENT_COLUMNS,)
 
 
 @dataclass
@@ -203,7 +208,8 @@ def _layout_floes(complete, floes_table):
 def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
                     contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False,
                     threads: int | None = None, visit_every_pair: bool = False,
-                    floes_per_thread: int | None = None, cuda_graph: bool = True) -> ChainResult:
+                    floes_per_thread: int | None = None, cuda_graph: bool = True,
+                    progress: bool = False) -> ChainResult:
     """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
 
     floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
@@ -249,6 +255,10 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         unknown = set(floes.columns) - set(FLOE_COLUMNS)
         if missing or unknown:
             raise ValueError(f"floes table: missing {sorted(missing)} / unknown {sorted(unknown)} columns; allowed {FLOE_COLUMNS}")
+        strangers = sorted(set(floes["chain"]) - set(complete.index), key=str)
+        if strangers:
+            raise ValueError(f"floes table names chain(s) {strangers[:10]} that are not in the chains table "
+                             f"(its chains: {list(complete.index)[:10]})")
     device = resolve_device(device)
     threads = (os.cpu_count() or 1) if threads is None else threads
     # Threads pay off only when each has enough floes per step to outweigh Python's launch loop.
@@ -404,11 +414,13 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         state.active_region.zero_()
         with wp.ScopedCapture(device=device) as capture:
             one_step()
-        for _ in range(steps):
+
+        def replay():
             wp.capture_launch(capture.graph)
+
+        _step_loop(replay, steps, progress, wp, device)
     else:
-        for _ in range(steps):
-            one_step()
+        _step_loop(one_step, steps, progress, wp, device)
     wp.synchronize_device(device)
     finished = time.perf_counter()
     summary, floe_table, events = _chain_tables(complete, per_chain, counts, offsets, lengths, components, state, stats,
@@ -416,6 +428,23 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     timings = {"prepare": prepared - started, "kernel": finished - prepared, "tables": time.perf_counter() - finished,
                "floe_steps": total * steps}
     return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
+
+
+def _step_loop(step, steps, progress, wp, device):
+    """Run ``step`` ``steps`` times; with ``progress``, a bar that syncs the device every 1 % of the run."""
+    if not progress:
+        for _ in range(steps):
+            step()
+        return
+    from tqdm import tqdm
+
+    every = max(steps // 100, 1)
+    with tqdm(total=steps, unit=" steps", unit_scale=True, dynamic_ncols=True, leave=False) as bar:
+        for index in range(steps):
+            step()
+            if (index + 1) % every == 0 or index + 1 == steps:
+                wp.synchronize_device(device)
+                bar.update((index + 1) - bar.n)
 
 
 def _run_in_threads(chains, floes, device, threads, options, complete):

@@ -1,85 +1,100 @@
-"""Command line: ``floewarp validate``, ``floewarp simulate``, ``floewarp devices``."""
+"""Command line: ``floewarp sweep | validate | simulate | chain | analyze | devices``.
+
+One function per subcommand (``command_sweep`` ...). Every check runs before anything is
+computed or written; a bad input, option or file gives one line on stderr naming it and exit
+code 2; Ctrl-C gives one line (for sweeps, the command that resumes) and exit code 130.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
+import shlex
 import sys
 from pathlib import Path
 
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
 
-def _read_table(path: Path):
-    import pandas as pd
-
-    if path.suffix == ".parquet":
-        return pd.read_parquet(path)
-    if path.suffix == ".csv":
-        return pd.read_csv(path, index_col=0)
-    raise SystemExit(f"floewarp: cannot read {path}: use a .csv (first column = case label) or .parquet file")
+LABEL_HELP = ("rows are labelled by a column named 'label' or 'case' (or an unnamed first column, as pandas "
+              "writes an index), or by the column given with --index-col; otherwise they are numbered from 0. "
+              "The delimiter (comma, semicolon or tab) is detected")
 
 
-def _parse_number(text: str) -> float:
-    text = text.strip().replace("2pi", str(2 * 3.141592653589793)).replace("pi", str(3.141592653589793))
-    return float(text)
+class CommandError(Exception):
+    """A bad input to a command: printed as one line, exit code 2."""
 
 
-def _parse_pairs(items, what):
+def _number(text: str, flag: str) -> float:
+    """A number of a command-line option; '2pi' and 'pi' are understood."""
+    cleaned = text.strip().replace("2pi", repr(2 * math.pi)).replace("pi", repr(math.pi))
+    try:
+        value = float(cleaned)
+    except ValueError:
+        raise CommandError(f"{flag}: {text.strip()!r} is not a number") from None
+    if not math.isfinite(value):
+        raise CommandError(f"{flag}: {text.strip()!r} is not a finite number")
+    return value
+
+
+def _integer(text: str, flag: str) -> int:
+    try:
+        return int(text.strip())
+    except ValueError:
+        raise CommandError(f"{flag}: {text.strip()!r} is not a whole number") from None
+
+
+def _pairs(items, flag: str) -> dict:
+    """NAME=VALUE items of a repeatable flag; a name given twice is refused."""
     pairs = {}
     for item in items or []:
         if "=" not in item:
-            raise SystemExit(f"floewarp sweep: --{what} {item!r} must look like NAME=...")
-        name, value = item.split("=", 1)
-        pairs[name.strip()] = value.strip()
+            raise CommandError(f"{flag} {item!r} must look like NAME=...")
+        name, value = (part.strip() for part in item.split("=", 1))
+        if name in pairs:
+            raise CommandError(f"{flag} {name} is given twice ({pairs[name]!r} and {value!r}); give each name once")
+        pairs[name] = value
     return pairs
 
 
-def _axis_spec(text: str) -> dict:
+def _axis_spec(name: str, text: str) -> dict:
+    flag = f"--axis {name}"
     if "," in text:
-        return {"values": [_parse_number(v) for v in text.split(",")]}
+        return {"values": [_number(v, flag) for v in text.split(",")]}
     parts = text.split(":")
     if len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] not in ("log", "linear")):
-        raise SystemExit(f"floewarp sweep: axis {text!r} must be START:STOP:NUM[:log] or v1,v2,...")
-    spec = {"start": _parse_number(parts[0]), "stop": _parse_number(parts[1]), "num": int(parts[2])}
+        raise CommandError(f"{flag}={text!r} must be START:STOP:NUM[:log] or v1,v2,...")
+    spec = {"start": _number(parts[0], flag), "stop": _number(parts[1], flag), "num": _integer(parts[2], flag)}
     if len(parts) == 4:
         spec["spacing"] = parts[3]
     return spec
 
 
-def _uncertain_spec(text: str) -> dict:
+def _uncertain_spec(name: str, text: str) -> dict:
+    flag = f"--uncertain {name}"
     if text.startswith("+-") or text.startswith("±"):
-        return {"half_width": _parse_number(text.lstrip("+-±"))}
-    low, _, high = text.partition(":")
-    return {"low": _parse_number(low), "high": _parse_number(high)}
+        return {"half_width": _number(text.lstrip("+-±"), flag)}
+    low, separator, high = text.partition(":")
+    if not separator:
+        raise CommandError(f"{flag}={text!r} must be LOW:HIGH or +-HALF")
+    return {"low": _number(low, flag), "high": _number(high, flag)}
 
 
 def sweep_config(args):
-    """SweepConfig from the TOML file (if any) overridden by the flags."""
-    from .sweep import SweepConfig, SweepError
+    """SweepConfig from the TOML file (if any) overridden by the flags (not yet validated)."""
+    import dataclasses
 
-    settings = {}
-    if args.config:
-        try:
-            import tomllib
-        except ImportError:  # Python 3.10
-            import tomli as tomllib
-        try:
-            document = tomllib.loads(args.config.read_text())
-        except (OSError, tomllib.TOMLDecodeError) as error:
-            raise SweepError(f"cannot read {args.config}: {error}") from None
-        unknown = set(document) - {"sweep", "axes", "fixed", "uncertain", "simulate"}
-        if unknown:
-            raise SweepError(f"{args.config}: unknown table(s) {sorted(unknown)}; use [sweep], [axes], [fixed], [uncertain], [simulate]")
-        settings.update(document.get("sweep", {}))
-        for table in ("axes", "fixed", "uncertain", "simulate"):
-            if table in document:
-                settings[table] = document[table]
+    from .sweep import SweepConfig, SweepError, load_toml
+
+    settings = load_toml(args.config) if args.config else {}
     if args.axis:
-        settings["axes"] = {name: _axis_spec(value) for name, value in _parse_pairs(args.axis, "axis").items()}
+        settings["axes"] = {name: _axis_spec(name, value) for name, value in _pairs(args.axis, "--axis").items()}
     if args.fixed:
-        settings.setdefault("fixed", {}).update({n: _parse_number(v) for n, v in _parse_pairs(args.fixed, "fixed").items()})
+        settings.setdefault("fixed", {}).update({n: _number(v, f"--fixed {n}") for n, v in _pairs(args.fixed, "--fixed").items()})
     if args.no_uncertain:
         settings["uncertain"] = {}
     if args.uncertain:
-        settings["uncertain"] = {n: _uncertain_spec(v) for n, v in _parse_pairs(args.uncertain, "uncertain").items()}
+        settings["uncertain"] = {n: _uncertain_spec(n, v) for n, v in _pairs(args.uncertain, "--uncertain").items()}
     for name in ("out", "replicates", "seed", "device", "threads", "workers", "scheduler"):
         if getattr(args, name) is not None:
             settings[name] = getattr(args, name)
@@ -87,14 +102,161 @@ def sweep_config(args):
         settings["chunk_cells"] = args.chunk_cells
     if args.rtol is not None:
         settings.setdefault("simulate", {})["rtol"] = args.rtol
-    known = {f.name for f in __import__("dataclasses").fields(SweepConfig)}
+    known = {f.name for f in dataclasses.fields(SweepConfig)}
     unknown = set(settings) - known
     if unknown:
         raise SweepError(f"unknown sweep setting(s) {sorted(unknown)}; allowed: {sorted(known)}")
     return SweepConfig(**settings)
 
 
-def main(argv=None) -> int:
+def _say(line: str):
+    print(line, file=sys.stderr, flush=True)
+
+
+def _running_on(device: str, threads=None):
+    from .device import describe_device
+
+    _say(f"floewarp: running on {describe_device(device, threads)}")
+
+
+def _prepare_out(out) -> Path:
+    from .tables import check_writable
+
+    return check_writable(out)
+
+
+def command_sweep(args) -> int:
+    from .sweep import SweepInterrupted, run_sweep
+
+    config = sweep_config(args)
+    try:
+        run_sweep(config, resume=args.resume, progress=not args.quiet, log=print)
+    except SweepInterrupted as stopped:
+        words = list(args.argv)
+        if "--resume" not in words:
+            words.append("--resume")
+        if "--out" not in words and not any(w.startswith("--out=") for w in words):
+            words += ["--out", str(stopped.out)]
+        _say(f"floewarp sweep: interrupted after {stopped.done} of {stopped.total} chunks; the finished chunks are "
+             f"saved in {stopped.out}. Resume with: floewarp {shlex.join(words)}")
+        return EXIT_INTERRUPTED
+    return 0
+
+
+def command_validate(args) -> int:
+    from .validation import run_validation
+
+    out = _prepare_out(args.out)
+    _running_on(args.device)
+    result = run_validation(out, device=args.device, quick=args.quick)
+    table = result["conditions"]
+    print(table[["frequency", "a_over_s0", "paper_a_over_s0", "paper_regime", "paper_model_regime", "model_regime",
+                 "f_col", "v_col_mean", "regime_ok", "f_col_ok", "v_col_ok"]].to_string(float_format="%.4g"))
+    print("a_over_s0: the measured amplitude a_m over s0; paper_a_over_s0: the paper's nominal (target) value")
+    print(f"regimes as the paper's basic model: {int(table['regime_ok'].sum())}/{len(table)}")
+    print(result["fig10"].to_string(float_format="%.4g"))
+    print(result["extended"][["regime", "paper_extended_regime", "separation_mean", "paper_separation",
+                              "midpoint_drift", "paper_midpoint"]].to_string(float_format="%.4g"))
+    print("wrote:")
+    for path in result["files"]:
+        print(f"  {path}")
+    return 0
+
+
+def command_simulate(args) -> int:
+    from .engine import check_simulate_options, simulate
+    from .input_files import read_table_file
+
+    cases = read_table_file(args.cases, "cases", args.index_col)
+    check_simulate_options(method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
+                           event_capacity=args.event_capacity)
+    out = _prepare_out(args.out)
+    _running_on(args.device)
+    _say(f"floewarp simulate: {len(cases)} cases from {args.cases} (labels: {cases.attrs['labels']})")
+    result = simulate(cases, device=args.device, method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
+                      event_capacity=args.event_capacity, progress=None if not args.quiet else False)
+    paths = result.to_files(out)
+    failed = int((result.summary["status"].str.contains("nonfinite|max_steps|step_underflow")).sum())
+    print(f"{len(result.summary)} cases, {len(result.events)} collisions" + (f", {failed} failed (see status)" if failed else "")
+          + "; wrote:")
+    for path in paths:
+        print(f"  {path}")
+    return 0
+
+
+DEMO_CHAINS = dict(floe_count=[32, 32, 32], frequency=[0.75, 1.0, 1.3], amplitude=0.02, concentration=0.9,
+                   restitution=0.8)
+
+
+def command_chain(args) -> int:
+    import pandas as pd
+
+    from .chains import CHAIN_EVENT_SCHEMAS, CHAIN_FLOE_SCHEMAS, CHAIN_SUMMARY_SCHEMAS, simulate_chains
+    from .input_files import read_table_file
+    from .tables import write_table
+
+    if args.chains is None:
+        chains = pd.DataFrame(DEMO_CHAINS, index=["f0.75", "f1.0", "f1.3"])
+        _say("floewarp chain: no chains table given: a demo of three lab-scale periodic chains of 32 disks")
+    else:
+        chains = read_table_file(args.chains, "chains", args.index_col)
+    floes = None
+    if args.floes is not None:
+        floes = read_table_file(args.floes, "floes", label_columns=()).reset_index(drop=True)
+    out = _prepare_out(args.out)
+    _running_on(args.device)
+    result = simulate_chains(chains, floes, args.device, dt=args.dt, contact_rounds=args.contact_rounds,
+                             event_capacity=args.event_capacity, keep_floes=True, progress=not args.quiet)
+    written = write_table(result.summary, out, "chains", "chains", CHAIN_SUMMARY_SCHEMAS)
+    written += write_table(result.floes, out, "floes", "chain_floes", CHAIN_FLOE_SCHEMAS, index=False)
+    if len(result.events):
+        written += write_table(result.events, out, "events", "chain_events", CHAIN_EVENT_SCHEMAS, index=False)
+    print(result.summary[["floe_count", "collisions", "collision_rate_per_floe", "v_col_mean", "dissipation_rate",
+                          "attenuation_rate", "status"]].to_string(float_format="%.4g"))
+    print(f"{result.timings['floe_steps'] / result.timings['kernel']:.3g} floe-steps/s; wrote:")
+    for path in written:
+        print(f"  {path}")
+    return 0
+
+
+def command_analyze(args) -> int:
+    from . import experiments as ex
+    from .input_files import read_table_file
+    from .schema import RUN_COLUMNS, SUMMARY_OUTPUT_COLUMNS
+    from .tables import remove_if_empty, write_table
+
+    ex.check_analysis_options(args.direction, args.eps, args.method, args.noise)
+    sheet = read_table_file(args.runsheet, "run sheet", label_columns=()).reset_index(drop=True)
+    ex.check_runsheet(sheet, args.runsheet.parent)
+    if args.figure is not None and args.figure not in set(sheet["run"].astype(str)):
+        raise CommandError(f"--figure {args.figure!r} is not a run of {args.runsheet}; its runs are {list(sheet['run'].astype(str))}")
+    out = _prepare_out(args.out)
+    if args.simulate:
+        _running_on(args.device)
+    try:
+        table = ex.analyze_runs(sheet, args.runsheet.parent, args.direction, args.eps, args.simulate, args.device,
+                                method=args.method, noise=args.noise, figure_run=args.figure, out=out,
+                                allow_partial=args.allow_partial, log=_say)
+    except BaseException:
+        remove_if_empty(out)
+        raise
+    written = write_table(table, out, "runs", "runs", (RUN_COLUMNS, SUMMARY_OUTPUT_COLUMNS), index=False)
+    print(table.to_string(index=False, float_format="%.4g"))
+    print("wrote:")
+    for path in written + ([out / f"gap_{args.figure}.png"] if args.figure else []):
+        print(f"  {path}")
+    return 0
+
+
+def command_devices(args) -> int:
+    from .device import available_devices, default_device
+
+    print("\n".join(available_devices()))
+    _say(f"default device: {default_device()}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="floewarp", description="Wave-driven collisions of floating disks (Yiew et al. 2017) on Warp.")
     commands = parser.add_subparsers(dest="command", required=True)
 
@@ -102,9 +264,12 @@ def main(argv=None) -> int:
     validate.add_argument("--out", default="floewarp-output/validate", help="output folder (default: %(default)s)")
     validate.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N' (default: %(default)s)")
     validate.add_argument("--quick", action="store_true", help="thin the sensitivity sweep")
+    validate.set_defaults(handler=command_validate)
 
-    run = commands.add_parser("simulate", help="simulate a cases table (.csv with the case label first, or .parquet)")
+    run = commands.add_parser("simulate", help="simulate a cases table (.csv or .parquet)",
+                              description=f"Simulate every row of a cases table. CSV: {LABEL_HELP}.")
     run.add_argument("cases", type=Path, help="cases table; columns as in floewarp.INPUT_COLUMNS")
+    run.add_argument("--index-col", help="the column that labels the cases")
     run.add_argument("--out", default="floewarp-output/simulate", help="output folder (default: %(default)s)")
     run.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N' (default: %(default)s)")
     run.add_argument("--method", default="dopri5", choices=["dopri5", "rk4"], help="integrator (default: %(default)s)")
@@ -112,17 +277,20 @@ def main(argv=None) -> int:
     run.add_argument("--atol", type=float, default=1e-10, help="absolute tolerance of dopri5 [m, m/s] (default: %(default)s)")
     run.add_argument("--dt", type=float, default=1e-3, help="fixed step of rk4 [s] (default: %(default)s)")
     run.add_argument("--event-capacity", type=int, default=256, help="event rows kept per case (default: %(default)s)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(handler=command_simulate)
 
     sweep = commands.add_parser(
         "sweep", help="sweep a grid with Monte-Carlo replicates: per-case Parquet parts, per-cell statistics, maps",
         description="Sweep a grid of cases with seeded replicates over uncertain inputs. Default: the lab set-up over "
                     "a/s0 0.1-3 x lambda/D 1.5-15 (64 x 64 cells, 8 replicates). Settings come from --config (TOML), "
-                    "then the flags. Units are SI: m, s, Hz, N, N/m, N s/m, rad.")
+                    "then the flags. Units are SI: m, s, Hz, N, N/m, N s/m, rad. Everything is checked before "
+                    "anything is written; Ctrl-C stops it and prints the command that resumes it.")
     sweep.add_argument("--config", type=Path, help="TOML file with [sweep], [axes], [fixed], [uncertain], [simulate] tables")
     sweep.add_argument("--out", help="output folder [default: floewarp-output/sweep]")
     sweep.add_argument("--axis", action="append", default=None, metavar="NAME=START:STOP:NUM[:log]",
-                       help="an axis (repeatable; replaces the default axes): an input column [SI] or a_over_s0 / "
-                            "wavelength_over_D, e.g. wavelength_over_D=1.5:15:64:log; or NAME=v1,v2,v3")
+                       help="an axis (repeatable, each name once; replaces the default axes): an input column [SI] or "
+                            "a_over_s0 / wavelength_over_D, e.g. wavelength_over_D=1.5:15:64:log; or NAME=v1,v2,v3")
     sweep.add_argument("--fixed", action="append", default=None, metavar="NAME=VALUE",
                        help="hold an input column at VALUE [SI] for every case, e.g. c_d=0.01 (repeatable)")
     sweep.add_argument("--uncertain", action="append", default=None, metavar="NAME=LOW:HIGH|NAME=+-HALF",
@@ -139,18 +307,22 @@ def main(argv=None) -> int:
     sweep.add_argument("--scheduler", help="run chunks on the Dask scheduler at tcp://host:port")
     sweep.add_argument("--resume", action="store_true", help="continue the sweep already in --out after a crash (same configuration; a rerun does the same)")
     sweep.add_argument("--rtol", type=float, help="relative tolerance of the integrator [default: 1e-8]")
-    sweep.add_argument("--quiet", action="store_true", help="no progress line")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(handler=command_sweep)
 
     chain = commands.add_parser("chain", help="simulate 1D chains of floes (one row per chain); without a table, a demo",
+                                description=f"Simulate chains of floes. CSV: {LABEL_HELP} ('chain' labels too).",
                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    chain.add_argument("chains", type=Path, nargs="?", help="chains table (.csv, first column = chain label, or .parquet); "
-                                                             "columns as floewarp.CHAIN_COLUMNS")
+    chain.add_argument("chains", type=Path, nargs="?", help="chains table (.csv or .parquet); columns as floewarp.CHAIN_COLUMNS")
+    chain.add_argument("--index-col", help="the column that labels the chains")
     chain.add_argument("--floes", type=Path, help="optional per-floe table: chain, position [m], diameter [m], mass [kg], velocity [m/s]")
     chain.add_argument("--out", default="floewarp-output/chain", help="output folder")
     chain.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N'")
     chain.add_argument("--dt", type=float, default=1e-3, help="fixed step [s]")
     chain.add_argument("--contact-rounds", type=int, default=2, help="even/odd pass rounds per step")
     chain.add_argument("--event-capacity", type=int, default=0, help="collision rows kept per chain (0: none)")
+    chain.add_argument("--quiet", action="store_true", help="no progress bar")
+    chain.set_defaults(handler=command_chain)
 
     analyze = commands.add_parser("analyze", help="collision tables from tracked runs (QTM TSV) and wave probes, "
                                                   "optionally beside simulations", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -158,101 +330,35 @@ def main(argv=None) -> int:
                                                      "frequency [Hz], amplitude [m], s0 [m]; paths relative to the sheet")
     analyze.add_argument("--out", default="floewarp-output/analyze", help="output folder")
     analyze.add_argument("--direction", type=int, default=1, choices=[1, -1], help="+1 if the tracker's x axis points with the waves")
-    analyze.add_argument("--eps", type=float, default=0.003, help="contact band on the gap [m] (Sec. II C)")
+    analyze.add_argument("--eps", type=float, default=0.003, help="contact band on the gap [m] (Sec. II C), in [0, 0.1]")
     analyze.add_argument("--method", default="paper", choices=["paper", "apex"], help="detection method")
     analyze.add_argument("--simulate", action="store_true", help="also simulate each run (fitted envelope where probes are given)")
-    analyze.add_argument("--noise", type=float, default=0.0, help="noise [m] added to the simulated tracks")
+    analyze.add_argument("--noise", type=float, default=0.0, help="noise [m] added to the simulated tracks, in [0, 0.1]")
     analyze.add_argument("--figure", help="run to draw as a Fig. 4-style gap figure")
+    analyze.add_argument("--allow-partial", action="store_true", help="analyse tracker files that hold less than the frames their header announces")
     analyze.add_argument("--device", default="cpu", help="device of the simulations")
+    analyze.set_defaults(handler=command_analyze)
 
-    commands.add_parser("devices", help="list the devices Warp sees")
+    devices = commands.add_parser("devices", help="list the devices Warp sees")
+    devices.set_defaults(handler=command_devices)
+    return parser
 
-    args = parser.parse_args(argv)
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(argv)
+    args.argv = argv
+    from .measurement_files import MeasurementFileError
+    from .tables import TableWriteError
+
     try:
-        if args.command == "validate":
-            from .validation import run_validation
-
-            result = run_validation(args.out, device=args.device, quick=args.quick)
-            table = result["conditions"]
-            print(table[["frequency", "a_over_s0", "paper_regime", "paper_model_regime", "model_regime",
-                         "f_col", "v_col_mean", "regime_ok", "f_col_ok", "v_col_ok"]].to_string(float_format="%.4g"))
-            print(f"regimes as the paper's basic model: {int(table['regime_ok'].sum())}/{len(table)}")
-            print(result["fig10"].to_string(float_format="%.4g"))
-            print(result["extended"][["regime", "paper_extended_regime", "separation_mean", "paper_separation",
-                                      "midpoint_drift", "paper_midpoint"]].to_string(float_format="%.4g"))
-            print("wrote:")
-            for path in result["files"]:
-                print(f"  {path}")
-        elif args.command == "simulate":
-            from .engine import simulate
-
-            result = simulate(_read_table(args.cases), device=args.device, method=args.method, rtol=args.rtol,
-                              atol=args.atol, dt=args.dt, event_capacity=args.event_capacity)
-            paths = result.to_files(args.out)
-            print(f"{len(result.summary)} cases, {len(result.events)} collisions; wrote:")
-            for path in paths:
-                print(f"  {path}")
-        elif args.command == "sweep":
-            from .sweep import SweepError, run_sweep
-
-            try:
-                run_sweep(sweep_config(args), resume=args.resume, progress=not args.quiet)
-            except SweepError as error:
-                print(f"floewarp sweep: {error}", file=sys.stderr)
-                return 2
-        elif args.command == "chain":
-            import pandas as pd
-
-            from .chains import simulate_chains
-
-            if args.chains is None:
-                chains = pd.DataFrame({"floe_count": [32, 32, 32], "frequency": [0.75, 1.0, 1.3], "amplitude": 0.02,
-                                       "concentration": 0.9, "restitution": 0.8}, index=["f0.75", "f1.0", "f1.3"])
-                print("no chains table given: a demo of three lab-scale periodic chains of 32 disks")
-            else:
-                chains = _read_table(args.chains)
-            floes = None if args.floes is None else _read_table(args.floes).reset_index()
-            result = simulate_chains(chains, floes, args.device, dt=args.dt, contact_rounds=args.contact_rounds,
-                                     event_capacity=args.event_capacity, keep_floes=True)
-            out = Path(args.out)
-            out.mkdir(parents=True, exist_ok=True)
-            for name, table in (("chains", result.summary), ("floes", result.floes), ("events", result.events)):
-                if len(table):
-                    table.to_parquet(out / f"{name}.parquet")
-                    table.to_csv(out / f"{name}.csv")
-            print(result.summary[["floe_count", "collisions", "collision_rate_per_floe", "v_col_mean", "dissipation_rate",
-                                  "attenuation_rate", "status"]].to_string(float_format="%.4g"))
-            print(f"{result.timings['floe_steps'] / result.timings['kernel']:.3g} floe-steps/s; wrote {out}/")
-        elif args.command == "analyze":
-            import pandas as pd
-
-            from .experiments import MeasurementFileError, analyze_runs
-
-            try:
-                sheet = pd.read_csv(args.runsheet)
-            except (OSError, pd.errors.ParserError) as error:
-                print(f"floewarp analyze: cannot read {args.runsheet}: {error}", file=sys.stderr)
-                return 2
-            out = Path(args.out)
-            out.mkdir(parents=True, exist_ok=True)
-            try:
-                table = analyze_runs(sheet, args.runsheet.parent, args.direction, args.eps, args.simulate, args.device,
-                                     method=args.method, noise=args.noise, figure_run=args.figure, out=out)
-            except MeasurementFileError as error:
-                print(f"floewarp analyze: {error}", file=sys.stderr)
-                return 2
-            table.to_csv(out / "runs.csv", index=False)
-            table.to_parquet(out / "runs.parquet")
-            print(table.to_string(index=False, float_format="%.4g"))
-            print(f"wrote {out}/runs.csv, runs.parquet" + (f", gap_{args.figure}.png" if args.figure else ""))
-        elif args.command == "devices":
-            from .device import available_devices
-
-            print("\n".join(available_devices()))
-    except ValueError as error:
-        print(f"floewarp: {error}", file=sys.stderr)
-        return 2
-    return 0
+        return args.handler(args)
+    except KeyboardInterrupt:
+        _say(f"floewarp {args.command}: interrupted (Ctrl-C); results not yet written are lost")
+        return EXIT_INTERRUPTED
+    except (CommandError, MeasurementFileError, TableWriteError, ValueError) as error:
+        _say(f"floewarp {args.command}: {error}")
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

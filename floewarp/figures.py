@@ -51,20 +51,20 @@ def _displacement_panel(ax, result, label, colour_1="tab:blue", colour_2="tab:gr
 def agreement_map(ax, table):
     """Fig. 12 style: observed regimes as background, model agreement as markers."""
     for _, row in table.iterrows():
-        ax.scatter(row["wavelength_over_D"], row["a_over_s0"], s=900, marker="s",
+        ax.scatter(row["wavelength_over_D"], row["paper_a_over_s0"], s=900, marker="s",
                    color=REGIME_COLOURS[row["paper_regime"]], zorder=1)
     agree = table["model_regime"] == table["paper_regime"]
     matches_model = table["regime_ok"]
-    ax.scatter(table.loc[agree, "wavelength_over_D"], table.loc[agree, "a_over_s0"], color="black", zorder=3,
+    ax.scatter(table.loc[agree, "wavelength_over_D"], table.loc[agree, "paper_a_over_s0"], color="black", zorder=3,
                label="model regime = observed")
-    ax.scatter(table.loc[~agree & matches_model, "wavelength_over_D"], table.loc[~agree & matches_model, "a_over_s0"],
+    ax.scatter(table.loc[~agree & matches_model, "wavelength_over_D"], table.loc[~agree & matches_model, "paper_a_over_s0"],
                color="red", marker="^", zorder=3, label="differs from observed, as the paper's model does")
-    ax.scatter(table.loc[~matches_model, "wavelength_over_D"], table.loc[~matches_model, "a_over_s0"],
+    ax.scatter(table.loc[~matches_model, "wavelength_over_D"], table.loc[~matches_model, "paper_a_over_s0"],
                color="red", marker="x", s=80, zorder=3, label="differs from the paper's model")
     for regime, colour in REGIME_COLOURS.items():
         ax.scatter([], [], s=120, marker="s", color=colour, label=f"observed regime {regime}")
     _wavelength_axis(ax)
-    ax.set_ylabel("a / s₀ (target)")
+    ax.set_ylabel("paper's nominal a/s₀ (target amplitude; measured a_m is 14 % lower)")
     ax.set_yticks([0.5, 1, 2])
     ax.legend(fontsize=7, loc="upper right")
 
@@ -89,7 +89,7 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
 
     fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
     for column, amplitude_mm in enumerate(TARGET_AMPLITUDES_MM):
-        rows = table[np.isclose(table["a_over_s0"], amplitude_mm / 20)]
+        rows = table[np.isclose(table["paper_a_over_s0"], amplitude_mm / 20)]
         for row_index, (name, low, high, unit, scale) in enumerate(
             (("f_col", "paper_f_col_min", "paper_f_col_max", "Hz", 1.0),
              ("v_col_mean", "paper_v_col_min", "paper_v_col_max", "mm/s", 1000.0))):
@@ -105,7 +105,7 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
             printed = rows["paper_v_col" if name == "v_col_mean" else "paper_f_col"]
             ax.plot(rows["frequency"], scale * printed, "^", mfc="none", color="k", label="paper: printed value")
             ax.set_ylabel(f"{'mean f_col' if name == 'f_col' else 'mean V_col'} [{unit}]")
-            ax.set_title(f"a/s₀ = {amplitude_mm / 20:g}", fontsize=9)
+            ax.set_title(f"nominal a/s₀ = {amplitude_mm / 20:g} (measured {0.86 * amplitude_mm / 20:.2f})", fontsize=9)
             ax.set_xlabel("f [Hz]")
     axes[0, 0].legend(fontsize=7)
     paths.append(_save(fig, out / "fig11_fcol_vcol.png"))

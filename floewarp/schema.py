@@ -163,6 +163,6 @@ def describe(column: str, *schemas: dict) -> tuple[str, str]:
         unit, meaning = describe(match["base"], *schemas)
         if meaning:
             stat = match["stat"]
-            name = _STATISTIC_NAMES.get(stat, f"{int(stat[1:])} % quantile")
+            name = _STATISTIC_NAMES[stat] if stat in _STATISTIC_NAMES else f"{int(stat[1:])} % quantile"
             return unit, f"{name} over the replicates of: {meaning}"
     return "", ""

@@ -15,6 +15,8 @@ import pandas as pd
 
 from .cases import INPUT_COLUMNS
 from .engine import simulate
+from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, VALIDATION_COLUMNS
+from .tables import write_table
 from .paper import extended_cases, paper_cases
 
 #: f_col tolerance: the paper's largest stated model–data difference in f_col is 9.8 % (Sec. IV B).
@@ -37,7 +39,8 @@ def _within(value, low, high, tolerance):
 def compare_with_paper(summary: pd.DataFrame) -> pd.DataFrame:
     """Paper against model for the 22 conditions: one row per condition.
 
-    Columns: frequency [Hz], wavelength_over_D, a_over_s0 (target), paper_regime (observed),
+    Columns: frequency [Hz], wavelength_over_D, a_over_s0 (the measured a_m over s0, as in every
+    summary), paper_a_over_s0 (the paper's nominal 0.5, 1, 2 from the target amplitude), paper_regime (observed),
     paper_model_regime, model_regime, regime_ok (model regime equals the paper's basic model),
     f_col [Hz] and paper_f_col_min/max, f_col_ok, v_col_mean [m/s] and paper_v_col_min/max,
     v_col_ok (regime II conditions only, within the stated ranges widened by the paper's own
@@ -46,7 +49,8 @@ def compare_with_paper(summary: pd.DataFrame) -> pd.DataFrame:
     table = pd.DataFrame(index=summary.index)
     table["frequency"] = summary["frequency"]
     table["wavelength_over_D"] = summary["wavelength_over_D"]
-    table["a_over_s0"] = summary["paper_a_over_s0"]
+    table["a_over_s0"] = summary["a_over_s0"]
+    table["paper_a_over_s0"] = summary["paper_a_over_s0"]
     table["paper_regime"] = summary["paper_regime"]
     table["paper_model_regime"] = summary["paper_model_regime"]
     table["model_regime"] = summary["regime"]
@@ -160,13 +164,12 @@ def run_validation(out_dir="floewarp-output/validate", device="cpu", quick=False
 
     progress("[4/4] tables and figures")
     files = []
+    schemas = (VALIDATION_COLUMNS, SUMMARY_OUTPUT_COLUMNS, DERIVED_COLUMNS, INPUT_COLUMNS)
     for name, frame in (("validation_conditions", table), ("validation_fig10", fig10_table),
                         ("validation_extended", extended_table), ("validation_sensitivity", sensitivity_table),
-                        ("summary_conditions", conditions.summary), ("events_conditions", conditions.events)):
-        for suffix, write in ((".csv", frame.to_csv), (".parquet", frame.to_parquet)):
-            path = out / f"{name}{suffix}"
-            write(path)
-            files.append(path)
+                        ("summary_conditions", conditions.summary)):
+        files += write_table(frame, out, name, name, schemas)
+    files += write_table(conditions.events, out, "events_conditions", "events", (EVENT_COLUMNS,), index=False)
     files += figures.write_validation_figures(out, table, fig10, extended, sensitivity_table)
     progress(f"done in {time.perf_counter() - started:.1f} s")
     return dict(conditions=table, extended=extended_table, fig10=fig10_table, sensitivity=sensitivity_table,

@@ -1,0 +1,198 @@
+"""Running a sweep: chunks of cells on every core, on one or several GPUs, or on Dask workers,
+each chunk recorded as it finishes, then the cell statistics and figures."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pandas as pd
+from tqdm import tqdm
+
+from ..cases import INPUT_COLUMNS
+from .config import SweepConfig, SweepError, SweepInterrupted, cell_cases, validate_sweep
+from .statistics import cell_inputs, cell_statistics, solitary_surge_predictor
+from .store import prepare_output, read_cases, record_chunk, write_cells
+
+#: The columns of a sweep part before the inputs: cell, replicate, the wave in both forms, and the
+#: summary statistics kept per case.
+PART_COLUMNS = ["cell", "replicate", "frequency", "wavelength", "a_over_s0", "wavelength_over_D", "wavenumber",
+                "n_collisions", "f_col", "v_col_mean", "v_col_max", "t_first", "regime", "separation_mean",
+                "midpoint_drift", "surge_rao_1", "surge_rao_2", "relative_surge", "min_gap", "steps_accepted",
+                "steps_rejected", "status"]
+
+
+def run_chunk(science: dict, chunk: int, device: str = "cpu", threads: int | None = None) -> pd.DataFrame:
+    """Run one chunk and return its per-case table (the unit of work of local and Dask runs):
+    every input of each case (the grid's, the fixed and drawn ones, and the defaults), its cell
+    and replicate, and its summary statistics."""
+    from ..engine import simulate
+
+    config = SweepConfig(**science)
+    first = chunk * config.chunk_cells
+    cases = cell_cases(config, first, min(first + config.chunk_cells, config.cell_count))
+    options = {"event_capacity": 0, **config.simulate}
+    summary = simulate(cases, device=device, threads=threads, progress=False, **options).summary
+    summary = summary.rename(columns={"paper_cell": "cell", "paper_replicate": "replicate"})
+    inputs = [c for c in INPUT_COLUMNS if c in summary.columns and c not in PART_COLUMNS]
+    return summary[PART_COLUMNS + inputs]
+
+
+def _require_dask():
+    try:
+        import dask.distributed as distributed
+    except ImportError:
+        raise SweepError("Dask is not installed: pip install \"floewarp[dist]\" (or pip install \"dask[distributed]\")") from None
+    return distributed
+
+
+def _dask_client(config: SweepConfig):
+    distributed = _require_dask()
+    Client, LocalCluster = distributed.Client, distributed.LocalCluster
+    if config.scheduler:
+        return Client(config.scheduler), None
+    cluster = LocalCluster(n_workers=config.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def expand_devices(device: str) -> list[str]:
+    """Device list of a sweep: "cpu", "cuda:N", "cuda:all" (every CUDA device of this host) or a
+    comma-separated list such as "cuda:0,cuda:1" ("cpu,cpu" shards over CPU threads as fake
+    devices, for testing)."""
+    if device == "cuda:all":
+        from ..device import warp
+
+        names = [str(d) for d in warp().get_cuda_devices()]
+        if not names:
+            raise SweepError("device 'cuda:all': this host has no CUDA device")
+        return names
+    names = [name.strip() for name in device.split(",") if name.strip()]
+    if not names:
+        raise SweepError(f"device {device!r} names no device")
+    return names
+
+
+def _run_on_devices(science: dict, chunks: list[int], devices: list[str]):
+    """Run chunks over several devices at once: one host thread per device, each pulling the next
+    chunk from a shared queue and launching on its own stream. Yields (chunk, table) as they
+    finish; the caller records them, so the manifest is written by one thread."""
+    import queue
+    import threading
+
+    from ..device import resolve_device, warp
+
+    for name in devices:
+        resolve_device(name)  # refuse an unknown device before any work
+    pending: queue.Queue = queue.Queue()
+    for chunk in chunks:
+        pending.put(chunk)
+    finished: queue.Queue = queue.Queue()
+
+    def serve(name):
+        wp = warp()
+        device = wp.get_device(name)
+        stream = wp.Stream(device) if device.is_cuda else None
+        try:
+            while True:
+                try:
+                    chunk = pending.get_nowait()
+                except queue.Empty:
+                    return
+                if stream is not None:
+                    with wp.ScopedStream(stream):
+                        table = run_chunk(science, chunk, name, 1)
+                else:
+                    table = run_chunk(science, chunk, name, 1)
+                finished.put((chunk, table, None))
+        except BaseException as error:  # hand the failure to the recording thread
+            finished.put((None, None, error))
+
+    threads = [threading.Thread(target=serve, args=(name,), daemon=True) for name in devices]
+    for thread in threads:
+        thread.start()
+    for _ in chunks:
+        chunk, table, error = finished.get()
+        if error is not None:
+            raise error
+        yield chunk, table
+    for thread in threads:
+        thread.join()
+
+
+def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, log=print) -> dict:
+    """Run (or resume) a sweep and write its tables and figures. Returns
+    dict(out=folder, cells=per-cell table, cases=case_count, seconds=..., chunks_run=...).
+
+    Phases: check everything (``validate_sweep``: nothing is written if any check fails);
+    prepare or reopen the output folder; run the chunks not yet recorded, locally, on several
+    devices or on Dask workers, writing each as it finishes; then the cell table, its NetCDF and
+    the figures. Ctrl-C raises SweepInterrupted once the chunks finished so far are recorded."""
+    validate_sweep(config)
+    distributed = _require_dask() if (config.workers or config.scheduler) else None
+    started = time.perf_counter()
+    out, manifest = prepare_output(config, resume)
+    todo = [c for c in range(config.chunk_count) if str(c) not in manifest["chunks"]]
+    done_cases = sum(v["rows"] for v in manifest["chunks"].values())
+    if manifest["chunks"]:
+        log(f"{'resuming' if resume else 'continuing the sweep already in'} {out}: "
+            f"{len(manifest['chunks'])}/{config.chunk_count} chunks already done")
+    log(f"sweep: {config.cell_count} cells x {config.replicates} replicates = {config.case_count} cases "
+        f"in {config.chunk_count} chunks, on {config.device if not (config.workers or config.scheduler) else 'Dask'}")
+    bar = tqdm(total=config.case_count, initial=done_cases, unit=" cases", unit_scale=True, dynamic_ncols=True,
+               disable=not progress, desc="sweep")
+
+    def record(chunk, table):
+        record_chunk(out, manifest, chunk, table)
+        bar.update(len(table))
+        bar.set_postfix_str(f"chunk {len(manifest['chunks'])}/{config.chunk_count}")
+
+    try:
+        _run_chunks(config, todo, distributed, record)
+    except KeyboardInterrupt:
+        raise SweepInterrupted(out, len(manifest["chunks"]), config.chunk_count) from None
+    finally:
+        bar.close()
+    cells = finish_sweep(config, out)
+    seconds = time.perf_counter() - started
+    log(f"done: {config.case_count} cases in {seconds:.1f} s; tables and figures in {out}/")
+    for name in ("cases/", "cells.parquet", "cells.csv", "cells.nc", "regime_probability.png", "collision_maps.png"):
+        if (out / name).exists():
+            log(f"  {out / name}")
+    return dict(out=out, cells=cells, cases=config.case_count, seconds=seconds, chunks_run=len(todo))
+
+
+def _run_chunks(config: SweepConfig, todo: list[int], distributed, record) -> None:
+    """Run the chunks ``todo`` where the configuration says, calling record(chunk, table) for each."""
+    science = config.science()
+    if distributed is not None:
+        client, cluster = _dask_client(config)
+        try:
+            futures = [client.submit(run_chunk, science, chunk, config.device, 1, key=f"floewarp-chunk-{config.digest()}-{chunk}")
+                       for chunk in todo]
+            chunk_of = {future.key: chunk for future, chunk in zip(futures, todo)}
+            for future in distributed.as_completed(futures):
+                record(chunk_of[future.key], future.result())
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        return
+    devices = expand_devices(config.device)
+    if len(devices) == 1:
+        for chunk in todo:
+            record(chunk, run_chunk(science, chunk, devices[0], config.threads))
+    else:
+        for chunk, table in _run_on_devices(science, todo, devices):
+            record(chunk, table)
+
+
+def finish_sweep(config: SweepConfig, out: Path) -> pd.DataFrame:
+    """Per-cell table (with the ΔSurge/s0 predictor), its NetCDF and figures of a completed sweep."""
+    cells = cell_statistics(read_cases(out), cell_inputs(config))
+    cells["surge_predictor"] = solitary_surge_predictor(config, cells)
+    write_cells(out, cells, config)
+    if set(config.axes) == {"a_over_s0", "wavelength_over_D"}:
+        from ..figures import write_sweep_figures
+
+        write_sweep_figures(out, cells, config)
+    return cells
