@@ -439,7 +439,7 @@ def _step_loop(step, steps, progress, wp, device):
     from tqdm import tqdm
 
     every = max(steps // 100, 1)
-    with tqdm(total=steps, unit=" steps", unit_scale=True, dynamic_ncols=True, leave=False) as bar:
+    with tqdm(total=steps, unit=" steps", unit_scale=steps >= 10_000, dynamic_ncols=True) as bar:
         for index in range(steps):
             step()
             if (index + 1) % every == 0 or index + 1 == steps:

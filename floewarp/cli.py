@@ -164,17 +164,21 @@ def command_validate(args) -> int:
 
 
 def command_simulate(args) -> int:
-    from .engine import check_simulate_options, simulate
+    from .engine import check_simulation, simulate
     from .input_files import read_table_file
+    from .tables import remove_if_empty
 
     cases = read_table_file(args.cases, "cases", args.index_col)
-    check_simulate_options(method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
-                           event_capacity=args.event_capacity)
+    options = dict(method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt, event_capacity=args.event_capacity)
+    check_simulation(cases, args.device, **options)
     out = _prepare_out(args.out)
     _running_on(args.device)
     _say(f"floewarp simulate: {len(cases)} cases from {args.cases} (labels: {cases.attrs['labels']})")
-    result = simulate(cases, device=args.device, method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
-                      event_capacity=args.event_capacity, progress=None if not args.quiet else False)
+    try:
+        result = simulate(cases, device=args.device, progress=None if not args.quiet else False, **options)
+    except BaseException:
+        remove_if_empty(out)
+        raise
     paths = result.to_files(out)
     failed = int((result.summary["status"].str.contains("nonfinite|max_steps|step_underflow")).sum())
     print(f"{len(result.summary)} cases, {len(result.events)} collisions" + (f", {failed} failed (see status)" if failed else "")

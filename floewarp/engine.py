@@ -289,6 +289,19 @@ def simulate(
 SIMULATE_OPTIONS = tuple(inspect.signature(simulate).parameters)
 
 
+def check_simulation(cases: pd.DataFrame, device: str = "cpu", **options) -> pd.DataFrame:
+    """Every check ``simulate(cases, device, **options)`` makes before it runs, without running:
+    the cases table, the options, each case's step budget and the device. Returns the completed
+    cases table; ValueError names what is wrong."""
+    complete = validate_cases(cases)
+    check_simulate_options(**options)
+    settings = {"method": "dopri5", "dt": 1e-3, "max_step_periods": 1.0 / 16.0, "max_steps": 5_000_000, **options}
+    period = 1.0 / wave_quantities(complete)["frequency"]
+    estimate_steps(complete, period, settings["method"], settings["dt"], settings["max_step_periods"], settings["max_steps"])
+    resolve_device(device)
+    return complete
+
+
 def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
             sample_interval, slots, sample_count, timings, started, threads, progress=False):
     """Pack, launch and copy back; on the CPU, contiguous shards run concurrently in ``threads``
@@ -297,10 +310,12 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
     shards (one after another on a GPU), and a progress bar counts them as they finish."""
     wp = warp()
     case_count = len(slots)
-    if progress:
-        shard_count = max(1, min(case_count, 8 * threads if device.is_cpu else 16))
+    if device.is_cpu:
+        # Several shards per thread: a pool of ``threads`` works through them, a progress bar can
+        # count them, and Ctrl-C waits only for the shards in flight.
+        shard_count = max(1, min(8 * threads, case_count // 16))
     else:
-        shard_count = max(1, min(threads, case_count // 16)) if device.is_cpu else 1
+        shard_count = max(1, min(case_count, 16)) if progress else 1
     bounds = [int(b) for b in np.linspace(0, case_count, shard_count + 1)]
     settings = two_disk.IntegratorSettings()
     settings.method = method
@@ -352,8 +367,14 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
             for shard in shards:
                 run(shard)
         else:
-            with ThreadPoolExecutor(min(threads, len(shards))) as pool:
-                list(pool.map(run, shards))
+            pool = ThreadPoolExecutor(min(threads, len(shards)))
+            try:
+                for future in [pool.submit(run, shard) for shard in shards]:
+                    future.result()
+            except BaseException:
+                pool.shutdown(wait=True, cancel_futures=True)  # Ctrl-C: finish the shards in flight only
+                raise
+            pool.shutdown(wait=True)
         wp.synchronize_device(device)
     finally:
         if bar is not None:
@@ -377,7 +398,7 @@ def _progress_bar(total, unit, enabled):
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, unit=f" {unit}", unit_scale=True, dynamic_ncols=True, leave=False)
+    return tqdm(total=total, unit=f" {unit}", unit_scale=total >= 10_000, dynamic_ncols=True)
 
 
 def _surge_fit(raw, omega, steady_start, in_window):

@@ -30,6 +30,39 @@ def _wavelength_axis(ax):
     ax.set_xlabel("λ / D")
 
 
+def _plain_log_labels(axis):
+    """Plain numbers (20, 50, 200) on a log axis, not 2×10¹."""
+    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
+
+    formatter = ScalarFormatter()
+    formatter.set_scientific(False)
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(formatter)
+    axis.set_minor_formatter(NullFormatter())
+
+
+def _legend_outside(ax, **options):
+    """The axes' legend to the right of the plot, where it covers no data."""
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **options)
+
+
+def _long_contour_paths(x, y, values, level, keep=0.25):
+    """The contour paths of ``values`` = ``level`` on the grid (x, y), without the short stray
+    pieces: only paths at least ``keep`` × the longest one (in grid cells) are returned."""
+    import contourpy
+
+    generator = contourpy.contour_generator(np.log(x), y, np.ma.masked_invalid(values))
+    lines = [line for line in generator.lines(level) if len(line) > 1]
+    if not lines:
+        return []
+    dx = np.diff(np.log(x)).mean() if len(x) > 1 else 1.0
+    dy = np.diff(y).mean() if len(y) > 1 else 1.0
+    lengths = [np.hypot(np.diff(line[:, 0]) / dx, np.diff(line[:, 1]) / dy).sum() for line in lines]
+    longest = max(lengths)
+    return [np.column_stack([np.exp(line[:, 0]), line[:, 1]]) for line, length in zip(lines, lengths)
+            if length >= keep * longest]
+
+
 def _edges(trajectory, diameter=0.4):
     """In-plane closest edges X_1r = X1 + D/2 and X_2f = X2 − D/2 [m] (Eq. 2)."""
     return trajectory["X1"] + diameter / 2, trajectory["X2"] - diameter / 2
@@ -64,9 +97,9 @@ def agreement_map(ax, table):
     for regime, colour in REGIME_COLOURS.items():
         ax.scatter([], [], s=120, marker="s", color=colour, label=f"observed regime {regime}")
     _wavelength_axis(ax)
-    ax.set_ylabel("paper's nominal a/s₀ (target amplitude; measured a_m is 14 % lower)")
+    ax.set_ylabel("nominal a/s₀ (measured a_m is 14 % lower)")
     ax.set_yticks([0.5, 1, 2])
-    ax.legend(fontsize=7, loc="upper right")
+    _legend_outside(ax)
 
 
 def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> list[Path]:
@@ -74,7 +107,7 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
     plt = _pyplot()
     paths = []
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(9.5, 4.5))
     agreement_map(ax, table)
     ax.set_title("Model regimes against the paper's observations (cf. Fig. 12)")
     paths.append(_save(fig, out / "fig12_agreement.png"))
@@ -110,7 +143,7 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
     axes[0, 0].legend(fontsize=7)
     paths.append(_save(fig, out / "fig11_fcol_vcol.png"))
 
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(11, 6), sharex=True)
     for ax, (extended_label, basic_label, title) in zip(axes, (
             ("fig13a_extended", "fig13a_basic", "λ/D = 2.0, a/s₀ = 0.5, M_d = 0.005 N, M_s = 0.002 N"),
             ("fig13b_extended", "fig13b_basic_cd1", "λ/D = 1.7, a/s₀ = 1, M_d = 0.085 N, M_s = 0.03 N; basic model c_d = 1"))):
@@ -118,33 +151,38 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
         _displacement_panel(ax, extended, extended_label, "tab:blue", "tab:green", "-", name="extended")
         row = extended.summary.loc[extended_label]
         ax.set_title(f"{title}: separation {1000 * row['separation_mean']:.0f} mm (cf. Fig. 13)", fontsize=9)
-        ax.legend(fontsize=7, ncol=3)
+        _legend_outside(ax)
     paths.append(_save(fig, out / "fig13_extended.png"))
 
-    fig, axes = plt.subplots(3, 3, figsize=(12, 8), sharex="col")
+    fig, axes = plt.subplots(3, 3, figsize=(14, 8), sharex="col")
     for column, (axis, label) in enumerate((("t_s", "t_s [s]"), ("beta", "β"), ("phase", "φ₀ [rad]"))):
         rows = sensitivity[sensitivity["axis"] == axis].sort_values("value")
-        axes[0, column].plot(rows["value"], rows["regime_match_fraction"], "o-")
+        axes[0, column].axhspan(21.5 / 22, 1.02, color="gold", alpha=0.4, label="paper's basic model: 22/22")
+        axes[0, column].plot(rows["value"], rows["regime_match_fraction"], "o-", label="floewarp")
         axes[0, column].set_ylim(0, 1.05)
         axes[0, column].set_ylabel("regimes as paper's model")
-        axes[1, column].plot(rows["value"], rows["fig10_f_col"], "o-")
-        axes[1, column].axhspan(0.143 * 0.99, 0.143 * 1.01, color="gold", alpha=0.4)
+        axes[1, column].axhspan(0.143 * 0.99, 0.143 * 1.01, color="gold", alpha=0.4, label="paper: 0.143 Hz ± 1 %")
+        axes[1, column].plot(rows["value"], rows["fig10_f_col"], "o-", label="floewarp")
         axes[1, column].set_ylabel("Fig. 10 f_col [Hz]")
-        axes[2, column].plot(rows["value"], 1000 * rows["fig13a_separation"], "o-", label="Fig. 13a")
-        axes[2, column].plot(rows["value"], 1000 * rows["fig13b_separation"], "s-", label="Fig. 13b")
-        for target in (34, 210):
-            axes[2, column].axhspan(target * 0.85, target * 1.15, color="gold", alpha=0.3)
+        for target, name in ((34, "13a"), (210, "13b")):
+            axes[2, column].axhspan(target * 0.85, target * 1.15, color="gold", alpha=0.3,
+                                    label=f"paper: Fig. {name} {target} mm ± 15 %" if name == "13a" else "paper: Fig. 13b 210 mm ± 15 %")
+        axes[2, column].plot(rows["value"], 1000 * rows["fig13a_separation"], "o-", label="floewarp, Fig. 13a")
+        axes[2, column].plot(rows["value"], 1000 * rows["fig13b_separation"], "s-", label="floewarp, Fig. 13b")
         axes[2, column].set_yscale("log")
+        _plain_log_labels(axes[2, column].yaxis)
         axes[2, column].set_ylabel("separation [mm]")
         axes[2, column].set_xlabel(label)
-    axes[2, 0].legend(fontsize=7)
-    fig.suptitle("Sensitivity of the reported results to the envelope (one input at a time; bands: paper)")
+    for row in range(3):
+        _legend_outside(axes[row, 2])
+    fig.suptitle("Sensitivity of the reported results to the envelope (one input at a time; gold bands: the paper)")
     paths.append(_save(fig, out / "sensitivity_envelope.png"))
     return paths
 
 
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
+def _save(fig, path: Path, layout: bool = True) -> Path:
+    if layout:
+        fig.tight_layout()
     fig.savefig(path, dpi=120)
     import matplotlib.pyplot as plt
 
@@ -181,29 +219,40 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
         _, _, p = _cell_grid(cells, f"p_{regime}")
         mesh = ax.pcolormesh(x, y, p, cmap=cmap, vmin=0, vmax=1, shading="nearest")
         fig.colorbar(mesh, ax=ax, label=f"P(regime {regime})")
-        # A contour needs at least a 2 x 2 grid; a sweep with one value on an axis draws none.
-        if min(predictor.shape) >= 2 and np.isfinite(predictor).any() and np.nanmax(predictor) > 1 > np.nanmin(predictor):
-            ax.contour(x, y, predictor, levels=[1.0], colors="tab:red", linestyles="--", linewidths=1.2)
+        # A contour needs at least a 2 x 2 grid; a sweep with one value on an axis draws none. The
+        # predictor is NaN where the solitary disk drifts instead of surging (steep waves), and
+        # only the contour's long paths are drawn, not the short pieces noise leaves near there.
+        if min(predictor.shape) >= 2 and np.isfinite(predictor).sum() >= 4 and np.nanmax(predictor) > 1 > np.nanmin(predictor):
+            for path in _long_contour_paths(x, y, predictor, 1.0):
+                ax.plot(path[:, 0], path[:, 1], "--", color="tab:red", lw=1.2)
         _paper_points(ax)
         _wavelength_axis(ax)
         ax.set_title(f"regime {regime}")
-    axes[0].set_ylabel("a_m / s₀")
-    axes[0].plot([], [], "--", color="tab:red", label="ΔSurge/s₀ = 1 (Eq. 4, solitary-disk RAO)")
-    axes[0].legend(fontsize=7, loc="upper left")
+    axes[0].set_ylabel("a_m / s₀ (measured amplitude)")
+    axes[0].plot([], [], "--", color="tab:red", label="ΔSurge/s₀ = 1 (Eq. 4, solitary-disk RAO; not drawn where that disk drifts)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=4, frameon=False)
     fig.suptitle(f"Regime probabilities over {config.replicates} replicates per cell (cf. Fig. 5)")
-    paths.append(_save(fig, out / "regime_probability.png"))
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    paths.append(_save(fig, out / "regime_probability.png", layout=False))
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
-    for ax, (column, label, scale) in zip(axes, (("f_col_mean", "mean f_col [Hz]", 1.0),
-                                                 ("v_col_mean_mean", "mean V_col [mm/s]", 1000.0))):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.2), sharey=True)
+    panels = (("f_col_mean", "mean f_col [Hz]", 1.0, "collision frequency f_col, mean over the replicates"),
+              ("v_col_mean_mean", "mean V_col [mm/s]", 1000.0,
+               "collision velocity V_col, mean over the replicates that collided\n(white: no replicate collided)"))
+    for ax, (column, label, scale, title) in zip(axes, panels):
         _, _, values = _cell_grid(cells, column)
         mesh = ax.pcolormesh(x, y, scale * values, cmap="viridis", shading="nearest")
         fig.colorbar(mesh, ax=ax, label=label)
         _paper_points(ax)
         _wavelength_axis(ax)
-    axes[0].set_ylabel("a_m / s₀")
-    axes[0].legend(fontsize=7, loc="upper left")
-    paths.append(_save(fig, out / "collision_maps.png"))
+        ax.set_title(title, fontsize=9)
+    axes[0].set_ylabel("a_m / s₀ (measured amplitude)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=3, frameon=False)
+    fig.suptitle(f"Collision statistics over {config.replicates} replicates per cell")
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    paths.append(_save(fig, out / "collision_maps.png", layout=False))
     return paths
 
 
@@ -218,8 +267,5 @@ def gap_figure(signal: pd.DataFrame, events: pd.DataFrame, path, eps: float = 0.
     ax.set_xlabel("t [s]")
     ax.set_ylabel("gap [mm]")
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    _legend_outside(ax)
+    return _save(fig, Path(path))

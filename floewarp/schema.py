@@ -139,6 +139,13 @@ VALIDATION_COLUMNS = {
     "agreement": ("-", "model regime against the observed regime (Fig. 12)"),
 }
 
+#: Index columns of the tables: how their rows are labelled.
+INDEX_COLUMNS = {
+    "label": ("-", "case label (the cases table's index)"),
+    "case": ("-", "case label, or in a sweep the case number cell × replicates + replicate"),
+    "chain": ("-", "chain label"),
+}
+
 _STATISTIC_SUFFIX = re.compile(r"^(?P<base>.+)_(?P<stat>mean|std|max|q\d\d)$")
 _STATISTIC_NAMES = {"mean": "mean", "std": "standard deviation", "max": "largest value"}
 
@@ -153,6 +160,8 @@ def describe(column: str, *schemas: dict) -> tuple[str, str]:
             if isinstance(entry, tuple):
                 return entry[0], entry[1]
             return entry.unit, entry.meaning
+    if column in INDEX_COLUMNS:
+        return INDEX_COLUMNS[column]
     for prefix, what in (("paper_", "reported by the paper (Yiew et al. 2017)"), ("sim_", "of the simulated run"),
                          ("fit_", "of the envelope fit to the probe record")):
         if column.startswith(prefix):

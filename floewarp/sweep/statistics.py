@@ -42,7 +42,10 @@ def cell_statistics(cases: pd.DataFrame, cell_inputs=()) -> pd.DataFrame:
 def solitary_surge_predictor(config: SweepConfig, cells: pd.DataFrame) -> pd.Series:
     """ΔSurge/s0 of Eq. 4 per cell from the model's own solitary-disk RAO (Sec. II E, Fig. 9b):
     one disk far from the other (s0 = 50 m), c_d = 0, no mooring, at the cell's wave; then
-    ΔSurge = 2 a_surge |sin(k (D + s0) / 2)| with the lab s0 (φ2 − φ1 = k (D + s0))."""
+    ΔSurge = 2 a_surge |sin(k (D + s0) / 2)| with the lab s0 (φ2 − φ1 = k (D + s0)).
+
+    NaN where the solitary disk does not surge but drifts (steep waves: its fitted surge RAO falls
+    below half the linear slope-sliding value 1/(1 + c_m)), where Eq. 4 does not apply."""
     from ..engine import simulate
 
     cases = pd.DataFrame({"amplitude": cells["amplitude"], "wavelength": cells["wavelength"]}, index=cells.index)
@@ -57,7 +60,9 @@ def solitary_surge_predictor(config: SweepConfig, cells: pd.DataFrame) -> pd.Ser
     summary = simulate(cases, device=device, threads=config.threads, event_capacity=0).summary
     depth = summary["depth"]
     surge = summary["surge_rao_1"] * summary["amplitude"] / np.tanh(summary["wavenumber"] * depth)
-    return 2 * surge * np.abs(np.sin(summary["wavenumber"] * (diameter + s0) / 2)) / s0
+    predictor = 2 * surge * np.abs(np.sin(summary["wavenumber"] * (diameter + s0) / 2)) / s0
+    surging = summary["surge_rao_1"] >= 0.5 / (1 + summary["c_m"])
+    return predictor.where(surging)
 
 
 def cell_inputs(config: SweepConfig) -> list[str]:
