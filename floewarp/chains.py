@@ -23,6 +23,7 @@ import pandas as pd
 
 from .cases import INPUT_COLUMNS, InputColumn, default_t_m
 from .device import resolve_device, warp
+from .kernels import chain as kernels
 from .dispersion import wavenumber_from_frequency
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS
 
@@ -52,6 +53,20 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
     "restitution": _shared("restitution"),
     "contact_stiffness": InputColumn(1000.0, "N/m", "spring of the soft contact", 0.0),
     "contact_damping": InputColumn(1.0, "N s/m", "dashpot of the soft contact", 0.0),
+    # A hard contact slower than this V_col is plastic (ε = 0: the pair moves as one until the forces
+    # pull it apart). 1 mm/s is below what the paper's tracking resolves (10-sample fits of 200 Hz
+    # tracks with ~0.1 mm noise: ~2 mm/s), and it ends the shrinking bounces of a floe pressed
+    # against its neighbour after log(v0 / 1 mm/s) / log(1/ε) of them (inelastic collapse,
+    # McNamara & Young 1992; a resting-contact threshold as in Baraff 1994).
+    "resting_speed": InputColumn(1.0e-3, "m/s", "V_col below which a hard contact is plastic (resting contact)", 0.0),
+    # Impacts: collisions of V_col ≥ 5 mm/s, below the weakest collision the paper reports (12 mm/s
+    # at 1.1 Hz, a/s0 = 0.5) and above what its tracking resolves.
+    "impact_speed": InputColumn(5.0e-3, "m/s", "V_col from which a collision counts as an impact", 0.0),
+    # Impacts of one pair within 2 s of the first of a group are one, as the paper's Sec. II C merges
+    # detections within a 2 s radius.
+    "merge_window": InputColumn(2.0, "s", "impacts of one pair within this of its group's first count once", 0.0),
+    "average_start": InputColumn(0.0, "s", "start of the window over which energy flows and contact forces are averaged", 0.0),
+    "held": InputColumn(0, "-", "1: floes held in place (V = 0), the drag-only limit of the attenuation", 0, 1, integer=True),
     "sea": InputColumn("regular", "-", "'regular' (one component) or 'jonswap'", choices=("regular", "jonswap")),
     "frequency": _shared("frequency", "regular-wave frequency f"),
     "amplitude": _shared("amplitude", "regular-wave amplitude"),
@@ -205,88 +220,47 @@ def _layout_floes(complete, floes_table):
     return per_chain
 
 
-def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
-                    contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False,
-                    threads: int | None = None, visit_every_pair: bool = False,
-                    floes_per_thread: int | None = None, cuda_graph: bool = True,
-                    progress: bool = False) -> ChainResult:
-    """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
+@dataclass
+class ChainProblem:
+    """What a chain run integrates, laid out for packing: the completed chains table, per-chain
+    floe arrays (diameter, mass, position, velocity, length), the sea components of each chain
+    (amplitude [m], wavenumber [1/m], omega [rad/s], phase [rad]), and amplitude profiles."""
 
-    floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
-    dt: fixed RK4 step [s] (at most 1/20 of the shortest wave period; with soft contacts also
-    below 0.2 sqrt(m/k)). contact_rounds: even/odd pass rounds per step (each resolves one more
-    link of a contact cluster); pair-steps still overlapping and approaching afterwards are
-    counted in ``unresolved_contacts`` and flagged. event_capacity: event rows kept per chain.
-    keep_floes: return the final per-floe state. threads: on the CPU, groups of whole chains run
-    in this many threads at once (default: every core) once there are at least 10 000 floes per
-    thread; chains are independent, so the tables are the same bits as in one thread.
-    visit_every_pair: let the contact passes visit every pair, not only the marked regions (slower;
-    the results are the same bits, which the tests check). floes_per_thread: floes each kernel
-    thread takes (default 1 on a GPU, 256 on a CPU, where a run amortises Warp's per-thread
-    cost); any value gives the same bits, so the GPU's layout is tested on the CPU. cuda_graph: on
-    a GPU, capture one step as a CUDA graph and replay it (False launches every kernel of every
-    step, so that each kernel can be timed, as ``studies/chain_benchmark.py --profile`` does).
+    complete: pd.DataFrame
+    per_chain: list
+    components: list
+    steps: int
+    dt: float
+    profiles: dict | None = None
 
-    Summary columns per chain (besides the inputs): floe_count, length [m] (line the floes
-    occupy, or the periodic domain), collisions, collision_rate_per_floe [1/s], v_col_mean,
-    v_col_q05/q25/q50/q75/q95 [m/s] (from the V_col histogram, 64 log bins over 1e-4–100 m/s:
-    ±12 %), dissipation_rate [W/m²] (energy the collisions dissipate per unit time per unit area,
-    the area being length × mean diameter), wave_energy_flux [W/m], attenuation_rate [1/m]
-    (α = ε_d / (2F), module docstring), peak_wavelength [m] (of the largest component, after
-    rounding to the periodic line), contact_fraction (pairs in contact at the end),
-    gap_cv (std / mean of the final gaps, a herding measure), max_overlap [m], unresolved_contacts,
-    events_dropped, status.
-    """
-    started = time.perf_counter()
-    complete = validate_chains(chains)
-    if not (np.isfinite(dt) and dt > 0):
+    @property
+    def counts(self) -> np.ndarray:
+        return np.array([len(p[0]) for p in self.per_chain], dtype=np.int32)
+
+    @property
+    def offsets(self) -> np.ndarray:
+        counts = self.counts
+        return np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        return np.array([p[4] for p in self.per_chain])
+
+
+def _check_options(dt, contact_rounds, event_capacity, floes_per_thread):
+    if not (isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0):
         raise ValueError(f"option 'dt' = {dt!r} must be positive [s]")
-    if not isinstance(contact_rounds, (int, np.integer)) or contact_rounds < 1:
+    if isinstance(contact_rounds, bool) or not isinstance(contact_rounds, (int, np.integer)) or contact_rounds < 1:
         raise ValueError(f"option 'contact_rounds' = {contact_rounds!r} must be a positive integer")
     if floes_per_thread is not None and (not isinstance(floes_per_thread, (int, np.integer)) or floes_per_thread < 1):
         raise ValueError(f"option 'floes_per_thread' = {floes_per_thread!r} must be a positive integer")
-    if not isinstance(event_capacity, (int, np.integer)) or event_capacity < 0:
+    if isinstance(event_capacity, bool) or not isinstance(event_capacity, (int, np.integer)) or event_capacity < 0:
         raise ValueError(f"option 'event_capacity' = {event_capacity!r} must be a non-negative integer")
-    shortest = np.where(complete["sea"] == "jonswap", complete["tp"] / 3.0, 1.0 / complete["frequency"])
-    if dt > shortest.min() / 20:
-        raise ValueError(f"option 'dt' = {dt} s is above 1/20 of the shortest wave period ({shortest.min():.3g} s)")
-    if floes is not None:
-        missing = {"chain", "position"} - set(floes.columns)
-        unknown = set(floes.columns) - set(FLOE_COLUMNS)
-        if missing or unknown:
-            raise ValueError(f"floes table: missing {sorted(missing)} / unknown {sorted(unknown)} columns; allowed {FLOE_COLUMNS}")
-        strangers = sorted(set(floes["chain"]) - set(complete.index), key=str)
-        if strangers:
-            raise ValueError(f"floes table names chain(s) {strangers[:10]} that are not in the chains table "
-                             f"(its chains: {list(complete.index)[:10]})")
-    device = resolve_device(device)
-    threads = (os.cpu_count() or 1) if threads is None else threads
-    # Threads pay off only when each has enough floes per step to outweigh Python's launch loop.
-    if device.is_cpu and threads > 1 and len(complete) > 1 and complete["floe_count"].sum() >= 10_000 * threads:
-        return _run_in_threads(chains, floes, str(device), threads, dict(dt=dt, contact_rounds=contact_rounds,
-                               event_capacity=event_capacity, keep_floes=keep_floes,
-                               visit_every_pair=visit_every_pair, floes_per_thread=floes_per_thread), complete)
-    per_chain = _layout_floes(complete, floes)
-    for (label, row), (diameter, mass, *_rest) in zip(complete.iterrows(), per_chain):
-        if row["contact"] == "soft" and dt > 0.2 * math.sqrt(mass.min() / max(row["contact_stiffness"], 1e-300)):
-            raise ValueError(f"chain {label!r}: dt = {dt} s is too long for the soft contact "
-                             f"(needs dt <= 0.2 sqrt(m/k) = {0.2 * math.sqrt(mass.min() / row['contact_stiffness']):.3g} s)")
 
-    wp = warp()
-    from floewarp.kernels import chain as kernels
 
-    counts = np.array([len(p[0]) for p in per_chain], dtype=np.int32)
-    offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32)
-    total = int(counts.sum())
-    diameter = np.concatenate([p[0] for p in per_chain])
-    mass = np.concatenate([p[1] for p in per_chain])
-    position = np.concatenate([p[2] for p in per_chain])
-    velocity = np.concatenate([p[3] for p in per_chain])
-    lengths = np.array([p[4] for p in per_chain])
-    floe_chain = np.repeat(np.arange(len(per_chain), dtype=np.int32), counts)
-    index_in_chain = np.arange(total) - np.repeat(offsets, counts)
-    boundary = complete["boundary"].to_numpy()
-
+def _sea_components(complete, lengths) -> list:
+    """Each chain's sea: one component for a regular wave, a JONSWAP split otherwise; on a periodic
+    line the wavenumbers are rounded to multiples of 2π/L so that the sea is periodic too."""
     components = []
     for (label, row), length in zip(complete.iterrows(), lengths):
         periodic = length if row["boundary"] == "periodic" else None
@@ -300,6 +274,56 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
                 k = max(round(k * periodic / (2 * np.pi)), 1) * 2 * np.pi / periodic
             omega = math.sqrt(row["gravity"] * k * math.tanh(k * row["depth"]))
             components.append((np.array([row["amplitude"]]), np.array([k]), np.array([omega]), np.array([row["phase"]])))
+    return components
+
+
+def setup_chains(chains: pd.DataFrame, floes: pd.DataFrame | None, dt: float, profiles: dict | None = None) -> ChainProblem:
+    """Phase 1 of a chain run: check the chains (and floes) table, lay the floes out, split the seas.
+
+    profiles: optional {chain label: (start [m], step [m], amplitudes [m], shape (components, nodes))},
+    each chain's component amplitudes along x (the coupled attenuation, ``floewarp.attenuation``)."""
+    complete = validate_chains(chains)
+    shortest = np.where(complete["sea"] == "jonswap", complete["tp"] / 3.0, 1.0 / complete["frequency"])
+    if dt > shortest.min() / 20:
+        raise ValueError(f"option 'dt' = {dt} s is above 1/20 of the shortest wave period ({shortest.min():.3g} s)")
+    if floes is not None:
+        missing = {"chain", "position"} - set(floes.columns)
+        unknown = set(floes.columns) - set(FLOE_COLUMNS)
+        if missing or unknown:
+            raise ValueError(f"floes table: missing {sorted(missing)} / unknown {sorted(unknown)} columns; allowed {FLOE_COLUMNS}")
+        strangers = sorted(set(floes["chain"]) - set(complete.index), key=str)
+        if strangers:
+            raise ValueError(f"floes table names chain(s) {strangers[:10]} that are not in the chains table "
+                             f"(its chains: {list(complete.index)[:10]})")
+    durations = complete["duration"].to_numpy()
+    if not np.allclose(durations, durations[0]):
+        raise ValueError("column 'duration' must be the same for every chain of one call (run groups separately)")
+    per_chain = _layout_floes(complete, floes)
+    lengths = np.array([p[4] for p in per_chain])
+    components = _sea_components(complete, lengths)
+    if profiles:
+        for label, (_start, step, amplitudes) in profiles.items():
+            c = complete.index.get_loc(label)
+            if complete["boundary"].iloc[c] == "periodic" or complete["attenuation"].iloc[c] > 0:
+                raise ValueError(f"chain {label!r}: an amplitude profile needs open or moored ends and no 'attenuation'")
+            if np.shape(amplitudes)[0] != len(components[c][0]) or np.shape(amplitudes)[1] < 2 or not step > 0:
+                raise ValueError(f"chain {label!r}: the profile needs ({len(components[c][0])} components, >= 2 nodes) "
+                                 f"amplitudes and a positive step, got {np.shape(amplitudes)} and {step}")
+    return ChainProblem(complete=complete, per_chain=per_chain, components=components,
+                        steps=int(round(durations[0] / dt)), dt=dt, profiles=profiles or None)
+
+
+def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, resolve_components: bool = False):
+    """Phase 2: the problem as the kernels' structs of arrays on ``device``: (sea, layout, state,
+    stats, clock). resolve_components allocates the per-floe, per-component power accumulators."""
+    complete, per_chain, components = problem.complete, problem.per_chain, problem.components
+    counts, offsets, lengths = problem.counts, problem.offsets, problem.lengths
+    total = int(counts.sum())
+    diameter = np.concatenate([p[0] for p in per_chain])
+    mass = np.concatenate([p[1] for p in per_chain])
+    position = np.concatenate([p[2] for p in per_chain])
+    velocity = np.concatenate([p[3] for p in per_chain])
+    floe_chain = np.repeat(np.arange(len(per_chain), dtype=np.int32), counts)
     component_count = np.array([len(c[0]) for c in components], dtype=np.int32)
     component_offset = np.concatenate([[0], np.cumsum(component_count)[:-1]]).astype(np.int32)
     depth_of = np.repeat(complete["depth"].to_numpy(), component_count)
@@ -321,9 +345,21 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     for name in ("t_s", "beta", "attenuation", "c_m", "c_d", "water_density", "gravity", "M_d", "kappa", "t_m"):
         setattr(sea, name, f64(complete[name].to_numpy()))
     sea.origin = f64(position[offsets])
+    nodes = np.zeros(len(per_chain), dtype=np.int32)
+    profile_start = np.zeros(len(per_chain))
+    profile_step = np.ones(len(per_chain))
+    width = max([np.shape(a)[1] for _, _, a in (problem.profiles or {}).values()], default=1)
+    profile = np.zeros((len(wavenumber), width))
+    for label, (start, step, amplitudes) in (problem.profiles or {}).items():
+        c = complete.index.get_loc(label)
+        amplitudes = np.asarray(amplitudes, dtype=np.float64)
+        nodes[c], profile_start[c], profile_step[c] = amplitudes.shape[1], start, step
+        profile[component_offset[c]:component_offset[c] + component_count[c], :amplitudes.shape[1]] = amplitudes
+    sea.profile_nodes, sea.profile_start, sea.profile_step = i32(nodes), f64(profile_start), f64(profile_step)
+    sea.profile = wp.array(profile, dtype=wp.float64, device=device)
     layout = kernels.ChainLayout()
     layout.floe_offset, layout.floe_count = i32(offsets), i32(counts)
-    layout.boundary = i32([BOUNDARIES[b] for b in boundary])
+    layout.boundary = i32([BOUNDARIES[b] for b in complete["boundary"]])
     layout.length = f64(lengths)
     layout.contact = i32([CONTACTS[c] for c in complete["contact"]])
     layout.restitution = f64(complete["restitution"].to_numpy())
@@ -331,6 +367,10 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     layout.damping = f64(complete["contact_damping"].to_numpy())
     layout.mooring_stiffness = f64(complete["K"].to_numpy())
     layout.mooring_damping = f64(complete["C"].to_numpy())
+    for name in ("resting_speed", "impact_speed", "merge_window", "average_start"):
+        setattr(layout, name, f64(complete[name].to_numpy()))
+    layout.held = i32(complete["held"].to_numpy())
+    layout.added_mass = f64(complete["c_m"].to_numpy())
     layout.floe_chain = i32(floe_chain)
     state = kernels.Floes()
     state.diameter, state.mass, state.rest_position = f64(diameter), f64(mass), f64(position)
@@ -338,13 +378,23 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     state.position = f64(np.stack([position, position]))
     state.velocity = f64(np.stack([velocity, velocity]))
     state.half_extent = f64(np.stack([diameter / 2, diameter / 2]))
-    state.touched = wp.zeros(total, dtype=wp.int32, device=device)
-    state.active_region = wp.zeros(-(-total // int(kernels.REGION_FLOES)), dtype=wp.int32, device=device)
+    regions = -(-total // int(kernels.REGION_FLOES))
+    for name, size in (("touched", total), ("active_region", regions), ("contact_stamp", total),
+                       ("cluster_start", total), ("cluster_end", total), ("cluster_region", regions),
+                       ("block_previous", total)):
+        setattr(state, name, wp.zeros(size, dtype=wp.int32, device=device))
+    for name in ("block_mass", "block_momentum", "velocity_before"):
+        setattr(state, name, wp.zeros(total, dtype=wp.float64, device=device))
     stats = kernels.PairStatistics()
-    stats.collisions = wp.zeros(total, dtype=wp.int32, device=device)
-    for name in ("v_col_sum", "dissipated", "max_overlap"):
+    for name in ("collisions", "contact_events", "impacts", "pair_stamp", "in_contact", "floe_contact_steps"):
+        setattr(stats, name, wp.zeros(total, dtype=wp.int32, device=device))
+    for name in ("v_col_sum", "dissipated", "contact_impulse", "max_overlap", "wave_power", "drag_loss", "mooring_loss",
+                 "start_energy", "wave_force"):
         setattr(stats, name, wp.zeros(total, dtype=wp.float64, device=device))
-    stats.in_contact = wp.zeros(total, dtype=wp.int32, device=device)
+    stats.impact_group = wp.full(total, -1.0e300, dtype=wp.float64, device=device)
+    width = int(component_count.max()) if resolve_components else 1
+    # Shape (0, 1) when not resolved: the kernels test shape[0] > f before they accumulate.
+    stats.component_power = wp.zeros((total if resolve_components else 0, width), dtype=wp.float64, device=device)
     chain_count = len(per_chain)
     stats.v_col_histogram = wp.zeros((chain_count, 64), dtype=wp.int32, device=device)
     stats.unresolved = wp.zeros(chain_count, dtype=wp.int32, device=device)
@@ -355,63 +405,156 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     stats.event_v_back = wp.zeros((chain_count, capacity), dtype=wp.float64, device=device)
     stats.event_v_front = wp.zeros((chain_count, capacity), dtype=wp.float64, device=device)
     clock = wp.zeros(1, dtype=wp.int32, device=device)
+    return sea, layout, state, stats, clock
 
-    durations = complete["duration"].to_numpy()
-    if not np.allclose(durations, durations[0]):
-        raise ValueError("column 'duration' must be the same for every chain of one call (run groups separately)")
-    steps = int(round(durations[0] / dt))
 
+@dataclass
+class PassSchedule:
+    """Phase 3: how a step's kernels are launched: floes per RK4 thread (``run``), the back floes of
+    the pairs across runs for ``detect_contacts``, the pass parities present, the RK4 kernels of
+    the kinds of sea present, and the regions per pass thread."""
+
+    run: int
+    back_floes: object
+    detect_dim: int
+    parities: list
+    advance_kernels: list
+    regions: int
+    region_run: int
+
+
+def schedule_passes(problem: ChainProblem, device, wp, floes_per_thread) -> PassSchedule:
+    counts = problem.counts
+    total = int(counts.sum())
+    offsets = problem.offsets
+    index_in_chain = np.arange(total) - np.repeat(offsets, counts)
+    floe_chain = np.repeat(np.arange(len(counts)), counts)
+    boundary = problem.complete["boundary"].to_numpy()
+    size = np.repeat(counts, counts)
     # The passes: even pairs, odd pairs, and (pass 2) the wrap-around pair of periodic chains with
     # an odd floe count, which shares a floe with pair 0 (kernels.pair_of).
-    pass_of = np.where(index_in_chain < np.repeat(counts, counts) - 1, index_in_chain % 2, -1)
-    periodic_last = (boundary[floe_chain] == "periodic") & (index_in_chain == np.repeat(counts, counts) - 1) & (
-        np.repeat(counts, counts) >= 2)
-    pass_of = np.where(periodic_last, np.where(np.repeat(counts, counts) % 2 == 1, 2, 1), pass_of)
+    pass_of = np.where(index_in_chain < size - 1, index_in_chain % 2, -1)
+    periodic_last = (boundary[floe_chain] == "periodic") & (index_in_chain == size - 1) & (size >= 2)
+    pass_of = np.where(periodic_last, np.where(size % 2 == 1, 2, 1), pass_of)
     parities = [p for p in (0, 1, 2) if np.any(pass_of == p)]
-
     # Floes (or pairs) per thread of each kernel: one on a GPU; on a CPU core a run amortises the
     # copy of the kernel's arguments that Warp makes for every thread. The RK4 kernel classifies
     # the pairs inside its runs; detect_contacts takes those across two runs (and wrap-arounds).
     run = floes_per_thread or (1 if device.is_cuda else 256)
     has_pair = pass_of >= 0
     across = has_pair & ((np.arange(total) + 1) % run == 0) | periodic_last
-    back_floes = i32(np.flatnonzero(across) if run > 1 else np.zeros(1, dtype=np.int32))
-    detect_dim = int(across.sum()) if run > 1 else total
-
-    regions = state.active_region.shape[0]
-    # One RK4 kernel per kind of sea present (each skips the other kind's floes).
+    back_floes = wp.array(np.flatnonzero(across).astype(np.int32) if run > 1 else np.zeros(1, dtype=np.int32),
+                          dtype=wp.int32, device=device)
+    component_count = np.array([len(c[0]) for c in problem.components])
     advance_kernels = [kernel for kernel, present in ((kernels.advance_regular_floes, np.any(component_count == 1)),
                                                       (kernels.advance_spectral_floes, np.any(component_count > 1))) if present]
-    region_run = max(run // int(kernels.REGION_FLOES), 1)  # regions per thread of the passes
+    regions = -(-total // int(kernels.REGION_FLOES))
+    return PassSchedule(run=run, back_floes=back_floes, detect_dim=int(across.sum()) if run > 1 else total,
+                        parities=parities, advance_kernels=advance_kernels, regions=regions,
+                        region_run=max(run // int(kernels.REGION_FLOES), 1))
+
+
+def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
+                    contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False,
+                    threads: int | None = None, visit_every_pair: bool = False,
+                    floes_per_thread: int | None = None, cuda_graph: bool = True,
+                    progress: bool = False, profiles: dict | None = None,
+                    resolve_components: bool = False) -> ChainResult:
+    """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
+
+    floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
+    dt: fixed RK4 step [s] (at most 1/20 of the shortest wave period; a soft contact is sub-stepped
+    on its own time scale). contact_rounds: even/odd pass rounds per step; whatever they leave
+    overlapping and approaching is solved exactly cluster by cluster, and the pair-steps a cluster
+    solve could not settle are counted in ``unresolved_contacts`` and flagged. event_capacity: event
+    rows kept per chain. keep_floes: return the final per-floe state. threads: on the CPU, groups of
+    whole chains run in this many threads at once (default: every core) once there are at least
+    10 000 floes per thread; chains are independent, so the tables are the same bits as in one
+    thread. visit_every_pair: let the contact passes visit every pair, not only the marked regions
+    (slower; the results are the same bits, which the tests check). floes_per_thread: floes each
+    kernel thread takes (default 1 on a GPU, 256 on a CPU, where a run amortises Warp's per-thread
+    cost); any value gives the same bits, so the GPU's layout is tested on the CPU. cuda_graph: on
+    a GPU, capture one step as a CUDA graph and replay it (False launches every kernel of every
+    step, so that each kernel can be timed, as ``studies/chain_benchmark.py --profile`` does).
+    progress: show a progress bar (tqdm, on stderr) over the steps. profiles: component amplitude
+    profiles along x per chain (``setup_chains``); resolve_components: accumulate each sea
+    component's share of the power the floes take (both used by ``floewarp.attenuation``).
+
+    Summary columns per chain (besides the inputs): ``CHAIN_SUMMARY_COLUMNS`` (floewarp.schema):
+    collisions and contact events, impacts (merged, per floe per second and per peak period),
+    V_col statistics, contact time, energy flows (collisions, drag, moorings, the sea's work),
+    attenuation implied by the dissipation, clustering, overlaps, unresolved contacts, status.
+    """
+    started = time.perf_counter()
+    _check_options(dt, contact_rounds, event_capacity, floes_per_thread)
+    device = resolve_device(device)
+    threads = (os.cpu_count() or 1) if threads is None else threads
+    complete = validate_chains(chains)
+    # Threads pay off only when each has enough floes per step to outweigh Python's launch loop.
+    if (device.is_cpu and threads > 1 and len(complete) > 1 and complete["floe_count"].sum() >= 10_000 * threads
+            and profiles is None):
+        return _run_in_threads(chains, floes, str(device), threads, dict(dt=dt, contact_rounds=contact_rounds,
+                               event_capacity=event_capacity, keep_floes=keep_floes,
+                               visit_every_pair=visit_every_pair, floes_per_thread=floes_per_thread,
+                               resolve_components=resolve_components), complete)
+    problem = setup_chains(chains, floes, dt, profiles)
+    wp = warp()
+    sea, layout, state, stats, clock = pack_chains(problem, device, wp, event_capacity, resolve_components)
+    schedule = schedule_passes(problem, device, wp, floes_per_thread)
+    initial = (state.position.numpy().copy(), state.velocity.numpy().copy(), state.half_extent.numpy().copy())
 
     def one_step():
-        for advance in advance_kernels:
-            wp.launch(advance, dim=-(-total // run), inputs=[sea, layout, state, stats, clock, dt, run], device=device)
-        wp.launch(kernels.detect_contacts, dim=detect_dim, inputs=[layout, state, stats, clock, back_floes, int(run > 1)],
-                  device=device)
+        """One time step, as a list of phases: free flight (and the pairs inside each run), the
+        other pairs, the contact passes, the clusters they left, the clock."""
+        for advance in schedule.advance_kernels:
+            wp.launch(advance, dim=-(-int(problem.counts.sum()) // schedule.run),
+                      inputs=[sea, layout, state, stats, clock, dt, schedule.run], device=device)
+        wp.launch(kernels.detect_contacts, dim=schedule.detect_dim,
+                  inputs=[layout, state, stats, clock, schedule.back_floes, int(schedule.run > 1)], device=device)
         if visit_every_pair:
-            wp.launch(kernels.mark_every_region, dim=regions, inputs=[state, clock], device=device)
+            wp.launch(kernels.mark_every_region, dim=schedule.regions, inputs=[state, clock], device=device)
+        thread_count = -(-schedule.regions // schedule.region_run)
         for contact_round in range(contact_rounds):
-            for parity in parities:
-                wp.launch(kernels.resolve_pairs, dim=-(-regions // region_run), inputs=[
-                    layout, state, stats, clock, dt, parity, 1 if contact_round == 0 else 0, region_run], device=device)
-        wp.launch(kernels.count_unresolved, dim=-(-regions // region_run), inputs=[layout, state, stats, clock, region_run],
+            for parity in schedule.parities:
+                wp.launch(kernels.resolve_pairs, dim=thread_count, inputs=[
+                    layout, state, stats, clock, dt, parity, 1 if contact_round == 0 else 0, schedule.region_run],
+                    device=device)
+        wp.launch(kernels.find_clusters, dim=thread_count, inputs=[layout, state, clock, schedule.region_run], device=device)
+        wp.launch(kernels.solve_clusters, dim=thread_count, inputs=[layout, state, stats, clock, dt, schedule.region_run],
                   device=device)
         wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
 
     prepared = time.perf_counter()
+    _run_steps(one_step, problem.steps, device, wp, cuda_graph, progress, state, stats, clock, initial)
+    finished = time.perf_counter()
+    summary, floe_table, events = _chain_tables(problem, state, stats, problem.steps * dt, event_capacity, keep_floes,
+                                                final_row=problem.steps % 2)
+    timings = {"prepare": prepared - started, "kernel": finished - prepared, "tables": time.perf_counter() - finished,
+               "floe_steps": int(problem.counts.sum()) * problem.steps}
+    result = ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
+    if resolve_components:
+        result.component_power = stats.component_power.numpy()
+    return result
+
+
+def _run_steps(one_step, steps, device, wp, cuda_graph, progress, state, stats, clock, initial):
+    """Phase 4: the time loop on the device; on a GPU one step is captured as a CUDA graph (after a
+    first step that loads the modules, undone) and replayed."""
     if device.is_cuda and steps > 1 and cuda_graph:
         one_step()  # load modules outside the capture
         wp.synchronize_device(device)
         clock.zero_()
-        for array in (stats.collisions, stats.v_col_sum, stats.dissipated, stats.max_overlap, stats.in_contact,
-                      stats.v_col_histogram, stats.unresolved, stats.event_count):
-            array.zero_()
-        state.position.assign(f64(np.stack([position, position])))
-        state.velocity.assign(f64(np.stack([velocity, velocity])))
-        state.half_extent.assign(f64(np.stack([diameter / 2, diameter / 2])))
-        state.touched.zero_()
-        state.active_region.zero_()
+        for name in ("collisions", "contact_events", "impacts", "pair_stamp", "v_col_sum", "dissipated", "contact_impulse",
+                     "max_overlap", "in_contact", "floe_contact_steps", "wave_power", "drag_loss", "mooring_loss",
+                     "start_energy", "wave_force", "component_power", "v_col_histogram", "unresolved", "event_count"):
+            getattr(stats, name).zero_()
+        stats.impact_group.fill_(-1.0e300)
+        position, velocity, half_extent = initial
+        state.position.assign(position)
+        state.velocity.assign(velocity)
+        state.half_extent.assign(half_extent)
+        for name in ("touched", "active_region", "contact_stamp", "cluster_start", "cluster_end", "cluster_region"):
+            getattr(state, name).zero_()
         with wp.ScopedCapture(device=device) as capture:
             one_step()
 
@@ -422,12 +565,6 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     else:
         _step_loop(one_step, steps, progress, wp, device)
     wp.synchronize_device(device)
-    finished = time.perf_counter()
-    summary, floe_table, events = _chain_tables(complete, per_chain, counts, offsets, lengths, components, state, stats,
-                                                steps * dt, event_capacity, keep_floes, final_row=steps % 2)
-    timings = {"prepare": prepared - started, "kernel": finished - prepared, "tables": time.perf_counter() - finished,
-               "floe_steps": total * steps}
-    return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
 
 
 def _step_loop(step, steps, progress, wp, device):
@@ -472,18 +609,32 @@ def _run_in_threads(chains, floes, device, threads, options, complete):
     return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
 
 
-def _chain_tables(complete, per_chain, counts, offsets, lengths, components, state, stats, duration, event_capacity, keep_floes,
-                  final_row):
-    position = state.position.numpy()[final_row]
+def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity, keep_floes, final_row):
+    """Phase 5: the per-chain summary, the per-floe table and the event log from the device arrays."""
+    complete, per_chain, components = problem.complete, problem.per_chain, problem.components
+    counts, offsets, lengths = problem.counts, problem.offsets, problem.lengths
+    rows = state.position.numpy()
+    position = rows[final_row]
     velocity = state.velocity.numpy()[final_row]
     diameter = state.diameter.numpy()
+    # The work of the last step's force over the last step's displacement (the kernels book each
+    # step's at the next step's start).
+    last_work = stats.wave_force.numpy() * (position - rows[1 - final_row]) if problem.steps > 1 else 0.0
     half = state.half_extent.numpy()[final_row]
-    collisions = stats.collisions.numpy().astype(np.int64)
-    v_col_sum = stats.v_col_sum.numpy()
-    dissipated = stats.dissipated.numpy()
-    overlap = stats.max_overlap.numpy()
-    histogram = stats.v_col_histogram.numpy()
-    event_count = stats.event_count.numpy()
+    arrays = {name: getattr(stats, name).numpy() for name in (
+        "collisions", "contact_events", "impacts", "v_col_sum", "dissipated", "contact_impulse", "max_overlap",
+        "floe_contact_steps", "wave_power", "drag_loss", "mooring_loss", "start_energy", "v_col_histogram", "event_count",
+        "unresolved")}
+    arrays["wave_power"] = arrays["wave_power"] + arrays["drag_loss"] + last_work
+    moored_end = np.zeros(len(diameter), dtype=bool)
+    for c, (start, n) in enumerate(zip(offsets, counts)):
+        if complete["boundary"].iloc[c] == "moored":
+            moored_end[[start, start + n - 1]] = True
+    stiffness = np.repeat(complete["K"].to_numpy(), counts) * moored_end
+    rest = state.rest_position.numpy()
+    inertia = state.mass.numpy() * (1 + np.repeat(complete["c_m"].to_numpy(), counts))
+    end_energy = 0.5 * inertia * velocity**2 + 0.5 * stiffness * (position - rest) ** 2
+    collisions = arrays["collisions"].astype(np.int64)
     edges = 10 ** (-4 + 6 * np.arange(65) / 64)
     rows = []
     for c, (label, row) in enumerate(complete.iterrows()):
@@ -501,8 +652,14 @@ def _chain_tables(complete, per_chain, counts, offsets, lengths, components, sta
         kh = wavenumber * row["depth"]
         group = 0.5 * omega / wavenumber * (1 + 2 * kh / np.sinh(np.minimum(2 * kh, 700)))
         flux = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2 * group)
-        rate = dissipated[own].sum() / (duration * area)
-        cumulative = np.cumsum(histogram[c])
+        window = max(duration - max(row["average_start"], 0.0), 1e-300)
+        per_area = 1.0 / (window * area)
+        rate = arrays["dissipated"][own].sum() * per_area
+        wave_power = arrays["wave_power"][own].sum() * per_area
+        losses = rate + (arrays["drag_loss"][own].sum() + arrays["mooring_loss"][own].sum()) * per_area
+        stored = (end_energy[own].sum() - arrays["start_energy"][own].sum()) * per_area
+        period = row["tp"] if row["sea"] == "jonswap" else 1.0 / row["frequency"]
+        cumulative = np.cumsum(arrays["v_col_histogram"][c])
         quantiles = {}
         for q in (0.05, 0.25, 0.5, 0.75, 0.95):
             if count == 0:
@@ -510,20 +667,30 @@ def _chain_tables(complete, per_chain, counts, offsets, lengths, components, sta
                 continue
             b = int(np.searchsorted(cumulative, q * cumulative[-1]))
             quantiles[f"v_col_q{round(q * 100):02d}"] = math.sqrt(edges[b] * edges[b + 1])
-        unresolved = int(stats.unresolved.numpy()[c])
-        dropped = max(int(event_count[c]) - event_capacity, 0) if event_capacity > 0 else 0
+        unresolved = int(arrays["unresolved"][c])
+        dropped = max(int(arrays["event_count"][c]) - event_capacity, 0) if event_capacity > 0 else 0
         finite = np.all(np.isfinite(x)) and np.all(np.isfinite(velocity[own]))
         words = [w for w, bad in (("nonfinite", not finite), ("unresolved_contacts", unresolved > 0),
                                   ("event_overflow", dropped > 0)) if bad]
+        impacts = int(arrays["impacts"][own].sum())
         rows.append({
             "length": span, "collisions": count, "collision_rate_per_floe": count / (n * duration),
-            "v_col_mean": v_col_sum[own].sum() / count if count else np.nan, **quantiles,
-            "dissipated_energy": dissipated[own].sum(), "dissipation_rate": rate, "wave_energy": energy,
-            "wave_energy_flux": flux, "attenuation_rate": rate / (2 * flux) if flux > 0 else np.nan,
+            "contact_events": int(arrays["contact_events"][own].sum()), "impacts": impacts,
+            "impact_rate_per_floe": impacts / (n * duration), "peak_period": period,
+            "impacts_per_floe_per_period": impacts / (n * duration) * period,
+            "contact_time_fraction": float(arrays["floe_contact_steps"][own].mean() / max(problem.steps, 1)),
+            "v_col_mean": arrays["v_col_sum"][own].sum() / count if count else np.nan, **quantiles,
+            "dissipated_energy": arrays["dissipated"][own].sum(), "dissipation_rate": rate,
+            "drag_loss_rate": arrays["drag_loss"][own].sum() * per_area,
+            "mooring_loss_rate": arrays["mooring_loss"][own].sum() * per_area,
+            "wave_power_rate": wave_power,
+            "energy_residual": (wave_power - losses - stored) / max(abs(wave_power), losses, abs(stored), 1e-300),
+            "wave_energy": energy, "wave_energy_flux": flux, "attenuation_rate": rate / (2 * flux) if flux > 0 else np.nan,
+            "attenuation_rate_all_losses": wave_power / (2 * flux) if flux > 0 else np.nan,
             "contact_fraction": float(np.mean(gaps <= 1e-9)) if len(gaps) else np.nan,
             "gap_cv": float(np.std(gaps) / np.mean(gaps)) if len(gaps) and np.mean(gaps) > 0 else np.nan,
             "peak_wavelength": float(2 * np.pi / wavenumber[np.argmax(amplitude)]),
-            "max_overlap": float(overlap[own].max()), "unresolved_contacts": unresolved,
+            "max_overlap": float(arrays["max_overlap"][own].max()), "unresolved_contacts": unresolved,
             "events_dropped": dropped, "status": "|".join(words) if words else "ok",
         })
     summary = pd.concat([complete, pd.DataFrame(rows, index=complete.index)], axis=1)
@@ -534,16 +701,23 @@ def _chain_tables(complete, per_chain, counts, offsets, lengths, components, sta
     floe_table = pd.DataFrame()
     if keep_floes:
         chain_label = np.repeat(np.asarray(complete.index), counts)
-        floe_table = pd.DataFrame({"chain": chain_label, "index": np.concatenate([np.arange(n) for n in counts]),
-                                   "position": position, "velocity": velocity, "diameter": diameter,
-                                   "mass": state.mass.numpy(), "collisions": collisions})
+        window = np.repeat([max(duration - max(a, 0.0), 1e-300) for a in complete["average_start"]], counts)
+        floe_table = pd.DataFrame({
+            "chain": chain_label, "index": np.concatenate([np.arange(n) for n in counts]),
+            "position": position, "velocity": velocity, "diameter": diameter, "mass": state.mass.numpy(),
+            "collisions": collisions, "impacts": arrays["impacts"].astype(np.int64),
+            "contact_events": arrays["contact_events"].astype(np.int64),
+            "contact_time_fraction": arrays["floe_contact_steps"] / max(problem.steps, 1),
+            "contact_force_mean": arrays["contact_impulse"] / window,
+            "wave_power": arrays["wave_power"] / window, "drag_loss": arrays["drag_loss"] / window,
+            "mooring_loss": arrays["mooring_loss"] / window, "dissipation": arrays["dissipated"] / window})
     events = pd.DataFrame(columns=["chain", "pair", "t", "v_back", "v_front", "v_col"])
     if event_capacity > 0:
         frames = []
         times, pairs = stats.event_time.numpy(), stats.event_pair.numpy()
         backs, fronts = stats.event_v_back.numpy(), stats.event_v_front.numpy()
         for c, label in enumerate(complete.index):
-            n = min(int(event_count[c]), event_capacity)
+            n = min(int(arrays["event_count"][c]), event_capacity)
             frames.append(pd.DataFrame({"chain": [label] * n, "pair": pairs[c, :n], "t": times[c, :n],
                                         "v_back": backs[c, :n], "v_front": fronts[c, :n]}))
         events = pd.concat(frames, ignore_index=True)

@@ -70,6 +70,18 @@ CHAIN_SUMMARY_COLUMNS = {
     "length": ("m", "line the floes occupy (open or moored) or the periodic domain"),
     "collisions": ("-", "collisions over the run"),
     "collision_rate_per_floe": ("1/s", "collisions per floe per second"),
+    "contact_events": ("-", "contacts that began (an impulse after a step without one), plastic ones included"),
+    "impacts": ("-", "collisions of V_col ≥ impact_speed, those of one pair within merge_window of its group's first merged"),
+    "impact_rate_per_floe": ("1/s", "impacts per floe per second"),
+    "peak_period": ("s", "peak wave period (Tp, or 1/f of a regular wave)"),
+    "impacts_per_floe_per_period": ("-", "impacts per floe per peak wave period"),
+    "contact_time_fraction": ("-", "fraction of the time a floe spends pushed into a neighbour (mean over the floes)"),
+    "drag_loss_rate": ("W/m^2", "power dissipated by the drag in the water, F_drag (V_w − V), per unit area"),
+    "mooring_loss_rate": ("W/m^2", "power dissipated by the mooring dashpots C V², per unit area"),
+    "wave_power_rate": ("W/m^2", "power the sea loses to the floes, F_slope V + F_drag V_w, per unit area"),
+    "energy_residual": ("-", "(wave power − collision, drag and mooring losses − the floes' gain of mechanical energy) "
+                             "/ the largest of those three, over the averaging window: 0 when the energy closes"),
+    "attenuation_rate_all_losses": ("1/m", "implied attenuation wave_power_rate / (2F), all losses, uncoupled"),
     "v_col_mean": ("m/s", "mean collision velocity ½|v_back − v_front| (Eq. 13)"),
     "v_col_q05": ("m/s", "5 % quantile of V_col (64-bin log histogram, ±12 %)"),
     "v_col_q25": ("m/s", "25 % quantile of V_col"),
@@ -98,6 +110,14 @@ CHAIN_FLOE_COLUMNS = {
     "diameter": ("m", "floe diameter"),
     "mass": ("kg", "floe mass"),
     "collisions": ("-", "collisions of the pair (this floe, its down-wave neighbour)"),
+    "impacts": ("-", "impacts of the pair (merged within merge_window)"),
+    "contact_events": ("-", "contacts the pair began"),
+    "contact_time_fraction": ("-", "fraction of the time the floe spent pushed into a neighbour"),
+    "contact_force_mean": ("N", "mean contact force of the pair over the averaging window"),
+    "wave_power": ("W", "mean power the sea lost to this floe (F_slope V + F_drag V_w)"),
+    "drag_loss": ("W", "mean power dissipated by this floe's drag in the water"),
+    "mooring_loss": ("W", "mean power dissipated by this floe's mooring dashpot"),
+    "dissipation": ("W", "mean power dissipated by the pair's contacts"),
 }
 
 CHAIN_EVENT_COLUMNS = {

@@ -15,11 +15,20 @@ wave, many for a JONSWAP sea), optionally attenuated along x. A step is:
 3. ``resolve_pairs``: hard contact by restitution (Eqs. 11–12 for unequal masses) in passes
    over the pairs of one parity at a time, so that no floe is touched by two threads at once
    (deterministic and race-free); the first contact of an untouched pair is moved back to its
-   time of impact inside the step. Or a spring–dashpot contact (Shen & Ackley 1991), applied
-   as an impulse over the step. Only marked regions are visited; a resolution marks the
-   regions of the two neighbouring pairs, whose floes it changed, so a skipped pair is one that
-   no pass could change: the result is the same bits as visiting every pair;
-4. ``count_unresolved``: pairs still overlapping and approaching after the passes, reported.
+   time of impact inside the step. A contact slower than the chain's resting speed is plastic
+   (ε = 0: the pair moves as one until the forces pull it apart), and the overlap the free flight
+   left is removed, so that a floe pressed against its neighbour by the sea rests in contact in
+   finite work instead of bouncing ever less (inelastic collapse). Or a spring–dashpot contact
+   (Shen & Ackley 1991), integrated over the step in sub-steps of its own time scale. Only marked
+   regions are visited; a resolution marks the regions of the two neighbouring pairs, whose floes
+   it changed, so a skipped pair is one that no pass could change: the result is the same bits as
+   visiting every pair;
+4. ``find_clusters`` and ``solve_clusters``: a pair still overlapping and approaching after the
+   passes belongs to a cluster (a run of overlapping pairs) that the passes could not settle; each
+   cluster is solved exactly by one thread, by sequential impulses over its pairs in alternating
+   directions until no pair approaches (bounded by the cluster's length; a cluster left
+   approaching is counted in ``unresolved``). Every step thus ends with no pair overlapping while
+   approaching.
 
 Marks and the "touched" flags are step stamps (step + 1), so nothing is cleared between steps.
 Most floe-steps thus cost one RK4 and one read of the pair's edges; this matters because the
@@ -47,8 +56,14 @@ CONTACT_SOFT = wp.constant(1)
 HISTOGRAM_BINS = wp.constant(64)
 # Floes per contact region: one mark covers the pairs whose back floes are in the run.
 REGION_FLOES = wp.constant(8)
-# Contacts slower than this V_col [m/s] are resting: resolved, but not counted as collisions.
-RESTING_SPEED = wp.constant(f64(1.0e-6))
+# Restitution sweeps over a cluster before its exact plastic solve; position sweeps that remove its
+# overlaps.
+CLUSTER_RESTITUTION_SWEEPS = wp.constant(2)
+CLUSTER_POSITION_SWEEPS = wp.constant(4)
+# Sub-steps of the soft contact: SOFT_STEPS_PER_RADIAN per radian of the contact's own oscillation
+# (ω = sqrt(k/μ)), so that the symplectic sub-steps resolve it (ω h = 0.2), at most SOFT_MAX_SUBSTEPS.
+SOFT_STEPS_PER_RADIAN = wp.constant(f64(20.0))
+SOFT_MAX_SUBSTEPS = wp.constant(4096)
 # V_col histogram: log-spaced bins from 1e-4 to 1e2 m/s.
 HISTOGRAM_LOG_LOW = wp.constant(f64(-4.0))
 HISTOGRAM_LOG_SPAN = wp.constant(f64(6.0))
@@ -64,6 +79,9 @@ class ChainSea:
     t_s [s], beta: transient envelope on every component; attenuation [1/m]: amplitudes decay as
     exp(−attenuation (x − origin)); origin [m]; c_m, c_d; water_density [kg/m³]; gravity [m/s²];
     M_d [N] drift force per floe, kappa [1/s], t_m [s] (Eq. 15).
+    Amplitude profiles (coupled attenuation): a chain with profile_nodes > 1 takes component m's
+    amplitude at x from profile[m, :], sampled at profile_start + i profile_step [m] (linear in
+    between, held beyond the ends) instead of amplitude[m] and the exponential attenuation.
     """
 
     component_offset: wp.array(dtype=wp.int32)
@@ -84,13 +102,23 @@ class ChainSea:
     M_d: wp.array(dtype=wp.float64)
     kappa: wp.array(dtype=wp.float64)
     t_m: wp.array(dtype=wp.float64)
+    profile_nodes: wp.array(dtype=wp.int32)
+    profile_start: wp.array(dtype=wp.float64)
+    profile_step: wp.array(dtype=wp.float64)
+    profile: wp.array2d(dtype=wp.float64)
 
 
 @wp.struct
 class ChainLayout:
     """Chains as runs of floes: floe_offset, floe_count, boundary (BOUNDARY_*), length [m] of a
     periodic domain, contact (CONTACT_*), restitution ε, stiffness [N/m] and damping [N s/m] of the
-    soft contact, mooring K [N/m] and C [N s/m] of the two end floes of a moored chain; all shape
+    soft contact, mooring K [N/m] and C [N s/m] of the two end floes of a moored chain;
+    resting_speed [m/s] (V_col below which a hard contact is plastic), impact_speed [m/s] (V_col from
+    which a collision is an impact), merge_window [s] (impacts of one pair closer than this are one),
+    average_start [s] (start of the window of the energy accumulators), held (1: floes held in place,
+    for the drag-only attenuation check), added_mass c_m: the floes' inertia is m (1 + c_m) (Eq. 5),
+    which sets their kinetic energy, what a contact dissipates, and how a spring accelerates them (a
+    restitution impulse's velocities do not depend on it: c_m is the same for both floes); all shape
     (chain_count,). floe_chain: chain of each floe, shape (floe_count,)."""
 
     floe_offset: wp.array(dtype=wp.int32)
@@ -103,6 +131,12 @@ class ChainLayout:
     damping: wp.array(dtype=wp.float64)
     mooring_stiffness: wp.array(dtype=wp.float64)
     mooring_damping: wp.array(dtype=wp.float64)
+    resting_speed: wp.array(dtype=wp.float64)
+    impact_speed: wp.array(dtype=wp.float64)
+    merge_window: wp.array(dtype=wp.float64)
+    average_start: wp.array(dtype=wp.float64)
+    held: wp.array(dtype=wp.int32)
+    added_mass: wp.array(dtype=wp.float64)
     floe_chain: wp.array(dtype=wp.int32)
 
 
@@ -112,7 +146,11 @@ class Floes:
     by moored floes only). Double-buffered state, shape (2, floe_count), row step % 2 at the start of
     a step: position, velocity, and the pitched half extent (Eqs. 9–10) [m]. touched: step + 1 once a
     contact has changed the floe in that step. active_region: step + 1 while the region's pairs need
-    contact passes, shape (ceil(floe_count / REGION_FLOES),)."""
+    contact passes, shape (ceil(floe_count / REGION_FLOES),). contact_stamp: step + 1 when one of the
+    floe's pairs overlapped after the free flight. cluster_start / cluster_end: step + 1 on the first
+    floe of an unresolved cluster, and its last pair's back floe; cluster_region: step + 1 on the
+    region of a cluster's first floe. block_mass [kg], block_momentum [kg m/s], block_previous and
+    velocity_before [m/s]: scratch of the plastic cluster solve, written only by a cluster's thread."""
 
     diameter: wp.array(dtype=wp.float64)
     mass: wp.array(dtype=wp.float64)
@@ -122,20 +160,54 @@ class Floes:
     half_extent: wp.array2d(dtype=wp.float64)
     touched: wp.array(dtype=wp.int32)
     active_region: wp.array(dtype=wp.int32)
+    contact_stamp: wp.array(dtype=wp.int32)
+    cluster_start: wp.array(dtype=wp.int32)
+    cluster_end: wp.array(dtype=wp.int32)
+    cluster_region: wp.array(dtype=wp.int32)
+    block_mass: wp.array(dtype=wp.float64)
+    block_momentum: wp.array(dtype=wp.float64)
+    block_previous: wp.array(dtype=wp.int32)
+    velocity_before: wp.array(dtype=wp.float64)
 
 
 @wp.struct
 class PairStatistics:
     """Accumulators of the pair (floe f, its down-wave neighbour), shape (floe_count,), each written
-    only by the thread of that pair: collisions, v_col_sum [m/s], dissipated energy [J] and
-    max_overlap [m]; per chain: v_col_histogram (chain_count, HISTOGRAM_BINS), unresolved pair-steps,
-    event_count, and the event log (chain_count, capacity): time [s], pair, v_back, v_front [m/s]."""
+    only by the thread of that pair: collisions (contacts at V_col ≥ resting speed, at most one per
+    step), contact_events (contacts that began: an impulse after a step without one), impacts
+    (collisions at V_col ≥ impact speed, those within merge_window of the group's first merged into
+    it), impact_group [s] (time of the current group's first impact), pair_stamp (step + 1 of the
+    pair's last impulse), v_col_sum [m/s], dissipated energy [J] and contact_impulse [N s] (since
+    average_start), max_overlap [m]; per floe: floe_contact_steps (steps the floe spent pushed into a
+    neighbour), wave_power [J] (work of the sea's forcing: Σ (F_slope V + F_drag V_w) dt, the energy
+    the waves lose), drag_loss [J] (Σ F_drag (V_w − V) dt, dissipated in the water), mooring_loss [J]
+    (Σ C V² dt), all since average_start, start_energy [J] (the floe's ½ m V² + ½ K δ² at
+    average_start, with the added mass: ½ m (1 + c_m) V² + ½ K δ², so that the energy balance over the
+    window closes), wave_force [N] (the sea's force
+    on the floe at the last step's start, F_slope + F_drag + F_drift: its work is booked one step later
+    over the floe's actual displacement, collisions and all), and component_power [J], shape
+    (floe_count, components)
+    when the sea's components are resolved (else (1, 1)): each component's share of wave_power;
+    per chain: v_col_histogram (chain_count, HISTOGRAM_BINS), unresolved pair-steps, event_count,
+    and the event log (chain_count, capacity): time [s], pair, v_back, v_front [m/s]."""
 
     collisions: wp.array(dtype=wp.int32)
+    contact_events: wp.array(dtype=wp.int32)
+    impacts: wp.array(dtype=wp.int32)
+    impact_group: wp.array(dtype=wp.float64)
+    pair_stamp: wp.array(dtype=wp.int32)
     v_col_sum: wp.array(dtype=wp.float64)
     dissipated: wp.array(dtype=wp.float64)
+    contact_impulse: wp.array(dtype=wp.float64)
     max_overlap: wp.array(dtype=wp.float64)
     in_contact: wp.array(dtype=wp.int32)
+    floe_contact_steps: wp.array(dtype=wp.int32)
+    wave_power: wp.array(dtype=wp.float64)
+    drag_loss: wp.array(dtype=wp.float64)
+    mooring_loss: wp.array(dtype=wp.float64)
+    start_energy: wp.array(dtype=wp.float64)
+    wave_force: wp.array(dtype=wp.float64)
+    component_power: wp.array2d(dtype=wp.float64)
     v_col_histogram: wp.array2d(dtype=wp.int32)
     unresolved: wp.array(dtype=wp.int32)
     event_count: wp.array(dtype=wp.int32)
@@ -210,6 +282,18 @@ def sea_scale(forcing: FloeForcing, x: wp.float64, t: wp.float64):
 
 
 @wp.func
+def component_amplitude(sea: ChainSea, chain: int, m: int, x: wp.float64):
+    """Amplitude [m] of sea component m at x: its profile there (coupled attenuation) or a_m."""
+    nodes = sea.profile_nodes[chain]
+    if nodes < 2:
+        return sea.amplitude[m]
+    position = wp.clamp((x - sea.profile_start[chain]) / sea.profile_step[chain], f64(0.0), f64(nodes - 1))
+    i = wp.min(int(wp.floor(position)), nodes - 2)
+    w = position - f64(i)
+    return sea.profile[m, i] * (f64(1.0) - w) + sea.profile[m, i + 1] * w
+
+
+@wp.func
 def sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.float64, t: wp.float64):
     """(surface slope ∂η/∂x [-], surface particle velocity V_w [m/s]) of the chain's sea at x, t:
     the sum over its components of Eqs. 6–7b, with envelope and attenuation."""
@@ -218,7 +302,7 @@ def sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.float64, t: wp
     water_velocity = f64(0.0)
     start = sea.component_offset[chain]
     for m in range(start, start + sea.component_count[chain]):
-        amplitude = scale * sea.amplitude[m]
+        amplitude = scale * component_amplitude(sea, chain, m, x)
         sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
         slope += amplitude * sea.wavenumber[m] * cos_theta
         water_velocity += sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
@@ -330,7 +414,8 @@ def sea_moments(sea: ChainSea, chain: int, x: wp.float64, v: wp.float64, t: wp.f
     start = sea.component_offset[chain]
     for m in range(start, start + sea.component_count[chain]):
         k = sea.wavenumber[m]
-        amplitude = sea.amplitude[m]
+        # Profiles vary over many floe diameters: their value at the step's start serves every stage.
+        amplitude = component_amplitude(sea, chain, m, x)
         weight = sea.omega[m] * amplitude * sea.coth_kh[m]
         s0, c0 = sin_cos(k * x - sea.omega[m] * t + sea.phase[m])
         moments.slope_start += amplitude * k * c0
@@ -378,7 +463,7 @@ def free_flight_regular(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain
                         x: wp.float64, v: wp.float64, dt: wp.float64):
     """(position [m], velocity [m/s], pitched half extent [m]) of floe f of ``chain``, under a
     one-component sea, after one RK4 step of its free motion (Eq. 5 + Eq. 15 drift) from x [m],
-    v [m/s] at t [s]."""
+    v [m/s] at t [s]; and the surface slope [-] and water velocity [m/s] at (x, t), stage 1."""
     half = f64(0.5) * dt
     sixth = dt / f64(6.0)
     # One component: one sin/cos per step. Stage 2 sits at phase θ + δ, δ = ½dt (kv − ω); stages
@@ -387,14 +472,17 @@ def free_flight_regular(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain
     m = sea.component_offset[chain]
     k = sea.wavenumber[m]
     w = sea.omega[m]
-    amplitude = sea.amplitude[m]
+    amplitude = component_amplitude(sea, chain, m, x)
     coth_kh = sea.coth_kh[m]
     s0, c0 = sin_cos(k * x - w * t + sea.phase[m])
     delta = half * (k * v - w)
     sin_delta, cos_delta = sincos_small(delta)
     s2, c2 = add_angle(s0, c0, sin_delta, cos_delta)
     s22, c22 = add_angle(s2, c2, sin_delta, cos_delta)
-    a1 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t, x, v, s0, c0)
+    scaled = sea_scale(forcing, x, t) * amplitude
+    slope = scaled * k * c0
+    water = w * scaled * s0 * coth_kh
+    a1 = acceleration_in_sea(forcing, t, x, v, slope, water)
     a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
     v2 = v + half * a1
     s3, c3 = rotate(s2, c2, k * half * half * a1)
@@ -408,13 +496,13 @@ def free_flight_regular(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain
     v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
     s5, c5 = rotate(s22, c22, k * (displacement - dt * v))
     end_amplitude = sea_scale(forcing, x_new, t + dt) * amplitude
-    return x_new, v_new, half_chord(floes.diameter[f], end_amplitude * k * c5)
+    return x_new, v_new, half_chord(floes.diameter[f], end_amplitude * k * c5), slope, water
 
 
 @wp.func
 def free_flight_spectral(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain: int, f: int, t: wp.float64,
                          x: wp.float64, v: wp.float64, dt: wp.float64):
-    """``free_flight_regular`` under a sea of many components."""
+    """``free_flight_regular`` under a sea of many components (the same five values)."""
     half = f64(0.5) * dt
     sixth = dt / f64(6.0)
     # Many components: one pass over them gives the stage-1 and stage-2 sums exactly and, for
@@ -422,7 +510,9 @@ def free_flight_spectral(sea: ChainSea, forcing: FloeForcing, floes: Floes, chai
     # which those sums follow by a series in the small in-step shift k_m E (SeaMoments).
     moments = sea_moments(sea, chain, x, v, t, half)
     scale = sea_scale(forcing, x, t)
-    a1 = acceleration_in_sea(forcing, t, x, v, scale * moments.slope_start, scale * moments.water_start)
+    slope_start = scale * moments.slope_start
+    water_start = scale * moments.water_start
+    a1 = acceleration_in_sea(forcing, t, x, v, slope_start, water_start)
     k_max = moments.largest_wavenumber
     a2 = shifted_acceleration(sea, forcing, chain, k_max, moments.mid_slope, moments.mid_water, f64(0.0),
                               t + half, x + half * v, v + half * a1)
@@ -442,7 +532,45 @@ def free_flight_spectral(sea: ChainSea, forcing: FloeForcing, floes: Floes, chai
         slope = sea_scale(forcing, x_new, t + dt) * shifted_slope(moments.end_slope, shift)
     else:
         slope, _water_velocity = sea_at(sea, forcing, chain, x_new, t + dt)
-    return x_new, v_new, half_chord(floes.diameter[f], slope)
+    return x_new, v_new, half_chord(floes.diameter[f], slope), slope_start, water_start
+
+
+@wp.func
+def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics, chain: int, f: int, t: wp.float64,
+                     x: wp.float64, v: wp.float64, slope: wp.float64, water: wp.float64, dt: wp.float64,
+                     displacement: wp.float64, booked: int):
+    """The energy flows of floe f over the step starting at t, at (x [m], v [m/s], slope ∂η/∂x,
+    water velocity V_w [m/s]). The sea loses the work of its forces on the floe, F = F_slope + F_drag
+    + F_drift (F_slope = −m g ∂η/∂x of Eq. 5, the drift force of Eq. 15), and what the drag dissipates
+    in the water, F_drag (V_w − V) [J]; the mooring dashpot dissipates C V². The force is kept in
+    wave_force, and the work of the last step (booked = 1) is the mean of its force and this one over
+    the floe's actual ``displacement`` [m] in it, collisions and all (the velocity at a step's start
+    would miss them, and a one-sided rule would add ½ m' a² dt² a step). With the
+    components resolved, each component m's share of the sea's loss, F_slope,m V + F_drag V_w,m, is
+    accumulated too (they sum to the total of the smooth part; the drag, quadratic in V_w − V, is
+    shared out by each component's own water velocity)."""
+    relative = water - v
+    drag = forcing.water_density * forcing.drag * forcing.wetted_area * wp.abs(relative) * relative
+    drift = f64(0.0)
+    if forcing.drift_force != f64(0.0):
+        drift = forcing.drift_force * sigmoid_ramp(t, forcing.sigmoid_rate, forcing.sigmoid_midpoint)
+    force = -forcing.mass * forcing.gravity * slope + drag + drift
+    if booked != 0:
+        # Trapezoidal: the mean of the last step's force and this one over the last step's displacement.
+        stats.wave_power[f] = stats.wave_power[f] + f64(0.5) * (stats.wave_force[f] + force) * displacement
+    stats.wave_force[f] = force
+    stats.drag_loss[f] = stats.drag_loss[f] + drag * relative * dt
+    stats.mooring_loss[f] = stats.mooring_loss[f] + forcing.mooring_damping * v * v * dt
+    if stats.component_power.shape[0] > f:
+        scale = sea_scale(forcing, x, t)
+        start = sea.component_offset[chain]
+        for m in range(start, start + sea.component_count[chain]):
+            amplitude = scale * component_amplitude(sea, chain, m, x)
+            sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
+            slope_m = amplitude * sea.wavenumber[m] * cos_theta
+            water_m = sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
+            stats.component_power[f, m - start] = stats.component_power[f, m - start] + (
+                -forcing.mass * forcing.gravity * slope_m * v + drag * water_m) * dt
 
 
 def _advance_floes_kernel(many_components: bool):
@@ -455,7 +583,7 @@ def _advance_floes_kernel(many_components: bool):
         step % 2 into the other row. Each thread advances a run of ``floes_per_thread`` floes (1 on a
         GPU; a long run on a CPU core amortises the per-thread cost of the arguments) and classifies
         the pairs inside its run as ``detect_contacts`` does, from the values it holds; launch with
-        dim = ceil(floe_count / run)."""
+        dim = ceil(floe_count / run). Floes of a held chain stay where they are (V = 0)."""
         step = clock[0]
         start = step % 2
         end = 1 - start
@@ -468,21 +596,37 @@ def _advance_floes_kernel(many_components: bool):
             chain = layout.floe_chain[f]
             if (sea.component_count[chain] > 1) != wp.static(many_components):
                 continue
+            if floes.contact_stamp[f] == step:
+                stats.floe_contact_steps[f] = stats.floe_contact_steps[f] + 1
             x = floes.position[start, f]
             v = floes.velocity[start, f]
             forcing = floe_forcing(layout, floes, sea, chain, f)
             x_new = f64(0.0)
             v_new = f64(0.0)
             half_extent = f64(0.0)
+            slope = f64(0.0)
+            water = f64(0.0)
             if wp.static(many_components):
-                x_new, v_new, half_extent = free_flight_spectral(sea, forcing, floes, chain, f, t, x, v, dt)
+                x_new, v_new, half_extent, slope, water = free_flight_spectral(sea, forcing, floes, chain, f, t, x, v, dt)
             else:
-                x_new, v_new, half_extent = free_flight_regular(sea, forcing, floes, chain, f, t, x, v, dt)
+                x_new, v_new, half_extent, slope, water = free_flight_regular(sea, forcing, floes, chain, f, t, x, v, dt)
+            if layout.held[chain] != 0:
+                x_new = x
+                v_new = f64(0.0)
+            if t >= layout.average_start[chain]:
+                booked = int(1)
+                if t - dt < layout.average_start[chain]:
+                    booked = int(0)
+                    stretch = x - forcing.rest_position
+                    # Kinetic energy with the added mass: Eq. 5 is m (1 + c_m) Ẍ = F.
+                    stats.start_energy[f] = f64(0.5) * v * v / forcing.inverse_inertia + f64(0.5) * forcing.mooring_stiffness * stretch * stretch
+                # Row ``end`` still holds the last step's start.
+                accumulate_power(sea, forcing, stats, chain, f, t, x, v, slope, water, dt, x - floes.position[end, f], booked)
             floes.position[end, f] = x_new
             floes.velocity[end, f] = v_new
             floes.half_extent[end, f] = half_extent
             if chain == back_chain:
-                classify_pair(layout, floes, stats, f - 1, chain, step, (x_new - half_extent) - back_edge, back_v, v_new)
+                classify_pair(layout, floes, stats, f - 1, f, chain, step, (x_new - half_extent) - back_edge, back_v, v_new)
             back_chain = chain
             back_v = v_new
             back_edge = x_new + half_extent
@@ -539,31 +683,67 @@ def pair_gap(floes: Floes, row: int, f: int, j: int, wrap: wp.float64):
 
 
 @wp.func
-def record_collision(stats: PairStatistics, chain: int, f: int, pair: int, t: wp.float64,
-                     v_back: wp.float64, v_front: wp.float64, reduced_mass: wp.float64, restitution: wp.float64):
-    """Count one collision of pair f: V_col = ½|v_back − v_front| (Eq. 13), the kinetic energy
-    ½ μ (1 − ε²) (v_back − v_front)² it dissipates, its histogram bin and its event-log row."""
-    v_col = f64(0.5) * wp.abs(v_back - v_front)
+def histogram_bin(v_col: wp.float64):
+    """Bin of the V_col histogram: 64 log-spaced bins from 1e-4 to 1e2 m/s."""
+    position = (wp.log10(wp.max(v_col, f64(1.0e-30))) - HISTOGRAM_LOG_LOW) / HISTOGRAM_LOG_SPAN * f64(HISTOGRAM_BINS)
+    return wp.clamp(int(wp.floor(position)), 0, HISTOGRAM_BINS - 1)
+
+
+@wp.func
+def inertia(layout: ChainLayout, floes: Floes, chain: int, f: int):
+    """Inertia m (1 + c_m) [kg] of floe f (Eq. 5)."""
+    return floes.mass[f] * (f64(1.0) + layout.added_mass[chain])
+
+
+@wp.func
+def record_contact(layout: ChainLayout, stats: PairStatistics, chain: int, f: int, pair: int, step: int, t: wp.float64,
+                   v_back: wp.float64, v_front: wp.float64, reduced_mass: wp.float64, restitution: wp.float64,
+                   impulse: wp.float64, book_energy: int):
+    """Book one impulse of pair f at time t [s] (velocities going in [m/s], the restitution used, the
+    impulse [N s]): the kinetic energy it dissipates, ½ μ (1 − ε²) (v_back − v_front)² (Eq. 11), and
+    the impulse, from average_start on; a contact event if the pair had no impulse in the previous
+    step; and, for the pair's first impulse of the step at V_col = ½|v_back − v_front| (Eq. 13) of at
+    least the resting speed, a collision (histogram, event log) and, from the impact speed up, an
+    impact unless it falls within merge_window of the first impact of the pair's current group.
+    book_energy = 0 leaves the energy to the caller (the plastic cluster solve books it exactly)."""
+    stamp = step + 1
+    approach = v_back - v_front
+    if t >= layout.average_start[chain]:
+        if book_energy != 0:
+            stats.dissipated[f] = stats.dissipated[f] + f64(0.5) * reduced_mass * (f64(1.0) - restitution * restitution) * approach * approach
+        stats.contact_impulse[f] = stats.contact_impulse[f] + impulse
+    previous = stats.pair_stamp[f]
+    stats.pair_stamp[f] = stamp
+    if previous == stamp:
+        return
+    if previous != step:
+        stats.contact_events[f] = stats.contact_events[f] + 1
+    v_col = f64(0.5) * wp.abs(approach)
+    if v_col < layout.resting_speed[chain]:
+        return
     stats.collisions[f] = stats.collisions[f] + 1
     stats.v_col_sum[f] = stats.v_col_sum[f] + v_col
-    approach = v_back - v_front
-    stats.dissipated[f] = stats.dissipated[f] + f64(0.5) * reduced_mass * (f64(1.0) - restitution * restitution) * approach * approach
-    position = (wp.log10(wp.max(v_col, f64(1.0e-30))) - HISTOGRAM_LOG_LOW) / HISTOGRAM_LOG_SPAN * f64(HISTOGRAM_BINS)
-    bin = wp.clamp(int(wp.floor(position)), 0, HISTOGRAM_BINS - 1)
-    wp.atomic_add(stats.v_col_histogram, chain, bin, 1)
+    wp.atomic_add(stats.v_col_histogram, chain, histogram_bin(v_col), 1)
     slot = wp.atomic_add(stats.event_count, chain, 1)
     if slot < stats.event_time.shape[1]:
         stats.event_time[chain, slot] = t
         stats.event_pair[chain, slot] = pair
         stats.event_v_back[chain, slot] = v_back
         stats.event_v_front[chain, slot] = v_front
+    if v_col >= layout.impact_speed[chain] and t - stats.impact_group[f] > layout.merge_window[chain]:
+        stats.impacts[f] = stats.impacts[f] + 1
+        stats.impact_group[f] = t
 
 
 @wp.func
-def classify_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int, chain: int, step: int,
+def classify_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int, j: int, chain: int, step: int,
                   gap: wp.float64, v_back: wp.float64, v_front: wp.float64):
-    """After the free flight: mark the region of pair f (gap [m], velocities [m/s]) if it overlaps while
-    approaching (soft contact: overlaps or was in contact), else record an overlap without approach."""
+    """After the free flight: mark the region of pair f (front floe j; gap [m], velocities [m/s]) if it
+    overlaps while approaching (soft contact: overlaps or was in contact), else record an overlap
+    without approach; an overlap stamps both floes as in contact this step."""
+    if gap < f64(0.0):
+        floes.contact_stamp[f] = step + 1
+        floes.contact_stamp[j] = step + 1
     if layout.contact[chain] == CONTACT_SOFT:
         if gap < f64(0.0) or stats.in_contact[f] != 0:
             mark_region(floes, f, step + 1)
@@ -582,15 +762,115 @@ def detect_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int
     if j < 0:
         return
     row = 1 - step % 2
-    classify_pair(layout, floes, stats, f, layout.floe_chain[f], step, pair_gap(floes, row, f, j, wrap),
+    classify_pair(layout, floes, stats, f, j, layout.floe_chain[f], step, pair_gap(floes, row, f, j, wrap),
                   floes.velocity[row, f], floes.velocity[row, j])
+
+
+@wp.func
+def separate(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, row: int, f: int,
+             j: int, wrap: wp.float64):
+    """Remove the overlap of pair (f, j) in state row by moving both floes apart along the line,
+    in inverse proportion to their masses (the centre of mass stays): a resting contact's free
+    flight pushes the floes into each other by ½ |Δa| dt² a step, which must not build up.
+
+    The energy books stay exact: the free flight gave the pair the relative kinetic energy that
+    the plastic impulse then dissipates, ½ μ (Δa dt)², while the sea's work over the step counts the
+    floes' actual displacement, moved back here; the work of the sea's forces over this move,
+    F_f Δx_f + F_j Δx_j (negative), is returned to the pair's dissipation, so that a resting contact
+    dissipates nothing but what the waves truly lose."""
+    gap = pair_gap(floes, row, f, j, wrap)
+    if gap < f64(0.0):
+        m_back = floes.mass[f]
+        m_front = floes.mass[j]
+        total = m_back + m_front
+        shift_back = gap * m_front / total
+        shift_front = -gap * m_back / total
+        floes.position[row, f] = floes.position[row, f] + shift_back
+        floes.position[row, j] = floes.position[row, j] + shift_front
+        if f64(step) * dt >= layout.average_start[layout.floe_chain[f]]:
+            stats.dissipated[f] = stats.dissipated[f] + stats.wave_force[f] * shift_back + stats.wave_force[j] * shift_front
+
+
+@wp.func
+def plastic_below(layout: ChainLayout, chain: int, v_back: wp.float64, v_front: wp.float64):
+    """The restitution of a hard contact at these velocities: the chain's ε, or 0 below its resting
+    speed (the pair then moves as one until the forces pull it apart)."""
+    if f64(0.5) * (v_back - v_front) < layout.resting_speed[chain]:
+        return f64(0.0)
+    return layout.restitution[chain]
+
+
+@wp.func
+def soft_contact(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, f: int, j: int,
+                 wrap: wp.float64, chain: int, pair: int):
+    """Spring–dashpot contact of pair (f, j) over the step (Shen & Ackley 1991): the correction to the
+    pair's free relative motion, μ r̈ = max(k δ + c δ̇, 0) with δ = −r the overlap, is integrated in
+    sub-steps of the contact's own time scale (symplectic Euler, ω h ≤ 0.2 with ω = sqrt(k/μ)) from
+    the free flight's gap at the step's start and end, then shared between the floes by their
+    masses (momentum kept). The energy it dissipates is booked from the pair's relative motion."""
+    start = step % 2
+    row = 1 - start
+    gap_end = pair_gap(floes, row, f, j, wrap)
+    gap_start = pair_gap(floes, start, f, j, wrap)
+    if gap_end >= f64(0.0) and gap_start >= f64(0.0):
+        stats.in_contact[f] = 0
+        return
+    m_back = inertia(layout, floes, chain, f)
+    m_front = inertia(layout, floes, chain, j)
+    reduced_mass = m_back * m_front / (m_back + m_front)
+    stiffness = layout.stiffness[chain]
+    damping = layout.damping[chain]
+    omega = wp.sqrt(stiffness / reduced_mass)
+    count = wp.clamp(int(wp.ceil(dt * omega * SOFT_STEPS_PER_RADIAN)), 1, SOFT_MAX_SUBSTEPS)
+    if damping > f64(0.0):
+        count = wp.clamp(wp.max(count, int(wp.ceil(f64(2.0) * dt * damping / reduced_mass))), 1, SOFT_MAX_SUBSTEPS)
+    h = dt / f64(count)
+    free_speed = (gap_end - gap_start) / dt
+    correction = f64(0.0)
+    correction_speed = f64(0.0)
+    touched = int(0)
+    v_back = floes.velocity[row, f]
+    v_front = floes.velocity[row, j]
+    for n in range(count):
+        # Symplectic Euler on the correction: the force at the sub-step's start, then the position.
+        gap = gap_start + free_speed * f64(n) * h + correction
+        if gap < f64(0.0):
+            touched = int(1)
+            opening = free_speed + correction_speed
+            force = wp.max(-stiffness * gap - damping * opening, f64(0.0))
+            correction_speed = correction_speed + force / reduced_mass * h
+        correction = correction + correction_speed * h
+    if touched == 0:
+        stats.in_contact[f] = 0
+        return
+    if stats.in_contact[f] == 0:
+        # Counted once as the pair enters contact; its energy loss is the dashpot work below.
+        record_contact(layout, stats, chain, f, pair, step, f64(step + 1) * dt, v_back, v_front, reduced_mass, f64(1.0), f64(0.0), 1)
+    stats.in_contact[f] = 1
+    floes.position[row, f] = floes.position[row, f] - reduced_mass / m_back * correction
+    floes.position[row, j] = floes.position[row, j] + reduced_mass / m_front * correction
+    floes.velocity[row, f] = v_back - reduced_mass / m_back * correction_speed
+    floes.velocity[row, j] = v_front + reduced_mass / m_front * correction_speed
+    if f64(step) * dt >= layout.average_start[chain]:
+        # The energy the contact took from the pair's relative motion over the step, less what its
+        # spring stores: ½ μ (u_free² − u²) + ½ k (δ_start² − δ_end²). Summed over a contact, from
+        # first touch to release, this is exactly the kinetic energy the pair lost.
+        speed = free_speed + correction_speed
+        overlap_start = wp.max(-gap_start, f64(0.0))
+        overlap_end = wp.max(-(gap_end + correction), f64(0.0))
+        lost = f64(0.5) * reduced_mass * (free_speed * free_speed - speed * speed) + f64(0.5) * stiffness * (
+            overlap_start * overlap_start - overlap_end * overlap_end)
+        stats.dissipated[f] = stats.dissipated[f] + lost
+        stats.contact_impulse[f] = stats.contact_impulse[f] + reduced_mass * correction_speed
+    stats.max_overlap[f] = wp.max(stats.max_overlap[f], -wp.min(gap_end, pair_gap(floes, row, f, j, wrap)))
 
 
 @wp.func
 def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, f: int,
                  first_round: int):
     """Resolve the contact of pair f (back floe f), if any: restitution impulse at the time of impact
-    (hard) or spring–dashpot impulse over the step (soft)."""
+    (hard; plastic below the resting speed, the overlap left removed) or the spring–dashpot over
+    the step (soft)."""
     stamp = step + 1
     j, wrap, _parity = pair_of(layout, f)
     if j < 0:
@@ -599,6 +879,10 @@ def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
     row = 1 - start
     chain = layout.floe_chain[f]
     pair = f - layout.floe_offset[chain]
+    if layout.contact[chain] == CONTACT_SOFT:
+        if first_round == 1:
+            soft_contact(layout, floes, stats, step, dt, f, j, wrap, chain, pair)
+        return
     gap = pair_gap(floes, row, f, j, wrap)
     x_back = floes.position[row, f]
     x_front = floes.position[row, j] + wrap
@@ -606,32 +890,12 @@ def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
     v_front = floes.velocity[row, j]
     m_back = floes.mass[f]
     m_front = floes.mass[j]
-    reduced_mass = m_back * m_front / (m_back + m_front)
+    # The energy and impulse of a contact are those of the floes' inertia m (1 + c_m).
+    inflate = f64(1.0) + layout.added_mass[chain]
+    reduced_mass = inflate * m_back * m_front / (m_back + m_front)
     t_end = f64(stamp) * dt
 
-    if layout.contact[chain] == CONTACT_SOFT:
-        if first_round == 0:
-            return
-        overlap = -gap
-        if overlap > f64(0.0):
-            closing = v_back - v_front
-            if stats.in_contact[f] == 0:
-                # Counted as one collision when the pair enters contact; its energy loss is the
-                # dashpot work below, so the restitution term is zeroed (ε = 1).
-                record_collision(stats, chain, f, pair, t_end, v_back, v_front, reduced_mass, f64(1.0))
-            stats.in_contact[f] = 1
-            push = wp.max(layout.stiffness[chain] * overlap + layout.damping[chain] * closing, f64(0.0)) * dt
-            floes.velocity[row, f] = v_back - push / m_back
-            floes.velocity[row, j] = v_front + push / m_front
-            # Work of the dashpot over the step is the energy the soft contact dissipates.
-            stats.dissipated[f] = stats.dissipated[f] + layout.damping[chain] * closing * closing * dt
-            stats.max_overlap[f] = wp.max(stats.max_overlap[f], overlap)
-        else:
-            stats.in_contact[f] = 0
-        return
-
     if gap < f64(0.0) and v_back > v_front:
-        restitution = layout.restitution[chain]
         theta = f64(1.0)
         if first_round == 1 and floes.touched[f] != stamp and floes.touched[j] != stamp:
             gap_start = pair_gap(floes, start, f, j, wrap)
@@ -647,9 +911,10 @@ def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
         if theta < f64(1.0):
             vc_back = vs_back + theta * (v_back - vs_back)
             vc_front = vs_front + theta * (v_front - vs_front)
+        restitution = plastic_below(layout, chain, vc_back, vc_front)
         after_back, after_front = collision_velocities(vc_back, vc_front, m_back, m_front, restitution)
-        if f64(0.5) * (vc_back - vc_front) >= RESTING_SPEED:
-            record_collision(stats, chain, f, pair, t_end - (f64(1.0) - theta) * dt, vc_back, vc_front, reduced_mass, restitution)
+        record_contact(layout, stats, chain, f, pair, step, t_end - (f64(1.0) - theta) * dt, vc_back, vc_front,
+                       reduced_mass, restitution, inflate * m_back * (vc_back - after_back), 1)
         if theta < f64(1.0):
             # Fly the rest of the step with the post-collision velocities and the free accelerations.
             remaining = (f64(1.0) - theta) * dt
@@ -663,6 +928,7 @@ def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
             after_front = after_front + a_front * remaining
         floes.velocity[row, f] = after_back
         floes.velocity[row, j] = after_front
+        separate(layout, floes, stats, step, dt, row, f, j, wrap)
         floes.touched[f] = stamp
         floes.touched[j] = stamp
         # The neighbouring pairs share a floe that just changed: they need the next passes.
@@ -674,16 +940,203 @@ def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
 
 
 @wp.func
-def count_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: int, step: int):
-    """Count pair f if its hard contact is still overlapping and approaching after the passes."""
+def unresolved_pair(layout: ChainLayout, floes: Floes, row: int, f: int):
+    """Whether hard-contact pair f overlaps while approaching in state row."""
     j, wrap, _parity = pair_of(layout, f)
     if j < 0:
-        return
-    chain = layout.floe_chain[f]
-    if layout.contact[chain] != CONTACT_HARD:
-        return
+        return False
+    if layout.contact[layout.floe_chain[f]] != CONTACT_HARD:
+        return False
+    return pair_gap(floes, row, f, j, wrap) < f64(-1.0e-12) and floes.velocity[row, f] > floes.velocity[row, j]
+
+
+@wp.func
+def overlapping(layout: ChainLayout, floes: Floes, row: int, f: int):
+    """Whether pair f (back floe f) overlaps in state row."""
+    j, wrap, _parity = pair_of(layout, f)
+    if j < 0:
+        return False
+    return pair_gap(floes, row, f, j, wrap) < f64(0.0)
+
+
+@wp.func
+def find_cluster(layout: ChainLayout, floes: Floes, f: int, step: int):
+    """For an unresolved pair f: the cluster of overlapping pairs around it, from positions only,
+    recorded at its first floe s (cluster_start = step + 1, cluster_end = its last pair's back floe)
+    and s's region (cluster_region), where ``solve_clusters`` finds it. Every pair of a cluster
+    finds the same first and last floe; a periodic chain overlapping all round starts at its first."""
+    stamp = step + 1
     row = 1 - step % 2
-    if pair_gap(floes, row, f, j, wrap) < f64(-1.0e-12) and floes.velocity[row, f] > floes.velocity[row, j]:
+    chain = layout.floe_chain[f]
+    count = layout.floe_count[chain]
+    s = f
+    walked = int(0)
+    whole = bool(False)
+    while walked < count:
+        back = previous_floe(layout, s)
+        if back < 0 or not overlapping(layout, floes, row, back):
+            break
+        s = back
+        walked += 1
+    if walked >= count:
+        whole = True
+    e = f
+    walked = int(0)
+    while walked < count and not whole:
+        j, _wrap, _parity = pair_of(layout, e)
+        if j < 0 or j == s or not overlapping(layout, floes, row, j):
+            break
+        e = j
+        walked += 1
+    if whole:
+        s = layout.floe_offset[chain]
+        e = s + count - 1
+    floes.cluster_start[s] = stamp
+    floes.cluster_end[s] = e
+    floes.cluster_region[s // REGION_FLOES] = stamp
+
+
+@wp.func
+def impulse_cluster_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, p: int):
+    """One sequential impulse on pair p of a cluster if it approaches; returns whether it did."""
+    j, _wrap, _parity = pair_of(layout, p)
+    row = 1 - step % 2
+    v_back = floes.velocity[row, p]
+    v_front = floes.velocity[row, j]
+    if v_back <= v_front:
+        return False
+    chain = layout.floe_chain[p]
+    m_back = floes.mass[p]
+    m_front = floes.mass[j]
+    restitution = plastic_below(layout, chain, v_back, v_front)
+    after_back, after_front = collision_velocities(v_back, v_front, m_back, m_front, restitution)
+    inflate = f64(1.0) + layout.added_mass[chain]
+    record_contact(layout, stats, chain, p, p - layout.floe_offset[chain], step, f64(step + 1) * dt, v_back, v_front,
+                   inflate * m_back * m_front / (m_back + m_front), restitution, inflate * m_back * (v_back - after_back), 1)
+    floes.velocity[row, p] = after_back
+    floes.velocity[row, j] = after_front
+    return True
+
+
+@wp.func
+def cluster_floe(layout: ChainLayout, s: int, k: int):
+    """The k-th floe of the cluster that starts at floe s (wrapping round a periodic chain)."""
+    chain = layout.floe_chain[s]
+    first = layout.floe_offset[chain]
+    return first + (s - first + k) % layout.floe_count[chain]
+
+
+@wp.func
+def plastic_cluster(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, s: int,
+                    pairs: int):
+    """The exact plastic solve of the cluster of ``pairs`` pairs starting at floe s: the velocities
+    closest to the present ones (in kinetic energy) with no pair approaching, which perfectly
+    inelastic impulses give: adjacent groups of floes whose back group is faster merge into one
+    group at their common centre-of-mass velocity, until the velocities do not decrease along the
+    cluster (pool-adjacent-violators, exact in O(n) with the floes' masses as weights). The
+    impulse through each pair is the momentum that crossed it; the kinetic energy lost is booked
+    on the cluster's first pair."""
+    row = 1 - step % 2
+    chain = layout.floe_chain[s]
+    top = int(-1)
+    for k in range(pairs + 1):
+        f = cluster_floe(layout, s, k)
+        floes.velocity_before[f] = floes.velocity[row, f]
+        mass = floes.mass[f]
+        momentum = mass * floes.velocity[row, f]
+        start = k
+        merging = bool(True)
+        while merging and top >= 0:
+            g = cluster_floe(layout, s, top)
+            if floes.block_momentum[g] * mass > momentum * floes.block_mass[g]:
+                mass = mass + floes.block_mass[g]
+                momentum = momentum + floes.block_momentum[g]
+                start = top
+                top = floes.block_previous[g]
+            else:
+                merging = bool(False)
+        g = cluster_floe(layout, s, start)
+        floes.block_mass[g] = mass
+        floes.block_momentum[g] = momentum
+        floes.block_previous[g] = top
+        top = start
+    stop = pairs
+    while top >= 0:
+        g = cluster_floe(layout, s, top)
+        velocity = floes.block_momentum[g] / floes.block_mass[g]
+        for k in range(top, stop + 1):
+            floes.velocity[row, cluster_floe(layout, s, k)] = velocity
+        stop = top - 1
+        top = floes.block_previous[g]
+    lost = f64(0.0)
+    crossed = f64(0.0)
+    for k in range(pairs + 1):
+        f = cluster_floe(layout, s, k)
+        before = floes.velocity_before[f]
+        after = floes.velocity[row, f]
+        lost = lost + f64(0.5) * inertia(layout, floes, chain, f) * (before * before - after * after)
+        crossed = crossed + inertia(layout, floes, chain, f) * (before - after)
+        if k < pairs and crossed > f64(0.0):
+            j = cluster_floe(layout, s, k + 1)
+            m_back = inertia(layout, floes, chain, f)
+            m_front = inertia(layout, floes, chain, j)
+            record_contact(layout, stats, chain, f, f - layout.floe_offset[chain], step, f64(step + 1) * dt, before,
+                           floes.velocity_before[j], m_back * m_front / (m_back + m_front), f64(0.0), crossed, 0)
+    if f64(step) * dt >= layout.average_start[chain]:
+        stats.dissipated[s] = stats.dissipated[s] + lost
+
+
+@wp.func
+def solve_cluster(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, s: int):
+    """Solve the cluster whose first floe is s so that no pair approaches: CLUSTER_RESTITUTION_SWEEPS
+    sweeps of restitution impulses over its pairs (forward, backward), then, if a pair still
+    approaches, the exact plastic solve (``plastic_cluster``) — restitution for the collisions, then
+    perfectly inelastic contact, as rigid-body solvers do (Guendelman, Bridson & Fedkiw 2003) —
+    and its overlaps removed by a few position sweeps. The cluster's floes are its own: clusters are
+    separated by pairs that do not overlap, so the threads of two clusters never share a floe."""
+    row = 1 - step % 2
+    e = floes.cluster_end[s]
+    chain = layout.floe_chain[s]
+    pairs = int(1)
+    p = s
+    while p != e and pairs < layout.floe_count[chain]:
+        p, _wrap, _parity = pair_of(layout, p)
+        pairs += 1
+    changed = bool(True)
+    sweep = int(0)
+    while changed and sweep < CLUSTER_RESTITUTION_SWEEPS:
+        changed = bool(False)
+        if sweep % 2 == 0:
+            p = s
+            for _k in range(pairs):
+                if impulse_cluster_pair(layout, floes, stats, step, dt, p):
+                    changed = bool(True)
+                p, _wrap, _parity = pair_of(layout, p)
+        else:
+            p = e
+            for _k in range(pairs):
+                if impulse_cluster_pair(layout, floes, stats, step, dt, p):
+                    changed = bool(True)
+                p = previous_floe(layout, p)
+        sweep += 1
+    if changed:
+        # A periodic chain in contact all round is solved as the line its first floe opens: the
+        # wrap-around pair is then the one left to the next step (counted if it still approaches).
+        plastic_cluster(layout, floes, stats, step, dt, s, wp.min(pairs, layout.floe_count[chain] - 1))
+    for position_sweep in range(CLUSTER_POSITION_SWEEPS):
+        p = s
+        for _k in range(pairs):
+            j, wrap, _parity = pair_of(layout, p)
+            separate(layout, floes, stats, step, dt, row, p, j, wrap)
+            p = j
+    approaching = bool(False)
+    p = s
+    for _k in range(pairs):
+        j, _wrap, _parity = pair_of(layout, p)
+        if floes.velocity[row, p] > floes.velocity[row, j]:
+            approaching = bool(True)
+        p = j
+    if approaching:
         wp.atomic_add(stats.unresolved, chain, 1)
 
 
@@ -717,17 +1170,33 @@ def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, cloc
 
 
 @wp.kernel
-def count_unresolved(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                     regions_per_thread: int):
-    """Count pairs of hard-contact chains still overlapping and approaching after the passes (only
-    marked regions can hold one); each thread takes a run of regions."""
+def find_clusters(layout: ChainLayout, floes: Floes, clock: wp.array(dtype=wp.int32), regions_per_thread: int):
+    """Record the cluster of every hard-contact pair still overlapping and approaching after the
+    passes (only marked regions can hold one); each thread takes a run of regions."""
     step = clock[0]
+    row = 1 - step % 2
     floe_count = floes.mass.shape[0]
     first = wp.tid() * regions_per_thread
     for region in range(first, wp.min(first + regions_per_thread, floes.active_region.shape[0])):
         if floes.active_region[region] == step + 1:
             for f in range(region * REGION_FLOES, wp.min((region + 1) * REGION_FLOES, floe_count)):
-                count_pair(layout, floes, stats, f, step)
+                if unresolved_pair(layout, floes, row, f):
+                    find_cluster(layout, floes, f, step)
+
+
+@wp.kernel
+def solve_clusters(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
+                   dt: wp.float64, regions_per_thread: int):
+    """Solve each cluster ``find_clusters`` recorded, one thread per cluster (by the region of its
+    first floe); each thread takes a run of regions."""
+    step = clock[0]
+    floe_count = floes.mass.shape[0]
+    first = wp.tid() * regions_per_thread
+    for region in range(first, wp.min(first + regions_per_thread, floes.cluster_region.shape[0])):
+        if floes.cluster_region[region] == step + 1:
+            for s in range(region * REGION_FLOES, wp.min((region + 1) * REGION_FLOES, floe_count)):
+                if floes.cluster_start[s] == step + 1:
+                    solve_cluster(layout, floes, stats, step, dt, s)
 
 
 @wp.kernel

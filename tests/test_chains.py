@@ -108,14 +108,19 @@ def test_newtons_cradle_passes_the_velocity_to_the_last_floe():
     assert result.summary["unresolved_contacts"].iloc[0] == 0 and result.summary["status"].iloc[0] == "ok"
 
 
-def test_too_few_contact_rounds_are_reported():
-    """A floe squeezed from both sides needs several even/odd rounds in one step: with one round the
-    pair left overlapping and approaching is counted and flagged, not hidden; with more it is resolved."""
+def test_clusters_the_passes_leave_are_solved_exactly():
+    """A floe squeezed from both sides at once (three equal elastic floes in contact, the outer two
+    closing): one round of even/odd passes leaves the middle pair approaching; the cluster solve
+    settles it in the same step, so the run ends 'ok' with no unresolved contact, and it ends as the
+    sequential elastic impulses must (v = −0.1, 0, +0.1 m/s: momentum and energy kept), whatever the
+    number of rounds."""
     floes = _floes([0.1, 0.0, -0.1], [0.0, 0.0])
-    one = simulate_chains(_free(floe_count=3, duration=0.01), floes=floes, contact_rounds=1, dt=1e-3).summary.iloc[0]
-    assert one["unresolved_contacts"] > 0 and "unresolved_contacts" in one["status"]
-    four = simulate_chains(_free(floe_count=3, duration=0.01), floes=floes, contact_rounds=4, dt=1e-3).summary.iloc[0]
-    assert four["unresolved_contacts"] == 0 and four["status"] == "ok"
+    for rounds in (1, 4):
+        result = simulate_chains(_free(floe_count=3, duration=0.01), floes=floes, contact_rounds=rounds, dt=1e-3,
+                                 keep_floes=True)
+        summary = result.summary.iloc[0]
+        assert summary["unresolved_contacts"] == 0 and summary["status"] == "ok"
+        np.testing.assert_allclose(result.floes["velocity"], [-0.1, 0.0, 0.1], atol=1e-15)
 
 
 @pytest.fixture(scope="module")
@@ -227,8 +232,7 @@ def test_contact_passes_skip_only_pairs_they_could_not_change():
     visiting = simulate_chains(chains, event_capacity=500, keep_floes=True, visit_every_pair=True)
     assert skipping.summary.loc[["long", "jonswap", "soft"], "collisions"].min() > 10
     # The event log holds 500 rows per chain, so the two busiest chains overflow it (reported).
-    # TODO(issue 12): the dense JONSWAP chain still leaves contacts unresolved with fixed passes.
-    assert list(skipping.summary["status"]) == ["event_overflow", "unresolved_contacts|event_overflow", "ok", "ok"]
+    assert list(skipping.summary["status"]) == ["event_overflow", "event_overflow", "ok", "ok"]
     pd.testing.assert_frame_equal(skipping.summary, visiting.summary, check_exact=True)
     pd.testing.assert_frame_equal(skipping.floes, visiting.floes, check_exact=True)
     pd.testing.assert_frame_equal(skipping.events, visiting.events, check_exact=True)
@@ -243,10 +247,13 @@ def test_contact_passes_skip_only_pairs_they_could_not_change():
 
 def test_jonswap_sea_statistics_and_attenuation():
     """A JONSWAP sea: components carry the requested Hs (4 sqrt(m0)) on the finite-depth dispersion
-    relation. The chain's dissipation rate is the energy of its logged collisions, ½ μ (1 − ε²)
-    (v_back − v_front)² each (Eq. 11), per unit time and area (span × mean diameter); its wave
-    energy flux is Σ ½ ρ g a_m² c_g,m with c_g from linear theory (recomputed here with scipy's
-    root finder), and the implied attenuation is α = ε_d / (2 F)."""
+    relation. A dense field chain under it: every contact resolved ('ok'); the logged collisions'
+    energy, ½ μ (1 − ε²) (v_back − v_front)² each (Eq. 11), is part of the dissipation (plastic
+    contacts and a cluster's later impulses are not logged); the dissipation rate is the energy per
+    unit time and area (span × mean diameter); the wave energy flux is Σ ½ ρ g a_m² c_g,m with c_g
+    from linear theory (recomputed here with scipy's root finder); the implied attenuation is
+    α = ε_d / (2 F); and the energy closes: the work of the sea on the floes equals what
+    collisions, drag and moorings dissipate, within 2 % over the 30 s run."""
     from scipy.optimize import brentq
 
     from floewarp.chains import jonswap_components
@@ -260,17 +267,17 @@ def test_jonswap_sea_statistics_and_attenuation():
     result = simulate_chains(chains, dt=0.01, event_capacity=20000, keep_floes=True)
     summary = result.summary.iloc[0]
     assert summary["collisions"] > 0 and summary["dissipation_rate"] > 0
-    # TODO(issue 12): fixed pass rounds leave some contacts of this dense pack unresolved.
-    assert summary["status"] == "unresolved_contacts"
+    assert summary["status"] == "ok" and summary["unresolved_contacts"] == 0
     events, floes = result.events, result.floes
     assert len(events) == summary["collisions"]
     mass = floes["mass"].to_numpy()
     back, front = mass[events["pair"]], mass[events["pair"] + 1]
-    lost = np.sum(0.5 * back * front / (back + front) * (1 - 0.5**2) * (events["v_back"] - events["v_front"]) ** 2)
-    np.testing.assert_allclose(summary["dissipated_energy"], lost, rtol=1e-10)
+    # Energies of the floes' inertia m (1 + c_m) (Eq. 5), c_m = 0.1.
+    logged = np.sum(0.5 * 1.1 * back * front / (back + front) * (1 - 0.5**2) * (events["v_back"] - events["v_front"]) ** 2)
+    assert 0.3 * summary["dissipated_energy"] < logged <= summary["dissipated_energy"] * (1 + 1e-12)
     x, d = floes["position"].to_numpy(), floes["diameter"].to_numpy()
     area = ((x[-1] - x[0]) + 0.5 * (d[0] + d[-1])) * d.mean()
-    rate = lost / (30.0 * area)
+    rate = summary["dissipated_energy"] / (30.0 * area)
     np.testing.assert_allclose(summary["dissipation_rate"], rate, rtol=1e-10)
     a, _, w, _ = jonswap_components(1.0, 8.0, 3.3, 32, 100.0, 9.81, np.random.default_rng([0, 11]))
     wavenumber = np.array([brentq(lambda q: 9.81 * q * np.tanh(q * 100.0) - wm**2, 1e-8, 10.0, xtol=1e-15) for wm in w])
@@ -278,15 +285,26 @@ def test_jonswap_sea_statistics_and_attenuation():
     flux = 0.5 * 1000.0 * 9.81 * np.sum(a**2 * group)
     np.testing.assert_allclose(summary["wave_energy_flux"], flux, rtol=1e-9)
     np.testing.assert_allclose(summary["attenuation_rate"], rate / (2 * flux), rtol=1e-9)
+    # The floes start at rest, unmoored: what the sea gave them and they did not dissipate is their
+    # kinetic energy at the end, ½ m (1 + c_m) V² from the floe table.
+    losses = summary["dissipation_rate"] + summary["drag_loss_rate"] + summary["mooring_loss_rate"]
+    kept = 0.5 * 1.1 * np.sum(mass * floes["velocity"] ** 2) / (30.0 * area)
+    np.testing.assert_allclose(summary["wave_power_rate"], losses + kept, rtol=0.02)
+    assert abs(summary["energy_residual"]) < 0.02
 
 
 def test_hard_contact_dissipation_is_the_kinetic_energy_lost():
-    """Two unforced floes of unequal mass (1 and 3 kg) meet head-on with ε = 0.6: momentum is kept,
-    the separation speed is ε times the approach speed (Eq. 11), and the logged dissipation equals
-    the kinetic energy before minus after, ½ μ (1 − ε²) Δv² with μ the reduced mass."""
+    """Two unforced floes of unequal mass (1 and 3 kg, no added mass) meet head-on with ε = 0.6:
+    momentum is kept, the separation speed is ε times the approach speed (Eq. 11), and the logged
+    dissipation equals the kinetic energy before minus after, ½ μ (1 − ε²) Δv² with μ the reduced
+    mass. With added mass c_m the floes' kinetic energy is ½ m (1 + c_m) V² (Eq. 5): the same
+    collision then dissipates (1 + c_m) times as much, with the same velocities."""
     floes = _floes([0.3, -0.1], [0.02], mass=1.0)
     floes.loc[1, "mass"] = 3.0
-    result = simulate_chains(_free(floe_count=2, restitution=0.6), floes=floes, keep_floes=True, dt=1e-3)
+    added = simulate_chains(_free(floe_count=2, restitution=0.6, c_m=0.5), floes=floes, keep_floes=True, dt=1e-3)
+    result = simulate_chains(_free(floe_count=2, restitution=0.6, c_m=0.0), floes=floes, keep_floes=True, dt=1e-3)
+    np.testing.assert_allclose(added.floes["velocity"], result.floes["velocity"], rtol=1e-14)
+    np.testing.assert_allclose(added.summary["dissipated_energy"], 1.5 * result.summary["dissipated_energy"], rtol=1e-12)
     summary = result.summary.iloc[0]
     assert summary["collisions"] == 1 and summary["status"] == "ok"
     v = result.floes["velocity"].to_numpy()
@@ -307,9 +325,9 @@ def test_soft_contact_spring_dashpot():
     v = result.floes["velocity"].to_numpy()
     assert v[0] < 0 < v[1]
     assert result.summary["status"].iloc[0] == "ok"
-    lost = 0.5 * (0.1**2 * 2) - 0.5 * np.sum(v**2)
+    lost = 0.5 * 1.1 * (0.1**2 * 2 - np.sum(v**2))  # inertia m (1 + c_m), c_m = 0.1
     assert lost > 0
-    np.testing.assert_allclose(result.summary["dissipated_energy"].iloc[0], lost, rtol=0.1)
+    np.testing.assert_allclose(result.summary["dissipated_energy"].iloc[0], lost, rtol=0.01)
 
 
 @pytest.mark.parametrize("column, value, message", [

@@ -159,8 +159,9 @@ def test_chain_summary_from_its_floes_and_events():
     """An unforced open chain of 30 floes with random velocities and ε = 0.7 (a granular gas): its
     collision count is the number of events and the sum of the floes' counts; the rate per floe is
     count / (floes × duration); V_col mean is the events' mean and each V_col quantile is within the
-    histogram's ±12 % of the events' quantile (the smallest V_col with at least that fraction at or below it); the dissipated energy is Σ ½ μ (1 − ε²) Δv² of the
-    events, and also the kinetic energy lost; the span, the contact fraction (gaps ≤ 1 nm) and
+    histogram's ±12 % of the events' quantile (the smallest V_col with at least that fraction at or
+    below it); the dissipated energy is the kinetic energy lost (inertia m (1 + c_m)), almost all of
+    it Σ ½ μ (1 − ε²) Δv² of the logged collisions; the span, the contact fraction (gaps ≤ 1 nm) and
     gap_cv (std / mean of the gaps) follow from the final positions."""
     rng = np.random.default_rng(11)
     n = 30
@@ -181,9 +182,11 @@ def test_chain_summary_from_its_floes_and_events():
     for q in (0.05, 0.25, 0.5, 0.75, 0.95):
         np.testing.assert_allclose(row[f"v_col_q{round(q * 100):02d}"], np.quantile(events["v_col"], q, method="inverted_cdf"), rtol=0.12)
     back, front = mass[events["pair"]], mass[events["pair"] + 1]
-    lost = np.sum(0.5 * back * front / (back + front) * (1 - 0.7**2) * (events["v_back"] - events["v_front"]) ** 2)
-    np.testing.assert_allclose(row["dissipated_energy"], lost, rtol=1e-10)
-    kinetic = 0.5 * np.sum(mass * velocity**2) - 0.5 * np.sum(final["mass"] * final["velocity"] ** 2)
+    # Energies of the floes' inertia m (1 + c_m), c_m = 0.1 (Eq. 5). The event log holds the collisions;
+    # contacts slower than the resting speed are plastic and not logged, but dissipate too.
+    lost = np.sum(0.5 * 1.1 * back * front / (back + front) * (1 - 0.7**2) * (events["v_back"] - events["v_front"]) ** 2)
+    assert lost <= row["dissipated_energy"] * (1 + 1e-12) and lost > 0.95 * row["dissipated_energy"]
+    kinetic = 0.5 * 1.1 * (np.sum(mass * velocity**2) - np.sum(final["mass"] * final["velocity"] ** 2))
     np.testing.assert_allclose(row["dissipated_energy"], kinetic, rtol=1e-9)
     x, d = final["position"].to_numpy(), final["diameter"].to_numpy()
     np.testing.assert_allclose(row["length"], (x[-1] - x[0]) + 0.5 * (d[0] + d[-1]), rtol=1e-12)
