@@ -383,7 +383,7 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
                        ("cluster_start", total), ("cluster_end", total), ("cluster_region", regions),
                        ("block_previous", total)):
         setattr(state, name, wp.zeros(size, dtype=wp.int32, device=device))
-    for name in ("block_mass", "block_momentum", "velocity_before"):
+    for name in ("block_mass", "block_momentum", "velocity_before", "free_force"):
         setattr(state, name, wp.zeros(total, dtype=wp.float64, device=device))
     stats = kernels.PairStatistics()
     for name in ("collisions", "contact_events", "impacts", "pair_stamp", "in_contact", "floe_contact_steps"):
@@ -459,7 +459,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
                     threads: int | None = None, visit_every_pair: bool = False,
                     floes_per_thread: int | None = None, cuda_graph: bool = True,
                     progress: bool = False, profiles: dict | None = None,
-                    resolve_components: bool = False) -> ChainResult:
+                    resolve_components: bool = False, energy_flows: bool = True) -> ChainResult:
     """Integrate every chain of ``chains`` (one row each, columns of ``CHAIN_COLUMNS``) for its duration.
 
     floes: optional per-floe table (``FLOE_COLUMNS``) replacing the generated layout of its chains.
@@ -479,6 +479,9 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     progress: show a progress bar (tqdm, on stderr) over the steps. profiles: component amplitude
     profiles along x per chain (``setup_chains``); resolve_components: accumulate each sea
     component's share of the power the floes take (both used by ``floewarp.attenuation``).
+    energy_flows: book the sea's work on the floes and the drag and mooring losses (the columns
+    wave_power_rate, drag_loss_rate, mooring_loss_rate, energy_residual and the attenuation from all
+    losses; NaN without); False halves the RK4 kernel's memory traffic when only collisions matter.
 
     Summary columns per chain (besides the inputs): ``CHAIN_SUMMARY_COLUMNS`` (floewarp.schema):
     collisions and contact events, impacts (merged, per floe per second and per peak period),
@@ -496,7 +499,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         return _run_in_threads(chains, floes, str(device), threads, dict(dt=dt, contact_rounds=contact_rounds,
                                event_capacity=event_capacity, keep_floes=keep_floes,
                                visit_every_pair=visit_every_pair, floes_per_thread=floes_per_thread,
-                               resolve_components=resolve_components), complete)
+                               resolve_components=resolve_components, energy_flows=energy_flows), complete)
     problem = setup_chains(chains, floes, dt, profiles)
     wp = warp()
     sea, layout, state, stats, clock = pack_chains(problem, device, wp, event_capacity, resolve_components)
@@ -508,7 +511,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
         other pairs, the contact passes, the clusters they left, the clock."""
         for advance in schedule.advance_kernels:
             wp.launch(advance, dim=-(-int(problem.counts.sum()) // schedule.run),
-                      inputs=[sea, layout, state, stats, clock, dt, schedule.run], device=device)
+                      inputs=[sea, layout, state, stats, clock, dt, schedule.run, int(energy_flows)], device=device)
         wp.launch(kernels.detect_contacts, dim=schedule.detect_dim,
                   inputs=[layout, state, stats, clock, schedule.back_floes, int(schedule.run > 1)], device=device)
         if visit_every_pair:
@@ -528,7 +531,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     _run_steps(one_step, problem.steps, device, wp, cuda_graph, progress, state, stats, clock, initial)
     finished = time.perf_counter()
     summary, floe_table, events = _chain_tables(problem, state, stats, problem.steps * dt, event_capacity, keep_floes,
-                                                final_row=problem.steps % 2)
+                                                final_row=problem.steps % 2, energy_flows=energy_flows)
     timings = {"prepare": prepared - started, "kernel": finished - prepared, "tables": time.perf_counter() - finished,
                "floe_steps": int(problem.counts.sum()) * problem.steps}
     result = ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
@@ -553,7 +556,8 @@ def _run_steps(one_step, steps, device, wp, cuda_graph, progress, state, stats, 
         state.position.assign(position)
         state.velocity.assign(velocity)
         state.half_extent.assign(half_extent)
-        for name in ("touched", "active_region", "contact_stamp", "cluster_start", "cluster_end", "cluster_region"):
+        for name in ("touched", "active_region", "contact_stamp", "cluster_start", "cluster_end", "cluster_region",
+                     "free_force"):
             getattr(state, name).zero_()
         with wp.ScopedCapture(device=device) as capture:
             one_step()
@@ -609,7 +613,7 @@ def _run_in_threads(chains, floes, device, threads, options, complete):
     return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
 
 
-def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity, keep_floes, final_row):
+def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity, keep_floes, final_row, energy_flows=True):
     """Phase 5: the per-chain summary, the per-floe table and the event log from the device arrays."""
     complete, per_chain, components = problem.complete, problem.per_chain, problem.components
     counts, offsets, lengths = problem.counts, problem.offsets, problem.lengths
@@ -694,6 +698,9 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             "events_dropped": dropped, "status": "|".join(words) if words else "ok",
         })
     summary = pd.concat([complete, pd.DataFrame(rows, index=complete.index)], axis=1)
+    if not energy_flows:
+        for name in ("wave_power_rate", "drag_loss_rate", "mooring_loss_rate", "energy_residual", "attenuation_rate_all_losses"):
+            summary[name] = np.nan
     failed = summary["status"].str.contains("nonfinite")
     if failed.any():
         numeric = [c for c in rows[0] if c != "status"]

@@ -59,6 +59,8 @@ REGION_FLOES = wp.constant(8)
 # Restitution sweeps over a cluster before its exact plastic solve; position sweeps that remove its
 # overlaps.
 CLUSTER_RESTITUTION_SWEEPS = wp.constant(2)
+# Relative speed [m/s] below which a pair is not approaching in the final check of a cluster.
+APPROACH_TOLERANCE = wp.constant(f64(1.0e-12))
 CLUSTER_POSITION_SWEEPS = wp.constant(4)
 # Sub-steps of the soft contact: SOFT_STEPS_PER_RADIAN per radian of the contact's own oscillation
 # (ω = sqrt(k/μ)), so that the symplectic sub-steps resolve it (ω h = 0.2), at most SOFT_MAX_SUBSTEPS.
@@ -150,7 +152,9 @@ class Floes:
     floe's pairs overlapped after the free flight. cluster_start / cluster_end: step + 1 on the first
     floe of an unresolved cluster, and its last pair's back floe; cluster_region: step + 1 on the
     region of a cluster's first floe. block_mass [kg], block_momentum [kg m/s], block_previous and
-    velocity_before [m/s]: scratch of the plastic cluster solve, written only by a cluster's thread."""
+    velocity_before [m/s]: scratch of the plastic cluster solve, written only by a cluster's thread.
+    free_force [N]: m (1 + c_m) times the floe's mean acceleration over the free flight of the step,
+    every force but the contacts (written with the energy flows)."""
 
     diameter: wp.array(dtype=wp.float64)
     mass: wp.array(dtype=wp.float64)
@@ -168,6 +172,7 @@ class Floes:
     block_momentum: wp.array(dtype=wp.float64)
     block_previous: wp.array(dtype=wp.int32)
     velocity_before: wp.array(dtype=wp.float64)
+    free_force: wp.array(dtype=wp.float64)
 
 
 @wp.struct
@@ -559,8 +564,10 @@ def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics,
         # Trapezoidal: the mean of the last step's force and this one over the last step's displacement.
         stats.wave_power[f] = stats.wave_power[f] + f64(0.5) * (stats.wave_force[f] + force) * displacement
     stats.wave_force[f] = force
-    stats.drag_loss[f] = stats.drag_loss[f] + drag * relative * dt
-    stats.mooring_loss[f] = stats.mooring_loss[f] + forcing.mooring_damping * v * v * dt
+    if forcing.drag != f64(0.0):
+        stats.drag_loss[f] = stats.drag_loss[f] + drag * relative * dt
+    if forcing.mooring_damping != f64(0.0):
+        stats.mooring_loss[f] = stats.mooring_loss[f] + forcing.mooring_damping * v * v * dt
     if stats.component_power.shape[0] > f:
         scale = sea_scale(forcing, x, t)
         start = sea.component_offset[chain]
@@ -578,12 +585,13 @@ def _advance_floes_kernel(many_components: bool):
     that the one-component kernel keeps the few registers it needs on a GPU."""
 
     def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairStatistics,
-                      clock: wp.array(dtype=wp.int32), dt: wp.float64, floes_per_thread: int):
+                      clock: wp.array(dtype=wp.int32), dt: wp.float64, floes_per_thread: int, energy_flows: int):
         """One RK4 step of the free motion of the floes of this kernel's kind of sea, from state row
         step % 2 into the other row. Each thread advances a run of ``floes_per_thread`` floes (1 on a
         GPU; a long run on a CPU core amortises the per-thread cost of the arguments) and classifies
         the pairs inside its run as ``detect_contacts`` does, from the values it holds; launch with
-        dim = ceil(floe_count / run). Floes of a held chain stay where they are (V = 0)."""
+        dim = ceil(floe_count / run). Floes of a held chain stay where they are (V = 0). energy_flows = 0
+        skips the energy accumulators (``accumulate_power``), half of this kernel's memory traffic."""
         step = clock[0]
         start = step % 2
         end = 1 - start
@@ -613,7 +621,7 @@ def _advance_floes_kernel(many_components: bool):
             if layout.held[chain] != 0:
                 x_new = x
                 v_new = f64(0.0)
-            if t >= layout.average_start[chain]:
+            if energy_flows != 0 and t >= layout.average_start[chain]:
                 booked = int(1)
                 if t - dt < layout.average_start[chain]:
                     booked = int(0)
@@ -622,6 +630,7 @@ def _advance_floes_kernel(many_components: bool):
                     stats.start_energy[f] = f64(0.5) * v * v / forcing.inverse_inertia + f64(0.5) * forcing.mooring_stiffness * stretch * stretch
                 # Row ``end`` still holds the last step's start.
                 accumulate_power(sea, forcing, stats, chain, f, t, x, v, slope, water, dt, x - floes.position[end, f], booked)
+                floes.free_force[f] = (v_new - v) / (dt * forcing.inverse_inertia)
             floes.position[end, f] = x_new
             floes.velocity[end, f] = v_new
             floes.half_extent[end, f] = half_extent
@@ -774,10 +783,11 @@ def separate(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int
     flight pushes the floes into each other by ½ |Δa| dt² a step, which must not build up.
 
     The energy books stay exact: the free flight gave the pair the relative kinetic energy that
-    the plastic impulse then dissipates, ½ μ (Δa dt)², while the sea's work over the step counts the
-    floes' actual displacement, moved back here; the work of the sea's forces over this move,
-    F_f Δx_f + F_j Δx_j (negative), is returned to the pair's dissipation, so that a resting contact
-    dissipates nothing but what the waves truly lose."""
+    the plastic impulse then dissipates, ½ μ (Δa dt)², and the work of every force on the floes
+    (the sea's over their actual displacement, the moorings' through their stored energy) follows
+    them to where they are moved here; the work of those forces over this move, F_f Δx_f + F_j Δx_j
+    (negative: the free flight's forces pressed the floes together), is returned to the pair's
+    dissipation, so that a resting contact dissipates nothing."""
     gap = pair_gap(floes, row, f, j, wrap)
     if gap < f64(0.0):
         m_back = floes.mass[f]
@@ -788,7 +798,7 @@ def separate(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int
         floes.position[row, f] = floes.position[row, f] + shift_back
         floes.position[row, j] = floes.position[row, j] + shift_front
         if f64(step) * dt >= layout.average_start[layout.floe_chain[f]]:
-            stats.dissipated[f] = stats.dissipated[f] + stats.wave_force[f] * shift_back + stats.wave_force[j] * shift_front
+            stats.dissipated[f] = stats.dissipated[f] + floes.free_force[f] * shift_back + floes.free_force[j] * shift_front
 
 
 @wp.func
@@ -1120,9 +1130,42 @@ def solve_cluster(layout: ChainLayout, floes: Floes, stats: PairStatistics, step
                 p = previous_floe(layout, p)
         sweep += 1
     if changed:
-        # A periodic chain in contact all round is solved as the line its first floe opens: the
-        # wrap-around pair is then the one left to the next step (counted if it still approaches).
-        plastic_cluster(layout, floes, stats, step, dt, s, wp.min(pairs, layout.floe_count[chain] - 1))
+        count = layout.floe_count[chain]
+        if pairs < count:
+            plastic_cluster(layout, floes, stats, step, dt, s, pairs)
+        else:
+            # A periodic chain in contact all round: opened at its most separating pair, solved as
+            # that line, and, if the opening pair then approaches, moved as one at its mean velocity.
+            cut = s
+            widest = f64(-1.0e300)
+            p = s
+            for _k in range(count):
+                j, _wrap, _parity = pair_of(layout, p)
+                opening = floes.velocity[row, j] - floes.velocity[row, p]
+                if opening > widest:
+                    widest = opening
+                    cut = p
+                p = j
+            start, _wrap, _parity = pair_of(layout, cut)
+            plastic_cluster(layout, floes, stats, step, dt, start, count - 1)
+            if floes.velocity[row, cut] > floes.velocity[row, start]:
+                momentum = f64(0.0)
+                mass = f64(0.0)
+                energy = f64(0.0)
+                p = s
+                for _k in range(count):
+                    momentum = momentum + floes.mass[p] * floes.velocity[row, p]
+                    mass = mass + floes.mass[p]
+                    energy = energy + f64(0.5) * inertia(layout, floes, chain, p) * floes.velocity[row, p] * floes.velocity[row, p]
+                    p, _wrap, _parity = pair_of(layout, p)
+                common = momentum / mass
+                p = s
+                for _k in range(count):
+                    energy = energy - f64(0.5) * inertia(layout, floes, chain, p) * common * common
+                    floes.velocity[row, p] = common
+                    p, _wrap, _parity = pair_of(layout, p)
+                if f64(step) * dt >= layout.average_start[chain]:
+                    stats.dissipated[s] = stats.dissipated[s] + energy
     for position_sweep in range(CLUSTER_POSITION_SWEEPS):
         p = s
         for _k in range(pairs):
@@ -1133,7 +1176,8 @@ def solve_cluster(layout: ChainLayout, floes: Floes, stats: PairStatistics, step
     p = s
     for _k in range(pairs):
         j, _wrap, _parity = pair_of(layout, p)
-        if floes.velocity[row, p] > floes.velocity[row, j]:
+        # Round-off of the groups' mean velocities can leave neighbours 1 ulp apart.
+        if floes.velocity[row, p] - floes.velocity[row, j] > APPROACH_TOLERANCE:
             approaching = bool(True)
         p = j
     if approaching:

@@ -35,13 +35,14 @@ def chains_table(floes, chain_size, steps, sea="regular"):
     return chains
 
 
-def run(floes, chain_size, steps, device, sea="regular", floes_per_thread=None):
+def run(floes, chain_size, steps, device, sea="regular", floes_per_thread=None, energy_flows=True):
     chains = chains_table(floes, chain_size, steps, sea)
     floewarp.simulate_chains(chains.assign(duration=2e-3), device=device)  # compile / load first
-    result = floewarp.simulate_chains(chains, device=device, floes_per_thread=floes_per_thread)
+    result = floewarp.simulate_chains(chains, device=device, floes_per_thread=floes_per_thread, energy_flows=energy_flows)
     rate = result.timings["floe_steps"] / result.timings["kernel"]
     collisions = int(result.summary["collisions"].sum())
-    return dict(floes=int(chains["floe_count"].sum()), steps=steps, sea=sea, device=device, seconds=result.timings["kernel"],
+    return dict(floes=int(chains["floe_count"].sum()), steps=steps, sea=sea, device=device, energy_flows=energy_flows,
+                seconds=result.timings["kernel"],
                 floe_steps_per_second=rate, collisions=collisions, threads=result.timings.get("threads", 1),
                 unresolved=int(result.summary["unresolved_contacts"].sum()))
 
@@ -108,7 +109,7 @@ def profile(floes, chain_size, steps, device, floes_per_thread=None):
     floewarp.simulate_chains(chains, device=device, threads=1, floes_per_thread=floes_per_thread, cuda_graph=False)
     results = wp.timing_end()
     kernels = ("advance_regular_floes", "advance_spectral_floes", "detect_contacts", "resolve_pairs",
-               "count_unresolved", "tick")
+               "find_clusters", "solve_clusters", "tick")
     per_kernel = {}
     for r in results:
         name = next((k for k in kernels if k in r.name), r.name)
@@ -138,17 +139,19 @@ def main():
         records = [{"profile": profile(10_000_000, 100_000, 200 // scale, args.device, args.floes_per_thread)}]
     else:
         if args.device == "cpu":
-            plan = [(100_000, 50_000, 10_000 // scale, "regular"), (100_000, 50_000, 1_000 // scale, "jonswap")]
+            plan = [(100_000, 50_000, 10_000 // scale, "regular", True), (100_000, 50_000, 10_000 // scale, "regular", False),
+                    (100_000, 50_000, 1_000 // scale, "jonswap", True)]
         else:
-            plan = [(1_000_000, 100_000, 10_000 // scale, "regular"), (10_000_000, 100_000, 10_000 // scale, "regular"),
-                    (1_000_000, 100_000, 1_000 // scale, "jonswap")]
+            plan = [(1_000_000, 100_000, 10_000 // scale, "regular", True), (10_000_000, 100_000, 10_000 // scale, "regular", True),
+                    (10_000_000, 100_000, 10_000 // scale, "regular", False), (1_000_000, 100_000, 1_000 // scale, "jonswap", True)]
         records = []
-        for floes, chain_size, steps, sea in plan:
-            record = run(floes, chain_size, steps, args.device, sea, args.floes_per_thread)
+        for floes, chain_size, steps, sea, energy in plan:
+            record = run(floes, chain_size, steps, args.device, sea, args.floes_per_thread, energy)
             records.append(record)
-            print(f"{record['floes']:>9} floes x {steps} steps, {sea}, {args.device}: {record['floe_steps_per_second']:.3g} "
-                  f"floe-steps/s ({record['seconds']:.1f} s, {record['threads']} thread(s), {record['collisions']} collisions, "
-                  f"{record['unresolved']} unresolved pair-steps)", flush=True)
+            print(f"{record['floes']:>9} floes x {steps} steps, {sea}, energy flows {'on' if energy else 'off'}, "
+                  f"{args.device}: {record['floe_steps_per_second']:.3g} floe-steps/s ({record['seconds']:.1f} s, "
+                  f"{record['threads']} thread(s), {record['collisions']} collisions, {record['unresolved']} unresolved "
+                  "pair-steps)", flush=True)
         alternative = numpy_rate(100_000, 50_000, max(200 // scale, 20))
         best = max(r["floe_steps_per_second"] for r in records if r["sea"] == "regular")
         records.append({"alternative": "numpy, vectorised, one core", "floes": 100_000, "floe_steps_per_second": alternative,
