@@ -8,6 +8,7 @@ of thin floating disks*, Phys. Fluids 29, 127102, integrated for many experiment
     result.summary[["frequency", "a_over_s0", "regime", "f_col", "v_col_mean"]]
 """
 
+from .attenuation import AttenuationResult, attenuate, floe_layout, floe_size_distribution, write_attenuation
 from .cases import INPUT_COLUMNS, grid, validate_cases
 from .chains import CHAIN_COLUMNS, ChainResult, jonswap_components, simulate_chains
 from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
@@ -23,6 +24,7 @@ from .validation import compare_with_paper, run_validation
 __version__ = "0.1.0"
 
 __all__ = [
+    "AttenuationResult",
     "CHAIN_COLUMNS",
     "ChainResult",
     "EVENT_COLUMNS",
@@ -33,12 +35,15 @@ __all__ = [
     "SimulationResult",
     "SweepConfig",
     "SweepError",
+    "attenuate",
     "available_devices",
     "compare_with_paper",
     "default_device",
     "drag_catalogue",
     "experiments",
     "extended_cases",
+    "floe_layout",
+    "floe_size_distribution",
     "frequency_from_wavenumber",
     "grid",
     "jonswap_components",
@@ -53,4 +58,5 @@ __all__ = [
     "simulate",
     "validate_cases",
     "wavenumber_from_frequency",
+    "write_attenuation",
 ]

@@ -717,7 +717,8 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             "contact_time_fraction": arrays["floe_contact_steps"] / max(problem.steps, 1),
             "contact_force_mean": arrays["contact_impulse"] / window,
             "wave_power": arrays["wave_power"] / window, "drag_loss": arrays["drag_loss"] / window,
-            "mooring_loss": arrays["mooring_loss"] / window, "dissipation": arrays["dissipated"] / window})
+            "mooring_loss": arrays["mooring_loss"] / window, "dissipation": arrays["dissipated"] / window,
+            "energy_gain": (end_energy - arrays["start_energy"]) / window})
     events = pd.DataFrame(columns=["chain", "pair", "t", "v_back", "v_front", "v_col"])
     if event_capacity > 0:
         frames = []

@@ -1,4 +1,4 @@
-"""Command line: ``floewarp sweep | validate | simulate | chain | analyze | devices``.
+"""Command line: ``floewarp sweep | validate | simulate | chain | attenuate | analyze | devices``.
 
 One function per subcommand (``command_sweep`` ...). Every check runs before anything is
 computed or written; a bad input, option or file gives one line on stderr naming it and exit
@@ -252,6 +252,49 @@ def command_analyze(args) -> int:
     return 0
 
 
+def command_attenuate(args) -> int:
+    import pandas as pd
+
+    from .attenuation import attenuate, floe_layout, write_attenuation
+    from .tables import remove_if_empty
+
+    row = dict(boundary="open", floe_count=args.floes, diameter=args.diameter, thickness=args.thickness,
+               ice_density=args.ice_density, concentration=args.concentration, restitution=args.restitution,
+               c_d=args.c_d, depth=args.depth, t_s=0.0, seed=args.seed)
+    if args.frequency is not None:
+        row.update(sea="regular", frequency=args.frequency, amplitude=args.amplitude)
+    else:
+        row.update(sea="jonswap", hs=args.hs, tp=args.tp, components=args.components)
+    label = "regular" if args.frequency is not None else f"hs{args.hs:g}_tp{args.tp:g}"
+    chains = pd.DataFrame([row], index=[label])
+    floes = floe_layout(chains, args.replicates, args.fsd, args.spread, args.fsd_exponent, args.fsd_min, args.fsd_max)
+    out = _prepare_out(args.out)
+    _running_on(args.device)
+    try:
+        result = attenuate(chains, floes, args.device, periods=args.periods, average_periods=args.average_periods,
+                           floes_per_bin=args.floes_per_bin, replicates=args.replicates, tolerance=args.tolerance,
+                           max_iterations=args.max_iterations, progress=_say)
+    except BaseException:
+        remove_if_empty(out)
+        raise
+    paths = write_attenuation(result, out)
+    summary = result.summary.iloc[0]
+    shown = result.alpha[["frequency", "amplitude_in", "amplitude_out", "alpha"]]
+    print(shown.to_string(index=False, float_format="%.4g"))
+    print(f"incident flux {summary['incident_flux']:.4g} W/m, transmitted {summary['transmitted_flux']:.4g} W/m "
+          f"(transmission {summary['transmission']:.3f}) over {summary['length']:.4g} m; dissipation "
+          f"{summary['dissipation']:.4g} W/m: collisions {summary['dissipation_collisions']:.3g}, drag "
+          f"{summary['dissipation_drag']:.3g}, moorings {summary['dissipation_moorings']:.3g}; energy closure "
+          f"{summary['energy_closure']:+.2%}; {summary['impacts_per_floe_per_period']:.3g} impacts per floe per period")
+    if pd.notna(summary["alpha_exponent"]):
+        print(f"alpha = {summary['alpha_prefactor']:.3g} f^{summary['alpha_exponent']:.2f} 1/m "
+              "(field studies of the marginal ice zone report exponents of 2 to 4)")
+    print(f"{'converged' if summary['converged'] else 'NOT converged'} after {summary['iterations']} iterations; wrote:")
+    for path in paths:
+        print(f"  {path}")
+    return 0
+
+
 def command_devices(args) -> int:
     from .device import available_devices, default_device
 
@@ -342,6 +385,41 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--allow-partial", action="store_true", help="analyse tracker files that hold less than the frames their header announces")
     analyze.add_argument("--device", default="cpu", help="device of the simulations")
     analyze.set_defaults(handler=command_analyze)
+
+    attenuate = commands.add_parser(
+        "attenuate", help="wave attenuation computed from an open chain of floes (coupled energy balance): alpha(f), a(x)",
+        description="Solve the coupled wave energy balance for an open chain of floes under a JONSWAP sea (or a regular "
+                    "wave with --frequency): the local amplitude of every component follows from the energy the floes "
+                    "take from it. Prints alpha(f), writes the tables and plots a(x) and alpha(f). SI units.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    attenuate.add_argument("--hs", type=float, default=1.0, help="significant wave height [m]")
+    attenuate.add_argument("--tp", type=float, default=8.0, help="peak period [s]")
+    attenuate.add_argument("--components", type=int, default=24, help="JONSWAP components")
+    attenuate.add_argument("--frequency", type=float, help="a regular wave of this frequency [Hz] instead")
+    attenuate.add_argument("--amplitude", type=float, default=0.5, help="amplitude of the regular wave [m]")
+    attenuate.add_argument("--depth", type=float, default=200.0, help="water depth [m]")
+    attenuate.add_argument("--diameter", type=float, default=2.0, help="mean floe diameter [m]")
+    attenuate.add_argument("--fsd", choices=["uniform", "power"], default="uniform", help="floe-size distribution")
+    attenuate.add_argument("--spread", type=float, default=0.3, help="uniform FSD: relative half-width")
+    attenuate.add_argument("--fsd-exponent", type=float, default=2.0, help="power FSD: exponent of N(>D) ~ D^-exponent")
+    attenuate.add_argument("--fsd-min", type=float, help="power FSD: smallest diameter [m] (default diameter/3)")
+    attenuate.add_argument("--fsd-max", type=float, help="power FSD: largest diameter [m] (default 3 diameter)")
+    attenuate.add_argument("--thickness", type=float, default=0.5, help="floe thickness [m]")
+    attenuate.add_argument("--ice-density", type=float, default=917.0, help="ice density [kg/m^3]")
+    attenuate.add_argument("--concentration", type=float, default=0.8, help="fraction of the line covered by floes")
+    attenuate.add_argument("--restitution", type=float, default=0.5, help="restitution coefficient")
+    attenuate.add_argument("--c-d", type=float, default=0.01, help="drag coefficient")
+    attenuate.add_argument("--floes", type=int, default=150, help="floes in the chain")
+    attenuate.add_argument("--replicates", type=int, default=4, help="chains averaged per iteration (other phases and sizes)")
+    attenuate.add_argument("--seed", type=int, default=0, help="seed of the phases and floe sizes")
+    attenuate.add_argument("--periods", type=float, default=30.0, help="run length [peak periods]")
+    attenuate.add_argument("--average-periods", type=float, default=20.0, help="averaging window [peak periods]")
+    attenuate.add_argument("--floes-per-bin", type=int, default=15, help="floes per bin of the energy march")
+    attenuate.add_argument("--tolerance", type=float, default=0.02, help="convergence, of the flux taken out")
+    attenuate.add_argument("--max-iterations", type=int, default=12, help="most chain runs")
+    attenuate.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N'")
+    attenuate.add_argument("--out", default="floewarp-output/attenuate", help="output folder")
+    attenuate.set_defaults(handler=command_attenuate)
 
     devices = commands.add_parser("devices", help="list the devices Warp sees")
     devices.set_defaults(handler=command_devices)

@@ -269,3 +269,40 @@ def gap_figure(signal: pd.DataFrame, events: pd.DataFrame, path, eps: float = 0.
     ax.set_title(title, fontsize=9)
     _legend_outside(ax)
     return _save(fig, Path(path))
+
+
+def attenuation_figures(result, out: Path) -> list[Path]:
+    """a(x) of each component (the most energetic ones, coloured by frequency) and α(f) with the
+    fitted power law, one pair of panels per chain of an ``attenuate`` result."""
+    plt = _pyplot()
+    paths = []
+    for label, row in result.summary.iterrows():
+        profile = result.profile[result.profile["chain"] == label]
+        alpha = result.alpha[result.alpha["chain"] == label]
+        fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.5))
+        energetic = alpha.sort_values("amplitude_in", ascending=False).head(8)["component"]
+        colours = plt.cm.viridis(np.linspace(0, 1, len(energetic)))
+        for colour, m in zip(colours, sorted(energetic)):
+            own = profile[profile["component"] == m]
+            left.plot(own["x"], 1000 * own["amplitude"], color=colour, label=f"{own['frequency'].iloc[0]:.3g} Hz")
+        left.set_xlabel("x into the chain [m]")
+        left.set_ylabel("component amplitude a_m(x) [mm]")
+        left.set_title(f"{label}: transmission {row['transmission']:.3f}, energy closure {row['energy_closure']:+.1%}", fontsize=9)
+        _legend_outside(left)
+        # The components that carry at least 1 % of the peak's energy (the fit uses the same).
+        positive = (alpha["alpha"] > 0) & (alpha["amplitude_in"] ** 2 > 0.01 * alpha["amplitude_in"].max() ** 2)
+        right.loglog(alpha.loc[positive, "frequency"], alpha.loc[positive, "alpha"], "o", label="α from a_m(x)")
+        _plain_log_labels(right.xaxis)
+        if np.isfinite(row["alpha_exponent"]):
+            f = np.geomspace(alpha["frequency"].min(), alpha["frequency"].max(), 50)
+            right.loglog(f, row["alpha_prefactor"] * f ** row["alpha_exponent"], "--",
+                         label=f"α ∝ f^{row['alpha_exponent']:.2f}")
+            right.loglog(f, row["alpha_prefactor"] * f ** 2 * (f[len(f) // 2] ** (row["alpha_exponent"] - 2)), ":",
+                         color="0.6", label="f² and f⁴ (field range)")
+            right.loglog(f, row["alpha_prefactor"] * f ** 4 * (f[len(f) // 2] ** (row["alpha_exponent"] - 4)), ":", color="0.6")
+        right.set_xlabel("f [Hz]")
+        right.set_ylabel("α [1/m]")
+        right.set_title("attenuation coefficient per component", fontsize=9)
+        _legend_outside(right)
+        paths.append(_save(fig, Path(out) / f"attenuation_{label}.png"))
+    return paths

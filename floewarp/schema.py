@@ -118,6 +118,7 @@ CHAIN_FLOE_COLUMNS = {
     "drag_loss": ("W", "mean power dissipated by this floe's drag in the water"),
     "mooring_loss": ("W", "mean power dissipated by this floe's mooring dashpot"),
     "dissipation": ("W", "mean power dissipated by the pair's contacts"),
+    "energy_gain": ("W", "the floe's gain of mechanical energy, ½ m (1 + c_m) V² + ½ K δ², over the window, per second"),
 }
 
 CHAIN_EVENT_COLUMNS = {
@@ -157,6 +158,46 @@ VALIDATION_COLUMNS = {
     "f_col_ok": ("-", "f_col inside the paper's range ±10 % (regime II tests)"),
     "v_col_ok": ("-", "V_col inside the paper's range ±25 % (regime II tests)"),
     "agreement": ("-", "model regime against the observed regime (Fig. 12)"),
+}
+
+ATTENUATION_SUMMARY_COLUMNS = {
+    "iterations": ("-", "chain runs of the fixed-point solve"),
+    "converged": ("-", "the flux profile settled within the tolerance"),
+    "incident_flux": ("W/m", "wave energy flux entering the chain, Σ ½ ρ g a_m² c_g,m"),
+    "transmitted_flux": ("W/m", "wave energy flux leaving the chain"),
+    "transmission": ("-", "transmitted over incident flux"),
+    "dissipation": ("W/m", "power the floes dissipate per metre of crest: collisions, drag and moorings"),
+    "dissipation_collisions": ("W/m", "power dissipated by the contacts"),
+    "dissipation_drag": ("W/m", "power dissipated by the drag in the water"),
+    "dissipation_moorings": ("W/m", "power dissipated by the mooring dashpots"),
+    "floe_energy_gain": ("W/m", "the floes' gain of mechanical energy over the window (a drift they pick up)"),
+    "energy_closure": ("-", "(incident − transmitted flux) / (dissipation + floe energy gain) − 1: 0 when the energy closes"),
+    "alpha_exponent": ("-", "exponent n of the fitted power law α = alpha_prefactor f^n over the components"),
+    "alpha_prefactor": ("1/m", "prefactor of the power law, α at f = 1 Hz"),
+    "alpha_peak": ("1/m", "attenuation coefficient of the most energetic component"),
+    "iteration": ("-", "iteration of the fixed-point solve"),
+    "mismatch": ("-", "flux profile the run used against the one its powers give, over the flux taken out"),
+    "change": ("-", "how far the solution moved in the iteration, over the flux taken out"),
+    "averaged": ("-", "marched profiles averaged into the solution so far"),
+}
+
+ATTENUATION_ALPHA_COLUMNS = {
+    "chain": ("-", "chain label"),
+    "component": ("-", "sea component index"),
+    "frequency": ("Hz", "component frequency"),
+    "wavenumber": ("1/m", "component wavenumber"),
+    "amplitude_in": ("m", "incident amplitude"),
+    "amplitude_out": ("m", "amplitude leaving the chain"),
+    "alpha": ("1/m", "attenuation coefficient: least-squares fit of ln a(x) = ln a0 − α x over the chain"),
+    "power": ("W/m", "energy flux the component lost in the chain"),
+}
+
+ATTENUATION_PROFILE_COLUMNS = {
+    "chain": ("-", "chain label"),
+    "component": ("-", "sea component index"),
+    "frequency": ("Hz", "component frequency"),
+    "x": ("m", "distance into the chain from its up-wave edge"),
+    "amplitude": ("m", "component amplitude at x"),
 }
 
 #: Index columns of the tables: how their rows are labelled.

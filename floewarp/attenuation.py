@@ -1,0 +1,440 @@
+"""Wave attenuation computed from the floes: the sea's energy balance solved with the chain.
+
+An open chain of floes lies on x ≥ 0 with the incident sea entering at x = 0. Each sea component m
+carries the energy E_m = ½ ρ g a_m² [J/m²] at the group velocity c_g,m, and loses to the floes the
+power S_m(x) [W/m²] that they take from it: the work of component m's forcing on the floes (its
+slope force and its share of the drag), which the floes dissipate in collisions, in the drag's
+wake and in their moorings. In steady state
+
+    c_g,m dE_m/dx = −S_m(x)                                       (wave energy balance, per component)
+
+and S_m depends on the local amplitudes, a_m(x). The method (as in the coupled models of Herman,
+Cheng & Shen 2019, The Cryosphere 13, 2887, solved here by iteration rather than marched in time):
+
+1. start from the unattenuated sea, a_m(x) = a_m(0);
+2. run the chain with those amplitude profiles (every floe forced by its local a_m) and measure
+   each floe's power per component over an averaging window after the transient;
+3. march the energy balance from x = 0 across bins of floes: within a bin the loss is taken
+   proportional to the component's energy, S_m = γ_m E_m, γ_m from the bin's measured power and the
+   energy the run had there, so E_m(x + Δx) = E_m(x) exp(−γ_m Δx / c_g,m) (exact for strong damping
+   within a bin, the midpoint rule for weak);
+4. relax (new = ½ old + ½ marched) for a few iterations, then run each iteration with the mean of
+   the profiles marched since (the runs' powers scatter, collisions being chaotic: Polyak
+   averaging), until that mean's energy flux profile, Σ_m ½ ρ g a_m(x)² c_g,m, moves by less than
+   ``tolerance`` (default 2 %) of the flux the chain takes out.
+
+A last run with the converged profiles checks that the energy closes: the incident minus the
+transmitted flux equals what the floes dissipate (collisions, drag, moorings) in that run. Each
+component's attenuation coefficient α_m [1/m] is fitted to ln a_m(x) over the chain, and the power
+law α ∝ f^n is fitted across the components.
+
+Limits: 1D (one row of floes in a strip of one mean diameter, under a unidirectional sea), no wave
+scattering or reflection by the floes, no floe breakup, no rafting; the sea's phases are those of
+the incident sea (only the amplitudes change with x).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from .chains import jonswap_components, simulate_chains, validate_chains
+from .dispersion import wavenumber_from_frequency
+
+
+@dataclass
+class AttenuationResult:
+    """What ``attenuate`` returns.
+
+    summary: one row per chain: the chain's inputs, iterations and converged, incident and
+    transmitted energy flux [W/m], transmission (their ratio), the dissipation inside the chain
+    [W/m of crest] split into collisions, drag and moorings, floe_energy_gain [W/m] (the floes'
+    gain of mechanical energy over the window, e.g. a drift they pick up), energy_closure
+    ((incident − transmitted) / (dissipation + gain) − 1), the power law α = alpha_prefactor
+    f^alpha_exponent over the
+    components (NaN with one), and the chain statistics of the last run (impacts per floe per
+    peak period, ...).
+    profile: one row per chain, component and node: chain, component, frequency [Hz], x [m],
+    amplitude [m].
+    alpha: one row per chain and component: frequency [Hz], wavenumber [1/m], amplitude_in and
+    amplitude_out [m], alpha [1/m] (least-squares fit of ln a(x) = ln a0 − α x), power [W/m]
+    (what the component lost in the chain).
+    chains: the last run's ``ChainResult``.
+    history: one row per chain and iteration: the largest relative change of the amplitudes.
+    """
+
+    summary: pd.DataFrame
+    profile: pd.DataFrame
+    alpha: pd.DataFrame
+    chains: object = None
+    history: pd.DataFrame = field(default_factory=pd.DataFrame)
+
+
+def floe_size_distribution(kind: str, count: int, diameter: float, rng, spread: float = 0.0,
+                           exponent: float = 2.0, smallest: float | None = None, largest: float | None = None) -> np.ndarray:
+    """``count`` floe diameters [m]: "uniform" (diameter × (1 ± spread), as the chains' own
+    diameter_spread) or "power" (a truncated power law N(>D) ∝ D^−exponent between ``smallest``
+    and ``largest``, the form field floe-size distributions take, e.g. Toyota et al. 2011 for
+    the marginal ice zone; defaults diameter/3 and 3 × diameter)."""
+    if kind == "uniform":
+        if not 0 <= spread < 1:
+            raise ValueError(f"option 'spread' = {spread!r} must be in [0, 1)")
+        return diameter * (1 + spread * rng.uniform(-1, 1, count))
+    if kind == "power":
+        low = smallest if smallest is not None else diameter / 3
+        high = largest if largest is not None else 3 * diameter
+        if not (0 < low < high and exponent > 0):
+            raise ValueError(f"a power-law floe-size distribution needs 0 < smallest < largest and exponent > 0, "
+                             f"got {low}, {high}, {exponent}")
+        u = rng.uniform(0, 1, count)
+        # Inverse of the truncated Pareto CDF F(D) = (1 − (low/D)^p) / (1 − (low/high)^p).
+        return low / (1 - u * (1 - (low / high) ** exponent)) ** (1 / exponent)
+    raise ValueError(f"option 'fsd' = {kind!r}: use 'uniform' or 'power'")
+
+
+def _group_velocity(omega, wavenumber, depth):
+    kh = wavenumber * depth
+    return 0.5 * omega / wavenumber * (1 + 2 * kh / np.sinh(np.minimum(2 * kh, 700)))
+
+
+def _sea(row) -> tuple:
+    """(amplitude [m], wavenumber [1/m], omega [rad/s]) of the incident components of a chain row."""
+    if row["sea"] == "jonswap":
+        amplitude, wavenumber, omega, _ = jonswap_components(row["hs"], row["tp"], row["gamma"], int(row["components"]),
+                                                             row["depth"], row["gravity"],
+                                                             np.random.default_rng([int(row["seed"]), 11]))
+        return amplitude, wavenumber, omega
+    k = float(wavenumber_from_frequency(row["frequency"], row["depth"], row["gravity"]))
+    return np.array([row["amplitude"]]), np.array([k]), np.array([2 * math.pi * row["frequency"]])
+
+
+def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float | None = None,
+              periods: float = 40.0, average_periods: float = 20.0, floes_per_bin: int = 1, replicates: int = 4,
+              tolerance: float = 0.02, max_iterations: int = 12, relaxation: float = 0.5, burn_in: int = 3,
+              progress=None) -> AttenuationResult:
+    """Solve the coupled wave energy balance for each chain of ``chains`` (open or moored ends;
+    columns of ``floewarp.CHAIN_COLUMNS``; one row per chain), the incident sea entering at the
+    chain's first floe. The module docstring gives the method.
+
+    floes: optional per-floe table (as for ``simulate_chains``) of the replicate chains, labelled
+    LABEL#0, LABEL#1, ... (``floe_layout`` makes one from a floe-size distribution). dt [s]: the
+    chain step (default: 1/200 of the shortest
+    period, at most 10 ms). periods: run length in peak periods (the same for every chain of a
+    call, so the chains of one call share their peak period); average_periods: the last so many
+    periods are the averaging window. floes_per_bin: floes per bin of the energy march.
+    replicates: chains run per row, with seeds seed, seed + 1, ... (other JONSWAP phases and floe
+    diameters), whose powers are averaged: collisions are chaotic, and the energy balance needs
+    their mean, not one realisation's. tolerance: convergence of the flux profile, relative to the
+    flux the chain takes out. max_iterations; relaxation: weight of the marched amplitudes in each
+    of the first ``burn_in`` updates; after them each run uses the mean of the profiles marched
+    since (Polyak averaging, as the runs' powers scatter about their mean), and the iteration has
+    converged when that mean moves by less than ``tolerance`` (at least three runs averaged).
+    progress: a callable receiving one line per iteration.
+
+    The returned profile is that mean, and energy_closure compares its flux drop with the mean of
+    what the same runs' floes dissipated (collisions, drag, moorings); ``history`` holds, per
+    iteration, the mismatch between the profile a run used and the one its powers give.
+    """
+    complete = validate_chains(chains)
+    bad = complete["boundary"] == "periodic"
+    if bad.any():
+        raise ValueError(f"chain(s) {list(complete.index[bad])}: attenuation needs open or moored ends, not periodic")
+    if (complete["attenuation"] > 0).any():
+        raise ValueError("column 'attenuation' is the imposed exponential decay; the coupled solve computes it: leave it 0")
+    if (complete["M_d"] != 0).any():
+        raise ValueError("column 'M_d' (a drift force) is not a loss of any sea component: leave it 0 for the coupled solve")
+    period = np.where(complete["sea"] == "jonswap", complete["tp"], 1.0 / complete["frequency"])
+    if not np.allclose(period, period[0]):
+        raise ValueError("the chains of one attenuate call must share their peak period (run each period separately)")
+    for name, value, low, high in (("periods", periods, 2.0, 1e5), ("average_periods", average_periods, 1.0, periods),
+                                   ("tolerance", tolerance, 1e-6, 0.5), ("relaxation", relaxation, 0.05, 1.0)):
+        if not (np.isfinite(value) and low <= value <= high):
+            raise ValueError(f"option '{name}' = {value!r} out of range; allowed [{low:g}, {high:g}]")
+    for name, value in (("floes_per_bin", floes_per_bin), ("max_iterations", max_iterations), ("replicates", replicates),
+                        ("burn_in", burn_in)):
+        if not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"option '{name}' = {value!r} must be a positive integer")
+    if floes is not None:
+        expected = {f"{label}#{r}" for label in complete.index for r in range(replicates)}
+        if set(floes["chain"]) != expected:
+            raise ValueError(f"the floes table must place the floes of each replicate chain LABEL#r, r < replicates: "
+                             f"expected chains {sorted(expected)[:6]}..., got {sorted(set(floes['chain']))[:6]}")
+    tp = float(period[0])
+    shortest = min(tp / 3.0 if row["sea"] == "jonswap" else tp for _, row in complete.iterrows())
+    dt = dt if dt is not None else min(shortest / 200.0, 0.01)
+    duration = round(periods * tp / dt) * dt
+    window = average_periods * tp
+    runs = _replicate(chains, complete, replicates).assign(duration=duration, average_start=duration - window)
+    seas = {label: _sea(row) for label, row in complete.iterrows()}
+    first = simulate_chains(runs.assign(duration=2 * dt, average_start=0.0), floes, device, dt=dt, keep_floes=True)
+    edges = {label: _bin_edges(first.floes, f"{label}#0", floes_per_bin) for label in complete.index}
+    profiles = {label: np.repeat(seas[label][0][:, None], len(edges[label]), axis=1) for label in complete.index}
+    history = []
+    iterations = 0
+    converged = {label: False for label in complete.index}
+    averaged = {label: [] for label in complete.index}
+    mean_losses = {label: [] for label in complete.index}
+    previous_mean = {}
+    while True:
+        iterations += 1
+        result = _run(runs, floes, device, dt, edges, profiles, replicates)
+        powers, losses = _bin_powers(complete, result, seas, edges, window, replicates)
+        marched = _march(complete, seas, edges, powers, profiles)
+        change = {}
+        for label, row in complete.iterrows():
+            group = _group_velocity(seas[label][2], seas[label][1], row["depth"])[:, None]
+
+            def flux(a):
+                return np.sum(a**2 * group, axis=0)
+
+            used, given = flux(profiles[label]), flux(marched[label])
+            taken = max(given[0] - given[-1], 1e-12 * given[0])
+            mismatch = float(np.max(np.abs(given - used)) / taken)
+            if iterations > burn_in and (averaged[label] or mismatch >= tolerance):
+                averaged[label].append(marched[label])
+                mean_losses[label].append(losses[label])
+            if not averaged[label]:
+                # Deterministic enough (e.g. held floes): the profile a run used and the one its powers
+                # give agree, and the marched one is the solution.
+                change[label] = mismatch
+                converged[label] = mismatch < tolerance
+            elif len(averaged[label]) >= 3:
+                # Collisions are chaotic: each run's powers scatter about their mean, so past the
+                # burn-in the solution is the mean of the marched profiles (Polyak averaging), and it
+                # has converged when that mean stops moving.
+                mean = np.mean(averaged[label], axis=0)
+                change[label] = float(np.max(np.abs(flux(mean) - flux(previous_mean[label]))) / taken)
+                converged[label] = change[label] < tolerance
+            else:
+                change[label] = mismatch
+                converged[label] = False
+            if averaged[label]:
+                previous_mean[label] = np.mean(averaged[label], axis=0)
+            history.append({"chain": label, "iteration": iterations, "mismatch": mismatch, "change": change[label],
+                            "averaged": len(averaged[label])})
+        if progress is not None:
+            progress(f"attenuate: iteration {iterations}: flux profile moved by {max(change.values()):.1%} of the flux "
+                     f"taken out (converged below {tolerance:.0%}, {min(len(v) for v in averaged.values())} runs averaged)")
+        if all(converged.values()) or iterations >= max_iterations:
+            break
+        for label in complete.index:
+            if converged[label]:
+                continue
+            if averaged[label]:
+                profiles[label] = np.mean(averaged[label], axis=0)
+            else:
+                profiles[label] = (1 - relaxation) * profiles[label] + relaxation * marched[label]
+    solution = {label: np.mean(averaged[label], axis=0) if averaged[label] else marched[label] for label in complete.index}
+    loss_means = {label: np.mean(mean_losses[label], axis=0) if mean_losses[label] else losses[label]
+                  for label in complete.index}
+    return _tables(complete, result, seas, edges, solution, loss_means, converged, iterations, pd.DataFrame(history))
+
+
+def _replicate(chains, complete, replicates):
+    """Each row ``replicates`` times, labelled LABEL#r, with seed + r."""
+    rows = []
+    for label, row in chains.iterrows():
+        for r in range(replicates):
+            copy = row.copy()
+            copy["seed"] = int(complete.loc[label, "seed"]) + r
+            copy.name = f"{label}#{r}"
+            rows.append(copy)
+    return pd.DataFrame(rows)
+
+
+def _bin_edges(floe_table, label, floes_per_bin):
+    """Bin edges [m] of a chain from its floes: each floe stands for the stretch between the
+    midpoints to its neighbours, the end floes for as much beyond them as to their one neighbour
+    (so a bin's area matches the concentration), grouped ``floes_per_bin`` to a bin."""
+    own = floe_table[floe_table["chain"] == label]
+    x = own["position"].to_numpy()
+    d = own["diameter"].to_numpy()
+    first_gap = x[1] - x[0] if len(x) > 1 else d[0]
+    last_gap = x[-1] - x[-2] if len(x) > 1 else d[-1]
+    boundaries = np.concatenate([[x[0] - 0.5 * first_gap], 0.5 * (x[1:] + x[:-1]), [x[-1] + 0.5 * last_gap]])
+    chosen = boundaries[::floes_per_bin]
+    return chosen if chosen[-1] == boundaries[-1] else np.append(chosen, boundaries[-1])
+
+
+def _run(runs, floes, device, dt, edges, profiles, replicates):
+    packed = {}
+    for label, amplitudes in profiles.items():
+        x = edges[label]
+        nodes = np.linspace(x[0], x[-1], len(x))  # the kernels sample profiles at evenly spaced nodes
+        resampled = np.stack([np.interp(nodes, x, row) for row in amplitudes])
+        for r in range(replicates):
+            packed[f"{label}#{r}"] = (float(nodes[0]), float(nodes[1] - nodes[0]), resampled)
+    return simulate_chains(runs, floes, device, dt=dt, keep_floes=True, profiles=packed, resolve_components=True)
+
+
+def _bin_powers(complete, result, seas, edges, window, replicates):
+    """Per chain: the power each bin's floes take from each component [W/m² of the strip], averaged
+    over the replicates, shape (components, bins), the components' shares (sampled at each step's
+    start) scaled to sum to the bin's measured total (the work booked over the floes' actual
+    displacement, collisions and all); and the
+    losses inside the chain [W per m of crest]: collisions, drag, moorings, replicate means."""
+    chain_of = result.floes["chain"].to_numpy()
+    position = result.floes["position"].to_numpy()
+    powers, losses = {}, {}
+    for label in complete.index:
+        components = len(seas[label][0])
+        x = edges[label]
+        total_power = np.zeros((components, len(x) - 1))
+        split = np.zeros(4)
+        for r in range(replicates):
+            rows = np.flatnonzero(chain_of == f"{label}#{r}")
+            parts = result.component_power[rows, :components] / window
+            total = result.floes["wave_power"].to_numpy()[rows]
+            width = result.floes["diameter"].to_numpy()[rows].mean()  # the strip of one mean diameter
+            bins = np.clip(np.searchsorted(x, position[rows]) - 1, 0, len(x) - 2)
+            per_bin = np.zeros((components, len(x) - 1))
+            np.add.at(per_bin.T, bins, parts)
+            bin_total = np.bincount(bins, weights=total, minlength=len(x) - 1)
+            sums = per_bin.sum(axis=0)
+            safe = np.abs(sums) > 1e-12 * np.maximum(np.abs(bin_total), 1e-300)
+            per_bin = per_bin * np.where(safe, bin_total / np.where(safe, sums, 1.0), 1.0)[None, :]
+            total_power += per_bin / (np.diff(x) * width)
+            split += np.array([result.floes[name].to_numpy()[rows].sum()
+                               for name in ("dissipation", "drag_loss", "mooring_loss", "energy_gain")]) / width
+        powers[label] = total_power / replicates
+        losses[label] = split / replicates
+    return powers, losses
+
+
+def _march(complete, seas, edges, powers, profiles):
+    """March c_g,m dE_m/dx = −S_m across each chain's bins from its incident amplitudes. Within a bin
+    the loss is taken proportional to the component's energy, S_m = γ_m E_m with γ_m from the bin's
+    measured power and the energy the run had at its centre, so E_m(x + Δx) = E_m(x) exp(−γ_m Δx /
+    c_g,m): exact for a component the floes damp strongly within one bin (the high frequencies),
+    where a step of the explicit rule would overdraw it, and the same as that rule for weak damping.
+    A component the floes feed (negative power: the floes' motion, driven by the others, does work on
+    it) gains that power additively."""
+    marched = {}
+    for label, row in complete.iterrows():
+        amplitude, wavenumber, omega = seas[label]
+        x = edges[label]
+        half = 0.5 * row["water_density"] * row["gravity"]
+        group = _group_velocity(omega, wavenumber, row["depth"])
+        used = profiles[label]
+        centre = half * (0.5 * (used[:, 1:] + used[:, :-1])) ** 2
+        taken = np.maximum(powers[label], 0.0)
+        rate = np.where(centre > 0, taken / np.where(centre > 0, centre, 1.0), 0.0)
+        given = np.maximum(-powers[label], 0.0)  # a component the floes feed (energy moved between components)
+        energy = np.zeros((len(amplitude), len(x)))
+        energy[:, 0] = half * amplitude**2
+        for i in range(len(x) - 1):
+            width = x[i + 1] - x[i]
+            energy[:, i + 1] = energy[:, i] * np.exp(-rate[:, i] * width / group) + given[:, i] * width / group
+        marched[label] = np.sqrt(energy / half)
+    return marched
+
+
+def _tables(complete, final, seas, edges, profiles, losses, converged, iterations, history):
+    summary_rows, profile_rows, alpha_rows = [], [], []
+    for label, row in complete.iterrows():
+        amplitude, wavenumber, omega = seas[label]
+        x = edges[label]
+        a = profiles[label]
+        group = _group_velocity(omega, wavenumber, row["depth"])
+        flux = 0.5 * row["water_density"] * row["gravity"] * a**2 * group[:, None]
+        incident, transmitted = float(flux[:, 0].sum()), float(flux[:, -1].sum())
+        collisions, drag, moorings, gain = losses[label]
+        dissipation = collisions + drag + moorings
+        frequency = omega / (2 * np.pi)
+        alphas = []
+        for m in range(len(amplitude)):
+            positive = a[m] > 1e-12 * amplitude[m]
+            slope = -np.polyfit(x[positive] - x[0], np.log(a[m][positive]), 1)[0] if positive.sum() >= 2 else np.nan
+            alphas.append(slope)
+            alpha_rows.append({"chain": label, "component": m, "frequency": frequency[m], "wavenumber": wavenumber[m],
+                               "amplitude_in": amplitude[m], "amplitude_out": a[m, -1], "alpha": slope,
+                               "power": float(flux[m, 0] - flux[m, -1])})
+            for xi, ai in zip(x, a[m]):
+                profile_rows.append({"chain": label, "component": m, "frequency": frequency[m], "x": xi - x[0], "amplitude": ai})
+        alphas = np.array(alphas)
+        # Power law over the components that carry energy and attenuate measurably.
+        energetic = (amplitude**2 > 0.01 * np.max(amplitude**2)) & np.isfinite(alphas) & (alphas > 0)
+        exponent = prefactor = np.nan
+        if energetic.sum() >= 3:
+            exponent, log_prefactor = np.polyfit(np.log(frequency[energetic]), np.log(alphas[energetic]), 1)
+            prefactor = float(np.exp(log_prefactor))
+        replicate_rows = final.summary.loc[[label_r for label_r in final.summary.index if str(label_r).startswith(f"{label}#")]]
+        statuses = sorted(set(replicate_rows["status"]))
+        summary_rows.append({
+            "iterations": iterations, "converged": bool(converged[label]), "length": float(x[-1] - x[0]),
+            "incident_flux": incident, "transmitted_flux": transmitted,
+            "transmission": transmitted / incident if incident > 0 else np.nan,
+            "dissipation": dissipation, "dissipation_collisions": collisions, "dissipation_drag": drag,
+            "dissipation_moorings": moorings, "floe_energy_gain": gain,
+            "energy_closure": (incident - transmitted) / (dissipation + gain) - 1 if dissipation + gain > 0 else np.nan,
+            "alpha_exponent": float(exponent), "alpha_prefactor": prefactor,
+            "alpha_peak": float(alphas[np.argmax(amplitude)]),
+            **{name: float(replicate_rows[name].mean()) for name in (
+                "impacts_per_floe_per_period", "impact_rate_per_floe", "collision_rate_per_floe", "v_col_mean",
+                "contact_time_fraction", "energy_residual")},
+            "status": "|".join(s for s in statuses if s != "ok") or "ok",
+        })
+    summary = pd.concat([complete, pd.DataFrame(summary_rows, index=complete.index)], axis=1)
+    return AttenuationResult(summary=summary, profile=pd.DataFrame(profile_rows), alpha=pd.DataFrame(alpha_rows),
+                             chains=final, history=history)
+
+
+def drag_only_profile(x, amplitude, frequency, depth, diameter, concentration, c_d, water_density=1000.0, gravity=9.81):
+    """The analytic amplitude a(x) [m] under floes held in place with quadratic drag and no
+    collisions (Herman et al. 2019's a(x) = 1 / (α x + 1/a0), not an exponential): each floe takes
+    ρ c_d W ⟨|V_w|³⟩ = ρ c_d W (ω a coth kh)³ 4/(3π) from the wave (V_w = ω a coth(kh) sin θ,
+    ⟨|sin|³⟩ = 4/(3π)), per unit area of a strip of width D and spacing D/concentration, and
+    c_g d(½ ρ g a²)/dx = −S gives da/dx = −α a², α = c_d W ω³ coth³(kh) 4/(3π) /
+    (g c_g D²/concentration). Returns (a(x), α)."""
+    k = float(wavenumber_from_frequency(frequency, depth, gravity))
+    omega = 2 * math.pi * frequency
+    coth = 1 / math.tanh(k * depth)
+    area = math.pi * diameter**2 / 4
+    group = float(_group_velocity(np.array([omega]), np.array([k]), depth)[0])
+    alpha = c_d * area * omega**3 * coth**3 * 4 / (3 * math.pi) / (gravity * group * diameter**2 / concentration)
+    return 1.0 / (alpha * np.asarray(x) + 1.0 / amplitude), alpha
+
+
+def floe_layout(chains: pd.DataFrame, replicates: int, fsd: str = "uniform", spread: float = 0.0, exponent: float = 2.0,
+                smallest: float | None = None, largest: float | None = None) -> pd.DataFrame:
+    """A floes table for ``attenuate``: for each chain (its diameter, thickness, ice density,
+    concentration and floe count) and replicate r, diameters drawn from the floe-size
+    distribution (``floe_size_distribution``, seeded by the chain's seed + r), laid edge to edge
+    with the gaps the concentration leaves, the first floe at x = 0."""
+    complete = validate_chains(chains)
+    rows = []
+    for label, row in complete.iterrows():
+        for r in range(replicates):
+            rng = np.random.default_rng([int(row["seed"]) + r, 13])
+            diameter = floe_size_distribution(fsd, int(row["floe_count"]), row["diameter"], rng, spread, exponent,
+                                              smallest, largest)
+            gap = diameter.mean() * (1 / row["concentration"] - 1)
+            position = np.concatenate([[0.0], np.cumsum(0.5 * (diameter[1:] + diameter[:-1]) + gap)])
+            mass = row["ice_density"] * np.pi * diameter**2 / 4 * row["thickness"]
+            rows.append(pd.DataFrame({"chain": f"{label}#{r}", "position": position, "diameter": diameter, "mass": mass,
+                                      "velocity": 0.0}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def write_attenuation(result: AttenuationResult, out) -> list:
+    """The attenuation tables (summary, alpha, profile, history; Parquet with units, and CSV) and
+    figures (a(x) per component, α(f) with its power law) into ``out``; returns the paths."""
+    from pathlib import Path
+
+    from . import figures
+    from .cases import INPUT_COLUMNS
+    from .chains import CHAIN_COLUMNS
+    from .schema import ATTENUATION_ALPHA_COLUMNS, ATTENUATION_PROFILE_COLUMNS, ATTENUATION_SUMMARY_COLUMNS, CHAIN_SUMMARY_COLUMNS
+    from .tables import write_table
+
+    out = Path(out)
+    paths = write_table(result.summary, out, "attenuation", "attenuation",
+                        (ATTENUATION_SUMMARY_COLUMNS, CHAIN_SUMMARY_COLUMNS, CHAIN_COLUMNS, INPUT_COLUMNS))
+    paths += write_table(result.alpha, out, "alpha", "attenuation_alpha", (ATTENUATION_ALPHA_COLUMNS,), index=False)
+    paths += write_table(result.profile, out, "profile", "attenuation_profile", (ATTENUATION_PROFILE_COLUMNS,), index=False)
+    paths += write_table(result.history, out, "history", "attenuation_history", (ATTENUATION_SUMMARY_COLUMNS,), index=False)
+    paths += figures.attenuation_figures(result, out)
+    return paths

@@ -1,0 +1,88 @@
+"""Wave attenuation computed from the floes (coupled energy balance): the drag-only analytic
+profile, energy closure with collisions, and the command that runs it."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from floewarp.attenuation import attenuate, drag_only_profile, floe_layout, floe_size_distribution
+from floewarp.cli import main
+
+
+def test_held_floes_with_quadratic_drag_follow_the_analytic_profile():
+    """Floes held in place (V = 0), no collisions, quadratic drag (c_d = 0.5) under a 1 Hz, 20 mm
+    wave: the coupled solve gives a(x) = 1 / (α x + 1/a0), not an exponential (Herman et al. 2019),
+    with α = c_d W ω³ coth³(kh) 4/(3π) / (g c_g D²/c) from the drag law (drag_only_profile), within
+    2 % along the whole chain (the amplitude halves over it), and the energy closes within 2 %."""
+    chains = pd.DataFrame({"floe_count": [40], "boundary": "open", "held": 1, "frequency": 1.0, "amplitude": 0.02,
+                           "c_d": 0.5, "concentration": 0.8, "t_s": 0.0}, index=["held"])
+    result = attenuate(chains, periods=10, average_periods=8, replicates=1, tolerance=0.005)
+    profile = result.profile
+    exact, alpha = drag_only_profile(profile["x"], 0.02, 1.0, 0.83, 0.4, 0.8, 0.5)
+    assert profile["amplitude"].iloc[-1] < 0.55 * 0.02
+    np.testing.assert_allclose(profile["amplitude"], exact, rtol=0.02)
+    summary = result.summary.iloc[0]
+    assert summary["converged"] and abs(summary["energy_closure"]) < 0.02
+    assert summary["dissipation_collisions"] == 0 and summary["dissipation_drag"] > 0
+    # Not an exponential: ln a(x) is convex, and a fitted exponential misses the ends by > 5 %.
+    fitted = 0.02 * np.exp(-result.alpha["alpha"].iloc[0] * profile["x"])
+    assert np.max(np.abs(fitted / profile["amplitude"] - 1)) > 0.05
+
+
+def test_energy_closes_in_a_colliding_chain():
+    """Free floes colliding under a regular 0.8 Hz wave (lab scale, ε = 0.5, four replicate chains):
+    the solve converges, the incident minus the transmitted energy flux equals what the floes
+    dissipate in collisions, drag and moorings (and gain) within 2 %, and the attenuation is
+    positive and mostly from the collisions."""
+    chains = pd.DataFrame({"frequency": 0.8, "amplitude": 0.02, "floe_count": 60, "boundary": "open", "concentration": 0.9,
+                           "restitution": 0.5, "c_d": 0.01, "t_s": 0.0, "diameter_spread": 0.2}, index=["lab"])
+    result = attenuate(chains, periods=40, average_periods=30, floes_per_bin=6, replicates=4)
+    summary = result.summary.iloc[0]
+    assert summary["converged"] and summary["status"] == "ok"
+    assert abs(summary["energy_closure"]) < 0.02, summary["energy_closure"]
+    assert 0.5 < summary["transmission"] < 0.99 and result.alpha["alpha"].iloc[0] > 0
+    assert summary["dissipation_collisions"] > summary["dissipation_drag"]
+
+
+def test_floe_size_distributions():
+    """The uniform FSD stays within D (1 ± spread); the power law N(>D) ∝ D^−2 between D/3 and 3D
+    has the median its CDF gives; floe_layout lays replicate chains LABEL#r at the concentration."""
+    rng = np.random.default_rng(0)
+    uniform = floe_size_distribution("uniform", 10000, 2.0, rng, spread=0.3)
+    assert uniform.min() >= 1.4 and uniform.max() <= 2.6
+    power = floe_size_distribution("power", 200000, 3.0, rng, exponent=2.0)
+    low, high = 1.0, 9.0
+    median = low / np.sqrt(1 - 0.5 * (1 - (low / high) ** 2))
+    assert power.min() >= low and power.max() <= high
+    np.testing.assert_allclose(np.median(power), median, rtol=0.01)
+    chains = pd.DataFrame({"floe_count": [50], "diameter": 3.0, "concentration": 0.7, "boundary": "open"}, index=["c"])
+    floes = floe_layout(chains, 2, "power")
+    assert set(floes["chain"]) == {"c#0", "c#1"}
+    one = floes[floes["chain"] == "c#0"]
+    span = one["position"].iloc[-1] - one["position"].iloc[0] + 0.5 * (one["diameter"].iloc[0] + one["diameter"].iloc[-1])
+    covered = one["diameter"].sum()
+    np.testing.assert_allclose(covered / (span + one["diameter"].mean() * (1 / 0.7 - 1)), 0.7, rtol=1e-9)
+    with pytest.raises(ValueError, match="'fsd'"):
+        floe_size_distribution("lognormal", 3, 1.0, rng)
+
+
+def test_attenuate_command_on_a_jonswap_sea(tmp_path, capsys):
+    """`floewarp attenuate` for a sea state, a floe-size distribution and a concentration prints
+    α(f) and the energy split, writes the tables (units in the Parquet schema) and the a(x) /
+    α(f) figure; the waves shorter than half the peak wavelength are damped ten times faster than
+    those near the peak."""
+    out = tmp_path / "att"
+    code = main(["attenuate", "--hs", "2", "--tp", "8", "--floes", "45", "--replicates", "2", "--periods", "12",
+                 "--average-periods", "8", "--floes-per-bin", "15", "--fsd", "power", "--max-iterations", "4",
+                 "--out", str(out)])
+    printed = capsys.readouterr().out
+    assert code == 0
+    assert "incident flux" in printed and "energy closure" in printed and "alpha" in printed
+    alpha = pd.read_parquet(out / "alpha.parquet")
+    summary = pd.read_parquet(out / "attenuation.parquet")
+    assert len(alpha) == 24 and summary["incident_flux"].iloc[0] > summary["transmitted_flux"].iloc[0]
+    # The short waves beyond twice the peak frequency are damped far more than those near the peak.
+    near_peak = alpha[(alpha["frequency"] > 0.1) & (alpha["frequency"] < 0.15)]["alpha"].mean()
+    short = alpha[alpha["frequency"] > 0.25]["alpha"].mean()
+    assert short > 10 * abs(near_peak), (short, near_peak)
+    assert (out / "attenuation_hs2_tp8.png").stat().st_size > 10_000
