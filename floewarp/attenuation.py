@@ -17,7 +17,8 @@ Cheng & Shen 2019, The Cryosphere 13, 2887, solved here by iteration rather than
 3. march the energy balance from x = 0 across bins of floes: within a bin the loss is taken
    proportional to the component's energy, S_m = γ_m E_m, γ_m from the bin's measured power and the
    energy the run had there, so E_m(x + Δx) = E_m(x) exp(−γ_m Δx / c_g,m) (exact for strong damping
-   within a bin, the midpoint rule for weak);
+   within a bin, the midpoint rule for weak). Only a bin's net power is used (never negative),
+   shared over the components as their measured powers are: the floes never feed a component;
 4. relax (new = ½ old + ½ marched) for a few iterations, then run each iteration with the mean of
    the profiles marched since (the runs' powers scatter, collisions being chaotic: Polyak
    averaging), until that mean's energy flux profile, Σ_m ½ ρ g a_m(x)² c_g,m, moves by less than
@@ -44,6 +45,12 @@ import pandas as pd
 from .chains import jonswap_components, simulate_chains, validate_chains
 from .dispersion import wavenumber_from_frequency
 
+CLOSURE_LIMIT = 0.1
+"""Relative gap between a chain's flux drop and its dissipation above which its status says
+``energy_unclosed`` (a gap under a thousandth of the incident flux never does): its profile and α are not
+to be trusted (typically floes so long or the attenuation so strong that one bin takes most of the
+sea's energy: use smaller floes_per_bin and more iterations)."""
+
 
 @dataclass
 class AttenuationResult:
@@ -53,7 +60,9 @@ class AttenuationResult:
     transmitted energy flux [W/m], transmission (their ratio), the dissipation inside the chain
     [W/m of crest] split into collisions, drag and moorings, floe_energy_gain [W/m] (the floes'
     gain of mechanical energy over the window, e.g. a drift they pick up), energy_closure
-    ((incident − transmitted) / (dissipation + gain) − 1), the power law α = alpha_prefactor
+    ((incident − transmitted) / (dissipation + gain) − 1), status (the runs' statuses, plus
+    ``unconverged`` where the iteration stopped at max_iterations and ``energy_unclosed`` where
+    the flux drop and the dissipation differ by more than CLOSURE_LIMIT), the power law α = alpha_prefactor
     f^alpha_exponent over the
     components (NaN with one), and the chain statistics of the last run (impacts per floe per
     peak period, ...).
@@ -191,7 +200,9 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
                 return np.sum(a**2 * group, axis=0)
 
             used, given = flux(profiles[label]), flux(marched[label])
-            taken = max(given[0] - given[-1], 1e-12 * given[0])
+            # Relative to the flux taken out, or to a thousandth of the incident flux where the floes
+            # take less than that (the attenuation is then negligible, not worth settling further).
+            taken = max(given[0] - given[-1], 1e-3 * given[0])
             mismatch = float(np.max(np.abs(given - used)) / taken)
             if iterations > burn_in and (averaged[label] or mismatch >= tolerance):
                 averaged[label].append(marched[label])
@@ -311,7 +322,7 @@ def _march(complete, seas, edges, powers, profiles):
     c_g,m): exact for a component the floes damp strongly within one bin (the high frequencies),
     where a step of the explicit rule would overdraw it, and the same as that rule for weak damping.
     A component the floes feed (negative power: the floes' motion, driven by the others, does work on
-    it) gains that power additively."""
+    it) is not fed: see the comment below."""
     marched = {}
     for label, row in complete.iterrows():
         amplitude, wavenumber, omega = seas[label]
@@ -320,14 +331,22 @@ def _march(complete, seas, edges, powers, profiles):
         group = _group_velocity(omega, wavenumber, row["depth"])
         used = profiles[label]
         centre = half * (0.5 * (used[:, 1:] + used[:, :-1])) ** 2
-        taken = np.maximum(powers[label], 0.0)
+        # Only a bin's net power is exact (the work over the floes' displacement); its split over
+        # the components (each force times the floes' velocity, over a window a few beat periods
+        # long) leaks between neighbouring components and can go negative. Feeding those negative
+        # shares back into the sea made energy out of nothing (transmission > 1 for 30 m floes in a
+        # 6 s sea), so the net power, never negative, is shared over the components in proportion
+        # to their positive shares.
+        net = np.maximum(powers[label].sum(axis=0), 0.0)
+        positive = np.maximum(powers[label], 0.0)
+        share = positive.sum(axis=0)
+        taken = positive * np.where(share > 0, net / np.where(share > 0, share, 1.0), 0.0)[None, :]
         rate = np.where(centre > 0, taken / np.where(centre > 0, centre, 1.0), 0.0)
-        given = np.maximum(-powers[label], 0.0)  # a component the floes feed (energy moved between components)
         energy = np.zeros((len(amplitude), len(x)))
         energy[:, 0] = half * amplitude**2
         for i in range(len(x) - 1):
             width = x[i + 1] - x[i]
-            energy[:, i + 1] = energy[:, i] * np.exp(-rate[:, i] * width / group) + given[:, i] * width / group
+            energy[:, i + 1] = energy[:, i] * np.exp(-rate[:, i] * width / group)
         marched[label] = np.sqrt(energy / half)
     return marched
 
@@ -361,6 +380,12 @@ def _tables(complete, final, seas, edges, profiles, losses, converged, iteration
         if energetic.sum() >= 3:
             exponent, log_prefactor = np.polyfit(np.log(frequency[energetic]), np.log(alphas[energetic]), 1)
             prefactor = float(np.exp(log_prefactor))
+        closure = (incident - transmitted) / (dissipation + gain) - 1 if dissipation + gain > 0 else np.nan
+        # Unclosed where the flux drop and the dissipation differ by more than CLOSURE_LIMIT of the
+        # larger, unless by less than a thousandth of the incident flux (a chain that takes almost
+        # nothing: its ratio is noise over noise).
+        gap = abs((incident - transmitted) - (dissipation + gain))
+        unclosed = not (gap <= CLOSURE_LIMIT * max(incident - transmitted, dissipation + gain) or gap <= 1e-3 * incident)
         replicate_rows = final.summary.loc[[label_r for label_r in final.summary.index if str(label_r).startswith(f"{label}#")]]
         statuses = sorted(set(replicate_rows["status"]))
         summary_rows.append({
@@ -369,13 +394,14 @@ def _tables(complete, final, seas, edges, profiles, losses, converged, iteration
             "transmission": transmitted / incident if incident > 0 else np.nan,
             "dissipation": dissipation, "dissipation_collisions": collisions, "dissipation_drag": drag,
             "dissipation_moorings": moorings, "floe_energy_gain": gain,
-            "energy_closure": (incident - transmitted) / (dissipation + gain) - 1 if dissipation + gain > 0 else np.nan,
+            "energy_closure": closure,
             "alpha_exponent": float(exponent), "alpha_prefactor": prefactor,
             "alpha_peak": float(alphas[np.argmax(amplitude)]),
             **{name: float(replicate_rows[name].mean()) for name in (
                 "impacts_per_floe_per_period", "impact_rate_per_floe", "collision_rate_per_floe", "v_col_mean",
                 "contact_time_fraction", "energy_residual")},
-            "status": "|".join(s for s in statuses if s != "ok") or "ok",
+            "status": "|".join([s for s in statuses if s != "ok"] + ([] if converged[label] else ["unconverged"])
+                               + (["energy_unclosed"] if unclosed else [])) or "ok",
         })
     summary = pd.concat([complete, pd.DataFrame(summary_rows, index=complete.index)], axis=1)
     return AttenuationResult(summary=summary, profile=pd.DataFrame(profile_rows), alpha=pd.DataFrame(alpha_rows),

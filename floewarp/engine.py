@@ -93,7 +93,7 @@ PROGRESS_AFTER_SECONDS = 10.0
 
 def check_simulate_options(method="dopri5", rtol=1e-8, atol=1e-10, dt=1e-3, max_step_periods=1.0 / 16.0,
                            max_steps=5_000_000, event_capacity=256, resting_speed=1e-6, steady_window=30.0,
-                           sample_rate=200.0, threads=None, progress=None, **unknown) -> None:
+                           sample_rate=200.0, threads=None, progress=None, tracking_rate=200.0, **unknown) -> None:
     """Check the keyword options of ``simulate`` (all but the cases, device and trajectories)
     without running anything: ValueError naming an unknown option or one out of its range."""
     if unknown:
@@ -108,6 +108,7 @@ def check_simulate_options(method="dopri5", rtol=1e-8, atol=1e-10, dt=1e-3, max_
     _check_option("resting_speed", resting_speed, 0.0, 1.0, "m/s", low_open=False)
     _check_option("steady_window", steady_window, 0.0, np.inf, "s")
     _check_option("sample_rate", sample_rate, 0.0, 1e6, "Hz")
+    _check_option("tracking_rate", tracking_rate, 0.0, 1e5, "Hz", low_open=False)
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or not 0 < max_steps <= 2**31 - 1:
         raise ValueError(f"option 'max_steps' = {max_steps!r} must be an integer in [1, 2147483647]")
     if isinstance(event_capacity, bool) or not isinstance(event_capacity, (int, np.integer)) or not 0 <= event_capacity <= 1_000_000:
@@ -181,6 +182,7 @@ def simulate(
     sample_rate: float = 200.0,
     threads: int | None = None,
     progress: bool | None = None,
+    tracking_rate: float = 200.0,
 ) -> SimulationResult:
     """Integrate every two-disk experiment of ``cases`` in parallel on ``device``.
 
@@ -201,6 +203,9 @@ def simulate(
     threads: CPU threads to shard the cases over (default: every core); ignored on CUDA.
     progress: show a progress bar (tqdm, on stderr) counting finished cases; None (default) shows
     one when the run is estimated to take more than PROGRESS_AFTER_SECONDS (10 s).
+    tracking_rate: rate [Hz] of the simulated tracker that measures V_col as the experiments do
+    (v_col_tracked_mean / _max: 10-sample fits of the tracks before the contact sample, Sec. II C);
+    200 Hz as the paper's Qualisys system; 0 turns it off.
 
     Float64 throughout: a 60 s record spans ~600 rad of wave phase and the accuracy contract
     (0.1 mm, 2 ms against a float64 reference) sits below float32 round-off of the time loop.
@@ -209,7 +214,8 @@ def simulate(
     complete = validate_cases(cases)
     check_simulate_options(method=method, rtol=rtol, atol=atol, dt=dt, max_step_periods=max_step_periods,
                            max_steps=max_steps, event_capacity=event_capacity, resting_speed=resting_speed,
-                           steady_window=steady_window, sample_rate=sample_rate, threads=threads)
+                           steady_window=steady_window, sample_rate=sample_rate, threads=threads,
+                           tracking_rate=tracking_rate)
     waves = wave_quantities(complete)
     period = 1.0 / waves["frequency"]
     estimated_steps = estimate_steps(complete, period, method, dt, max_step_periods, max_steps)
@@ -274,7 +280,8 @@ def simulate(
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
     raw = _launch(packed, device, METHODS[method], rtol, atol, dt, max_steps, event_capacity,
-                  resting_speed, sample_interval, slots, sample_count, timings, started, threads, progress)
+                  resting_speed, sample_interval, slots, sample_count, timings, started, threads, progress,
+                  1.0 / tracking_rate if tracking_rate > 0 else 0.0)
     tables_started = time.perf_counter()
     settings = dict(method=method, rtol=rtol, atol=atol, dt=dt if method == "rk4" else None,
                     max_step_periods=max_step_periods, max_steps=max_steps, event_capacity=event_capacity,
@@ -303,7 +310,7 @@ def check_simulation(cases: pd.DataFrame, device: str = "cpu", **options) -> pd.
 
 
 def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
-            sample_interval, slots, sample_count, timings, started, threads, progress=False):
+            sample_interval, slots, sample_count, timings, started, threads, progress=False, tracking_interval=0.005):
     """Pack, launch and copy back; on the CPU, contiguous shards run concurrently in ``threads``
     threads (a Warp CPU launch runs on one core and releases the GIL). Cases are independent, so
     the shards give the same bits as one launch. With ``progress``, the cases run in more, smaller
@@ -326,6 +333,7 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
     settings.event_capacity = int(event_capacity)
     settings.resting_speed = resting_speed
     settings.sample_interval = sample_interval
+    settings.tracking_interval = tracking_interval
 
     shards = []
     for start, stop in zip(bounds[:-1], bounds[1:]):
@@ -480,6 +488,8 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
             "surge_rao_2": surge[2][0] * tanh_kh / np.where(amplitude > 0, amplitude, np.nan),
             "relative_surge": relative,
             "min_gap": raw["min_gap"],
+            "v_col_tracked_mean": np.where(raw["tracked_count"] > 0, raw["v_col_tracked_sum"] / np.maximum(raw["tracked_count"], 1), np.nan),
+            "v_col_tracked_max": np.where(raw["tracked_count"] > 0, raw["v_col_tracked_max"], np.nan),
             "steady_start": np.where(in_window, steady_start, np.nan),
             "events_logged": np.minimum(count, event_capacity),
             "events_dropped": raw["events_dropped"].astype(np.int64),

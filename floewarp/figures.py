@@ -306,3 +306,75 @@ def attenuation_figures(result, out: Path) -> list[Path]:
         _legend_outside(right)
         paths.append(_save(fig, Path(out) / f"attenuation_{label}.png"))
     return paths
+
+
+def calibration_figures(result, validation, out: Path) -> list[Path]:
+    """The posterior's marginals against the prior ranges, a pair plot of the drag law and ε, and
+    predictive checks against each paper result (regime probabilities, f_col and V_col)."""
+    from .calibration import NAMES, PARAMETERS
+
+    plt = _pyplot()
+    paths = []
+    posterior = result.posterior
+    weights = posterior["weight"].to_numpy()
+    fig, axes = plt.subplots(3, 5, figsize=(16, 8.5))
+    for ax, name in zip(axes.ravel(), NAMES):
+        spec = PARAMETERS[name]
+        ax.hist(posterior[name], bins=25, weights=weights, range=(spec.low, spec.high), color="tab:blue", alpha=0.75)
+        ax.set_xlim(spec.low, spec.high)
+        ax.set_xlabel(f"{'log10 c_d(1 Hz, 20 mm)' if spec.log else name} [{spec.unit}]", fontsize=8)
+        ax.set_yticks([])
+    for ax in axes.ravel()[len(NAMES):]:
+        ax.axis("off")
+    fig.suptitle("Posterior marginals (histograms over the prior's range: a flat one is the prior's)")
+    paths.append(_save(fig, out / "posterior_marginals.png"))
+
+    chosen = ["c0", "p", "q", "restitution", "t_s"]
+    fig, axes = plt.subplots(len(chosen), len(chosen), figsize=(11, 11))
+    for i, a in enumerate(chosen):
+        for j, b in enumerate(chosen):
+            ax = axes[i, j]
+            if i == j:
+                ax.hist(posterior[a], bins=20, weights=weights, color="tab:blue", alpha=0.75)
+            else:
+                ax.scatter(posterior[b], posterior[a], s=4, c=weights, cmap="viridis", alpha=0.6)
+            if i == len(chosen) - 1:
+                ax.set_xlabel(b)
+            if j == 0:
+                ax.set_ylabel(a)
+    fig.suptitle("Posterior pairs: the drag law (c0 as log10), restitution, envelope end")
+    paths.append(_save(fig, out / "posterior_pairs.png"))
+
+    if validation is not None:
+        fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
+        x = np.arange(len(validation))
+        labels = list(validation.index)
+        observed = validation["paper_regime"].to_numpy()
+        for kind, marker, shift in (("in_sample", "o", -0.15), ("held_out", "s", 0.15)):
+            right = validation[f"{kind}_regime_ok"].to_numpy()
+            axes[0].scatter(x[right] + shift, np.ones(right.sum()), marker=marker, color="tab:green",
+                            label=f"{kind.replace('_', '-')}: right")
+            axes[0].scatter(x[~right] + shift, np.zeros((~right).sum()), marker=marker, color="tab:red",
+                            label=f"{kind.replace('_', '-')}: wrong")
+        axes[0].set_xticks(x)
+        axes[0].set_xticklabels([f"{l} ({o})" for l, o in zip(labels, observed)], rotation=90, fontsize=6)
+        axes[0].set_yticks([0, 1])
+        axes[0].set_yticklabels(["wrong", "right"])
+        axes[0].set_title("regime predicted (posterior's most probable) against the observed one", fontsize=9)
+        _legend_outside(axes[0])
+        regime_ii = validation["paper_regime"] == "II"
+        obs = result.observed
+        for ax, name, low, high, scale, unit in ((axes[1], "f_col", "paper_f_col_min", "paper_f_col_max", 1.0, "Hz"),
+                                                 (axes[2], "v_col", "paper_v_col_min", "paper_v_col_max", 1000.0, "mm/s")):
+            chosen_rows = np.flatnonzero(regime_ii.to_numpy())
+            ax.vlines(chosen_rows, scale * obs[low].iloc[chosen_rows], scale * obs[high].iloc[chosen_rows], color="gold",
+                      lw=8, alpha=0.5, label="paper: stated range")
+            ax.plot(chosen_rows - 0.1, scale * validation[f"in_sample_{name}"].iloc[chosen_rows], "o", label="in-sample median")
+            ax.plot(chosen_rows + 0.1, scale * validation[f"held_out_{name}"].iloc[chosen_rows], "s", label="held-out median")
+            ax.set_xticks(chosen_rows)
+            ax.set_xticklabels([labels[i] for i in chosen_rows], rotation=90, fontsize=6)
+            ax.set_ylabel(f"{name} [{unit}]" + (" (tracked)" if name == "v_col" else ""))
+            ax.set_title(f"{name} of the regime II tests", fontsize=9)
+            _legend_outside(ax)
+        paths.append(_save(fig, out / "predictive_checks.png"))
+    return paths

@@ -37,6 +37,9 @@ SUMMARY_OUTPUT_COLUMNS = {
     "surge_rao_2": ("-", "disk 2 surge RAO (Eq. 1)"),
     "relative_surge": ("m", "ΔSurge = |ā(e^{iφ1} − e^{iφ2})| (Eq. 4) from the two surges"),
     "min_gap": ("m", "smallest pitch-corrected gap (Eq. 9) over the record; ≤ 0 at a contact"),
+    "v_col_tracked_mean": ("m/s", "mean V_col as the experiments measure it: slopes of linear fits of the 10 samples of "
+                                  "200 Hz tracks before the contact sample (Sec. II C); NaN without collisions"),
+    "v_col_tracked_max": ("m/s", "largest tracked V_col"),
     "steady_start": ("s", "start of the steady window (an integer number of wave periods before the end)"),
     "events_logged": ("-", "collisions written to the event table"),
     "events_dropped": ("-", "collisions past event_capacity (counted in the statistics, not in the event table)"),

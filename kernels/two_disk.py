@@ -106,7 +106,7 @@ class IntegratorSettings:
     fixed_step [s] for RK4; max_steps per case (accepted plus rejected); event_capacity, the
     event-log rows per case; resting_speed [m/s], the collision speed below which a contact
     is treated as resting (applied at the end of the step, not logged); sample_interval [s]
-    of the trajectory samples.
+    of the trajectory samples; tracking_interval [s] of the simulated tracker (0: off).
     """
 
     method: int
@@ -117,6 +117,7 @@ class IntegratorSettings:
     event_capacity: int
     resting_speed: wp.float64
     sample_interval: wp.float64
+    tracking_interval: wp.float64
 
 
 @wp.struct
@@ -131,6 +132,8 @@ class TwoDiskOutputs:
     gap_integral [m s] of the in-plane gap X2 − X1 − D (Eq. 2), midpoint_integral [m s] of the
     midpoint displacement, surge_cos_j / surge_sin_j [m s] of (X_j − X_j(0)) cos ωt / sin ωt,
     surge_trend_j [m s²] of (X_j − X_j(0)) τ, τ the time from the window centre.
+    Tracked collision velocities (``Tracker``): tracked_count collisions measured, their sum and
+    largest V_col [m/s] as the experiments measure it.
     Event log, shape (case_count, event_capacity): event_time [s], event_velocity_1 and
     event_velocity_2 [m/s] going into the collision.
     Trajectories, shape (trajectory_count, sample_count) of vec4d (X1, X2, V1, V2), written for
@@ -157,6 +160,9 @@ class TwoDiskOutputs:
     surge_sin_2: wp.array(dtype=wp.float64)
     surge_trend_1: wp.array(dtype=wp.float64)
     surge_trend_2: wp.array(dtype=wp.float64)
+    tracked_count: wp.array(dtype=wp.int32)
+    v_col_tracked_sum: wp.array(dtype=wp.float64)
+    v_col_tracked_max: wp.array(dtype=wp.float64)
     event_time: wp.array2d(dtype=wp.float64)
     event_velocity_1: wp.array2d(dtype=wp.float64)
     event_velocity_2: wp.array2d(dtype=wp.float64)
@@ -263,6 +269,91 @@ def steady_integrand(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
     )
 
 
+# The simulated tracker: the paper's V_col comes from linear fits of the TRACK_WINDOW (10) samples
+# of 200 Hz tracks before the contact sample, the sample of smallest gap (Sec. II C). The tracker
+# keeps the last TRACK_WINDOW + 1 samples of both disk positions.
+TRACK_WINDOW = wp.constant(10)
+TRACK_RING = wp.constant(11)
+vec11d = wp.types.vector(length=11, dtype=wp.float64)
+
+
+@wp.struct
+class Tracker:
+    """A simulated 200 Hz tracker of one case: ring buffers of the last TRACK_RING samples of X1
+    and X2 [m] (newest at ``head``), how many it holds, the index n of the next sample time
+    n × interval, a collision waiting for the sample after it (``pending``, with the in-plane gap
+    X2 − X1 − D [m] of the sample before it), and the tracked V_col sum and largest [m/s] and
+    count."""
+
+    x1: vec11d
+    x2: vec11d
+    head: int
+    held: int
+    next_index: int
+    pending: int
+    gap_before: wp.float64
+    v_col_sum: wp.float64
+    v_col_max: wp.float64
+    count: int
+
+
+@wp.func
+def tracked_slope(ring: vec11d, newest: int, samples: int, interval: wp.float64):
+    """Slope [m/s] of the least-squares line through ``samples`` evenly spaced samples of a ring
+    buffer ending at index ``newest``."""
+    centre = f64(samples - 1) * f64(0.5)
+    numerator = f64(0.0)
+    denominator = f64(0.0)
+    for j in range(samples):
+        index = (newest - (samples - 1) + j + TRACK_RING * 4) % TRACK_RING
+        weight = f64(j) - centre
+        numerator += weight * ring[index]
+        denominator += weight * weight
+    return numerator / (denominator * interval)
+
+
+@wp.func
+def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: wp.float64, x2: wp.float64):
+    """Take one tracker sample at positions x1, x2 [m]. If a collision waits for it, the contact
+    sample is whichever of this sample and the one before has the smaller in-plane gap, and the
+    disks' velocities are the slopes of the TRACK_WINDOW samples before it: V_col = ½|V1 − V2|."""
+    tracker.head = (tracker.head + 1) % TRACK_RING
+    tracker.x1[tracker.head] = x1
+    tracker.x2[tracker.head] = x2
+    tracker.held = wp.min(tracker.held + 1, TRACK_RING)
+    tracker.next_index += 1
+    if tracker.pending != 0:
+        gap_after = x2 - x1 - case.diameter
+        newest = tracker.head - 1
+        available = tracker.held - 1
+        if gap_after >= tracker.gap_before:
+            newest = tracker.head - 2
+            available = tracker.held - 2
+        samples = wp.min(TRACK_WINDOW, available)
+        if samples >= 2:
+            v1 = tracked_slope(tracker.x1, newest, samples, interval)
+            v2 = tracked_slope(tracker.x2, newest, samples, interval)
+            v_col = f64(0.5) * wp.abs(v1 - v2)
+            tracker.v_col_sum = tracker.v_col_sum + v_col
+            tracker.v_col_max = wp.max(tracker.v_col_max, v_col)
+            tracker.count = tracker.count + 1
+        tracker.pending = 0
+    return tracker
+
+
+@wp.func
+def track_step(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, t: wp.float64, t_end: wp.float64,
+               h_step: wp.float64, y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d, q4: wp.vec4d):
+    """Take the tracker samples that fall in the accepted part [t, t_end] of a step, on its dense output."""
+    if interval <= f64(0.0):
+        return tracker
+    while f64(tracker.next_index) * interval <= t_end:
+        theta = (f64(tracker.next_index) * interval - t) / h_step
+        state = dense_state(y, q1, q2, q3, q4, theta)
+        tracker = track(tracker, case, interval, state[0], state[1])
+    return tracker
+
+
 @wp.kernel
 def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: TwoDiskOutputs):
     """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count."""
@@ -298,6 +389,17 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
     if slot >= 0:
         out.trajectory[slot, 0] = y
         sample_index = 1
+    tracker = Tracker()
+    tracker.head = int(-1)
+    tracker.held = int(0)
+    tracker.next_index = int(0)
+    tracker.pending = int(0)
+    tracker.count = int(0)
+    tracker.gap_before = f64(0.0)
+    tracker.v_col_sum = f64(0.0)
+    tracker.v_col_max = f64(0.0)
+    if settings.tracking_interval > f64(0.0):
+        tracker = track(tracker, case, settings.tracking_interval, y[0], y[1])
 
     while t < case.duration:
         if steps_accepted + steps_rejected >= settings.max_steps:
@@ -385,6 +487,11 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
                 out.trajectory[slot, sample_index] = dense_state(y, q1, q2, q3, q4, (t_sample - t) / h_step)
                 sample_index += 1
 
+        tracker = track_step(tracker, case, settings.tracking_interval, t, t_end, h_step, y, q1, q2, q3, q4)
+        if collided and settings.tracking_interval > f64(0.0) and tracker.held > 0 and tracker.pending == 0:
+            tracker.pending = 1
+            tracker.gap_before = tracker.x2[tracker.head] - tracker.x1[tracker.head] - case.diameter
+
         if collided:
             v1 = y_contact[2]
             v2 = y_contact[3]
@@ -453,3 +560,6 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
     out.surge_sin_2[i] = steady_b[1]
     out.surge_trend_1[i] = steady_b[2]
     out.surge_trend_2[i] = steady_b[3]
+    out.tracked_count[i] = tracker.count
+    out.v_col_tracked_sum[i] = tracker.v_col_sum
+    out.v_col_tracked_max[i] = tracker.v_col_max

@@ -44,6 +44,23 @@ def test_energy_closes_in_a_colliding_chain():
     assert summary["dissipation_collisions"] > summary["dissipation_drag"]
 
 
+def test_floes_never_feed_the_sea_and_unfinished_solves_are_flagged():
+    """Thick 30 m floes in a steep 6 s JONSWAP sea (half a wavelength long, beyond the point-slope
+    model's range): the per-component split of the floes' power leaks between components and can
+    go negative, yet the solve must never make wave energy (transmission ≤ 1, every component's
+    amplitude non-increasing along the chain), and a solve stopped before converging says so in
+    its status rather than passing for a result."""
+    chains = pd.DataFrame({"sea": "jonswap", "hs": 6.0, "tp": 6.0, "components": 8, "depth": 500.0, "diameter": 30.0,
+                           "thickness": 1.0, "floe_count": 12, "boundary": "open", "concentration": 1.0,
+                           "restitution": 0.3, "c_d": 0.01, "t_s": 0.0, "diameter_spread": 0.3}, index=["steep"])
+    result = attenuate(chains, dt=0.02, periods=6, average_periods=4, floes_per_bin=2, replicates=1, max_iterations=2)
+    summary = result.summary.iloc[0]
+    assert 0.0 <= summary["transmission"] <= 1.0
+    for _, component in result.profile.groupby("component"):
+        assert np.all(np.diff(component.sort_values("x")["amplitude"].to_numpy()) <= 1e-12)
+    assert not summary["converged"] and "unconverged" in summary["status"]
+
+
 def test_floe_size_distributions():
     """The uniform FSD stays within D (1 ± spread); the power law N(>D) ∝ D^−2 between D/3 and 3D
     has the median its CDF gives; floe_layout lays replicate chains LABEL#r at the concentration."""

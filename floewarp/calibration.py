@@ -1,0 +1,469 @@
+"""Calibration of what the paper did not measure, once, jointly, against everything it reports.
+
+The unmeasured inputs (``PARAMETERS``): the transient envelope (t_s, β) and the wave phase at the
+disks φ₀; a drag law c_d(f, a) = c0 (f / 1 Hz)^p (a / 20 mm)^q in place of per-test values; the
+restitution ε; the mooring constants K and C within their stated uncertainty; and, for short waves
+(λ/D < 2.3), the drift and scattering forces of Eq. 15 as laws of the wavelength and amplitude,
+M_d = m_d (a / 20 mm)² (2 / (λ/D))^s_d and M_s = m_s (a / 20 mm)² (2 / (λ/D))^s_s (second order in the
+wave, growing as the waves shorten; zero for λ/D ≥ 2.3, where the paper's basic model is right).
+
+Against (``observations``): the 22 observed regimes (Table I, Fig. 5); the f_col and V_col ranges
+the paper states for the regime II tests of each amplitude and its single printed values (Sec.
+IV A), with V_col as the experiments measure it (``v_col_tracked_mean``: 10-sample fits of 200 Hz
+tracks); the Fig. 10 collision frequency (0.143 Hz at 1 Hz, a/s0 = 1); and Fig. 13's steady
+separations (34 mm at 1.4 Hz, a/s0 = 0.5; 210 mm at 1.5 Hz, a/s0 = 1) and midpoint drift (300 mm).
+
+Method: approximate Bayesian computation by sequential Monte Carlo (ABC-SMC, the population Monte
+Carlo form of Beaumont, Cornuet, Marin & Robert 2009, Biometrika 96, 983): a population of
+parameter sets is run as one ensemble (every paper condition for every particle in one
+``simulate`` call), accepted below a shrinking discrepancy threshold, resampled with importance
+weights and perturbed with a Gaussian kernel of twice the population's weighted covariance. The
+first population is a scrambled Sobol design over the prior (``scipy.stats.qmc``). It is written
+here rather than taken from an ABC package (pyabc, ELFI) because those evaluate one particle at
+a time, and floewarp's point is to run a population as one ensemble on every core or a GPU.
+
+Cross-validation reuses the simulations: for each frequency group left out, the particles are
+reweighted by rejection on the discrepancy without that group (importance weights of the prior
+over each particle's proposal), and the held-out conditions are predicted from that posterior.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .dispersion import wavenumber_from_frequency
+
+SHORT_WAVES = 2.3  # λ/D below which the paper's basic model fails and Eq. 15's forces act (Sec. IV B, V)
+LAB_DIAMETER = 0.4
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """An unmeasured input: its uniform prior on [low, high] (on log10 of the value if ``log``),
+    unit and the reason for the prior."""
+
+    low: float
+    high: float
+    unit: str
+    reason: str
+    log: bool = False
+
+
+PARAMETERS = {
+    "t_s": Parameter(0.5, 10.0, "s", "end of the transient envelope: the wavemaker ramps up over one to ten periods "
+                                    "(the paper fits it to its probes without printing it)"),
+    "beta": Parameter(1.0, 3.0, "-", "shape of the ramp â = α t^β; the paper's Sec. III A fits β per test"),
+    "phase": Parameter(0.0, 2 * math.pi, "rad", "wave phase at the disks at t = 0: unknown, uniform"),
+    "c0": Parameter(-4.0, -1.0, "-", "log10 of c_d at 1 Hz and 20 mm: the paper's 0.005 (Fig. 10b) within a "
+                                     "decade and a half either way", log=True),
+    "p": Parameter(0.0, 4.0, "-", "frequency exponent of c_d: the paper's tuned c_d rise about tenfold over "
+                                  "0.5-1.5 Hz (p ≈ 2.1), with room either side"),
+    "q": Parameter(-0.5, 2.0, "-", "amplitude exponent of c_d: about threefold over 10-40 mm (q ≈ 0.8)"),
+    "restitution": Parameter(0.5, 1.0, "-", "the paper uses ε = 1; light plastic disks with foam edge barriers "
+                                            "are unlikely to be elastic"),
+    "K": Parameter(0.27, 0.37, "N/m", "mooring spring, 0.32 ± 0.05 N/m (Sec. III A)"),
+    "C": Parameter(0.4, 0.6, "N s/m", "mooring damping, 0.5 ± 0.1 N s/m (Sec. III A)"),
+    "drift": Parameter(0.0, 0.15, "N", "M_d at λ/D = 2 and a = 20 mm: the paper's values span 0.005-0.085 N (Sec. V)"),
+    "drift_exponent": Parameter(0.0, 6.0, "-", "growth of M_d as λ/D falls below 2"),
+    "scattering": Parameter(0.0, 0.05, "N", "M_s at λ/D = 2 and a = 20 mm: the paper's values span 0.002-0.03 N"),
+    "scattering_exponent": Parameter(0.0, 6.0, "-", "growth of M_s as λ/D falls below 2"),
+}
+NAMES = tuple(PARAMETERS)
+
+#: Tolerances of the comparisons: the model–data differences the paper states for its own model.
+F_COL_TOLERANCE = 0.10
+V_COL_TOLERANCE = 0.25
+SEPARATION_TOLERANCE = 0.15
+
+
+def inputs_from_parameters(parameters: pd.DataFrame, frequency, amplitude, wavelength_over_d) -> pd.DataFrame:
+    """The simulate inputs (t_s, beta, phase, c_d, restitution, K, C, M_d, M_s) that parameter rows
+    give for conditions of frequency [Hz], measured amplitude a_m [m] and λ/D (arrays of the rows'
+    length): the drag law and the short-wave force laws of the module docstring."""
+    frequency = np.asarray(frequency, float)
+    amplitude = np.asarray(amplitude, float)
+    ratio = np.asarray(wavelength_over_d, float)
+    c0 = 10.0 ** parameters["c0"].to_numpy()
+    drag = c0 * frequency ** parameters["p"].to_numpy() * (amplitude / 0.020) ** parameters["q"].to_numpy()
+    short = ratio < SHORT_WAVES
+    scale = (amplitude / 0.020) ** 2
+    shortness = 2.0 / np.maximum(ratio, 1e-9)
+    drift = np.where(short, parameters["drift"].to_numpy() * scale * shortness ** parameters["drift_exponent"].to_numpy(), 0.0)
+    scattering = np.where(short, parameters["scattering"].to_numpy() * scale
+                          * shortness ** parameters["scattering_exponent"].to_numpy(), 0.0)
+    return pd.DataFrame({"t_s": parameters["t_s"].to_numpy(), "beta": parameters["beta"].to_numpy(),
+                         "phase": parameters["phase"].to_numpy(), "c_d": drag,
+                         "restitution": parameters["restitution"].to_numpy(), "K": parameters["K"].to_numpy(),
+                         "C": parameters["C"].to_numpy(), "M_d": drift, "M_s": scattering}, index=parameters.index)
+
+
+def observations() -> pd.DataFrame:
+    """What the paper reports, one row per paper condition (``paper_cases``): observed regime, the
+    stated f_col and V_col ranges (regime II tests), printed single values, and Fig. 13's separation
+    and midpoint where the paper gives them; group = the condition's frequency (the CV groups)."""
+    from .paper import paper_cases
+
+    cases = paper_cases()
+    table = cases[["frequency", "amplitude", "paper_a_over_s0", "paper_regime", "paper_f_col_min", "paper_f_col_max",
+                   "paper_v_col_min", "paper_v_col_max", "paper_f_col", "paper_v_col"]].copy()
+    table["paper_separation"] = np.nan
+    table["paper_midpoint"] = np.nan
+    table.loc["a10_f1.4", "paper_separation"] = 0.034
+    table.loc["a20_f1.5", ["paper_separation", "paper_midpoint"]] = (0.210, 0.300)
+    table["group"] = table["frequency"]
+    return table
+
+
+def condition_cases(parameters: pd.DataFrame, conditions: pd.DataFrame) -> pd.DataFrame:
+    """Every condition for every parameter row, particle-major: labels 'particle/condition'."""
+    n, m = len(parameters), len(conditions)
+    k = wavenumber_from_frequency(conditions["frequency"].to_numpy(), 0.83)
+    ratio = 2 * np.pi / k / LAB_DIAMETER
+    rows = parameters.iloc[np.repeat(np.arange(n), m)].reset_index(drop=True)
+    inputs = inputs_from_parameters(rows, np.tile(conditions["frequency"].to_numpy(), n),
+                                    np.tile(conditions["amplitude"].to_numpy(), n), np.tile(ratio, n))
+    inputs["frequency"] = np.tile(conditions["frequency"].to_numpy(), n)
+    inputs["amplitude"] = np.tile(conditions["amplitude"].to_numpy(), n)
+    inputs.index = [f"{p}/{c}" for p in range(n) for c in conditions.index]
+    return inputs
+
+
+def simulate_particles(parameters: pd.DataFrame, conditions: pd.DataFrame, device="cpu", threads=None) -> pd.DataFrame:
+    """Summary statistics of every condition under every parameter row: one row per (particle,
+    condition) with particle, condition, n_collisions, regime, f_col, v_col_tracked_mean,
+    separation_mean, midpoint_drift (failed cases as NaN)."""
+    from .engine import simulate
+
+    cases = condition_cases(parameters, conditions)
+    summary = simulate(cases, device=device, event_capacity=0, threads=threads, progress=False).summary
+    out = summary[["n_collisions", "regime", "f_col", "v_col_tracked_mean", "separation_mean", "midpoint_drift"]].copy()
+    out["particle"] = np.repeat(np.arange(len(parameters)), len(conditions))
+    out["condition"] = np.tile(conditions.index.to_numpy(), len(parameters))
+    return out.reset_index(drop=True)
+
+
+def discrepancies(simulated: pd.DataFrame, observed: pd.DataFrame, particles: int) -> np.ndarray:
+    """Per particle and condition, the squared discrepancy between model and paper, shape
+    (particles, conditions): 1 for a wrong regime; for each stated range, the distance outside
+    it in units of the tolerance (10 % f_col, 25 % V_col), squared; for each printed value, the
+    relative error over the tolerance, squared; Fig. 13's separations and midpoint likewise (15 %).
+    A failed simulation counts 10."""
+    conditions = len(observed)
+    s = {name: simulated[name].to_numpy().reshape(particles, conditions) for name in
+         ("n_collisions", "f_col", "v_col_tracked_mean", "separation_mean", "midpoint_drift")}
+    regime = simulated["regime"].to_numpy().reshape(particles, conditions)
+    d = np.zeros((particles, conditions))
+    observed_regime = observed["paper_regime"].to_numpy()
+    d += (regime != observed_regime[None, :]).astype(float)
+
+    def outside(value, low, high, tolerance):
+        below = np.maximum(low * (1 - tolerance) - value, 0.0) / (tolerance * low)
+        above = np.maximum(value - high * (1 + tolerance), 0.0) / (tolerance * high)
+        return np.where(np.isfinite(value), (below + above) ** 2, 0.0)
+
+    for name, low, high, tolerance in (("f_col", "paper_f_col_min", "paper_f_col_max", F_COL_TOLERANCE),
+                                       ("v_col_tracked_mean", "paper_v_col_min", "paper_v_col_max", V_COL_TOLERANCE)):
+        applies = (observed["paper_regime"] == "II").to_numpy() & np.isfinite(observed[low].to_numpy())
+        lo = np.where(applies, observed[low].to_numpy(), 1.0)
+        hi = np.where(applies, observed[high].to_numpy(), 1.0)
+        d += np.where(applies[None, :], outside(s[name], lo[None, :], hi[None, :], tolerance), 0.0)
+    for name, column, tolerance in (("f_col", "paper_f_col", F_COL_TOLERANCE), ("v_col_tracked_mean", "paper_v_col", V_COL_TOLERANCE),
+                                    ("separation_mean", "paper_separation", SEPARATION_TOLERANCE),
+                                    ("midpoint_drift", "paper_midpoint", SEPARATION_TOLERANCE)):
+        target = observed[column].to_numpy()
+        applies = np.isfinite(target) & (target > 0)
+        safe = np.where(applies, target, 1.0)
+        value = np.nan_to_num(s[name], nan=0.0)
+        d += np.where(applies[None, :], ((value - safe[None, :]) / (tolerance * safe[None, :])) ** 2, 0.0)
+    failed = ~np.isfinite(s["n_collisions"].astype(float))
+    d[failed] = 10.0
+    return d
+
+
+def _prior_sample(count: int, rng) -> pd.DataFrame:
+    """A scrambled Sobol design of ``count`` points over the prior box."""
+    from scipy.stats import qmc
+
+    unit = qmc.Sobol(d=len(NAMES), scramble=True, seed=rng).random(count)
+    return _from_unit(unit)
+
+
+def _from_unit(unit: np.ndarray) -> pd.DataFrame:
+    lows = np.array([PARAMETERS[n].low for n in NAMES])
+    highs = np.array([PARAMETERS[n].high for n in NAMES])
+    return pd.DataFrame(lows + unit * (highs - lows), columns=NAMES)
+
+
+def _in_prior(values: np.ndarray) -> np.ndarray:
+    lows = np.array([PARAMETERS[n].low for n in NAMES])
+    highs = np.array([PARAMETERS[n].high for n in NAMES])
+    return np.all((values >= lows) & (values <= highs), axis=1)
+
+
+@dataclass
+class CalibrationResult:
+    """What ``calibrate`` returns.
+
+    posterior: the final population, one row per particle: the parameters (c0 as log10), weight
+    (normalised), distance. generations: per generation, threshold ε, accepted particles,
+    simulated particles and cases, acceptance rate, effective sample size. particles: every
+    simulated particle (parameters, generation, total distance, proposal density ratio) with its
+    per-condition discrepancies in ``discrepancy`` (particles × conditions), used by the cross-
+    validation. cases: paper conditions simulated per particle; seconds; observed.
+    """
+
+    posterior: pd.DataFrame
+    generations: pd.DataFrame
+    particles: pd.DataFrame
+    discrepancy: np.ndarray
+    simulated: pd.DataFrame
+    observed: pd.DataFrame
+    seconds: float = 0.0
+    cases: int = 0
+    extra: dict = field(default_factory=dict)
+
+
+def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFrame | None = None,
+              device: str = "cpu", seed: int = 0, quantile: float = 0.5, threads: int | None = None,
+              progress=None) -> CalibrationResult:
+    """Run the ABC-SMC calibration (module docstring): ``generations`` populations of ``population``
+    accepted particles each, the threshold of generation t + 1 the ``quantile`` of generation t's
+    accepted distances. observed: the paper's results (``observations()``), or synthetic ones made
+    by the model from known inputs, for the coverage check. Returns a CalibrationResult."""
+    started = time.perf_counter()
+    observed = observations() if observed is None else observed
+    rng = np.random.default_rng(seed)
+    all_parameters, all_generation, all_distance, all_ratio, all_simulated, all_d = [], [], [], [], [], []
+    rows = []
+    threshold = np.inf
+    weights = None
+    accepted = None
+    covariance = None
+    for generation in range(generations):
+        if generation == 0:
+            proposal = _prior_sample(population, rng)
+            ratio = np.ones(population)
+        else:
+            proposal, ratio = _perturb(accepted, weights, covariance, 2 * population, rng)
+        simulated = simulate_particles(proposal, observed, device, threads)
+        d = discrepancies(simulated, observed, len(proposal))
+        distance = d.sum(axis=1)
+        keep = distance <= threshold if np.isfinite(threshold) else np.ones(len(proposal), bool)
+        if keep.sum() < 10:
+            keep = distance <= np.quantile(distance, 0.1)
+        new_weights = ratio[keep] / ratio[keep].sum()
+        accepted = proposal[keep].reset_index(drop=True)
+        weights = new_weights
+        accepted_distance = distance[keep]
+        ess = 1.0 / np.sum(weights**2)
+        rows.append({"generation": generation, "threshold": float(threshold), "simulated": len(proposal),
+                     "cases": len(proposal) * len(observed), "accepted": int(keep.sum()),
+                     "acceptance": float(keep.mean()), "ess": float(ess),
+                     "median_distance": float(np.median(accepted_distance))})
+        all_parameters.append(proposal)
+        all_generation.append(np.full(len(proposal), generation))
+        all_distance.append(distance)
+        all_ratio.append(ratio)
+        all_simulated.append(simulated.assign(particle=simulated["particle"] + sum(len(p) for p in all_parameters[:-1])))
+        all_d.append(d)
+        covariance = 2.0 * np.cov(accepted.to_numpy().T, aweights=weights) + 1e-12 * np.eye(len(NAMES))
+        threshold = float(np.quantile(accepted_distance, quantile))
+        if progress is not None:
+            progress(f"calibrate: generation {generation}: {int(keep.sum())} of {len(proposal)} accepted "
+                     f"(ESS {ess:.0f}), median distance {np.median(accepted_distance):.3g}, next threshold {threshold:.3g}")
+    posterior = accepted.assign(weight=weights, distance=accepted_distance)
+    particles = pd.concat(all_parameters, ignore_index=True)
+    particles["generation"] = np.concatenate(all_generation)
+    particles["distance"] = np.concatenate(all_distance)
+    particles["proposal_ratio"] = np.concatenate(all_ratio)
+    result = CalibrationResult(posterior=posterior, generations=pd.DataFrame(rows), particles=particles,
+                               discrepancy=np.concatenate(all_d), simulated=pd.concat(all_simulated, ignore_index=True),
+                               observed=observed, seconds=time.perf_counter() - started)
+    result.cases = int(sum(r["cases"] for r in rows))
+    return result
+
+
+def _perturb(accepted: pd.DataFrame, weights: np.ndarray, covariance: np.ndarray, count: int, rng):
+    """``count`` proposals: particles drawn by weight, moved by N(0, covariance), kept inside the
+    prior; and each proposal's prior / proposal density ratio (up to a constant), the importance
+    weight of population Monte Carlo ABC."""
+    from scipy.stats import multivariate_normal
+
+    values = accepted.to_numpy()
+    out = []
+    while sum(len(o) for o in out) < count:
+        picks = rng.choice(len(values), size=count, p=weights)
+        moved = values[picks] + rng.multivariate_normal(np.zeros(len(NAMES)), covariance, size=count)
+        out.append(moved[_in_prior(moved)])
+    proposal = np.concatenate(out)[:count]
+    kernel = multivariate_normal(mean=np.zeros(len(NAMES)), cov=covariance, allow_singular=True)
+    density = np.array([np.sum(weights * kernel.pdf(values - point)) for point in proposal])
+    ratio = 1.0 / np.maximum(density, 1e-300)
+    return pd.DataFrame(proposal, columns=NAMES), ratio
+
+
+def posterior_summary(posterior: pd.DataFrame) -> pd.DataFrame:
+    """Per parameter: weighted median (the point estimate ``calibrated`` uses), 5 % and 95 %
+    quantiles (the 90 % interval), the prior bounds, unit; c0 as c_d at 1 Hz, 20 mm (not log10)."""
+    rows = []
+    for name in NAMES:
+        values = posterior[name].to_numpy()
+        quantiles = _weighted_quantiles(values, posterior["weight"].to_numpy(), (0.05, 0.5, 0.95))
+        spec = PARAMETERS[name]
+        if spec.log:
+            quantiles = 10.0 ** np.asarray(quantiles)
+            bounds = (10.0 ** spec.low, 10.0 ** spec.high)
+            shown = "c_d(1 Hz, 20 mm)"
+        else:
+            bounds = (spec.low, spec.high)
+            shown = name
+        rows.append({"parameter": name, "shown_as": shown, "q05": quantiles[0], "median": quantiles[1], "q95": quantiles[2],
+                     "prior_low": bounds[0], "prior_high": bounds[1], "unit": spec.unit, "prior_reason": spec.reason})
+    return pd.DataFrame(rows).set_index("parameter")
+
+
+def _weighted_quantiles(values, weights, quantiles):
+    order = np.argsort(values)
+    cumulative = np.cumsum(weights[order])
+    cumulative /= cumulative[-1]
+    return [float(np.interp(q, cumulative - 0.5 * weights[order] / weights.sum(), values[order])) for q in quantiles]
+
+
+def cross_validate(result: CalibrationResult, keep: int | None = None) -> pd.DataFrame:
+    """Leave-one-frequency-group-out skill from the calibration's own simulations. For each group g:
+    every simulated particle is scored on the discrepancy without g, the ``keep`` best (default: the
+    final population's size) form the held-out posterior, weighted by their prior / proposal ratio;
+    the held-out conditions' regimes are predicted by the posterior's most probable regime, f_col and
+    V_col by its weighted median. Returns one row per condition with in-sample and held-out
+    predictions, the observed regime and whether each prediction got it right."""
+    observed = result.observed
+    conditions = list(observed.index)
+    keep = keep or len(result.posterior)
+    d = result.discrepancy
+    simulated = result.simulated
+    groups = observed["group"].to_numpy()
+    ratio = result.particles["proposal_ratio"].to_numpy()
+    rows = []
+    full = np.argsort(d.sum(axis=1))[:keep]
+    for g in np.unique(groups):
+        inside = groups != g
+        chosen = np.argsort(d[:, inside].sum(axis=1))[:keep]
+        for column in np.flatnonzero(~inside):
+            label = conditions[column]
+            rows.append({"condition": label, "group": g,
+                         **_predict(simulated, label, chosen, ratio, "held_out"),
+                         **_predict(simulated, label, full, ratio, "in_sample")})
+    table = pd.DataFrame(rows).set_index("condition").loc[conditions]
+    table["paper_regime"] = observed["paper_regime"]
+    for kind in ("in_sample", "held_out"):
+        table[f"{kind}_regime_ok"] = table[f"{kind}_regime"] == table["paper_regime"]
+        for name, low, high in (("f_col", "paper_f_col_min", "paper_f_col_max"), ("v_col", "paper_v_col_min", "paper_v_col_max")):
+            centre = 0.5 * (observed[low] + observed[high])
+            table[f"{kind}_{name}_error"] = np.where(observed["paper_regime"] == "II",
+                                                     table[f"{kind}_{name}"] / centre - 1, np.nan)
+    return table
+
+
+def _predict(simulated, label, chosen, ratio, prefix):
+    own = simulated[simulated["condition"] == label].set_index("particle").loc[chosen]
+    w = ratio[chosen] / ratio[chosen].sum()
+    regimes = own["regime"].fillna("failed").to_numpy()
+    scores = {r: w[regimes == r].sum() for r in np.unique(regimes)}
+    regime = max(scores, key=scores.get)
+    out = {f"{prefix}_regime": regime, f"{prefix}_regime_probability": scores[regime]}
+    for name, column in (("f_col", "f_col"), ("v_col", "v_col_tracked_mean")):
+        values = own[column].to_numpy(dtype=float)
+        ok = np.isfinite(values)
+        out[f"{prefix}_{name}"] = _weighted_quantiles(values[ok], w[ok], (0.5,))[0] if ok.any() else np.nan
+    return out
+
+
+POSTERIOR_FILE = "posterior.parquet"
+
+
+def shipped_posterior() -> pd.DataFrame:
+    """The posterior sample that ships with floewarp (made by studies/calibration.py)."""
+    path = resources.files("floewarp").joinpath("data", POSTERIOR_FILE)
+    with path.open("rb") as handle:
+        return pd.read_parquet(handle)
+
+
+def point_estimate(posterior: pd.DataFrame) -> pd.Series:
+    """The posterior's weighted median of each parameter: the point estimate ``calibrated`` uses."""
+    return pd.Series({name: _weighted_quantiles(posterior[name].to_numpy(), posterior["weight"].to_numpy(), (0.5,))[0]
+                      for name in NAMES})
+
+
+CALIBRATED_COLUMNS = ("t_s", "beta", "phase", "c_d", "restitution", "K", "C", "M_d", "M_s")
+
+
+def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterior: pd.DataFrame | None = None) -> pd.DataFrame:
+    """A cases table for ``simulate`` in which every calibrated input the user did not give
+    (t_s, beta, phase, c_d, restitution, K, C, M_d, M_s) is filled from the calibration; the
+    columns the user gave are kept. Only frequency (or wavelength) and the measured amplitude are
+    needed for a lab test of the paper's set-up.
+
+    replicates = 0: one row per case at the posterior's point estimate (weighted median of each
+    parameter). replicates = N: N posterior draws per case (by weight, from a generator seeded by
+    ``seed``), case-major (a case's N rows are contiguous, in input order), labelled "<label>/<k>".
+    """
+    from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
+
+    if not isinstance(replicates, (int, np.integer)) or replicates < 0:
+        raise ValueError(f"option 'replicates' = {replicates!r} must be a non-negative integer")
+    posterior = shipped_posterior() if posterior is None else posterior
+    complete = validate_cases(cases)
+    waves = wave_quantities(complete)
+    ratio = waves["wavelength"] / complete["diameter"].to_numpy()
+    if replicates == 0:
+        parameters = pd.DataFrame([point_estimate(posterior)] * len(cases))
+        index = cases.index
+        source = cases
+    else:
+        rng = np.random.default_rng(seed)
+        weights = posterior["weight"].to_numpy() / posterior["weight"].sum()
+        picks = rng.choice(len(posterior), size=(len(cases), replicates), p=weights)
+        parameters = posterior.iloc[picks.ravel()][list(NAMES)].reset_index(drop=True)
+        source = cases.iloc[np.repeat(np.arange(len(cases)), replicates)]
+        index = [f"{label}/{k}" for label in cases.index for k in range(replicates)]
+        ratio = np.repeat(ratio, replicates)
+        complete = complete.iloc[np.repeat(np.arange(len(cases)), replicates)]
+    frequency = np.repeat(waves["frequency"], max(replicates, 1)) if replicates else waves["frequency"]
+    filled = inputs_from_parameters(parameters, frequency, complete["amplitude"].to_numpy(), ratio)
+    out = source.copy()
+    out.index = index
+    for column in CALIBRATED_COLUMNS:
+        if column not in cases.columns:
+            out[column] = filled[column].to_numpy()
+    assert all(c in INPUT_COLUMNS for c in CALIBRATED_COLUMNS)
+    return out
+
+
+def write_calibration(result: CalibrationResult, validation: pd.DataFrame | None, out) -> list:
+    """Posterior (Parquet with units), its summary, the generations' diagnostics, the cross-
+    validation table, and figures (marginals, pair plot, predictive checks) into ``out``."""
+    from . import figures
+    from .tables import write_table
+
+    out = Path(out)
+    schemas = ({**{n: (p.unit if not p.log else "log10", p.reason) for n, p in PARAMETERS.items()},
+                "weight": ("-", "normalised importance weight"), "distance": ("-", "total discrepancy from the paper")},)
+    paths = write_table(result.posterior, out, "posterior", "posterior", schemas, index=False)
+    paths += write_table(posterior_summary(result.posterior), out, "posterior_summary", "posterior_summary",
+                         ({"q05": ("", "5 % quantile"), "median": ("", "weighted median (the point estimate)"),
+                           "q95": ("", "95 % quantile"), "prior_low": ("", "prior's lower bound"),
+                           "prior_high": ("", "prior's upper bound"), "unit": ("", "unit"),
+                           "prior_reason": ("", "why this prior"), "shown_as": ("", "what the row shows")},))
+    paths += write_table(result.generations, out, "generations", "calibration_generations",
+                         ({"threshold": ("-", "acceptance threshold"), "ess": ("-", "effective sample size")},), index=False)
+    if validation is not None:
+        paths += write_table(validation, out, "cross_validation", "cross_validation", (), index=True)
+    paths += figures.calibration_figures(result, validation, out)
+    return paths
