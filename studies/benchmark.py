@@ -56,6 +56,7 @@ def time_floewarp(count: int, device: str, repeats: int, threads: int | None):
     elapsed, result = best
     steps = int(result.summary["steps_accepted"].sum() + result.summary["steps_rejected"].sum())
     return dict(cases=count, seconds=elapsed, kernel_seconds=result.timings["kernel"],
+                prepare_seconds=result.timings["prepare"], tables_seconds=result.timings["tables"],
                 cases_per_second=count / elapsed, kernel_cases_per_second=count / result.timings["kernel"],
                 disk_steps_per_second=2 * steps / result.timings["kernel"], steps_per_case=steps / count,
                 threads=result.timings["threads"], collisions=int(result.summary["n_collisions"].sum()))
@@ -103,7 +104,8 @@ def main(argv=None):
         record["floewarp"].append(row)
         print(f"floewarp {args.device} {size:>8} cases: {row['cases_per_second']:.4g} cases/s end to end "
               f"({row['kernel_cases_per_second']:.4g} in the kernel, {row['disk_steps_per_second']:.3g} disk-steps/s, "
-              f"{row['threads']} thread(s)); {row['ratio_to_scipy']:.0f}x the scipy loop", flush=True)
+              f"{row['threads']} thread(s)); {row['ratio_to_scipy']:.0f}x the scipy loop; stages: prepare "
+              f"{row['prepare_seconds']:.3g} s, kernel {row['kernel_seconds']:.3g} s, tables {row['tables_seconds']:.3g} s", flush=True)
     if args.scaling and args.device == "cpu":
         record["scaling"] = []
         for row in record["floewarp"]:
