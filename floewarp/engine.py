@@ -242,40 +242,9 @@ def simulate(
     sample_interval = 1.0 / sample_rate
     sample_count = int(math.floor(float(complete["duration"].max()) * sample_rate * (1 + 1e-12))) + 1 if slot_of else 1
 
-    diameter = complete["diameter"].to_numpy()
-    duration = complete["duration"].to_numpy()
-    steady_start = _steady_start(duration, complete["t_s"].to_numpy(), period, steady_window)
-    packed = {
-        "wavenumber": waves["wavenumber"],
-        "omega": waves["omega"],
-        "amplitude": complete["amplitude"].to_numpy(),
-        "phase": complete["phase"].to_numpy(),
-        "t_s": complete["t_s"].to_numpy(),
-        "beta": complete["beta"].to_numpy(),
-        "coth_kh": waves["coth_kh"],
-        "mass": complete["mass"].to_numpy(),
-        "c_m": complete["c_m"].to_numpy(),
-        "c_d": complete["c_d"].to_numpy(),
-        "wetted_area": np.pi * diameter**2 / 4.0,
-        "water_density": complete["water_density"].to_numpy(),
-        "gravity": complete["gravity"].to_numpy(),
-        "K": complete["K"].to_numpy(),
-        "C": complete["C"].to_numpy(),
-        "M_s": complete["M_s"].to_numpy(),
-        "M_d": complete["M_d"].to_numpy(),
-        "kappa": complete["kappa"].to_numpy(),
-        "t_m": complete["t_m"].to_numpy(),
-        "diameter": diameter,
-        "restitution": complete["restitution"].to_numpy(),
-        "rest_position_1": np.zeros(case_count),
-        "rest_position_2": diameter + complete["s0"].to_numpy(),
-        "duration": duration,
-        "steady_start": steady_start,
-        "max_step": max_step_periods * period,
-        "initial_step": 0.01 * max_step_periods * period,
-        "initial_velocity_1": complete["initial_velocity_1"].to_numpy(),
-        "initial_velocity_2": complete["initial_velocity_2"].to_numpy(),
-    }
+    steady_start = _steady_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period, steady_window)
+    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
+                                 max_step_periods)
     timings = {}
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
@@ -309,21 +278,25 @@ def check_simulation(cases: pd.DataFrame, device: str = "cpu", **options) -> pd.
     return complete
 
 
+CUDA_CHUNK = 1 << 18
+"""Cases per launch on a GPU: chunks pipeline the next chunk's upload behind the running kernel
+and bound the device memory of the event logs (event_capacity rows per case)."""
+
+
 def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
             sample_interval, slots, sample_count, timings, started, threads, progress=False, tracking_interval=0.005):
-    """Pack, launch and copy back; on the CPU, contiguous shards run concurrently in ``threads``
-    threads (a Warp CPU launch runs on one core and releases the GIL). Cases are independent, so
-    the shards give the same bits as one launch. With ``progress``, the cases run in more, smaller
-    shards (one after another on a GPU), and a progress bar counts them as they finish."""
+    """Upload, launch, compact the event logs and copy back, shard by shard (``_shard_bounds``).
+    On the CPU the shards run concurrently in ``threads`` threads (a Warp CPU launch runs on one
+    core and releases the GIL); on a GPU they are enqueued back to back, each chunk's upload (one
+    pinned buffer, asynchronous) queued behind the previous chunk's kernel, and copied back in
+    order. Cases are independent, so the shards give the same bits as one launch. With
+    ``progress`` a progress bar counts the cases as their shards finish.
+
+    Stage times go to ``timings``: prepare (checks and packing), upload, kernel (on a GPU the
+    integration kernels' own time, from CUDA events; on the CPU the wall time of the shard loop),
+    download (event compaction and copies back) and run (the wall time of the whole loop)."""
     wp = warp()
     case_count = len(slots)
-    if device.is_cpu:
-        # Several shards per thread: a pool of ``threads`` works through them, a progress bar can
-        # count them, and Ctrl-C waits only for the shards in flight.
-        shard_count = max(1, min(8 * threads, case_count // 16))
-    else:
-        shard_count = max(1, min(case_count, 16)) if progress else 1
-    bounds = [int(b) for b in np.linspace(0, case_count, shard_count + 1)]
     settings = two_disk.IntegratorSettings()
     settings.method = method
     settings.rtol = rtol
@@ -334,51 +307,67 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
     settings.resting_speed = resting_speed
     settings.sample_interval = sample_interval
     settings.tracking_interval = tracking_interval
-
-    shards = []
-    for start, stop in zip(bounds[:-1], bounds[1:]):
-        count = stop - start
-        cases = two_disk.TwoDiskCases()
-        for name in two_disk.TwoDiskCases.vars:
-            values = np.ascontiguousarray(packed[name][start:stop], dtype=np.float64)
-            setattr(cases, name, wp.array(values, dtype=wp.float64, device=device))
-        shard_slots = slots[start:stop].copy()
-        selected = shard_slots >= 0
-        if selected.any():
-            shard_slots[selected] -= shard_slots[selected].min()
-        out = two_disk.TwoDiskOutputs()
-        for name, var in two_disk.TwoDiskOutputs.vars.items():
-            if name in ("event_time", "event_velocity_1", "event_velocity_2"):
-                setattr(out, name, wp.zeros((count, max(event_capacity, 1)), dtype=wp.float64, device=device))
-            elif name == "trajectory_slot":
-                out.trajectory_slot = wp.array(shard_slots, dtype=wp.int32, device=device)
-            elif name == "trajectory":
-                out.trajectory = wp.zeros((max(int(selected.sum()), 1), sample_count), dtype=wp.vec4d, device=device)
-            else:
-                setattr(out, name, wp.zeros(count, dtype=var.type.dtype, device=device))
-        shards.append((count, cases, out, int(selected.sum())))
-
+    bounds = _shard_bounds(case_count, device, threads, progress)
     bar = _progress_bar(case_count, "cases", progress)
+    stage = {"upload": 0.0, "kernel": 0.0, "download": 0.0}
 
-    def run(shard):
-        count, cases, out, _ = shard
-        wp.launch(two_disk.integrate_two_disk, dim=count, inputs=[cases, settings, out], device=device)
+    def shard_slots(start, stop):
+        # Rows of the shard's own trajectory array, in case order (the global slots follow the
+        # order of the ``trajectories`` list, which need not be the table's).
+        local = np.full(stop - start, -1, dtype=np.int32)
+        selected = slots[start:stop] >= 0
+        local[selected] = np.arange(int(selected.sum()), dtype=np.int32)
+        return local
+
+    def enqueue(start, stop):
+        begun = time.perf_counter()
+        cases, keep = two_disk.upload_cases(packed, start, stop, device)
+        out = two_disk.allocate_outputs(stop - start, event_capacity, shard_slots(start, stop), sample_count, device)
+        stage["upload"] += time.perf_counter() - begun
+        events = None
+        if device.is_cuda:
+            events = (wp.Event(device, enable_timing=True), wp.Event(device, enable_timing=True))
+            wp.record_event(events[0])
+        wp.launch(two_disk.integrate_two_disk, dim=stop - start, inputs=[cases, settings, out], device=device)
+        if events is not None:
+            wp.record_event(events[1])
+        return out, keep, events
+
+    def collect(start, stop, out, events):
+        begun = time.perf_counter()
+        raw = two_disk.download_outputs(out, stop - start, event_capacity, device)
+        if events is not None:
+            stage["kernel"] += wp.get_event_elapsed_time(events[0], events[1]) / 1000.0
+        stage["download"] += time.perf_counter() - begun
         if bar is not None:
-            wp.synchronize_device(device)
-            bar.update(count)
+            bar.update(stop - start)
+        return start, stop, raw
+
+    def run_shard(start, stop):
+        out, keep, events = enqueue(start, stop)
+        return collect(start, stop, out, events)
 
     wp.synchronize_device(device)
     launched = time.perf_counter()
     timings["prepare"] = launched - started
+    pairs = list(zip(bounds[:-1], bounds[1:]))
     try:
-        if len(shards) == 1 or device.is_cuda:
-            for shard in shards:
-                run(shard)
+        if device.is_cuda:
+            # Enqueue the next chunk before copying the previous one back, so that its upload
+            # and launch are queued while that kernel runs.
+            parts, pending = [], None
+            for start, stop in pairs:
+                queued = (start, stop, *enqueue(start, stop))
+                if pending is not None:
+                    parts.append(collect(pending[0], pending[1], pending[2], pending[4]))
+                pending = queued
+            parts.append(collect(pending[0], pending[1], pending[2], pending[4]))
+        elif len(pairs) == 1:
+            parts = [run_shard(*pairs[0])]
         else:
-            pool = ThreadPoolExecutor(min(threads, len(shards)))
+            pool = ThreadPoolExecutor(min(threads, len(pairs)))
             try:
-                for future in [pool.submit(run, shard) for shard in shards]:
-                    future.result()
+                parts = [future.result() for future in [pool.submit(run_shard, *pair) for pair in pairs]]
             except BaseException:
                 pool.shutdown(wait=True, cancel_futures=True)  # Ctrl-C: finish the shards in flight only
                 raise
@@ -388,15 +377,49 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
         if bar is not None:
             bar.close()
     finished = time.perf_counter()
-    timings["kernel"] = finished - launched
+    timings["run"] = finished - launched
+    timings.update({name: seconds for name, seconds in stage.items() if name != "kernel"})
+    timings["kernel"] = stage["kernel"] if device.is_cuda else timings["run"]
+    raw = _gather(parts, slots, sample_count, packed)
+    timings["tables"] = time.perf_counter() - finished
+    timings["threads"] = min(threads, len(pairs)) if device.is_cpu else 1
+    return raw
+
+
+def _shard_bounds(case_count, device, threads, progress):
+    """Row bounds of the shards: on the CPU several per thread (a pool of ``threads`` works
+    through them, a progress bar can count them, and Ctrl-C waits only for the shards in flight);
+    on a GPU chunks of CUDA_CHUNK cases, or 16 with a progress bar."""
+    if device.is_cpu:
+        shard_count = max(1, min(8 * threads, case_count // 16))
+    else:
+        shard_count = max(1, -(-case_count // CUDA_CHUNK), min(case_count, 16) if progress else 1)
+    return [int(b) for b in np.linspace(0, case_count, shard_count + 1)]
+
+
+def _gather(parts, slots, sample_count, packed):
+    """One raw dict from the shards' (start, stop, raw) downloads, in case order: events offset by
+    shard, trajectories placed at their global slots, shape (slots, sample_count, 4)."""
+    raws = [raw for _, _, raw in parts]
     raw = {}
-    for name in two_disk.TwoDiskOutputs.vars:
-        parts = [getattr(out, name).numpy() for _, _, out, selected in shards if name != "trajectory" or selected]
-        raw[name] = np.concatenate(parts) if parts else shards[0][2].trajectory.numpy()
+    for name in raws[0]:
+        if name == "event_offset":
+            offsets, base = [np.zeros(1, dtype=np.int64)], 0
+            for part in raws:
+                offsets.append(part["event_offset"][1:] + base)
+                base += int(part["event_offset"][-1])
+            raw[name] = np.concatenate(offsets)
+        elif name != "trajectory":
+            raw[name] = np.concatenate([part[name] for part in raws]) if len(raws) > 1 else raws[0][name]
+    trajectory = np.zeros((max(int(slots.max()) + 1, 1) if len(slots) else 1, sample_count, 4))
+    for start, stop, part in parts:
+        local = slots[start:stop]
+        traced = local[local >= 0]
+        if len(traced):
+            trajectory[traced] = part["trajectory"][: len(traced)]
+    raw["trajectory"] = trajectory
     raw["trajectory_slot"] = slots
     raw["_s0"] = packed["rest_position_2"] - packed["rest_position_1"] - packed["diameter"]
-    timings["tables"] = time.perf_counter() - finished
-    timings["threads"] = min(threads, len(shards)) if device.is_cpu else 1
     return raw
 
 
@@ -452,12 +475,13 @@ def _status_words(bits):
 
 def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_interval, settings):
     labels = complete.index
-    summary = complete.copy()
-    summary["wavenumber"] = waves["wavenumber"]
-    summary["frequency"] = waves["frequency"]
-    summary["wavelength"] = waves["wavelength"]
-    summary["a_over_s0"] = summary["amplitude"] / summary["s0"]
-    summary["wavelength_over_D"] = summary["wavelength"] / summary["diameter"]
+    derived = {
+        "wavenumber": waves["wavenumber"],
+        "frequency": waves["frequency"],
+        "wavelength": waves["wavelength"],
+        "a_over_s0": complete["amplitude"].to_numpy() / complete["s0"].to_numpy(),
+        "wavelength_over_D": np.asarray(waves["wavelength"]) / complete["diameter"].to_numpy(),
+    }
 
     count = raw["collision_count"].astype(np.int64)
     failed = (raw["status"] & FAILED_STATUS) != 0
@@ -498,8 +522,12 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
             "steps_rejected": raw["steps_rejected"].astype(np.int64),
             "status": _status_column(raw["status"]),
         }
-    for name, column in values.items():
-        summary[name] = column
+    # One concatenation, not a column insert per output (each insert re-consolidates the frame).
+    columns = {**derived, **values}
+    base = complete.copy(deep=False)
+    for name in [name for name in columns if name in complete]:
+        base[name] = columns.pop(name)  # an input the dispersion relation completes (frequency)
+    summary = pd.concat([base, pd.DataFrame(columns, index=labels)], axis=1)
     numeric = [name for name in SUMMARY_OUTPUT_COLUMNS if name not in ("status", "regime", "steps_accepted", "steps_rejected")]
     if failed.any():
         for name in numeric:
@@ -507,16 +535,20 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
         summary.loc[failed, numeric] = np.nan
         summary.loc[failed, "regime"] = None
 
-    logged = np.where(failed, 0, np.minimum(count, event_capacity))
+    # The kernel's event log arrives compacted (two_disk.download_outputs): case i's events are
+    # rows event_offset[i] to event_offset[i + 1]; a failed case's are dropped.
+    offsets = raw["event_offset"]
+    logged = np.diff(offsets)
     rows = np.repeat(np.arange(len(labels)), logged)
-    starts = np.cumsum(logged) - logged
-    k = np.arange(int(logged.sum()), dtype=np.int64) - np.repeat(starts, logged)
-    v1 = raw["event_velocity_1"][rows, k]
-    v2 = raw["event_velocity_2"][rows, k]
+    k = np.arange(int(offsets[-1]), dtype=np.int64) - np.repeat(offsets[:-1], logged)
+    kept = ~failed[rows]
+    rows, k = rows[kept], k[kept]
+    v1 = raw["event_velocity_1"][kept]
+    v2 = raw["event_velocity_2"][kept]
     events = pd.DataFrame({
         "case": labels.take(rows),
         "k": k.astype(np.int64),
-        "t": raw["event_time"][rows, k],
+        "t": raw["event_time"][kept],
         "v1": v1,
         "v2": v2,
         "v_col": 0.5 * np.abs(v1 - v2),

@@ -118,7 +118,7 @@ class ChainLayout:
     resting_speed [m/s] (V_col below which a hard contact is plastic), impact_speed [m/s] (V_col from
     which a collision is an impact), merge_window [s] (impacts of one pair closer than this are one),
     average_start [s] (start of the window of the energy accumulators), held (1: floes held in place,
-    for the drag-only attenuation check), added_mass c_m: the floes' inertia is m (1 + c_m) (Eq. 5),
+    for the drag-only attenuation check), c_m (added mass): the floes' inertia is m (1 + c_m) (Eq. 5),
     which sets their kinetic energy, what a contact dissipates, and how a spring accelerates them (a
     restitution impulse's velocities do not depend on it: c_m is the same for both floes); all shape
     (chain_count,). floe_chain: chain of each floe, shape (floe_count,)."""
@@ -131,14 +131,14 @@ class ChainLayout:
     restitution: wp.array(dtype=wp.float64)
     stiffness: wp.array(dtype=wp.float64)
     damping: wp.array(dtype=wp.float64)
-    mooring_stiffness: wp.array(dtype=wp.float64)
-    mooring_damping: wp.array(dtype=wp.float64)
+    K: wp.array(dtype=wp.float64)
+    C: wp.array(dtype=wp.float64)
     resting_speed: wp.array(dtype=wp.float64)
     impact_speed: wp.array(dtype=wp.float64)
     merge_window: wp.array(dtype=wp.float64)
     average_start: wp.array(dtype=wp.float64)
     held: wp.array(dtype=wp.int32)
-    added_mass: wp.array(dtype=wp.float64)
+    c_m: wp.array(dtype=wp.float64)
     floe_chain: wp.array(dtype=wp.int32)
 
 
@@ -232,15 +232,15 @@ class FloeForcing:
     mass: wp.float64
     wetted_area: wp.float64
     inverse_inertia: wp.float64
-    mooring_stiffness: wp.float64
-    mooring_damping: wp.float64
+    K: wp.float64
+    C: wp.float64
     rest_position: wp.float64
     gravity: wp.float64
     water_density: wp.float64
-    drag: wp.float64
-    drift_force: wp.float64
-    sigmoid_rate: wp.float64
-    sigmoid_midpoint: wp.float64
+    c_d: wp.float64
+    M_d: wp.float64
+    kappa: wp.float64
+    t_m: wp.float64
     t_s: wp.float64
     beta: wp.float64
     attenuation: wp.float64
@@ -255,21 +255,21 @@ def floe_forcing(layout: ChainLayout, floes: Floes, sea: ChainSea, chain: int, f
     forcing.mass = floes.mass[f]
     forcing.wetted_area = QUARTER_PI * diameter * diameter
     forcing.inverse_inertia = f64(1.0) / (forcing.mass * (f64(1.0) + sea.c_m[chain]))
-    forcing.mooring_stiffness = f64(0.0)
-    forcing.mooring_damping = f64(0.0)
+    forcing.K = f64(0.0)
+    forcing.C = f64(0.0)
     forcing.rest_position = f64(0.0)
     if layout.boundary[chain] == BOUNDARY_MOORED:
         i = f - layout.floe_offset[chain]
         if i == 0 or i == layout.floe_count[chain] - 1:
-            forcing.mooring_stiffness = layout.mooring_stiffness[chain]
-            forcing.mooring_damping = layout.mooring_damping[chain]
+            forcing.K = layout.K[chain]
+            forcing.C = layout.C[chain]
             forcing.rest_position = floes.rest_position[f]
     forcing.gravity = sea.gravity[chain]
     forcing.water_density = sea.water_density[chain]
-    forcing.drag = sea.c_d[chain]
-    forcing.drift_force = sea.M_d[chain]
-    forcing.sigmoid_rate = sea.kappa[chain]
-    forcing.sigmoid_midpoint = sea.t_m[chain]
+    forcing.c_d = sea.c_d[chain]
+    forcing.M_d = sea.M_d[chain]
+    forcing.kappa = sea.kappa[chain]
+    forcing.t_m = sea.t_m[chain]
     forcing.t_s = sea.t_s[chain]
     forcing.beta = sea.beta[chain]
     forcing.attenuation = sea.attenuation[chain]
@@ -319,11 +319,11 @@ def acceleration_in_sea(forcing: FloeForcing, t: wp.float64, x: wp.float64, v: w
                         slope: wp.float64, water_velocity: wp.float64):
     """Ẍ [m/s²] of a floe at x [m], v [m/s]: Eq. 5 from the sea's slope and surface velocity there,
     plus the drift force M_d σ(t) of Eq. 15."""
-    force = sliding_force(forcing.mass, forcing.gravity, slope, forcing.water_density, forcing.drag,
+    force = sliding_force(forcing.mass, forcing.gravity, slope, forcing.water_density, forcing.c_d,
                           forcing.wetted_area, water_velocity, v, x - forcing.rest_position,
-                          forcing.mooring_stiffness, forcing.mooring_damping)
-    if forcing.drift_force != f64(0.0):
-        force += forcing.drift_force * sigmoid_ramp(t, forcing.sigmoid_rate, forcing.sigmoid_midpoint)
+                          forcing.K, forcing.C)
+    if forcing.M_d != f64(0.0):
+        force += forcing.M_d * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
     return force * forcing.inverse_inertia
 
 
@@ -555,19 +555,19 @@ def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics,
     accumulated too (they sum to the total of the smooth part; the drag, quadratic in V_w − V, is
     shared out by each component's own water velocity)."""
     relative = water - v
-    drag = forcing.water_density * forcing.drag * forcing.wetted_area * wp.abs(relative) * relative
+    drag = forcing.water_density * forcing.c_d * forcing.wetted_area * wp.abs(relative) * relative
     drift = f64(0.0)
-    if forcing.drift_force != f64(0.0):
-        drift = forcing.drift_force * sigmoid_ramp(t, forcing.sigmoid_rate, forcing.sigmoid_midpoint)
+    if forcing.M_d != f64(0.0):
+        drift = forcing.M_d * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
     force = -forcing.mass * forcing.gravity * slope + drag + drift
     if booked != 0:
         # Trapezoidal: the mean of the last step's force and this one over the last step's displacement.
         stats.wave_power[f] = stats.wave_power[f] + f64(0.5) * (stats.wave_force[f] + force) * displacement
     stats.wave_force[f] = force
-    if forcing.drag != f64(0.0):
+    if forcing.c_d != f64(0.0):
         stats.drag_loss[f] = stats.drag_loss[f] + drag * relative * dt
-    if forcing.mooring_damping != f64(0.0):
-        stats.mooring_loss[f] = stats.mooring_loss[f] + forcing.mooring_damping * v * v * dt
+    if forcing.C != f64(0.0):
+        stats.mooring_loss[f] = stats.mooring_loss[f] + forcing.C * v * v * dt
     if stats.component_power.shape[0] > f:
         scale = sea_scale(forcing, x, t)
         start = sea.component_offset[chain]
@@ -627,7 +627,7 @@ def _advance_floes_kernel(many_components: bool):
                     booked = int(0)
                     stretch = x - forcing.rest_position
                     # Kinetic energy with the added mass: Eq. 5 is m (1 + c_m) Ẍ = F.
-                    stats.start_energy[f] = f64(0.5) * v * v / forcing.inverse_inertia + f64(0.5) * forcing.mooring_stiffness * stretch * stretch
+                    stats.start_energy[f] = f64(0.5) * v * v / forcing.inverse_inertia + f64(0.5) * forcing.K * stretch * stretch
                 # Row ``end`` still holds the last step's start.
                 accumulate_power(sea, forcing, stats, chain, f, t, x, v, slope, water, dt, x - floes.position[end, f], booked)
                 floes.free_force[f] = (v_new - v) / (dt * forcing.inverse_inertia)
@@ -701,7 +701,7 @@ def histogram_bin(v_col: wp.float64):
 @wp.func
 def inertia(layout: ChainLayout, floes: Floes, chain: int, f: int):
     """Inertia m (1 + c_m) [kg] of floe f (Eq. 5)."""
-    return floes.mass[f] * (f64(1.0) + layout.added_mass[chain])
+    return floes.mass[f] * (f64(1.0) + layout.c_m[chain])
 
 
 @wp.func
@@ -901,7 +901,7 @@ def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
     m_back = floes.mass[f]
     m_front = floes.mass[j]
     # The energy and impulse of a contact are those of the floes' inertia m (1 + c_m).
-    inflate = f64(1.0) + layout.added_mass[chain]
+    inflate = f64(1.0) + layout.c_m[chain]
     reduced_mass = inflate * m_back * m_front / (m_back + m_front)
     t_end = f64(stamp) * dt
 
@@ -1020,7 +1020,7 @@ def impulse_cluster_pair(layout: ChainLayout, floes: Floes, stats: PairStatistic
     m_front = floes.mass[j]
     restitution = plastic_below(layout, chain, v_back, v_front)
     after_back, after_front = collision_velocities(v_back, v_front, m_back, m_front, restitution)
-    inflate = f64(1.0) + layout.added_mass[chain]
+    inflate = f64(1.0) + layout.c_m[chain]
     record_contact(layout, stats, chain, p, p - layout.floe_offset[chain], step, f64(step + 1) * dt, v_back, v_front,
                    inflate * m_back * m_front / (m_back + m_front), restitution, inflate * m_back * (v_back - after_back), 1)
     floes.velocity[row, p] = after_back

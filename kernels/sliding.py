@@ -17,9 +17,11 @@ class DiskForcing:
     """Per-case constants of Eq. 14 for one experiment (all float64, SI).
 
     wavenumber [1/m], omega [rad/s], amplitude a_m [m], phase φ₀ [rad], t_s [s], beta [-],
-    coth_kh [-], mass m [kg], added_mass c_m [-], drag c_d [-], wetted_area W = πR² [m²],
-    water_density ρ [kg/m³], gravity g [m/s²], mooring_stiffness K [N/m], mooring_damping C [N s/m],
-    scattering_force M_s [N], drift_force M_d [N], sigmoid_rate κ [1/s], sigmoid_midpoint t_m [s].
+    coth_kh [-], mass m [kg], added-mass coefficient c_m [-], drag coefficient c_d [-], wetted_area
+    W = πR² [m²], water_density ρ [kg/m³], gravity g [m/s²], mooring stiffness K [N/m] and damping
+    C [N s/m], scattering force M_s [N], drift force M_d [N], sigmoid rate κ [1/s] and midpoint t_m [s]
+    (Eqs. 14-15). Each field has the name of its column in the cases table, from the table to the
+    kernel (CASE_COLUMNS).
     """
 
     wavenumber: wp.float64
@@ -30,17 +32,17 @@ class DiskForcing:
     beta: wp.float64
     coth_kh: wp.float64
     mass: wp.float64
-    added_mass: wp.float64
-    drag: wp.float64
+    c_m: wp.float64
+    c_d: wp.float64
     wetted_area: wp.float64
     water_density: wp.float64
     gravity: wp.float64
-    mooring_stiffness: wp.float64
-    mooring_damping: wp.float64
-    scattering_force: wp.float64
-    drift_force: wp.float64
-    sigmoid_rate: wp.float64
-    sigmoid_midpoint: wp.float64
+    K: wp.float64
+    C: wp.float64
+    M_s: wp.float64
+    M_d: wp.float64
+    kappa: wp.float64
+    t_m: wp.float64
 
 
 @wp.func
@@ -96,14 +98,14 @@ def disk_acceleration(
         forcing.gravity,
         surface_slope(envelope, forcing.wavenumber, theta),
         forcing.water_density,
-        forcing.drag,
+        forcing.c_d,
         forcing.wetted_area,
         surface_particle_velocity(envelope, forcing.omega, forcing.coth_kh, theta),
         velocity,
         position - rest_position,
-        forcing.mooring_stiffness,
-        forcing.mooring_damping,
+        forcing.K,
+        forcing.C,
     )
-    ramp = sigmoid_ramp(t, forcing.sigmoid_rate, forcing.sigmoid_midpoint)
-    force += (scattering_sign * forcing.scattering_force + forcing.drift_force) * ramp
-    return force / (forcing.mass * (f64(1.0) + forcing.added_mass))
+    ramp = sigmoid_ramp(t, forcing.kappa, forcing.t_m)
+    force += (scattering_sign * forcing.M_s + forcing.M_d) * ramp
+    return force / (forcing.mass * (f64(1.0) + forcing.c_m))

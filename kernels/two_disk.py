@@ -10,6 +10,7 @@ trajectories, and writes them once.
 State y = (X1, X2, V1, V2): disk centre positions [m] and velocities [m/s].
 """
 
+import numpy as np
 import warp as wp
 
 from .contact import collision_velocities, pitched_half_chord
@@ -98,6 +99,68 @@ class TwoDiskCases:
     initial_velocity_2: wp.array(dtype=wp.float64)
 
 
+CASE_COLUMNS = ("amplitude", "phase", "t_s", "beta", "mass", "c_m", "c_d", "water_density", "gravity", "K", "C", "M_s",
+                "M_d", "kappa", "t_m", "diameter", "restitution", "duration", "initial_velocity_1", "initial_velocity_2")
+"""Fields of TwoDiskCases copied straight from the cases table's column of the same name."""
+
+DERIVED_FIELDS = ("wavenumber", "omega", "coth_kh", "wetted_area", "rest_position_1", "rest_position_2", "steady_start",
+                  "max_step", "initial_step")
+"""Fields of TwoDiskCases that ``pack_cases`` derives (dispersion, geometry, windows, steps)."""
+
+
+def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step_periods: float) -> dict:
+    """The kernel's view of a completed cases table: one contiguous float64 array, shape
+    (case_count,), per field of TwoDiskCases, under the field's name.
+
+    table: the completed cases table (``floewarp.validate_cases``; any mapping of column name to
+    array); wavenumber [1/m], omega [rad/s], coth_kh [-] from the dispersion relation;
+    steady_start [s] of each case's steady window; period [s]; max_step_periods: the step cap in
+    wave periods (the first step is a hundredth of it). Every field is a table column of the same
+    name (CASE_COLUMNS) or derived here (DERIVED_FIELDS); the struct, this dict and ``load_case``
+    agree by construction, which ``upload_cases`` checks.
+    """
+    packed = {name: np.ascontiguousarray(table[name], dtype=np.float64) for name in CASE_COLUMNS}
+    diameter = packed["diameter"]
+    period = np.asarray(period, dtype=np.float64)
+    packed.update(
+        wavenumber=np.ascontiguousarray(wavenumber, dtype=np.float64),
+        omega=np.ascontiguousarray(omega, dtype=np.float64),
+        coth_kh=np.ascontiguousarray(coth_kh, dtype=np.float64),
+        wetted_area=np.pi * diameter**2 / 4.0,  # W = πR² (Eq. 5)
+        rest_position_1=np.zeros(len(diameter)),
+        rest_position_2=diameter + np.asarray(table["s0"], dtype=np.float64),  # Eq. 8
+        steady_start=np.ascontiguousarray(steady_start, dtype=np.float64),
+        max_step=max_step_periods * period,
+        initial_step=0.01 * max_step_periods * period,
+    )
+    return {name: packed[name] for name in TwoDiskCases.vars}
+
+
+def upload_cases(packed: dict, start: int, stop: int, device) -> tuple:
+    """TwoDiskCases of rows [start, stop) of ``pack_cases``'s arrays on ``device``, and what must
+    stay alive until the upload has finished. On the CPU the struct's arrays alias the packed
+    numpy arrays (no copy); on a GPU the rows go through one pinned host buffer in one
+    asynchronous copy, and the fields are rows of one device array."""
+    if set(packed) != set(TwoDiskCases.vars):
+        raise AssertionError(f"packed fields {sorted(set(packed) ^ set(TwoDiskCases.vars))} do not match TwoDiskCases")
+    cases = TwoDiskCases()
+    names = list(TwoDiskCases.vars)
+    count = stop - start
+    if device.is_cpu:
+        for name in names:
+            setattr(cases, name, wp.array(packed[name][start:stop], dtype=wp.float64, device=device, copy=False))
+        return cases, packed
+    staging = wp.empty((len(names), count), dtype=wp.float64, device="cpu", pinned=True)
+    host = staging.numpy()
+    for row, name in enumerate(names):
+        host[row] = packed[name][start:stop]
+    block = wp.empty((len(names), count), dtype=wp.float64, device=device)
+    wp.copy(block, staging)
+    for row, name in enumerate(names):
+        setattr(cases, name, block[row])
+    return cases, (staging, block)
+
+
 @wp.struct
 class IntegratorSettings:
     """Integrator controls shared by every case of a launch.
@@ -170,6 +233,65 @@ class TwoDiskOutputs:
     trajectory: wp.array2d(dtype=wp.vec4d)
 
 
+EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2")
+
+
+def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_count: int, device) -> TwoDiskOutputs:
+    """TwoDiskOutputs for ``count`` cases on ``device``. The kernel writes every per-case output,
+    so those start uninitialised (zeroing them costs as much as a short run on a CPU); only the
+    trajectories, of which failed cases leave a tail, start at zero. trajectory_slot: int32
+    array, shape (count,), row of each case in the trajectory array or −1."""
+    out = TwoDiskOutputs()
+    traced = int(np.count_nonzero(np.asarray(trajectory_slot) >= 0))
+    for name, var in TwoDiskOutputs.vars.items():
+        if name in EVENT_FIELDS:
+            setattr(out, name, wp.empty((count, max(event_capacity, 1)), dtype=wp.float64, device=device))
+        elif name == "trajectory_slot":
+            out.trajectory_slot = wp.array(np.asarray(trajectory_slot, dtype=np.int32), dtype=wp.int32, device=device)
+        elif name == "trajectory":
+            out.trajectory = wp.zeros((max(traced, 1), sample_count), dtype=wp.vec4d, device=device)
+        else:
+            setattr(out, name, wp.empty(count, dtype=var.type.dtype, device=device))
+    return out
+
+
+@wp.kernel
+def compact_events(out: TwoDiskOutputs, event_capacity: int, offsets: wp.array(dtype=wp.int64),
+                   event_time: wp.array(dtype=wp.float64), event_velocity_1: wp.array(dtype=wp.float64),
+                   event_velocity_2: wp.array(dtype=wp.float64)):
+    """Gather each case's logged events (min(collision_count, event_capacity) rows of the event
+    log) into flat arrays at the case's offset, so that only logged events leave the device."""
+    i = wp.tid()
+    logged = wp.min(out.collision_count[i], event_capacity)
+    start = offsets[i]
+    for k in range(logged):
+        event_time[start + wp.int64(k)] = out.event_time[i, k]
+        event_velocity_1[start + wp.int64(k)] = out.event_velocity_1[i, k]
+        event_velocity_2[start + wp.int64(k)] = out.event_velocity_2[i, k]
+
+
+def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, device) -> dict:
+    """The per-case outputs of one launch as numpy arrays, shape (count,), and its logged events
+    compacted on the device (``compact_events``): event_time, event_velocity_1/2 flat in case
+    order, event_offset (int64, shape (count + 1,)) the first row of each case's events."""
+    raw = {name: getattr(out, name).numpy() for name in TwoDiskOutputs.vars
+           if name not in EVENT_FIELDS and name not in ("trajectory", "trajectory_slot")}
+    logged = np.minimum(raw["collision_count"].astype(np.int64), event_capacity)
+    offsets = np.zeros(count + 1, dtype=np.int64)
+    np.cumsum(logged, out=offsets[1:])
+    total = int(offsets[-1])
+    flat = {name: wp.empty(max(total, 1), dtype=wp.float64, device=device) for name in EVENT_FIELDS}
+    if total:
+        wp.launch(compact_events, dim=count, device=device,
+                  inputs=[out, int(event_capacity), wp.array(offsets[:-1], dtype=wp.int64, device=device),
+                          flat["event_time"], flat["event_velocity_1"], flat["event_velocity_2"]])
+    for name in EVENT_FIELDS:
+        raw[name] = flat[name].numpy()[:total]
+    raw["event_offset"] = offsets
+    raw["trajectory"] = out.trajectory.numpy()
+    return raw
+
+
 @wp.func
 def load_case(cases: TwoDiskCases, i: int):
     """Gather case i of the struct of arrays into one TwoDiskCase value."""
@@ -182,17 +304,17 @@ def load_case(cases: TwoDiskCases, i: int):
     case.forcing.beta = cases.beta[i]
     case.forcing.coth_kh = cases.coth_kh[i]
     case.forcing.mass = cases.mass[i]
-    case.forcing.added_mass = cases.c_m[i]
-    case.forcing.drag = cases.c_d[i]
+    case.forcing.c_m = cases.c_m[i]
+    case.forcing.c_d = cases.c_d[i]
     case.forcing.wetted_area = cases.wetted_area[i]
     case.forcing.water_density = cases.water_density[i]
     case.forcing.gravity = cases.gravity[i]
-    case.forcing.mooring_stiffness = cases.K[i]
-    case.forcing.mooring_damping = cases.C[i]
-    case.forcing.scattering_force = cases.M_s[i]
-    case.forcing.drift_force = cases.M_d[i]
-    case.forcing.sigmoid_rate = cases.kappa[i]
-    case.forcing.sigmoid_midpoint = cases.t_m[i]
+    case.forcing.K = cases.K[i]
+    case.forcing.C = cases.C[i]
+    case.forcing.M_s = cases.M_s[i]
+    case.forcing.M_d = cases.M_d[i]
+    case.forcing.kappa = cases.kappa[i]
+    case.forcing.t_m = cases.t_m[i]
     case.diameter = cases.diameter[i]
     case.restitution = cases.restitution[i]
     case.rest_position_1 = cases.rest_position_1[i]
@@ -354,9 +476,181 @@ def track_step(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, t: wp.
     return tracker
 
 
+@wp.struct
+class CollisionLog:
+    """One case's collision statistics as its integration goes: status bits (STATUS_*),
+    collision_count, events_dropped past the event log's capacity, resting_contacts, the times of
+    the first and last collision [s], and the sum and largest V_col [m/s] (Eq. 13)."""
+
+    status: int
+    collision_count: int
+    events_dropped: int
+    resting_contacts: int
+    t_first: wp.float64
+    t_last: wp.float64
+    v_col_sum: wp.float64
+    v_col_max: wp.float64
+
+
+@wp.func
+def locate_contact(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d,
+                   q3: wp.vec4d, q4: wp.vec4d, min_gap: wp.float64):
+    """Phase 1 of a step: the first contact inside the accepted step [t, t + h_step] (Sec. III B).
+
+    Tests the closing predicate (Eq. 9's gap ≤ 0 while approaching) at CONTACT_SAMPLES points of
+    the dense output, then bisects the first bracket CONTACT_BISECTIONS times. Returns (collided,
+    theta_end, min_gap): theta_end ∈ (0, 1] the step fraction of the contact (1 without one),
+    min_gap [m] updated with the gaps seen before it."""
+    theta_end = f64(1.0)
+    collided = bool(False)
+    theta_before = f64(0.0)
+    for sample in range(1, CONTACT_SAMPLES + 1):
+        theta = f64(sample) / f64(CONTACT_SAMPLES)
+        y_sample = dense_state(y, q1, q2, q3, q4, theta)
+        t_sample = t + theta * h_step
+        if is_colliding(case, t_sample, y_sample):
+            low = theta_before
+            high = theta
+            for _bisection in range(CONTACT_BISECTIONS):
+                middle = f64(0.5) * (low + high)
+                if is_colliding(case, t + middle * h_step, dense_state(y, q1, q2, q3, q4, middle)):
+                    high = middle
+                else:
+                    low = middle
+            theta_end = high
+            collided = True
+            break
+        min_gap = wp.min(min_gap, contact_gap(case, t_sample, y_sample))
+        theta_before = theta
+    return collided, theta_end, min_gap
+
+
+@wp.func
+def steady_increment(case: TwoDiskCase, t: wp.float64, t_end: wp.float64, theta_end: wp.float64, y: wp.vec4d,
+                     y_end: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d, q4: wp.vec4d):
+    """Phase 2: the steady-window integrals (``steady_integrand``) over the accepted part [t, t_end]
+    of a step, by Simpson's rule on the dense output; y_end is the state at t_end (before any
+    impulse). Returns their increments (a, b) [m s, m s²]."""
+    span = t_end - t
+    a0, b0 = steady_integrand(case, t, y)
+    a1, b1 = steady_integrand(case, t + f64(0.5) * span, dense_state(y, q1, q2, q3, q4, f64(0.5) * theta_end))
+    a2, b2 = steady_integrand(case, t_end, y_end)
+    return (span / f64(6.0)) * (a0 + f64(4.0) * a1 + a2), (span / f64(6.0)) * (b0 + f64(4.0) * b1 + b2)
+
+
+@wp.func
+def write_samples(out: TwoDiskOutputs, slot: int, sample_index: int, interval: wp.float64, t: wp.float64,
+                  t_end: wp.float64, h_step: wp.float64, y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d,
+                  q4: wp.vec4d):
+    """Phase 3: the trajectory samples n × interval that fall in [t, t_end], from the dense output,
+    into row ``slot`` of out.trajectory. Returns the index of the next sample."""
+    sample_count = out.trajectory.shape[1]
+    while sample_index < sample_count:
+        t_sample = f64(sample_index) * interval
+        if t_sample > t_end:
+            break
+        out.trajectory[slot, sample_index] = dense_state(y, q1, q2, q3, q4, (t_sample - t) / h_step)
+        sample_index += 1
+    return sample_index
+
+
+@wp.func
+def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: CollisionLog,
+                    t_end: wp.float64, y_contact: wp.vec4d):
+    """Phase 4: the restitution impulse of Eq. 12 at a located collision, logged (Eq. 13's V_col
+    into the statistics, the velocities going in into the event log while it has room). Returns
+    the log and the state just after the impulse."""
+    v1 = y_contact[2]
+    v2 = y_contact[3]
+    v_col = f64(0.5) * wp.abs(v1 - v2)
+    v1_after, v2_after = collision_velocities(v1, v2, case.forcing.mass, case.forcing.mass, case.restitution)
+    if log.collision_count < settings.event_capacity:
+        out.event_time[i, log.collision_count] = t_end
+        out.event_velocity_1[i, log.collision_count] = v1
+        out.event_velocity_2[i, log.collision_count] = v2
+    elif settings.event_capacity > 0:
+        # Capacity 0 asks for no event log at all, so nothing overflows.
+        log.events_dropped += 1
+        log.status = log.status | STATUS_EVENT_OVERFLOW
+    log.collision_count += 1
+    if log.collision_count == 1:
+        log.t_first = t_end
+    log.t_last = t_end
+    log.v_col_sum += v_col
+    log.v_col_max = wp.max(log.v_col_max, v_col)
+    return log, wp.vec4d(y_contact[0], y_contact[1], v1_after, v2_after)
+
+
+@wp.func
+def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float64, y: wp.vec4d):
+    """Phase 5, after a step without a collision that ends in contact (resting: the free flight
+    let the pressed disks overlap). The impulse stops the approach, and each disk moves back by
+    half the overlap (equal masses: the centre of mass stays), so that the overlap of one step
+    (½ |ΔẌ| h²) never builds up over the steps of a sustained contact. Returns the log, the
+    state and the overlap gap [m] (negative)."""
+    overlap_gap = contact_gap(case, t_end, y)
+    v1_after, v2_after = collision_velocities(y[2], y[3], case.forcing.mass, case.forcing.mass, case.restitution)
+    log.resting_contacts += 1
+    log.status = log.status | STATUS_RESTING_CONTACT
+    return log, wp.vec4d(y[0] + f64(0.5) * overlap_gap, y[1] - f64(0.5) * overlap_gap, v1_after, v2_after), overlap_gap
+
+
+@wp.func
+def start_tracker(case: TwoDiskCase, interval: wp.float64, y: wp.vec4d):
+    """A Tracker with no samples yet, given its first sample at t = 0 when tracking is on."""
+    tracker = Tracker()
+    tracker.head = int(-1)
+    tracker.held = int(0)
+    tracker.next_index = int(0)
+    tracker.pending = int(0)
+    tracker.count = int(0)
+    tracker.gap_before = f64(0.0)
+    tracker.v_col_sum = f64(0.0)
+    tracker.v_col_max = f64(0.0)
+    if interval > f64(0.0):
+        tracker = track(tracker, case, interval, y[0], y[1])
+    return tracker
+
+
+@wp.func
+def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted: int, steps_rejected: int,
+                  min_gap: wp.float64, steady_duration: wp.float64, steady_a: wp.vec4d, steady_b: wp.vec4d,
+                  tracker: Tracker):
+    """Write case i's results, once, at the end of its integration."""
+    out.collision_count[i] = log.collision_count
+    out.events_dropped[i] = log.events_dropped
+    out.resting_contacts[i] = log.resting_contacts
+    out.status[i] = log.status
+    out.steps_accepted[i] = steps_accepted
+    out.steps_rejected[i] = steps_rejected
+    out.t_first[i] = log.t_first
+    out.t_last[i] = log.t_last
+    out.v_col_sum[i] = log.v_col_sum
+    out.v_col_max[i] = log.v_col_max
+    out.min_gap[i] = min_gap
+    out.steady_duration[i] = steady_duration
+    out.gap_integral[i] = steady_a[0]
+    out.midpoint_integral[i] = steady_a[1]
+    out.surge_cos_1[i] = steady_a[2]
+    out.surge_sin_1[i] = steady_a[3]
+    out.surge_cos_2[i] = steady_b[0]
+    out.surge_sin_2[i] = steady_b[1]
+    out.surge_trend_1[i] = steady_b[2]
+    out.surge_trend_2[i] = steady_b[3]
+    out.tracked_count[i] = tracker.count
+    out.v_col_tracked_sum[i] = tracker.v_col_sum
+    out.v_col_tracked_max[i] = tracker.v_col_max
+
+
 @wp.kernel
 def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: TwoDiskOutputs):
-    """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count."""
+    """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count.
+
+    Each accepted step: locate the first contact on the dense output (``locate_contact``); a
+    contact slower than resting_speed is resting, handled at the step's end; accumulate the
+    steady window (``steady_increment``); write trajectory and tracker samples
+    (``write_samples``, ``track_step``); apply the collision (``apply_collision``) or settle a
+    resting contact (``settle_resting_contact``); choose the next step."""
     i = wp.tid()
     case = load_case(cases, i)
 
@@ -368,42 +662,32 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
         h = settings.fixed_step
     last_accepted = bool(True)
 
-    status = int(0)
-    collision_count = int(0)
-    events_dropped = int(0)
-    resting_contacts = int(0)
+    log = CollisionLog()
+    log.status = int(0)
+    log.collision_count = int(0)
+    log.events_dropped = int(0)
+    log.resting_contacts = int(0)
+    log.t_first = f64(0.0)
+    log.t_last = f64(0.0)
+    log.v_col_sum = f64(0.0)
+    log.v_col_max = f64(0.0)
     steps_accepted = int(0)
     steps_rejected = int(0)
-    t_first = f64(0.0)
-    t_last = f64(0.0)
-    v_col_sum = f64(0.0)
-    v_col_max = f64(0.0)
     min_gap = contact_gap(case, t, y)
     steady_duration = f64(0.0)
     steady_a = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
     steady_b = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
 
     slot = out.trajectory_slot[i]
-    sample_count = out.trajectory.shape[1]
     sample_index = int(0)
     if slot >= 0:
         out.trajectory[slot, 0] = y
         sample_index = 1
-    tracker = Tracker()
-    tracker.head = int(-1)
-    tracker.held = int(0)
-    tracker.next_index = int(0)
-    tracker.pending = int(0)
-    tracker.count = int(0)
-    tracker.gap_before = f64(0.0)
-    tracker.v_col_sum = f64(0.0)
-    tracker.v_col_max = f64(0.0)
-    if settings.tracking_interval > f64(0.0):
-        tracker = track(tracker, case, settings.tracking_interval, y[0], y[1])
+    tracker = start_tracker(case, settings.tracking_interval, y)
 
     while t < case.duration:
         if steps_accepted + steps_rejected >= settings.max_steps:
-            status = status | STATUS_MAX_STEPS
+            log.status = log.status | STATUS_MAX_STEPS
             break
         stop = next_stop(case, t)
         h_step = wp.min(h, stop - t)
@@ -421,37 +705,15 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             h = h_step * step_size_factor(error_norm, False)
             last_accepted = False
             if h < f64(1.0e-12) * wp.max(f64(1.0), t):
-                status = status | STATUS_STEP_UNDERFLOW
+                log.status = log.status | STATUS_STEP_UNDERFLOW
                 break
             continue
         steps_accepted += 1
         if not wp.isfinite(y_new[0] + y_new[1] + y_new[2] + y_new[3]):
-            status = status | STATUS_NONFINITE
+            log.status = log.status | STATUS_NONFINITE
             break
 
-        # Locate the first contact inside the step on the dense output.
-        theta_end = f64(1.0)
-        collided = bool(False)
-        theta_before = f64(0.0)
-        for sample in range(1, CONTACT_SAMPLES + 1):
-            theta = f64(sample) / f64(CONTACT_SAMPLES)
-            y_sample = dense_state(y, q1, q2, q3, q4, theta)
-            t_sample = t + theta * h_step
-            if is_colliding(case, t_sample, y_sample):
-                low = theta_before
-                high = theta
-                for _bisection in range(CONTACT_BISECTIONS):
-                    middle = f64(0.5) * (low + high)
-                    if is_colliding(case, t + middle * h_step, dense_state(y, q1, q2, q3, q4, middle)):
-                        high = middle
-                    else:
-                        low = middle
-                theta_end = high
-                collided = True
-                break
-            min_gap = wp.min(min_gap, contact_gap(case, t_sample, y_sample))
-            theta_before = theta
-
+        collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
         y_contact = dense_state(y, q1, q2, q3, q4, theta_end)
         if collided and f64(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
             # A contact too slow to be a collision: keep the whole step and apply the impulse
@@ -465,73 +727,32 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             t_end = stop
 
         if t >= case.steady_start:
-            # Simpson's rule on the dense output over the accepted part of the step.
-            span = t_end - t
-            a0, b0 = steady_integrand(case, t, y)
-            a1, b1 = steady_integrand(
-                case, t + f64(0.5) * span, dense_state(y, q1, q2, q3, q4, f64(0.5) * theta_end)
-            )
             y_end = y_new
             if collided:
                 y_end = y_contact
-            a2, b2 = steady_integrand(case, t_end, y_end)
-            steady_a += (span / f64(6.0)) * (a0 + f64(4.0) * a1 + a2)
-            steady_b += (span / f64(6.0)) * (b0 + f64(4.0) * b1 + b2)
-            steady_duration += span
+            da, db = steady_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
+            steady_a += da
+            steady_b += db
+            steady_duration += t_end - t
 
         if slot >= 0:
-            while sample_index < sample_count:
-                t_sample = f64(sample_index) * settings.sample_interval
-                if t_sample > t_end:
-                    break
-                out.trajectory[slot, sample_index] = dense_state(y, q1, q2, q3, q4, (t_sample - t) / h_step)
-                sample_index += 1
-
+            sample_index = write_samples(out, slot, sample_index, settings.sample_interval, t, t_end, h_step, y,
+                                         q1, q2, q3, q4)
         tracker = track_step(tracker, case, settings.tracking_interval, t, t_end, h_step, y, q1, q2, q3, q4)
         if collided and settings.tracking_interval > f64(0.0) and tracker.held > 0 and tracker.pending == 0:
             tracker.pending = 1
             tracker.gap_before = tracker.x2[tracker.head] - tracker.x1[tracker.head] - case.diameter
 
         if collided:
-            v1 = y_contact[2]
-            v2 = y_contact[3]
-            v_col = f64(0.5) * wp.abs(v1 - v2)
-            v1_after, v2_after = collision_velocities(
-                v1, v2, case.forcing.mass, case.forcing.mass, case.restitution
-            )
-            y = wp.vec4d(y_contact[0], y_contact[1], v1_after, v2_after)
-            if collision_count < settings.event_capacity:
-                out.event_time[i, collision_count] = t_end
-                out.event_velocity_1[i, collision_count] = v1
-                out.event_velocity_2[i, collision_count] = v2
-            elif settings.event_capacity > 0:
-                # Capacity 0 asks for no event log at all, so nothing overflows.
-                events_dropped += 1
-                status = status | STATUS_EVENT_OVERFLOW
-            collision_count += 1
-            if collision_count == 1:
-                t_first = t_end
-            t_last = t_end
-            v_col_sum += v_col
-            v_col_max = wp.max(v_col_max, v_col)
+            log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
             dydt = two_disk_rhs(case, t_end, y)
         else:
             y = y_new
             dydt = dydt_new
             if is_colliding(case, t_end, y):
-                # Resting contact: the free flight of this step let the pressed disks overlap.
-                # The impulse stops the approach, and each disk moves back by half the overlap
-                # (equal masses: the centre of mass stays), so that the overlap of one step
-                # (½ |ΔẌ| h²) never builds up over the steps of a sustained contact.
-                overlap_gap = contact_gap(case, t_end, y)
+                log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
                 min_gap = wp.min(min_gap, overlap_gap)
-                v1_after, v2_after = collision_velocities(
-                    y[2], y[3], case.forcing.mass, case.forcing.mass, case.restitution
-                )
-                y = wp.vec4d(y[0] + f64(0.5) * overlap_gap, y[1] - f64(0.5) * overlap_gap, v1_after, v2_after)
                 dydt = two_disk_rhs(case, t_end, y)
-                resting_contacts += 1
-                status = status | STATUS_RESTING_CONTACT
 
         if settings.method == METHOD_RK4:
             h = settings.fixed_step
@@ -540,26 +761,4 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
         last_accepted = True
         t = t_end
 
-    out.collision_count[i] = collision_count
-    out.events_dropped[i] = events_dropped
-    out.resting_contacts[i] = resting_contacts
-    out.status[i] = status
-    out.steps_accepted[i] = steps_accepted
-    out.steps_rejected[i] = steps_rejected
-    out.t_first[i] = t_first
-    out.t_last[i] = t_last
-    out.v_col_sum[i] = v_col_sum
-    out.v_col_max[i] = v_col_max
-    out.min_gap[i] = min_gap
-    out.steady_duration[i] = steady_duration
-    out.gap_integral[i] = steady_a[0]
-    out.midpoint_integral[i] = steady_a[1]
-    out.surge_cos_1[i] = steady_a[2]
-    out.surge_sin_1[i] = steady_a[3]
-    out.surge_cos_2[i] = steady_b[0]
-    out.surge_sin_2[i] = steady_b[1]
-    out.surge_trend_1[i] = steady_b[2]
-    out.surge_trend_2[i] = steady_b[3]
-    out.tracked_count[i] = tracker.count
-    out.v_col_tracked_sum[i] = tracker.v_col_sum
-    out.v_col_tracked_max[i] = tracker.v_col_max
+    write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, steady_duration, steady_a, steady_b, tracker)

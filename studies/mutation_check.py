@@ -66,8 +66,8 @@ MUTATIONS = [
     Mutation("sigmoid-sign", "kernels/sliding.py", "wp.exp(-rate * (t - midpoint))", "wp.exp(rate * (t - midpoint))",
              ("tests/test_paper.py",), "Eq. 15 ramp runs backwards"),
     Mutation("scattering-sign-dropped", "kernels/sliding.py",
-             "(scattering_sign * forcing.scattering_force + forcing.drift_force)",
-             "(forcing.scattering_force + forcing.drift_force)", (K, "tests/test_paper.py"),
+             "(scattering_sign * forcing.M_s + forcing.M_d)",
+             "(forcing.M_s + forcing.M_d)", (K, "tests/test_paper.py"),
              "scattering force pushes both disks the same way (Eq. 15)"),
     # --- integrators ----------------------------------------------------------------------------
     Mutation("dopri-error-weight", "kernels/integrators.py", "E5 = wp.constant(f64(-17253.0 / 339200.0))",

@@ -1,0 +1,71 @@
+"""The boundary between the cases table and the two-disk kernel: one name per parameter from
+the table to the kernel, shards that reassemble exactly, and the event log compacted on the
+device."""
+
+import numpy as np
+import pandas as pd
+
+import floewarp
+from floewarp.cases import INPUT_COLUMNS, validate_cases, wave_quantities
+from floewarp.kernels import two_disk
+from floewarp.paper import paper_cases
+
+
+def test_packed_fields_are_the_struct_fields_under_the_table_names():
+    """pack_cases gives exactly TwoDiskCases' fields; those copied from the table carry the
+    table column's name and values (c_d stays c_d, K stays K), and the derived ones are the
+    dispersion relation's and the geometry's (W = πD²/4, X2(0) = D + s0)."""
+    complete = validate_cases(paper_cases().head(5).assign(c_d=[0.1, 0.2, 0.3, 0.4, 0.5], K=[0.0, 1.0, 2.0, 3.0, 4.0]))
+    waves = wave_quantities(complete)
+    period = 1.0 / waves["frequency"]
+    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"],
+                                 np.zeros(5), period, 1 / 16)
+    assert list(packed) == list(two_disk.TwoDiskCases.vars)
+    assert set(two_disk.CASE_COLUMNS) <= set(INPUT_COLUMNS)
+    assert set(two_disk.CASE_COLUMNS) | set(two_disk.DERIVED_FIELDS) == set(two_disk.TwoDiskCases.vars)
+    for name in two_disk.CASE_COLUMNS:
+        np.testing.assert_array_equal(packed[name], complete[name].to_numpy(dtype=float))
+    np.testing.assert_allclose(packed["wetted_area"], np.pi * complete["diameter"] ** 2 / 4, rtol=1e-15)
+    np.testing.assert_allclose(packed["rest_position_2"], complete["diameter"] + complete["s0"], rtol=1e-15)
+    np.testing.assert_allclose(packed["max_step"], period / 16, rtol=1e-15)
+    # The forcing struct the kernel loads uses the same names.
+    for name in ("c_m", "c_d", "K", "C", "M_s", "M_d", "kappa", "t_m"):
+        assert name in two_disk.DiskForcing.vars
+
+
+def test_shards_reassemble_in_case_order_with_trajectories_in_list_order():
+    """64 cases in 8 CPU shards on 2 threads against each case run alone: every summary value,
+    event and trajectory sample is bit for bit the same, including trajectories asked for in an
+    order that is not the table's (each shard numbers its own rows)."""
+    base = paper_cases()
+    cases = base.iloc[np.arange(64) % len(base)].reset_index(drop=True)
+    cases["phase"] = np.linspace(0, 6, 64)
+    cases.index = [f"c{i:02d}" for i in range(64)]
+    cases["duration"] = 8.0
+    wanted = ["c05", "c50", "c02", "c33"]  # c05 and c02 share a shard, slots 0 and 2
+    together = floewarp.simulate(cases, trajectories=wanted, threads=2, event_capacity=3)
+    for label in ["c02", "c05", "c33", "c50", "c63"]:
+        alone = floewarp.simulate(cases.loc[[label]], trajectories=[label] if label in wanted else None, threads=1,
+                                  event_capacity=3)
+        pd.testing.assert_series_equal(together.summary.loc[label], alone.summary.loc[label], check_exact=True)
+        pd.testing.assert_frame_equal(together.events[together.events["case"] == label].reset_index(drop=True),
+                                      alone.events.reset_index(drop=True), check_exact=True)
+        if label in wanted:
+            pd.testing.assert_frame_equal(
+                together.trajectories[together.trajectories["case"] == label].reset_index(drop=True),
+                alone.trajectories.reset_index(drop=True), check_exact=True)
+
+
+def test_event_log_is_compacted_to_the_logged_events():
+    """With room for 2 events per case, each case's table rows are its first min(n_collisions, 2)
+    collisions in time order (k = 0, 1), the rest counted as dropped, and a larger log gives the
+    same first two."""
+    cases = paper_cases().loc[["a20_f1", "a20_f1.3", "a10_f0.5"]].assign(duration=20.0)
+    small = floewarp.simulate(cases, event_capacity=2)
+    large = floewarp.simulate(cases, event_capacity=64)
+    for label, row in small.summary.iterrows():
+        logged = small.events[small.events["case"] == label]
+        assert len(logged) == min(row["n_collisions"], 2) == row["events_logged"]
+        assert row["events_dropped"] == max(row["n_collisions"] - 2, 0)
+        first = large.events[large.events["case"] == label].head(2)
+        np.testing.assert_array_equal(logged[["k", "t", "v1", "v2"]].to_numpy(), first[["k", "t", "v1", "v2"]].to_numpy())
