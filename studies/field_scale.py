@@ -96,10 +96,13 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
 
     from floewarp.figures import _legend_outside, _plain_log_labels
 
+    # Only the cases whose solve converged and whose energy closed (status ok).
+    summary = summary[summary["status"] == "ok"]
+    alpha = alpha[alpha["chain"].isin(summary.index)]
     fig, axes = plt.subplots(2, 3, figsize=(16, 8.5))
     panels = (("impacts_per_floe_per_period", "impacts per floe per peak period", False),
               ("alpha_peak", "α at the spectral peak [1/m]", True),
-              ("transmission", "transmitted / incident energy flux", False))
+              ("transmission", "transmitted / incident flux", False))
     for col, (name, label, log) in enumerate(panels):
         for row, axis in enumerate(("hs", "diameter")):
             ax = axes[row, col]
@@ -108,14 +111,17 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
                 median = group.groupby(axis)[name].median()
                 ax.plot(median.index, median.values, "o-", label=f"{other} = {value:g}")
             ax.set_xlabel({"hs": "Hs [m]", "diameter": "mean floe diameter D [m]"}[axis])
-            ax.set_ylabel(label + " (median over the other inputs)")
+            ax.set_ylabel(label)
+            ax.set_title(f"{label}: median over the other inputs", fontsize=9)
             if axis == "diameter":
                 ax.set_xscale("log")
                 _plain_log_labels(ax.xaxis)
             if log:
                 ax.set_yscale("log")
+                ax.set_ylim(bottom=1e-9)  # α below this is no attenuation at field scale (1/1000 km)
             _legend_outside(ax)
-    fig.suptitle("Field-scale chains of floes under JONSWAP seas (1D, no scattering, breakup or rafting)")
+    fig.suptitle(f"Field-scale chains of floes under JONSWAP seas, {len(summary)} cases of status ok "
+                 "(1D, no scattering, breakup or rafting)")
     fig.tight_layout()
     paths = [out / "field_scale.png"]
     fig.savefig(paths[0], dpi=110)
@@ -133,7 +139,7 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
     _legend_outside(left)
     exponents = summary["alpha_exponent"].dropna()
     right.hist(exponents, bins=20, color="tab:blue", alpha=0.7)
-    right.axvspan(2, 4, color="gold", alpha=0.3, label="field studies of the MIZ: n = 2-4")
+    right.axvspan(2, 4, color="gold", alpha=0.3, label="field studies of the MIZ: n = 2-4", zorder=0)
     right.set_xlabel("fitted exponent n of α ∝ f^n")
     right.set_ylabel("cases")
     right.set_title(f"power-law exponents: median {exponents.median():.2f}", fontsize=10)
@@ -155,7 +161,13 @@ def main(argv=None):
     parser.add_argument("--fsd", choices=["uniform", "power"], default="uniform",
                         help="floe-size distribution: uniform D (1 ± 0.3), or a power law N(>D) ~ D^-2 over D/3..3D")
     parser.add_argument("--out", default="floewarp-output/field_scale")
+    parser.add_argument("--replot", action="store_true", help="redraw the figures from the tables in --out, without running")
     args = parser.parse_args(argv)
+    if args.replot:
+        out = Path(args.out)
+        paths = figures(pd.read_parquet(out / "field_scale.parquet"), pd.read_parquet(out / "field_alpha.parquet"), out)
+        print("wrote:\n" + "\n".join(f"  {path}" for path in paths))
+        return
     print(f"reproduce: python studies/field_scale.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip(), flush=True)
     started = time.perf_counter()
     grid = QUICK if args.quick else FULL
