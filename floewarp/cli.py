@@ -215,8 +215,10 @@ def command_chain(args) -> int:
     written += write_table(result.floes, out, "floes", "chain_floes", CHAIN_FLOE_SCHEMAS, index=False)
     if len(result.events):
         written += write_table(result.events, out, "events", "chain_events", CHAIN_EVENT_SCHEMAS, index=False)
-    print(result.summary[["floe_count", "collisions", "collision_rate_per_floe", "v_col_mean", "dissipation_rate",
-                          "attenuation_rate", "status"]].to_string(float_format="%.4g"))
+    # Impacts (contacts faster than impact_speed, a pair's impacts within merge_window counted once)
+    # are what a sensor on a floe counts; collisions include the chatter of floes in contact.
+    print(result.summary[["floe_count", "collisions", "impacts", "impacts_per_floe_per_period", "contact_time_fraction",
+                          "v_col_mean", "dissipation_rate", "attenuation_rate", "status"]].to_string(float_format="%.4g"))
     print(f"{result.timings['floe_steps'] / result.timings['kernel']:.3g} floe-steps/s; wrote:")
     for path in written:
         print(f"  {path}")
