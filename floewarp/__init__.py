@@ -9,6 +9,7 @@ of thin floating disks*, Phys. Fluids 29, 127102, integrated for many experiment
 """
 
 from .attenuation import AttenuationResult, attenuate, floe_layout, floe_size_distribution, write_attenuation
+from .calibration import CalibrationResult, calibrate, calibrated
 from .cases import INPUT_COLUMNS, grid, validate_cases
 from .chains import CHAIN_COLUMNS, ChainResult, jonswap_components, simulate_chains
 from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
@@ -25,6 +26,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "AttenuationResult",
+    "CalibrationResult",
     "CHAIN_COLUMNS",
     "ChainResult",
     "EVENT_COLUMNS",
@@ -37,6 +39,8 @@ __all__ = [
     "SweepError",
     "attenuate",
     "available_devices",
+    "calibrate",
+    "calibrated",
     "compare_with_paper",
     "default_device",
     "drag_catalogue",

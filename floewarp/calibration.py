@@ -121,6 +121,27 @@ def observations() -> pd.DataFrame:
     return table
 
 
+def synthetic_observations(truth: pd.Series, device="cpu", threads=None) -> pd.DataFrame:
+    """``observations()`` as the model itself reports them at known parameters ``truth`` (one value
+    per name of NAMES): its regimes, its f_col and V_col (as single values and as zero-width
+    ranges where the paper states ranges), its separations and midpoint drift where the paper
+    gives them. Calibrating against these must recover ``truth`` (the coverage check)."""
+    observed = observations()
+    simulated = simulate_particles(pd.DataFrame([truth[list(NAMES)]]), observed, device, threads).set_index("condition")
+    synthetic = observed.copy()
+    synthetic["paper_regime"] = simulated["regime"]
+    for low, high, column in (("paper_f_col_min", "paper_f_col_max", "f_col"),
+                              ("paper_v_col_min", "paper_v_col_max", "v_col_tracked_mean")):
+        stated = np.isfinite(observed[low]) & (synthetic["paper_regime"] == "II") & np.isfinite(simulated[column])
+        synthetic[low] = np.where(stated, simulated[column], np.nan)
+        synthetic[high] = np.where(stated, simulated[column], np.nan)
+    for target, column in (("paper_f_col", "f_col"), ("paper_v_col", "v_col_tracked_mean"),
+                           ("paper_separation", "separation_mean"), ("paper_midpoint", "midpoint_drift")):
+        given = np.isfinite(observed[target]) & np.isfinite(simulated[column])
+        synthetic[target] = np.where(given, simulated[column], np.nan)
+    return synthetic
+
+
 def condition_cases(parameters: pd.DataFrame, conditions: pd.DataFrame) -> pd.DataFrame:
     """Every condition for every parameter row, particle-major: labels 'particle/condition'."""
     n, m = len(parameters), len(conditions)
@@ -187,23 +208,26 @@ def discrepancies(simulated: pd.DataFrame, observed: pd.DataFrame, particles: in
     return d
 
 
-def _prior_sample(count: int, rng) -> pd.DataFrame:
-    """A scrambled Sobol design of ``count`` points over the prior box."""
+def _prior_sample(count: int, rng, names=NAMES) -> pd.DataFrame:
+    """A scrambled Sobol design of ``count`` points over the prior box of ``names``."""
     from scipy.stats import qmc
 
-    unit = qmc.Sobol(d=len(NAMES), scramble=True, seed=rng).random(count)
-    return _from_unit(unit)
+    # The first ``count`` points of a 2^m design (m the smallest with 2^m ≥ count): the balance of
+    # Sobol' points holds for whole powers of two, and a population need not be one.
+    design = qmc.Sobol(d=len(names), scramble=True, seed=rng)
+    unit = design.random_base2(max(int(math.ceil(math.log2(max(count, 2)))), 1))[:count]
+    return _from_unit(unit, names)
 
 
-def _from_unit(unit: np.ndarray) -> pd.DataFrame:
-    lows = np.array([PARAMETERS[n].low for n in NAMES])
-    highs = np.array([PARAMETERS[n].high for n in NAMES])
-    return pd.DataFrame(lows + unit * (highs - lows), columns=NAMES)
+def _from_unit(unit: np.ndarray, names=NAMES) -> pd.DataFrame:
+    lows = np.array([PARAMETERS[n].low for n in names])
+    highs = np.array([PARAMETERS[n].high for n in names])
+    return pd.DataFrame(lows + unit * (highs - lows), columns=list(names))
 
 
-def _in_prior(values: np.ndarray) -> np.ndarray:
-    lows = np.array([PARAMETERS[n].low for n in NAMES])
-    highs = np.array([PARAMETERS[n].high for n in NAMES])
+def _in_prior(values: np.ndarray, names=NAMES) -> np.ndarray:
+    lows = np.array([PARAMETERS[n].low for n in names])
+    highs = np.array([PARAMETERS[n].high for n in names])
     return np.all((values >= lows) & (values <= highs), axis=1)
 
 
@@ -232,13 +256,24 @@ class CalibrationResult:
 
 def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFrame | None = None,
               device: str = "cpu", seed: int = 0, quantile: float = 0.5, threads: int | None = None,
-              progress=None) -> CalibrationResult:
-    """Run the ABC-SMC calibration (module docstring): ``generations`` populations of ``population``
-    accepted particles each, the threshold of generation t + 1 the ``quantile`` of generation t's
-    accepted distances. observed: the paper's results (``observations()``), or synthetic ones made
-    by the model from known inputs, for the coverage check. Returns a CalibrationResult."""
+              progress=None, fixed: dict | None = None, max_batches: int = 6) -> CalibrationResult:
+    """Run the ABC-SMC calibration (module docstring): a first population of ``population``
+    particles from the prior, then ``generations`` − 1 more, each of proposals in batches of
+    ``population`` (at most ``max_batches``) until ``population`` fall below the threshold, the
+    ``quantile`` of the previous generation's accepted distances.
+    observed: the paper's results (``observations()``), or synthetic ones made by the model from
+    known inputs, for the coverage check. fixed: parameters held at given values (name -> value,
+    c0 as log10) instead of calibrated. Returns a CalibrationResult."""
     started = time.perf_counter()
     observed = observations() if observed is None else observed
+    fixed = dict(fixed or {})
+    unknown = sorted(set(fixed) - set(NAMES))
+    if unknown:
+        raise ValueError(f"option 'fixed' names {unknown}, which are not calibrated parameters; they are {list(NAMES)}")
+    free = [name for name in NAMES if name not in fixed]
+    for name, value, low, high in (("population", population, 4, 10**7), ("generations", generations, 1, 100)):
+        if not isinstance(value, (int, np.integer)) or not low <= value <= high:
+            raise ValueError(f"option '{name}' = {value!r} must be an integer in [{low}, {high}]")
     rng = np.random.default_rng(seed)
     all_parameters, all_generation, all_distance, all_ratio, all_simulated, all_d = [], [], [], [], [], []
     rows = []
@@ -247,17 +282,37 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
     accepted = None
     covariance = None
     for generation in range(generations):
-        if generation == 0:
-            proposal = _prior_sample(population, rng)
-            ratio = np.ones(population)
-        else:
-            proposal, ratio = _perturb(accepted, weights, covariance, 2 * population, rng)
-        simulated = simulate_particles(proposal, observed, device, threads)
-        d = discrepancies(simulated, observed, len(proposal))
+        # Batches of proposals until ``population`` of them fall below the threshold (at most
+        # max_batches batches, as the acceptance rate falls): the population keeps its size.
+        batches = []
+        while True:
+            if generation == 0:
+                batch, batch_ratio = _prior_sample(population, rng, free), np.ones(population)
+            else:
+                batch, batch_ratio = _perturb(accepted, weights, covariance, population, rng, free)
+            batch = batch.assign(**fixed)[list(NAMES)]
+            batch_simulated = simulate_particles(batch, observed, device, threads)
+            batch_d = discrepancies(batch_simulated, observed, len(batch))
+            batches.append((batch, batch_ratio, batch_simulated, batch_d))
+            below = sum(int((b[3].sum(axis=1) <= threshold).sum()) for b in batches)
+            if below >= population or len(batches) >= max_batches or not np.isfinite(threshold):
+                break
+        offset = 0
+        parts = []
+        for batch, _, batch_simulated, _ in batches:
+            parts.append(batch_simulated.assign(particle=batch_simulated["particle"] + offset))
+            offset += len(batch)
+        proposal = pd.concat([b[0] for b in batches], ignore_index=True)
+        ratio = np.concatenate([b[1] for b in batches])
+        simulated = pd.concat(parts, ignore_index=True)
+        d = np.concatenate([b[3] for b in batches])
         distance = d.sum(axis=1)
         keep = distance <= threshold if np.isfinite(threshold) else np.ones(len(proposal), bool)
-        if keep.sum() < 10:
-            keep = distance <= np.quantile(distance, 0.1)
+        if keep.sum() > population:
+            # The population's size: the closest ``population`` of those below the threshold.
+            keep &= distance <= np.sort(distance[keep])[population - 1]
+        if keep.sum() < min(10, population):
+            keep = distance <= np.sort(distance)[min(10, population, len(distance)) - 1]
         new_weights = ratio[keep] / ratio[keep].sum()
         accepted = proposal[keep].reset_index(drop=True)
         weights = new_weights
@@ -273,7 +328,11 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
         all_ratio.append(ratio)
         all_simulated.append(simulated.assign(particle=simulated["particle"] + sum(len(p) for p in all_parameters[:-1])))
         all_d.append(d)
-        covariance = 2.0 * np.cov(accepted.to_numpy().T, aweights=weights) + 1e-12 * np.eye(len(NAMES))
+        # Twice the population's weighted covariance (Beaumont et al. 2009), with a floor of a
+        # thousandth of each prior width so that a collapsed population can still move.
+        spread = np.array([PARAMETERS[n].high - PARAMETERS[n].low for n in free])
+        sample = np.atleast_2d(np.cov(accepted[free].to_numpy().T, aweights=weights)) if len(accepted) > 1 else 0.0
+        covariance = 2.0 * np.nan_to_num(sample) + np.diag((1e-3 * spread) ** 2)
         threshold = float(np.quantile(accepted_distance, quantile))
         if progress is not None:
             progress(f"calibrate: generation {generation}: {int(keep.sum())} of {len(proposal)} accepted "
@@ -290,23 +349,23 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
     return result
 
 
-def _perturb(accepted: pd.DataFrame, weights: np.ndarray, covariance: np.ndarray, count: int, rng):
+def _perturb(accepted: pd.DataFrame, weights: np.ndarray, covariance: np.ndarray, count: int, rng, names=NAMES):
     """``count`` proposals: particles drawn by weight, moved by N(0, covariance), kept inside the
     prior; and each proposal's prior / proposal density ratio (up to a constant), the importance
     weight of population Monte Carlo ABC."""
     from scipy.stats import multivariate_normal
 
-    values = accepted.to_numpy()
+    values = accepted[list(names)].to_numpy()
     out = []
     while sum(len(o) for o in out) < count:
         picks = rng.choice(len(values), size=count, p=weights)
-        moved = values[picks] + rng.multivariate_normal(np.zeros(len(NAMES)), covariance, size=count)
-        out.append(moved[_in_prior(moved)])
+        moved = values[picks] + rng.multivariate_normal(np.zeros(len(names)), covariance, size=count)
+        out.append(moved[_in_prior(moved, names)])
     proposal = np.concatenate(out)[:count]
-    kernel = multivariate_normal(mean=np.zeros(len(NAMES)), cov=covariance, allow_singular=True)
-    density = np.array([np.sum(weights * kernel.pdf(values - point)) for point in proposal])
+    kernel = multivariate_normal(mean=np.zeros(len(names)), cov=covariance, allow_singular=True)
+    density = np.array([np.sum(weights * np.atleast_1d(kernel.pdf(values - point))) for point in proposal])
     ratio = 1.0 / np.maximum(density, 1e-300)
-    return pd.DataFrame(proposal, columns=NAMES), ratio
+    return pd.DataFrame(proposal, columns=list(names)), ratio
 
 
 def posterior_summary(posterior: pd.DataFrame) -> pd.DataFrame:
@@ -467,3 +526,64 @@ def write_calibration(result: CalibrationResult, validation: pd.DataFrame | None
         paths += write_table(validation, out, "cross_validation", "cross_validation", (), index=True)
     paths += figures.calibration_figures(result, validation, out)
     return paths
+
+
+def tracking_bias(device="cpu", threads=None) -> pd.DataFrame:
+    """V_col as the experiments measure it (``v_col_tracked_mean``: 10-sample fits of 200 Hz tracks)
+    against the instantaneous V_col (``v_col_mean``, Eq. 13) on the paper's cases with collisions:
+    one row per case with both and their relative difference ``bias``."""
+    from .engine import simulate
+    from .paper import paper_cases
+
+    summary = simulate(paper_cases(), device=device, threads=threads, progress=False).summary
+    both = summary[(summary["n_collisions"] > 0) & np.isfinite(summary["v_col_tracked_mean"])]
+    table = both[["frequency", "paper_a_over_s0", "regime", "n_collisions", "v_col_mean", "v_col_tracked_mean"]].copy()
+    table["bias"] = table["v_col_tracked_mean"] / table["v_col_mean"] - 1
+    return table
+
+
+def coverage(truths: pd.DataFrame, population: int, generations: int, device="cpu", seed: int = 0, threads=None,
+             progress=None) -> pd.DataFrame:
+    """The coverage check: for each row of known parameters ``truths``, calibrate against the
+    model's own results at them (``synthetic_observations``) and record, per parameter, the
+    truth, the posterior's 90 % interval, whether it holds the truth, and the interval's width
+    over the prior's (how much the data constrain it). One row per truth and parameter."""
+    rows = []
+    for k, (_, truth) in enumerate(truths.iterrows()):
+        synthetic = synthetic_observations(truth, device, threads)
+        result = calibrate(population, generations, observed=synthetic, device=device, seed=seed + k, threads=threads)
+        summary = posterior_summary(result.posterior)
+        for name in NAMES:
+            spec = PARAMETERS[name]
+            value = 10.0 ** truth[name] if spec.log else truth[name]
+            low, high = summary.loc[name, "q05"], summary.loc[name, "q95"]
+            prior = (10.0 ** spec.high - 10.0 ** spec.low) if spec.log else spec.high - spec.low
+            rows.append({"truth_id": k, "parameter": name, "truth": value, "q05": low, "median": summary.loc[name, "median"],
+                         "q95": high, "covered": bool(low <= value <= high), "width_over_prior": (high - low) / prior})
+        if progress is not None:
+            progress(f"coverage: truth {k + 1} of {len(truths)}: {sum(r['covered'] for r in rows[-len(NAMES):])} of "
+                     f"{len(NAMES)} parameters inside their 90 % interval")
+    return pd.DataFrame(rows)
+
+
+def skill(validation: pd.DataFrame) -> dict:
+    """Headline skill of a cross-validation table: regime accuracy and median |f_col| and |V_col|
+    errors (regime II tests), in sample and held out."""
+    out = {}
+    for kind in ("in_sample", "held_out"):
+        out[f"{kind}_regime_accuracy"] = float(validation[f"{kind}_regime_ok"].mean())
+        for name in ("f_col", "v_col"):
+            errors = validation[f"{kind}_{name}_error"].abs().dropna()
+            out[f"{kind}_{name}_error_median"] = float(errors.median()) if len(errors) else float("nan")
+    return out
+
+
+def run_calibration(out, population: int = 1000, generations: int = 5, device="cpu", seed: int = 0, threads=None,
+                    progress=None) -> tuple:
+    """The whole calibration as ``floewarp calibrate`` runs it: ABC-SMC against the paper, the
+    leave-one-frequency-out cross-validation, and every table and figure (``write_calibration``)
+    in ``out``. Returns (result, validation, paths)."""
+    result = calibrate(population, generations, device=device, seed=seed, threads=threads, progress=progress)
+    validation = cross_validate(result)
+    paths = write_calibration(result, validation, out)
+    return result, validation, paths

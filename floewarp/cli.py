@@ -93,7 +93,12 @@ def sweep_config(args):
         settings.setdefault("fixed", {}).update({n: _number(v, f"--fixed {n}") for n, v in _pairs(args.fixed, "--fixed").items()})
     if args.no_uncertain:
         settings["uncertain"] = {}
-    if args.uncertain:
+    if args.uncertain == ["posterior"]:
+        settings["uncertain"] = "posterior"  # the calibration posterior (floewarp.calibration)
+    elif args.uncertain:
+        if "posterior" in args.uncertain:
+            raise CommandError("--uncertain posterior draws every unmeasured input from the calibration posterior; "
+                               "it cannot be combined with NAME=LOW:HIGH ranges")
         settings["uncertain"] = {n: _uncertain_spec(n, v) for n, v in _pairs(args.uncertain, "--uncertain").items()}
     for name in ("out", "replicates", "seed", "device", "threads", "workers", "scheduler"):
         if getattr(args, name) is not None:
@@ -153,7 +158,11 @@ def command_validate(args) -> int:
     print(table[["frequency", "a_over_s0", "paper_a_over_s0", "paper_regime", "paper_model_regime", "model_regime",
                  "f_col", "v_col_mean", "regime_ok", "f_col_ok", "v_col_ok"]].to_string(float_format="%.4g"))
     print("a_over_s0: the measured amplitude a_m over s0; paper_a_over_s0: the paper's nominal (target) value")
-    print(f"regimes as the paper's basic model: {int(table['regime_ok'].sum())}/{len(table)}")
+    print(f"regimes as the paper's basic model: {int(table['regime_ok'].sum())}/{len(table)} with the tuned inputs "
+          f"(paper_cases()), {int(table['calibrated_regime_ok'].sum())}/{len(table)} with the calibrated ones "
+          f"(paper_cases(calibrated=True): calibrated_* columns)")
+    print(f"observed regimes (Table I): {int(table['observed_regime_ok'].sum())}/{len(table)} tuned, "
+          f"{int(table['calibrated_observed_regime_ok'].sum())}/{len(table)} calibrated")
     print(result["fig10"].to_string(float_format="%.4g"))
     print(result["extended"][["regime", "paper_extended_regime", "separation_mean", "paper_separation",
                               "midpoint_drift", "paper_midpoint"]].to_string(float_format="%.4g"))
@@ -297,6 +306,27 @@ def command_attenuate(args) -> int:
     return 0
 
 
+def command_calibrate(args) -> int:
+    from .calibration import posterior_summary, run_calibration, skill
+
+    out = _prepare_out(args.out)
+    _running_on(args.device)
+    result, validation, paths = run_calibration(out, args.population, args.generations, args.device, args.seed,
+                                                progress=_say)
+    print(f"{result.cases} simulated experiments in {result.seconds:.0f} s")
+    print(result.generations.to_string(float_format="%.3g"))
+    summary = posterior_summary(result.posterior)
+    print(summary[["shown_as", "median", "q05", "q95", "unit"]].to_string(float_format="%.4g"))
+    scores = skill(validation)
+    print(f"regime accuracy: in sample {scores['in_sample_regime_accuracy']:.2f}, "
+          f"held out (one frequency group at a time) {scores['held_out_regime_accuracy']:.2f}")
+    print(f"use it: floewarp.calibrated(cases, posterior=pandas.read_parquet('{out / 'posterior.parquet'}'))")
+    print("wrote:")
+    for path in paths:
+        print(f"  {path}")
+    return 0
+
+
 def command_devices(args) -> int:
     from .device import available_devices, default_device
 
@@ -342,9 +372,11 @@ def build_parser() -> argparse.ArgumentParser:
                             "a_over_s0 / wavelength_over_D, e.g. wavelength_over_D=1.5:15:64:log; or NAME=v1,v2,v3")
     sweep.add_argument("--fixed", action="append", default=None, metavar="NAME=VALUE",
                        help="hold an input column at VALUE [SI] for every case, e.g. c_d=0.01 (repeatable)")
-    sweep.add_argument("--uncertain", action="append", default=None, metavar="NAME=LOW:HIGH|NAME=+-HALF",
+    sweep.add_argument("--uncertain", action="append", default=None, metavar="NAME=LOW:HIGH|NAME=+-HALF|posterior",
                        help="draw NAME uniformly on [LOW, HIGH] or within +-HALF of its value [SI] (repeatable; "
-                            "replaces the defaults K=+-0.05 N/m, C=+-0.1 N s/m, phase=0:2pi rad, t_s=1:4 s, beta=1.5:2.5)")
+                            "replaces the defaults K=+-0.05 N/m, C=+-0.1 N s/m, phase=0:2pi rad, t_s=1:4 s, beta=1.5:2.5); "
+                            "'posterior': every unmeasured input (envelope, phase, drag law, restitution, K, C, "
+                            "short-wave forces) from a draw of the shipped calibration posterior")
     sweep.add_argument("--no-uncertain", action="store_true", help="no Monte-Carlo inputs (replicates are then identical)")
     sweep.add_argument("--replicates", type=int, help="replicates per cell [default: 8]")
     sweep.add_argument("--seed", type=int, help="random seed of the replicates [default: 0]")
@@ -422,6 +454,18 @@ def build_parser() -> argparse.ArgumentParser:
     attenuate.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N'")
     attenuate.add_argument("--out", default="floewarp-output/attenuate", help="output folder")
     attenuate.set_defaults(handler=command_attenuate)
+
+    calibrate = commands.add_parser(
+        "calibrate", help="calibrate the unmeasured inputs against the paper (ABC-SMC); write the posterior, "
+                          "its diagnostics, the cross-validation and figures",
+        description="Approximate Bayesian computation (ABC-SMC) of the envelope, phase, drag law, restitution, "
+                    "moorings and short-wave forces against every result the paper reports; docs/calibration.md.")
+    calibrate.add_argument("--population", type=int, default=1000, help="particles per generation [default: 1000]")
+    calibrate.add_argument("--generations", type=int, default=5, help="generations [default: 5]")
+    calibrate.add_argument("--seed", type=int, default=0)
+    calibrate.add_argument("--device", default="cpu")
+    calibrate.add_argument("--out", default="floewarp-output/calibration")
+    calibrate.set_defaults(handler=command_calibrate)
 
     devices = commands.add_parser("devices", help="list the devices Warp sees")
     devices.set_defaults(handler=command_devices)

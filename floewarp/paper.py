@@ -98,8 +98,12 @@ EXTENDED_FORCES = {
 EXTENDED_DRAG = 0.075
 
 
-def paper_cases() -> pd.DataFrame:
+def paper_cases(calibrated: bool = False) -> pd.DataFrame:
     """The 22 analysed conditions of Table I as a cases table for ``simulate``.
+
+    calibrated=True: the unmeasured inputs (envelope, phase, drag, restitution, K, C, M_d, M_s)
+    from the calibration's point estimate (``floewarp.calibrated``) instead of the hand-tuned
+    values below; the paper_ columns are the same.
 
     Inputs: ``frequency`` [Hz]; ``amplitude`` a_m [m] = 0.86 × target; ``c_d`` from
     ``TUNED_DRAG`` for the regime II tests and ``drag_catalogue`` otherwise; everything else
@@ -139,7 +143,13 @@ def paper_cases() -> pd.DataFrame:
                 "paper_model_f_col_error": f_error,
                 "paper_model_v_col_error": v_error,
             })
-    return pd.DataFrame(rows).set_index("label")
+    table = pd.DataFrame(rows).set_index("label")
+    if calibrated:
+        from .calibration import CALIBRATED_COLUMNS
+        from .calibration import calibrated as fill
+
+        table = fill(table.drop(columns=[c for c in CALIBRATED_COLUMNS if c in table.columns]))
+    return table
 
 
 def extended_cases() -> pd.DataFrame:

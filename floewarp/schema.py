@@ -148,6 +148,7 @@ CELL_COLUMNS = {
 CASE_COLUMNS = {
     "cell": ("-", "cell index of the case"),
     "replicate": ("-", "replicate index within the cell"),
+    "posterior_row": ("-", "row of the calibration posterior the replicate's unmeasured inputs were drawn from (uncertain = \"posterior\")"),
 }
 
 RUN_COLUMNS = {
@@ -161,6 +162,14 @@ VALIDATION_COLUMNS = {
     "f_col_ok": ("-", "f_col inside the paper's range ±10 % (regime II tests)"),
     "v_col_ok": ("-", "V_col inside the paper's range ±25 % (regime II tests)"),
     "agreement": ("-", "model regime against the observed regime (Fig. 12)"),
+    "observed_regime_ok": ("-", "model regime equals the observed regime (Table I)"),
+    "calibrated_model_regime": ("-", "floewarp's regime with the calibrated inputs (paper_cases(calibrated=True))"),
+    "calibrated_regime_ok": ("-", "calibrated model regime equals the paper's basic model"),
+    "calibrated_observed_regime_ok": ("-", "calibrated model regime equals the observed regime"),
+    "calibrated_f_col": ("Hz", "f_col with the calibrated inputs"),
+    "calibrated_f_col_ok": ("-", "calibrated f_col inside the paper's range ±10 % (regime II tests)"),
+    "calibrated_v_col_mean": ("m/s", "V_col with the calibrated inputs"),
+    "calibrated_v_col_ok": ("-", "calibrated V_col inside the paper's range ±25 % (regime II tests)"),
 }
 
 ATTENUATION_SUMMARY_COLUMNS = {

@@ -141,9 +141,17 @@ def run_validation(out_dir="floewarp-output/validate", device="cpu", quick=False
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
 
-    progress(f"[1/4] the 22 conditions of Table I on {device}")
+    progress(f"[1/4] the 22 conditions of Table I on {device}, with the tuned and with the calibrated inputs")
     conditions = simulate(paper_cases(), device=device)
     table = compare_with_paper(conditions.summary)
+    # The same conditions with every unmeasured input from the calibration (docs/calibration.md).
+    calibrated = compare_with_paper(simulate(paper_cases(calibrated=True), device=device).summary)
+    for name in ("model_regime", "regime_ok", "f_col", "f_col_ok", "v_col_mean", "v_col_tracked_mean", "v_col_ok"):
+        if name in calibrated:
+            table[f"calibrated_{name}"] = calibrated[name]
+    # The calibration fits the observed regimes (the paper's basic model missed some).
+    table["observed_regime_ok"] = table["model_regime"] == table["paper_regime"]
+    table["calibrated_observed_regime_ok"] = table["calibrated_model_regime"] == table["paper_regime"]
 
     progress("[2/4] Fig. 10 (c_d = 0.005, 0.05) and the extended model of Sec. V")
     fig10_cases = pd.DataFrame([{**FIG10_CASE, "c_d": c_d} for c_d in FIG10_F_COL], index=["fig10_cd0.005", "fig10_cd0.05"])

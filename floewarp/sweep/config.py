@@ -42,6 +42,8 @@ DIMENSIONLESS_AXES = {
 }
 AXIS_NAMES = set(INPUT_COLUMNS) | set(DIMENSIONLESS_AXES)
 TOML_TABLES = ("sweep", "axes", "fixed", "uncertain", "simulate")
+POSTERIOR = "posterior"
+"""``uncertain = "posterior"``: draw the unmeasured inputs from the calibration posterior."""
 #: Cases validated at a time by ``validate_sweep`` (bounded memory for huge sweeps).
 VALIDATION_BATCH = 1 << 18
 
@@ -74,7 +76,9 @@ class SweepConfig:
     axes: {column: {"start", "stop", "num", "spacing": "linear"|"log"} or {"values": [...]}};
     columns are inputs of ``simulate`` or ``a_over_s0`` / ``wavelength_over_D``.
     fixed: {column: value} held for every case. uncertain: {column: {"low", "high"}} drawn
-    uniformly, or {"half_width"} around the fixed or default value. replicates per cell; seed;
+    uniformly, or {"half_width"} around the fixed or default value; or "posterior": each
+    replicate's unmeasured inputs (floewarp.calibration.CALIBRATED_COLUMNS, except axes and fixed
+    columns) from a draw of the shipped calibration posterior. replicates per cell; seed;
     chunk_cells: cells per chunk. simulate: options passed to ``simulate`` (rtol, atol, ...).
     Not hashed (where it runs): out, device, threads, workers, scheduler.
     """
@@ -99,7 +103,15 @@ class SweepConfig:
         return {k: v for k, v in dataclasses.asdict(self).items() if k not in self.RUN_FIELDS}
 
     def digest(self) -> str:
-        return hashlib.sha256(json.dumps(self.science(), sort_keys=True).encode()).hexdigest()[:16]
+        """Hash of ``science()``; with uncertain = "posterior", of the shipped posterior too (another
+        calibration is another sweep, and must not resume this one)."""
+        science = self.science()
+        if self.uncertain == POSTERIOR:
+            from ..calibration import shipped_posterior
+
+            values = pd.util.hash_pandas_object(shipped_posterior(), index=False).to_numpy()
+            science["posterior"] = hashlib.sha256(values.tobytes()).hexdigest()[:16]
+        return hashlib.sha256(json.dumps(science, sort_keys=True).encode()).hexdigest()[:16]
 
     def axis_values(self) -> dict[str, np.ndarray]:
         values = {}
@@ -137,13 +149,19 @@ class SweepConfig:
             value = getattr(self, name)
             if value is not None and (not _is_integer(value) or value < 1):
                 raise SweepError(f"{name} = {value!r} must be a positive integer")
-        for kind, names in (("axis", self.axes), ("fixed", self.fixed), ("uncertain", self.uncertain)):
+        if self.uncertain == POSTERIOR:
+            from ..calibration import shipped_posterior
+
+            shipped_posterior()  # it must load: a broken install fails here, before anything is written
+        for kind, names in (("axis", self.axes), ("fixed", self.fixed),
+                            ("uncertain", {} if self.uncertain == POSTERIOR else self.uncertain)):
             if not isinstance(names, dict):
                 raise SweepError(f"the {kind} settings must be a table of column = ..., got {names!r}")
             unknown = sorted(set(names) - AXIS_NAMES)
             if unknown:
                 raise SweepError(f"unknown {kind} column(s) {unknown}; allowed: {sorted(AXIS_NAMES)}")
-        overlap = set(self.axes) & set(self.uncertain) or set(self.axes) & set(self.fixed)
+        drawn = set() if self.uncertain == POSTERIOR else set(self.uncertain)
+        overlap = set(self.axes) & drawn or set(self.axes) & set(self.fixed)
         if overlap:
             raise SweepError(f"column(s) {sorted(overlap)} are both an axis and fixed or uncertain")
         for name, spec in self.axes.items():
@@ -152,7 +170,7 @@ class SweepConfig:
             if not _is_number(value):
                 raise SweepError(f"fixed '{name}' = {value!r} is not a number")
             _check_value(f"fixed '{name}'", name, np.array([float(value)]))
-        for name, spec in self.uncertain.items():
+        for name, spec in ({} if self.uncertain == POSTERIOR else self.uncertain).items():
             if not isinstance(spec, dict):
                 raise SweepError(f"uncertain '{name}' must be {{low = ..., high = ...}} or {{half_width = ...}}, got {spec!r}")
             if "half_width" in spec:
@@ -267,6 +285,8 @@ def cell_cases(config: SweepConfig, first_cell: int, stop_cell: int) -> pd.DataF
             columns[name] = values[index]
     for name, value in config.fixed.items():
         columns[name] = np.full(len(rows), float(value))
+    if config.uncertain == POSTERIOR:
+        return _posterior_cases(config, cells, rows, replicate, columns)
     draws = np.empty((len(cells), replicates, len(config.uncertain)))
     for i, cell in enumerate(cells):
         draws[i] = np.random.default_rng([config.seed, int(cell)]).random((replicates, len(config.uncertain)))
@@ -281,6 +301,30 @@ def cell_cases(config: SweepConfig, first_cell: int, stop_cell: int) -> pd.DataF
     frame = dimensional_wave(pd.DataFrame(columns, index=pd.Index(rows * replicates + replicate, name="case")))
     frame["paper_cell"] = rows
     frame["paper_replicate"] = replicate
+    return frame
+
+
+def _posterior_cases(config, cells, rows, replicate, columns):
+    """cell_cases with each replicate's unmeasured inputs from a posterior draw, by weight, from a
+    generator seeded by (seed, cell) as the uniform draws are."""
+    from ..calibration import CALIBRATED_COLUMNS, NAMES, inputs_from_parameters, shipped_posterior
+    from ..cases import validate_cases, wave_quantities
+
+    posterior = shipped_posterior()
+    weights = posterior["weight"].to_numpy() / posterior["weight"].sum()
+    picks = np.concatenate([np.random.default_rng([config.seed, int(cell)]).choice(len(posterior), config.replicates, p=weights)
+                            for cell in cells]) if len(cells) else np.zeros(0, dtype=int)
+    frame = dimensional_wave(pd.DataFrame(columns, index=pd.Index(rows * config.replicates + replicate, name="case")))
+    complete = validate_cases(frame)
+    waves = wave_quantities(complete)
+    filled = inputs_from_parameters(posterior.iloc[picks][list(NAMES)].reset_index(drop=True), waves["frequency"],
+                                    complete["amplitude"].to_numpy(), waves["wavelength"] / complete["diameter"].to_numpy())
+    for name in CALIBRATED_COLUMNS:
+        if name not in frame.columns:
+            frame[name] = filled[name].to_numpy()
+    frame["paper_cell"] = rows
+    frame["paper_replicate"] = replicate
+    frame["paper_posterior_row"] = picks
     return frame
 
 

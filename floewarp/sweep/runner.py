@@ -33,9 +33,11 @@ def run_chunk(science: dict, chunk: int, device: str = "cpu", threads: int | Non
     cases = cell_cases(config, first, min(first + config.chunk_cells, config.cell_count))
     options = {"event_capacity": 0, **config.simulate}
     summary = simulate(cases, device=device, threads=threads, progress=False, **options).summary
-    summary = summary.rename(columns={"paper_cell": "cell", "paper_replicate": "replicate"})
+    summary = summary.rename(columns={"paper_cell": "cell", "paper_replicate": "replicate",
+                                      "paper_posterior_row": "posterior_row"})
     inputs = [c for c in INPUT_COLUMNS if c in summary.columns and c not in PART_COLUMNS]
-    return summary[PART_COLUMNS + inputs]
+    drawn = ["posterior_row"] if "posterior_row" in summary.columns else []  # uncertain = "posterior"
+    return summary[PART_COLUMNS + drawn + inputs]
 
 
 def _require_dask():

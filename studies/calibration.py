@@ -1,0 +1,91 @@
+"""The calibration of what the paper did not measure (floewarp.calibration), in full.
+
+ABC-SMC against everything the paper reports (regimes, f_col and V_col ranges and values, the Fig. 10
+pair, the Fig. 13 separations), the leave-one-frequency-out cross-validation, the bias of the
+tracked V_col over the instantaneous one, and a coverage check on synthetic results made by the
+model itself at known inputs drawn from the posterior. Writes the posterior (Parquet) and its
+diagnostics and figures, and with --ship copies the posterior into the package
+(floewarp/data/posterior.parquet), which floewarp.calibrated reads.
+
+    python studies/calibration.py --quick                # 60 particles x 3 generations, no coverage, about 30 s
+    python studies/calibration.py --ship                 # 1000 x 5 (about 2 x 10^5 simulated experiments), 3 coverage truths
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from floewarp import calibration
+from floewarp.tables import write_table
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--population", type=int, help="accepted particles per generation (default 1000; quick 64)")
+    parser.add_argument("--generations", type=int, help="default 5; quick 3")
+    parser.add_argument("--coverage", type=int, help="synthetic truths of the coverage check (default 3; quick 0)")
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", default="floewarp-output/calibration")
+    parser.add_argument("--ship", action="store_true", help="copy the posterior into floewarp/data/posterior.parquet")
+    args = parser.parse_args(argv)
+    print(f"reproduce: python studies/calibration.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip(), flush=True)
+    population = args.population or (64 if args.quick else 1000)
+    generations = args.generations or (3 if args.quick else 5)
+    truths = args.coverage if args.coverage is not None else (0 if args.quick else 3)
+    out = Path(args.out)
+    started = time.perf_counter()
+    result, validation, paths = calibration.run_calibration(out, population, generations, args.device, args.seed,
+                                                            progress=lambda line: print(line, flush=True))
+    print(f"\n{result.cases} simulated experiments ({len(result.particles)} particles x 22 conditions) in "
+          f"{result.seconds:.0f} s on {args.device}")
+    print(result.generations.to_string(float_format="%.3g"))
+    summary = calibration.posterior_summary(result.posterior)
+    print("\nposterior (weighted median and 90 % interval):")
+    print(summary[["shown_as", "median", "q05", "q95", "prior_low", "prior_high", "unit"]].to_string(float_format="%.4g"))
+    scores = calibration.skill(validation)
+    print("\nskill (leave one frequency group out):")
+    for kind in ("in_sample", "held_out"):
+        print(f"  {kind:9s}: regime accuracy {scores[f'{kind}_regime_accuracy']:.2f}, median |f_col error| "
+              f"{scores[f'{kind}_f_col_error_median']:.1%}, median |V_col error| {scores[f'{kind}_v_col_error_median']:.1%}")
+    missed = validation[~validation["held_out_regime_ok"]]
+    print(f"  held-out regimes missed: {', '.join(f'{c} ({r} for {p})' for c, r, p in zip(missed.index, missed['held_out_regime'], missed['paper_regime'])) or 'none'}")
+
+    bias = calibration.tracking_bias(args.device)
+    print(f"\ntracked V_col over instantaneous, {len(bias)} paper cases with collisions: mean {bias['bias'].mean():+.1%}, "
+          f"median {bias['bias'].median():+.1%}, range {bias['bias'].min():+.1%} to {bias['bias'].max():+.1%}")
+    paths += write_table(bias, out, "vcol_tracking_bias", "vcol_tracking_bias",
+                         ({"bias": ("-", "v_col_tracked_mean / v_col_mean - 1")},))
+
+    if truths:
+        rng = np.random.default_rng(args.seed + 1)
+        weights = result.posterior["weight"].to_numpy()
+        drawn = result.posterior.iloc[rng.choice(len(result.posterior), truths, p=weights / weights.sum())]
+        check = calibration.coverage(drawn, max(population // 4, 64), max(generations - 1, 2), args.device, args.seed,
+                                     progress=lambda line: print(line, flush=True))
+        per = check.groupby("parameter")[["covered", "width_over_prior"]].mean()
+        print(f"\ncoverage of the 90 % intervals over {truths} synthetic truths: {check['covered'].mean():.0%} "
+              f"({int(check['covered'].sum())} of {len(check)})")
+        print(per.to_string(float_format="%.2f"))
+        paths += write_table(check, out, "coverage", "calibration_coverage",
+                             ({"covered": ("-", "truth inside the 90 % interval"),
+                               "width_over_prior": ("-", "90 % interval width over the prior's")},), index=False)
+    if args.ship:
+        target = Path(calibration.__file__).resolve().parent / "data" / calibration.POSTERIOR_FILE
+        shutil.copyfile(out / "posterior.parquet", target)
+        paths.append(target)
+    print(f"\nwall time {time.perf_counter() - started:.0f} s; wrote:")
+    for path in paths:
+        print(f"  {path}")
+
+
+if __name__ == "__main__":
+    main()
