@@ -32,7 +32,7 @@ def pitched_half_chord(
 ):
     """Half chord [m] of a disk at centre x [m] and time t [s], pitched to the wave slope there (Eq. 10)."""
     envelope = wave_envelope(t, amplitude, t_s, beta)
-    slope = surface_slope(envelope, wavenumber, wave_phase(x, t, wavenumber, omega, phase))
+    slope = surface_slope(envelope, wavenumber, wp.cos(wave_phase(x, t, wavenumber, omega, phase)))
     return half_chord(diameter, slope)
 
 

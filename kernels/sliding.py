@@ -7,7 +7,7 @@ The extended forces vanish when M_s = M_d = 0, which is the paper's basic model 
 
 import warp as wp
 
-from .waves import surface_particle_velocity, surface_slope, wave_envelope, wave_phase
+from .waves import sin_cos, surface_particle_velocity, surface_slope, wave_envelope, wave_phase
 
 f64 = wp.float64
 
@@ -93,19 +93,25 @@ def disk_acceleration(
     """
     envelope = wave_envelope(t, forcing.amplitude, forcing.t_s, forcing.beta)
     theta = wave_phase(position, t, forcing.wavenumber, forcing.omega, forcing.phase)
+    # The slope needs cos θ and the water velocity sin θ of the same phase: one reduction and two
+    # polynomials (sin_cos) cost less than two libm calls, at every one of the seven stages of a
+    # step, for both disks.
+    sin_theta, cos_theta = sin_cos(theta)
     force = sliding_force(
         forcing.mass,
         forcing.gravity,
-        surface_slope(envelope, forcing.wavenumber, theta),
+        surface_slope(envelope, forcing.wavenumber, cos_theta),
         forcing.water_density,
         forcing.c_d,
         forcing.wetted_area,
-        surface_particle_velocity(envelope, forcing.omega, forcing.coth_kh, theta),
+        surface_particle_velocity(envelope, forcing.omega, forcing.coth_kh, sin_theta),
         velocity,
         position - rest_position,
         forcing.K,
         forcing.C,
     )
-    ramp = sigmoid_ramp(t, forcing.kappa, forcing.t_m)
-    force += (scattering_sign * forcing.M_s + forcing.M_d) * ramp
+    # Most cases have no Eq. 15 forces; the exp of the ramp is then skipped (adding 0 changes nothing).
+    if forcing.M_s != f64(0.0) or forcing.M_d != f64(0.0):
+        ramp = sigmoid_ramp(t, forcing.kappa, forcing.t_m)
+        force += (scattering_sign * forcing.M_s + forcing.M_d) * ramp
     return force / (forcing.mass * (f64(1.0) + forcing.c_m))

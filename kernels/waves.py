@@ -30,17 +30,16 @@ def wave_phase(x: wp.float64, t: wp.float64, wavenumber: wp.float64, omega: wp.f
 
 
 @wp.func
-def surface_slope(envelope: wp.float64, wavenumber: wp.float64, wave_phase_value: wp.float64):
-    """Surface slope ∂η/∂x = â k cos(kx − ωt + φ₀) [-] (Eq. 6 differentiated)."""
-    return envelope * wavenumber * wp.cos(wave_phase_value)
+def surface_slope(envelope: wp.float64, wavenumber: wp.float64, cos_phase: wp.float64):
+    """Surface slope ∂η/∂x = â k cos(kx − ωt + φ₀) [-] (Eq. 6 differentiated), from cos of the phase."""
+    return envelope * wavenumber * cos_phase
 
 
 @wp.func
-def surface_particle_velocity(
-    envelope: wp.float64, omega: wp.float64, coth_kh: wp.float64, wave_phase_value: wp.float64
-):
-    """Horizontal velocity of the surface water particle V_w = ω â sin(kx − ωt + φ₀) coth(kh) [m/s] (Eq. 7b)."""
-    return omega * envelope * wp.sin(wave_phase_value) * coth_kh
+def surface_particle_velocity(envelope: wp.float64, omega: wp.float64, coth_kh: wp.float64, sin_phase: wp.float64):
+    """Horizontal velocity of the surface water particle V_w = ω â sin(kx − ωt + φ₀) coth(kh) [m/s]
+    (Eq. 7b), from sin of the phase."""
+    return omega * envelope * sin_phase * coth_kh
 
 
 # Taylor coefficients of sin (S3 … S15) and cos (C2 … C16), evaluated here in Python: inside a

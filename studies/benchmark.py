@@ -4,8 +4,11 @@ The paper's approach is an ode45 loop, one experiment at a time, with a contact 
 restart after every collision. Its stand-in here is scipy's solve_ivp (RK45, the same
 Dormand–Prince pair) with terminal events, at the same tolerances and step cap as floewarp,
 one case at a time (tests/scipy_reference.py). floewarp runs the same paper cases, tiled to
-1 000 and 10 000 (each 60 s), on the chosen device. Prints cases/s, disk-steps/s and ratios,
-and writes a JSON record.
+1 000 and 10 000 (each 60 s), on the chosen device. On the CPU, the alternative a CPU user would
+write is timed beside it on the same cases: numba, prange over cases, fixed-step RK4 with
+bisected contacts (studies/numba_two_disk.py; needs numba, ``pip install ".[bench]"``), with
+its agreement with floewarp (equal collision counts, V_col). Prints cases/s, disk-steps/s and
+ratios, and writes a JSON record.
 
     python studies/benchmark.py                   # CPU, every core
     python studies/benchmark.py --device cuda     # GPU sizes 10^3 .. 10^6
@@ -59,7 +62,8 @@ def time_floewarp(count: int, device: str, repeats: int, threads: int | None):
                 prepare_seconds=result.timings["prepare"], tables_seconds=result.timings["tables"],
                 cases_per_second=count / elapsed, kernel_cases_per_second=count / result.timings["kernel"],
                 disk_steps_per_second=2 * steps / result.timings["kernel"], steps_per_case=steps / count,
-                threads=result.timings["threads"], collisions=int(result.summary["n_collisions"].sum()))
+                threads=result.timings["threads"], collisions=int(result.summary["n_collisions"].sum()),
+                summary=result.summary[["n_collisions", "v_col_mean"]])
 
 
 def time_scipy(count: int):
@@ -75,6 +79,26 @@ def time_scipy(count: int):
     return dict(cases=count, seconds=elapsed, cases_per_second=count / elapsed, collisions=collisions)
 
 
+def time_numba(count: int, threads: int | None, floewarp_summary: pd.DataFrame | None, steps_per_period: int):
+    """The numba alternative on the same tiled cases, and its agreement with floewarp's summary."""
+    from numba_two_disk import compile_numba, simulate_numba
+
+    compile_numba()
+    cases = floewarp.validate_cases(tiled_paper_cases(count))
+    started = time.perf_counter()
+    table = simulate_numba(cases, steps_per_period=steps_per_period, threads=threads)
+    elapsed = time.perf_counter() - started
+    row = dict(cases=count, seconds=elapsed, cases_per_second=count / elapsed, steps_per_period=steps_per_period,
+               disk_steps_per_second=2 * int(table["steps"].sum()) / elapsed)
+    if floewarp_summary is not None:
+        theirs = floewarp_summary.reset_index(drop=True)
+        row["equal_collision_counts"] = float((table["n_collisions"].to_numpy() == theirs["n_collisions"].to_numpy()).mean())
+        both = np.isfinite(table["v_col_mean"].to_numpy()) & np.isfinite(theirs["v_col_mean"].to_numpy())
+        row["v_col_relative_difference_median"] = float(np.median(np.abs(
+            table["v_col_mean"].to_numpy()[both] / theirs["v_col_mean"].to_numpy()[both] - 1))) if both.any() else None
+    return row
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cpu", help="'cpu' or 'cuda[:N]' (default: %(default)s)")
@@ -84,6 +108,9 @@ def main(argv=None):
     parser.add_argument("--repeats", type=int, default=2, help="floewarp repeats per size, best kept (default: %(default)s)")
     parser.add_argument("--scaling", action="store_true", help="CPU only: also time each size on 1 thread, for the 1 -> N core speed-up")
     parser.add_argument("--quick", action="store_true", help="sizes 200 and 1000, 8 scipy cases")
+    parser.add_argument("--no-numba", action="store_true", help="CPU: leave out the numba alternative")
+    parser.add_argument("--numba-steps-per-period", type=int, default=128,
+                        help="fixed RK4 steps per wave period of the numba alternative (default: %(default)s)")
     parser.add_argument("--out", default="floewarp-output/benchmark.json", help="JSON record (default: %(default)s)")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/benchmark.py {' '.join(sys.argv[1:])}".strip())
@@ -100,12 +127,26 @@ def main(argv=None):
     print(f"  {scipy_rate:.3g} cases/s ({record['scipy']['seconds']:.1f} s)")
     for size in sizes:
         row = time_floewarp(size, args.device, args.repeats, args.threads)
+        summary = row.pop("summary")
         row["ratio_to_scipy"] = row["cases_per_second"] / scipy_rate
         record["floewarp"].append(row)
         print(f"floewarp {args.device} {size:>8} cases: {row['cases_per_second']:.4g} cases/s end to end "
               f"({row['kernel_cases_per_second']:.4g} in the kernel, {row['disk_steps_per_second']:.3g} disk-steps/s, "
               f"{row['threads']} thread(s)); {row['ratio_to_scipy']:.0f}x the scipy loop; stages: prepare "
               f"{row['prepare_seconds']:.3g} s, kernel {row['kernel_seconds']:.3g} s, tables {row['tables_seconds']:.3g} s", flush=True)
+        if args.device == "cpu" and not args.no_numba:
+            try:
+                alt = time_numba(size, args.threads, summary, args.numba_steps_per_period)
+            except ImportError as error:
+                print(f"numba alternative left out: {error}")
+                args.no_numba = True
+            else:
+                alt["floewarp_over_numba"] = row["cases_per_second"] / alt["cases_per_second"]
+                record.setdefault("numba", []).append(alt)
+                print(f"numba prange RK4 ({alt['steps_per_period']} steps/period) {size:>8} cases: {alt['cases_per_second']:.4g} "
+                      f"cases/s, {alt['disk_steps_per_second']:.3g} disk-steps/s; floewarp is {alt['floewarp_over_numba']:.1f}x "
+                      f"faster; equal collision counts in {alt['equal_collision_counts']:.1%} of cases, median |V_col| "
+                      f"difference {alt['v_col_relative_difference_median']:.2g}", flush=True)
     if args.scaling and args.device == "cpu":
         record["scaling"] = []
         for row in record["floewarp"]:

@@ -59,6 +59,13 @@ def main(argv=None):
     missed = validation[~validation["held_out_regime_ok"]]
     print(f"  held-out regimes missed: {', '.join(f'{c} ({r} for {p})' for c, r, p in zip(missed.index, missed['held_out_regime'], missed['paper_regime'])) or 'none'}")
 
+    today = todays_sweep_skill(validation, 32 if args.quick else 128, args.device, args.seed)
+    print(f"\ntoday's default sweep inputs (c_d = 0.005, ε = 1, K, C, φ0, t_s, β drawn from DEFAULT_UNCERTAIN), "
+          f"{today.attrs['replicates']} draws per paper condition: regime accuracy {today['today_regime_ok'].mean():.2f} "
+          f"(calibrated, held out: {validation['held_out_regime_ok'].mean():.2f}), median |f_col error| "
+          f"{today['today_f_col_error'].abs().median():.1%}, median |V_col error| {today['today_v_col_error'].abs().median():.1%}")
+    paths += write_table(today, out, "todays_sweep_skill", "todays_sweep_skill", (), index=True)
+
     bias = calibration.tracking_bias(args.device)
     print(f"\ntracked V_col over instantaneous, {len(bias)} paper cases with collisions: mean {bias['bias'].mean():+.1%}, "
           f"median {bias['bias'].median():+.1%}, range {bias['bias'].min():+.1%} to {bias['bias'].max():+.1%}")
@@ -85,6 +92,41 @@ def main(argv=None):
     print(f"\nwall time {time.perf_counter() - started:.0f} s; wrote:")
     for path in paths:
         print(f"  {path}")
+
+
+def todays_sweep_skill(validation: pd.DataFrame, replicates: int, device: str, seed: int) -> pd.DataFrame:
+    """The baseline the posterior must match to become the default sweep: each paper condition run
+    ``replicates`` times with today's default sweep inputs (every input at its default, c_d = 0.005
+    and ε = 1 among them, and K, C, φ0, t_s, β drawn uniformly from DEFAULT_UNCERTAIN), its most
+    probable regime against the observed one. Nothing is fitted, so this is out-of-sample skill."""
+    import floewarp
+    from floewarp.cases import INPUT_COLUMNS
+    from floewarp.sweep.config import DEFAULT_UNCERTAIN
+
+    observed = calibration.observations()
+    rng = np.random.default_rng(seed)
+    rows = observed.loc[observed.index.repeat(replicates), ["frequency", "amplitude"]].reset_index()
+    for name, spec in DEFAULT_UNCERTAIN.items():
+        centre = INPUT_COLUMNS[name].default
+        low, high = (centre - spec["half_width"], centre + spec["half_width"]) if "half_width" in spec else (spec["low"], spec["high"])
+        rows[name] = rng.uniform(low, high, len(rows))
+    labels = rows.pop("label").to_numpy()
+    rows.index = [f"{label}/{k % replicates}" for k, label in enumerate(labels)]
+    summary = floewarp.simulate(rows, device=device, event_capacity=0, progress=False).summary
+    summary["condition"] = labels
+    grouped = summary.groupby("condition")
+    modal = grouped["regime"].agg(lambda r: r.fillna("failed").value_counts().idxmax())
+    table = pd.DataFrame({"today_regime": modal.loc[observed.index], "paper_regime": observed["paper_regime"],
+                          "held_out_regime": validation["held_out_regime"],
+                          "today_f_col": grouped["f_col"].median().loc[observed.index],
+                          "today_v_col": grouped["v_col_tracked_mean"].median().loc[observed.index]})
+    table["today_regime_ok"] = table["today_regime"] == table["paper_regime"]
+    regime_two = observed["paper_regime"] == "II"
+    for name, low, high in (("f_col", "paper_f_col_min", "paper_f_col_max"), ("v_col", "paper_v_col_min", "paper_v_col_max")):
+        centre = 0.5 * (observed[low] + observed[high])
+        table[f"today_{name}_error"] = np.where(regime_two, table[f"today_{name}"] / centre - 1, np.nan)
+    table.attrs["replicates"] = replicates
+    return table
 
 
 if __name__ == "__main__":

@@ -1,0 +1,198 @@
+"""The two-disk model as a CPU user would write it without floewarp: numba, ``prange`` over cases,
+fixed-step RK4.
+
+This is the alternative that ``studies/benchmark.py`` sets beside floewarp on the CPU. It is written
+from the paper's equations (Yiew et al. 2017) and shares no code with floewarp:
+- Eq. 14 (Eq. 5 with the Eq. 15 drift and scattering forces) for each disk, under the wave of
+  Eq. 6 with the transient envelope of Sec. III A and the surface velocity of Eq. 7b;
+- the pitch-corrected edges of Eqs. 9-10 for the gap;
+- the restitution law of Eq. 12 at each contact.
+
+The step is fixed (``steps_per_period`` RK4 steps per wave period, default 128). A step whose end
+has the disks overlapping while approaching is located by bisection on the step length, redoing
+the RK4 step from its start each time (40 halvings), and the restitution law is applied there;
+the integration then carries on from the contact. That is the usual hand-written event handling;
+it costs 40 extra steps per collision, which matters little because collisions are rare next to
+steps. Returns per case: the collision count, the mean V_col = ½|V1 − V2| at contact (Eq. 13),
+and the steps taken.
+
+    python studies/numba_two_disk.py            # 22 paper cases: numba against floewarp, agreement and speed
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+
+try:
+    import numba
+    from numba import njit, prange
+except ImportError:  # pragma: no cover - the benchmark says how to install it
+    numba = None
+
+# Columns of the completed cases table (floewarp.validate_cases), in the order the kernel reads them.
+FIELDS = ("omega", "wavenumber", "coth_kh", "amplitude", "phase", "t_s", "beta", "diameter", "mass", "c_m", "c_d",
+          "K", "C", "restitution", "s0", "duration", "M_s", "M_d", "kappa", "t_m", "water_density", "gravity")
+BISECTIONS = 40
+
+
+def wavenumbers(frequency: np.ndarray, depth: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+    """k [1/m] of ω² = g k tanh(k h), by Newton's method from the deep-water guess (vectorised)."""
+    omega = 2 * np.pi * frequency
+    k = omega**2 / gravity
+    for _ in range(60):
+        t = np.tanh(k * depth)
+        f = gravity * k * t - omega**2
+        k = k - f / (gravity * (t + k * depth * (1 - t * t)))
+    return k
+
+
+def pack(cases: pd.DataFrame) -> np.ndarray:
+    """A completed cases table (every input column, frequency given) as a float64 array (cases, fields)."""
+    frame = cases.copy()
+    frame["omega"] = 2 * np.pi * frame["frequency"]
+    frame["wavenumber"] = wavenumbers(frame["frequency"].to_numpy(), frame["depth"].to_numpy(), frame["gravity"].to_numpy())
+    frame["coth_kh"] = 1 / np.tanh(frame["wavenumber"] * frame["depth"])
+    return np.ascontiguousarray(frame[list(FIELDS)].to_numpy(dtype=np.float64))
+
+
+if numba is not None:
+
+    @njit(cache=True, fastmath=False)
+    def _envelope(t, p):
+        if p[5] <= 0.0 or t >= p[5]:
+            return p[3]
+        if t <= 0.0:
+            return 0.0
+        return p[3] * (t / p[5]) ** p[6]
+
+    @njit(cache=True, fastmath=False)
+    def _acceleration(t, x, v, rest, sign, p):
+        a = _envelope(t, p)
+        theta = p[1] * x - p[0] * t + p[4]
+        slope = a * p[1] * math.cos(theta)
+        relative = p[0] * a * math.sin(theta) * p[2] - v
+        area = math.pi * p[7] * p[7] / 4.0
+        force = (-p[8] * p[21] * slope + p[20] * p[10] * area * abs(relative) * relative
+                 - p[11] * (x - rest) - p[12] * v)
+        if p[16] != 0.0 or p[17] != 0.0:
+            force += (sign * p[16] + p[17]) / (1.0 + math.exp(-p[18] * (t - p[19])))
+        return force / (p[8] * (1.0 + p[9]))
+
+    @njit(cache=True, fastmath=False)
+    def _rk4(t, y, h, p, rest1, rest2):
+        x1, x2, v1, v2 = y[0], y[1], y[2], y[3]
+        k1x1, k1x2 = v1, v2
+        k1v1 = _acceleration(t, x1, v1, rest1, -1.0, p)
+        k1v2 = _acceleration(t, x2, v2, rest2, 1.0, p)
+        th = t + 0.5 * h
+        k2x1, k2x2 = v1 + 0.5 * h * k1v1, v2 + 0.5 * h * k1v2
+        k2v1 = _acceleration(th, x1 + 0.5 * h * k1x1, k2x1, rest1, -1.0, p)
+        k2v2 = _acceleration(th, x2 + 0.5 * h * k1x2, k2x2, rest2, 1.0, p)
+        k3x1, k3x2 = v1 + 0.5 * h * k2v1, v2 + 0.5 * h * k2v2
+        k3v1 = _acceleration(th, x1 + 0.5 * h * k2x1, k3x1, rest1, -1.0, p)
+        k3v2 = _acceleration(th, x2 + 0.5 * h * k2x2, k3x2, rest2, 1.0, p)
+        k4x1, k4x2 = v1 + h * k3v1, v2 + h * k3v2
+        k4v1 = _acceleration(t + h, x1 + h * k3x1, k4x1, rest1, -1.0, p)
+        k4v2 = _acceleration(t + h, x2 + h * k3x2, k4x2, rest2, 1.0, p)
+        out = np.empty(4)
+        out[0] = x1 + h / 6.0 * (k1x1 + 2.0 * (k2x1 + k3x1) + k4x1)
+        out[1] = x2 + h / 6.0 * (k1x2 + 2.0 * (k2x2 + k3x2) + k4x2)
+        out[2] = v1 + h / 6.0 * (k1v1 + 2.0 * (k2v1 + k3v1) + k4v1)
+        out[3] = v2 + h / 6.0 * (k1v2 + 2.0 * (k2v2 + k3v2) + k4v2)
+        return out
+
+    @njit(cache=True, fastmath=False)
+    def _gap(t, y, p):
+        a = _envelope(t, p)
+        s1 = a * p[1] * math.cos(p[1] * y[0] - p[0] * t + p[4])
+        s2 = a * p[1] * math.cos(p[1] * y[1] - p[0] * t + p[4])
+        return (y[1] - p[7] / (2.0 * math.sqrt(1.0 + s2 * s2))) - (y[0] + p[7] / (2.0 * math.sqrt(1.0 + s1 * s1)))
+
+    @njit(cache=True, fastmath=False)
+    def _one_case(p, steps_per_period, out):
+        h = 2.0 * math.pi / p[0] / steps_per_period
+        rest1, rest2 = 0.0, p[7] + p[14]
+        y = np.empty(4)
+        y[0], y[1], y[2], y[3] = rest1, rest2, 0.0, 0.0
+        t, duration, eps = 0.0, p[15], p[13]
+        collisions, v_col_sum, steps = 0, 0.0, 0
+        while t < duration - 1e-12:
+            step = min(h, duration - t)
+            y_new = _rk4(t, y, step, p, rest1, rest2)
+            steps += 1
+            if _gap(t + step, y_new, p) < 0.0 and y_new[2] > y_new[3]:
+                low, high = 0.0, step
+                for _ in range(BISECTIONS):
+                    mid = 0.5 * (low + high)
+                    if _gap(t + mid, _rk4(t, y, mid, p, rest1, rest2), p) < 0.0:
+                        high = mid
+                    else:
+                        low = mid
+                y_new = _rk4(t, y, high, p, rest1, rest2)
+                steps += BISECTIONS
+                v1, v2 = y_new[2], y_new[3]
+                collisions += 1
+                v_col_sum += 0.5 * abs(v1 - v2)
+                y_new[2] = ((1.0 - eps) * v1 + (1.0 + eps) * v2) / 2.0
+                y_new[3] = ((1.0 + eps) * v1 + (1.0 - eps) * v2) / 2.0
+                step = high
+            t += step
+            y = y_new
+        out[0] = collisions
+        out[1] = v_col_sum / collisions if collisions else math.nan
+        out[2] = steps
+
+    @njit(parallel=True, cache=True)
+    def _all_cases(packed, steps_per_period, out):
+        for i in prange(packed.shape[0]):
+            _one_case(packed[i], steps_per_period, out[i])
+
+
+def simulate_numba(cases: pd.DataFrame, steps_per_period: int = 128, threads: int | None = None) -> pd.DataFrame:
+    """Run every case of a completed cases table (``floewarp.validate_cases``); returns
+    n_collisions, v_col_mean [m/s] and steps per case, index as ``cases``."""
+    if numba is None:
+        raise ImportError("numba is not installed: pip install numba (or pip install '.[bench]')")
+    if threads:
+        numba.set_num_threads(threads)
+    packed = pack(cases)
+    out = np.zeros((len(packed), 3))
+    _all_cases(packed, float(steps_per_period), out)
+    return pd.DataFrame({"n_collisions": out[:, 0].astype(int), "v_col_mean": out[:, 1], "steps": out[:, 2].astype(int)},
+                        index=cases.index)
+
+
+def compile_numba():
+    """Compile (or load from numba's cache) the kernel on two short cases."""
+    import floewarp
+
+    simulate_numba(floewarp.validate_cases(pd.DataFrame({"frequency": [1.0, 1.0], "duration": [1.0, 1.0]})))
+
+
+def main():
+    import floewarp
+    from floewarp.paper import paper_cases
+
+    print("reproduce: python studies/numba_two_disk.py")
+    cases = floewarp.validate_cases(paper_cases()[["frequency", "amplitude", "c_d"]])
+    compile_numba()
+    started = time.perf_counter()
+    mine = simulate_numba(cases)
+    numba_seconds = time.perf_counter() - started
+    started = time.perf_counter()
+    theirs = floewarp.simulate(cases).summary
+    floewarp_seconds = time.perf_counter() - started
+    table = pd.DataFrame({"numba_n": mine["n_collisions"], "floewarp_n": theirs["n_collisions"],
+                          "numba_v_col": mine["v_col_mean"], "floewarp_v_col": theirs["v_col_mean"]})
+    print(table.to_string(float_format="%.4g"))
+    same = (table["numba_n"] == table["floewarp_n"]).sum()
+    print(f"collision counts equal in {same} of {len(table)} cases; numba {numba_seconds:.2f} s, floewarp {floewarp_seconds:.2f} s")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
