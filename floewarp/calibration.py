@@ -423,10 +423,15 @@ def cross_validate(result: CalibrationResult, keep: int | None = None) -> pd.Dat
     table["paper_regime"] = observed["paper_regime"]
     for kind in ("in_sample", "held_out"):
         table[f"{kind}_regime_ok"] = table[f"{kind}_regime"] == table["paper_regime"]
-        for name, low, high in (("f_col", "paper_f_col_min", "paper_f_col_max"), ("v_col", "paper_v_col_min", "paper_v_col_max")):
+        for name, low, high, tolerance in (("f_col", "paper_f_col_min", "paper_f_col_max", F_COL_TOLERANCE),
+                                           ("v_col", "paper_v_col_min", "paper_v_col_max", V_COL_TOLERANCE)):
             centre = 0.5 * (observed[low] + observed[high])
-            table[f"{kind}_{name}_error"] = np.where(observed["paper_regime"] == "II",
-                                                     table[f"{kind}_{name}"] / centre - 1, np.nan)
+            stated = (observed["paper_regime"] == "II") & np.isfinite(observed[low])
+            value = table[f"{kind}_{name}"]
+            table[f"{kind}_{name}_error"] = np.where(stated, value / centre - 1, np.nan)
+            # Inside the stated range widened by the paper's own model error, as validate checks.
+            inside = (value >= observed[low] * (1 - tolerance)) & (value <= observed[high] * (1 + tolerance))
+            table[f"{kind}_{name}_in_range"] = pd.array(np.where(stated, inside, pd.NA), dtype="boolean")
     return table
 
 
@@ -567,14 +572,18 @@ def coverage(truths: pd.DataFrame, population: int, generations: int, device="cp
 
 
 def skill(validation: pd.DataFrame) -> dict:
-    """Headline skill of a cross-validation table: regime accuracy and median |f_col| and |V_col|
-    errors (regime II tests), in sample and held out."""
+    """Headline skill of a cross-validation table, in sample and held out: regime accuracy; for the
+    regime II tests, median |f_col| and |V_col| errors against the centre of the stated range, and
+    the fraction inside the stated range widened by the paper's model error (10 %, 25 %)."""
     out = {}
     for kind in ("in_sample", "held_out"):
         out[f"{kind}_regime_accuracy"] = float(validation[f"{kind}_regime_ok"].mean())
         for name in ("f_col", "v_col"):
             errors = validation[f"{kind}_{name}_error"].abs().dropna()
             out[f"{kind}_{name}_error_median"] = float(errors.median()) if len(errors) else float("nan")
+            inside = validation[f"{kind}_{name}_in_range"].dropna() if f"{kind}_{name}_in_range" in validation else []
+            out[f"{kind}_{name}_in_range"] = float(inside.mean()) if len(inside) else float("nan")
+            out[f"{kind}_{name}_checks"] = len(inside)
     return out
 
 

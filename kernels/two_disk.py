@@ -508,7 +508,15 @@ def locate_contact(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: wp.v
         theta = f64(sample) / f64(CONTACT_SAMPLES)
         y_sample = dense_state(y, q1, q2, q3, q4, theta)
         t_sample = t + theta * h_step
-        if is_colliding(case, t_sample, y_sample):
+        # The pitched gap is never below the in-plane one (half chords are at most D/2): a sample
+        # whose in-plane gap is positive and not below min_gap can neither touch nor lower min_gap,
+        # so its two cosines and square roots are skipped, without changing any result.
+        in_plane_gap = y_sample[1] - y_sample[0] - case.diameter
+        if in_plane_gap > f64(0.0) and in_plane_gap >= min_gap:
+            theta_before = theta
+            continue
+        gap = contact_gap(case, t_sample, y_sample)
+        if gap <= f64(0.0) and y_sample[2] > y_sample[3]:
             low = theta_before
             high = theta
             for _bisection in range(CONTACT_BISECTIONS):
@@ -520,7 +528,7 @@ def locate_contact(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: wp.v
             theta_end = high
             collided = True
             break
-        min_gap = wp.min(min_gap, contact_gap(case, t_sample, y_sample))
+        min_gap = wp.min(min_gap, gap)
         theta_before = theta
     return collided, theta_end, min_gap
 

@@ -55,7 +55,10 @@ def main(argv=None):
     print("\nskill (leave one frequency group out):")
     for kind in ("in_sample", "held_out"):
         print(f"  {kind:9s}: regime accuracy {scores[f'{kind}_regime_accuracy']:.2f}, median |f_col error| "
-              f"{scores[f'{kind}_f_col_error_median']:.1%}, median |V_col error| {scores[f'{kind}_v_col_error_median']:.1%}")
+              f"{scores[f'{kind}_f_col_error_median']:.1%}, median |V_col error| {scores[f'{kind}_v_col_error_median']:.1%}; "
+              f"inside the stated ranges: f_col {scores[f'{kind}_f_col_in_range'] * scores[f'{kind}_f_col_checks']:.0f} of "
+              f"{scores[f'{kind}_f_col_checks']}, V_col {scores[f'{kind}_v_col_in_range'] * scores[f'{kind}_v_col_checks']:.0f} of "
+              f"{scores[f'{kind}_v_col_checks']}")
     missed = validation[~validation["held_out_regime_ok"]]
     print(f"  held-out regimes missed: {', '.join(f'{c} ({r} for {p})' for c, r, p in zip(missed.index, missed['held_out_regime'], missed['paper_regime'])) or 'none'}")
 
@@ -63,7 +66,9 @@ def main(argv=None):
     print(f"\ntoday's default sweep inputs (c_d = 0.005, ε = 1, K, C, φ0, t_s, β drawn from DEFAULT_UNCERTAIN), "
           f"{today.attrs['replicates']} draws per paper condition: regime accuracy {today['today_regime_ok'].mean():.2f} "
           f"(calibrated, held out: {validation['held_out_regime_ok'].mean():.2f}), median |f_col error| "
-          f"{today['today_f_col_error'].abs().median():.1%}, median |V_col error| {today['today_v_col_error'].abs().median():.1%}")
+          f"{today['today_f_col_error'].abs().median():.1%}, median |V_col error| {today['today_v_col_error'].abs().median():.1%}; "
+          f"inside the stated ranges: f_col {int(today['today_f_col_in_range'].sum())} of {int(today['today_f_col_in_range'].notna().sum())}, "
+          f"V_col {int(today['today_v_col_in_range'].sum())} of {int(today['today_v_col_in_range'].notna().sum())}")
     paths += write_table(today, out, "todays_sweep_skill", "todays_sweep_skill", (), index=True)
 
     bias = calibration.tracking_bias(args.device)
@@ -125,6 +130,9 @@ def todays_sweep_skill(validation: pd.DataFrame, replicates: int, device: str, s
     for name, low, high in (("f_col", "paper_f_col_min", "paper_f_col_max"), ("v_col", "paper_v_col_min", "paper_v_col_max")):
         centre = 0.5 * (observed[low] + observed[high])
         table[f"today_{name}_error"] = np.where(regime_two, table[f"today_{name}"] / centre - 1, np.nan)
+        tolerance = calibration.F_COL_TOLERANCE if name == "f_col" else calibration.V_COL_TOLERANCE
+        inside = (table[f"today_{name}"] >= observed[low] * (1 - tolerance)) & (table[f"today_{name}"] <= observed[high] * (1 + tolerance))
+        table[f"today_{name}_in_range"] = pd.array(np.where(regime_two, inside, pd.NA), dtype="boolean")
     table.attrs["replicates"] = replicates
     return table
 

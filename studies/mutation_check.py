@@ -91,6 +91,9 @@ MUTATIONS = [
              "CONTACT_BISECTIONS = wp.constant(3)", (K,), "contact located to an eighth of a sample interval only"),
     Mutation("contact-predicate", "kernels/two_disk.py", "return contact_gap(case, t, y) <= f64(0.0) and y[2] > y[3]",
              "return contact_gap(case, t, y) <= f64(0.002) and y[2] > y[3]", (K,), "contact 2 mm early"),
+    Mutation("contact-skip-min-gap", "kernels/two_disk.py", "if in_plane_gap > f64(0.0) and in_plane_gap >= min_gap:",
+             "if in_plane_gap > f64(0.0):", (TB, "tests/test_paper.py"),
+             "the contact search skips samples that would lower min_gap (closest approach wrong)"),
     Mutation("simpson-weight", "kernels/two_disk.py", "(a0 + f64(4.0) * a1 + a2)", "(a0 + f64(2.0) * a1 + a2)",
              (TB,), "steady-window integrals with a wrong quadrature weight"),
     # --- the chain kernels and their host code ---------------------------------------------------
