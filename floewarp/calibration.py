@@ -369,12 +369,14 @@ def _perturb(accepted: pd.DataFrame, weights: np.ndarray, covariance: np.ndarray
 
 
 def posterior_summary(posterior: pd.DataFrame) -> pd.DataFrame:
-    """Per parameter: weighted median (the point estimate ``calibrated`` uses), 5 % and 95 %
-    quantiles (the 90 % interval), the prior bounds, unit; c0 as c_d at 1 Hz, 20 mm (not log10)."""
+    """Per parameter: weighted median, 5 % and 95 % quantiles (the 90 % interval), the point
+    estimate ``calibrated`` uses (``point_estimate``), the prior bounds, unit; c0 as c_d at 1 Hz,
+    20 mm (not log10)."""
     rows = []
+    best = point_estimate(posterior)
     for name in NAMES:
         values = posterior[name].to_numpy()
-        quantiles = _weighted_quantiles(values, posterior["weight"].to_numpy(), (0.05, 0.5, 0.95))
+        quantiles = list(_weighted_quantiles(values, posterior["weight"].to_numpy(), (0.05, 0.5, 0.95))) + [best[name]]
         spec = PARAMETERS[name]
         if spec.log:
             quantiles = 10.0 ** np.asarray(quantiles)
@@ -383,7 +385,7 @@ def posterior_summary(posterior: pd.DataFrame) -> pd.DataFrame:
         else:
             bounds = (spec.low, spec.high)
             shown = name
-        rows.append({"parameter": name, "shown_as": shown, "q05": quantiles[0], "median": quantiles[1], "q95": quantiles[2],
+        rows.append({"parameter": name, "shown_as": shown, "q05": quantiles[0], "median": quantiles[1], "q95": quantiles[2], "point_estimate": quantiles[3],
                      "prior_low": bounds[0], "prior_high": bounds[1], "unit": spec.unit, "prior_reason": spec.reason})
     return pd.DataFrame(rows).set_index("parameter")
 
@@ -460,9 +462,14 @@ def shipped_posterior() -> pd.DataFrame:
 
 
 def point_estimate(posterior: pd.DataFrame) -> pd.Series:
-    """The posterior's weighted median of each parameter: the point estimate ``calibrated`` uses."""
-    return pd.Series({name: _weighted_quantiles(posterior[name].to_numpy(), posterior["weight"].to_numpy(), (0.5,))[0]
-                      for name in NAMES})
+    """The point estimate ``calibrated`` uses: the posterior particle closest to the paper's
+    results (smallest ``distance``), one parameter set (c0 as log10).
+
+    Not the marginal medians: the posterior is broad and its parameters trade off (a high c0 with
+    a low p gives the same drag at the tested frequencies), so the medians of each marginal
+    combine into a set that no particle is near; for the shipped posterior that set fits the
+    paper far worse (discrepancy 299 against 14.5, 13 of the 22 observed regimes against 19)."""
+    return posterior.loc[posterior["distance"].idxmin(), list(NAMES)].astype(float)
 
 
 CALIBRATED_COLUMNS = ("t_s", "beta", "phase", "c_d", "restitution", "K", "C", "M_d", "M_s")
@@ -474,8 +481,8 @@ def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterio
     columns the user gave are kept. Only frequency (or wavelength) and the measured amplitude are
     needed for a lab test of the paper's set-up.
 
-    replicates = 0: one row per case at the posterior's point estimate (weighted median of each
-    parameter). replicates = N: N posterior draws per case (by weight, from a generator seeded by
+    replicates = 0: one row per case at the posterior's point estimate (``point_estimate``: the
+    particle closest to the paper's results). replicates = N: N posterior draws per case (by weight, from a generator seeded by
     ``seed``), case-major (a case's N rows are contiguous, in input order), labelled "<label>/<k>".
     """
     from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
@@ -521,7 +528,8 @@ def write_calibration(result: CalibrationResult, validation: pd.DataFrame | None
                 "weight": ("-", "normalised importance weight"), "distance": ("-", "total discrepancy from the paper")},)
     paths = write_table(result.posterior, out, "posterior", "posterior", schemas, index=False)
     paths += write_table(posterior_summary(result.posterior), out, "posterior_summary", "posterior_summary",
-                         ({"q05": ("", "5 % quantile"), "median": ("", "weighted median (the point estimate)"),
+                         ({"q05": ("", "5 % quantile"), "median": ("", "weighted median"),
+                           "point_estimate": ("", "the particle closest to the paper (what calibrated() uses)"),
                            "q95": ("", "95 % quantile"), "prior_low": ("", "prior's lower bound"),
                            "prior_high": ("", "prior's upper bound"), "unit": ("", "unit"),
                            "prior_reason": ("", "why this prior"), "shown_as": ("", "what the row shows")},))

@@ -49,8 +49,8 @@ def main(argv=None):
           f"{result.seconds:.0f} s on {args.device}")
     print(result.generations.to_string(float_format="%.3g"))
     summary = calibration.posterior_summary(result.posterior)
-    print("\nposterior (weighted median and 90 % interval):")
-    print(summary[["shown_as", "median", "q05", "q95", "prior_low", "prior_high", "unit"]].to_string(float_format="%.4g"))
+    print("\nposterior (weighted median, 90 % interval, and the point estimate: the particle closest to the paper):")
+    print(summary[["shown_as", "median", "q05", "q95", "point_estimate", "prior_low", "prior_high", "unit"]].to_string(float_format="%.4g"))
     scores = calibration.skill(validation)
     print("\nskill (leave one frequency group out):")
     for kind in ("in_sample", "held_out"):

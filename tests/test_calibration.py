@@ -94,7 +94,7 @@ def test_cross_validation_holds_each_frequency_group_out(synthetic_calibration):
 def test_calibrated_fills_only_what_the_user_did_not_give():
     """Frequency and amplitude are enough for a test of the paper's set-up; the given columns are
     kept; replicates are posterior draws, case-major, labelled '<label>/<k>'; the point estimate is
-    the posterior's weighted median; the table runs."""
+    the posterior's particle of smallest distance; the table runs."""
     cases = pd.DataFrame({"frequency": [0.8, 1.2], "amplitude": [0.02, 0.03]}, index=["slow", "fast"])
     point = floewarp.calibrated(cases)
     assert list(point.index) == ["slow", "fast"]
@@ -114,6 +114,23 @@ def test_calibrated_fills_only_what_the_user_did_not_give():
     assert (summary["status"] == "ok").all() or summary["status"].str.contains("resting").all()
     with pytest.raises(ValueError, match="replicates"):
         floewarp.calibrated(cases, replicates=-1)
+
+
+def test_point_estimate_is_the_best_fitting_particle():
+    """The point estimate is one particle of the posterior, the one closest to the paper, and it
+    fits the paper better than the set of marginal medians (which no particle need be near)."""
+    posterior = calibration.shipped_posterior()
+    estimate = calibration.point_estimate(posterior)
+    best = posterior.loc[posterior["distance"].idxmin()]
+    np.testing.assert_array_equal(estimate.to_numpy(), best[list(calibration.NAMES)].to_numpy(dtype=float))
+    medians = calibration.posterior_summary(posterior)["median"].copy()
+    medians["c0"] = np.log10(medians["c0"])
+    observed = calibration.observations()
+    both = pd.DataFrame([estimate, medians[list(calibration.NAMES)]])
+    d = calibration.discrepancies(calibration.simulate_particles(both, observed), observed, 2).sum(axis=1)
+    # The shipped particle's distance is reproduced (same simulation), and beats the medians'.
+    assert d[0] == pytest.approx(best["distance"], rel=1e-6)
+    assert d[0] < d[1]
 
 
 def test_paper_cases_keep_the_tuned_inputs_and_offer_the_calibrated_ones():
