@@ -15,6 +15,8 @@ import pandas as pd
 
 LABEL_COLUMNS = ("label", "case", "chain")
 DELIMITERS = (",", ";", "\t")
+#: Separators people use that are not read: a one-column header holding one of them is refused.
+OTHER_SEPARATORS = ("|", " ", ":")
 
 
 class InputFileError(ValueError):
@@ -67,7 +69,8 @@ def read_table_file(path, what: str = "cases", index_col: str | None = None,
             frame = pd.read_csv(path, sep=delimiter, encoding="utf-8-sig")
         except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as error:
             raise InputFileError(f"cannot read {what} file {path}: {error}") from None
-        if frame.shape[1] == 1 and any(d in str(frame.columns[0]) for d in DELIMITERS if d != delimiter):
+        if frame.shape[1] == 1 and any(d in str(frame.columns[0]).strip() for d in DELIMITERS + OTHER_SEPARATORS
+                                       if d != delimiter):
             raise InputFileError(f"{what} file {path}: its header {frame.columns[0]!r} reads as one column; "
                                  "separate the columns by commas, semicolons or tabs, the same on every line")
         frame.columns = [str(c).strip() for c in frame.columns]

@@ -24,9 +24,9 @@ def files(folder: Path) -> dict[str, Path]:
     sheet = experiments.example_campaign(folder / "campaign")
     campaign = sheet.parent
     tracks = campaign / "run01.tsv"
-    text = tracks.read_text(newline="")
-    (campaign / "cut.tsv").write_text(text[:3000], newline="")
-    (campaign / "header_only.tsv").write_text(text[: text.index("\n", text.index("Frame")) + 1], newline="")
+    data = tracks.read_bytes()
+    (campaign / "cut.tsv").write_bytes(data[:3000])
+    (campaign / "header_only.tsv").write_bytes(data[: data.index(b"\n", data.index(b"Frame")) + 1])
     for name, tsv in (("cut_sheet.csv", "cut.tsv"), ("header_only_sheet.csv", "header_only.tsv")):
         (campaign / name).write_text(f"run,tracks,frequency,amplitude,s0\nrun01,{tsv},1.0,0.0172,0.02\n")
     written = {

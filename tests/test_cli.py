@@ -49,13 +49,15 @@ def test_semicolon_and_tab_separated_csv_are_read_by_column(tmp_path, capsys, se
     assert list(summary["amplitude"]) == [0.02, 0.01]
 
 
-def test_a_file_that_splits_into_no_known_columns_is_refused(tmp_path, capsys):
-    """A header separated by something else (spaces) reads as one unknown column: refused, naming
-    it, instead of every case running at the defaults."""
+@pytest.mark.parametrize("separator", [" ", "|", ":"])
+def test_a_file_that_splits_into_no_known_columns_is_refused(tmp_path, capsys, separator):
+    """A header separated by something else (spaces, pipes, colons) reads as one column: refused,
+    naming it and the separators that are read, instead of every case running at the defaults."""
     path = tmp_path / "cases.csv"
-    path.write_text("frequency amplitude duration\n1.2 0.02 10\n")
+    header = separator.join(["frequency", "amplitude", "duration"])
+    path.write_text(f"{header}\n{separator.join(['1.2', '0.02', '10'])}\n")
     code, _, err = run(capsys, "simulate", path, "--out", tmp_path / "out")
-    assert code == 2 and "unknown column(s) ['frequency amplitude duration']" in err
+    assert code == 2 and f"its header {header!r} reads as one column" in err and "commas, semicolons or tabs" in err
     assert not (tmp_path / "out").exists()
 
 
