@@ -315,6 +315,22 @@ def _bin_powers(complete, result, seas, edges, window, replicates):
     return powers, losses
 
 
+def power_taken(powers: np.ndarray) -> np.ndarray:
+    """The power [W per unit crest length] the floes take from each component in each bin, shape
+    (components, bins), from the measured per-component powers of the same shape.
+
+    Only a bin's net power is exact (the work over the floes' displacement); its split over the
+    components (each force times the floes' velocity, over a window a few beat periods long)
+    leaks between neighbouring components and can go negative. Feeding those negative shares back
+    into the sea made energy out of nothing (transmission > 1 for 30 m floes in a 6 s sea), so the
+    net power, never negative (floes do not feed the sea), is shared over the components in
+    proportion to their positive shares."""
+    net = np.maximum(powers.sum(axis=0), 0.0)
+    positive = np.maximum(powers, 0.0)
+    share = positive.sum(axis=0)
+    return positive * np.where(share > 0, net / np.where(share > 0, share, 1.0), 0.0)[None, :]
+
+
 def _march(complete, seas, edges, powers, profiles):
     """March c_g,m dE_m/dx = −S_m across each chain's bins from its incident amplitudes. Within a bin
     the loss is taken proportional to the component's energy, S_m = γ_m E_m with γ_m from the bin's
@@ -331,16 +347,7 @@ def _march(complete, seas, edges, powers, profiles):
         group = _group_velocity(omega, wavenumber, row["depth"])
         used = profiles[label]
         centre = half * (0.5 * (used[:, 1:] + used[:, :-1])) ** 2
-        # Only a bin's net power is exact (the work over the floes' displacement); its split over
-        # the components (each force times the floes' velocity, over a window a few beat periods
-        # long) leaks between neighbouring components and can go negative. Feeding those negative
-        # shares back into the sea made energy out of nothing (transmission > 1 for 30 m floes in a
-        # 6 s sea), so the net power, never negative, is shared over the components in proportion
-        # to their positive shares.
-        net = np.maximum(powers[label].sum(axis=0), 0.0)
-        positive = np.maximum(powers[label], 0.0)
-        share = positive.sum(axis=0)
-        taken = positive * np.where(share > 0, net / np.where(share > 0, share, 1.0), 0.0)[None, :]
+        taken = power_taken(powers[label])
         rate = np.where(centre > 0, taken / np.where(centre > 0, centre, 1.0), 0.0)
         energy = np.zeros((len(amplitude), len(x)))
         energy[:, 0] = half * amplitude**2

@@ -140,7 +140,7 @@ MUTATIONS = [
              "            newest = tracker.head - 1\n", ("tests/test_calibration.py",),
              "the tracker's fit window ends after the contact sample, not at it"),
     Mutation("attenuation-floes-feed-sea", "floewarp/attenuation.py",
-             "net = np.maximum(powers[label].sum(axis=0), 0.0)", "net = powers[label].sum(axis=0)",
+             "net = np.maximum(powers.sum(axis=0), 0.0)", "net = powers.sum(axis=0)",
              ("tests/test_attenuation.py",), "negative bin powers give energy back to the waves"),
     Mutation("abc-importance-weights", "floewarp/calibration.py", "new_weights = ratio[keep] / ratio[keep].sum()",
              "new_weights = np.full(int(keep.sum()), 1.0 / keep.sum())", ("tests/test_calibration.py",),

@@ -61,6 +61,25 @@ def test_floes_never_feed_the_sea_and_unfinished_solves_are_flagged():
     assert not summary["converged"] and "unconverged" in summary["status"]
 
 
+def test_the_power_taken_is_the_net_power_shared_by_positive_components():
+    """Per bin: the floes take the bin's net power when it is positive, split over the components
+    in proportion to their positive powers, and nothing when the net is negative (floes do not
+    feed the sea); a component with negative power gets nothing. Hand-worked values."""
+    from floewarp.attenuation import power_taken
+
+    powers = np.array([[3.0, 1.0, -1.0, 0.0],
+                       [1.0, -2.0, -1.0, 0.0],
+                       [-2.0, 3.0, 0.5, 0.0]])  # 3 components x 4 bins
+    taken = power_taken(powers)
+    # bin 0: net 2, positive 3 and 1 -> 1.5 and 0.5; bin 1: net 2, positive 1 and 3 -> 0.5, 1.5;
+    # bin 2: net -1.5 -> nothing; bin 3: nothing measured.
+    expected = np.array([[1.5, 0.5, 0.0, 0.0],
+                         [0.5, 0.0, 0.0, 0.0],
+                         [0.0, 1.5, 0.0, 0.0]])
+    np.testing.assert_allclose(taken, expected, rtol=1e-15, atol=0)
+    assert (taken >= 0).all()
+
+
 def test_floe_size_distributions():
     """The uniform FSD stays within D (1 ± spread); the power law N(>D) ∝ D^−2 between D/3 and 3D
     has the median its CDF gives; floe_layout lays replicate chains LABEL#r at the concentration."""

@@ -14,10 +14,12 @@ from floewarp.cli import main
 
 def test_tracked_vcol_is_what_the_experiment_toolkit_measures():
     """The kernel's tracked V_col (10-sample fits of 200 Hz tracks before each contact) agrees with
-    floewarp.experiments' detection run on the same run's 200 Hz tracks (no noise, no merging),
-    collision by collision on average within 2 %, and differs from the instantaneous V_col (the
-    bias the calibration has to account for)."""
-    cases = floewarp.paper_cases().loc[["a20_f1", "a40_f0.75", "a10_f0.5"]]
+    floewarp.experiments' detection run on the same run's 200 Hz tracks (no noise, no merging):
+    the largest to 1e-9 (the same fit of the same samples), the mean over the collisions within
+    1 % (the toolkit's detections are matched to the collisions by time), and differs from the
+    instantaneous V_col (the bias the calibration has to account for). A fit window one sample
+    late moves the mean by 1.2-1.5 % and the largest by up to 0.5 %."""
+    cases = floewarp.paper_cases().loc[["a20_f1", "a40_f0.75", "a10_f0.5", "a20_f1.2", "a40_f1"]]
     result = floewarp.simulate(cases, trajectories=True, sample_rate=200.0)
     checked = 0
     for label, row in result.summary.iterrows():
@@ -31,10 +33,11 @@ def test_tracked_vcol_is_what_the_experiment_toolkit_measures():
         nearest = [int(np.argmin(np.abs(events["t"].to_numpy() - t))) for t in truth["t"]]
         assert np.all(np.abs(events["t"].to_numpy()[nearest] - truth["t"].to_numpy()) < 0.011), label
         measured = events["v_col"].iloc[nearest].mean()
-        assert abs(row["v_col_tracked_mean"] / measured - 1) < 0.02, (label, row["v_col_tracked_mean"], measured)
+        assert abs(row["v_col_tracked_mean"] / measured - 1) < 0.01, (label, row["v_col_tracked_mean"], measured)
+        assert row["v_col_tracked_max"] == pytest.approx(events["v_col"].iloc[nearest].max(), rel=1e-9), label
         assert row["v_col_tracked_max"] >= row["v_col_tracked_mean"]
         checked += 1
-    assert checked >= 2
+    assert checked >= 4
     assert not np.allclose(result.summary["v_col_tracked_mean"].dropna(), result.summary["v_col_mean"].dropna(), rtol=1e-3)
 
 
@@ -169,6 +172,11 @@ def test_sweep_draws_replicates_from_the_posterior(tmp_path):
     np.testing.assert_allclose(built["restitution"], rows["restitution"])
     np.testing.assert_allclose(built["t_s"], rows["t_s"])
     assert config.digest() != SweepConfig(axes=config.axes, replicates=3).digest()
+    # Each cell draws its own particles, from a generator seeded by (seed, cell): the two cells'
+    # draws differ, and a cell built alone draws what it drew beside the other.
+    picks = built["paper_posterior_row"].to_numpy().reshape(2, 3)
+    assert not np.array_equal(picks[0], picks[1])
+    np.testing.assert_array_equal(cell_cases(config, 1, 2)["paper_posterior_row"].to_numpy(), picks[1])
     assert main(["sweep", "--uncertain", "posterior", "--uncertain", "K=0.3:0.4", "--out", str(tmp_path / "x")]) == 2
 
 
