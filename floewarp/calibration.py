@@ -256,14 +256,17 @@ class CalibrationResult:
 
 def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFrame | None = None,
               device: str = "cpu", seed: int = 0, quantile: float = 0.5, threads: int | None = None,
-              progress=None, fixed: dict | None = None, max_batches: int = 6) -> CalibrationResult:
+              progress=None, fixed: dict | None = None, max_batches: int = 6, simulator=None) -> CalibrationResult:
     """Run the ABC-SMC calibration (module docstring): a first population of ``population``
     particles from the prior, then ``generations`` − 1 more, each of proposals in batches of
     ``population`` (at most ``max_batches``) until ``population`` fall below the threshold, the
     ``quantile`` of the previous generation's accepted distances.
     observed: the paper's results (``observations()``), or synthetic ones made by the model from
     known inputs, for the coverage check. fixed: parameters held at given values (name -> value,
-    c0 as log10) instead of calibrated. Returns a CalibrationResult."""
+    c0 as log10) instead of calibrated. simulator: in place of the two-disk model, a callable
+    taking a parameter table (one row per particle, columns NAMES) and returning (a table with a
+    ``particle`` column, the discrepancy matrix of shape (particles, conditions)); for checking
+    the sampler on problems whose posterior is known. Returns a CalibrationResult."""
     started = time.perf_counter()
     observed = observations() if observed is None else observed
     fixed = dict(fixed or {})
@@ -291,8 +294,11 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
             else:
                 batch, batch_ratio = _perturb(accepted, weights, covariance, population, rng, free)
             batch = batch.assign(**fixed)[list(NAMES)]
-            batch_simulated = simulate_particles(batch, observed, device, threads)
-            batch_d = discrepancies(batch_simulated, observed, len(batch))
+            if simulator is None:
+                batch_simulated = simulate_particles(batch, observed, device, threads)
+                batch_d = discrepancies(batch_simulated, observed, len(batch))
+            else:
+                batch_simulated, batch_d = simulator(batch)
             batches.append((batch, batch_ratio, batch_simulated, batch_d))
             below = sum(int((b[3].sum(axis=1) <= threshold).sum()) for b in batches)
             if below >= population or len(batches) >= max_batches or not np.isfinite(threshold):

@@ -81,6 +81,32 @@ def test_calibration_recovers_known_inputs(synthetic_calibration):
                                                                             (len(result.particles), 1)))
 
 
+def test_abc_smc_weights_keep_an_uninformative_posterior_equal_to_the_prior():
+    """With a discrepancy that says nothing (zero for every particle), the posterior must be the
+    prior. Later generations' particles come from Gaussian moves kept inside the prior box, which
+    crowd the middle; only the importance weights (prior over proposal density, Beaumont et al.
+    2009) undo that. The weighted fraction of particles within 10 % of the prior width of either
+    bound is the prior's 0.2: within 0.015 averaged over the 13 parameters (the sampling spread
+    is about 0.005) and within 0.04 for each; unweighted it is about 0.16. The weighted mean is
+    the prior's centre within 3 % of the width."""
+
+    def uninformative(parameters):
+        return pd.DataFrame({"particle": np.arange(len(parameters))}), np.zeros((len(parameters), 1))
+
+    result = calibration.calibrate(population=4000, generations=4, seed=3, simulator=uninformative,
+                                   observed=pd.DataFrame({"group": [0.0]}, index=["none"]))
+    posterior = result.posterior
+    weights = posterior["weight"].to_numpy()
+    fractions = []
+    for name, spec in calibration.PARAMETERS.items():
+        unit = (posterior[name].to_numpy() - spec.low) / (spec.high - spec.low)
+        edge = (unit < 0.1) | (unit > 0.9)
+        fractions.append(np.sum(weights * edge))
+        assert abs(fractions[-1] - 0.2) < 0.04, (name, fractions[-1], edge.mean())
+        assert abs(np.sum(weights * unit) - 0.5) < 0.03, name
+    assert abs(np.mean(fractions) - 0.2) < 0.015, fractions
+
+
 def test_cross_validation_holds_each_frequency_group_out(synthetic_calibration):
     """Every condition is predicted once with its frequency group left out and once in sample;
     the skill summary reads the table's columns."""
