@@ -209,9 +209,17 @@ def main(argv=None):
     if len(exponents):
         print(f"alpha ~ f^n: n median {exponents.median():.2f}, interquartile {exponents.quantile(0.25):.2f}-"
               f"{exponents.quantile(0.75):.2f} over {len(exponents)} cases (field studies: 2-4)")
-    print(f"dissipation split over all cases: collisions {split.iloc[0] / split.sum():.1%}, drag {split.iloc[1] / split.sum():.1%}, "
-          f"moorings {split.iloc[2] / split.sum():.1%}; energy closure median {trusted['energy_closure'].median():+.2%}, "
-          f"largest |closure| {trusted['energy_closure'].abs().max():.2%}")
+    print(f"dissipation split over the ok cases: collisions {split.iloc[0] / split.sum():.1%}, drag {split.iloc[1] / split.sum():.1%}, "
+          f"moorings {split.iloc[2] / split.sum():.1%}")
+    # The closure relative to the flux drop is meaningless where the floes take almost nothing
+    # (a drop of 1e-5 of the incident flux): the gap is also given as a fraction of the incident flux.
+    drop = trusted["incident_flux"] - trusted["transmitted_flux"]
+    gap = (drop - trusted["dissipation"] - trusted["floe_energy_gain"]).abs() / trusted["incident_flux"]
+    taking = trusted[drop >= 1e-3 * trusted["incident_flux"]]
+    print(f"energy books over the ok cases: |flux drop - dissipation - floe energy gain| median "
+          f"{gap.median():.1e} of the incident flux (largest {gap.max():.1e}); "
+          f"relative to the flux drop, median {taking['energy_closure'].median():+.1%} over the {len(taking)} cases whose "
+          f"drop is at least 1e-3 of the incident flux (largest |closure| {taking['energy_closure'].abs().max():.1%})")
     print("wrote:")
     for path in paths:
         print(f"  {path}")

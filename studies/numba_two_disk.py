@@ -17,6 +17,7 @@ steps. Returns per case: the collision count, the mean V_col = ½|V1 − V2| at 
 and the steps taken.
 
     python studies/numba_two_disk.py            # 22 paper cases: numba against floewarp, agreement and speed
+    python studies/numba_two_disk.py --accuracy # speed and accuracy of 16-128 steps/period on 10^4 tiled cases
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -174,11 +176,48 @@ def compile_numba():
     simulate_numba(floewarp.validate_cases(pd.DataFrame({"frequency": [1.0, 1.0], "duration": [1.0, 1.0]})))
 
 
+def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 32, 64, 128)) -> pd.DataFrame:
+    """Speed and accuracy of the numba code at several fixed steps, and of floewarp at its default
+    tolerance, against floewarp at rtol = 1e-11 on the first ``reference_count`` of ``count``
+    tiled paper cases (studies/benchmark.py's): cases/s, the fraction of cases with the same
+    collision count, and the median and largest relative V_col difference."""
+    import floewarp
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from benchmark import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases
+
+    cases = floewarp.validate_cases(tiled_paper_cases(count))
+    tight = floewarp.simulate(cases.iloc[:reference_count], rtol=1e-11, atol=1e-13, max_step_periods=MAX_STEP_PERIODS,
+                              event_capacity=0, progress=False).summary
+
+    def agreement(n, v):
+        both = np.isfinite(v) & np.isfinite(tight["v_col_mean"].to_numpy())
+        error = np.abs(v[both] / tight["v_col_mean"].to_numpy()[both] - 1)
+        return dict(same_collision_count=float(np.mean(n == tight["n_collisions"].to_numpy())),
+                    v_col_error_median=float(np.median(error)), v_col_error_max=float(np.max(error)))
+
+    started = time.perf_counter()
+    ours = floewarp.simulate(cases, rtol=RTOL, atol=ATOL, max_step_periods=MAX_STEP_PERIODS, event_capacity=0,
+                             progress=False).summary
+    rows = [dict(code=f"floewarp dopri5, rtol {RTOL:g}", cases_per_second=count / (time.perf_counter() - started),
+                 **agreement(ours["n_collisions"].to_numpy()[:reference_count], ours["v_col_mean"].to_numpy()[:reference_count]))]
+    compile_numba()
+    for steps_per_period in steps:
+        started = time.perf_counter()
+        table = simulate_numba(cases, steps_per_period=steps_per_period)
+        rows.append(dict(code=f"numba rk4, {steps_per_period} steps/period", cases_per_second=count / (time.perf_counter() - started),
+                         **agreement(table["n_collisions"].to_numpy()[:reference_count], table["v_col_mean"].to_numpy()[:reference_count])))
+    return pd.DataFrame(rows).set_index("code")
+
+
 def main():
     import floewarp
     from floewarp.paper import paper_cases
 
-    print("reproduce: python studies/numba_two_disk.py")
+    print(f"reproduce: python studies/numba_two_disk.py {' '.join(sys.argv[1:])}".strip())
+    if "--accuracy" in sys.argv[1:]:
+        print(accuracy_table().to_string(float_format="%.3g"))
+        return 0
     cases = floewarp.validate_cases(paper_cases()[["frequency", "amplitude", "c_d"]])
     compile_numba()
     started = time.perf_counter()
