@@ -37,6 +37,7 @@ the incident sea (only the amplitudes change with x).
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -73,6 +74,9 @@ class AttenuationResult:
     (what the component lost in the chain).
     chains: the last run's ``ChainResult``.
     history: one row per chain and iteration: the largest relative change of the amplitudes.
+    timings: seconds (wall time of the whole solve), chain_seconds (in the chain runs),
+    floe_steps (over every run, replicates included) and floe_steps_per_second (floe_steps over
+    seconds: the coupled solve's cost per floe-step, host work included).
     """
 
     summary: pd.DataFrame
@@ -80,6 +84,7 @@ class AttenuationResult:
     alpha: pd.DataFrame
     chains: object = None
     history: pd.DataFrame = field(default_factory=pd.DataFrame)
+    timings: dict = field(default_factory=dict)
 
 
 def floe_size_distribution(kind: str, count: int, diameter: float, rng, spread: float = 0.0,
@@ -178,7 +183,9 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     window = average_periods * tp
     runs = _replicate(chains, complete, replicates).assign(duration=duration, average_start=duration - window)
     seas = {label: _sea(row) for label, row in complete.iterrows()}
+    started = time.perf_counter()
     first = simulate_chains(runs.assign(duration=2 * dt, average_start=0.0), floes, device, dt=dt, keep_floes=True)
+    chain_seconds, floe_steps = 0.0, 0
     edges = {label: _bin_edges(first.floes, f"{label}#0", floes_per_bin) for label in complete.index}
     profiles = {label: np.repeat(seas[label][0][:, None], len(edges[label]), axis=1) for label in complete.index}
     history = []
@@ -190,6 +197,8 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     while True:
         iterations += 1
         result = _run(runs, floes, device, dt, edges, profiles, replicates)
+        chain_seconds += result.timings["prepare"] + result.timings["kernel"] + result.timings["tables"]
+        floe_steps += result.timings["floe_steps"]
         powers, losses = _bin_powers(complete, result, seas, edges, window, replicates)
         marched = _march(complete, seas, edges, powers, profiles)
         change = {}
@@ -241,7 +250,11 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     solution = {label: np.mean(averaged[label], axis=0) if averaged[label] else marched[label] for label in complete.index}
     loss_means = {label: np.mean(mean_losses[label], axis=0) if mean_losses[label] else losses[label]
                   for label in complete.index}
-    return _tables(complete, result, seas, edges, solution, loss_means, converged, iterations, pd.DataFrame(history))
+    out = _tables(complete, result, seas, edges, solution, loss_means, converged, iterations, pd.DataFrame(history))
+    seconds = time.perf_counter() - started
+    out.timings = {"seconds": seconds, "chain_seconds": chain_seconds, "floe_steps": floe_steps,
+                   "floe_steps_per_second": floe_steps / seconds if seconds > 0 else float("nan")}
+    return out
 
 
 def _replicate(chains, complete, replicates):

@@ -300,6 +300,9 @@ def command_attenuate(args) -> int:
     if pd.notna(summary["alpha_exponent"]):
         print(f"alpha = {summary['alpha_prefactor']:.3g} f^{summary['alpha_exponent']:.2f} 1/m "
               "(field studies of the marginal ice zone report exponents of 2 to 4)")
+    timings = result.timings
+    print(f"cost: {timings['floe_steps']:.3g} floe-steps in {timings['seconds']:.1f} s "
+          f"({timings['floe_steps_per_second']:.3g} floe-steps/s, the chain runs {timings['chain_seconds']:.1f} s of it)")
     print(f"{'converged' if summary['converged'] else 'NOT converged'} after {summary['iterations']} iterations; wrote:")
     for path in paths:
         print(f"  {path}")

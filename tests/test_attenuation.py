@@ -59,6 +59,10 @@ def test_floes_never_feed_the_sea_and_unfinished_solves_are_flagged():
     for _, component in result.profile.groupby("component"):
         assert np.all(np.diff(component.sort_values("x")["amplitude"].to_numpy()) <= 1e-12)
     assert not summary["converged"] and "unconverged" in summary["status"]
+    # The cost is recorded: every run's floe-steps (12 floes, one replicate, 2 runs of 6 periods).
+    steps_per_run = round(6 * 6.0 / 0.02)
+    assert result.timings["floe_steps"] == 2 * 12 * steps_per_run
+    assert 0 < result.timings["chain_seconds"] <= result.timings["seconds"]
 
 
 def test_the_power_taken_is_the_net_power_shared_by_positive_components():
