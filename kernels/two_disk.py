@@ -392,8 +392,11 @@ def steady_integrand(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 
 
 # The simulated tracker: the paper's V_col comes from linear fits of the TRACK_WINDOW (10) samples
-# of 200 Hz tracks before the contact sample, the sample of smallest gap (Sec. II C). The tracker
-# keeps the last TRACK_WINDOW + 1 samples of both disk positions.
+# of 200 Hz tracks before the contact sample, the sample of smallest gap (Sec. II C). V_col =
+# ½|V1 − V2| needs only the slope of the separation X2 − X1 (a least-squares slope is linear in the
+# data), so the tracker keeps one shift register of the last TRACK_RING separations, newest last.
+# It is shifted with constant indices (unrolled loops): a ring indexed at run time would sit in
+# local memory on a GPU.
 TRACK_WINDOW = wp.constant(10)
 TRACK_RING = wp.constant(11)
 vec11d = wp.types.vector(length=11, dtype=wp.float64)
@@ -401,15 +404,13 @@ vec11d = wp.types.vector(length=11, dtype=wp.float64)
 
 @wp.struct
 class Tracker:
-    """A simulated 200 Hz tracker of one case: ring buffers of the last TRACK_RING samples of X1
-    and X2 [m] (newest at ``head``), how many it holds, the index n of the next sample time
-    n × interval, a collision waiting for the sample after it (``pending``, with the in-plane gap
-    X2 − X1 − D [m] of the sample before it), and the tracked V_col sum and largest [m/s] and
-    count."""
+    """A simulated 200 Hz tracker of one case: the last TRACK_RING samples of the separation
+    X2 − X1 [m] (index TRACK_RING − 1 the newest), how many it holds, the index n of the next
+    sample time n × interval, a collision waiting for the sample after it (``pending``, with the
+    in-plane gap X2 − X1 − D [m] of the sample before it), and the tracked V_col sum and largest
+    [m/s] and count."""
 
-    x1: vec11d
-    x2: vec11d
-    head: int
+    separation: vec11d
     held: int
     next_index: int
     pending: int
@@ -420,17 +421,18 @@ class Tracker:
 
 
 @wp.func
-def tracked_slope(ring: vec11d, newest: int, samples: int, interval: wp.float64):
-    """Slope [m/s] of the least-squares line through ``samples`` evenly spaced samples of a ring
-    buffer ending at index ``newest``."""
+def tracked_slope(ring: vec11d, end: int, samples: int, interval: wp.float64):
+    """Slope [m/s] of the least-squares line through the ``samples`` evenly spaced samples of the
+    shift register that end at index ``end``."""
+    first = end - samples + 1
     centre = f64(samples - 1) * f64(0.5)
     numerator = f64(0.0)
     denominator = f64(0.0)
-    for j in range(samples):
-        index = (newest - (samples - 1) + j + TRACK_RING * 4) % TRACK_RING
-        weight = f64(j) - centre
-        numerator += weight * ring[index]
-        denominator += weight * weight
+    for j in range(11):
+        if j >= first and j <= end:
+            weight = f64(j - first) - centre
+            numerator += weight * ring[j]
+            denominator += weight * weight
     return numerator / (denominator * interval)
 
 
@@ -438,24 +440,23 @@ def tracked_slope(ring: vec11d, newest: int, samples: int, interval: wp.float64)
 def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: wp.float64, x2: wp.float64):
     """Take one tracker sample at positions x1, x2 [m]. If a collision waits for it, the contact
     sample is whichever of this sample and the one before has the smaller in-plane gap, and the
-    disks' velocities are the slopes of the TRACK_WINDOW samples before it: V_col = ½|V1 − V2|."""
-    tracker.head = (tracker.head + 1) % TRACK_RING
-    tracker.x1[tracker.head] = x1
-    tracker.x2[tracker.head] = x2
+    disks' velocities are the slopes of the TRACK_WINDOW samples before it: V_col = ½|V1 − V2|,
+    the slope of the separation."""
+    for k in range(10):
+        tracker.separation[k] = tracker.separation[k + 1]
+    tracker.separation[10] = x2 - x1
     tracker.held = wp.min(tracker.held + 1, TRACK_RING)
     tracker.next_index += 1
     if tracker.pending != 0:
         gap_after = x2 - x1 - case.diameter
-        newest = tracker.head - 1
+        end = int(9)
         available = tracker.held - 1
         if gap_after >= tracker.gap_before:
-            newest = tracker.head - 2
+            end = int(8)
             available = tracker.held - 2
         samples = wp.min(TRACK_WINDOW, available)
         if samples >= 2:
-            v1 = tracked_slope(tracker.x1, newest, samples, interval)
-            v2 = tracked_slope(tracker.x2, newest, samples, interval)
-            v_col = f64(0.5) * wp.abs(v1 - v2)
+            v_col = f64(0.5) * wp.abs(tracked_slope(tracker.separation, end, samples, interval))
             tracker.v_col_sum = tracker.v_col_sum + v_col
             tracker.v_col_max = wp.max(tracker.v_col_max, v_col)
             tracker.count = tracker.count + 1
@@ -607,7 +608,6 @@ def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float
 def start_tracker(case: TwoDiskCase, interval: wp.float64, y: wp.vec4d):
     """A Tracker with no samples yet, given its first sample at t = 0 when tracking is on."""
     tracker = Tracker()
-    tracker.head = int(-1)
     tracker.held = int(0)
     tracker.next_index = int(0)
     tracker.pending = int(0)
@@ -749,7 +749,7 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
         tracker = track_step(tracker, case, settings.tracking_interval, t, t_end, h_step, y, q1, q2, q3, q4)
         if collided and settings.tracking_interval > f64(0.0) and tracker.held > 0 and tracker.pending == 0:
             tracker.pending = 1
-            tracker.gap_before = tracker.x2[tracker.head] - tracker.x1[tracker.head] - case.diameter
+            tracker.gap_before = tracker.separation[10] - case.diameter
 
         if collided:
             log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)

@@ -30,6 +30,7 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "studies"))  # numba_two_disk, also under PYTHONSAFEPATH (the GPU machine sets it)
 
 import floewarp  # noqa: E402
 from floewarp.paper import paper_cases  # noqa: E402
@@ -46,13 +47,13 @@ def tiled_paper_cases(count: int, seed: int = 0) -> pd.DataFrame:
     return cases.drop(columns=["label"])
 
 
-def time_floewarp(count: int, device: str, repeats: int, threads: int | None):
+def time_floewarp(count: int, device: str, repeats: int, threads: int | None, tracking_rate: float = 200.0):
     cases = tiled_paper_cases(count)
     best = None
     for _ in range(repeats):
         started = time.perf_counter()
         result = floewarp.simulate(cases, device=device, rtol=RTOL, atol=ATOL, max_step_periods=MAX_STEP_PERIODS,
-                                   event_capacity=32, threads=threads)
+                                   event_capacity=32, threads=threads, tracking_rate=tracking_rate)
         elapsed = time.perf_counter() - started
         if best is None or elapsed < best[0]:
             best = (elapsed, result)
@@ -109,6 +110,8 @@ def main(argv=None):
     parser.add_argument("--scaling", action="store_true", help="CPU only: also time each size on 1 thread, for the 1 -> N core speed-up")
     parser.add_argument("--quick", action="store_true", help="sizes 200 and 1000, 8 scipy cases")
     parser.add_argument("--no-numba", action="store_true", help="CPU: leave out the numba alternative")
+    parser.add_argument("--tracking-rate", type=float, default=200.0,
+                        help="rate of the simulated tracker [Hz], 0 to switch it off (default: %(default)s)")
     parser.add_argument("--numba-steps-per-period", type=int, default=128,
                         help="fixed RK4 steps per wave period of the numba alternative (default: %(default)s)")
     parser.add_argument("--out", default="floewarp-output/benchmark.json", help="JSON record (default: %(default)s)")
@@ -126,7 +129,7 @@ def main(argv=None):
     scipy_rate = record["scipy"]["cases_per_second"]
     print(f"  {scipy_rate:.3g} cases/s ({record['scipy']['seconds']:.1f} s)")
     for size in sizes:
-        row = time_floewarp(size, args.device, args.repeats, args.threads)
+        row = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate)
         summary = row.pop("summary")
         row["ratio_to_scipy"] = row["cases_per_second"] / scipy_rate
         record["floewarp"].append(row)
