@@ -443,20 +443,19 @@ def _surge_fit(raw, omega, steady_start, in_window):
     """
     length = np.where(in_window, raw["steady_duration"], 1.0)
     theta0 = omega * steady_start
-    n = len(length)
-    gram = np.zeros((n, 4, 4))
-    gram[:, 0, 0] = length
-    gram[:, 1, 1] = length**3 / 12.0
-    gram[:, 1, 2] = gram[:, 2, 1] = length * np.sin(theta0) / omega
-    gram[:, 1, 3] = gram[:, 3, 1] = -length * np.cos(theta0) / omega
-    gram[:, 2, 2] = gram[:, 3, 3] = length / 2.0
-    gap_minus_s0 = raw["gap_integral"] - raw["_s0"] * raw["steady_duration"]
-    means = {1: raw["midpoint_integral"] - 0.5 * gap_minus_s0, 2: raw["midpoint_integral"] + 0.5 * gap_minus_s0}
+    # The normal equations' Gram matrix over the window is [[L, 0, 0, 0], [0, L³/12, s, c],
+    # [0, s, L/2, 0], [0, c, 0, L/2]] with s = L sin θ0 / ω, c = −L cos θ0 / ω: the constant
+    # decouples (the mean is not needed) and the rest is solved in closed form, per case, without a batched 4 × 4 solve.
+    half = 0.5 * length
+    s = length * np.sin(theta0) / omega
+    c = -length * np.cos(theta0) / omega
+    pivot = length**3 / 12.0 - (s * s + c * c) / half
     surge = {}
     for j in (1, 2):
-        moments = np.stack([means[j], raw[f"surge_trend_{j}"], raw[f"surge_cos_{j}"], raw[f"surge_sin_{j}"]], axis=1)
-        coefficients = np.linalg.solve(gram, moments[..., None])[..., 0]
-        a, b = coefficients[:, 2], coefficients[:, 3]
+        trend_moment, cos_moment, sin_moment = raw[f"surge_trend_{j}"], raw[f"surge_cos_{j}"], raw[f"surge_sin_{j}"]
+        trend = (trend_moment - (s * cos_moment + c * sin_moment) / half) / pivot
+        a = (cos_moment - s * trend) / half
+        b = (sin_moment - c * trend) / half
         surge[j] = (np.where(in_window, np.hypot(a, b), np.nan),
                     np.where(in_window, np.mod(np.arctan2(b, a), 2 * np.pi), np.nan))
     return surge
