@@ -1,0 +1,57 @@
+"""Where the time of one floewarp.simulate call goes, on the host and in the kernel.
+
+    python studies/host_profile.py 1000000          # cProfile of simulate on 10^6 short (0.3 s) paper cases
+    python studies/host_profile.py 4000 --kernel    # kernel time, best of 3, of 4 000 full (60 s) paper cases
+
+The second is the A/B measure used for kernel changes: run it at two commits and compare.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import pstats
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+import floewarp  # noqa: E402
+from benchmark import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases  # noqa: E402
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("cases", type=int)
+    parser.add_argument("--kernel", action="store_true", help="time the kernel on full 60 s cases instead")
+    parser.add_argument("--device", default="cpu")
+    args = parser.parse_args(argv)
+    print(f"reproduce: python studies/host_profile.py {' '.join(sys.argv[1:] if argv is None else argv)}")
+    if args.kernel:
+        cases = tiled_paper_cases(args.cases)
+        floewarp.simulate(cases.iloc[:4], device=args.device, progress=False)
+        best = None
+        for _ in range(3):
+            result = floewarp.simulate(cases, device=args.device, rtol=RTOL, atol=ATOL, max_step_periods=MAX_STEP_PERIODS,
+                                       event_capacity=32, progress=False)
+            best = result.timings["kernel"] if best is None else min(best, result.timings["kernel"])
+        summary = result.summary
+        print(f"kernel {best:.3f} s (best of 3); collisions {int(summary['n_collisions'].sum())}, "
+              f"steps {int(summary['steps_accepted'].sum())}")
+        return
+    cases = tiled_paper_cases(args.cases).assign(duration=0.3)
+    floewarp.simulate(cases.iloc[:10], device=args.device, progress=False)
+    started = time.perf_counter()
+    profile = cProfile.Profile()
+    profile.enable()
+    result = floewarp.simulate(cases, device=args.device, progress=False)
+    profile.disable()
+    print(f"total {time.perf_counter() - started:.2f} s; stages: "
+          + ", ".join(f"{k} {v:.3g}" for k, v in result.timings.items() if isinstance(v, float)))
+    pstats.Stats(profile).sort_stats("cumulative").print_stats(25)
+
+
+if __name__ == "__main__":
+    main()
