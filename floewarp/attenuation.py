@@ -366,9 +366,30 @@ def _march(complete, seas, edges, powers, profiles):
         energy[:, 0] = half * amplitude**2
         for i in range(len(x) - 1):
             width = x[i + 1] - x[i]
-            energy[:, i + 1] = energy[:, i] * np.exp(-rate[:, i] * width / group)
+            energy[:, i + 1] = _bin_step(energy[:, i], rate[:, i], taken[:, i].sum() * width, width, group)
         marched[label] = np.sqrt(energy / half)
     return marched
+
+
+def _bin_step(energy_in, rate, target, width, group):
+    """The components' energies [J/m²] at the end of a bin from those at its start, shape
+    (components,): each decays as exp(−γ_m Δx / c_g,m), γ_m from the power the split charges it
+    with. Where that removes less flux (c_g,m ΔE_m [W/m]) than ``target``, the floes' measured net
+    power in the bin times its width (the net is exact, the split is not), the shortfall is taken
+    from the components that still carry energy, in proportion to it: a component the split
+    over-charges (a high frequency already spent upstream) cannot give what it was charged, and
+    without this the bin removed less than the floes took (12 % less for 3 m floes in a 6 s sea,
+    the field study's unclosed energy). No component gives more than it carries. A removal above
+    the target (the exponential's within-bin decay) is kept: it is what makes a held chain under
+    quadratic drag follow the analytic profile."""
+    flux_in = group * energy_in
+    removed = flux_in * (1.0 - np.exp(-rate * width / group))
+    total = removed.sum()
+    if total < target:
+        room = flux_in - removed
+        if room.sum() > 0:
+            removed = removed + room * (min(target - total, room.sum()) / room.sum())
+    return np.maximum(flux_in - removed, 0.0) / group
 
 
 def _tables(complete, final, seas, edges, profiles, losses, converged, iterations, history):

@@ -84,6 +84,29 @@ def test_the_power_taken_is_the_net_power_shared_by_positive_components():
     assert (taken >= 0).all()
 
 
+def test_a_bin_removes_what_its_floes_took_even_from_a_spent_component():
+    """A bin whose split charges a nearly spent component more than it carries still removes the
+    floes' net power: the shortfall comes from the components that carry energy, in proportion,
+    and none gives more than it has; where the exponential already removes at least the target,
+    the step is the exponential's. Hand-worked values (energies [J/m²], c_g [m/s], width 2 m)."""
+    from floewarp.attenuation import _bin_step
+
+    group = np.array([2.0, 1.0, 0.5])
+    energy = np.array([10.0, 4.0, 0.01])                  # fluxes 20, 4, 0.005 W/m
+    rate = np.array([0.0, 0.0, 50.0])                     # the split charges only the spent component
+    after = _bin_step(energy, rate, target=6.0, width=2.0, group=group)
+    removed = group * (energy - after)
+    assert removed.sum() == pytest.approx(6.0, rel=1e-12)
+    assert removed[2] == pytest.approx(0.005, rel=1e-9)   # all it had, no more
+    assert removed[0] / removed[1] == pytest.approx(20.0 / 4.0, rel=1e-12)
+    assert (after >= 0).all()
+    strong = np.array([0.5, 0.5, 0.0])
+    exponential = energy * np.exp(-strong * 2.0 / group)
+    np.testing.assert_allclose(_bin_step(energy, strong, 1.0, 2.0, group), exponential, rtol=1e-15)
+    # More than the bin carries: everything goes, nothing below zero.
+    np.testing.assert_allclose(_bin_step(energy, rate, 1e3, 2.0, group), 0.0, atol=1e-15)
+
+
 def test_floe_size_distributions():
     """The uniform FSD stays within D (1 ± spread); the power law N(>D) ∝ D^−2 between D/3 and 3D
     has the median its CDF gives; floe_layout lays replicate chains LABEL#r at the concentration."""
