@@ -391,8 +391,8 @@ def posterior_summary(posterior: pd.DataFrame) -> pd.DataFrame:
         else:
             bounds = (spec.low, spec.high)
             shown = name
-        rows.append({"parameter": name, "shown_as": shown, "q05": quantiles[0], "median": quantiles[1], "q95": quantiles[2], "point_estimate": quantiles[3],
-                     "prior_low": bounds[0], "prior_high": bounds[1], "unit": spec.unit, "prior_reason": spec.reason})
+        rows.append({"parameter": name, "shown_as": shown, "q05": quantiles[0], "median": quantiles[1], "q95": quantiles[2],
+                     "point_estimate": quantiles[3], "prior_low": bounds[0], "prior_high": bounds[1], "unit": spec.unit, "prior_reason": spec.reason})
     return pd.DataFrame(rows).set_index("parameter")
 
 
@@ -475,6 +475,9 @@ def point_estimate(posterior: pd.DataFrame) -> pd.Series:
     a low p gives the same drag at the tested frequencies), so the medians of each marginal
     combine into a set that no particle is near; for the shipped posterior that set fits the
     paper far worse (discrepancy 299 against 14.5, 13 of the 22 observed regimes against 19)."""
+    if "distance" not in posterior.columns:
+        raise ValueError("the posterior has no 'distance' column (each particle's discrepancy from the paper, "
+                         "as floewarp calibrate writes it): the point estimate is the particle of smallest distance")
     return posterior.loc[posterior["distance"].idxmin(), list(NAMES)].astype(float)
 
 
@@ -488,8 +491,9 @@ def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterio
     needed for a lab test of the paper's set-up.
 
     replicates = 0: one row per case at the posterior's point estimate (``point_estimate``: the
-    particle closest to the paper's results). replicates = N: N posterior draws per case (by weight, from a generator seeded by
-    ``seed``), case-major (a case's N rows are contiguous, in input order), labelled "<label>/<k>".
+    particle closest to the paper's results). replicates = N: N posterior draws per case (by
+    weight, from a generator seeded by ``seed``), case-major (a case's N rows are contiguous, in
+    input order), labelled "<label>/<k>".
     """
     from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 

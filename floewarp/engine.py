@@ -445,7 +445,8 @@ def _surge_fit(raw, omega, steady_start, in_window):
     theta0 = omega * steady_start
     # The normal equations' Gram matrix over the window is [[L, 0, 0, 0], [0, L³/12, s, c],
     # [0, s, L/2, 0], [0, c, 0, L/2]] with s = L sin θ0 / ω, c = −L cos θ0 / ω: the constant
-    # decouples (the mean is not needed) and the rest is solved in closed form, per case, without a batched 4 × 4 solve.
+    # decouples (the mean is not needed) and the rest is solved in closed form, per case, without
+    # a batched 4 × 4 solve (a third of the tables' time for 10⁶ cases).
     half = 0.5 * length
     s = length * np.sin(theta0) / omega
     c = -length * np.cos(theta0) / omega

@@ -160,6 +160,8 @@ def test_point_estimate_is_the_best_fitting_particle():
     # The shipped particle's distance is reproduced (same simulation), and beats the medians'.
     assert d[0] == pytest.approx(best["distance"], rel=1e-6)
     assert d[0] < d[1]
+    with pytest.raises(ValueError, match="distance"):
+        calibration.point_estimate(posterior.drop(columns="distance"))
 
 
 def test_paper_cases_keep_the_tuned_inputs_and_offer_the_calibrated_ones():
