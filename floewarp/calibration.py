@@ -39,6 +39,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersion import wavenumber_from_frequency
+from .validation import F_COL_TOLERANCE, SEPARATION_TOLERANCE, V_COL_TOLERANCE, within_stated_range
 
 SHORT_WAVES = 2.3  # λ/D below which the paper's basic model fails and Eq. 15's forces act (Sec. IV B, V)
 LAB_DIAMETER = 0.4
@@ -77,10 +78,8 @@ PARAMETERS = {
 }
 NAMES = tuple(PARAMETERS)
 
-#: Tolerances of the comparisons: the model–data differences the paper states for its own model.
-F_COL_TOLERANCE = 0.10
-V_COL_TOLERANCE = 0.25
-SEPARATION_TOLERANCE = 0.15
+# The tolerances of the comparisons (F_COL_TOLERANCE, V_COL_TOLERANCE, SEPARATION_TOLERANCE) are
+# validate's: the model–data differences the paper states for its own model.
 
 
 def inputs_from_parameters(parameters: pd.DataFrame, frequency, amplitude, wavelength_over_d) -> pd.DataFrame:
@@ -437,8 +436,7 @@ def cross_validate(result: CalibrationResult, keep: int | None = None) -> pd.Dat
             stated = (observed["paper_regime"] == "II") & np.isfinite(observed[low])
             value = table[f"{kind}_{name}"]
             table[f"{kind}_{name}_error"] = np.where(stated, value / centre - 1, np.nan)
-            # Inside the stated range widened by the paper's own model error, as validate checks.
-            inside = (value >= observed[low] * (1 - tolerance)) & (value <= observed[high] * (1 + tolerance))
+            inside = within_stated_range(value, observed[low], observed[high], tolerance)
             table[f"{kind}_{name}_in_range"] = pd.array(np.where(stated, inside, pd.NA), dtype="boolean")
     return table
 

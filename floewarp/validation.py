@@ -32,7 +32,10 @@ FIG10_TOLERANCE = 0.01
 FIG10_CASE = dict(frequency=1.0, amplitude=0.86 * 0.020)
 
 
-def _within(value, low, high, tolerance):
+def within_stated_range(value, low, high, tolerance):
+    """True where ``value`` lies inside the paper's stated range [low, high], widened by the
+    relative ``tolerance`` (the paper's own model error) at both ends; shared by validate and the
+    calibration's cross-validation."""
     return (value >= low * (1 - tolerance)) & (value <= high * (1 + tolerance))
 
 
@@ -64,7 +67,7 @@ def compare_with_paper(summary: pd.DataFrame) -> pd.DataFrame:
         table[name if name == "f_col" else "v_col_mean"] = value
         table[f"paper_{name}_min"] = low
         table[f"paper_{name}_max"] = high
-        table[f"{name}_ok"] = np.where(regime_ii, _within(value, low, high, tolerance), np.nan)
+        table[f"{name}_ok"] = np.where(regime_ii, within_stated_range(value, low, high, tolerance), np.nan)
     table["paper_f_col"] = summary["paper_f_col"]
     table["paper_v_col"] = summary["paper_v_col"]
     table["agreement"] = np.where(summary["regime"] == summary["paper_regime"], "regime agrees", "regime differs")

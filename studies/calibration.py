@@ -131,7 +131,7 @@ def todays_sweep_skill(validation: pd.DataFrame, replicates: int, device: str, s
         centre = 0.5 * (observed[low] + observed[high])
         table[f"today_{name}_error"] = np.where(regime_two, table[f"today_{name}"] / centre - 1, np.nan)
         tolerance = calibration.F_COL_TOLERANCE if name == "f_col" else calibration.V_COL_TOLERANCE
-        inside = (table[f"today_{name}"] >= observed[low] * (1 - tolerance)) & (table[f"today_{name}"] <= observed[high] * (1 + tolerance))
+        inside = calibration.within_stated_range(table[f"today_{name}"], observed[low], observed[high], tolerance)
         table[f"today_{name}_in_range"] = pd.array(np.where(regime_two, inside, pd.NA), dtype="boolean")
     table.attrs["replicates"] = replicates
     return table
