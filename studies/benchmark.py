@@ -82,7 +82,7 @@ def time_scipy(count: int):
 
 def time_numba(count: int, threads: int | None, floewarp_summary: pd.DataFrame | None, steps_per_period: int):
     """The numba alternative on the same tiled cases, and its agreement with floewarp's summary."""
-    from numba_two_disk import compile_numba, simulate_numba
+    from numba_two_disk import agreement, compile_numba, simulate_numba
 
     compile_numba()
     cases = floewarp.validate_cases(tiled_paper_cases(count))
@@ -92,11 +92,9 @@ def time_numba(count: int, threads: int | None, floewarp_summary: pd.DataFrame |
     row = dict(cases=count, seconds=elapsed, cases_per_second=count / elapsed, steps_per_period=steps_per_period,
                disk_steps_per_second=2 * int(table["steps"].sum()) / elapsed)
     if floewarp_summary is not None:
-        theirs = floewarp_summary.reset_index(drop=True)
-        row["equal_collision_counts"] = float((table["n_collisions"].to_numpy() == theirs["n_collisions"].to_numpy()).mean())
-        both = np.isfinite(table["v_col_mean"].to_numpy()) & np.isfinite(theirs["v_col_mean"].to_numpy())
-        row["v_col_relative_difference_median"] = float(np.median(np.abs(
-            table["v_col_mean"].to_numpy()[both] / theirs["v_col_mean"].to_numpy()[both] - 1))) if both.any() else None
+        match = agreement(table, floewarp_summary)
+        row["equal_collision_counts"] = match["same_collision_count"]
+        row["v_col_relative_difference_median"] = match["v_col_error_median"]
     return row
 
 

@@ -176,6 +176,19 @@ def compile_numba():
     simulate_numba(floewarp.validate_cases(pd.DataFrame({"frequency": [1.0, 1.0], "duration": [1.0, 1.0]})))
 
 
+def agreement(table: pd.DataFrame, reference: pd.DataFrame) -> dict:
+    """How well ``table`` (n_collisions, v_col_mean per case) matches ``reference`` row by row:
+    the fraction of cases with the same collision count, and the median and largest relative
+    V_col difference over the cases where both have one."""
+    n, v = table["n_collisions"].to_numpy(), table["v_col_mean"].to_numpy(dtype=float)
+    n_ref, v_ref = reference["n_collisions"].to_numpy(), reference["v_col_mean"].to_numpy(dtype=float)
+    both = np.isfinite(v) & np.isfinite(v_ref)
+    error = np.abs(v[both] / v_ref[both] - 1)
+    return dict(same_collision_count=float(np.mean(n == n_ref)),
+                v_col_error_median=float(np.median(error)) if both.any() else None,
+                v_col_error_max=float(np.max(error)) if both.any() else None)
+
+
 def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 32, 64, 128)) -> pd.DataFrame:
     """Speed and accuracy of the numba code at several fixed steps, and of floewarp at its default
     tolerance, against floewarp at rtol = 1e-11 on the first ``reference_count`` of ``count``
@@ -190,23 +203,17 @@ def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 3
     tight = floewarp.simulate(cases.iloc[:reference_count], rtol=1e-11, atol=1e-13, max_step_periods=MAX_STEP_PERIODS,
                               event_capacity=0, progress=False).summary
 
-    def agreement(n, v):
-        both = np.isfinite(v) & np.isfinite(tight["v_col_mean"].to_numpy())
-        error = np.abs(v[both] / tight["v_col_mean"].to_numpy()[both] - 1)
-        return dict(same_collision_count=float(np.mean(n == tight["n_collisions"].to_numpy())),
-                    v_col_error_median=float(np.median(error)), v_col_error_max=float(np.max(error)))
-
     started = time.perf_counter()
     ours = floewarp.simulate(cases, rtol=RTOL, atol=ATOL, max_step_periods=MAX_STEP_PERIODS, event_capacity=0,
                              progress=False).summary
     rows = [dict(code=f"floewarp dopri5, rtol {RTOL:g}", cases_per_second=count / (time.perf_counter() - started),
-                 **agreement(ours["n_collisions"].to_numpy()[:reference_count], ours["v_col_mean"].to_numpy()[:reference_count]))]
+                 **agreement(ours.iloc[:reference_count], tight))]
     compile_numba()
     for steps_per_period in steps:
         started = time.perf_counter()
         table = simulate_numba(cases, steps_per_period=steps_per_period)
         rows.append(dict(code=f"numba rk4, {steps_per_period} steps/period", cases_per_second=count / (time.perf_counter() - started),
-                         **agreement(table["n_collisions"].to_numpy()[:reference_count], table["v_col_mean"].to_numpy()[:reference_count])))
+                         **agreement(table.iloc[:reference_count], tight)))
     return pd.DataFrame(rows).set_index("code")
 
 
