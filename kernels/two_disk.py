@@ -605,6 +605,21 @@ def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float
 
 
 @wp.func
+def start_log():
+    """A CollisionLog with nothing logged yet."""
+    log = CollisionLog()
+    log.status = int(0)
+    log.collision_count = int(0)
+    log.events_dropped = int(0)
+    log.resting_contacts = int(0)
+    log.t_first = f64(0.0)
+    log.t_last = f64(0.0)
+    log.v_col_sum = f64(0.0)
+    log.v_col_max = f64(0.0)
+    return log
+
+
+@wp.func
 def start_tracker(case: TwoDiskCase, interval: wp.float64, y: wp.vec4d):
     """A Tracker with no samples yet, given its first sample at t = 0 when tracking is on."""
     tracker = Tracker()
@@ -670,15 +685,7 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
         h = settings.fixed_step
     last_accepted = bool(True)
 
-    log = CollisionLog()
-    log.status = int(0)
-    log.collision_count = int(0)
-    log.events_dropped = int(0)
-    log.resting_contacts = int(0)
-    log.t_first = f64(0.0)
-    log.t_last = f64(0.0)
-    log.v_col_sum = f64(0.0)
-    log.v_col_max = f64(0.0)
+    log = start_log()
     steps_accepted = int(0)
     steps_rejected = int(0)
     min_gap = contact_gap(case, t, y)
