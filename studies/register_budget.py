@@ -1,0 +1,129 @@
+"""The two-disk kernel under register budgets and block sizes: is the profile's limiter removable?
+
+Nsight Compute puts ``integrate_two_disk`` at 255 registers per thread on an H100, 12.5 %
+theoretical occupancy (register-limited) and about 3.5 × 10⁹ bytes of local-memory spills:
+latency-bound, with the SMs 25 % busy. This study compiles the same kernel function again under
+``cuda_max_registers`` caps (``__maxnreg__``: more warps resident, more spills),
+optionally with spills to shared memory (``enable_cuda_smem_spilling``), and launches it with
+several block sizes, on the same packed paper cases. For each variant it prints the kernel time
+(CUDA events, best of ``--repeats``), cases/s, and whether every output array is bit-identical
+with the default build's (a register cap changes the schedule, not the arithmetic).
+
+    python studies/register_budget.py --device cuda                 # 2^18 paper cases of 60 s
+    python studies/register_budget.py --device cuda --cases 1000000
+    python studies/register_budget.py --quick                       # CPU: the variants build and agree
+
+On the CPU the caps do not apply (they are CUDA attributes): there the study only checks that
+the variants run and agree.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # benchmark, also under PYTHONSAFEPATH
+
+import warp as wp  # noqa: E402
+
+from benchmark import MAX_STEP_PERIODS, tiled_paper_cases  # noqa: E402
+from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
+from floewarp.device import resolve_device  # noqa: E402
+from floewarp.engine import _steady_start  # noqa: E402
+from floewarp.kernels import two_disk  # noqa: E402
+
+VARIANTS = (
+    ("default", {}, 256),
+    ("block 128", {}, 128),
+    ("block 64", {}, 64),
+    ("max 168 registers", {"cuda_max_registers": 168}, 256),
+    ("max 128 registers", {"cuda_max_registers": 128}, 256),
+    ("max 128 + smem spills", {"cuda_max_registers": 128, "enable_cuda_smem_spilling": True}, 256),
+    ("max 96 registers", {"cuda_max_registers": 96}, 256),
+    ("max 64 registers", {"cuda_max_registers": 64}, 256),
+)
+
+
+def settings_for(event_capacity: int):
+    settings = two_disk.IntegratorSettings()
+    settings.method = 0
+    settings.rtol = 1e-8
+    settings.atol = 1e-10
+    settings.fixed_step = 1e-3
+    settings.max_steps = 5_000_000
+    settings.event_capacity = event_capacity
+    settings.resting_speed = 1e-6
+    settings.sample_interval = 0.005
+    settings.tracking_interval = 0.005
+    return settings
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--cases", type=int, default=1 << 18)
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--quick", action="store_true", help="200 cases, one repeat, three variants")
+    parser.add_argument("--out", default="floewarp-output/register_budget.json")
+    args = parser.parse_args(argv)
+    print(f"reproduce: python studies/register_budget.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
+    count, repeats, variants = (200, 1, VARIANTS[:1] + VARIANTS[3:5]) if args.quick else (args.cases, args.repeats, VARIANTS)
+    device = resolve_device(args.device)
+    complete = validate_cases(tiled_paper_cases(count))
+    waves = wave_quantities(complete)
+    period = 1.0 / waves["frequency"]
+    steady_start = _steady_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), np.asarray(period), 30.0)
+    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
+                                 MAX_STEP_PERIODS)
+    event_capacity = 32
+    settings = settings_for(event_capacity)
+    cases, keep = two_disk.upload_cases(packed, 0, count, device)
+    slots = np.full(count, -1, dtype=np.int32)
+    reference, rows = None, []
+    for name, options, block in variants:
+        kernel = two_disk.integrate_two_disk if not options else wp.kernel(
+            two_disk.integrate_two_disk.func, module="unique", **options)
+        out = two_disk.allocate_outputs(count, event_capacity, slots, 1, device)
+        started = time.perf_counter()
+        wp.launch(kernel, dim=min(count, 64), inputs=[cases, settings, out], device=device, block_dim=block)  # build, load
+        wp.synchronize_device(device)
+        build = time.perf_counter() - started
+        best = None
+        for _ in range(repeats):
+            begin, end = wp.Event(device, enable_timing=True) if device.is_cuda else None, None
+            started = time.perf_counter()
+            if device.is_cuda:
+                end = wp.Event(device, enable_timing=True)
+                wp.record_event(begin)
+            wp.launch(kernel, dim=count, inputs=[cases, settings, out], device=device, block_dim=block)
+            if device.is_cuda:
+                wp.record_event(end)
+            wp.synchronize_device(device)
+            seconds = wp.get_event_elapsed_time(begin, end) / 1000.0 if device.is_cuda else time.perf_counter() - started
+            best = seconds if best is None else min(best, seconds)
+        raw = two_disk.download_outputs(out, count, event_capacity, device)
+        if reference is None:
+            reference = raw
+        same = all(np.array_equal(raw[key], reference[key], equal_nan=True) for key in reference if key != "trajectory")
+        rows.append(dict(variant=name, block_dim=block, **options, kernel_seconds=best, cases_per_second=count / best,
+                         build_seconds=build, bit_identical=bool(same),
+                         collisions=int(raw["collision_count"].sum()), steps=int(raw["steps_accepted"].sum())))
+        print(f"{name:24s} block {block:4d}: kernel {best:8.3f} s  {count / best:10.4g} cases/s  "
+              f"bit-identical {same}  (build {build:.0f} s)", flush=True)
+    base = rows[0]["kernel_seconds"]
+    for row in rows:
+        row["speedup"] = base / row["kernel_seconds"]
+    record = dict(device=str(device), name=wp.get_device(device).name, cases=count, variants=rows)
+    out_path = Path(args.out)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    out_path.write_text(json.dumps(record, indent=1))
+    print(f"wrote {out_path}")
+
+
+if __name__ == "__main__":
+    main()
