@@ -15,14 +15,18 @@ Cheng & Shen 2019, The Cryosphere 13, 2887, solved here by iteration rather than
 2. run the chain with those amplitude profiles (every floe forced by its local a_m) and measure
    each floe's power per component over an averaging window after the transient;
 3. march the energy balance from x = 0 across bins of floes: within a bin the loss is taken
-   proportional to the component's energy, S_m = γ_m E_m, γ_m from the bin's measured power and the
-   energy the run had there, so E_m(x + Δx) = E_m(x) exp(−γ_m Δx / c_g,m) (exact for strong damping
-   within a bin, the midpoint rule for weak). Only a bin's net power is used (never negative),
-   shared over the components as their measured powers are: the floes never feed a component;
-4. relax (new = ½ old + ½ marched) for a few iterations, then run each iteration with the mean of
-   the profiles marched since (the runs' powers scatter, collisions being chaotic: Polyak
-   averaging), until that mean's energy flux profile, Σ_m ½ ρ g a_m(x)² c_g,m, moves by less than
-   ``tolerance`` (default 2 %) of the flux the chain takes out.
+   proportional to the component's energy, S_m = γ_m E_m, with γ_m the bin's measured power over
+   the mean energy the run had there (the log-mean of the bin's ends), so E_m(x + Δx) =
+   E_m(x) exp(−γ_m Δx / c_g,m). The rate carries over from run to run (a floe's loss grows with
+   the energy forcing it), so the iteration converges in a few runs even where the chain takes
+   most of the sea's energy, and at the fixed point each bin removes exactly the net power its
+   floes took: the books close by construction. A bin's net power is shared over the components
+   as their measured powers are (never charging one a negative share, see ``power_taken``); a bin
+   whose floes did net work on the sea (pushed by their neighbours) gives it back;
+4. relax (new = ½ old + ½ marched, in energy) for a few iterations, then run each iteration with
+   the mean energy of the profiles marched since (the runs' powers scatter, collisions being
+   chaotic: Polyak averaging), until that mean's energy flux profile, Σ_m ½ ρ g a_m(x)² c_g,m,
+   moves by less than ``tolerance`` (default 2 %) of the flux the chain takes out.
 
 A last run with the converged profiles checks that the energy closes: the incident minus the
 transmitted flux equals what the floes dissipate (collisions, drag, moorings) in that run. Each
@@ -70,9 +74,11 @@ class AttenuationResult:
     profile: one row per chain, component and node: chain, component, frequency [Hz], x [m],
     amplitude [m].
     alpha: one row per chain and component: frequency [Hz], wavenumber [1/m], amplitude_in and
-    amplitude_out [m], alpha [1/m] (least-squares fit of ln a(x) = ln a0 − α x), power [W/m]
-    (what the component lost in the chain).
-    chains: the last run's ``ChainResult``.
+    amplitude_out [m], alpha [1/m] (least-squares fit of ln a(x) = ln a0 − α x), alpha_stderr
+    [1/m] (its standard error over the averaged runs; NaN for a deterministic solve), power [W/m]
+    (what the component lost in the chain). An α within two standard errors of zero is not
+    resolved: the floes' scatter hides it, and the power law leaves it out.
+    chains: the replicate chains' summary rows (``simulate_chains``) from each chain's last run.
     history: one row per chain and iteration: the largest relative change of the amplitudes.
     timings: seconds (wall time of the whole solve), chain_seconds (in the chain runs),
     floe_steps (over every run, replicates included) and floe_steps_per_second (floe_steps over
@@ -82,7 +88,7 @@ class AttenuationResult:
     summary: pd.DataFrame
     profile: pd.DataFrame
     alpha: pd.DataFrame
-    chains: object = None
+    chains: pd.DataFrame = field(default_factory=pd.DataFrame)
     history: pd.DataFrame = field(default_factory=pd.DataFrame)
     timings: dict = field(default_factory=dict)
 
@@ -142,7 +148,7 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     replicates: chains run per row, with seeds seed, seed + 1, ... (other JONSWAP phases and floe
     diameters), whose powers are averaged: collisions are chaotic, and the energy balance needs
     their mean, not one realisation's. tolerance: convergence of the flux profile, relative to the
-    flux the chain takes out. max_iterations; relaxation: weight of the marched amplitudes in each
+    flux the chain takes out. max_iterations; relaxation: weight of the marched profile (in energy) in each
     of the first ``burn_in`` updates; after them each run uses the mean of the profiles marched
     since (Polyak averaging, as the runs' powers scatter about their mean), and the iteration has
     converged when that mean moves by less than ``tolerance`` (at least three runs averaged).
@@ -185,76 +191,122 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     seas = {label: _sea(row) for label, row in complete.iterrows()}
     started = time.perf_counter()
     first = simulate_chains(runs.assign(duration=2 * dt, average_start=0.0), floes, device, dt=dt, keep_floes=True)
-    chain_seconds, floe_steps = 0.0, 0
     edges = {label: _bin_edges(first.floes, f"{label}#0", floes_per_bin) for label in complete.index}
-    profiles = {label: np.repeat(seas[label][0][:, None], len(edges[label]), axis=1) for label in complete.index}
-    history = []
-    iterations = 0
-    converged = {label: False for label in complete.index}
-    averaged = {label: [] for label in complete.index}
-    mean_losses = {label: [] for label in complete.index}
-    previous_mean = {}
-    while True:
-        iterations += 1
-        result = _run(runs, floes, device, dt, edges, profiles, replicates)
+    solves = {label: _ChainSolve(profile=np.repeat(seas[label][0][:, None], len(edges[label]), axis=1),
+                                 group=_group_velocity(seas[label][2], seas[label][1], row["depth"])[:, None])
+              for label, row in complete.iterrows()}
+    chain_seconds, floe_steps, iteration, history = 0.0, 0, 0, []
+    active = list(complete.index)
+    while active and iteration < max_iterations:
+        iteration += 1
+        # Only the chains still settling run again: a converged chain keeps its last run.
+        result = _run(_rows_of(runs, active), None if floes is None else _rows_of(floes, active, "chain"), device, dt,
+                      edges, {label: solves[label].profile for label in active}, replicates)
         chain_seconds += result.timings["prepare"] + result.timings["kernel"] + result.timings["tables"]
         floe_steps += result.timings["floe_steps"]
-        powers, losses = _bin_powers(complete, result, seas, edges, window, replicates)
-        marched = _march(complete, seas, edges, powers, profiles)
-        change = {}
-        for label, row in complete.iterrows():
-            group = _group_velocity(seas[label][2], seas[label][1], row["depth"])[:, None]
-
-            def flux(a):
-                return np.sum(a**2 * group, axis=0)
-
-            used, given = flux(profiles[label]), flux(marched[label])
-            # Relative to the flux taken out, or to a thousandth of the incident flux where the floes
-            # take less than that (the attenuation is then negligible, not worth settling further).
-            taken = max(given[0] - given[-1], 1e-3 * given[0])
-            mismatch = float(np.max(np.abs(given - used)) / taken)
-            if iterations > burn_in and (averaged[label] or mismatch >= tolerance):
-                averaged[label].append(marched[label])
-                mean_losses[label].append(losses[label])
-            if not averaged[label]:
-                # Deterministic enough (e.g. held floes): the profile a run used and the one its powers
-                # give agree, and the marched one is the solution.
-                change[label] = mismatch
-                converged[label] = mismatch < tolerance
-            elif len(averaged[label]) >= 3:
-                # Collisions are chaotic: each run's powers scatter about their mean, so past the
-                # burn-in the solution is the mean of the marched profiles (Polyak averaging), and it
-                # has converged when that mean stops moving.
-                mean = np.mean(averaged[label], axis=0)
-                change[label] = float(np.max(np.abs(flux(mean) - flux(previous_mean[label]))) / taken)
-                converged[label] = change[label] < tolerance
-            else:
-                change[label] = mismatch
-                converged[label] = False
-            if averaged[label]:
-                previous_mean[label] = np.mean(averaged[label], axis=0)
-            history.append({"chain": label, "iteration": iterations, "mismatch": mismatch, "change": change[label],
-                            "averaged": len(averaged[label])})
+        powers, losses, each = _bin_powers(complete.loc[active], result, seas, edges, window, replicates)
+        marched = _march(complete.loc[active], seas, edges, powers, {label: solves[label].profile for label in active})
+        for label in active:
+            solves[label].replicate_powers = each[label]
+            solves[label].advance(iteration, marched[label], powers[label], losses[label], _rows_of(result.summary, [label]),
+                                  tolerance=tolerance, burn_in=burn_in, relaxation=relaxation)
+            history.append({"chain": label, "iteration": iteration, **solves[label].last})
         if progress is not None:
-            progress(f"attenuate: iteration {iterations}: flux profile moved by {max(change.values()):.1%} of the flux "
-                     f"taken out (converged below {tolerance:.0%}, {min(len(v) for v in averaged.values())} runs averaged)")
-        if all(converged.values()) or iterations >= max_iterations:
-            break
-        for label in complete.index:
-            if converged[label]:
-                continue
-            if averaged[label]:
-                profiles[label] = np.mean(averaged[label], axis=0)
-            else:
-                profiles[label] = (1 - relaxation) * profiles[label] + relaxation * marched[label]
-    solution = {label: np.mean(averaged[label], axis=0) if averaged[label] else marched[label] for label in complete.index}
-    loss_means = {label: np.mean(mean_losses[label], axis=0) if mean_losses[label] else losses[label]
-                  for label in complete.index}
-    out = _tables(complete, result, seas, edges, solution, loss_means, converged, iterations, pd.DataFrame(history))
+            moved = max(solves[label].last["change"] for label in active)
+            progress(f"attenuate: iteration {iteration}: flux profile moved by up to {moved:.1%} of the flux taken out "
+                     f"(converged below {tolerance:.0%}); {sum(not solves[label].converged for label in active)} of "
+                     f"{len(complete)} chains still settling")
+        active = [label for label in active if not solves[label].converged]
+    out = _tables(complete, solves, seas, edges, pd.DataFrame(history))
     seconds = time.perf_counter() - started
     out.timings = {"seconds": seconds, "chain_seconds": chain_seconds, "floe_steps": floe_steps,
                    "floe_steps_per_second": floe_steps / seconds if seconds > 0 else float("nan")}
     return out
+
+
+def _rows_of(table, labels, column=None):
+    """The rows of the replicate chains LABEL#r of ``labels`` (by index, or by ``column``)."""
+    names = table.index if column is None else table[column]
+    owner = pd.Index(names).astype(str).str.rsplit("#", n=1).str[0]
+    return table[np.asarray(owner.isin([str(label) for label in labels]))]
+
+
+@dataclass
+class _ChainSolve:
+    """The fixed-point solve of one chain: the profile its next run uses, the marched profiles
+    and losses averaged so far (Polyak), and its last run's replicate summaries."""
+
+    profile: np.ndarray
+    group: np.ndarray
+    averaged: list = field(default_factory=list)
+    powers: list = field(default_factory=list)
+    losses: list = field(default_factory=list)
+    marched: np.ndarray | None = None
+    used: np.ndarray | None = None
+    last_powers: np.ndarray | None = None
+    last_losses: np.ndarray | None = None
+    replicate_powers: np.ndarray | None = None
+    summary: pd.DataFrame | None = None
+    converged: bool = False
+    iterations: int = 0
+    last: dict = field(default_factory=dict)
+
+    def flux(self, amplitude):
+        return np.sum(amplitude**2 * self.group, axis=0)
+
+    def advance(self, iteration, marched, powers, losses, summary, *, tolerance, burn_in, relaxation):
+        """Take one run's marched profile, bin powers and losses; decide convergence; set the next
+        profile."""
+        self.iterations, self.marched, self.used, self.summary = iteration, marched, self.profile, summary
+        self.last_powers, self.last_losses = powers, losses
+        used, given = self.flux(self.profile), self.flux(marched)
+        # Relative to the flux taken out, or to a thousandth of the incident flux where the floes
+        # take less than that (the attenuation is then negligible, not worth settling further).
+        taken = max(given[0] - given[-1], 1e-3 * given[0])
+        mismatch = float(np.max(np.abs(given - used)) / taken)
+        previous = _mean_profile(self.averaged) if self.averaged else None
+        if iteration > burn_in and (self.averaged or mismatch >= tolerance):
+            self.averaged.append(marched)
+            self.powers.append(powers)
+            self.losses.append(losses)
+        if not self.averaged:
+            # Deterministic enough (e.g. held floes): the profile a run used and the one its powers
+            # give agree, and the marched one is the solution.
+            change = mismatch
+            self.converged = mismatch < tolerance
+        elif len(self.averaged) >= 3:
+            # Collisions are chaotic: each run's powers scatter about their mean, so past the
+            # burn-in the solution is the mean of the marched profiles (Polyak averaging), and it
+            # has converged when that mean stops moving.
+            change = float(np.max(np.abs(self.flux(_mean_profile(self.averaged)) - self.flux(previous))) / taken)
+            self.converged = change < tolerance
+        else:
+            change, self.converged = mismatch, False
+        self.last = {"mismatch": mismatch, "change": change, "averaged": len(self.averaged)}
+        if self.averaged:
+            self.profile = _mean_profile(self.averaged)
+        else:
+            self.profile = np.sqrt((1 - relaxation) * self.profile**2 + relaxation * marched**2)
+
+    def solution(self, chain, seas, edges):
+        """The solved profile and the matching losses (collisions, drag, moorings, floe energy
+        gain). The profile is marched once more, each bin removing exactly the net power its
+        floes took (the mean over the averaged runs, at rates from the mean of their marched
+        profiles; or the last run's, at its own profile's): the solution of c_g dE/dx = −S with
+        the measured S, whose books close by construction where the sea carries what the floes
+        took. How far it lies from the profiles the runs used is what ``converged`` checks."""
+        label = chain.index[0]
+        if self.averaged:
+            powers, losses, used = np.mean(self.powers, axis=0), np.mean(self.losses, axis=0), _mean_profile(self.averaged)
+        else:
+            powers, losses, used = self.last_powers, self.last_losses, self.used
+        return _march(chain, seas, edges, {label: powers}, {label: used}, exact=True)[label], losses
+
+
+def _mean_profile(amplitudes) -> np.ndarray:
+    """The amplitude profile of the mean energy of several profiles (energy, and so the flux and
+    the books, average linearly; amplitudes do not)."""
+    return np.sqrt(np.mean(np.square(amplitudes), axis=0))
 
 
 def _replicate(chains, complete, replicates):
@@ -298,15 +350,16 @@ def _bin_powers(complete, result, seas, edges, window, replicates):
     """Per chain: the power each bin's floes take from each component [W/m² of the strip], averaged
     over the replicates, shape (components, bins), the components' shares (sampled at each step's
     start) scaled to sum to the bin's measured total (the work booked over the floes' actual
-    displacement, collisions and all); and the
-    losses inside the chain [W per m of crest]: collisions, drag, moorings, replicate means."""
+    displacement, collisions and all); the losses inside the chain [W per m of crest]:
+    collisions, drag, moorings, replicate means; and each replicate's powers, shape (replicates,
+    components, bins), for the scatter."""
     chain_of = result.floes["chain"].to_numpy()
     position = result.floes["position"].to_numpy()
-    powers, losses = {}, {}
+    powers, losses, each = {}, {}, {}
     for label in complete.index:
         components = len(seas[label][0])
         x = edges[label]
-        total_power = np.zeros((components, len(x) - 1))
+        each[label] = np.zeros((replicates, components, len(x) - 1))
         split = np.zeros(4)
         for r in range(replicates):
             rows = np.flatnonzero(chain_of == f"{label}#{r}")
@@ -320,12 +373,12 @@ def _bin_powers(complete, result, seas, edges, window, replicates):
             sums = per_bin.sum(axis=0)
             safe = np.abs(sums) > 1e-12 * np.maximum(np.abs(bin_total), 1e-300)
             per_bin = per_bin * np.where(safe, bin_total / np.where(safe, sums, 1.0), 1.0)[None, :]
-            total_power += per_bin / (np.diff(x) * width)
+            each[label][r] = per_bin / (np.diff(x) * width)
             split += np.array([result.floes[name].to_numpy()[rows].sum()
                                for name in ("dissipation", "drag_loss", "mooring_loss", "energy_gain")]) / width
-        powers[label] = total_power / replicates
+        powers[label] = each[label].mean(axis=0)
         losses[label] = split / replicates
-    return powers, losses
+    return powers, losses, each
 
 
 def power_taken(powers: np.ndarray) -> np.ndarray:
@@ -335,88 +388,146 @@ def power_taken(powers: np.ndarray) -> np.ndarray:
     Only a bin's net power is exact (the work over the floes' displacement); its split over the
     components (each force times the floes' velocity, over a window a few beat periods long)
     leaks between neighbouring components and can go negative. Feeding those negative shares back
-    into the sea made energy out of nothing (transmission > 1 for 30 m floes in a 6 s sea), so the
-    net power, never negative (floes do not feed the sea), is shared over the components in
-    proportion to their positive shares."""
+    into the sea made energy out of nothing (transmission > 1 for 30 m floes in a 6 s sea), so a
+    positive net power is shared over the components in proportion to their positive shares. A
+    bin whose net is negative (its floes, pushed by their neighbours, do work on the sea) takes
+    nothing here: ``_march`` gives that energy back to the sea, so that the books hold."""
     net = np.maximum(powers.sum(axis=0), 0.0)
     positive = np.maximum(powers, 0.0)
     share = positive.sum(axis=0)
     return positive * np.where(share > 0, net / np.where(share > 0, share, 1.0), 0.0)[None, :]
 
 
-def _march(complete, seas, edges, powers, profiles):
+def log_mean(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """The mean over a bin of a quantity that varies exponentially from ``start`` to ``end``:
+    (start − end) / ln(start / end); start where the two are equal, 0 where either is 0."""
+    start, end = np.broadcast_arrays(np.asarray(start, float), np.asarray(end, float))
+    both = (start > 0) & (end > 0)
+    ratio = np.where(both, start / np.where(both, end, 1.0), 1.0)
+    close = np.abs(ratio - 1) < 1e-9
+    logarithm = np.where(close, 1.0, np.log(np.where(close, 2.0, ratio)))
+    exact = np.where(close, 0.5 * (start + end), (start - end) / logarithm)
+    return np.where(both, exact, 0.0)
+
+
+def _march(complete, seas, edges, powers, profiles, exact=False):
     """March c_g,m dE_m/dx = −S_m across each chain's bins from its incident amplitudes. Within a bin
-    the loss is taken proportional to the component's energy, S_m = γ_m E_m with γ_m from the bin's
-    measured power and the energy the run had at its centre, so E_m(x + Δx) = E_m(x) exp(−γ_m Δx /
-    c_g,m): exact for a component the floes damp strongly within one bin (the high frequencies),
-    where a step of the explicit rule would overdraw it, and the same as that rule for weak damping.
-    A component the floes feed (negative power: the floes' motion, driven by the others, does work on
-    it) is not fed: see the comment below."""
+    the loss is taken proportional to the component's energy, S_m = γ_m E_m, with γ_m the power
+    the bin's floes took from the component over the mean energy the run had in the bin (the
+    log-mean of its ends: the mean of an exponential), so E_m(x + Δx) = E_m(x) exp(−γ_m Δx / c_g,m).
+    The rate, not the power, is what carries over to the next profile: a floe's loss grows with the
+    energy it is forced by, so a run forced too hard (or too softly) gives nearly the right rate,
+    and the iteration converges in a few runs even where the chain takes most of the sea's energy;
+    at the fixed point (the marched profile is the one the run used) each bin removes what its
+    floes took. ``exact``: each bin removes exactly its floes' net power where the sea has it (the
+    rates only share it over the components): the solved profile, whose books close by
+    construction (``_bin_step``). Returns amplitudes [m] per chain, shape (components, nodes)."""
     marched = {}
     for label, row in complete.iterrows():
         amplitude, wavenumber, omega = seas[label]
         x = edges[label]
         half = 0.5 * row["water_density"] * row["gravity"]
         group = _group_velocity(omega, wavenumber, row["depth"])
-        used = profiles[label]
-        centre = half * (0.5 * (used[:, 1:] + used[:, :-1])) ** 2
+        used = half * profiles[label] ** 2
+        mean_energy = log_mean(used[:, :-1], used[:, 1:])
         taken = power_taken(powers[label])
-        rate = np.where(centre > 0, taken / np.where(centre > 0, centre, 1.0), 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rate = np.where(taken > 0, taken / mean_energy, 0.0)  # inf where the run had spent it: all goes
+        net = powers[label].sum(axis=0)
         energy = np.zeros((len(amplitude), len(x)))
         energy[:, 0] = half * amplitude**2
         for i in range(len(x) - 1):
             width = x[i + 1] - x[i]
-            energy[:, i + 1] = _bin_step(energy[:, i], rate[:, i], taken[:, i].sum() * width, width, group)
+            energy[:, i + 1] = _bin_step(energy[:, i], rate[:, i], net[i] * width, width, group, exact=exact)
         marched[label] = np.sqrt(energy / half)
     return marched
 
 
-def _bin_step(energy_in, rate, target, width, group):
+def _bin_step(energy_in, rate, target, width, group, exact=False):
     """The components' energies [J/m²] at the end of a bin from those at its start, shape
-    (components,): each decays as exp(−γ_m Δx / c_g,m), γ_m from the power the split charges it
-    with. Where that removes less flux (c_g,m ΔE_m [W/m]) than ``target``, the floes' measured net
-    power in the bin times its width (the net is exact, the split is not), the shortfall is taken
-    from the components that still carry energy, in proportion to it: a component the split
-    over-charges (a high frequency already spent upstream) cannot give what it was charged, and
-    without this the bin removed less than the floes took (12 % less for 3 m floes in a 6 s sea,
-    the field study's unclosed energy). No component gives more than it carries. A removal above
-    the target (the exponential's within-bin decay) is kept: it is what makes a held chain under
-    quadratic drag follow the analytic profile."""
+    (components,). target [W/m]: the bin's measured net power times its width (the net is exact,
+    its split over the components is not).
+
+    target ≥ 0: each component decays as exp(−γ_m Δx / c_g,m). Where that removes less flux
+    (c_g,m ΔE_m [W/m]) than the target, the shortfall is taken from the components that still
+    carry energy, in proportion to it: a component the split over-charges (a high frequency
+    already spent upstream) cannot give what it was charged, and without this the bin removed
+    less than the floes took (12 % less for 3 m floes in a 6 s sea). No component gives more than
+    it carries. A removal above the target (a run forced more softly than the marched profile)
+    is kept: the rate, not the power, carries over; with ``exact`` it is scaled down to the
+    target, so that the bin removes exactly what its floes took.
+
+    target < 0: the floes gave the sea net work (pushed by their neighbours); it goes back to the
+    components in proportion to the flux they bring into the bin. Clipping it to zero instead
+    rectified the runs' scatter into a loss the floes never dissipated (a flux drop 20 times the
+    dissipation for pancakes in a 10 s sea)."""
     flux_in = group * energy_in
-    removed = flux_in * (1.0 - np.exp(-rate * width / group))
+    if target < 0:
+        carried = flux_in.sum()
+        return energy_in + (-target * flux_in / carried if carried > 0 else 0.0) / group
+    with np.errstate(invalid="ignore"):
+        removed = np.where(rate > 0, flux_in * -np.expm1(-rate * width / group), 0.0)
     total = removed.sum()
-    if total < target:
+    if exact and total > target:
+        removed = removed * (target / total)
+    elif total < target:
         room = flux_in - removed
         if room.sum() > 0:
             removed = removed + room * (min(target - total, room.sum()) / room.sum())
     return np.maximum(flux_in - removed, 0.0) / group
 
 
-def _tables(complete, final, seas, edges, profiles, losses, converged, iterations, history):
+def _fit_alpha(x, amplitude, incident):
+    """α [1/m]: the least-squares slope of −ln a(x) over the chain (NaN with fewer than two nodes
+    that still carry the component)."""
+    positive = amplitude > 1e-12 * incident
+    if positive.sum() < 2:
+        return np.nan
+    return -np.polyfit(x[positive] - x[0], np.log(amplitude[positive]), 1)[0]
+
+
+def _alpha_stderr(solve, chain, seas, edges):
+    """The standard error [1/m] of each component's α from the runs' scatter: over the marched
+    profiles averaged into the solution (three or more), else over the replicate chains of the
+    last run, each marched alone at the profile that run used; NaN with one replicate and no
+    averaging (e.g. held floes, which do not scatter)."""
+    label = chain.index[0]
+    amplitude = seas[label][0]
+    x = edges[label]
+    if len(solve.averaged) >= 3:
+        profiles = solve.averaged
+    elif solve.replicate_powers is not None and len(solve.replicate_powers) >= 2:
+        profiles = [_march(chain, seas, edges, {label: p}, {label: solve.used}, exact=True)[label]
+                    for p in solve.replicate_powers]
+    else:
+        return np.full(len(amplitude), np.nan)
+    each = np.array([[_fit_alpha(x, p[m], amplitude[m]) for m in range(len(amplitude))] for p in profiles])
+    return np.std(each, axis=0, ddof=1) / math.sqrt(len(each))
+
+
+def _tables(complete, solves, seas, edges, history):
     summary_rows, profile_rows, alpha_rows = [], [], []
     for label, row in complete.iterrows():
+        solve = solves[label]
         amplitude, wavenumber, omega = seas[label]
         x = edges[label]
-        a = profiles[label]
-        group = _group_velocity(omega, wavenumber, row["depth"])
-        flux = 0.5 * row["water_density"] * row["gravity"] * a**2 * group[:, None]
+        a, (collisions, drag, moorings, gain) = solve.solution(complete.loc[[label]], seas, edges)
+        flux = 0.5 * row["water_density"] * row["gravity"] * a**2 * solve.group
         incident, transmitted = float(flux[:, 0].sum()), float(flux[:, -1].sum())
-        collisions, drag, moorings, gain = losses[label]
         dissipation = collisions + drag + moorings
         frequency = omega / (2 * np.pi)
-        alphas = []
+        alphas = np.array([_fit_alpha(x, a[m], amplitude[m]) for m in range(len(amplitude))])
+        stderr = _alpha_stderr(solve, complete.loc[[label]], seas, edges)
         for m in range(len(amplitude)):
-            positive = a[m] > 1e-12 * amplitude[m]
-            slope = -np.polyfit(x[positive] - x[0], np.log(a[m][positive]), 1)[0] if positive.sum() >= 2 else np.nan
-            alphas.append(slope)
             alpha_rows.append({"chain": label, "component": m, "frequency": frequency[m], "wavenumber": wavenumber[m],
-                               "amplitude_in": amplitude[m], "amplitude_out": a[m, -1], "alpha": slope,
-                               "power": float(flux[m, 0] - flux[m, -1])})
+                               "amplitude_in": amplitude[m], "amplitude_out": a[m, -1], "alpha": alphas[m],
+                               "alpha_stderr": stderr[m], "power": float(flux[m, 0] - flux[m, -1])})
             for xi, ai in zip(x, a[m]):
                 profile_rows.append({"chain": label, "component": m, "frequency": frequency[m], "x": xi - x[0], "amplitude": ai})
-        alphas = np.array(alphas)
-        # Power law over the components that carry energy and attenuate measurably.
-        energetic = (amplitude**2 > 0.01 * np.max(amplitude**2)) & np.isfinite(alphas) & (alphas > 0)
+        # Power law over the components that carry energy and attenuate measurably: α > 0 and, where
+        # the runs scatter, more than two standard errors above zero.
+        resolved = np.isfinite(alphas) & (alphas > 0) & ~(alphas <= 2 * stderr)
+        energetic = (amplitude**2 > 0.01 * np.max(amplitude**2)) & resolved
         exponent = prefactor = np.nan
         if energetic.sum() >= 3:
             exponent, log_prefactor = np.polyfit(np.log(frequency[energetic]), np.log(alphas[energetic]), 1)
@@ -427,26 +538,27 @@ def _tables(complete, final, seas, edges, profiles, losses, converged, iteration
         # nothing: its ratio is noise over noise).
         gap = abs((incident - transmitted) - (dissipation + gain))
         unclosed = not (gap <= CLOSURE_LIMIT * max(incident - transmitted, dissipation + gain) or gap <= 1e-3 * incident)
-        replicate_rows = final.summary.loc[[label_r for label_r in final.summary.index if str(label_r).startswith(f"{label}#")]]
-        statuses = sorted(set(replicate_rows["status"]))
+        statuses = sorted(set(solve.summary["status"]))
+        peak = int(np.argmax(amplitude))
         summary_rows.append({
-            "iterations": iterations, "converged": bool(converged[label]), "length": float(x[-1] - x[0]),
+            "iterations": solve.iterations, "converged": bool(solve.converged), "length": float(x[-1] - x[0]),
             "incident_flux": incident, "transmitted_flux": transmitted,
             "transmission": transmitted / incident if incident > 0 else np.nan,
             "dissipation": dissipation, "dissipation_collisions": collisions, "dissipation_drag": drag,
             "dissipation_moorings": moorings, "floe_energy_gain": gain,
             "energy_closure": closure,
             "alpha_exponent": float(exponent), "alpha_prefactor": prefactor,
-            "alpha_peak": float(alphas[np.argmax(amplitude)]),
-            **{name: float(replicate_rows[name].mean()) for name in (
+            "alpha_peak": float(alphas[peak]), "alpha_peak_stderr": float(stderr[peak]),
+            **{name: float(solve.summary[name].mean()) for name in (
                 "impacts_per_floe_per_period", "impact_rate_per_floe", "collision_rate_per_floe", "v_col_mean",
                 "contact_time_fraction", "energy_residual")},
-            "status": "|".join([s for s in statuses if s != "ok"] + ([] if converged[label] else ["unconverged"])
+            "status": "|".join([s for s in statuses if s != "ok"] + ([] if solve.converged else ["unconverged"])
                                + (["energy_unclosed"] if unclosed else [])) or "ok",
         })
     summary = pd.concat([complete, pd.DataFrame(summary_rows, index=complete.index)], axis=1)
+    chains = pd.concat([solves[label].summary for label in complete.index])
     return AttenuationResult(summary=summary, profile=pd.DataFrame(profile_rows), alpha=pd.DataFrame(alpha_rows),
-                             chains=final, history=history)
+                             chains=chains, history=history)
 
 
 def drag_only_profile(x, amplitude, frequency, depth, diameter, concentration, c_d, water_density=1000.0, gravity=9.81):

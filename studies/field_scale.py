@@ -45,7 +45,7 @@ AXIS_UNITS = {"hs": ("m", "significant wave height"), "tp": ("s", "peak period")
               "f_over_fp": ("1", "component frequency over the peak frequency")}
 STATISTICS = ("impacts_per_floe_per_period", "impact_rate_per_floe", "collision_rate_per_floe", "v_col_mean",
               "contact_time_fraction", "transmission", "incident_flux", "dissipation", "dissipation_collisions",
-              "dissipation_drag", "dissipation_moorings", "energy_closure", "alpha_peak", "alpha_exponent",
+              "dissipation_drag", "dissipation_moorings", "energy_closure", "alpha_peak", "alpha_peak_stderr", "alpha_exponent",
               "alpha_prefactor", "length", "iterations")
 
 
@@ -88,6 +88,11 @@ def dataset(summary: pd.DataFrame, alpha: pd.DataFrame, grid: dict):
     return out
 
 
+def resolved(summary: pd.DataFrame) -> pd.Series:
+    """Cases whose α at the spectral peak is positive and more than two standard errors above 0."""
+    return (summary["alpha_peak"] > 0) & ~(summary["alpha_peak"] <= 2 * summary["alpha_peak_stderr"])
+
+
 def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
     import matplotlib
 
@@ -96,8 +101,10 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
 
     from floewarp.figures import _legend_outside, _plain_log_labels
 
-    # Only the cases whose solve converged and whose energy closed (status ok).
-    summary = summary[summary["status"] == "ok"]
+    # Only the cases whose solve converged and whose energy closed (status ok); an α at the peak
+    # within two standard errors of zero is not resolved (the floes' scatter hides it): not drawn.
+    summary = summary[summary["status"] == "ok"].copy()
+    summary.loc[~resolved(summary), "alpha_peak"] = np.nan
     alpha = alpha[alpha["chain"].isin(summary.index)]
     fig, axes = plt.subplots(2, 3, figsize=(16, 8.5))
     panels = (("impacts_per_floe_per_period", "impacts per floe per peak period", False),
@@ -178,7 +185,7 @@ def main(argv=None):
     for tp, group in chains.groupby("tp"):
         layout = floe_layout(group, args.replicates, args.fsd, spread=0.3)
         result = attenuate(group, layout, args.device, dt=tp / 600.0, periods=periods, average_periods=average,
-                           floes_per_bin=2, replicates=args.replicates, max_iterations=10,
+                           floes_per_bin=2, replicates=args.replicates, max_iterations=16,
                            progress=lambda line: print(f"  Tp = {tp:g} s: {line}", flush=True))
         summaries.append(result.summary)
         alphas.append(result.alpha)
@@ -209,6 +216,10 @@ def main(argv=None):
     if len(exponents):
         print(f"alpha ~ f^n: n median {exponents.median():.2f}, interquartile {exponents.quantile(0.25):.2f}-"
               f"{exponents.quantile(0.75):.2f} over {len(exponents)} cases (field studies: 2-4)")
+    peak = trusted[resolved(trusted)]
+    print(f"alpha at the spectral peak resolved (> 0 by more than two standard errors) in {len(peak)} of the "
+          f"{len(trusted)} ok cases; median by diameter: "
+          + ", ".join(f"D = {d:g} m: {g['alpha_peak'].median():.2g} 1/m ({len(g)})" for d, g in peak.groupby("diameter")))
     print(f"dissipation split over the ok cases: collisions {split.iloc[0] / split.sum():.1%}, drag {split.iloc[1] / split.sum():.1%}, "
           f"moorings {split.iloc[2] / split.sum():.1%}")
     # The closure relative to the flux drop is meaningless where the floes take almost nothing
