@@ -133,7 +133,7 @@ def _sea(row) -> tuple:
 
 def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float | None = None,
               periods: float = 40.0, average_periods: float = 20.0, floes_per_bin: int = 1, replicates: int = 4,
-              tolerance: float = 0.02, max_iterations: int = 12, relaxation: float = 0.5, burn_in: int = 3,
+              tolerance: float = 0.02, max_iterations: int = 12, relaxation: float = 1.0, burn_in: int = 2,
               progress=None) -> AttenuationResult:
     """Solve the coupled wave energy balance for each chain of ``chains`` (open or moored ends;
     columns of ``floewarp.CHAIN_COLUMNS``; one row per chain), the incident sea entering at the
@@ -148,15 +148,21 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     replicates: chains run per row, with seeds seed, seed + 1, ... (other JONSWAP phases and floe
     diameters), whose powers are averaged: collisions are chaotic, and the energy balance needs
     their mean, not one realisation's. tolerance: convergence of the flux profile, relative to the
-    flux the chain takes out. max_iterations; relaxation: weight of the marched profile (in energy) in each
-    of the first ``burn_in`` updates; after them each run uses the mean of the profiles marched
-    since (Polyak averaging, as the runs' powers scatter about their mean), and the iteration has
-    converged when that mean moves by less than ``tolerance`` (at least three runs averaged).
+    flux the chain takes out. max_iterations. relaxation: the weight of the marched profile in
+    each update, in energy, at the chain's up-wave edge; along the chain it falls as
+    1 / (1 + 0.75 τ(x)), τ the optical depth ln(E(0)/E(x)) reached (``_relax``: a floe forced too
+    hard downstream of a strong loss would otherwise over-correct). Once the mismatch stops contracting (falls by less than a factor 0.7
+    in an iteration, and at least ``burn_in`` runs in) the runs' scatter dominates, and each run
+    uses the mean of the profiles marched since (Polyak averaging); the iteration has converged
+    when that mean moves by less than ``tolerance`` (at least three runs averaged), or, before
+    any averaging, when the mismatch itself falls below it (deterministic chains, e.g. held floes).
     progress: a callable receiving one line per iteration.
 
-    The returned profile is that mean, and energy_closure compares its flux drop with the mean of
-    what the same runs' floes dissipated (collisions, drag, moorings); ``history`` holds, per
-    iteration, the mismatch between the profile a run used and the one its powers give.
+    The returned profile is marched once more from the mean powers of the averaged runs, each bin
+    removing exactly what its floes took (``_ChainSolve.solution``), and energy_closure compares
+    its flux drop with the mean of what the same runs' floes dissipated (collisions, drag,
+    moorings) and gained; ``history`` holds, per chain and iteration, the mismatch between the
+    profile a run used and the one its powers give, and how far the solution moved.
     """
     complete = validate_chains(chains)
     bad = complete["boundary"] == "periodic"
@@ -249,6 +255,7 @@ class _ChainSolve:
     summary: pd.DataFrame | None = None
     converged: bool = False
     iterations: int = 0
+    mismatches: list = field(default_factory=list)
     last: dict = field(default_factory=dict)
 
     def flux(self, amplitude):
@@ -265,7 +272,9 @@ class _ChainSolve:
         taken = max(given[0] - given[-1], 1e-3 * given[0])
         mismatch = float(np.max(np.abs(given - used)) / taken)
         previous = _mean_profile(self.averaged) if self.averaged else None
-        if iteration > burn_in and (self.averaged or mismatch >= tolerance):
+        stalled = iteration > burn_in and bool(self.mismatches) and mismatch > STALL * self.mismatches[-1]
+        self.mismatches.append(mismatch)
+        if self.averaged or (stalled and mismatch >= tolerance):
             self.averaged.append(marched)
             self.powers.append(powers)
             self.losses.append(losses)
@@ -275,9 +284,9 @@ class _ChainSolve:
             change = mismatch
             self.converged = mismatch < tolerance
         elif len(self.averaged) >= 3:
-            # Collisions are chaotic: each run's powers scatter about their mean, so past the
-            # burn-in the solution is the mean of the marched profiles (Polyak averaging), and it
-            # has converged when that mean stops moving.
+            # Collisions are chaotic: each run's powers scatter about their mean, so once the
+            # iteration stalls the solution is the mean of the marched profiles (Polyak
+            # averaging), and it has converged when that mean stops moving.
             change = float(np.max(np.abs(self.flux(_mean_profile(self.averaged)) - self.flux(previous))) / taken)
             self.converged = change < tolerance
         else:
@@ -286,7 +295,7 @@ class _ChainSolve:
         if self.averaged:
             self.profile = _mean_profile(self.averaged)
         else:
-            self.profile = np.sqrt((1 - relaxation) * self.profile**2 + relaxation * marched**2)
+            self.profile = _relax(self.profile, marched, relaxation)
 
     def solution(self, chain, seas, edges):
         """The solved profile and the matching losses (collisions, drag, moorings, floe energy
@@ -301,6 +310,32 @@ class _ChainSolve:
         else:
             powers, losses, used = self.last_powers, self.last_losses, self.used
         return _march(chain, seas, edges, {label: powers}, {label: used}, exact=True)[label], losses
+
+
+STALL = 0.7
+"""The iteration has stalled (the runs' scatter, not the profile's error, sets the mismatch) when
+an iteration cuts the mismatch by less than this factor."""
+
+
+def _relax(profile, marched, relaxation):
+    """The next profile [m], shape (components, nodes): a step from ``profile`` towards
+    ``marched`` in energy, of weight relaxation / (1 + 0.75 τ), τ = ln(E(0)/E(x)) the optical
+    depth the two profiles have reached (the smaller). Downstream of a strong loss a floe's
+    forcing feeds back on the whole chain above it: the marched profile moves about p τ times as
+    far as the profile that forced it (p ≈ ½ for quadratic drag, S ∝ E^(1+p)), so an undamped
+    update there overshoots and oscillates; this is the Newton step for a loss growing as fast
+    as E^1.75."""
+    energy, target = profile**2, marched**2
+    incident = energy[:, :1]
+
+    def depth(e):
+        carried = (e > 0) & (incident > 0)
+        return np.where(carried, np.log(np.where(carried, incident, 1.0) / np.where(carried, e, 1.0)), np.inf)
+
+    tau = np.maximum(np.minimum(depth(energy), depth(target)), 0.0)
+    tau = np.where(np.isfinite(tau), tau, 0.0)
+    weight = relaxation / (1 + 0.75 * tau)
+    return np.sqrt(np.maximum(energy + weight * (target - energy), 0.0))
 
 
 def _mean_profile(amplitudes) -> np.ndarray:
@@ -438,42 +473,49 @@ def _march(complete, seas, edges, powers, profiles, exact=False):
         energy[:, 0] = half * amplitude**2
         for i in range(len(x) - 1):
             width = x[i + 1] - x[i]
-            energy[:, i + 1] = _bin_step(energy[:, i], rate[:, i], net[i] * width, width, group, exact=exact)
+            energy[:, i + 1] = _bin_step(energy[:, i], rate[:, i], net[i] * width, width, group, used[:, i], exact=exact)
         marched[label] = np.sqrt(energy / half)
     return marched
 
 
-def _bin_step(energy_in, rate, target, width, group, exact=False):
+def _bin_step(energy_in, rate, target, width, group, used_in=None, exact=False):
     """The components' energies [J/m²] at the end of a bin from those at its start, shape
     (components,). target [W/m]: the bin's measured net power times its width (the net is exact,
-    its split over the components is not).
+    its split over the components is not); used_in: the energies the run had at the bin's start
+    (default: energy_in). The bin's goal is the target scaled by the ratio of the flux entering the
+    bin to the flux the run had there (a floe forced more softly takes less, to first order); with
+    ``exact`` it is the target itself.
 
-    target ≥ 0: each component decays as exp(−γ_m Δx / c_g,m). Where that removes less flux
-    (c_g,m ΔE_m [W/m]) than the target, the shortfall is taken from the components that still
+    goal ≥ 0: each component decays as exp(−γ_m Δx / c_g,m). Where that removes less flux
+    (c_g,m ΔE_m [W/m]) than the goal, the shortfall is taken from the components that still
     carry energy, in proportion to it: a component the split over-charges (a high frequency
     already spent upstream) cannot give what it was charged, and without this the bin removed
     less than the floes took (12 % less for 3 m floes in a 6 s sea). No component gives more than
-    it carries. A removal above the target (a run forced more softly than the marched profile)
-    is kept: the rate, not the power, carries over; with ``exact`` it is scaled down to the
-    target, so that the bin removes exactly what its floes took.
+    it carries. A removal above the goal is kept (the rate, not the power, carries over), except
+    with ``exact``, where it is scaled down to the goal, so that the bin removes exactly what its
+    floes took.
 
-    target < 0: the floes gave the sea net work (pushed by their neighbours); it goes back to the
+    goal < 0: the floes gave the sea net work (pushed by their neighbours); it goes back to the
     components in proportion to the flux they bring into the bin. Clipping it to zero instead
     rectified the runs' scatter into a loss the floes never dissipated (a flux drop 20 times the
     dissipation for pancakes in a 10 s sea)."""
     flux_in = group * energy_in
-    if target < 0:
+    goal = target
+    if not exact and used_in is not None:
+        had = float(np.sum(group * used_in))
+        goal = target * (flux_in.sum() / had if had > 0 else 1.0)
+    if goal < 0:
         carried = flux_in.sum()
-        return energy_in + (-target * flux_in / carried if carried > 0 else 0.0) / group
+        return energy_in + (-goal * flux_in / carried if carried > 0 else 0.0) / group
     with np.errstate(invalid="ignore"):
         removed = np.where(rate > 0, flux_in * -np.expm1(-rate * width / group), 0.0)
     total = removed.sum()
-    if exact and total > target:
-        removed = removed * (target / total)
-    elif total < target:
+    if exact and total > goal:
+        removed = removed * (goal / total)
+    elif total < goal:
         room = flux_in - removed
         if room.sum() > 0:
-            removed = removed + room * (min(target - total, room.sum()) / room.sum())
+            removed = removed + room * (min(goal - total, room.sum()) / room.sum())
     return np.maximum(flux_in - removed, 0.0) / group
 
 
@@ -488,9 +530,9 @@ def _fit_alpha(x, amplitude, incident):
 
 def _alpha_stderr(solve, chain, seas, edges):
     """The standard error [1/m] of each component's α from the runs' scatter: over the marched
-    profiles averaged into the solution (three or more), else over the replicate chains of the
-    last run, each marched alone at the profile that run used; NaN with one replicate and no
-    averaging (e.g. held floes, which do not scatter)."""
+    profiles averaged into the solution (three or more; successive runs, so a lower bound), else
+    over the replicate chains of the last run, each marched alone at the profile that run used;
+    NaN with one replicate and no averaging (e.g. held floes, which do not scatter)."""
     label = chain.index[0]
     amplitude = seas[label][0]
     x = edges[label]
