@@ -17,20 +17,27 @@ Cheng & Shen 2019, The Cryosphere 13, 2887, solved here by iteration rather than
 3. march the energy balance from x = 0 across bins of floes: within a bin the loss is taken
    proportional to the component's energy, S_m = γ_m E_m, with γ_m the bin's measured power over
    the mean energy the run had there (the log-mean of the bin's ends), so E_m(x + Δx) =
-   E_m(x) exp(−γ_m Δx / c_g,m). The rate carries over from run to run (a floe's loss grows with
-   the energy forcing it), so the iteration converges in a few runs even where the chain takes
-   most of the sea's energy, and at the fixed point each bin removes exactly the net power its
-   floes took: the books close by construction. A bin's net power is shared over the components
-   as their measured powers are (never charging one a negative share, see ``power_taken``); a bin
-   whose floes did net work on the sea (pushed by their neighbours) gives it back;
-4. relax (new = ½ old + ½ marched, in energy) for a few iterations, then run each iteration with
-   the mean energy of the profiles marched since (the runs' powers scatter, collisions being
-   chaotic: Polyak averaging), until that mean's energy flux profile, Σ_m ½ ρ g a_m(x)² c_g,m,
-   moves by less than ``tolerance`` (default 2 %) of the flux the chain takes out.
+   E_m(x) exp(−γ_m Δx / c_g,m); the bin's power and rates are first corrected for the energy
+   that reaches it against the energy the run forced its floes with, S ∝ E^(1 + p)
+   (``response_exponent`` p, ½ for quadratic drag). The iteration so converges in a few runs
+   even where the chain takes most of the sea's energy. A bin's net power is shared over the
+   components as their measured powers are (never charging one a negative share, see
+   ``power_taken``); a bin whose floes did net work on the sea (pushed by their neighbours)
+   gives it back;
+4. run the next iteration with the marched profile; once the mismatch between the profile a run
+   used and the one it gives stops contracting (the runs' powers scatter, collisions being
+   chaotic), run each iteration with the mean energy of the profiles marched since (Polyak
+   averaging), until that mean's energy flux profile, Σ_m ½ ρ g a_m(x)² c_g,m, moves by less
+   than ``tolerance`` (default 2 %) of the flux the chain takes out, or of the flux left where
+   that is less. A chain that has converged stops running;
+5. march the mean power of the averaged runs once more, each bin removing exactly what its
+   floes took: the solved profile, whose books (the incident minus the transmitted flux against
+   what the floes dissipated in collisions, drag and moorings, and gained) close by
+   construction wherever the sea carried what the floes took; a gap (``energy_closure``) flags
+   a chain whose floes took energy the solved sea does not have there.
 
-A last run with the converged profiles checks that the energy closes: the incident minus the
-transmitted flux equals what the floes dissipate (collisions, drag, moorings) in that run. Each
-component's attenuation coefficient α_m [1/m] is fitted to ln a_m(x) over the chain, and the power
+Each component's attenuation coefficient α_m [1/m] is fitted to ln a_m(x) over the chain, with
+its standard error from the runs' scatter, and the power
 law α ∝ f^n is fitted across the components.
 
 Limits: 1D (one row of floes in a strip of one mean diameter, under a unidirectional sea), no wave
@@ -134,7 +141,7 @@ def _sea(row) -> tuple:
 def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float | None = None,
               periods: float = 40.0, average_periods: float = 20.0, floes_per_bin: int = 1, replicates: int = 4,
               tolerance: float = 0.02, max_iterations: int = 12, relaxation: float = 1.0, burn_in: int = 2,
-              progress=None) -> AttenuationResult:
+              response_exponent: float = 0.5, progress=None) -> AttenuationResult:
     """Solve the coupled wave energy balance for each chain of ``chains`` (open or moored ends;
     columns of ``floewarp.CHAIN_COLUMNS``; one row per chain), the incident sea entering at the
     chain's first floe. The module docstring gives the method.
@@ -147,11 +154,14 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     periods are the averaging window. floes_per_bin: floes per bin of the energy march.
     replicates: chains run per row, with seeds seed, seed + 1, ... (other JONSWAP phases and floe
     diameters), whose powers are averaged: collisions are chaotic, and the energy balance needs
-    their mean, not one realisation's. tolerance: convergence of the flux profile, relative to the
-    flux the chain takes out. max_iterations. relaxation: the weight of the marched profile in
-    each update, in energy, at the chain's up-wave edge; along the chain it falls as
-    1 / (1 + 0.75 τ(x)), τ the optical depth ln(E(0)/E(x)) reached (``_relax``: a floe forced too
-    hard downstream of a strong loss would otherwise over-correct). Once the mismatch stops contracting (falls by less than a factor 0.7
+    their mean, not one realisation's. tolerance: convergence of the flux profile, relative to
+    the flux the chain takes out or, where less, the flux left (``_ChainSolve.scale``).
+    max_iterations. relaxation: the weight of the marched profile in each update (in energy).
+    response_exponent: how a floe's loss grows with the energy forcing it, S ∝ E^(1 + p) (½ for
+    quadratic drag, 0 for a linear response); the march corrects each bin's measured power by it
+    for the energy that reaches the bin (``_bin_step``), so a run forced too hard or too softly
+    still gives nearly the right profile. The fixed point does not depend on it, only how fast the
+    iteration reaches it. Once the mismatch stops contracting (falls by less than a factor 0.7
     in an iteration, and at least ``burn_in`` runs in) the runs' scatter dominates, and each run
     uses the mean of the profiles marched since (Polyak averaging); the iteration has converged
     when that mean moves by less than ``tolerance`` (at least three runs averaged), or, before
@@ -176,7 +186,8 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     if not np.allclose(period, period[0]):
         raise ValueError("the chains of one attenuate call must share their peak period (run each period separately)")
     for name, value, low, high in (("periods", periods, 2.0, 1e5), ("average_periods", average_periods, 1.0, periods),
-                                   ("tolerance", tolerance, 1e-6, 0.5), ("relaxation", relaxation, 0.05, 1.0)):
+                                   ("tolerance", tolerance, 1e-6, 0.5), ("relaxation", relaxation, 0.05, 1.0),
+                                   ("response_exponent", response_exponent, 0.0, 2.0)):
         if not (np.isfinite(value) and low <= value <= high):
             raise ValueError(f"option '{name}' = {value!r} out of range; allowed [{low:g}, {high:g}]")
     for name, value in (("floes_per_bin", floes_per_bin), ("max_iterations", max_iterations), ("replicates", replicates),
@@ -211,7 +222,8 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
         chain_seconds += result.timings["prepare"] + result.timings["kernel"] + result.timings["tables"]
         floe_steps += result.timings["floe_steps"]
         powers, losses, each = _bin_powers(complete.loc[active], result, seas, edges, window, replicates)
-        marched = _march(complete.loc[active], seas, edges, powers, {label: solves[label].profile for label in active})
+        marched = _march(complete.loc[active], seas, edges, powers, {label: solves[label].profile for label in active},
+                         response=response_exponent)
         for label in active:
             solves[label].replicate_powers = each[label]
             solves[label].advance(iteration, marched[label], powers[label], losses[label], _rows_of(result.summary, [label]),
@@ -261,16 +273,23 @@ class _ChainSolve:
     def flux(self, amplitude):
         return np.sum(amplitude**2 * self.group, axis=0)
 
+    @staticmethod
+    def scale(flux):
+        """What a flux profile's error is measured against, at each node: the smaller of the flux
+        the chain takes out and the flux left there, so that the attenuation and, where the chain
+        takes most of the sea, the flux it lets through are both settled; at least a thousandth
+        of the incident flux (where the floes take less, the attenuation is negligible, not
+        worth settling further)."""
+        return np.maximum(np.minimum(flux[0] - flux[-1], flux), 1e-3 * flux[0])
+
     def advance(self, iteration, marched, powers, losses, summary, *, tolerance, burn_in, relaxation):
         """Take one run's marched profile, bin powers and losses; decide convergence; set the next
         profile."""
         self.iterations, self.marched, self.used, self.summary = iteration, marched, self.profile, summary
         self.last_powers, self.last_losses = powers, losses
         used, given = self.flux(self.profile), self.flux(marched)
-        # Relative to the flux taken out, or to a thousandth of the incident flux where the floes
-        # take less than that (the attenuation is then negligible, not worth settling further).
-        taken = max(given[0] - given[-1], 1e-3 * given[0])
-        mismatch = float(np.max(np.abs(given - used)) / taken)
+        scale = self.scale(given)
+        mismatch = float(np.max(np.abs(given - used) / scale))
         previous = _mean_profile(self.averaged) if self.averaged else None
         stalled = iteration > burn_in and bool(self.mismatches) and mismatch > STALL * self.mismatches[-1]
         self.mismatches.append(mismatch)
@@ -287,7 +306,7 @@ class _ChainSolve:
             # Collisions are chaotic: each run's powers scatter about their mean, so once the
             # iteration stalls the solution is the mean of the marched profiles (Polyak
             # averaging), and it has converged when that mean stops moving.
-            change = float(np.max(np.abs(self.flux(_mean_profile(self.averaged)) - self.flux(previous))) / taken)
+            change = float(np.max(np.abs(self.flux(_mean_profile(self.averaged)) - self.flux(previous)) / scale))
             self.converged = change < tolerance
         else:
             change, self.converged = mismatch, False
@@ -318,24 +337,10 @@ an iteration cuts the mismatch by less than this factor."""
 
 
 def _relax(profile, marched, relaxation):
-    """The next profile [m], shape (components, nodes): a step from ``profile`` towards
-    ``marched`` in energy, of weight relaxation / (1 + 0.75 τ), τ = ln(E(0)/E(x)) the optical
-    depth the two profiles have reached (the smaller). Downstream of a strong loss a floe's
-    forcing feeds back on the whole chain above it: the marched profile moves about p τ times as
-    far as the profile that forced it (p ≈ ½ for quadratic drag, S ∝ E^(1+p)), so an undamped
-    update there overshoots and oscillates; this is the Newton step for a loss growing as fast
-    as E^1.75."""
-    energy, target = profile**2, marched**2
-    incident = energy[:, :1]
-
-    def depth(e):
-        carried = (e > 0) & (incident > 0)
-        return np.where(carried, np.log(np.where(carried, incident, 1.0) / np.where(carried, e, 1.0)), np.inf)
-
-    tau = np.maximum(np.minimum(depth(energy), depth(target)), 0.0)
-    tau = np.where(np.isfinite(tau), tau, 0.0)
-    weight = relaxation / (1 + 0.75 * tau)
-    return np.sqrt(np.maximum(energy + weight * (target - energy), 0.0))
+    """The next profile [m], shape (components, nodes): a step of weight ``relaxation`` from
+    ``profile`` towards ``marched``, in energy."""
+    energy = profile**2
+    return np.sqrt(np.maximum(energy + relaxation * (marched**2 - energy), 0.0))
 
 
 def _mean_profile(amplitudes) -> np.ndarray:
@@ -445,7 +450,7 @@ def log_mean(start: np.ndarray, end: np.ndarray) -> np.ndarray:
     return np.where(both, exact, 0.0)
 
 
-def _march(complete, seas, edges, powers, profiles, exact=False):
+def _march(complete, seas, edges, powers, profiles, exact=False, response=0.0):
     """March c_g,m dE_m/dx = −S_m across each chain's bins from its incident amplitudes. Within a bin
     the loss is taken proportional to the component's energy, S_m = γ_m E_m, with γ_m the power
     the bin's floes took from the component over the mean energy the run had in the bin (the
@@ -473,18 +478,21 @@ def _march(complete, seas, edges, powers, profiles, exact=False):
         energy[:, 0] = half * amplitude**2
         for i in range(len(x) - 1):
             width = x[i + 1] - x[i]
-            energy[:, i + 1] = _bin_step(energy[:, i], rate[:, i], net[i] * width, width, group, used[:, i], exact=exact)
+            energy[:, i + 1] = _bin_step(energy[:, i], rate[:, i], net[i] * width, width, group, used[:, i], exact=exact,
+                                         response=response)
         marched[label] = np.sqrt(energy / half)
     return marched
 
 
-def _bin_step(energy_in, rate, target, width, group, used_in=None, exact=False):
+def _bin_step(energy_in, rate, target, width, group, used_in=None, exact=False, response=0.0):
     """The components' energies [J/m²] at the end of a bin from those at its start, shape
     (components,). target [W/m]: the bin's measured net power times its width (the net is exact,
     its split over the components is not); used_in: the energies the run had at the bin's start
-    (default: energy_in). The bin's goal is the target scaled by the ratio of the flux entering the
-    bin to the flux the run had there (a floe forced more softly takes less, to first order); with
-    ``exact`` it is the target itself.
+    (default: energy_in). A floe's loss grows with the energy forcing it, as E^(1 + response)
+    (response = ½ for quadratic drag): the bin's goal is the target, and its rates γ_m, scaled
+    to the flux entering the bin from the flux the run had there, by that law (the march then
+    corrects, bin by bin, a run forced too hard or too softly); with ``exact`` the goal is the
+    target itself and the rates are the measured ones.
 
     goal ≥ 0: each component decays as exp(−γ_m Δx / c_g,m). Where that removes less flux
     (c_g,m ΔE_m [W/m]) than the goal, the shortfall is taken from the components that still
@@ -503,7 +511,9 @@ def _bin_step(energy_in, rate, target, width, group, used_in=None, exact=False):
     goal = target
     if not exact and used_in is not None:
         had = float(np.sum(group * used_in))
-        goal = target * (flux_in.sum() / had if had > 0 else 1.0)
+        ratio = flux_in.sum() / had if had > 0 else 1.0
+        goal = target * ratio ** (1 + response)
+        rate = rate * ratio**response
     if goal < 0:
         carried = flux_in.sum()
         return energy_in + (-goal * flux_in / carried if carried > 0 else 0.0) / group
