@@ -29,35 +29,56 @@ def test_held_floes_with_quadratic_drag_follow_the_analytic_profile():
     assert np.max(np.abs(fitted / profile["amplitude"] - 1)) > 0.05
 
 
+def test_held_floes_under_strong_drag_converge_without_averaging():
+    """Held floes under six times the drag (c_d = 3): the chain takes over 99 % of the wave energy,
+    and the solve still converges in a few deterministic iterations (no Polyak averaging: held
+    floes do not scatter), to a(x) = 1 / (α x + 1/a0) within 2 % all along the chain, the
+    transmitted flux included, with the books closed."""
+    chains = pd.DataFrame({"floe_count": [40], "boundary": "open", "held": 1, "frequency": 1.0, "amplitude": 0.02,
+                           "c_d": 3.0, "concentration": 0.8, "t_s": 0.0}, index=["held"])
+    result = attenuate(chains, periods=10, average_periods=8, replicates=1, tolerance=0.005)
+    profile = result.profile
+    exact, _ = drag_only_profile(profile["x"], 0.02, 1.0, 0.83, 0.4, 0.8, 3.0)
+    assert profile["amplitude"].iloc[-1] < 0.1 * 0.02
+    np.testing.assert_allclose(profile["amplitude"], exact, rtol=0.02)
+    summary = result.summary.iloc[0]
+    assert summary["converged"] and summary["iterations"] <= 6
+    assert (result.history["averaged"] == 0).all()
+    assert abs(summary["energy_closure"]) < 1e-3
+
+
 def test_energy_closes_in_a_colliding_chain():
     """Free floes colliding under a regular 0.8 Hz wave (lab scale, ε = 0.5, four replicate chains):
     the solve converges, the incident minus the transmitted energy flux equals what the floes
-    dissipate in collisions, drag and moorings (and gain) within 2 %, and the attenuation is
-    positive and mostly from the collisions."""
+    dissipate in collisions, drag and moorings (and gain) within 0.5 % (the solved profile removes
+    exactly what the floes took; what is left is the integrator's own energy residual), the
+    attenuation is positive, resolved (more than two standard errors of the runs' scatter), and
+    mostly from the collisions."""
     chains = pd.DataFrame({"frequency": 0.8, "amplitude": 0.02, "floe_count": 60, "boundary": "open", "concentration": 0.9,
                            "restitution": 0.5, "c_d": 0.01, "t_s": 0.0, "diameter_spread": 0.2}, index=["lab"])
     result = attenuate(chains, periods=40, average_periods=30, floes_per_bin=6, replicates=4)
     summary = result.summary.iloc[0]
     assert summary["converged"] and summary["status"] == "ok"
-    assert abs(summary["energy_closure"]) < 0.02, summary["energy_closure"]
+    assert abs(summary["energy_closure"]) < 0.005, summary["energy_closure"]
     assert 0.5 < summary["transmission"] < 0.99 and result.alpha["alpha"].iloc[0] > 0
+    assert 0 < summary["alpha_peak_stderr"] < 0.5 * summary["alpha_peak"]
     assert summary["dissipation_collisions"] > summary["dissipation_drag"]
 
 
 def test_floes_never_feed_the_sea_and_unfinished_solves_are_flagged():
     """Thick 30 m floes in a steep 6 s JONSWAP sea (half a wavelength long, beyond the point-slope
     model's range): the per-component split of the floes' power leaks between components and can
-    go negative, yet the solve must never make wave energy (transmission ≤ 1, every component's
-    amplitude non-increasing along the chain), and a solve stopped before converging says so in
-    its status rather than passing for a result."""
+    go negative, yet the solve must not make wave energy (transmission ≤ 1, no component above its
+    incident amplitude anywhere), and a solve stopped before converging says so in its status
+    rather than passing for a result."""
     chains = pd.DataFrame({"sea": "jonswap", "hs": 6.0, "tp": 6.0, "components": 8, "depth": 500.0, "diameter": 30.0,
                            "thickness": 1.0, "floe_count": 12, "boundary": "open", "concentration": 1.0,
                            "restitution": 0.3, "c_d": 0.01, "t_s": 0.0, "diameter_spread": 0.3}, index=["steep"])
     result = attenuate(chains, dt=0.02, periods=6, average_periods=4, floes_per_bin=2, replicates=1, max_iterations=2)
     summary = result.summary.iloc[0]
     assert 0.0 <= summary["transmission"] <= 1.0
-    for _, component in result.profile.groupby("component"):
-        assert np.all(np.diff(component.sort_values("x")["amplitude"].to_numpy()) <= 1e-12)
+    incident = result.alpha.set_index("component")["amplitude_in"]
+    assert (result.profile["amplitude"].to_numpy() <= incident[result.profile["component"]].to_numpy() * (1 + 1e-12)).all()
     assert not summary["converged"] and "unconverged" in summary["status"]
     # The cost is recorded: every run's floe-steps (12 floes, one replicate, 2 runs of 6 periods).
     steps_per_run = round(6 * 6.0 / 0.02)
@@ -105,6 +126,55 @@ def test_a_bin_removes_what_its_floes_took_even_from_a_spent_component():
     np.testing.assert_allclose(_bin_step(energy, strong, 1.0, 2.0, group), exponential, rtol=1e-15)
     # More than the bin carries: everything goes, nothing below zero.
     np.testing.assert_allclose(_bin_step(energy, rate, 1e3, 2.0, group), 0.0, atol=1e-15)
+
+
+def test_a_bin_gives_back_the_work_its_floes_did_on_the_sea():
+    """A bin whose floes did net work on the sea (negative net power, pushed by their
+    neighbours) returns it to the components in proportion to the flux they bring (clipping it to
+    zero rectified the runs' scatter into a loss nobody dissipated). Hand-worked values."""
+    from floewarp.attenuation import _bin_step
+
+    group = np.array([2.0, 1.0])
+    energy = np.array([3.0, 2.0])                          # fluxes 6 and 2 W/m
+    after = _bin_step(energy, np.zeros(2), target=-0.8, width=1.0, group=group)
+    np.testing.assert_allclose(group * (after - energy), [0.6, 0.2], rtol=1e-14)
+
+
+def test_the_exact_march_removes_exactly_the_floes_power_and_the_iterate_scales_it():
+    """The solved profile's march (exact) removes exactly the bin's measured power, even where
+    the exponential of its rates would take more; an iterate's march scales the power by the flux
+    reaching the bin over the flux the run had there, to the power 1 + p (S ∝ E^(1+p)), and the
+    rates by the same ratio to the power p. Hand-worked values."""
+    from floewarp.attenuation import _bin_step
+
+    group = np.array([1.0, 2.0])
+    energy = np.array([4.0, 1.0])                          # fluxes 4 and 2 W/m
+    rate = np.array([1.0, 2.0])                            # exponentials take 4(1-e^-1) + 2(1-e^-1) = 3.79 W/m
+    exact = _bin_step(energy, rate, target=1.5, width=1.0, group=group, exact=True)
+    removed = group * (energy - exact)
+    assert removed.sum() == pytest.approx(1.5, rel=1e-13)
+    share = np.array([4.0, 2.0]) * -np.expm1(-np.array([1.0, 1.0]))
+    np.testing.assert_allclose(removed, 1.5 * share / share.sum(), rtol=1e-13)
+    # The run forced the bin with twice the flux that reaches it: goal 3 W/m x (1/2)^1.5, and no
+    # rates (so the whole goal is the shortfall, taken in proportion to the fluxes).
+    iterate = _bin_step(energy, np.zeros(2), target=3.0, width=1.0, group=group, used_in=2 * energy, response=0.5)
+    removed = group * (energy - iterate)
+    assert removed.sum() == pytest.approx(3.0 * 0.5**1.5, rel=1e-13)
+    np.testing.assert_allclose(removed / removed.sum(), [4 / 6, 2 / 6], rtol=1e-13)
+    # Rates scale by (1/2)^0.5 (no power to reach, so no shortfall top-up hides them).
+    strong = _bin_step(energy, rate, target=0.0, width=1.0, group=group, used_in=2 * energy, response=0.5)
+    np.testing.assert_allclose(strong, energy * np.exp(-rate * 0.5**0.5 / group), rtol=1e-13)
+
+
+def test_log_mean_is_the_mean_of_an_exponential():
+    """The bin mean of a quantity varying exponentially between its ends: (a − b)/ln(a/b), the
+    ends where they are equal, 0 where either is 0; checked against a quadrature."""
+    from floewarp.attenuation import log_mean
+
+    midpoints = (np.arange(200000) + 0.5) / 200000
+    quadrature = np.mean(5.0 * np.exp(-2.0 * midpoints))
+    assert log_mean(5.0, 5.0 * np.exp(-2.0)) == pytest.approx(quadrature, rel=1e-9)
+    np.testing.assert_array_equal(log_mean(np.array([3.0, 0.0, 2.0]), np.array([3.0, 1.0, 0.0])), [3.0, 0.0, 0.0])
 
 
 def test_floe_size_distributions():
