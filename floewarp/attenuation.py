@@ -231,7 +231,7 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
             history.append({"chain": label, "iteration": iteration, **solves[label].last})
         if progress is not None:
             moved = max(solves[label].last["change"] for label in active)
-            progress(f"attenuate: iteration {iteration}: flux profile moved by up to {moved:.1%} of the flux taken out "
+            progress(f"attenuate: iteration {iteration}: flux profile moved by up to {moved:.1%} of the flux taken or left "
                      f"(converged below {tolerance:.0%}); {sum(not solves[label].converged for label in active)} of "
                      f"{len(complete)} chains still settling")
         active = [label for label in active if not solves[label].converged]
@@ -513,7 +513,7 @@ def _bin_step(energy_in, rate, target, width, group, used_in=None, exact=False, 
         had = float(np.sum(group * used_in))
         ratio = flux_in.sum() / had if had > 0 else 1.0
         goal = target * ratio ** (1 + response)
-        rate = rate * ratio**response
+        rate = np.where(np.isinf(rate), rate, rate * ratio**response)  # inf (the run had it spent): all goes
     if goal < 0:
         carried = flux_in.sum()
         return energy_in + (-goal * flux_in / carried if carried > 0 else 0.0) / group
