@@ -137,12 +137,17 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
     fig, (left, right) = plt.subplots(1, 2, figsize=(13, 4.8))
     merged = alpha.merge(summary[["tp", "hs"]], left_on="chain", right_index=True)
     merged["f_over_fp"] = merged["frequency"] * merged["tp"]
+    # The components the power law is fitted to: energetic (over 1 % of the peak's energy) and
+    # resolved (α more than two standard errors above zero).
+    peak_amplitude = merged.groupby("chain")["amplitude_in"].transform("max")
+    merged = merged[(merged["amplitude_in"] ** 2 > 0.01 * peak_amplitude**2) & (merged["alpha"] > 0)
+                    & ~(merged["alpha"] <= 2 * merged["alpha_stderr"])]
     for tp, group in merged.groupby("tp"):
-        curve = group[group["alpha"] > 0].groupby(np.round(group["f_over_fp"], 3))["alpha"].median()
+        curve = group.groupby(np.round(group["f_over_fp"], 3))["alpha"].median()
         left.loglog(curve.index, curve.values, "o-", label=f"Tp = {tp:g} s")
     left.set_xlabel("f / f_p")
     left.set_ylabel("α [1/m] (median over Hs, D, concentration, ε)")
-    left.set_title("attenuation per component", fontsize=10)
+    left.set_title("attenuation per component (energetic, resolved)", fontsize=10)
     _legend_outside(left)
     exponents = summary["alpha_exponent"].dropna()
     right.hist(exponents, bins=20, color="tab:blue", alpha=0.7)
