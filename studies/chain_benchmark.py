@@ -1,6 +1,6 @@
 """Floe-chain throughput in floe-steps per second.
 
-CPU: 10^5 floes (two periodic chains of 5×10^4, one per core) × 10^4 steps of 1 ms, a regular
+CPU: 10^5 floes (one periodic chain per core, two at least: 2 × 5×10^4 on 2 cores) × 10^4 steps of 1 ms, a regular
 1 Hz lab wave at 90 % concentration. GPU: 10^6 and 10^7 floes (chains of 10^5) × 10^4 steps,
 with the step captured in a CUDA graph. Also a JONSWAP sea of 32 components (fewer steps).
 --profile times each kernel of the step (without the graph) for the largest regular chain set.
@@ -17,6 +17,7 @@ then even/odd restitution passes of whole arrays, no time-of-impact correction),
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -139,8 +140,11 @@ def main():
         records = [{"profile": profile(10_000_000, 100_000, 200 // scale, args.device, args.floes_per_thread)}]
     else:
         if args.device == "cpu":
-            plan = [(100_000, 50_000, 10_000 // scale, "regular", True), (100_000, 50_000, 10_000 // scale, "regular", False),
-                    (100_000, 50_000, 1_000 // scale, "jonswap", True)]
+            # One periodic chain per core (two at least), 10^5 floes in all: 2 x 5x10^4 on this
+            # project's 2 cores, 16 x 6250 on the GPU machine's 16.
+            size = 100_000 // max(2, os.cpu_count() or 1)
+            plan = [(100_000, size, 10_000 // scale, "regular", True), (100_000, size, 10_000 // scale, "regular", False),
+                    (100_000, size, 1_000 // scale, "jonswap", True)]
         else:
             plan = [(1_000_000, 100_000, 10_000 // scale, "regular", True), (10_000_000, 100_000, 10_000 // scale, "regular", True),
                     (10_000_000, 100_000, 10_000 // scale, "regular", False), (1_000_000, 100_000, 1_000 // scale, "jonswap", True)]
