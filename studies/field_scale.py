@@ -186,7 +186,7 @@ def main(argv=None):
     floes = args.floes or (24 if args.quick else 32)
     periods, average = (12.0, 8.0) if args.quick else (16.0, 10.0)
     chains = field_chains(grid, floes, args.components)
-    summaries, alphas = [], []
+    summaries, alphas, floe_steps, solve_seconds = [], [], 0, 0.0
     for tp, group in chains.groupby("tp"):
         layout = floe_layout(group, args.replicates, args.fsd, spread=0.3)
         result = attenuate(group, layout, args.device, dt=tp / 600.0, periods=periods, average_periods=average,
@@ -194,6 +194,8 @@ def main(argv=None):
                            progress=lambda line: print(f"  Tp = {tp:g} s: {line}", flush=True))
         summaries.append(result.summary)
         alphas.append(result.alpha)
+        floe_steps += result.timings["floe_steps"]
+        solve_seconds += result.timings["seconds"]
     summary = pd.concat(summaries).loc[chains.index]
     alpha = pd.concat(alphas, ignore_index=True)
     out = Path(args.out)
@@ -216,6 +218,8 @@ def main(argv=None):
     exponents = trusted["alpha_exponent"].dropna()
     split = trusted[["dissipation_collisions", "dissipation_drag", "dissipation_moorings"]].sum()
     print(f"\n{len(summary)} cases in {seconds:.0f} s on {args.device}; statuses: {summary['status'].value_counts().to_dict()}")
+    print(f"coupled solve: {floe_steps:.3g} floe-steps in {solve_seconds:.0f} s, {floe_steps / solve_seconds:.3g} floe-steps/s "
+          "(every chain run, replicates included, host work included)")
     print(f"impacts per floe per peak period: median {trusted['impacts_per_floe_per_period'].median():.3g}, "
           f"largest {trusted['impacts_per_floe_per_period'].max():.3g}")
     if len(exponents):
