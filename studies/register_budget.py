@@ -69,10 +69,16 @@ def main(argv=None):
     parser.add_argument("--cases", type=int, default=1 << 18)
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="200 cases, one repeat, three variants")
+    parser.add_argument("--only", nargs="*", help="names of the variants to run (the default build always runs first)")
     parser.add_argument("--out", default="floewarp-output/register_budget.json")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/register_budget.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
     count, repeats, variants = (200, 1, VARIANTS[:1] + VARIANTS[3:5]) if args.quick else (args.cases, args.repeats, VARIANTS)
+    if args.only:
+        unknown = set(args.only) - {name for name, _, _ in VARIANTS}
+        if unknown:
+            parser.error(f"unknown variants {sorted(unknown)}; choose from {[name for name, _, _ in VARIANTS]}")
+        variants = VARIANTS[:1] + tuple(v for v in VARIANTS[1:] if v[0] in args.only)
     device = resolve_device(args.device)
     complete = validate_cases(tiled_paper_cases(count))
     waves = wave_quantities(complete)
