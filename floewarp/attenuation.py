@@ -82,11 +82,14 @@ class AttenuationResult:
     amplitude [m].
     alpha: one row per chain and component: frequency [Hz], wavenumber [1/m], amplitude_in and
     amplitude_out [m], alpha [1/m] (least-squares fit of ln a(x) = ln a0 − α x), alpha_stderr
-    [1/m] (its standard error over the averaged runs; NaN for a deterministic solve), power [W/m]
+    [1/m] (its standard error from the runs' scatter: over the averaged runs, or the replicate
+    chains of the last run; NaN for one replicate without averaging), power [W/m]
     (what the component lost in the chain). An α within two standard errors of zero is not
     resolved: the floes' scatter hides it, and the power law leaves it out.
     chains: the replicate chains' summary rows (``simulate_chains``) from each chain's last run.
-    history: one row per chain and iteration: the largest relative change of the amplitudes.
+    history: one row per chain and iteration: mismatch (between the flux profile the run used and
+    the one its powers give), change (how far the solution moved) and averaged (the runs in the
+    Polyak mean so far), both relative to ``_ChainSolve.scale``.
     timings: seconds (wall time of the whole solve), chain_seconds (in the chain runs),
     floe_steps (over every run, replicates included) and floe_steps_per_second (floe_steps over
     seconds: the coupled solve's cost per floe-step, host work included).
@@ -431,7 +434,7 @@ def power_taken(powers: np.ndarray) -> np.ndarray:
     into the sea made energy out of nothing (transmission > 1 for 30 m floes in a 6 s sea), so a
     positive net power is shared over the components in proportion to their positive shares. A
     bin whose net is negative (its floes, pushed by their neighbours, do work on the sea) takes
-    nothing here: ``_march`` gives that energy back to the sea, so that the books hold."""
+    nothing here: ``_bin_step`` gives that energy back to the sea, so that the books hold."""
     net = np.maximum(powers.sum(axis=0), 0.0)
     positive = np.maximum(powers, 0.0)
     share = positive.sum(axis=0)

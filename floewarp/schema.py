@@ -187,10 +187,10 @@ ATTENUATION_SUMMARY_COLUMNS = {
     "alpha_exponent": ("-", "exponent n of the fitted power law α = alpha_prefactor f^n over the components"),
     "alpha_prefactor": ("1/m", "prefactor of the power law, α at f = 1 Hz"),
     "alpha_peak": ("1/m", "attenuation coefficient of the most energetic component"),
-    "alpha_peak_stderr": ("1/m", "standard error of alpha_peak over the averaged runs (NaN for a deterministic solve)"),
+    "alpha_peak_stderr": ("1/m", "standard error of alpha_peak from the runs' scatter (NaN for one replicate without averaging)"),
     "iteration": ("-", "iteration of the fixed-point solve"),
-    "mismatch": ("-", "flux profile the run used against the one its powers give, over the flux taken out"),
-    "change": ("-", "how far the solution moved in the iteration, over the flux taken out"),
+    "mismatch": ("-", "flux profile the run used against the one its powers give, over the flux taken out or left"),
+    "change": ("-", "how far the solution moved in the iteration, over the flux taken out or left"),
     "averaged": ("-", "marched profiles averaged into the solution so far"),
 }
 
@@ -202,7 +202,7 @@ ATTENUATION_ALPHA_COLUMNS = {
     "amplitude_in": ("m", "incident amplitude"),
     "amplitude_out": ("m", "amplitude leaving the chain"),
     "alpha": ("1/m", "attenuation coefficient: least-squares fit of ln a(x) = ln a0 − α x over the chain"),
-    "alpha_stderr": ("1/m", "standard error of alpha over the averaged runs (NaN for a deterministic solve)"),
+    "alpha_stderr": ("1/m", "standard error of alpha from the runs' scatter (averaged runs or replicate chains; NaN for one replicate without averaging)"),
     "power": ("W/m", "energy flux the component lost in the chain"),
 }
 
