@@ -290,7 +290,9 @@ def command_attenuate(args) -> int:
         raise
     paths = write_attenuation(result, out)
     summary = result.summary.iloc[0]
-    shown = result.alpha[["frequency", "amplitude_in", "amplitude_out", "alpha"]]
+    shown = result.alpha[["frequency", "amplitude_in", "amplitude_out", "alpha", "alpha_stderr"]].copy()
+    # An α within two standard errors of zero is hidden by the runs' scatter: say so.
+    shown["resolved"] = (shown["alpha"] > 0) & ~(shown["alpha"] <= 2 * shown["alpha_stderr"])
     print(shown.to_string(index=False, float_format="%.4g"))
     print(f"incident flux {summary['incident_flux']:.4g} W/m, transmitted {summary['transmitted_flux']:.4g} W/m "
           f"(transmission {summary['transmission']:.3f}) over {summary['length']:.4g} m; dissipation "
