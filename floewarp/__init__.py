@@ -8,7 +8,7 @@ of thin floating disks*, Phys. Fluids 29, 127102, integrated for many experiment
     result.summary[["frequency", "a_over_s0", "regime", "f_col", "v_col_mean"]]
 """
 
-from .attenuation import AttenuationResult, attenuate, floe_layout, floe_size_distribution, write_attenuation
+from .attenuation import AttenuationResult, alpha_resolved, attenuate, floe_layout, floe_size_distribution, write_attenuation
 from .calibration import CalibrationResult, calibrate, calibrated
 from .cases import INPUT_COLUMNS, grid, validate_cases
 from .chains import CHAIN_COLUMNS, ChainResult, jonswap_components, simulate_chains
@@ -37,6 +37,7 @@ __all__ = [
     "SimulationResult",
     "SweepConfig",
     "SweepError",
+    "alpha_resolved",
     "attenuate",
     "available_devices",
     "calibrate",

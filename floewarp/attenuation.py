@@ -532,6 +532,13 @@ def _bin_step(energy_in, rate, target, width, group, used_in=None, exact=False, 
     return np.maximum(flux_in - removed, 0.0) / group
 
 
+def alpha_resolved(alpha, stderr):
+    """Where an attenuation coefficient is resolved: positive and more than two standard errors
+    above zero (a NaN standard error, a solve that does not scatter, counts as resolved)."""
+    alpha, stderr = np.asarray(alpha, float), np.asarray(stderr, float)
+    return np.isfinite(alpha) & (alpha > 0) & ~(alpha <= 2 * stderr)
+
+
 def _fit_alpha(x, amplitude, incident):
     """α [1/m]: the least-squares slope of −ln a(x) over the chain (NaN with fewer than two nodes
     that still carry the component)."""
@@ -581,8 +588,7 @@ def _tables(complete, solves, seas, edges, history):
                 profile_rows.append({"chain": label, "component": m, "frequency": frequency[m], "x": xi - x[0], "amplitude": ai})
         # Power law over the components that carry energy and attenuate measurably: α > 0 and, where
         # the runs scatter, more than two standard errors above zero.
-        resolved = np.isfinite(alphas) & (alphas > 0) & ~(alphas <= 2 * stderr)
-        energetic = (amplitude**2 > 0.01 * np.max(amplitude**2)) & resolved
+        energetic = (amplitude**2 > 0.01 * np.max(amplitude**2)) & alpha_resolved(alphas, stderr)
         exponent = prefactor = np.nan
         if energetic.sum() >= 3:
             exponent, log_prefactor = np.polyfit(np.log(frequency[energetic]), np.log(alphas[energetic]), 1)

@@ -266,7 +266,7 @@ def command_analyze(args) -> int:
 def command_attenuate(args) -> int:
     import pandas as pd
 
-    from .attenuation import attenuate, floe_layout, write_attenuation
+    from .attenuation import alpha_resolved, attenuate, floe_layout, write_attenuation
     from .tables import remove_if_empty
 
     row = dict(boundary="open", floe_count=args.floes, diameter=args.diameter, thickness=args.thickness,
@@ -292,7 +292,7 @@ def command_attenuate(args) -> int:
     summary = result.summary.iloc[0]
     shown = result.alpha[["frequency", "amplitude_in", "amplitude_out", "alpha", "alpha_stderr"]].copy()
     # An α within two standard errors of zero is hidden by the runs' scatter: say so.
-    shown["resolved"] = (shown["alpha"] > 0) & ~(shown["alpha"] <= 2 * shown["alpha_stderr"])
+    shown["resolved"] = alpha_resolved(shown["alpha"], shown["alpha_stderr"])
     print(shown.to_string(index=False, float_format="%.4g"))
     print(f"incident flux {summary['incident_flux']:.4g} W/m, transmitted {summary['transmitted_flux']:.4g} W/m "
           f"(transmission {summary['transmission']:.3f}) over {summary['length']:.4g} m; dissipation "

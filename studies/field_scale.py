@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 import floewarp
+from floewarp import alpha_resolved
 from floewarp.attenuation import attenuate, floe_layout
 from floewarp.tables import write_table
 
@@ -90,7 +91,7 @@ def dataset(summary: pd.DataFrame, alpha: pd.DataFrame, grid: dict):
 
 def resolved(summary: pd.DataFrame) -> pd.Series:
     """Cases whose α at the spectral peak is positive and more than two standard errors above 0."""
-    return (summary["alpha_peak"] > 0) & ~(summary["alpha_peak"] <= 2 * summary["alpha_peak_stderr"])
+    return pd.Series(alpha_resolved(summary["alpha_peak"], summary["alpha_peak_stderr"]), index=summary.index)
 
 
 def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
@@ -140,8 +141,8 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
     # The components the power law is fitted to: energetic (over 1 % of the peak's energy) and
     # resolved (α more than two standard errors above zero).
     peak_amplitude = merged.groupby("chain")["amplitude_in"].transform("max")
-    merged = merged[(merged["amplitude_in"] ** 2 > 0.01 * peak_amplitude**2) & (merged["alpha"] > 0)
-                    & ~(merged["alpha"] <= 2 * merged["alpha_stderr"])]
+    merged = merged[(merged["amplitude_in"] ** 2 > 0.01 * peak_amplitude**2)
+                    & alpha_resolved(merged["alpha"], merged["alpha_stderr"])]
     for tp, group in merged.groupby("tp"):
         curve = group.groupby(np.round(group["f_over_fp"], 3))["alpha"].median()
         left.loglog(curve.index, curve.values, "o-", label=f"Tp = {tp:g} s")
