@@ -297,16 +297,8 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
     download (event compaction and copies back) and run (the wall time of the whole loop)."""
     wp = warp()
     case_count = len(slots)
-    settings = two_disk.IntegratorSettings()
-    settings.method = method
-    settings.rtol = rtol
-    settings.atol = atol
-    settings.fixed_step = dt
-    settings.max_steps = int(max_steps)
-    settings.event_capacity = int(event_capacity)
-    settings.resting_speed = resting_speed
-    settings.sample_interval = sample_interval
-    settings.tracking_interval = tracking_interval
+    settings = two_disk.integrator_settings(method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
+                                            sample_interval, tracking_interval)
     bounds = _shard_bounds(case_count, device, threads, progress)
     bar = _progress_bar(case_count, "cases", progress)
     stage = {"upload": 0.0, "kernel": 0.0, "download": 0.0}

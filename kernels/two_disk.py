@@ -183,6 +183,22 @@ class IntegratorSettings:
     tracking_interval: wp.float64
 
 
+def integrator_settings(method: int, rtol: float, atol: float, fixed_step: float, max_steps: int, event_capacity: int,
+                        resting_speed: float, sample_interval: float, tracking_interval: float) -> IntegratorSettings:
+    """An IntegratorSettings with every field set (the fields' meanings and units are the struct's)."""
+    settings = IntegratorSettings()
+    settings.method = int(method)
+    settings.rtol = rtol
+    settings.atol = atol
+    settings.fixed_step = fixed_step
+    settings.max_steps = int(max_steps)
+    settings.event_capacity = int(event_capacity)
+    settings.resting_speed = resting_speed
+    settings.sample_interval = sample_interval
+    settings.tracking_interval = tracking_interval
+    return settings
+
+
 @wp.struct
 class TwoDiskOutputs:
     """Per-case results, shape (case_count,) unless stated.

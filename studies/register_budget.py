@@ -49,20 +49,6 @@ VARIANTS = (
 )
 
 
-def settings_for(event_capacity: int):
-    settings = two_disk.IntegratorSettings()
-    settings.method = 0
-    settings.rtol = 1e-8
-    settings.atol = 1e-10
-    settings.fixed_step = 1e-3
-    settings.max_steps = 5_000_000
-    settings.event_capacity = event_capacity
-    settings.resting_speed = 1e-6
-    settings.sample_interval = 0.005
-    settings.tracking_interval = 0.005
-    return settings
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cpu")
@@ -87,7 +73,8 @@ def main(argv=None):
     packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
                                  MAX_STEP_PERIODS)
     event_capacity = 32
-    settings = settings_for(event_capacity)
+    # simulate()'s defaults: dopri5, rtol 1e-8, atol 1e-10, 5e6 steps, resting 1e-6 m/s, 200 Hz tracker.
+    settings = two_disk.integrator_settings(0, 1e-8, 1e-10, 1e-3, 5_000_000, event_capacity, 1e-6, 0.005, 0.005)
     cases, keep = two_disk.upload_cases(packed, 0, count, device)
     slots = np.full(count, -1, dtype=np.int32)
     reference, rows = None, []
