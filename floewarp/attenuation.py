@@ -262,7 +262,6 @@ class _ChainSolve:
     averaged: list = field(default_factory=list)
     powers: list = field(default_factory=list)
     losses: list = field(default_factory=list)
-    marched: np.ndarray | None = None
     used: np.ndarray | None = None
     last_powers: np.ndarray | None = None
     last_losses: np.ndarray | None = None
@@ -288,7 +287,7 @@ class _ChainSolve:
     def advance(self, iteration, marched, powers, losses, summary, *, tolerance, burn_in, relaxation):
         """Take one run's marched profile, bin powers and losses; decide convergence; set the next
         profile."""
-        self.iterations, self.marched, self.used, self.summary = iteration, marched, self.profile, summary
+        self.iterations, self.used, self.summary = iteration, self.profile, summary
         self.last_powers, self.last_losses = powers, losses
         used, given = self.flux(self.profile), self.flux(marched)
         scale = self.scale(given)
