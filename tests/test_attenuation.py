@@ -9,16 +9,23 @@ from floewarp.attenuation import attenuate, drag_only_profile, floe_layout, floe
 from floewarp.cli import main
 
 
+def held_chain(c_d):
+    """The coupled solve of 40 floes held in place (0.4 m floes at 80 % under a 1 Hz wave of 20 mm
+    on 0.83 m of water) with drag c_d, and the analytic drag-only amplitudes at its nodes."""
+    chains = pd.DataFrame({"floe_count": [40], "boundary": "open", "held": 1, "frequency": 1.0, "amplitude": 0.02,
+                           "c_d": c_d, "concentration": 0.8, "t_s": 0.0}, index=["held"])
+    result = attenuate(chains, periods=10, average_periods=8, replicates=1, tolerance=0.005)
+    exact, _ = drag_only_profile(result.profile["x"], 0.02, 1.0, 0.83, 0.4, 0.8, c_d)
+    return result, exact
+
+
 def test_held_floes_with_quadratic_drag_follow_the_analytic_profile():
     """Floes held in place (V = 0), no collisions, quadratic drag (c_d = 0.5) under a 1 Hz, 20 mm
     wave: the coupled solve gives a(x) = 1 / (α x + 1/a0), not an exponential (Herman et al. 2019),
     with α = c_d W ω³ coth³(kh) 4/(3π) / (g c_g D²/c) from the drag law (drag_only_profile), within
     2 % along the whole chain (the amplitude halves over it), and the energy closes within 2 %."""
-    chains = pd.DataFrame({"floe_count": [40], "boundary": "open", "held": 1, "frequency": 1.0, "amplitude": 0.02,
-                           "c_d": 0.5, "concentration": 0.8, "t_s": 0.0}, index=["held"])
-    result = attenuate(chains, periods=10, average_periods=8, replicates=1, tolerance=0.005)
+    result, exact = held_chain(0.5)
     profile = result.profile
-    exact, alpha = drag_only_profile(profile["x"], 0.02, 1.0, 0.83, 0.4, 0.8, 0.5)
     assert profile["amplitude"].iloc[-1] < 0.55 * 0.02
     np.testing.assert_allclose(profile["amplitude"], exact, rtol=0.02)
     summary = result.summary.iloc[0]
@@ -36,11 +43,8 @@ def test_held_floes_under_strong_drag_converge_without_averaging():
     transmitted amplitude included (convergence is judged against the flux left where that is
     less than the flux taken: judged against the flux taken only, the far end was 10 % off), with
     the books closed."""
-    chains = pd.DataFrame({"floe_count": [40], "boundary": "open", "held": 1, "frequency": 1.0, "amplitude": 0.02,
-                           "c_d": 1.5, "concentration": 0.8, "t_s": 0.0}, index=["held"])
-    result = attenuate(chains, periods=10, average_periods=8, replicates=1, tolerance=0.005)
+    result, exact = held_chain(1.5)
     profile = result.profile
-    exact, _ = drag_only_profile(profile["x"], 0.02, 1.0, 0.83, 0.4, 0.8, 1.5)
     assert profile["amplitude"].iloc[-1] < 0.2 * 0.02
     np.testing.assert_allclose(profile["amplitude"], exact, rtol=0.02)
     summary = result.summary.iloc[0]
