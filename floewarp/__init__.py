@@ -8,21 +8,23 @@ of thin floating disks*, Phys. Fluids 29, 127102, integrated for many experiment
     result.summary[["frequency", "a_over_s0", "regime", "f_col", "v_col_mean"]]
 """
 
-from .attenuation import AttenuationResult, alpha_resolved, attenuate, floe_layout, floe_size_distribution, write_attenuation
-from .calibration import CalibrationResult, calibrate, calibrated
-from .cases import INPUT_COLUMNS, grid, validate_cases
-from .chains import CHAIN_COLUMNS, ChainResult, jonswap_components, simulate_chains
-from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
-from .engine import LongRunWarning, SimulationResult, regime_of, simulate
-from .device import available_devices, default_device
 from . import experiments
+from .attenuation import AttenuationResult, alpha_resolved, attenuate, floe_layout, floe_size_distribution, write_attenuation
+from .calibration import CalibrationResult, calibrate, calibrated, calibrated_paper_cases
+from .cases import INPUT_COLUMNS, grid, validate_cases
+from .chains import CHAIN_COLUMNS, ChainResult, simulate_chains
+from .device import available_devices, default_device
+from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
+from .engine import LongRunWarning, SimulationResult, check_simulation, simulate
 from .input_files import InputFileError, read_table_file
+from .measures import regime_of
+from .options import SimulateOptions
 from .paper import drag_catalogue, extended_cases, paper_cases
 from .schema import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS
+from .sea import jonswap_components
 from .sweep import SweepConfig, SweepError, read_cases, read_cells, run_sweep
 from .validation import compare_with_paper, run_validation
-
-__version__ = "0.1.0"
+from .version import __version__
 
 __all__ = [
     "AttenuationResult",
@@ -34,6 +36,7 @@ __all__ = [
     "InputFileError",
     "LongRunWarning",
     "SUMMARY_OUTPUT_COLUMNS",
+    "SimulateOptions",
     "SimulationResult",
     "SweepConfig",
     "SweepError",
@@ -42,6 +45,8 @@ __all__ = [
     "available_devices",
     "calibrate",
     "calibrated",
+    "calibrated_paper_cases",
+    "check_simulation",
     "compare_with_paper",
     "default_device",
     "drag_catalogue",

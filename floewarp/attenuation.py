@@ -50,12 +50,19 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .chains import jonswap_components, simulate_chains, validate_chains
-from .dispersion import wavenumber_from_frequency
+from . import figures
+from .cases import INPUT_COLUMNS
+from .chains import CHAIN_COLUMNS, simulate_chains, validate_chains
+from .dispersion import group_velocity, wavenumber_from_frequency
+from .schema import (ATTENUATION_ALPHA_COLUMNS, ATTENUATION_PROFILE_COLUMNS, ATTENUATION_SUMMARY_COLUMNS,
+                     CHAIN_SUMMARY_COLUMNS)
+from .sea import sea_components
+from .tables import write_table
 
 CLOSURE_LIMIT = 0.1
 """Relative gap between a chain's flux drop and its dissipation above which its status says
@@ -125,22 +132,6 @@ def floe_size_distribution(kind: str, count: int, diameter: float, rng, spread: 
     raise ValueError(f"option 'fsd' = {kind!r}: use 'uniform' or 'power'")
 
 
-def _group_velocity(omega, wavenumber, depth):
-    kh = wavenumber * depth
-    return 0.5 * omega / wavenumber * (1 + 2 * kh / np.sinh(np.minimum(2 * kh, 700)))
-
-
-def _sea(row) -> tuple:
-    """(amplitude [m], wavenumber [1/m], omega [rad/s]) of the incident components of a chain row."""
-    if row["sea"] == "jonswap":
-        amplitude, wavenumber, omega, _ = jonswap_components(row["hs"], row["tp"], row["gamma"], int(row["components"]),
-                                                             row["depth"], row["gravity"],
-                                                             np.random.default_rng([int(row["seed"]), 11]))
-        return amplitude, wavenumber, omega
-    k = float(wavenumber_from_frequency(row["frequency"], row["depth"], row["gravity"]))
-    return np.array([row["amplitude"]]), np.array([k]), np.array([2 * math.pi * row["frequency"]])
-
-
 def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float | None = None,
               periods: float = 40.0, average_periods: float = 20.0, floes_per_bin: int = 1, replicates: int = 4,
               tolerance: float = 0.02, max_iterations: int = 12, relaxation: float = 1.0, burn_in: int = 2,
@@ -208,12 +199,12 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     duration = round(periods * tp / dt) * dt
     window = average_periods * tp
     runs = _replicate(chains, complete, replicates).assign(duration=duration, average_start=duration - window)
-    seas = {label: _sea(row) for label, row in complete.iterrows()}
+    seas = {label: sea_components(row) for label, row in complete.iterrows()}
     started = time.perf_counter()
     first = simulate_chains(runs.assign(duration=2 * dt, average_start=0.0), floes, device, dt=dt, keep_floes=True)
     edges = {label: _bin_edges(first.floes, f"{label}#0", floes_per_bin) for label in complete.index}
     solves = {label: _ChainSolve(profile=np.repeat(seas[label][0][:, None], len(edges[label]), axis=1),
-                                 group=_group_velocity(seas[label][2], seas[label][1], row["depth"])[:, None])
+                                 group=group_velocity(seas[label][2], seas[label][1], row["depth"])[:, None])
               for label, row in complete.iterrows()}
     chain_seconds, floe_steps, iteration, history = 0.0, 0, 0, []
     active = list(complete.index)
@@ -466,10 +457,10 @@ def _march(complete, seas, edges, powers, profiles, exact=False, response=0.0):
     construction (``_bin_step``). Returns amplitudes [m] per chain, shape (components, nodes)."""
     marched = {}
     for label, row in complete.iterrows():
-        amplitude, wavenumber, omega = seas[label]
+        amplitude, wavenumber, omega, _ = seas[label]
         x = edges[label]
         half = 0.5 * row["water_density"] * row["gravity"]
-        group = _group_velocity(omega, wavenumber, row["depth"])
+        group = group_velocity(omega, wavenumber, row["depth"])
         used = half * profiles[label] ** 2
         mean_energy = log_mean(used[:, :-1], used[:, 1:])
         taken = power_taken(powers[label])
@@ -570,7 +561,7 @@ def _tables(complete, solves, seas, edges, history):
     summary_rows, profile_rows, alpha_rows = [], [], []
     for label, row in complete.iterrows():
         solve = solves[label]
-        amplitude, wavenumber, omega = seas[label]
+        amplitude, wavenumber, omega, _ = seas[label]
         x = edges[label]
         a, (collisions, drag, moorings, gain) = solve.solution(complete.loc[[label]], seas, edges)
         flux = 0.5 * row["water_density"] * row["gravity"] * a**2 * solve.group
@@ -632,7 +623,7 @@ def drag_only_profile(x, amplitude, frequency, depth, diameter, concentration, c
     omega = 2 * math.pi * frequency
     coth = 1 / math.tanh(k * depth)
     area = math.pi * diameter**2 / 4
-    group = float(_group_velocity(np.array([omega]), np.array([k]), depth)[0])
+    group = float(group_velocity(np.array([omega]), np.array([k]), depth)[0])
     alpha = c_d * area * omega**3 * coth**3 * 4 / (3 * math.pi) / (gravity * group * diameter**2 / concentration)
     return 1.0 / (alpha * np.asarray(x) + 1.0 / amplitude), alpha
 
@@ -661,14 +652,6 @@ def floe_layout(chains: pd.DataFrame, replicates: int, fsd: str = "uniform", spr
 def write_attenuation(result: AttenuationResult, out) -> list:
     """The attenuation tables (summary, alpha, profile, history; Parquet with units, and CSV) and
     figures (a(x) per component, α(f) with its power law) into ``out``; returns the paths."""
-    from pathlib import Path
-
-    from . import figures
-    from .cases import INPUT_COLUMNS
-    from .chains import CHAIN_COLUMNS
-    from .schema import ATTENUATION_ALPHA_COLUMNS, ATTENUATION_PROFILE_COLUMNS, ATTENUATION_SUMMARY_COLUMNS, CHAIN_SUMMARY_COLUMNS
-    from .tables import write_table
-
     out = Path(out)
     paths = write_table(result.summary, out, "attenuation", "attenuation",
                         (ATTENUATION_SUMMARY_COLUMNS, CHAIN_SUMMARY_COLUMNS, CHAIN_COLUMNS, INPUT_COLUMNS))

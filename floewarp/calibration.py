@@ -29,6 +29,7 @@ over each particle's proposal), and the held-out conditions are predicted from t
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import time
 from dataclasses import dataclass, field
@@ -38,8 +39,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import figures
+from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 from .dispersion import wavenumber_from_frequency
-from .validation import F_COL_TOLERANCE, SEPARATION_TOLERANCE, V_COL_TOLERANCE, within_stated_range
+from .engine import simulate
+from .paper import F_COL_TOLERANCE, SEPARATION_TOLERANCE, V_COL_TOLERANCE, paper_cases, within_stated_range
+from .tables import write_table
 
 SHORT_WAVES = 2.3  # λ/D below which the paper's basic model fails and Eq. 15's forces act (Sec. IV B, V)
 LAB_DIAMETER = 0.4
@@ -79,7 +84,7 @@ PARAMETERS = {
 NAMES = tuple(PARAMETERS)
 
 # The tolerances of the comparisons (F_COL_TOLERANCE, V_COL_TOLERANCE, SEPARATION_TOLERANCE) are
-# validate's: the model–data differences the paper states for its own model.
+# the paper's (floewarp.paper): the model–data differences it states for its own model.
 
 
 def inputs_from_parameters(parameters: pd.DataFrame, frequency, amplitude, wavelength_over_d) -> pd.DataFrame:
@@ -107,8 +112,6 @@ def observations() -> pd.DataFrame:
     """What the paper reports, one row per paper condition (``paper_cases``): observed regime, the
     stated f_col and V_col ranges (regime II tests), printed single values, and Fig. 13's separation
     and midpoint where the paper gives them; group = the condition's frequency (the CV groups)."""
-    from .paper import paper_cases
-
     cases = paper_cases()
     table = cases[["frequency", "amplitude", "paper_a_over_s0", "paper_regime", "paper_f_col_min", "paper_f_col_max",
                    "paper_v_col_min", "paper_v_col_max", "paper_f_col", "paper_v_col"]].copy()
@@ -159,8 +162,6 @@ def simulate_particles(parameters: pd.DataFrame, conditions: pd.DataFrame, devic
     """Summary statistics of every condition under every parameter row: one row per (particle,
     condition) with particle, condition, n_collisions, regime, f_col, v_col_tracked_mean,
     separation_mean, midpoint_drift (failed cases as NaN)."""
-    from .engine import simulate
-
     cases = condition_cases(parameters, conditions)
     summary = simulate(cases, device=device, event_capacity=0, threads=threads, progress=False).summary
     out = summary[["n_collisions", "regime", "f_col", "v_col_tracked_mean", "separation_mean", "midpoint_drift"]].copy()
@@ -209,7 +210,7 @@ def discrepancies(simulated: pd.DataFrame, observed: pd.DataFrame, particles: in
 
 def _prior_sample(count: int, rng, names=NAMES) -> pd.DataFrame:
     """A scrambled Sobol design of ``count`` points over the prior box of ``names``."""
-    from scipy.stats import qmc
+    from scipy.stats import qmc  # scipy is optional (the calibrate extra), and costs 0.8 s to import
 
     # The first ``count`` points of a 2^m design (m the smallest with 2^m ≥ count): the balance of
     # Sobol' points holds for whole powers of two, and a population need not be one.
@@ -269,96 +270,142 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
     started = time.perf_counter()
     observed = observations() if observed is None else observed
     fixed = dict(fixed or {})
-    unknown = sorted(set(fixed) - set(NAMES))
-    if unknown:
-        raise ValueError(f"option 'fixed' names {unknown}, which are not calibrated parameters; they are {list(NAMES)}")
-    free = [name for name in NAMES if name not in fixed]
-    for name, value, low, high in (("population", population, 4, 10**7), ("generations", generations, 1, 100)):
-        if not isinstance(value, (int, np.integer)) or not low <= value <= high:
-            raise ValueError(f"option '{name}' = {value!r} must be an integer in [{low}, {high}]")
+    free = _check_calibration_options(population, generations, fixed)
+    evaluate = simulator or (lambda batch: _simulate_batch(batch, observed, device, threads))
     rng = np.random.default_rng(seed)
-    all_parameters, all_generation, all_distance, all_ratio, all_simulated, all_d = [], [], [], [], [], []
-    rows = []
-    threshold = np.inf
-    weights = None
-    accepted = None
-    covariance = None
+    history = _History()
+    threshold, accepted, weights, covariance = np.inf, None, None, None
     for generation in range(generations):
-        # Batches of proposals until ``population`` of them fall below the threshold (at most
-        # max_batches batches, as the acceptance rate falls): the population keeps its size.
-        batches = []
-        while True:
-            if generation == 0:
-                batch, batch_ratio = _prior_sample(population, rng, free), np.ones(population)
-            else:
-                batch, batch_ratio = _perturb(accepted, weights, covariance, population, rng, free)
-            batch = batch.assign(**fixed)[list(NAMES)]
-            if simulator is None:
-                batch_simulated = simulate_particles(batch, observed, device, threads)
-                batch_d = discrepancies(batch_simulated, observed, len(batch))
-            else:
-                batch_simulated, batch_d = simulator(batch)
-            batches.append((batch, batch_ratio, batch_simulated, batch_d))
-            below = sum(int((b[3].sum(axis=1) <= threshold).sum()) for b in batches)
-            if below >= population or len(batches) >= max_batches or not np.isfinite(threshold):
-                break
-        offset = 0
-        parts = []
-        for batch, _, batch_simulated, _ in batches:
-            parts.append(batch_simulated.assign(particle=batch_simulated["particle"] + offset))
-            offset += len(batch)
-        proposal = pd.concat([b[0] for b in batches], ignore_index=True)
-        ratio = np.concatenate([b[1] for b in batches])
-        simulated = pd.concat(parts, ignore_index=True)
-        d = np.concatenate([b[3] for b in batches])
+        proposal, ratio, simulated, d = _propose_generation(generation, population, threshold, accepted, weights,
+                                                            covariance, free, fixed, evaluate, max_batches, rng)
         distance = d.sum(axis=1)
-        keep = distance <= threshold if np.isfinite(threshold) else np.ones(len(proposal), bool)
-        if keep.sum() > population:
-            # The population's size: the closest ``population`` of those below the threshold.
-            keep &= distance <= np.sort(distance[keep])[population - 1]
-        if keep.sum() < min(10, population):
-            keep = distance <= np.sort(distance)[min(10, population, len(distance)) - 1]
-        new_weights = ratio[keep] / ratio[keep].sum()
+        keep = _accepted_particles(distance, threshold, population)
         accepted = proposal[keep].reset_index(drop=True)
-        weights = new_weights
+        weights = ratio[keep] / ratio[keep].sum()
         accepted_distance = distance[keep]
-        ess = 1.0 / np.sum(weights**2)
-        rows.append({"generation": generation, "threshold": float(threshold), "simulated": len(proposal),
-                     "cases": len(proposal) * len(observed), "accepted": int(keep.sum()),
-                     "acceptance": float(keep.mean()), "ess": float(ess),
-                     "median_distance": float(np.median(accepted_distance))})
-        all_parameters.append(proposal)
-        all_generation.append(np.full(len(proposal), generation))
-        all_distance.append(distance)
-        all_ratio.append(ratio)
-        all_simulated.append(simulated.assign(particle=simulated["particle"] + sum(len(p) for p in all_parameters[:-1])))
-        all_d.append(d)
-        # Twice the population's weighted covariance (Beaumont et al. 2009), with a floor of a
-        # thousandth of each prior width so that a collapsed population can still move.
-        spread = np.array([PARAMETERS[n].high - PARAMETERS[n].low for n in free])
-        sample = np.atleast_2d(np.cov(accepted[free].to_numpy().T, aweights=weights)) if len(accepted) > 1 else 0.0
-        covariance = 2.0 * np.nan_to_num(sample) + np.diag((1e-3 * spread) ** 2)
+        history.record(generation, threshold, proposal, ratio, simulated, d, keep, weights, len(observed))
+        covariance = _perturbation_covariance(accepted, weights, free)
         threshold = float(np.quantile(accepted_distance, quantile))
         if progress is not None:
             progress(f"calibrate: generation {generation}: {int(keep.sum())} of {len(proposal)} accepted "
-                     f"(ESS {ess:.0f}), median distance {np.median(accepted_distance):.3g}, next threshold {threshold:.3g}")
+                     f"(ESS {history.rows[-1]['ess']:.0f}), median distance {np.median(accepted_distance):.3g}, "
+                     f"next threshold {threshold:.3g}")
     posterior = accepted.assign(weight=weights, distance=accepted_distance)
-    particles = pd.concat(all_parameters, ignore_index=True)
-    particles["generation"] = np.concatenate(all_generation)
-    particles["distance"] = np.concatenate(all_distance)
-    particles["proposal_ratio"] = np.concatenate(all_ratio)
-    result = CalibrationResult(posterior=posterior, generations=pd.DataFrame(rows), particles=particles,
-                               discrepancy=np.concatenate(all_d), simulated=pd.concat(all_simulated, ignore_index=True),
-                               observed=observed, seconds=time.perf_counter() - started)
-    result.cases = int(sum(r["cases"] for r in rows))
-    return result
+    return history.result(posterior, observed, time.perf_counter() - started)
+
+
+def _check_calibration_options(population, generations, fixed) -> list[str]:
+    """The free parameters (NAMES less the ``fixed`` ones); ValueError for a fixed name that is not a
+    parameter, or a population or generation count out of range; ImportError without scipy."""
+    unknown = sorted(set(fixed) - set(NAMES))
+    if unknown:
+        raise ValueError(f"option 'fixed' names {unknown}, which are not calibrated parameters; they are {list(NAMES)}")
+    for name, value, low, high in (("population", population, 4, 10**7), ("generations", generations, 1, 100)):
+        if not isinstance(value, (int, np.integer)) or not low <= value <= high:
+            raise ValueError(f"option '{name}' = {value!r} must be an integer in [{low}, {high}]")
+    if importlib.util.find_spec("scipy") is None:
+        raise ImportError("the calibration draws its designs and kernels with scipy, which is not installed: "
+                          "pip install \"floewarp[calibrate]\" (or pip install scipy)")
+    return [name for name in NAMES if name not in fixed]
+
+
+def _simulate_batch(batch: pd.DataFrame, observed: pd.DataFrame, device, threads):
+    """(summary rows, discrepancy matrix) of a batch of particles: every observed condition of every
+    particle simulated as one ensemble."""
+    simulated = simulate_particles(batch, observed, device, threads)
+    return simulated, discrepancies(simulated, observed, len(batch))
+
+
+def _propose_generation(generation, population, threshold, accepted, weights, covariance, free, fixed, evaluate,
+                        max_batches, rng):
+    """One generation's proposals, simulated: batches of ``population`` (from the prior in the first
+    generation, perturbed from the accepted ones after) until ``population`` of them fall below the
+    threshold, at most ``max_batches`` (the acceptance rate falls), so the population keeps its
+    size. Returns (parameters, prior / proposal ratios, summary rows, discrepancies)."""
+    batches = []
+    while True:
+        if generation == 0:
+            batch, batch_ratio = _prior_sample(population, rng, free), np.ones(population)
+        else:
+            batch, batch_ratio = _perturb(accepted, weights, covariance, population, rng, free)
+        batch = batch.assign(**fixed)[list(NAMES)]
+        batch_simulated, batch_d = evaluate(batch)
+        batches.append((batch, batch_ratio, batch_simulated, batch_d))
+        below = sum(int((b[3].sum(axis=1) <= threshold).sum()) for b in batches)
+        if below >= population or len(batches) >= max_batches or not np.isfinite(threshold):
+            break
+    offset = 0
+    parts = []
+    for batch, _, batch_simulated, _ in batches:
+        parts.append(batch_simulated.assign(particle=batch_simulated["particle"] + offset))
+        offset += len(batch)
+    return (pd.concat([b[0] for b in batches], ignore_index=True), np.concatenate([b[1] for b in batches]),
+            pd.concat(parts, ignore_index=True), np.concatenate([b[3] for b in batches]))
+
+
+def _accepted_particles(distance: np.ndarray, threshold: float, population: int) -> np.ndarray:
+    """Which proposals join the population: those below the threshold (every one in the first
+    generation), the closest ``population`` of them if more, and the closest ten at least."""
+    keep = distance <= threshold if np.isfinite(threshold) else np.ones(len(distance), bool)
+    if keep.sum() > population:
+        keep &= distance <= np.sort(distance[keep])[population - 1]
+    if keep.sum() < min(10, population):
+        keep = distance <= np.sort(distance)[min(10, population, len(distance)) - 1]
+    return keep
+
+
+def _perturbation_covariance(accepted: pd.DataFrame, weights: np.ndarray, free) -> np.ndarray:
+    """Twice the population's weighted covariance (Beaumont et al. 2009), with a floor of a
+    thousandth of each prior width so that a collapsed population can still move."""
+    spread = np.array([PARAMETERS[n].high - PARAMETERS[n].low for n in free])
+    sample = np.atleast_2d(np.cov(accepted[free].to_numpy().T, aweights=weights)) if len(accepted) > 1 else 0.0
+    return 2.0 * np.nan_to_num(sample) + np.diag((1e-3 * spread) ** 2)
+
+
+@dataclass
+class _History:
+    """Every particle a calibration simulated, by generation, and the generations' diagnostics."""
+
+    rows: list = field(default_factory=list)
+    parameters: list = field(default_factory=list)
+    generation: list = field(default_factory=list)
+    distance: list = field(default_factory=list)
+    ratio: list = field(default_factory=list)
+    simulated: list = field(default_factory=list)
+    discrepancy: list = field(default_factory=list)
+
+    def record(self, generation, threshold, proposal, ratio, simulated, d, keep, weights, conditions):
+        distance = d.sum(axis=1)
+        self.rows.append({"generation": generation, "threshold": float(threshold), "simulated": len(proposal),
+                          "cases": len(proposal) * conditions, "accepted": int(keep.sum()),
+                          "acceptance": float(keep.mean()), "ess": float(1.0 / np.sum(weights**2)),
+                          "median_distance": float(np.median(distance[keep]))})
+        offset = sum(len(p) for p in self.parameters)
+        self.parameters.append(proposal)
+        self.generation.append(np.full(len(proposal), generation))
+        self.distance.append(distance)
+        self.ratio.append(ratio)
+        self.simulated.append(simulated.assign(particle=simulated["particle"] + offset))
+        self.discrepancy.append(d)
+
+    def result(self, posterior, observed, seconds) -> CalibrationResult:
+        particles = pd.concat(self.parameters, ignore_index=True)
+        particles["generation"] = np.concatenate(self.generation)
+        particles["distance"] = np.concatenate(self.distance)
+        particles["proposal_ratio"] = np.concatenate(self.ratio)
+        result = CalibrationResult(posterior=posterior, generations=pd.DataFrame(self.rows), particles=particles,
+                                   discrepancy=np.concatenate(self.discrepancy),
+                                   simulated=pd.concat(self.simulated, ignore_index=True), observed=observed,
+                                   seconds=seconds)
+        result.cases = int(sum(r["cases"] for r in self.rows))
+        return result
 
 
 def _perturb(accepted: pd.DataFrame, weights: np.ndarray, covariance: np.ndarray, count: int, rng, names=NAMES):
     """``count`` proposals: particles drawn by weight, moved by N(0, covariance), kept inside the
     prior; and each proposal's prior / proposal density ratio (up to a constant), the importance
     weight of population Monte Carlo ABC."""
-    from scipy.stats import multivariate_normal
+    from scipy.stats import multivariate_normal  # scipy is optional (the calibrate extra)
 
     values = accepted[list(names)].to_numpy()
     out = []
@@ -493,8 +540,6 @@ def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterio
     weight, from a generator seeded by ``seed``), case-major (a case's N rows are contiguous, in
     input order), labelled "<label>/<k>".
     """
-    from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
-
     if not isinstance(replicates, (int, np.integer)) or replicates < 0:
         raise ValueError(f"option 'replicates' = {replicates!r} must be a non-negative integer")
     posterior = shipped_posterior() if posterior is None else posterior
@@ -525,12 +570,17 @@ def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterio
     return out
 
 
+def calibrated_paper_cases(posterior: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The paper's 22 conditions (``floewarp.paper_cases()``: the same rows and ``paper_`` columns)
+    with every unmeasured input (t_s, beta, phase, c_d, restitution, K, C, M_d, M_s) at the
+    calibration's point estimate (``calibrated``) instead of the hand-tuned values."""
+    cases = paper_cases()
+    return calibrated(cases.drop(columns=[c for c in CALIBRATED_COLUMNS if c in cases.columns]), posterior=posterior)
+
+
 def write_calibration(result: CalibrationResult, validation: pd.DataFrame | None, out) -> list:
     """Posterior (Parquet with units), its summary, the generations' diagnostics, the cross-
     validation table, and figures (marginals, pair plot, predictive checks) into ``out``."""
-    from . import figures
-    from .tables import write_table
-
     out = Path(out)
     schemas = ({**{n: (p.unit if not p.log else "log10", p.reason) for n, p in PARAMETERS.items()},
                 "weight": ("-", "normalised importance weight"), "distance": ("-", "total discrepancy from the paper")},)
@@ -545,7 +595,7 @@ def write_calibration(result: CalibrationResult, validation: pd.DataFrame | None
                          ({"threshold": ("-", "acceptance threshold"), "ess": ("-", "effective sample size")},), index=False)
     if validation is not None:
         paths += write_table(validation, out, "cross_validation", "cross_validation", (), index=True)
-    paths += figures.calibration_figures(result, validation, out)
+    paths += figures.calibration_figures(result, validation, out, PARAMETERS)
     return paths
 
 
@@ -553,9 +603,6 @@ def tracking_bias(device="cpu", threads=None) -> pd.DataFrame:
     """V_col as the experiments measure it (``v_col_tracked_mean``: 10-sample fits of 200 Hz tracks)
     against the instantaneous V_col (``v_col_mean``, Eq. 13) on the paper's cases with collisions:
     one row per case with both and their relative difference ``bias``."""
-    from .engine import simulate
-    from .paper import paper_cases
-
     summary = simulate(paper_cases(), device=device, threads=threads, progress=False).summary
     both = summary[(summary["n_collisions"] > 0) & np.isfinite(summary["v_col_tracked_mean"])]
     table = both[["frequency", "paper_a_over_s0", "regime", "n_collisions", "v_col_mean", "v_col_tracked_mean"]].copy()

@@ -16,16 +16,19 @@ import dataclasses
 import math
 import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+from tqdm import tqdm
 
 from .cases import INPUT_COLUMNS, InputColumn, default_t_m
 from .device import resolve_device, warp
+from .dispersion import group_velocity
 from .kernels import chain as kernels
-from .dispersion import wavenumber_from_frequency
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS
+from .sea import sea_components
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
@@ -163,26 +166,6 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def jonswap_components(hs, tp, gamma, count, depth, gravity, rng, period_length=None):
-    """JONSWAP sea split into ``count`` components: (amplitude [m], wavenumber [1/m], omega [rad/s],
-    phase [rad]). Frequencies evenly spaced over 0.5–3 f_p; amplitudes a_m = sqrt(2 S(f_m) Δf), scaled
-    so that 4 sqrt(Σ a_m²/2) = H_s; phases uniform from ``rng``; k from finite-depth dispersion, or,
-    on a periodic line of length L, rounded to the nearest multiple of 2π/L (ω then from k)."""
-    fp = 1.0 / tp
-    frequencies = np.linspace(0.5 * fp, 3.0 * fp, count) if count > 1 else np.array([fp])
-    width = frequencies[1] - frequencies[0] if count > 1 else fp
-    sigma = np.where(frequencies <= fp, 0.07, 0.09)
-    shape = frequencies**-5 * np.exp(-1.25 * (fp / frequencies) ** 4) * gamma ** np.exp(-((frequencies - fp) ** 2) / (2 * sigma**2 * fp**2))
-    amplitude = np.sqrt(2 * shape * width)
-    amplitude *= hs / (4 * np.sqrt(np.sum(amplitude**2) / 2))
-    phase = rng.uniform(0, 2 * np.pi, count)
-    wavenumber = wavenumber_from_frequency(frequencies, depth, gravity)
-    if period_length is not None:
-        wavenumber = np.maximum(np.round(wavenumber * period_length / (2 * np.pi)), 1) * 2 * np.pi / period_length
-    omega = np.sqrt(gravity * wavenumber * np.tanh(wavenumber * depth))
-    return amplitude, wavenumber, omega, phase
-
-
 def _layout_floes(complete, floes_table):
     """Per-floe arrays (diameter, mass, position, velocity) and per-chain domain length."""
     per_chain = []
@@ -258,25 +241,6 @@ def _check_options(dt, contact_rounds, event_capacity, floes_per_thread):
         raise ValueError(f"option 'event_capacity' = {event_capacity!r} must be a non-negative integer")
 
 
-def _sea_components(complete, lengths) -> list:
-    """Each chain's sea: one component for a regular wave, a JONSWAP split otherwise; on a periodic
-    line the wavenumbers are rounded to multiples of 2π/L so that the sea is periodic too."""
-    components = []
-    for (label, row), length in zip(complete.iterrows(), lengths):
-        periodic = length if row["boundary"] == "periodic" else None
-        if row["sea"] == "jonswap":
-            rng = np.random.default_rng([int(row["seed"]), 11])
-            components.append(jonswap_components(row["hs"], row["tp"], row["gamma"], int(row["components"]), row["depth"],
-                                                 row["gravity"], rng, periodic))
-        else:
-            k = float(wavenumber_from_frequency(row["frequency"], row["depth"], row["gravity"]))
-            if periodic is not None:
-                k = max(round(k * periodic / (2 * np.pi)), 1) * 2 * np.pi / periodic
-            omega = math.sqrt(row["gravity"] * k * math.tanh(k * row["depth"]))
-            components.append((np.array([row["amplitude"]]), np.array([k]), np.array([omega]), np.array([row["phase"]])))
-    return components
-
-
 def setup_chains(chains: pd.DataFrame, floes: pd.DataFrame | None, dt: float, profiles: dict | None = None) -> ChainProblem:
     """Phase 1 of a chain run: check the chains (and floes) table, lay the floes out, split the seas.
 
@@ -300,7 +264,8 @@ def setup_chains(chains: pd.DataFrame, floes: pd.DataFrame | None, dt: float, pr
         raise ValueError("column 'duration' must be the same for every chain of one call (run groups separately)")
     per_chain = _layout_floes(complete, floes)
     lengths = np.array([p[4] for p in per_chain])
-    components = _sea_components(complete, lengths)
+    components = [sea_components(row, length if row["boundary"] == "periodic" else None)
+                  for (_, row), length in zip(complete.iterrows(), lengths)]
     if profiles:
         for label, (_start, step, amplitudes) in profiles.items():
             c = complete.index.get_loc(label)
@@ -577,8 +542,6 @@ def _step_loop(step, steps, progress, wp, device):
         for _ in range(steps):
             step()
         return
-    from tqdm import tqdm
-
     every = max(steps // 100, 1)
     with tqdm(total=steps, unit=" steps", unit_scale=steps >= 10_000, dynamic_ncols=True) as bar:
         for index in range(steps):
@@ -591,8 +554,6 @@ def _step_loop(step, steps, progress, wp, device):
 def _run_in_threads(chains, floes, device, threads, options, complete):
     """Split the chains into contiguous groups of similar floe counts and run each group in its
     own thread (a Warp CPU launch runs on one core and releases the GIL)."""
-    from concurrent.futures import ThreadPoolExecutor
-
     weight = np.cumsum(complete["floe_count"].to_numpy(dtype=float))
     groups = np.minimum((weight - 0.5 * complete["floe_count"].to_numpy()) / weight[-1] * threads, threads - 1).astype(int)
     parts = [np.flatnonzero(groups == g) for g in range(threads) if np.any(groups == g)]
@@ -653,8 +614,7 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
         area = span * d.mean()
         amplitude, wavenumber, omega, _ = components[c]
         energy = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2)
-        kh = wavenumber * row["depth"]
-        group = 0.5 * omega / wavenumber * (1 + 2 * kh / np.sinh(np.minimum(2 * kh, 700)))
+        group = group_velocity(omega, wavenumber, row["depth"])
         flux = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2 * group)
         window = max(duration - max(row["average_start"], 0.0), 1e-300)
         per_area = 1.0 / (window * area)

@@ -1,17 +1,42 @@
-"""Command line: ``floewarp sweep | validate | simulate | chain | attenuate | analyze | devices``.
+"""Command line: ``floewarp sweep | validate | simulate | chain | attenuate | analyze | calibrate |
+devices``.
 
-One function per subcommand (``command_sweep`` ...). Every check runs before anything is
-computed or written; a bad input, option or file gives one line on stderr naming it and exit
-code 2; Ctrl-C gives one line (for sweeps, the command that resumes) and exit code 130.
+One function per subcommand (``command_sweep``, ``command_validate``, ``command_simulate``,
+``command_chain``, ``command_attenuate``, ``command_analyze``, ``command_calibrate``,
+``command_devices``), each a thin layer over the Python API it names; ``build_parser`` declares
+the flags. A flag that is also an option of the API takes its default from the API itself
+(``SimulateOptions``, the signatures of ``simulate_chains`` and ``attenuate``), so the command
+line and Python cannot drift apart. Every check runs before anything is computed or written; a
+bad input, option or file gives one line on stderr naming it and exit code 2; Ctrl-C gives one
+line (for sweeps, the command that resumes) and exit code 130.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import inspect
 import math
 import shlex
 import sys
 from pathlib import Path
+
+import pandas as pd
+
+from . import experiments as ex
+from .attenuation import alpha_resolved, attenuate, floe_layout, write_attenuation
+from .calibration import posterior_summary, run_calibration, skill
+from .chains import CHAIN_EVENT_SCHEMAS, CHAIN_FLOE_SCHEMAS, CHAIN_SUMMARY_SCHEMAS, simulate_chains
+from .device import available_devices, default_device, describe_device
+from .engine import check_simulation, simulate
+from .input_files import read_table_file
+from .measurement_files import MeasurementFileError
+from .options import SimulateOptions
+from .schema import RUN_COLUMNS, SUMMARY_OUTPUT_COLUMNS
+from .status import failed
+from .sweep import SweepConfig, SweepError, SweepInterrupted, load_toml, run_sweep
+from .tables import TableWriteError, check_writable, remove_if_empty, write_table
+from .validation import run_validation
 
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
@@ -23,6 +48,18 @@ LABEL_HELP = ("rows are labelled by a column named 'label' or 'case' (or an unna
 
 class CommandError(Exception):
     """A bad input to a command: printed as one line, exit code 2."""
+
+
+class _Renamed(argparse.Action):
+    """A flag that was renamed: refused with one line naming the new one."""
+
+    def __init__(self, option_strings, dest, new: str, **options):
+        self.new = new
+        super().__init__(option_strings, dest, **options)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser.error(f"{option_string} is not a flag of this command: the number of floes is {self.new} "
+                     "(--floes is the per-floe table of `floewarp chain`)")
 
 
 def _number(text: str, flag: str) -> float:
@@ -82,10 +119,6 @@ def _uncertain_spec(name: str, text: str) -> dict:
 
 def sweep_config(args):
     """SweepConfig from the TOML file (if any) overridden by the flags (not yet validated)."""
-    import dataclasses
-
-    from .sweep import SweepConfig, SweepError, load_toml
-
     settings = load_toml(args.config) if args.config else {}
     if args.axis:
         settings["axes"] = {name: _axis_spec(name, value) for name, value in _pairs(args.axis, "--axis").items()}
@@ -119,20 +152,14 @@ def _say(line: str):
 
 
 def _running_on(device: str, threads=None):
-    from .device import describe_device
-
     _say(f"floewarp: running on {describe_device(device, threads)}")
 
 
 def _prepare_out(out) -> Path:
-    from .tables import check_writable
-
     return check_writable(out)
 
 
 def command_sweep(args) -> int:
-    from .sweep import SweepInterrupted, run_sweep
-
     config = sweep_config(args)
     try:
         run_sweep(config, resume=args.resume, progress=not args.quiet, log=print)
@@ -149,8 +176,6 @@ def command_sweep(args) -> int:
 
 
 def command_validate(args) -> int:
-    from .validation import run_validation
-
     out = _prepare_out(args.out)
     _running_on(args.device)
     result = run_validation(out, device=args.device, quick=args.quick)
@@ -160,7 +185,7 @@ def command_validate(args) -> int:
     print("a_over_s0: the measured amplitude a_m over s0; paper_a_over_s0: the paper's nominal (target) value")
     print(f"regimes as the paper's basic model: {int(table['regime_ok'].sum())}/{len(table)} with the tuned inputs "
           f"(paper_cases()), {int(table['calibrated_regime_ok'].sum())}/{len(table)} with the calibrated ones "
-          f"(paper_cases(calibrated=True): calibrated_* columns)")
+          f"(calibrated_paper_cases(): calibrated_* columns)")
     print(f"observed regimes (Table I): {int(table['observed_regime_ok'].sum())}/{len(table)} tuned, "
           f"{int(table['calibrated_observed_regime_ok'].sum())}/{len(table)} calibrated")
     print(result["fig10"].to_string(float_format="%.4g"))
@@ -173,24 +198,21 @@ def command_validate(args) -> int:
 
 
 def command_simulate(args) -> int:
-    from .engine import check_simulation, simulate
-    from .input_files import read_table_file
-    from .tables import remove_if_empty
-
     cases = read_table_file(args.cases, "cases", args.index_col)
-    options = dict(method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt, event_capacity=args.event_capacity)
-    check_simulation(cases, args.device, **options)
+    options = SimulateOptions(method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
+                              event_capacity=args.event_capacity)
+    check_simulation(cases, args.device, options)
     out = _prepare_out(args.out)
     _running_on(args.device)
     _say(f"floewarp simulate: {len(cases)} cases from {args.cases} (labels: {cases.attrs['labels']})")
     try:
-        result = simulate(cases, device=args.device, progress=None if not args.quiet else False, **options)
+        result = simulate(cases, args.device, options, progress=None if not args.quiet else False)
     except BaseException:
         remove_if_empty(out)
         raise
     paths = result.to_files(out)
-    failed = int((result.summary["status"].str.contains("nonfinite|max_steps|step_underflow")).sum())
-    print(f"{len(result.summary)} cases, {len(result.events)} collisions" + (f", {failed} failed (see status)" if failed else "")
+    failures = int(failed(result.summary["status"]).sum())
+    print(f"{len(result.summary)} cases, {len(result.events)} collisions" + (f", {failures} failed (see status)" if failures else "")
           + "; wrote:")
     for path in paths:
         print(f"  {path}")
@@ -202,12 +224,6 @@ DEMO_CHAINS = dict(floe_count=[32, 32, 32], frequency=[0.75, 1.0, 1.3], amplitud
 
 
 def command_chain(args) -> int:
-    import pandas as pd
-
-    from .chains import CHAIN_EVENT_SCHEMAS, CHAIN_FLOE_SCHEMAS, CHAIN_SUMMARY_SCHEMAS, simulate_chains
-    from .input_files import read_table_file
-    from .tables import write_table
-
     if args.chains is None:
         chains = pd.DataFrame(DEMO_CHAINS, index=["f0.75", "f1.0", "f1.3"])
         _say("floewarp chain: no chains table given: a demo of three lab-scale periodic chains of 32 disks")
@@ -235,11 +251,6 @@ def command_chain(args) -> int:
 
 
 def command_analyze(args) -> int:
-    from . import experiments as ex
-    from .input_files import read_table_file
-    from .schema import RUN_COLUMNS, SUMMARY_OUTPUT_COLUMNS
-    from .tables import remove_if_empty, write_table
-
     ex.check_analysis_options(args.direction, args.eps, args.method, args.noise)
     sheet = read_table_file(args.runsheet, "run sheet", label_columns=()).reset_index(drop=True)
     ex.check_runsheet(sheet, args.runsheet.parent)
@@ -264,12 +275,7 @@ def command_analyze(args) -> int:
 
 
 def command_attenuate(args) -> int:
-    import pandas as pd
-
-    from .attenuation import alpha_resolved, attenuate, floe_layout, write_attenuation
-    from .tables import remove_if_empty
-
-    row = dict(boundary="open", floe_count=args.floes, diameter=args.diameter, thickness=args.thickness,
+    row = dict(boundary="open", floe_count=args.floe_count, diameter=args.diameter, thickness=args.thickness,
                ice_density=args.ice_density, concentration=args.concentration, restitution=args.restitution,
                c_d=args.c_d, depth=args.depth, t_s=0.0, seed=args.seed)
     if args.frequency is not None:
@@ -312,8 +318,6 @@ def command_attenuate(args) -> int:
 
 
 def command_calibrate(args) -> int:
-    from .calibration import posterior_summary, run_calibration, skill
-
     out = _prepare_out(args.out)
     _running_on(args.device)
     result, validation, paths = run_calibration(out, args.population, args.generations, args.device, args.seed,
@@ -333,11 +337,19 @@ def command_calibrate(args) -> int:
 
 
 def command_devices(args) -> int:
-    from .device import available_devices, default_device
-
     print("\n".join(available_devices()))
     _say(f"default device: {default_device()}")
     return 0
+
+
+#: The defaults of ``simulate`` (and of a sweep's [simulate] table).
+SIMULATE_DEFAULTS = SimulateOptions()
+
+
+def api_default(function, name: str):
+    """The default of keyword ``name`` of the API ``function``: the command line's default for the
+    flag that sets it, by construction."""
+    return inspect.signature(function).parameters[name].default
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -356,11 +368,15 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--index-col", help="the column that labels the cases")
     run.add_argument("--out", default="floewarp-output/simulate", help="output folder (default: %(default)s)")
     run.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N' (default: %(default)s)")
-    run.add_argument("--method", default="dopri5", choices=["dopri5", "rk4"], help="integrator (default: %(default)s)")
-    run.add_argument("--rtol", type=float, default=1e-8, help="relative tolerance of dopri5 (default: %(default)s)")
-    run.add_argument("--atol", type=float, default=1e-10, help="absolute tolerance of dopri5 [m, m/s] (default: %(default)s)")
-    run.add_argument("--dt", type=float, default=1e-3, help="fixed step of rk4 [s] (default: %(default)s)")
-    run.add_argument("--event-capacity", type=int, default=256, help="event rows kept per case (default: %(default)s)")
+    run.add_argument("--method", default=SIMULATE_DEFAULTS.method, choices=["dopri5", "rk4"],
+                     help="integrator (default: %(default)s)")
+    run.add_argument("--rtol", type=float, default=SIMULATE_DEFAULTS.rtol,
+                     help="relative tolerance of dopri5 (default: %(default)s)")
+    run.add_argument("--atol", type=float, default=SIMULATE_DEFAULTS.atol,
+                     help="absolute tolerance of dopri5 [m, m/s] (default: %(default)s)")
+    run.add_argument("--dt", type=float, default=SIMULATE_DEFAULTS.dt, help="fixed step of rk4 [s] (default: %(default)s)")
+    run.add_argument("--event-capacity", type=int, default=SIMULATE_DEFAULTS.event_capacity,
+                     help="event rows kept per case (default: %(default)s)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=command_simulate)
 
@@ -392,7 +408,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--workers", type=int, help="run chunks on a local dask.distributed cluster of N worker processes")
     sweep.add_argument("--scheduler", help="run chunks on the Dask scheduler at tcp://host:port")
     sweep.add_argument("--resume", action="store_true", help="continue the sweep already in --out after a crash (same configuration; a rerun does the same)")
-    sweep.add_argument("--rtol", type=float, help="relative tolerance of the integrator [default: 1e-8]")
+    sweep.add_argument("--rtol", type=float, help=f"relative tolerance of the integrator [default: {SIMULATE_DEFAULTS.rtol:g}]")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(handler=command_sweep)
 
@@ -404,9 +420,11 @@ def build_parser() -> argparse.ArgumentParser:
     chain.add_argument("--floes", type=Path, help="optional per-floe table: chain, position [m], diameter [m], mass [kg], velocity [m/s]")
     chain.add_argument("--out", default="floewarp-output/chain", help="output folder")
     chain.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N'")
-    chain.add_argument("--dt", type=float, default=1e-3, help="fixed step [s]")
-    chain.add_argument("--contact-rounds", type=int, default=2, help="even/odd pass rounds per step")
-    chain.add_argument("--event-capacity", type=int, default=0, help="collision rows kept per chain (0: none)")
+    chain.add_argument("--dt", type=float, default=api_default(simulate_chains, "dt"), help="fixed step [s]")
+    chain.add_argument("--contact-rounds", type=int, default=api_default(simulate_chains, "contact_rounds"),
+                       help="even/odd pass rounds per step")
+    chain.add_argument("--event-capacity", type=int, default=api_default(simulate_chains, "event_capacity"),
+                       help="collision rows kept per chain (0: none)")
     chain.add_argument("--quiet", action="store_true", help="no progress bar")
     chain.set_defaults(handler=command_chain)
 
@@ -425,40 +443,48 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--device", default="cpu", help="device of the simulations")
     analyze.set_defaults(handler=command_analyze)
 
-    attenuate = commands.add_parser(
+    attenuation = commands.add_parser(
         "attenuate", help="wave attenuation computed from an open chain of floes (coupled energy balance): alpha(f), a(x)",
         description="Solve the coupled wave energy balance for an open chain of floes under a JONSWAP sea (or a regular "
                     "wave with --frequency): the local amplitude of every component follows from the energy the floes "
                     "take from it. Prints alpha(f), writes the tables and plots a(x) and alpha(f). SI units.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    attenuate.add_argument("--hs", type=float, default=1.0, help="significant wave height [m]")
-    attenuate.add_argument("--tp", type=float, default=8.0, help="peak period [s]")
-    attenuate.add_argument("--components", type=int, default=24, help="JONSWAP components")
-    attenuate.add_argument("--frequency", type=float, help="a regular wave of this frequency [Hz] instead")
-    attenuate.add_argument("--amplitude", type=float, default=0.5, help="amplitude of the regular wave [m]")
-    attenuate.add_argument("--depth", type=float, default=200.0, help="water depth [m]")
-    attenuate.add_argument("--diameter", type=float, default=2.0, help="mean floe diameter [m]")
-    attenuate.add_argument("--fsd", choices=["uniform", "power"], default="uniform", help="floe-size distribution")
-    attenuate.add_argument("--spread", type=float, default=0.3, help="uniform FSD: relative half-width")
-    attenuate.add_argument("--fsd-exponent", type=float, default=2.0, help="power FSD: exponent of N(>D) ~ D^-exponent")
-    attenuate.add_argument("--fsd-min", type=float, help="power FSD: smallest diameter [m] (default diameter/3)")
-    attenuate.add_argument("--fsd-max", type=float, help="power FSD: largest diameter [m] (default 3 diameter)")
-    attenuate.add_argument("--thickness", type=float, default=0.5, help="floe thickness [m]")
-    attenuate.add_argument("--ice-density", type=float, default=917.0, help="ice density [kg/m^3]")
-    attenuate.add_argument("--concentration", type=float, default=0.8, help="fraction of the line covered by floes")
-    attenuate.add_argument("--restitution", type=float, default=0.5, help="restitution coefficient")
-    attenuate.add_argument("--c-d", type=float, default=0.01, help="drag coefficient")
-    attenuate.add_argument("--floes", type=int, default=150, help="floes in the chain")
-    attenuate.add_argument("--replicates", type=int, default=4, help="chains averaged per iteration (other phases and sizes)")
-    attenuate.add_argument("--seed", type=int, default=0, help="seed of the phases and floe sizes")
-    attenuate.add_argument("--periods", type=float, default=30.0, help="run length [peak periods]")
-    attenuate.add_argument("--average-periods", type=float, default=20.0, help="averaging window [peak periods]")
-    attenuate.add_argument("--floes-per-bin", type=int, default=15, help="floes per bin of the energy march")
-    attenuate.add_argument("--tolerance", type=float, default=0.02, help="convergence, of the flux taken out")
-    attenuate.add_argument("--max-iterations", type=int, default=12, help="most chain runs")
-    attenuate.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N'")
-    attenuate.add_argument("--out", default="floewarp-output/attenuate", help="output folder")
-    attenuate.set_defaults(handler=command_attenuate)
+    attenuation.add_argument("--hs", type=float, default=1.0, help="significant wave height [m]")
+    attenuation.add_argument("--tp", type=float, default=8.0, help="peak period [s]")
+    attenuation.add_argument("--components", type=int, default=24, help="JONSWAP components")
+    attenuation.add_argument("--frequency", type=float, help="a regular wave of this frequency [Hz] instead")
+    attenuation.add_argument("--amplitude", type=float, default=0.5, help="amplitude of the regular wave [m]")
+    attenuation.add_argument("--depth", type=float, default=200.0, help="water depth [m]")
+    attenuation.add_argument("--diameter", type=float, default=2.0, help="mean floe diameter [m]")
+    attenuation.add_argument("--fsd", choices=["uniform", "power"], default="uniform", help="floe-size distribution")
+    attenuation.add_argument("--spread", type=float, default=0.3, help="uniform FSD: relative half-width")
+    attenuation.add_argument("--fsd-exponent", type=float, default=2.0, help="power FSD: exponent of N(>D) ~ D^-exponent")
+    attenuation.add_argument("--fsd-min", type=float, help="power FSD: smallest diameter [m] (default diameter/3)")
+    attenuation.add_argument("--fsd-max", type=float, help="power FSD: largest diameter [m] (default 3 diameter)")
+    attenuation.add_argument("--thickness", type=float, default=0.5, help="floe thickness [m]")
+    attenuation.add_argument("--ice-density", type=float, default=917.0, help="ice density [kg/m^3]")
+    attenuation.add_argument("--concentration", type=float, default=0.8, help="fraction of the line covered by floes")
+    attenuation.add_argument("--restitution", type=float, default=0.5, help="restitution coefficient")
+    attenuation.add_argument("--c-d", type=float, default=0.01, help="drag coefficient")
+    attenuation.add_argument("--floe-count", type=int, default=150, help="floes in the chain")
+    attenuation.add_argument("--floes", action=_Renamed, nargs="?", new="--floe-count",
+                           help=argparse.SUPPRESS)  # `floewarp chain --floes` is a file: the count is --floe-count
+    attenuation.add_argument("--replicates", type=int, default=api_default(attenuate, "replicates"),
+                           help="chains averaged per iteration (other phases and sizes)")
+    attenuation.add_argument("--seed", type=int, default=0, help="seed of the phases and floe sizes")
+    attenuation.add_argument("--periods", type=float, default=api_default(attenuate, "periods"),
+                           help="run length [peak periods]")
+    attenuation.add_argument("--average-periods", type=float, default=api_default(attenuate, "average_periods"),
+                           help="averaging window [peak periods]")
+    attenuation.add_argument("--floes-per-bin", type=int, default=api_default(attenuate, "floes_per_bin"),
+                           help="floes per bin of the energy march")
+    attenuation.add_argument("--tolerance", type=float, default=api_default(attenuate, "tolerance"),
+                           help="convergence, of the flux taken out")
+    attenuation.add_argument("--max-iterations", type=int, default=api_default(attenuate, "max_iterations"),
+                           help="most chain runs")
+    attenuation.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N'")
+    attenuation.add_argument("--out", default="floewarp-output/attenuate", help="output folder")
+    attenuation.set_defaults(handler=command_attenuate)
 
     calibrate = commands.add_parser(
         "calibrate", help="calibrate the unmeasured inputs against the paper (ABC-SMC); write the posterior, "
@@ -481,9 +507,6 @@ def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.argv = argv
-    from .measurement_files import MeasurementFileError
-    from .tables import TableWriteError
-
     try:
         return args.handler(args)
     except KeyboardInterrupt:

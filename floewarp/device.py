@@ -8,6 +8,8 @@ import functools
 import os
 import sys
 
+import warp as wp
+
 
 def _cuda_driver_present() -> bool:
     """Whether the NVIDIA driver library can be loaded (what Warp looks for at start-up)."""
@@ -47,8 +49,6 @@ def warp():
 
     On a machine without an NVIDIA driver, Warp's start-up warning that it could not load the
     CUDA driver is silenced: the CPU is the device there, which ``describe_device`` says."""
-    import warp as wp
-
     wp.config.log_level = wp.LOG_WARNING  # no start-up banner or module-load lines
     if _cuda_driver_present():
         wp.init()
@@ -78,7 +78,7 @@ def describe_device(device: str, threads: int | None = None) -> str:
 
 def resolve_device(device: str):
     """Warp device for ``device`` ("cpu", "cuda", "cuda:N"); ValueError naming the devices there are."""
-    wp = warp()
+    warp()
     names = available_devices()
     if not isinstance(device, str):
         raise ValueError(f"device must be a string such as 'cpu' or 'cuda:0', got {device!r}")

@@ -1,4 +1,5 @@
-"""Linear water-wave dispersion on finite depth: ω² = g k tanh(k h)."""
+"""Linear water-wave dispersion on finite depth, ω² = g k tanh(k h), and the group velocity: the
+one place floewarp turns frequencies into wavenumbers and back."""
 
 import numpy as np
 
@@ -25,5 +26,17 @@ def wavenumber_from_frequency(frequency, depth, gravity=9.81):
 
 def frequency_from_wavenumber(wavenumber, depth, gravity=9.81):
     """Frequency f [Hz] of waves of wavenumber k [1/m] on depth h [m]."""
+    return angular_frequency(wavenumber, depth, gravity) / (2.0 * np.pi)
+
+
+def angular_frequency(wavenumber, depth, gravity=9.81):
+    """Angular frequency ω [rad/s] of waves of wavenumber k [1/m] on depth h [m]: ω = √(g k tanh kh)."""
     k = np.asarray(wavenumber, dtype=np.float64)
-    return np.sqrt(gravity * k * np.tanh(k * np.asarray(depth, dtype=np.float64))) / (2.0 * np.pi)
+    return np.sqrt(np.asarray(gravity, dtype=np.float64) * k * np.tanh(k * np.asarray(depth, dtype=np.float64)))
+
+
+def group_velocity(omega, wavenumber, depth):
+    """Group velocity c_g [m/s] = ½ (ω/k) (1 + 2kh / sinh 2kh) of waves of angular frequency ω
+    [rad/s] and wavenumber k [1/m] on depth h [m] (→ ½ ω/k in deep water, where sinh is capped)."""
+    kh = wavenumber * depth
+    return 0.5 * omega / wavenumber * (1 + 2 * kh / np.sinh(np.minimum(2 * kh, 700)))

@@ -1,49 +1,44 @@
-"""simulate(): cases table → packed device arrays → the two-disk kernel → pandas tables."""
+"""simulate(): cases table → packed device arrays → the two-disk kernel → pandas tables.
+
+``simulate`` reads as its phases: check the cases and options (``check_cases``), choose the
+traced cases (``_trajectory_slots``), pack the cases into the kernel's arrays
+(``two_disk.pack_cases``), launch the kernel shard by shard (``_launch``), and build the tables
+(``_tables``). The options are one ``SimulateOptions`` record (``floewarp.options``).
+"""
 
 from __future__ import annotations
 
-import inspect
 import math
 import os
 import time
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from tqdm import tqdm
 
 from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 from .device import resolve_device, warp
 from .kernels import two_disk
+from .measures import collision_frequency, regime_of, relative_surge, surge_rao
+from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
+from .status import FAILED_WORDS, join_words
 from .tables import write_table
 
-METHODS = {"dopri5": 0, "rk4": 1}
-
-STATUS_WORDS = {
-    1: "nonfinite",
-    2: "event_overflow",
-    4: "max_steps",
-    8: "step_underflow",
-    16: "resting_contact",
+#: The kernel's status bits (``floewarp.kernels.two_disk``) and the status word of each.
+STATUS_BITS = {
+    int(two_disk.STATUS_NONFINITE): "nonfinite",
+    int(two_disk.STATUS_EVENT_OVERFLOW): "event_overflow",
+    int(two_disk.STATUS_MAX_STEPS): "max_steps",
+    int(two_disk.STATUS_STEP_UNDERFLOW): "step_underflow",
+    int(two_disk.STATUS_RESTING_CONTACT): "resting_contact",
 }
-#: Status words after which a case's numbers are not trustworthy and are returned as NaN.
-FAILED_STATUS = 1 | 4 | 8
-
-def collision_frequency(n_collisions, t_first, t_last):
-    """f_col [Hz] = 1 / mean interval between successive collisions = (n − 1) / (t_last − t_first);
-    0 with fewer than two collisions (Sec. IV). Arrays or scalars."""
-    n = np.asarray(n_collisions)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        interval = (np.asarray(t_last, dtype=float) - np.asarray(t_first, dtype=float)) / np.maximum(n - 1, 1)
-        return np.where(n >= 2, 1.0 / interval, 0.0)
-
-
-def regime_of(n_collisions):
-    """Collision regime of Sec. II D from collision counts: 'I' (0), 'III' (1–3), 'II' (> 3)."""
-    n = np.asarray(n_collisions)
-    return np.where(n == 0, "I", np.where(n <= 3, "III", "II"))
+#: The bits after which a case's numbers are not trustworthy and are returned as NaN.
+FAILED_BITS = sum(bit for bit, word in STATUS_BITS.items() if word in FAILED_WORDS)
 
 
 @dataclass
@@ -91,50 +86,49 @@ LONG_RUN_SECONDS = 600.0
 PROGRESS_AFTER_SECONDS = 10.0
 
 
-def check_simulate_options(method="dopri5", rtol=1e-8, atol=1e-10, dt=1e-3, max_step_periods=1.0 / 16.0,
-                           max_steps=5_000_000, event_capacity=256, resting_speed=1e-6, steady_window=30.0,
-                           sample_rate=200.0, threads=None, progress=None, tracking_rate=200.0, **unknown) -> None:
-    """Check the keyword options of ``simulate`` (all but the cases, device and trajectories)
-    without running anything: ValueError naming an unknown option or one out of its range."""
-    if unknown:
-        allowed = sorted(set(SIMULATE_OPTIONS) - {"cases", "device"})
-        raise ValueError(f"unknown option(s) {sorted(unknown)} of simulate; allowed: {allowed}")
-    if method not in METHODS:
-        raise ValueError(f"option 'method' = {method!r} unknown; allowed {sorted(METHODS)}")
-    _check_option("rtol", rtol, 1e-14, 1e-2, "")
-    _check_option("atol", atol, 0.0, 1e-2, "m or m/s")
-    _check_option("dt", dt, 0.0, 10.0, "s")
-    _check_option("max_step_periods", max_step_periods, 0.0, 0.25, "wave periods")
-    _check_option("resting_speed", resting_speed, 0.0, 1.0, "m/s", low_open=False)
-    _check_option("steady_window", steady_window, 0.0, np.inf, "s")
-    _check_option("sample_rate", sample_rate, 0.0, 1e6, "Hz")
-    _check_option("tracking_rate", tracking_rate, 0.0, 1e5, "Hz", low_open=False)
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or not 0 < max_steps <= 2**31 - 1:
-        raise ValueError(f"option 'max_steps' = {max_steps!r} must be an integer in [1, 2147483647]")
-    if isinstance(event_capacity, bool) or not isinstance(event_capacity, (int, np.integer)) or not 0 <= event_capacity <= 1_000_000:
-        raise ValueError(f"option 'event_capacity' = {event_capacity!r} must be an integer in [0, 1000000]")
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1):
-        raise ValueError(f"option 'threads' = {threads!r} must be a positive integer")
-
-
-def estimate_steps(complete, period, method, dt, max_step_periods, max_steps) -> np.ndarray:
-    """Fewest integrator steps each case can take [-]: duration / dt for RK4, and duration over the
-    step cap (max_step_periods × period) for Dormand–Prince, whose steps are never longer. A case
-    whose fewest steps exceed ``max_steps`` would stop unfinished: it is refused here, naming it."""
+def estimate_steps(complete: pd.DataFrame, period: np.ndarray, options: SimulateOptions) -> np.ndarray:
+    """Fewest integrator steps each case can take [-], shape (cases,): duration / dt for RK4, and
+    duration over the step cap (max_step_periods × wave period [s]) for Dormand–Prince, whose
+    steps are never longer. A case whose fewest steps exceed ``max_steps`` would stop unfinished:
+    it is refused here, naming it; so is an RK4 step above a quarter of the shortest period."""
     duration = complete["duration"].to_numpy()
-    if method == "rk4":
-        _check_option("dt", dt, 0.0, 0.25 * float(period.min()), "s (at most a quarter of the shortest wave period)")
-        steps = duration / dt
+    if options.method == "rk4":
+        OptionRange(0.0, 0.25 * float(period.min()), "s (at most a quarter of the shortest wave period)").check(
+            "dt", options.dt)
+        steps = duration / options.dt
     else:
-        steps = duration / (max_step_periods * period)
-    over = steps > max_steps
+        steps = duration / (options.max_step_periods * period)
+    over = steps > options.max_steps
     if over.any():
         labels = list(complete.index[over])
         shown = ", ".join(repr(x) for x in labels[:5]) + (f" and {len(labels) - 5} more" if len(labels) > 5 else "")
-        how = "duration / dt" if method == "rk4" else "duration / (max_step_periods × wave period)"
+        how = "duration / dt" if options.method == "rk4" else "duration / (max_step_periods × wave period)"
         raise ValueError(f"case(s) {shown} need at least {steps[over].max():.3g} steps ({how}), more than "
-                         f"max_steps = {max_steps}: shorten 'duration' (largest {duration[over].max():.3g} s) or raise max_steps")
+                         f"max_steps = {options.max_steps}: shorten 'duration' (largest {duration[over].max():.3g} s) "
+                         "or raise max_steps")
     return steps
+
+
+def resolve_options(options: SimulateOptions | None, changes: dict) -> SimulateOptions:
+    """The options of a call: ``options`` (default: the defaults) with the keyword ``changes``;
+    ValueError naming an unknown keyword or a value out of range."""
+    if options is not None and not isinstance(options, SimulateOptions):
+        raise ValueError(f"options must be a floewarp.SimulateOptions, got {type(options).__name__}")
+    return SimulateOptions.from_mapping(changes, options)
+
+
+def check_cases(cases: pd.DataFrame, options: SimulateOptions) -> tuple[pd.DataFrame, dict, np.ndarray]:
+    """The checks of a cases table before it runs: ``validate_cases`` (names, values and ranges of
+    every column) and each case's step budget under ``options`` (``estimate_steps``). Returns the
+    completed table, its wave quantities (``wave_quantities``) and the fewest steps per case."""
+    complete = validate_cases(cases)
+    waves = wave_quantities(complete)
+    return complete, waves, estimate_steps(complete, 1.0 / waves["frequency"], options)
+
+
+def _check_threads(threads) -> None:
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1):
+        raise ValueError(f"option 'threads' = {threads!r} must be a positive integer")
 
 
 def _warn_long_run(steps, device, threads) -> float:
@@ -142,19 +136,9 @@ def _warn_long_run(steps, device, threads) -> float:
     rate = STEP_RATE_GPU if device.is_cuda else STEP_RATE_CPU_THREAD * min(threads, max(len(steps), 1))
     seconds = float(np.sum(steps)) / rate
     if seconds > LONG_RUN_SECONDS:
-        import warnings
-
         warnings.warn(f"this run needs at least {np.sum(steps):.3g} integrator steps: about {seconds / 60:.0f} min on "
                       f"{device} at {rate:.2g} steps/s (a rough estimate); Ctrl-C stops it", LongRunWarning, stacklevel=3)
     return seconds
-
-
-def _check_option(name, value, low, high, unit, low_open=True):
-    ok = (isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) and np.isfinite(value)
-          and (value > low if low_open else value >= low) and value <= high)
-    if not ok:
-        left = "(" if low_open else "["
-        raise ValueError(f"option '{name}' = {value!r} out of range; allowed {left}{low:g}, {high:g}] {unit}")
 
 
 def _steady_start(duration, t_s, period, steady_window):
@@ -165,67 +149,62 @@ def _steady_start(duration, t_s, period, steady_window):
     return np.where(periods >= 1, duration - periods * period, duration)
 
 
-def simulate(
-    cases: pd.DataFrame,
-    device: str = "cpu",
-    *,
-    method: str = "dopri5",
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
-    dt: float = 1e-3,
-    max_step_periods: float = 1.0 / 16.0,
-    max_steps: int = 5_000_000,
-    event_capacity: int = 256,
-    resting_speed: float = 1e-6,
-    steady_window: float = 30.0,
-    trajectories=None,
-    sample_rate: float = 200.0,
-    threads: int | None = None,
-    progress: bool | None = None,
-    tracking_rate: float = 200.0,
-) -> SimulationResult:
+def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions | None = None, *,
+             trajectories=None, threads: int | None = None, progress: bool | None = None,
+             **changes) -> SimulationResult:
     """Integrate every two-disk experiment of ``cases`` in parallel on ``device``.
 
     cases: DataFrame, one row per experiment, columns of ``floewarp.INPUT_COLUMNS`` (all
     optional, SI units) and any ``paper_...`` columns to carry through.
     device: "cpu", "cuda" or "cuda:N"; the same kernel runs on each.
-    method: "dopri5" (adaptive Dormand–Prince 5(4), as the paper's ode45) or "rk4" (fixed step dt [s]).
-    rtol, atol: error tolerances of "dopri5" (atol in m and m/s).
-    max_step_periods: largest step as a fraction of each case's wave period (≤ 1/4); it also
-    bounds how far apart the contact test samples lie.
-    max_steps: step budget per case; a case that exhausts it is flagged 'max_steps'.
-    event_capacity: event-table rows per case; collisions past it are counted in
-    ``events_dropped`` and flagged 'event_overflow' (the summary statistics stay exact);
-    0 keeps no event table at all (sweeps), with nothing flagged.
-    resting_speed: contacts slower than this [m/s] are resting, not collisions.
-    steady_window: length [s] of the steady window at the end of the record (whole periods).
-    trajectories: None, True (every case) or a list of case labels to sample at ``sample_rate`` [Hz].
+    options: how to integrate and what to record (``floewarp.SimulateOptions``: method, rtol,
+    atol, dt, max_step_periods, max_steps, event_capacity, resting_speed, steady_window,
+    sample_rate, tracking_rate, with their units and defaults); ``changes``, any of those as
+    keywords, change them for this call (``simulate(cases, rtol=1e-9)``).
+    trajectories: None, True (every case) or a list of case labels to sample at ``sample_rate``.
     threads: CPU threads to shard the cases over (default: every core); ignored on CUDA.
     progress: show a progress bar (tqdm, on stderr) counting finished cases; None (default) shows
     one when the run is estimated to take more than PROGRESS_AFTER_SECONDS (10 s).
-    tracking_rate: rate [Hz] of the simulated tracker that measures V_col as the experiments do
-    (v_col_tracked_mean / _max: 10-sample fits of the tracks before the contact sample, Sec. II C);
-    200 Hz as the paper's Qualisys system; 0 turns it off.
 
     Float64 throughout: a 60 s record spans ~600 rad of wave phase and the accuracy contract
     (0.1 mm, 2 ms against a float64 reference) sits below float32 round-off of the time loop.
     """
     started = time.perf_counter()
-    complete = validate_cases(cases)
-    check_simulate_options(method=method, rtol=rtol, atol=atol, dt=dt, max_step_periods=max_step_periods,
-                           max_steps=max_steps, event_capacity=event_capacity, resting_speed=resting_speed,
-                           steady_window=steady_window, sample_rate=sample_rate, threads=threads,
-                           tracking_rate=tracking_rate)
-    waves = wave_quantities(complete)
+    options = resolve_options(options, changes)
+    complete, waves, estimated_steps = check_cases(cases, options)
+    _check_threads(threads)
     period = 1.0 / waves["frequency"]
-    estimated_steps = estimate_steps(complete, period, method, dt, max_step_periods, max_steps)
     device = resolve_device(device)
     if threads is None:
         threads = os.cpu_count() or 1
     estimated_seconds = _warn_long_run(estimated_steps, device, threads)
+    slot_of, slots, sample_count = _trajectory_slots(complete, trajectories, options.sample_rate)
 
+    steady_start = _steady_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
+                                 options.steady_window)
+    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
+                                 options.max_step_periods)
+    timings = {}
+    if progress is None:
+        progress = estimated_seconds > PROGRESS_AFTER_SECONDS
+    raw = _launch(packed, device, options, slots, sample_count, timings, started, threads, progress)
+    tables_started = time.perf_counter()
+    settings = dict(method=options.method, rtol=options.rtol, atol=options.atol,
+                    dt=options.dt if options.method == "rk4" else None, max_step_periods=options.max_step_periods,
+                    max_steps=options.max_steps, event_capacity=options.event_capacity,
+                    resting_speed=options.resting_speed, steady_window=options.steady_window, device=str(device),
+                    sample_rate=options.sample_rate if slot_of else None)
+    result = _tables(complete, waves, steady_start, raw, options.event_capacity, slot_of, 1.0 / options.sample_rate,
+                     settings)
+    timings["tables"] += time.perf_counter() - tables_started
+    result.timings = timings
+    return result
+
+
+def _trajectory_slots(complete: pd.DataFrame, trajectories, sample_rate: float):
+    """Which cases are sampled: ({label: slot}, the slot of every case (−1 untraced), shape
+    (cases,), and the samples per trace); ValueError for a label that is not a case."""
     labels = list(complete.index)
-    case_count = len(labels)
     if trajectories is None or trajectories is False:
         selected = []
     elif trajectories is True:
@@ -236,44 +215,19 @@ def simulate(
         if missing:
             raise ValueError(f"option 'trajectories' names case(s) {missing} that are not in the cases table")
     slot_of = {label: slot for slot, label in enumerate(dict.fromkeys(selected))}
-    slots = np.full(case_count, -1, dtype=np.int32)
+    slots = np.full(len(labels), -1, dtype=np.int32)
     if slot_of:
         slots[:] = [slot_of.get(label, -1) for label in labels]
-    sample_interval = 1.0 / sample_rate
     sample_count = int(math.floor(float(complete["duration"].max()) * sample_rate * (1 + 1e-12))) + 1 if slot_of else 1
-
-    steady_start = _steady_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period, steady_window)
-    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
-                                 max_step_periods)
-    timings = {}
-    if progress is None:
-        progress = estimated_seconds > PROGRESS_AFTER_SECONDS
-    raw = _launch(packed, device, METHODS[method], rtol, atol, dt, max_steps, event_capacity,
-                  resting_speed, sample_interval, slots, sample_count, timings, started, threads, progress,
-                  1.0 / tracking_rate if tracking_rate > 0 else 0.0)
-    tables_started = time.perf_counter()
-    settings = dict(method=method, rtol=rtol, atol=atol, dt=dt if method == "rk4" else None,
-                    max_step_periods=max_step_periods, max_steps=max_steps, event_capacity=event_capacity,
-                    resting_speed=resting_speed, steady_window=steady_window, device=str(device),
-                    sample_rate=sample_rate if slot_of else None)
-    result = _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_interval, settings)
-    timings["tables"] += time.perf_counter() - tables_started
-    result.timings = timings
-    return result
+    return slot_of, slots, sample_count
 
 
-SIMULATE_OPTIONS = tuple(inspect.signature(simulate).parameters)
-
-
-def check_simulation(cases: pd.DataFrame, device: str = "cpu", **options) -> pd.DataFrame:
-    """Every check ``simulate(cases, device, **options)`` makes before it runs, without running:
-    the cases table, the options, each case's step budget and the device. Returns the completed
-    cases table; ValueError names what is wrong."""
-    complete = validate_cases(cases)
-    check_simulate_options(**options)
-    settings = {"method": "dopri5", "dt": 1e-3, "max_step_periods": 1.0 / 16.0, "max_steps": 5_000_000, **options}
-    period = 1.0 / wave_quantities(complete)["frequency"]
-    estimate_steps(complete, period, settings["method"], settings["dt"], settings["max_step_periods"], settings["max_steps"])
+def check_simulation(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions | None = None,
+                     **changes) -> pd.DataFrame:
+    """Every check ``simulate(cases, device, options, **changes)`` makes before it runs, without
+    running: the options, the cases table, each case's step budget and the device. Returns the
+    completed cases table; ValueError names what is wrong."""
+    complete, _, _ = check_cases(cases, resolve_options(options, changes))
     resolve_device(device)
     return complete
 
@@ -283,8 +237,7 @@ CUDA_CHUNK = 1 << 18
 and bound the device memory of the event logs (event_capacity rows per case)."""
 
 
-def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
-            sample_interval, slots, sample_count, timings, started, threads, progress=False, tracking_interval=0.005):
+def _launch(packed, device, options: SimulateOptions, slots, sample_count, timings, started, threads, progress=False):
     """Upload, launch, compact the event logs and copy back, shard by shard (``_shard_bounds``).
     On the CPU the shards run concurrently in ``threads`` threads (a Warp CPU launch runs on one
     core and releases the GIL); on a GPU they are enqueued back to back, each chunk's upload (one
@@ -297,8 +250,11 @@ def _launch(packed, device, method, rtol, atol, dt, max_steps, event_capacity, r
     download (event compaction and copies back) and run (the wall time of the whole loop)."""
     wp = warp()
     case_count = len(slots)
-    settings = two_disk.integrator_settings(method, rtol, atol, dt, max_steps, event_capacity, resting_speed,
-                                            sample_interval, tracking_interval)
+    event_capacity = options.event_capacity
+    tracking_interval = 1.0 / options.tracking_rate if options.tracking_rate > 0 else 0.0
+    settings = two_disk.integrator_settings(options.method_code, options.rtol, options.atol, options.dt,
+                                            options.max_steps, event_capacity, options.resting_speed,
+                                            1.0 / options.sample_rate, tracking_interval)
     bounds = _shard_bounds(case_count, device, threads, progress)
     bar = _progress_bar(case_count, "cases", progress)
     stage = {"upload": 0.0, "kernel": 0.0, "download": 0.0}
@@ -419,8 +375,6 @@ def _progress_bar(total, unit, enabled):
     """A tqdm progress bar on stderr, or None when not ``enabled``."""
     if not enabled:
         return None
-    from tqdm import tqdm
-
     return tqdm(total=total, unit=f" {unit}", unit_scale=total >= 10_000, dynamic_ncols=True)
 
 
@@ -461,8 +415,7 @@ def _status_column(bits: np.ndarray) -> np.ndarray:
 
 
 def _status_words(bits):
-    words = [word for bit, word in STATUS_WORDS.items() if bits & bit]
-    return "|".join(words) if words else "ok"
+    return join_words(word for bit, word in STATUS_BITS.items() if bits & bit)
 
 
 def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_interval, settings):
@@ -476,17 +429,15 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
     }
 
     count = raw["collision_count"].astype(np.int64)
-    failed = (raw["status"] & FAILED_STATUS) != 0
+    failed = (raw["status"] & FAILED_BITS) != 0
     with np.errstate(invalid="ignore", divide="ignore"):
         f_col = collision_frequency(count, raw["t_first"], raw["t_last"])
         has = count > 0
         window = raw["steady_duration"]
         in_window = window > 0
-        tanh_kh = np.tanh(waves["wavenumber"] * complete["depth"].to_numpy())
+        depth = complete["depth"].to_numpy()
         amplitude = complete["amplitude"].to_numpy()
         surge = _surge_fit(raw, waves["omega"], steady_start, in_window)
-        mean_surge = 0.5 * (surge[1][0] + surge[2][0])
-        relative = mean_surge * np.abs(np.exp(1j * surge[1][1]) - np.exp(1j * surge[2][1]))
         values = {
             "n_collisions": count,
             "f_col": f_col,
@@ -498,11 +449,11 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
             "midpoint_drift": np.where(in_window, raw["midpoint_integral"] / window, np.nan),
             "surge_amplitude_1": surge[1][0],
             "surge_phase_1": surge[1][1],
-            "surge_rao_1": surge[1][0] * tanh_kh / np.where(amplitude > 0, amplitude, np.nan),
+            "surge_rao_1": surge_rao(surge[1][0], amplitude, waves["wavenumber"], depth),
             "surge_amplitude_2": surge[2][0],
             "surge_phase_2": surge[2][1],
-            "surge_rao_2": surge[2][0] * tanh_kh / np.where(amplitude > 0, amplitude, np.nan),
-            "relative_surge": relative,
+            "surge_rao_2": surge_rao(surge[2][0], amplitude, waves["wavenumber"], depth),
+            "relative_surge": relative_surge(surge[1][0], surge[1][1], surge[2][0], surge[2][1]),
             "min_gap": raw["min_gap"],
             "v_col_tracked_mean": np.where(raw["tracked_count"] > 0, raw["v_col_tracked_sum"] / np.maximum(raw["tracked_count"], 1), np.nan),
             "v_col_tracked_max": np.where(raw["tracked_count"] > 0, raw["v_col_tracked_max"], np.nan),

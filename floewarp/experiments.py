@@ -19,13 +19,16 @@ from __future__ import annotations
 import gzip
 import math
 import shutil
+import warnings
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .engine import collision_frequency, regime_of
+from . import figures, measures
+from .engine import simulate
+from .measures import collision_frequency, regime_of
 from .measurement_files import (MeasurementFileError, MeasurementWarning, QTM_FIELDS, QTM_LAYOUTS, TRACK_COLUMNS,
                                 read_probes, read_qtm_tsv, write_probes, write_qtm_tsv)
 
@@ -187,13 +190,15 @@ def surge(time, x, frequency: float, start: float, stop: float) -> tuple[float, 
 
 
 def surge_rao(amplitude_surge: float, wave_amplitude: float, wavenumber: float, depth: float) -> float:
-    """Surge RAO a_surge tanh(kh) / a_m (Eq. 1)."""
-    return amplitude_surge * math.tanh(wavenumber * depth) / wave_amplitude
+    """Surge RAO a_surge tanh(kh) / a_m (Eq. 1) of a measured surge amplitude [m] (``surge``);
+    the simulations' summary uses the same definition (``floewarp.measures.surge_rao``)."""
+    return float(measures.surge_rao(amplitude_surge, wave_amplitude, wavenumber, depth))
 
 
 def relative_surge(amplitude_1, phase_1, amplitude_2, phase_2) -> float:
-    """ΔSurge = |ā (e^{iφ1} − e^{iφ2})| [m] with ā the mean of the two surge amplitudes (Eq. 4)."""
-    return float(0.5 * (amplitude_1 + amplitude_2) * abs(np.exp(1j * phase_1) - np.exp(1j * phase_2)))
+    """ΔSurge = |ā (e^{iφ1} − e^{iφ2})| [m] with ā the mean of the two surge amplitudes (Eq. 4), as
+    the simulations' summary defines it (``floewarp.measures.relative_surge``)."""
+    return float(measures.relative_surge(amplitude_1, phase_1, amplitude_2, phase_2))
 
 
 def drift_velocity(time, x, start: float, stop: float, phase_speed: float) -> float:
@@ -348,9 +353,6 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
     exist and that ``figure_run`` is one of its runs. A tracker file that holds less than the
     frames its header announces is refused (MeasurementFileError stating how much it holds)
     unless ``allow_partial``. ``log`` receives one line per run (file layout, frames)."""
-    from . import figures
-    from .engine import simulate
-
     check_analysis_options(direction, eps, method, noise)
     sheet = check_runsheet(runsheet, base)
     if figure_run is not None and str(figure_run) not in set(sheet["run"]):
@@ -358,8 +360,6 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
     rows = []
     for _, run in sheet.iterrows():
         path = Path(base) / run["tracks"]
-        import warnings
-
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", MeasurementWarning)  # reported below, once, with the run's name
             tracks = read_qtm_tsv(path)

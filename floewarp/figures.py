@@ -1,28 +1,38 @@
-"""Matplotlib figures of the validation, in the style of the paper's Figs. 10–13."""
+"""Matplotlib figures of the validation (in the style of the paper's Figs. 10–13), sweeps,
+measurements, attenuation and calibration, written as PNG files.
+
+The figures are drawn on ``matplotlib.figure.Figure`` objects, not through pyplot: writing a
+figure file never switches the backend of the caller's session (a notebook keeps its own) and
+leaves no figure open in pyplot's registry. This module draws tables it is given and imports
+nothing from floewarp but the paper's test conditions (``floewarp.paper``).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import contourpy
+import matplotlib
 import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+from matplotlib.ticker import FixedLocator, LogLocator, NullFormatter, ScalarFormatter
+
+from .paper import paper_cases
 
 REGIME_COLOURS = {"I": "#bbbbbb", "II": "#9fd89f", "III": "#c9a8e0"}
 TARGET_AMPLITUDES_MM = (10, 20, 40)
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+def _subplots(*grid, **options):
+    """(figure, axes) as ``pyplot.subplots`` gives them, on a Figure of its own (see above)."""
+    figsize = options.pop("figsize", None)
+    figure = Figure(figsize=figsize)
+    return figure, figure.subplots(*grid, **options)
 
 
 def _wavelength_axis(ax):
     """Log λ/D axis with plain tick labels."""
-    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
-
     ax.set_xscale("log")
     ax.xaxis.set_major_locator(FixedLocator([1.5, 2, 3, 4, 6, 8, 10, 15]))
     ax.xaxis.set_major_formatter(ScalarFormatter())
@@ -30,10 +40,8 @@ def _wavelength_axis(ax):
     ax.set_xlabel("λ / D")
 
 
-def _plain_log_labels(axis):
+def plain_log_labels(axis):
     """Plain numbers (20, 50, 200) on a log axis, not 2×10¹."""
-    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
-
     formatter = ScalarFormatter()
     formatter.set_scientific(False)
     axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
@@ -41,7 +49,7 @@ def _plain_log_labels(axis):
     axis.set_minor_formatter(NullFormatter())
 
 
-def _legend_outside(ax, **options):
+def legend_outside(ax, **options):
     """The axes' legend to the right of the plot, where it covers no data."""
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **options)
 
@@ -49,8 +57,6 @@ def _legend_outside(ax, **options):
 def _long_contour_paths(x, y, values, level, keep=0.25):
     """The contour paths of ``values`` = ``level`` on the grid (x, y), without the short stray
     pieces: only paths at least ``keep`` × the longest one (in grid cells) are returned."""
-    import contourpy
-
     generator = contourpy.contour_generator(np.log(x), y, np.ma.masked_invalid(values))
     lines = [line for line in generator.lines(level) if len(line) > 1]
     if not lines:
@@ -99,20 +105,19 @@ def agreement_map(ax, table):
     _wavelength_axis(ax)
     ax.set_ylabel("nominal a/s₀ (measured a_m is 14 % lower)")
     ax.set_yticks([0.5, 1, 2])
-    _legend_outside(ax)
+    legend_outside(ax)
 
 
 def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> list[Path]:
     """Write the five validation figures as PNG into ``out``; returns their paths."""
-    plt = _pyplot()
     paths = []
 
-    fig, ax = plt.subplots(figsize=(9.5, 4.5))
+    fig, ax = _subplots(figsize=(9.5, 4.5))
     agreement_map(ax, table)
     ax.set_title("Model regimes against the paper's observations (cf. Fig. 12)")
     paths.append(_save(fig, out / "fig12_agreement.png"))
 
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    fig, axes = _subplots(2, 1, figsize=(9, 6), sharex=True)
     for ax, label in zip(axes, fig10.summary.index):
         row = fig10.summary.loc[label]
         _displacement_panel(ax, fig10, label)
@@ -120,7 +125,7 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
     axes[0].legend(fontsize=7, ncol=3)
     paths.append(_save(fig, out / "fig10_displacements.png"))
 
-    fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
+    fig, axes = _subplots(2, 3, figsize=(12, 6), sharex=True)
     for column, amplitude_mm in enumerate(TARGET_AMPLITUDES_MM):
         rows = table[np.isclose(table["paper_a_over_s0"], amplitude_mm / 20)]
         for row_index, (name, low, high, unit, scale) in enumerate(
@@ -143,7 +148,7 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
     axes[0, 0].legend(fontsize=7)
     paths.append(_save(fig, out / "fig11_fcol_vcol.png"))
 
-    fig, axes = plt.subplots(2, 1, figsize=(11, 6), sharex=True)
+    fig, axes = _subplots(2, 1, figsize=(11, 6), sharex=True)
     for ax, (extended_label, basic_label, title) in zip(axes, (
             ("fig13a_extended", "fig13a_basic", "λ/D = 2.0, a/s₀ = 0.5, M_d = 0.005 N, M_s = 0.002 N"),
             ("fig13b_extended", "fig13b_basic_cd1", "λ/D = 1.7, a/s₀ = 1, M_d = 0.085 N, M_s = 0.03 N; basic model c_d = 1"))):
@@ -151,10 +156,10 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
         _displacement_panel(ax, extended, extended_label, "tab:blue", "tab:green", "-", name="extended")
         row = extended.summary.loc[extended_label]
         ax.set_title(f"{title}: separation {1000 * row['separation_mean']:.0f} mm (cf. Fig. 13)", fontsize=9)
-        _legend_outside(ax)
+        legend_outside(ax)
     paths.append(_save(fig, out / "fig13_extended.png"))
 
-    fig, axes = plt.subplots(3, 3, figsize=(14, 8), sharex="col")
+    fig, axes = _subplots(3, 3, figsize=(14, 8), sharex="col")
     for column, (axis, label) in enumerate((("t_s", "t_s [s]"), ("beta", "β"), ("phase", "φ₀ [rad]"))):
         rows = sensitivity[sensitivity["axis"] == axis].sort_values("value")
         axes[0, column].axhspan(21.5 / 22, 1.02, color="gold", alpha=0.4, label="paper's basic model: 22/22")
@@ -170,11 +175,11 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
         axes[2, column].plot(rows["value"], 1000 * rows["fig13a_separation"], "o-", label="floewarp, Fig. 13a")
         axes[2, column].plot(rows["value"], 1000 * rows["fig13b_separation"], "s-", label="floewarp, Fig. 13b")
         axes[2, column].set_yscale("log")
-        _plain_log_labels(axes[2, column].yaxis)
+        plain_log_labels(axes[2, column].yaxis)
         axes[2, column].set_ylabel("separation [mm]")
         axes[2, column].set_xlabel(label)
     for row in range(3):
-        _legend_outside(axes[row, 2])
+        legend_outside(axes[row, 2])
     fig.suptitle("Sensitivity of the reported results to the envelope (one input at a time; gold bands: the paper)")
     paths.append(_save(fig, out / "sensitivity_envelope.png"))
     return paths
@@ -184,9 +189,6 @@ def _save(fig, path: Path, layout: bool = True) -> Path:
     if layout:
         fig.tight_layout()
     fig.savefig(path, dpi=120)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
     return path
 
 
@@ -197,8 +199,6 @@ def _cell_grid(cells, column):
 
 
 def _paper_points(ax):
-    from .paper import paper_cases
-
     cases = paper_cases()
     markers = {"I": ("x", "black"), "II": ("o", "tab:green"), "III": ("s", "purple")}
     for regime, (marker, colour) in markers.items():
@@ -211,10 +211,9 @@ def _paper_points(ax):
 def write_sweep_figures(out: Path, cells, config) -> list[Path]:
     """Regime-probability maps (Fig. 5 style, the paper's tests overlaid, and the ΔSurge/s0 = 1
     contour of Eq. 4 from the model's solitary-disk RAO), and f_col / V_col maps."""
-    plt = _pyplot()
     paths = []
     x, y, predictor = _cell_grid(cells, "surge_predictor")
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
+    fig, axes = _subplots(1, 3, figsize=(15, 4.6), sharey=True)
     for ax, regime, cmap in zip(axes, ("I", "II", "III"), ("Greys", "Greens", "Purples")):
         _, _, p = _cell_grid(cells, f"p_{regime}")
         mesh = ax.pcolormesh(x, y, p, cmap=cmap, vmin=0, vmax=1, shading="nearest")
@@ -236,7 +235,7 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     paths.append(_save(fig, out / "regime_probability.png", layout=False))
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.2), sharey=True)
+    fig, axes = _subplots(1, 2, figsize=(11, 5.2), sharey=True)
     panels = (("f_col_mean", "mean f_col [Hz]", 1.0, "collision frequency f_col, mean over the replicates"),
               ("v_col_mean_mean", "mean V_col [mm/s]", 1000.0,
                "collision velocity V_col, mean over the replicates that collided\n(white: no replicate collided)"))
@@ -258,8 +257,7 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
 
 def gap_figure(signal: pd.DataFrame, events: pd.DataFrame, path, eps: float = 0.003, title: str = ""):
     """Fig. 4 style: the gap signal with the ε band and the detected collisions."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 3.5))
+    fig, ax = _subplots(figsize=(9, 3.5))
     ax.plot(signal["time"], 1000 * signal["gap"], lw=0.8, label="gap s(t)")
     ax.axhline(1000 * eps, color="gray", ls="--", lw=0.8, label=f"ε = {1000 * eps:g} mm")
     at = np.interp(events["t"], signal["time"], signal["gap"])
@@ -267,32 +265,31 @@ def gap_figure(signal: pd.DataFrame, events: pd.DataFrame, path, eps: float = 0.
     ax.set_xlabel("t [s]")
     ax.set_ylabel("gap [mm]")
     ax.set_title(title, fontsize=9)
-    _legend_outside(ax)
+    legend_outside(ax)
     return _save(fig, Path(path))
 
 
 def attenuation_figures(result, out: Path) -> list[Path]:
     """a(x) of each component (the most energetic ones, coloured by frequency) and α(f) with the
     fitted power law, one pair of panels per chain of an ``attenuate`` result."""
-    plt = _pyplot()
     paths = []
     for label, row in result.summary.iterrows():
         profile = result.profile[result.profile["chain"] == label]
         alpha = result.alpha[result.alpha["chain"] == label]
-        fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.5))
+        fig, (left, right) = _subplots(1, 2, figsize=(12, 4.5))
         energetic = alpha.sort_values("amplitude_in", ascending=False).head(8)["component"]
-        colours = plt.cm.viridis(np.linspace(0, 1, len(energetic)))
+        colours = matplotlib.colormaps["viridis"](np.linspace(0, 1, len(energetic)))
         for colour, m in zip(colours, sorted(energetic)):
             own = profile[profile["component"] == m]
             left.plot(own["x"], 1000 * own["amplitude"], color=colour, label=f"{own['frequency'].iloc[0]:.3g} Hz")
         left.set_xlabel("x into the chain [m]")
         left.set_ylabel("component amplitude a_m(x) [mm]")
         left.set_title(f"{label}: transmission {row['transmission']:.3f}, energy closure {row['energy_closure']:+.1%}", fontsize=9)
-        _legend_outside(left)
+        legend_outside(left)
         # The components that carry at least 1 % of the peak's energy (the fit uses the same).
         positive = (alpha["alpha"] > 0) & (alpha["amplitude_in"] ** 2 > 0.01 * alpha["amplitude_in"].max() ** 2)
         right.loglog(alpha.loc[positive, "frequency"], alpha.loc[positive, "alpha"], "o", label="α from a_m(x)")
-        _plain_log_labels(right.xaxis)
+        plain_log_labels(right.xaxis)
         if np.isfinite(row["alpha_exponent"]):
             f = np.geomspace(alpha["frequency"].min(), alpha["frequency"].max(), 50)
             right.loglog(f, row["alpha_prefactor"] * f ** row["alpha_exponent"], "--",
@@ -303,34 +300,35 @@ def attenuation_figures(result, out: Path) -> list[Path]:
         right.set_xlabel("f [Hz]")
         right.set_ylabel("α [1/m]")
         right.set_title("attenuation coefficient per component", fontsize=9)
-        _legend_outside(right)
+        legend_outside(right)
         paths.append(_save(fig, Path(out) / f"attenuation_{label}.png"))
     return paths
 
 
-def calibration_figures(result, validation, out: Path) -> list[Path]:
+def calibration_figures(result, validation, out: Path, parameters: dict) -> list[Path]:
     """The posterior's marginals against the prior ranges, a pair plot of the drag law and ε, and
-    predictive checks against each paper result (regime probabilities, f_col and V_col)."""
-    from .calibration import NAMES, PARAMETERS
+    predictive checks against each paper result (regime probabilities, f_col and V_col).
 
-    plt = _pyplot()
+    parameters: {name: prior} of the calibrated inputs, each prior with ``low``, ``high``, ``unit``
+    and ``log`` (``floewarp.calibration.PARAMETERS``), drawn in that order."""
+    names = tuple(parameters)
     paths = []
     posterior = result.posterior
     weights = posterior["weight"].to_numpy()
-    fig, axes = plt.subplots(3, 5, figsize=(16, 8.5))
-    for ax, name in zip(axes.ravel(), NAMES):
-        spec = PARAMETERS[name]
+    fig, axes = _subplots(3, 5, figsize=(16, 8.5))
+    for ax, name in zip(axes.ravel(), names):
+        spec = parameters[name]
         ax.hist(posterior[name], bins=25, weights=weights, range=(spec.low, spec.high), color="tab:blue", alpha=0.75)
         ax.set_xlim(spec.low, spec.high)
         ax.set_xlabel(f"{'log10 c_d(1 Hz, 20 mm)' if spec.log else name} [{spec.unit}]", fontsize=8)
         ax.set_yticks([])
-    for ax in axes.ravel()[len(NAMES):]:
+    for ax in axes.ravel()[len(names):]:
         ax.axis("off")
     fig.suptitle("Posterior marginals (histograms over the prior's range: a flat one is the prior's)")
     paths.append(_save(fig, out / "posterior_marginals.png"))
 
     chosen = ["c0", "p", "q", "restitution", "t_s"]
-    fig, axes = plt.subplots(len(chosen), len(chosen), figsize=(11, 11))
+    fig, axes = _subplots(len(chosen), len(chosen), figsize=(11, 11))
     for i, a in enumerate(chosen):
         for j, b in enumerate(chosen):
             ax = axes[i, j]
@@ -346,7 +344,7 @@ def calibration_figures(result, validation, out: Path) -> list[Path]:
     paths.append(_save(fig, out / "posterior_pairs.png"))
 
     if validation is not None:
-        fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
+        fig, axes = _subplots(1, 3, figsize=(16, 4.8))
         x = np.arange(len(validation))
         labels = list(validation.index)
         observed = validation["paper_regime"].to_numpy()
@@ -361,7 +359,7 @@ def calibration_figures(result, validation, out: Path) -> list[Path]:
         axes[0].set_yticks([0, 1])
         axes[0].set_yticklabels(["wrong", "right"])
         axes[0].set_title("regime predicted (posterior's most probable) against the observed one", fontsize=9)
-        _legend_outside(axes[0])
+        legend_outside(axes[0])
         regime_ii = validation["paper_regime"] == "II"
         obs = result.observed
         for ax, name, low, high, scale, unit in ((axes[1], "f_col", "paper_f_col_min", "paper_f_col_max", 1.0, "Hz"),
@@ -375,6 +373,6 @@ def calibration_figures(result, validation, out: Path) -> list[Path]:
             ax.set_xticklabels([labels[i] for i in chosen_rows], rotation=90, fontsize=6)
             ax.set_ylabel(f"{name} [{unit}]" + (" (tracked)" if name == "v_col" else ""))
             ax.set_title(f"{name} of the regime II tests", fontsize=9)
-            _legend_outside(ax)
+            legend_outside(ax)
         paths.append(_save(fig, out / "predictive_checks.png"))
     return paths

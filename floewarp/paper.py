@@ -1,9 +1,14 @@
-"""The paper's 22 test conditions (Table I) with what it reports about each.
+"""The paper's 22 test conditions (Table I), what it reports about each, and how close its own
+model came (the tolerances every comparison with the paper uses).
 
 ``paper_cases()`` returns a cases table ready for ``simulate``; its ``paper_...`` columns carry
 the paper's observations and its basic model's outcome through to the summary. The envelope
 (t_s, β, φ₀) and most per-test drag coefficients are not printed in the paper: the values
 used here, and the reasoning behind them, are in docs/catalogue.md.
+
+This module holds facts about the paper only: it imports nothing from floewarp, so that the
+validation (``floewarp.validation``) and the calibration (``floewarp.calibration``) both build
+on it. The calibrated paper cases are the calibration's: ``floewarp.calibrated_paper_cases()``.
 """
 
 from __future__ import annotations
@@ -88,6 +93,27 @@ TUNED_DRAG = {
     (0.040, 1.1): 0.0018,
 }
 
+#: f_col tolerance: the paper's largest stated model–data difference in f_col is 9.8 % (Sec. IV B).
+F_COL_TOLERANCE = 0.10
+#: V_col tolerance: the paper's mean model–data difference in V_col reaches 23.2 % (a/s0 = 2).
+V_COL_TOLERANCE = 0.25
+#: Extended model (Sec. V, Fig. 13): steady separations within 15 %.
+SEPARATION_TOLERANCE = 0.15
+#: Fig. 10: the model with c_d = 0.005 is within 1 % of the measured 0.143 Hz; with c_d = 0.05 it
+#: gives 0.125 Hz (a collision every 8 s).
+FIG10_F_COL = {0.005: 0.143, 0.05: 0.125}
+FIG10_TOLERANCE = 0.01
+#: Fig. 10 test: λ/D = 3.9 (f = 1 Hz), a/s0 = 1 (a_m = 0.86 × 20 mm).
+FIG10_CASE = dict(frequency=1.0, amplitude=MEASURED_TO_TARGET * 0.020)
+
+
+def within_stated_range(value, low, high, tolerance):
+    """True where ``value`` lies inside the paper's stated range [low, high], widened by the
+    relative ``tolerance`` (the paper's own model error) at both ends; used by the validation
+    and by the calibration's cross-validation."""
+    return (value >= low * (1 - tolerance)) & (value <= high * (1 + tolerance))
+
+
 #: Extended-model tests of Sec. V (Figs. 13–14): (target amplitude, frequency) -> (M_d, M_s) [N].
 EXTENDED_FORCES = {
     (0.010, 1.4): (0.005, 0.002),
@@ -98,12 +124,10 @@ EXTENDED_FORCES = {
 EXTENDED_DRAG = 0.075
 
 
-def paper_cases(calibrated: bool = False) -> pd.DataFrame:
-    """The 22 analysed conditions of Table I as a cases table for ``simulate``.
-
-    calibrated=True: the unmeasured inputs (envelope, phase, drag, restitution, K, C, M_d, M_s)
-    from the calibration's point estimate (``floewarp.calibrated``) instead of the hand-tuned
-    values below; the paper_ columns are the same.
+def paper_cases() -> pd.DataFrame:
+    """The 22 analysed conditions of Table I as a cases table for ``simulate``, with the
+    hand-tuned inputs below (``floewarp.calibrated_paper_cases()`` gives the same conditions with
+    every unmeasured input from the calibration).
 
     Inputs: ``frequency`` [Hz]; ``amplitude`` a_m [m] = 0.86 × target; ``c_d`` from
     ``TUNED_DRAG`` for the regime II tests and ``drag_catalogue`` otherwise; everything else
@@ -143,13 +167,7 @@ def paper_cases(calibrated: bool = False) -> pd.DataFrame:
                 "paper_model_f_col_error": f_error,
                 "paper_model_v_col_error": v_error,
             })
-    table = pd.DataFrame(rows).set_index("label")
-    if calibrated:
-        from .calibration import CALIBRATED_COLUMNS
-        from .calibration import calibrated as fill
-
-        table = fill(table.drop(columns=[c for c in CALIBRATED_COLUMNS if c in table.columns]))
-    return table
+    return pd.DataFrame(rows).set_index("label")
 
 
 def extended_cases() -> pd.DataFrame:

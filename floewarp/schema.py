@@ -163,7 +163,7 @@ VALIDATION_COLUMNS = {
     "v_col_ok": ("-", "V_col inside the paper's range ±25 % (regime II tests)"),
     "agreement": ("-", "model regime against the observed regime (Fig. 12)"),
     "observed_regime_ok": ("-", "model regime equals the observed regime (Table I)"),
-    "calibrated_model_regime": ("-", "floewarp's regime with the calibrated inputs (paper_cases(calibrated=True))"),
+    "calibrated_model_regime": ("-", "floewarp's regime with the calibrated inputs (calibrated_paper_cases())"),
     "calibrated_regime_ok": ("-", "calibrated model regime equals the paper's basic model"),
     "calibrated_observed_regime_ok": ("-", "calibrated model regime equals the observed regime"),
     "calibrated_f_col": ("Hz", "f_col with the calibrated inputs"),

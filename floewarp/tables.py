@@ -20,8 +20,11 @@ import os
 from pathlib import Path
 
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 from .schema import describe
+from .version import __version__
 
 FORMATS = ("parquet", "csv")
 
@@ -49,11 +52,6 @@ def atomic_write_bytes(path: Path, data: bytes) -> Path:
 def parquet_bytes(table: pd.DataFrame, kind: str, schemas=(), index: bool = True) -> bytes:
     """``table`` as Parquet bytes, each field's unit and description (from ``schemas``, see
     ``floewarp.schema.describe``) in its metadata, the table's ``kind`` in the schema's."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    from . import __version__
-
     arrow = pa.Table.from_pandas(table, preserve_index=index)
     fields = []
     for field in arrow.schema:

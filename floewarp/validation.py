@@ -2,7 +2,8 @@
 
 ``run_validation`` writes a table of the paper's reported regimes and numbers beside the
 model's (CSV and Parquet) and the figures, and returns the tables. Tolerances are the
-model–data differences the paper itself reports for its basic model (Sec. IV B).
+model–data differences the paper itself reports for its basic model (Sec. IV B); they are facts
+about the paper and live in ``floewarp.paper``.
 """
 
 from __future__ import annotations
@@ -13,31 +14,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import figures
+from .calibration import calibrated_paper_cases
 from .cases import INPUT_COLUMNS
 from .engine import simulate
+from .paper import (F_COL_TOLERANCE, FIG10_CASE, FIG10_F_COL, FIG10_TOLERANCE, SEPARATION_TOLERANCE, V_COL_TOLERANCE,
+                    extended_cases, paper_cases, within_stated_range)
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, VALIDATION_COLUMNS
 from .tables import write_table
-from .paper import extended_cases, paper_cases
-
-#: f_col tolerance: the paper's largest stated model–data difference in f_col is 9.8 % (Sec. IV B).
-F_COL_TOLERANCE = 0.10
-#: V_col tolerance: the paper's mean model–data difference in V_col reaches 23.2 % (a/s0 = 2).
-V_COL_TOLERANCE = 0.25
-#: Extended model (Sec. V, Fig. 13): steady separations within 15 %.
-SEPARATION_TOLERANCE = 0.15
-#: Fig. 10: the model with c_d = 0.005 is within 1 % of the measured 0.143 Hz.
-FIG10_F_COL = {0.005: 0.143, 0.05: 0.125}
-FIG10_TOLERANCE = 0.01
-#: Fig. 10 test: λ/D = 3.9 (f = 1 Hz), a/s0 = 1 (a_m = 0.86 × 20 mm).
-FIG10_CASE = dict(frequency=1.0, amplitude=0.86 * 0.020)
-
-
-def within_stated_range(value, low, high, tolerance):
-    """True where ``value`` lies inside the paper's stated range [low, high], widened by the
-    relative ``tolerance`` (the paper's own model error) at both ends; shared by validate and the
-    calibration's cross-validation."""
-    return (value >= low * (1 - tolerance)) & (value <= high * (1 + tolerance))
-
 
 def compare_with_paper(summary: pd.DataFrame) -> pd.DataFrame:
     """Paper against model for the 22 conditions: one row per condition.
@@ -138,8 +122,6 @@ def run_validation(out_dir="floewarp-output/validate", device="cpu", quick=False
     Returns dict(conditions=..., extended=..., fig10=..., sensitivity=..., files=[paths]).
     ``quick`` thins the sensitivity sweep. ``progress`` receives one line per stage.
     """
-    from . import figures
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
@@ -148,7 +130,7 @@ def run_validation(out_dir="floewarp-output/validate", device="cpu", quick=False
     conditions = simulate(paper_cases(), device=device)
     table = compare_with_paper(conditions.summary)
     # The same conditions with every unmeasured input from the calibration (docs/calibration.md).
-    calibrated = compare_with_paper(simulate(paper_cases(calibrated=True), device=device).summary)
+    calibrated = compare_with_paper(simulate(calibrated_paper_cases(), device=device).summary)
     for name in ("model_regime", "regime_ok", "f_col", "f_col_ok", "v_col_mean", "v_col_tracked_mean", "v_col_ok"):
         if name in calibrated:
             table[f"calibrated_{name}"] = calibrated[name]

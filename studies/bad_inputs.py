@@ -16,11 +16,11 @@ import sys
 import tempfile
 from pathlib import Path
 
+from floewarp import experiments
+
 
 def files(folder: Path) -> dict[str, Path]:
     """The bad files, written into ``folder``."""
-    from floewarp import experiments
-
     sheet = experiments.example_campaign(folder / "campaign")
     campaign = sheet.parent
     tracks = campaign / "run01.tsv"

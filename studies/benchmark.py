@@ -33,19 +33,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "studies"))  # numba_two_disk, also under PYTHONSAFEPATH (the GPU machine sets it)
 
 import floewarp  # noqa: E402
-from floewarp.paper import paper_cases  # noqa: E402
-
-RTOL, ATOL, MAX_STEP_PERIODS = 1e-8, 1e-10, 1 / 16
-
-
-def tiled_paper_cases(count: int, seed: int = 0) -> pd.DataFrame:
-    """``count`` cases cycling through the 22 paper conditions, each with a random wave phase
-    (so the tiles are distinct experiments of the same cost)."""
-    base = paper_cases().reset_index()
-    cases = base.iloc[np.arange(count) % len(base)].reset_index(drop=True)
-    cases["phase"] = np.random.default_rng(seed).uniform(0, 2 * np.pi, count)
-    return cases.drop(columns=["label"])
-
+from benchmark_cases import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases  # noqa: E402
+from numba_two_disk import agreement, compile_numba, simulate_numba  # noqa: E402
 
 def time_floewarp(count: int, device: str, repeats: int, threads: int | None, tracking_rate: float = 200.0):
     cases = tiled_paper_cases(count)
@@ -68,7 +57,7 @@ def time_floewarp(count: int, device: str, repeats: int, threads: int | None, tr
 
 
 def time_scipy(count: int):
-    from scipy_reference import reference_run
+    from scipy_reference import reference_run  # needs scipy (the bench extra), absent on the GPU machine
 
     cases = tiled_paper_cases(count)
     started = time.perf_counter()
@@ -82,8 +71,6 @@ def time_scipy(count: int):
 
 def time_numba(count: int, threads: int | None, floewarp_summary: pd.DataFrame | None, steps_per_period: int):
     """The numba alternative on the same tiled cases, and its agreement with floewarp's summary."""
-    from numba_two_disk import agreement, compile_numba, simulate_numba
-
     compile_numba()
     cases = floewarp.validate_cases(tiled_paper_cases(count))
     started = time.perf_counter()

@@ -22,7 +22,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from floewarp import calibration
+import floewarp
+from floewarp import calibration, paper
+from floewarp.cases import INPUT_COLUMNS
+from floewarp.sweep.config import DEFAULT_UNCERTAIN
 from floewarp.tables import write_table
 
 
@@ -104,10 +107,6 @@ def todays_sweep_skill(validation: pd.DataFrame, replicates: int, device: str, s
     ``replicates`` times with today's default sweep inputs (every input at its default, c_d = 0.005
     and ε = 1 among them, and K, C, φ0, t_s, β drawn uniformly from DEFAULT_UNCERTAIN), its most
     probable regime against the observed one. Nothing is fitted, so this is out-of-sample skill."""
-    import floewarp
-    from floewarp.cases import INPUT_COLUMNS
-    from floewarp.sweep.config import DEFAULT_UNCERTAIN
-
     observed = calibration.observations()
     rng = np.random.default_rng(seed)
     rows = observed.loc[observed.index.repeat(replicates), ["frequency", "amplitude"]].reset_index()
@@ -130,8 +129,8 @@ def todays_sweep_skill(validation: pd.DataFrame, replicates: int, device: str, s
     for name, low, high in (("f_col", "paper_f_col_min", "paper_f_col_max"), ("v_col", "paper_v_col_min", "paper_v_col_max")):
         centre = 0.5 * (observed[low] + observed[high])
         table[f"today_{name}_error"] = np.where(regime_two, table[f"today_{name}"] / centre - 1, np.nan)
-        tolerance = calibration.F_COL_TOLERANCE if name == "f_col" else calibration.V_COL_TOLERANCE
-        inside = calibration.within_stated_range(table[f"today_{name}"], observed[low], observed[high], tolerance)
+        tolerance = paper.F_COL_TOLERANCE if name == "f_col" else paper.V_COL_TOLERANCE
+        inside = paper.within_stated_range(table[f"today_{name}"], observed[low], observed[high], tolerance)
         table[f"today_{name}_in_range"] = pd.array(np.where(regime_two, inside, pd.NA), dtype="boolean")
     table.attrs["replicates"] = replicates
     return table

@@ -25,7 +25,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import warp as wp
+
 import floewarp
+from floewarp.chains import validate_chains
+from floewarp.dispersion import wavenumber_from_frequency
 
 
 def chains_table(floes, chain_size, steps, sea="regular"):
@@ -50,9 +54,6 @@ def run(floes, chain_size, steps, device, sea="regular", floes_per_thread=None, 
 
 def numpy_rate(floes, chain_size, steps, contact_rounds=2):
     """Floe-steps/s of the numpy alternative on the benchmark's regular-wave chains."""
-    from floewarp.chains import validate_chains
-    from floewarp.dispersion import wavenumber_from_frequency
-
     row = validate_chains(chains_table(floes, chain_size, steps).iloc[:1]).iloc[0]
     chains, n = max(floes // chain_size, 1), chain_size
     gap = row["diameter"] * (1 / row["concentration"] - 1)
@@ -102,8 +103,6 @@ def numpy_rate(floes, chain_size, steps, contact_rounds=2):
 
 def profile(floes, chain_size, steps, device, floes_per_thread=None):
     """Seconds per step of each kernel, from Warp's CUDA-event timing of ungraphed launches."""
-    import warp as wp
-
     chains = chains_table(floes, chain_size, steps)
     floewarp.simulate_chains(chains.assign(duration=2e-3), device=device, threads=1)
     wp.timing_begin(cuda_filter=wp.TIMING_KERNEL)

@@ -14,7 +14,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-import floewarp
+import matplotlib
+
+matplotlib.use("Agg")  # a script: its figures go to files
+import matplotlib.pyplot as plt  # noqa: E402
+
+import floewarp  # noqa: E402
 
 LAB_DENSITY = 1.2 / (np.pi * 0.2**2 * 0.015)
 
@@ -57,11 +62,6 @@ def main():
     print(table.to_string(float_format="%.4g"))
     print("the 2-floe moored chain matches the two-disk engine on",
           int((table["pair_chain_collisions"] == table["two_disk_collisions"]).sum()), "of 22 collision counts")
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for amplitude, marker in zip((0.5, 1.0, 2.0), ("o", "s", "^")):

@@ -12,6 +12,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -48,8 +49,6 @@ def main(argv=None):
     cpu = floewarp.simulate(cases, device="cpu")
     if args.compare:
         # GPU tables written on a GPU host by studies/gpu_session.py (its warp has no CPU compiler).
-        from types import SimpleNamespace
-
         gpu = SimpleNamespace(summary=pd.read_parquet(Path(args.compare) / "gpu_summary.parquet"),
                               events=pd.read_parquet(Path(args.compare) / "gpu_events.parquet"))
     else:

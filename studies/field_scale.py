@@ -29,13 +29,21 @@ import sys
 import time
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 import pandas as pd
+import xarray as xr
 
-import floewarp
-from floewarp import alpha_resolved
-from floewarp.attenuation import attenuate, floe_layout
-from floewarp.tables import write_table
+matplotlib.use("Agg")  # a script: its figures go to files
+import matplotlib.pyplot as plt  # noqa: E402
+
+import floewarp  # noqa: E402
+from floewarp import alpha_resolved  # noqa: E402
+from floewarp.attenuation import attenuate, floe_layout  # noqa: E402
+from floewarp.chains import CHAIN_COLUMNS, CHAIN_SUMMARY_COLUMNS  # noqa: E402
+from floewarp.figures import legend_outside, plain_log_labels  # noqa: E402
+from floewarp.schema import ATTENUATION_ALPHA_COLUMNS, ATTENUATION_SUMMARY_COLUMNS, describe  # noqa: E402
+from floewarp.tables import write_table  # noqa: E402
 
 FULL = dict(hs=(0.5, 2.0, 4.0, 6.0), tp=(6.0, 10.0, 16.0), diameter=(0.3, 3.0, 30.0), concentration=(0.5, 0.8, 1.0),
             restitution=(0.3, 0.9))
@@ -62,10 +70,6 @@ def field_chains(grid: dict, floes: int, components: int) -> pd.DataFrame:
 
 def dataset(summary: pd.DataFrame, alpha: pd.DataFrame, grid: dict):
     """The study as an xarray Dataset on its grid, with CF units and long names."""
-    import xarray as xr
-
-    from floewarp.schema import ATTENUATION_SUMMARY_COLUMNS, CHAIN_SUMMARY_COLUMNS, describe
-
     coords = {a: (a, np.asarray(grid[a], float), {"units": AXIS_UNITS[a][0], "long_name": AXIS_UNITS[a][1]}) for a in AXES}
     index = pd.MultiIndex.from_product([grid[a] for a in AXES], names=list(AXES))
     shape = tuple(len(grid[a]) for a in AXES)
@@ -95,13 +99,6 @@ def resolved(summary: pd.DataFrame) -> pd.Series:
 
 
 def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from floewarp.figures import _legend_outside, _plain_log_labels
-
     # Only the cases whose solve converged and whose energy closed (status ok); an α at the peak
     # within two standard errors of zero is not resolved (the floes' scatter hides it): not drawn.
     summary = summary[summary["status"] == "ok"].copy()
@@ -123,11 +120,11 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
             ax.set_title(f"{label}: median over the other inputs", fontsize=9)
             if axis == "diameter":
                 ax.set_xscale("log")
-                _plain_log_labels(ax.xaxis)
+                plain_log_labels(ax.xaxis)
             if log:
                 ax.set_yscale("log")
                 ax.set_ylim(bottom=1e-9)  # α below this is no attenuation at field scale (1/1000 km)
-            _legend_outside(ax)
+            legend_outside(ax)
     fig.suptitle(f"Field-scale chains of floes under JONSWAP seas, {len(summary)} cases of status ok "
                  "(1D, no scattering, breakup or rafting)")
     fig.tight_layout()
@@ -149,14 +146,14 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
     left.set_xlabel("f / f_p")
     left.set_ylabel("α [1/m] (median over Hs, D, concentration, ε)")
     left.set_title("attenuation per component (energetic, resolved)", fontsize=10)
-    _legend_outside(left)
+    legend_outside(left)
     exponents = summary["alpha_exponent"].dropna()
     right.hist(exponents, bins=20, color="tab:blue", alpha=0.7)
     right.axvspan(2, 4, color="gold", alpha=0.3, label="field studies of the MIZ: n = 2-4", zorder=0)
     right.set_xlabel("fitted exponent n of α ∝ f^n")
     right.set_ylabel("cases")
     right.set_title(f"power-law exponents: median {exponents.median():.2f}", fontsize=10)
-    _legend_outside(right)
+    legend_outside(right)
     fig.tight_layout()
     paths.append(out / "field_alpha.png")
     fig.savefig(paths[1], dpi=110)
@@ -201,9 +198,6 @@ def main(argv=None):
     alpha = pd.concat(alphas, ignore_index=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    from floewarp.chains import CHAIN_COLUMNS, CHAIN_SUMMARY_COLUMNS
-    from floewarp.schema import ATTENUATION_ALPHA_COLUMNS, ATTENUATION_SUMMARY_COLUMNS
-
     paths = write_table(summary, out, "field_scale", "field_scale", (ATTENUATION_SUMMARY_COLUMNS, CHAIN_SUMMARY_COLUMNS, CHAIN_COLUMNS))
     paths += write_table(alpha, out, "field_alpha", "attenuation_alpha", (ATTENUATION_ALPHA_COLUMNS,), index=False)
     data = dataset(summary, alpha, grid)

@@ -19,7 +19,7 @@ import floewarp
 from floewarp.sweep import DEFAULT_AXES, SweepConfig, run_sweep
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from benchmark import tiled_paper_cases  # noqa: E402
+from benchmark_cases import tiled_paper_cases  # noqa: E402
 from device_agreement import agreement_cases  # noqa: E402
 
 

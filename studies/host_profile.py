@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import floewarp  # noqa: E402
-from benchmark import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases  # noqa: E402
+from benchmark_cases import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases  # noqa: E402
 
 
 def main(argv=None):

@@ -28,6 +28,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import floewarp
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -221,8 +223,6 @@ def main(argv=None):
         for m in MUTATIONS:
             print(f"{m.name:28} {m.path:26} {m.why}")
         return 0
-    import floewarp
-
     if ROOT not in Path(floewarp.__file__).resolve().parents:
         sys.exit(f"floewarp is imported from {floewarp.__file__}, not from this tree: pip install -e \".[test]\" first")
     chosen = MUTATIONS

@@ -30,6 +30,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+import floewarp
+from floewarp.paper import paper_cases
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # benchmark_cases, also under PYTHONSAFEPATH
+from benchmark_cases import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases  # noqa: E402
+
 try:
     import numba
     from numba import njit, prange
@@ -171,8 +177,6 @@ def simulate_numba(cases: pd.DataFrame, steps_per_period: int = 128, threads: in
 
 def compile_numba():
     """Compile (or load from numba's cache) the kernel on two short cases."""
-    import floewarp
-
     simulate_numba(floewarp.validate_cases(pd.DataFrame({"frequency": [1.0, 1.0], "duration": [1.0, 1.0]})))
 
 
@@ -192,13 +196,8 @@ def agreement(table: pd.DataFrame, reference: pd.DataFrame) -> dict:
 def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 32, 64, 128)) -> pd.DataFrame:
     """Speed and accuracy of the numba code at several fixed steps, and of floewarp at its default
     tolerance, against floewarp at rtol = 1e-11 on the first ``reference_count`` of ``count``
-    tiled paper cases (studies/benchmark.py's): cases/s, the fraction of cases with the same
+    tiled paper cases (studies/benchmark_cases.py): cases/s, the fraction of cases with the same
     collision count, and the median and largest relative V_col difference."""
-    import floewarp
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from benchmark import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases
-
     cases = floewarp.validate_cases(tiled_paper_cases(count))
     tight = floewarp.simulate(cases.iloc[:reference_count], rtol=1e-11, atol=1e-13, max_step_periods=MAX_STEP_PERIODS,
                               event_capacity=0, progress=False).summary
@@ -218,9 +217,6 @@ def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 3
 
 
 def main():
-    import floewarp
-    from floewarp.paper import paper_cases
-
     print(f"reproduce: python studies/numba_two_disk.py {' '.join(sys.argv[1:])}".strip())
     if "--accuracy" in sys.argv[1:]:
         print(accuracy_table().to_string(float_format="%.3g"))

@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # benchmark, also unde
 
 import warp as wp  # noqa: E402
 
-from benchmark import MAX_STEP_PERIODS, tiled_paper_cases  # noqa: E402
+from benchmark_cases import MAX_STEP_PERIODS, tiled_paper_cases  # noqa: E402
 from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
 from floewarp.device import resolve_device  # noqa: E402
 from floewarp.engine import _steady_start  # noqa: E402

@@ -226,7 +226,7 @@ def test_attenuate_command_on_a_jonswap_sea(tmp_path, capsys):
     α(f) figure; the waves shorter than half the peak wavelength are damped ten times faster than
     those near the peak."""
     out = tmp_path / "att"
-    code = main(["attenuate", "--hs", "2", "--tp", "8", "--floes", "45", "--replicates", "2", "--periods", "12",
+    code = main(["attenuate", "--hs", "2", "--tp", "8", "--floe-count", "45", "--replicates", "2", "--periods", "12",
                  "--average-periods", "8", "--floes-per-bin", "15", "--fsd", "power", "--max-iterations", "4",
                  "--out", str(out)])
     printed = capsys.readouterr().out

@@ -166,10 +166,10 @@ def test_point_estimate_is_the_best_fitting_particle():
 
 def test_paper_cases_keep_the_tuned_inputs_and_offer_the_calibrated_ones():
     """paper_cases() keeps its hand-tuned drag and envelope (so validate reproduces the paper as
-    before); paper_cases(calibrated=True) has the same conditions and paper_ columns with the
+    before); calibrated_paper_cases() has the same conditions and paper_ columns with the
     calibration's point estimate in every unmeasured input."""
     tuned = floewarp.paper_cases()
-    fitted = floewarp.paper_cases(calibrated=True)
+    fitted = floewarp.calibrated_paper_cases()
     assert list(fitted.index) == list(tuned.index)
     paper = [c for c in tuned.columns if c.startswith("paper_")]
     pd.testing.assert_frame_equal(fitted[paper], tuned[paper])

@@ -17,7 +17,7 @@ def test_legends_sit_outside_the_data():
     """The figures' legends are anchored right of the axes, so they cover no data point."""
     fig, ax = plt.subplots()
     ax.plot([0, 1], [0, 1], label="data")
-    figures._legend_outside(ax)
+    figures.legend_outside(ax)
     fig.canvas.draw()
     legend = ax.get_legend().get_window_extent()
     assert legend.x0 > ax.get_window_extent().x1
@@ -29,7 +29,7 @@ def test_log_axes_are_labelled_with_plain_numbers():
     fig, ax = plt.subplots()
     ax.plot([1, 2], [20, 250])
     ax.set_yscale("log")
-    figures._plain_log_labels(ax.yaxis)
+    figures.plain_log_labels(ax.yaxis)
     fig.canvas.draw()
     labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
     assert "200" in labels and "100" in labels

@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 
 import floewarp
-from floewarp.paper import extended_cases, paper_cases
-from floewarp.validation import (F_COL_TOLERANCE, FIG10_CASE, SEPARATION_TOLERANCE, V_COL_TOLERANCE,
-                                 compare_with_paper)
+from floewarp.paper import (F_COL_TOLERANCE, FIG10_CASE, SEPARATION_TOLERANCE, V_COL_TOLERANCE, extended_cases,
+                            paper_cases)
+from floewarp.validation import compare_with_paper
 
 REGIME_II = [label for label, row in paper_cases().iterrows() if row["paper_regime"] == "II"]
 # Known misses of this model with the catalogue defaults; each is reported in the validation table.

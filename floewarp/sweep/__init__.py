@@ -5,10 +5,10 @@ Configuration and checks (``config``), the output folder (``store``), the statis
 (``statistics``) and the runner (``runner``) are separate modules; their public names are here.
 """
 
-from .config import (DEFAULT_AXES, DEFAULT_UNCERTAIN, SweepConfig, SweepError, SweepInterrupted, cell_cases, load_toml,
-                     validate_sweep)
-from .runner import PART_COLUMNS, expand_devices, finish_sweep, run_chunk, run_sweep
-from .statistics import QUANTILES, cell_statistics, solitary_surge_predictor
+from .config import (DEFAULT_AXES, DEFAULT_UNCERTAIN, SweepConfig, SweepError, SweepInterrupted, cell_cases,
+                     expand_devices, load_toml, validate_sweep)
+from .runner import PART_COLUMNS, finish_sweep, run_chunk, run_sweep, solitary_surge_predictor
+from .statistics import QUANTILES, cell_statistics
 from .store import cells_dataset, read_cases, read_cells
 
 __all__ = ["DEFAULT_AXES", "DEFAULT_UNCERTAIN", "PART_COLUMNS", "QUANTILES", "SweepConfig", "SweepError",

@@ -19,7 +19,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..cases import INPUT_COLUMNS, dimensional_wave, validate_cases
+from ..calibration import CALIBRATED_COLUMNS, NAMES, inputs_from_parameters, shipped_posterior
+from ..cases import INPUT_COLUMNS, dimensional_wave, validate_cases, wave_quantities
+from ..device import resolve_device, warp
+from ..engine import check_cases
+from ..options import SimulateOptions
+
+try:
+    import tomllib
+except ImportError:  # Python 3.10: the same parser as the tomli package
+    import tomli as tomllib
 
 #: Uncertain inputs the paper reports or does not print, and their default spreads:
 #: K ± 0.05 N/m and C ± 0.1 N s/m (Sec. III A), phase uniform on [0, 2π), and the envelope
@@ -46,6 +55,9 @@ POSTERIOR = "posterior"
 """``uncertain = "posterior"``: draw the unmeasured inputs from the calibration posterior."""
 #: Cases validated at a time by ``validate_sweep`` (bounded memory for huge sweeps).
 VALIDATION_BATCH = 1 << 18
+#: What a sweep's chunks simulate with before its [simulate] table: no event table (a sweep keeps
+#: the per-case statistics only, so memory stays bounded by the chunk).
+SWEEP_OPTIONS = SimulateOptions(event_capacity=0)
 
 
 class SweepError(ValueError):
@@ -107,8 +119,6 @@ class SweepConfig:
         calibration is another sweep, and must not resume this one)."""
         science = self.science()
         if self.uncertain == POSTERIOR:
-            from ..calibration import shipped_posterior
-
             values = pd.util.hash_pandas_object(shipped_posterior(), index=False).to_numpy()
             science["posterior"] = hashlib.sha256(values.tobytes()).hexdigest()[:16]
         return hashlib.sha256(json.dumps(science, sort_keys=True).encode()).hexdigest()[:16]
@@ -150,8 +160,6 @@ class SweepConfig:
             if value is not None and (not _is_integer(value) or value < 1):
                 raise SweepError(f"{name} = {value!r} must be a positive integer")
         if self.uncertain == POSTERIOR:
-            from ..calibration import shipped_posterior
-
             shipped_posterior()  # it must load: a broken install fails here, before anything is written
         for kind, names in (("axis", self.axes), ("fixed", self.fixed),
                             ("uncertain", {} if self.uncertain == POSTERIOR else self.uncertain)):
@@ -181,15 +189,18 @@ class SweepConfig:
                 raise SweepError(f"uncertain '{name}' needs numbers low <= high, or half_width; got {spec}")
             else:
                 _check_value(f"uncertain '{name}'", name, np.array([spec["low"], spec["high"]], dtype=float))
+        self.simulate_options()
+
+    def simulate_options(self) -> SimulateOptions:
+        """The options each chunk's ``simulate`` runs with: the defaults, no event table (a sweep
+        keeps none), changed by the ``[simulate]`` table; SweepError naming a bad one."""
         if not isinstance(self.simulate, dict):
             raise SweepError(f"the simulate options must be a table, got {self.simulate!r}")
-        from ..engine import check_simulate_options
-
-        not_here = sorted(set(self.simulate) & {"trajectories", "device", "threads", "cases"})
+        not_here = sorted(set(self.simulate) & {"trajectories", "device", "threads", "cases", "progress"})
         if not_here:
             raise SweepError(f"[simulate] option(s) {not_here} are not sweep options; use the sweep's own device/threads")
         try:
-            check_simulate_options(**self.simulate)
+            return SimulateOptions.from_mapping(self.simulate, SWEEP_OPTIONS)
         except ValueError as error:
             raise SweepError(f"[simulate]: {error}") from None
 
@@ -243,10 +254,6 @@ def _check_value(where: str, name: str, values: np.ndarray) -> None:
 def load_toml(path) -> dict:
     """The settings of a sweep TOML file ([sweep], [axes], [fixed], [uncertain], [simulate]), as
     keyword arguments of SweepConfig; SweepError naming the file for anything unreadable or unknown."""
-    try:
-        import tomllib
-    except ImportError:  # Python 3.10
-        import tomli as tomllib
     path = Path(path)
     try:
         document = tomllib.loads(path.read_text())
@@ -307,9 +314,6 @@ def cell_cases(config: SweepConfig, first_cell: int, stop_cell: int) -> pd.DataF
 def _posterior_cases(config, cells, rows, replicate, columns):
     """cell_cases with each replicate's unmeasured inputs from a posterior draw, by weight, from a
     generator seeded by (seed, cell) as the uniform draws are."""
-    from ..calibration import CALIBRATED_COLUMNS, NAMES, inputs_from_parameters, shipped_posterior
-    from ..cases import validate_cases, wave_quantities
-
     posterior = shipped_posterior()
     weights = posterior["weight"].to_numpy() / posterior["weight"].sum()
     picks = np.concatenate([np.random.default_rng([config.seed, int(cell)]).choice(len(posterior), config.replicates, p=weights)
@@ -328,31 +332,37 @@ def _posterior_cases(config, cells, rows, replicate, columns):
     return frame
 
 
+def expand_devices(device: str) -> list[str]:
+    """The device list of a sweep's ``device`` setting: "cpu", "cuda:N", "cuda:all" (every CUDA
+    device of this host) or a comma-separated list such as "cuda:0,cuda:1" ("cpu,cpu" shards over
+    CPU threads as fake devices, for testing)."""
+    if device == "cuda:all":
+        names = [str(d) for d in warp().get_cuda_devices()]
+        if not names:
+            raise SweepError("device 'cuda:all': this host has no CUDA device")
+        return names
+    names = [name.strip() for name in device.split(",") if name.strip()]
+    if not names:
+        raise SweepError(f"device {device!r} names no device")
+    return names
+
+
 def validate_sweep(config: SweepConfig) -> None:
     """Every check of a sweep, before anything is written: the configuration's structure and
-    values (``SweepConfig.check``), its devices, and every case it will run (``validate_cases``,
-    and the step budget of ``simulate``), built in batches. SweepError names what is wrong."""
-    from ..engine import estimate_steps
-    from ..cases import wave_quantities
-    from .runner import expand_devices
-
+    values (``SweepConfig.check``, the [simulate] options among them), its devices, and every case
+    it will run (``floewarp.engine.check_cases``: the cases table and the step budget of
+    ``simulate``), built in batches. SweepError names what is wrong."""
     config.check()
     if not (config.workers or config.scheduler):
-        from ..device import resolve_device
-
         for name in expand_devices(config.device):
             try:
                 resolve_device(name)
             except ValueError as error:
                 raise SweepError(str(error)) from None
-    options = {"method": "dopri5", "dt": 1e-3, "max_step_periods": 1 / 16, "max_steps": 5_000_000, **config.simulate}
+    options = config.simulate_options()
     batch_cells = max(1, VALIDATION_BATCH // config.replicates)
     for first in range(0, config.cell_count, batch_cells):
         try:
-            cases = cell_cases(config, first, min(first + batch_cells, config.cell_count))
-            complete = validate_cases(cases)
-            period = 1.0 / wave_quantities(complete)["frequency"]
-            estimate_steps(complete, period, options["method"], options["dt"], options["max_step_periods"],
-                           options["max_steps"])
+            check_cases(cell_cases(config, first, min(first + batch_cells, config.cell_count)), options)
         except ValueError as error:
             raise SweepError(f"the sweep's cases: {error}") from None

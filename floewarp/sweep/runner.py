@@ -1,17 +1,24 @@
 """Running a sweep: chunks of cells on every core, on one or several GPUs, or on Dask workers,
-each chunk recorded as it finishes, then the cell statistics and figures."""
+each chunk recorded as it finishes, then the cell statistics, the ΔSurge/s0 predictor and the
+figures. This module runs simulations; ``statistics`` only reduces their tables."""
 
 from __future__ import annotations
 
+import queue
+import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
 from ..cases import INPUT_COLUMNS
-from .config import SweepConfig, SweepError, SweepInterrupted, cell_cases, validate_sweep
-from .statistics import cell_inputs, cell_statistics, solitary_surge_predictor
+from ..device import resolve_device, warp
+from ..engine import simulate
+from ..figures import write_sweep_figures
+from .config import SweepConfig, SweepError, SweepInterrupted, cell_cases, expand_devices, validate_sweep
+from .statistics import cell_inputs, cell_statistics
 from .store import prepare_output, read_cases, record_chunk, write_cells
 
 #: The columns of a sweep part before the inputs: cell, replicate, the wave in both forms, and the
@@ -26,13 +33,10 @@ def run_chunk(science: dict, chunk: int, device: str = "cpu", threads: int | Non
     """Run one chunk and return its per-case table (the unit of work of local and Dask runs):
     every input of each case (the grid's, the fixed and drawn ones, and the defaults), its cell
     and replicate, and its summary statistics."""
-    from ..engine import simulate
-
     config = SweepConfig(**science)
     first = chunk * config.chunk_cells
     cases = cell_cases(config, first, min(first + config.chunk_cells, config.cell_count))
-    options = {"event_capacity": 0, **config.simulate}
-    summary = simulate(cases, device=device, threads=threads, progress=False, **options).summary
+    summary = simulate(cases, device, config.simulate_options(), threads=threads, progress=False).summary
     summary = summary.rename(columns={"paper_cell": "cell", "paper_replicate": "replicate",
                                       "paper_posterior_row": "posterior_row"})
     inputs = [c for c in INPUT_COLUMNS if c in summary.columns and c not in PART_COLUMNS]
@@ -42,7 +46,7 @@ def run_chunk(science: dict, chunk: int, device: str = "cpu", threads: int | Non
 
 def _require_dask():
     try:
-        import dask.distributed as distributed
+        import dask.distributed as distributed  # Dask is optional (the dist extra)
     except ImportError:
         raise SweepError("Dask is not installed: pip install \"floewarp[dist]\" (or pip install \"dask[distributed]\")") from None
     return distributed
@@ -57,32 +61,10 @@ def _dask_client(config: SweepConfig):
     return Client(cluster), cluster
 
 
-def expand_devices(device: str) -> list[str]:
-    """Device list of a sweep: "cpu", "cuda:N", "cuda:all" (every CUDA device of this host) or a
-    comma-separated list such as "cuda:0,cuda:1" ("cpu,cpu" shards over CPU threads as fake
-    devices, for testing)."""
-    if device == "cuda:all":
-        from ..device import warp
-
-        names = [str(d) for d in warp().get_cuda_devices()]
-        if not names:
-            raise SweepError("device 'cuda:all': this host has no CUDA device")
-        return names
-    names = [name.strip() for name in device.split(",") if name.strip()]
-    if not names:
-        raise SweepError(f"device {device!r} names no device")
-    return names
-
-
 def _run_on_devices(science: dict, chunks: list[int], devices: list[str]):
     """Run chunks over several devices at once: one host thread per device, each pulling the next
     chunk from a shared queue and launching on its own stream. Yields (chunk, table) as they
     finish; the caller records them, so the manifest is written by one thread."""
-    import queue
-    import threading
-
-    from ..device import resolve_device, warp
-
     for name in devices:
         resolve_device(name)  # refuse an unknown device before any work
     pending: queue.Queue = queue.Queue()
@@ -194,7 +176,27 @@ def finish_sweep(config: SweepConfig, out: Path) -> pd.DataFrame:
     cells["surge_predictor"] = solitary_surge_predictor(config, cells)
     write_cells(out, cells, config)
     if set(config.axes) == {"a_over_s0", "wavelength_over_D"}:
-        from ..figures import write_sweep_figures
-
         write_sweep_figures(out, cells, config)
     return cells
+
+
+def solitary_surge_predictor(config: SweepConfig, cells: pd.DataFrame) -> pd.Series:
+    """ΔSurge/s0 of Eq. 4 per cell from the model's own solitary-disk RAO (Sec. II E, Fig. 9b):
+    one disk far from the other (s0 = 50 m), c_d = 0, no mooring, at the cell's wave; then
+    ΔSurge = 2 a_surge |sin(k (D + s0) / 2)| with the lab s0 (φ2 − φ1 = k (D + s0)).
+
+    NaN where the solitary disk does not surge but drifts (steep waves: its fitted surge RAO falls
+    below half the linear slope-sliding value 1/(1 + c_m)), where Eq. 4 does not apply."""
+    cases = pd.DataFrame({"amplitude": cells["amplitude"], "wavelength": cells["wavelength"]}, index=cells.index)
+    for name in cell_inputs(config):
+        cases[name] = cells[name]
+    s0 = cases["s0"].to_numpy() if "s0" in cases else INPUT_COLUMNS["s0"].default
+    diameter = cases["diameter"].to_numpy() if "diameter" in cases else INPUT_COLUMNS["diameter"].default
+    cases = cases.assign(s0=50.0, c_d=0.0, K=0.0, C=0.0)
+    device = "cpu" if (config.workers or config.scheduler) else expand_devices(config.device)[0]
+    summary = simulate(cases, device=device, threads=config.threads, event_capacity=0).summary
+    depth = summary["depth"]
+    surge = summary["surge_rao_1"] * summary["amplitude"] / np.tanh(summary["wavenumber"] * depth)
+    predictor = 2 * surge * np.abs(np.sin(summary["wavenumber"] * (diameter + s0) / 2)) / s0
+    surging = summary["surge_rao_1"] >= 0.5 / (1 + summary["c_m"])
+    return predictor.where(surging)

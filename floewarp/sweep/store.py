@@ -18,10 +18,12 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import xarray as xr
 
 from ..cases import INPUT_COLUMNS
 from ..schema import CASE_COLUMNS, CELL_COLUMNS, DERIVED_COLUMNS, SUMMARY_OUTPUT_COLUMNS, describe
 from ..tables import TableWriteError, atomic_write_bytes, check_writable, parquet_bytes, write_table
+from ..version import __version__
 from .config import DIMENSIONLESS_AXES, SweepConfig, SweepError
 
 MANIFEST_VERSION = 2
@@ -117,10 +119,6 @@ def cells_dataset(cells: pd.DataFrame, config: SweepConfig):
     """The cell table as an ``xarray.Dataset`` on the sweep's grid: one dimension per axis (its
     values as the coordinate), one variable per numeric column of the table, each with CF-style
     ``units`` and ``long_name`` attributes; the configuration in the global attributes."""
-    import xarray as xr
-
-    from .. import __version__
-
     axes = config.axis_values()
     shape = tuple(len(v) for v in axes.values()) or (1,)
     dims = tuple(axes) or ("cell",)
@@ -149,8 +147,6 @@ def cells_dataset(cells: pd.DataFrame, config: SweepConfig):
 def read_cells(out):
     """The per-cell statistics of a finished sweep in ``out`` as an ``xarray.Dataset`` on its grid
     (from cells.nc, or built from cells.parquet and the manifest), with units and long names."""
-    import xarray as xr
-
     out = Path(out)
     netcdf = out / "cells.nc"
     if netcdf.exists():

@@ -1,0 +1,40 @@
+"""The paper's measures of a two-disk record, one definition each, shared by the simulations
+(``floewarp.simulate``'s summary) and the measurements (``floewarp.experiments``).
+
+Arrays or scalars throughout (NumPy broadcasting); SI units.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def collision_frequency(n_collisions, t_first, t_last):
+    """f_col [Hz] = 1 / mean interval between successive collisions = (n − 1) / (t_last − t_first)
+    [s]; 0 with fewer than two collisions (Sec. IV)."""
+    n = np.asarray(n_collisions)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        interval = (np.asarray(t_last, dtype=float) - np.asarray(t_first, dtype=float)) / np.maximum(n - 1, 1)
+        return np.where(n >= 2, 1.0 / interval, 0.0)
+
+
+def regime_of(n_collisions):
+    """Collision regime of Sec. II D from collision counts: 'I' (0), 'III' (1–3), 'II' (> 3)."""
+    n = np.asarray(n_collisions)
+    return np.where(n == 0, "I", np.where(n <= 3, "III", "II"))
+
+
+def surge_rao(surge_amplitude, wave_amplitude, wavenumber, depth):
+    """Surge RAO a_surge tanh(kh) / a_m [-] (Eq. 1) of a surge amplitude [m] under a wave of
+    amplitude a_m [m], wavenumber k [1/m] on depth h [m]; NaN where a_m = 0."""
+    wave_amplitude = np.asarray(wave_amplitude, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (np.asarray(surge_amplitude) * np.tanh(np.asarray(wavenumber) * np.asarray(depth))
+                / np.where(wave_amplitude > 0, wave_amplitude, np.nan))
+
+
+def relative_surge(amplitude_1, phase_1, amplitude_2, phase_2):
+    """ΔSurge = |ā (e^{iφ1} − e^{iφ2})| [m] (Eq. 4), ā the mean of the two surge amplitudes [m],
+    φ the surge phases [rad]."""
+    mean = 0.5 * (np.asarray(amplitude_1) + np.asarray(amplitude_2))
+    return mean * np.abs(np.exp(1j * np.asarray(phase_1)) - np.exp(1j * np.asarray(phase_2)))

@@ -1,0 +1,124 @@
+"""The package's structure, as docs/architecture.md draws it: layers that import only downwards, no
+import cycle, and imports inside functions only for the optional dependencies, each with its
+reason. Read from the source (``ast``), so these checks run nothing of floewarp."""
+
+import ast
+import collections
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The layers of docs/architecture.md, lowest first. A module imports only from layers below its
+#: own; inside a layer only within its own subpackage (``kernels``, ``sweep``), and without cycles.
+LAYERS = [
+    ("facts and foundations", {"version", "paper", "schema", "status", "dispersion", "measures", "options", "device",
+                               "kernels", "kernels.waves", "kernels.sliding", "kernels.contact", "kernels.integrators",
+                               "kernels.two_disk", "kernels.chain"}),
+    ("inputs and outputs", {"cases", "sea", "tables", "input_files", "measurement_files"}),
+    ("engines", {"engine", "chains"}),
+    ("figures", {"figures"}),
+    ("applications", {"calibration", "experiments", "attenuation"}),
+    ("applications of applications", {"validation", "sweep", "sweep.config", "sweep.runner", "sweep.statistics",
+                                      "sweep.store"}),
+    ("entry points", {"cli", ""}),
+]
+#: The only modules that may be imported inside a function: optional dependencies, not installed by
+#: ``pip install .`` (each import names its extra or reason in a comment on its line).
+OPTIONAL = {"scipy", "dask", "numba", "capytaine", "scipy_reference"}
+
+
+def _modules():
+    """{module name relative to floewarp ("" for the package itself): path}."""
+    found = {}
+    for path in sorted((ROOT / "floewarp").rglob("*.py")):
+        parts = path.relative_to(ROOT / "floewarp").with_suffix("").parts
+        found[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    for path in sorted((ROOT / "kernels").glob("*.py")):
+        found["kernels" if path.stem == "__init__" else f"kernels.{path.stem}"] = path
+    return found
+
+
+def _imports(name, path, modules):
+    """(target module, line, inside a function) of each import of floewarp's own modules in ``path``."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = []
+
+    def visit(node, in_function):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.ImportFrom) and child.level:
+                base = package.split(".") if package else []
+                base = base[:len(base) - (child.level - 1)]
+                module = ".".join(base + ([child.module] if child.module else []))
+                for alias in child.names:
+                    target = f"{module}.{alias.name}".lstrip(".")
+                    target = target if target in modules else module
+                    if target in modules and target != name:
+                        found.append((target, child.lineno, in_function))
+            visit(child, in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)))
+
+    visit(ast.parse(path.read_text()), False)
+    return found
+
+
+def _layer_of(name):
+    for rank, (_, members) in enumerate(LAYERS):
+        if name in members:
+            return rank
+    raise AssertionError(f"module floewarp.{name} is in no layer of docs/architecture.md: add it to LAYERS")
+
+
+def test_every_import_goes_down_the_layers_and_none_closes_a_cycle():
+    """Each module imports from lower layers only (or within its own subpackage), and the import
+    graph of the package, imports inside functions included, has no cycle."""
+    modules = _modules()
+    graph = collections.defaultdict(set)
+    wrong = []
+    for name, path in modules.items():
+        for target, line, _ in _imports(name, path, modules):
+            graph[name].add(target)
+            same_package = name.split(".")[0] == target.split(".")[0] and "." in name + target
+            if _layer_of(target) > _layer_of(name) or (_layer_of(target) == _layer_of(name) and not same_package):
+                wrong.append(f"floewarp.{name}:{line} imports floewarp.{target} ({LAYERS[_layer_of(target)][0]})")
+    assert not wrong, "imports against the layering:\n" + "\n".join(wrong)
+
+    state = {}
+
+    def cycle_from(node, trail):
+        state[node] = "open"
+        for target in graph[node]:
+            if state.get(target) == "open":
+                return trail + [node, target]
+            if target not in state:
+                found = cycle_from(target, trail + [node])
+                if found:
+                    return found
+        state[node] = "done"
+        return None
+
+    for name in modules:
+        if name not in state:
+            cycle = cycle_from(name, [])
+            assert cycle is None, "import cycle: " + " -> ".join(f"floewarp.{m}" for m in cycle)
+
+
+@pytest.mark.parametrize("folder", ["floewarp", "kernels", "studies"])
+def test_imports_inside_functions_are_optional_dependencies_with_a_reason(folder):
+    """An import inside a function hides a dependency (and once hid three import cycles): the only
+    ones left are of optional packages, each with a comment on its line saying why."""
+    offending = []
+    for path in sorted((ROOT / folder).rglob("*.py")):
+        lines = path.read_text().splitlines()
+
+        def visit(node, in_function):
+            for child in ast.iter_child_nodes(node):
+                if isinstance(child, (ast.Import, ast.ImportFrom)) and in_function:
+                    names = [child.module or ""] if isinstance(child, ast.ImportFrom) else [a.name for a in child.names]
+                    optional = all(n.split(".")[0] in OPTIONAL for n in names) and not getattr(child, "level", 0)
+                    if not optional or "#" not in lines[child.lineno - 1]:
+                        offending.append(f"{path.relative_to(ROOT)}:{child.lineno}: {lines[child.lineno - 1].strip()}")
+                visit(child, in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)))
+
+        visit(ast.parse("\n".join(lines)), False)
+    assert not offending, "imports inside functions:\n" + "\n".join(offending)
