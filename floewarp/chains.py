@@ -419,6 +419,35 @@ def schedule_passes(problem: ChainProblem, device, wp, floes_per_thread) -> Pass
                         region_run=max(run // int(kernels.REGION_FLOES), 1))
 
 
+def step_commands(problem: ChainProblem, schedule: PassSchedule, arrays, dt: float, contact_rounds: int,
+                  visit_every_pair: bool, energy_flows: bool, device, wp) -> list:
+    """Phase 3b: one time step as a list of recorded kernel launches (``wp.launch(...,
+    record_cmd=True)``), in order: free flight (and the pairs inside each run), the other pairs,
+    the contact passes, the clusters they left, the clock. Every step launches the same kernels on
+    the same arrays (the clock and the double-buffered state say which step it is), so the
+    arguments are packed once here, not in every step: on the CPU, where a launch's packing
+    costs more than a small chain's work, that is most of a step's time. Launches of no threads
+    are left out."""
+    sea, layout, state, stats, clock = arrays
+    thread_count = -(-schedule.regions // schedule.region_run)
+    launches = [(advance, -(-int(problem.counts.sum()) // schedule.run),
+                 [sea, layout, state, stats, clock, dt, schedule.run, int(energy_flows)])
+                for advance in schedule.advance_kernels]
+    launches.append((kernels.detect_contacts, schedule.detect_dim,
+                     [layout, state, stats, clock, schedule.back_floes, int(schedule.run > 1)]))
+    if visit_every_pair:
+        launches.append((kernels.mark_every_region, schedule.regions, [state, clock]))
+    for contact_round in range(contact_rounds):
+        for parity in schedule.parities:
+            launches.append((kernels.resolve_pairs, thread_count, [layout, state, stats, clock, dt, parity,
+                                                                   1 if contact_round == 0 else 0, schedule.region_run]))
+    launches.append((kernels.find_clusters, thread_count, [layout, state, clock, schedule.region_run]))
+    launches.append((kernels.solve_clusters, thread_count, [layout, state, stats, clock, dt, schedule.region_run]))
+    launches.append((kernels.tick, 1, [clock]))
+    recorded = [wp.launch(kernel, dim=dim, inputs=inputs, device=device, record_cmd=True) for kernel, dim, inputs in launches]
+    return [command for command in recorded if command is not None]
+
+
 def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: str = "cpu", *, dt: float = 1e-3,
                     contact_rounds: int = 2, event_capacity: int = 0, keep_floes: bool = False,
                     threads: int | None = None, visit_every_pair: bool = False,
@@ -471,26 +500,12 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     schedule = schedule_passes(problem, device, wp, floes_per_thread)
     initial = (state.position.numpy().copy(), state.velocity.numpy().copy(), state.half_extent.numpy().copy())
 
+    commands = step_commands(problem, schedule, (sea, layout, state, stats, clock), dt, contact_rounds,
+                             visit_every_pair, energy_flows, device, wp)
+
     def one_step():
-        """One time step, as a list of phases: free flight (and the pairs inside each run), the
-        other pairs, the contact passes, the clusters they left, the clock."""
-        for advance in schedule.advance_kernels:
-            wp.launch(advance, dim=-(-int(problem.counts.sum()) // schedule.run),
-                      inputs=[sea, layout, state, stats, clock, dt, schedule.run, int(energy_flows)], device=device)
-        wp.launch(kernels.detect_contacts, dim=schedule.detect_dim,
-                  inputs=[layout, state, stats, clock, schedule.back_floes, int(schedule.run > 1)], device=device)
-        if visit_every_pair:
-            wp.launch(kernels.mark_every_region, dim=schedule.regions, inputs=[state, clock], device=device)
-        thread_count = -(-schedule.regions // schedule.region_run)
-        for contact_round in range(contact_rounds):
-            for parity in schedule.parities:
-                wp.launch(kernels.resolve_pairs, dim=thread_count, inputs=[
-                    layout, state, stats, clock, dt, parity, 1 if contact_round == 0 else 0, schedule.region_run],
-                    device=device)
-        wp.launch(kernels.find_clusters, dim=thread_count, inputs=[layout, state, clock, schedule.region_run], device=device)
-        wp.launch(kernels.solve_clusters, dim=thread_count, inputs=[layout, state, stats, clock, dt, schedule.region_run],
-                  device=device)
-        wp.launch(kernels.tick, dim=1, inputs=[clock], device=device)
+        for command in commands:
+            command.launch()
 
     prepared = time.perf_counter()
     _run_steps(one_step, problem.steps, device, wp, cuda_graph, progress, state, stats, clock, initial)

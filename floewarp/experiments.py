@@ -16,10 +16,12 @@ All outputs are SI: m, s, rad.
 
 from __future__ import annotations
 
+import dataclasses
 import gzip
 import math
 import shutil
 import warnings
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -32,7 +34,7 @@ from .measures import collision_frequency, regime_of
 from .measurement_files import (MeasurementFileError, MeasurementWarning, QTM_FIELDS, QTM_LAYOUTS, TRACK_COLUMNS,
                                 read_probes, read_qtm_tsv, write_probes, write_qtm_tsv)
 
-__all__ = ["EnvelopeFit", "MeasurementFileError", "MeasurementWarning", "QTM_FIELDS", "QTM_LAYOUTS", "RUNSHEET_COLUMNS",
+__all__ = ["DetectionOptions", "EnvelopeFit", "MeasurementFileError", "PAPER_DETECTION", "MeasurementWarning", "QTM_FIELDS", "QTM_LAYOUTS", "RUNSHEET_COLUMNS",
            "TRACK_COLUMNS", "analyze_runs", "collision_summary", "detect_collisions", "drift_velocity", "envelope_model",
            "envelope_ramp", "example_campaign", "fit_envelope", "gap_signal", "read_probes", "read_qtm_tsv",
            "relative_surge", "simulated_tracks", "surge", "surge_rao", "write_probes", "write_qtm_tsv"]
@@ -58,43 +60,137 @@ class EnvelopeFit(dict):
         return {**self, "alpha": self.alpha, "rms": self.rms}
 
 
-def gap_signal(tracks: pd.DataFrame, s0: float, bodies=None, direction: int = 1, diameter: float | None = None) -> pd.DataFrame:
-    """Gap s(t) = s0 + d [(x2 − x2(0)) − (x1 − x1(0))] [m] between the closest edges (Sec. II C),
-    from each body's displacement along the tracker's x axis; d = +1 when that axis points with
-    the waves, −1 against. bodies = (disk 1 on the wave side, disk 2); default: the first two.
-    With ``diameter`` [m] and the tracker's pitch, the edges are pitched as in Eq. 9: the gap
-    gains (D/2)(1 − cos θ1) + (D/2)(1 − cos θ2) (relative to t = 0), which the paper's in-plane
-    definition leaves out. Returns time [s], x1, x2 [m] (displacements along the waves) and
-    gap [m], lost frames dropped."""
+@dataclass(frozen=True)
+class DetectionOptions:
+    """The choices by which collisions are found in tracked runs (Sec. II C). Every default is the
+    paper's; each alternative is what another reading of the records would do, kept so that its
+    effect can be measured.
+
+    gap_from: how the gap s(t) between the closest edges is formed. "tracker" (the paper's Eq. 2):
+    from the tracker's positions of the disk centres, s = d (X2 − X1) − D, so the record may start
+    anywhere. "first_frame": s0 + d [(X2 − X2(0)) − (X1 − X1(0))], which assumes the disks rest s0
+    apart at the first frame; a record that starts mid-surge, or a first frame's tracker noise,
+    offsets the whole gap by that frame's error.
+    lost_frames: frames the tracker lost (NaN in the export). "bridge": each body's lost frames are
+    filled by linear interpolation in time between its frames either side (what the tracker's
+    gap-fill does before an export), so the record keeps one sample every 1/200 s, the contact
+    band can still be reached when the tracker loses a disk at a contact, and the velocity fits
+    span the 10 time steps Sec. II C names. "drop": rows where either body is lost are left out
+    (a contact inside a burst of lost frames can then be missed, and a fit spans more time).
+    Frames lost before a body's first or after its last tracked frame are dropped either way.
+    pitched_edges: False (the paper's in-plane edges, X ± D/2); True adds the edges' pitch from
+    the tracker's pitch, (D/2)(1 − cos θ) per disk (Eq. 9), relative to the first frame.
+    eps [m]: the contact band: a contact is a run of samples with s(t) ≤ eps (the paper's 3 mm,
+    which absorbs the in-plane approximation, small errors of the initial separation and tracker
+    noise). merge_radius [s]: contacts within this time of the first of a group are one collision
+    (the paper's 2 s radius), the one that came closest. fit_samples: samples of the linear fit of
+    each disk's displacement that gives its velocity going into a contact (the paper's 10).
+    method: "paper" (the band alone; the paper then confirmed its events on video) or "apex" (an
+    automatic stand-in for the video check: lines fitted before and after the closest sample must
+    close and open and meet at a gap ≤ apex_tolerance [m]).
+    """
+
+    gap_from: str = "tracker"
+    lost_frames: str = "bridge"
+    pitched_edges: bool = False
+    eps: float = 0.003
+    merge_radius: float = 2.0
+    fit_samples: int = 10
+    method: str = "paper"
+    apex_tolerance: float = 0.001
+
+    CHOICES = {"gap_from": ("tracker", "first_frame"), "lost_frames": ("bridge", "drop"), "method": ("paper", "apex")}
+    RANGES = {"eps": (0.0, 0.1, "m"), "merge_radius": (0.0, 60.0, "s"), "apex_tolerance": (0.0, 0.1, "m")}
+
+    def __post_init__(self):
+        for name, allowed in self.CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"option '{name}' = {getattr(self, name)!r}: use one of {list(allowed)}")
+        for name, (low, high, unit) in self.RANGES.items():
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float, np.floating)) and not isinstance(value, bool) and math.isfinite(value)
+                    and low <= value <= high):
+                raise ValueError(f"option '{name}' = {value!r} out of range; allowed [{low:g}, {high:g}] {unit}")
+        if not isinstance(self.pitched_edges, (bool, np.bool_)):
+            raise ValueError(f"option 'pitched_edges' = {self.pitched_edges!r} must be True or False")
+        if isinstance(self.fit_samples, bool) or not isinstance(self.fit_samples, (int, np.integer)) or not 2 <= self.fit_samples <= 1000:
+            raise ValueError(f"option 'fit_samples' = {self.fit_samples!r} must be an integer in [2, 1000]")
+
+    def replace(self, **changes) -> DetectionOptions:
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
+        if unknown:
+            raise ValueError(f"unknown detection option(s) {unknown}; allowed: {[f.name for f in dataclasses.fields(self)]}")
+        return dataclasses.replace(self, **changes)
+
+
+#: The paper's detection (Sec. II C).
+PAPER_DETECTION = DetectionOptions()
+#: The lab disks' diameter [m] (Sec. II A), the default of the tracker gap.
+LAB_DIAMETER = 0.4
+
+
+def _body_columns(tracks: pd.DataFrame, names, value: str, lost_frames: str) -> pd.DataFrame:
+    """One column per body of ``value`` on the tracker's time stamps; lost frames bridged by linear
+    interpolation in time or their rows dropped (``DetectionOptions.lost_frames``)."""
+    wide = tracks.pivot_table(index="time", columns="body", values=value, dropna=False)[names]
+    if lost_frames == "bridge":
+        # Only inside each body's record: nothing is made up before its first or after its last frame.
+        wide = wide.interpolate(method="index", limit_area="inside")
+    return wide.dropna()
+
+
+def gap_signal(tracks: pd.DataFrame, s0: float | None = None, bodies=None, direction: int = 1,
+               diameter: float = LAB_DIAMETER, options: DetectionOptions = PAPER_DETECTION) -> pd.DataFrame:
+    """Gap s(t) [m] between the closest edges of the two disks (Sec. II C, Eq. 2) from a tracked run
+    (``read_qtm_tsv``), formed as ``options`` says (``DetectionOptions``: gap_from, lost_frames,
+    pitched_edges; the paper's by default): s = d (X2 − X1) − D from the tracker's positions, d = +1
+    when the tracker's x axis points with the waves and −1 against. bodies = (disk 1 on the wave
+    side, disk 2); default: the first two. s0 [m]: the run sheet's initial gap, needed for
+    gap_from = "first_frame". diameter D [m] (the lab disks' 0.4 m by default).
+
+    Returns time [s], x1, x2 [m] (each disk's displacement along the waves since the first frame)
+    and gap [m]; attrs: frames_bridged (samples filled in), initial_gap (the gap at the first frame
+    [m], which a run sheet's s0 should match)."""
     if direction not in (1, -1):
         raise ValueError(f"direction = {direction!r} must be +1 (tracker x with the waves) or -1")
+    if options.gap_from == "first_frame" and s0 is None:
+        raise ValueError("gap_signal: gap_from = 'first_frame' needs the initial gap s0 [m]")
+    if not (isinstance(diameter, (int, float, np.floating)) and math.isfinite(diameter) and diameter > 0):
+        raise ValueError(f"diameter = {diameter!r} must be a positive number [m]")
     names = list(bodies or tracks.attrs.get("bodies") or tracks["body"].unique()[:2])
     if len(names) != 2:
         raise ValueError(f"need two bodies, got {names}")
-    wide = tracks.pivot_table(index="time", columns="body", values="x", dropna=False)
-    missing = [n for n in names if n not in wide.columns]
+    missing = [n for n in names if n not in set(tracks["body"])]
     if missing:
-        raise ValueError(f"bodies {missing} are not in the tracks (bodies there: {list(wide.columns)})")
-    wide = wide[names].dropna()
+        raise ValueError(f"bodies {missing} are not in the tracks (bodies there: {sorted(set(tracks['body']))})")
+    raw = tracks.pivot_table(index="time", columns="body", values="x", dropna=False)[names]
+    wide = _body_columns(tracks, names, "x", options.lost_frames)
+    bridged = int(raw.loc[wide.index].isna().to_numpy().sum())
     x1 = direction * (wide[names[0]] - wide[names[0]].iloc[0])
     x2 = direction * (wide[names[1]] - wide[names[1]].iloc[0])
-    gap = s0 + (x2 - x1).to_numpy()
-    if diameter is not None:
+    if options.gap_from == "tracker":
+        gap = (direction * (wide[names[1]] - wide[names[0]]) - diameter).to_numpy()
+    else:
+        gap = s0 + (x2 - x1).to_numpy()
+    if options.pitched_edges:
         if "pitch" not in tracks.columns:
-            raise ValueError("gap_signal: a diameter was given for pitched edges but the tracks have no pitch")
-        pitch = tracks.pivot_table(index="time", columns="body", values="pitch", dropna=False).loc[wide.index, names]
+            raise ValueError("gap_signal: pitched edges need the tracker's pitch, which the tracks do not have")
+        pitch = _body_columns(tracks, names, "pitch", options.lost_frames).reindex(wide.index)
         chord = 0.5 * diameter * (1 - np.cos(pitch.to_numpy()))
         gap = gap + (chord - chord[0]).sum(axis=1)
-    return pd.DataFrame({"time": wide.index.to_numpy(), "x1": x1.to_numpy(), "x2": x2.to_numpy(), "gap": gap})
+    signal = pd.DataFrame({"time": wide.index.to_numpy(), "x1": x1.to_numpy(), "x2": x2.to_numpy(), "gap": gap})
+    signal.attrs.update(frames_bridged=bridged, initial_gap=float(gap[0]) if len(gap) else math.nan)
+    return signal
 
 
-def detect_collisions(signal: pd.DataFrame, eps: float = 0.003, merge_radius: float = 2.0, fit_samples: int = 10,
-                      case=0, method: str = "paper", apex_tolerance: float = 0.001):
+def detect_collisions(signal: pd.DataFrame, eps: float | None = None, merge_radius: float | None = None,
+                      fit_samples: int | None = None, case=0, method: str | None = None,
+                      apex_tolerance: float | None = None, options: DetectionOptions = PAPER_DETECTION):
     """Collisions from a ``gap_signal`` table, by the paper's method (Sec. II C) or with a
-    sub-sample refinement of it.
+    sub-sample refinement of it (``DetectionOptions``: eps, merge_radius, fit_samples, method,
+    apex_tolerance; the keywords, where given, change ``options``).
 
-    method="paper": a contact is a run of samples with s(t) ≤ eps (the ε band absorbs the
-    in-plane edge approximation, the sampling and tracker noise; default 3 mm); the collision
+    method="paper": a contact is a run of samples with s(t) ≤ eps (default 3 mm); the collision
     time is the sample of smallest gap in the run. The paper then confirmed events on video,
     which is not done here, so approaches closer than eps that never touch count as collisions.
     method="apex": each such run is tested for contact: lines fitted to the gap over the
@@ -102,12 +198,16 @@ def detect_collisions(signal: pd.DataFrame, eps: float = 0.003, merge_radius: fl
     (the V's apex) at a gap ≤ apex_tolerance [m]; a smooth near miss has its apex near its
     minimum gap and is rejected. The collision time is the apex time (between samples).
     In both, contacts within ``merge_radius`` (2 s) of the first of a group are merged into one
-    collision, the one that came closest (smallest gap, or apex gap), and each disk's velocity is the slope of a linear fit of its displacement over the
-    ``fit_samples`` (10) samples before the contact; V_col = ½|V1 − V2| (Eq. 3).
+    collision, the one that came closest (smallest gap, or apex gap), and each disk's velocity is
+    the slope of a linear fit of its displacement over the ``fit_samples`` (10) samples before the
+    contact; V_col = ½|V1 − V2| (Eq. 3).
     Returns (events, summary row) with the columns of ``simulate``'s events and summary.
     """
-    if method not in ("paper", "apex"):
-        raise ValueError(f"method = {method!r}: use 'paper' or 'apex'")
+    changes = {name: value for name, value in (("eps", eps), ("merge_radius", merge_radius), ("fit_samples", fit_samples),
+                                               ("method", method), ("apex_tolerance", apex_tolerance)) if value is not None}
+    options = options.replace(**changes)
+    eps, merge_radius, fit_samples = options.eps, options.merge_radius, options.fit_samples
+    method, apex_tolerance = options.method, options.apex_tolerance
     t = signal["time"].to_numpy()
     gap = signal["gap"].to_numpy()
     x1, x2 = signal["x1"].to_numpy(), signal["x2"].to_numpy()
@@ -287,28 +387,29 @@ def simulated_tracks(result, label, noise: float = 0.0, seed: int = 0, direction
     return tracks
 
 
-RUNSHEET_COLUMNS = ("run", "tracks", "probes", "frequency", "amplitude", "s0")
-#: Allowed ranges of the options of ``analyze_runs``: (low, high, unit).
-ANALYSIS_OPTION_RANGES = {"eps": (0.0, 0.1, "m"), "noise": (0.0, 0.1, "m"), "merge_radius": (0.0, 60.0, "s")}
+RUNSHEET_COLUMNS = ("run", "tracks", "probes", "frequency", "amplitude", "s0", "diameter")
+#: Allowed range of the simulated tracks' noise of ``analyze_runs``: (low, high, unit).
+NOISE_RANGE = (0.0, 0.1, "m")
+#: A tracker gap at the first frame this far [m] from the run sheet's s0 is reported: a wrong body
+#: order, direction or diameter, or a record that starts mid-surge.
+INITIAL_GAP_WARNING = 0.005
 
 
-def check_analysis_options(direction=1, eps=0.003, method="paper", noise=0.0, merge_radius=2.0) -> None:
-    """ValueError naming the option for a direction other than ±1, an unknown method, or eps,
-    noise or merge_radius outside ``ANALYSIS_OPTION_RANGES``."""
+def check_analysis_options(direction=1, noise=0.0) -> None:
+    """ValueError naming the option for a direction other than ±1 or a noise outside NOISE_RANGE
+    (the detection's own options are checked by ``DetectionOptions``)."""
     if direction not in (1, -1):
         raise ValueError(f"option 'direction' = {direction!r}: use +1 (tracker x with the waves) or -1")
-    if method not in ("paper", "apex"):
-        raise ValueError(f"option 'method' = {method!r}: use 'paper' or 'apex'")
-    for name, value in (("eps", eps), ("noise", noise), ("merge_radius", merge_radius)):
-        low, high, unit = ANALYSIS_OPTION_RANGES[name]
-        if not (isinstance(value, (int, float, np.floating)) and math.isfinite(value) and low <= value <= high):
-            raise ValueError(f"option '{name}' = {value!r} out of range; allowed [{low:g}, {high:g}] {unit}")
+    low, high, unit = NOISE_RANGE
+    if not (isinstance(noise, (int, float, np.floating)) and math.isfinite(noise) and low <= noise <= high):
+        raise ValueError(f"option 'noise' = {noise!r} out of range; allowed [{low:g}, {high:g}] {unit}")
 
 
 def check_runsheet(runsheet: pd.DataFrame, base: Path = Path(".")) -> pd.DataFrame:
     """The run sheet with its checks done: required columns, unique run labels, numbers in range
-    (frequency > 0 Hz, amplitude ≥ 0 m, s0 > 0 m) and files that exist; ValueError or
-    MeasurementFileError naming the column, the runs and the files otherwise."""
+    (frequency > 0 Hz, amplitude ≥ 0 m, s0 > 0 m, diameter > 0 m where given, else the lab disks'
+    0.4 m) and files that exist; ValueError or MeasurementFileError naming the column, the runs
+    and the files otherwise."""
     missing = [c for c in ("run", "tracks", "frequency", "amplitude", "s0") if c not in runsheet.columns]
     if missing:
         raise ValueError(f"run sheet lacks column(s) {missing}; it needs {list(RUNSHEET_COLUMNS)} (probes optional)")
@@ -319,7 +420,10 @@ def check_runsheet(runsheet: pd.DataFrame, base: Path = Path(".")) -> pd.DataFra
     duplicated = sheet["run"][sheet["run"].duplicated()].tolist()
     if duplicated:
         raise ValueError(f"run sheet: run label(s) {duplicated} appear more than once")
-    for name, low, low_open, unit in (("frequency", 0.0, True, "Hz"), ("amplitude", 0.0, False, "m"), ("s0", 0.0, True, "m")):
+    if "diameter" not in sheet:
+        sheet["diameter"] = LAB_DIAMETER
+    for name, low, low_open, unit in (("frequency", 0.0, True, "Hz"), ("amplitude", 0.0, False, "m"), ("s0", 0.0, True, "m"),
+                                      ("diameter", 0.0, True, "m")):
         values = pd.to_numeric(sheet[name], errors="coerce").to_numpy(dtype=float)
         bad = ~np.isfinite(values) | ((values <= low) if low_open else (values < low))
         if bad.any():
@@ -338,22 +442,26 @@ def check_runsheet(runsheet: pd.DataFrame, base: Path = Path(".")) -> pd.DataFra
     return sheet
 
 
-def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int = 1, eps: float = 0.003,
-                 simulate_runs: bool = False, device: str = "cpu", bodies=None, method: str = "paper",
+def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int = 1, eps: float | None = None,
+                 simulate_runs: bool = False, device: str = "cpu", bodies=None, method: str | None = None,
                  noise: float = 0.0, figure_run=None, out: Path | None = None, allow_partial: bool = False,
-                 log=None) -> pd.DataFrame:
+                 log=None, options: DetectionOptions = PAPER_DETECTION) -> pd.DataFrame:
     """One row per run: measured run, n_collisions, f_col, v_col_mean, v_col_max, t_first, regime
-    (from the tracks by ``detect_collisions``), record_fraction (frames read / announced) and,
-    with ``simulate_runs``, the same from ``simulate`` (the fitted envelope where a probe file is
-    given) sampled at the tracker's rate, with ``noise`` [m] added, and put through the same
-    detection, as sim_... columns; envelope fit columns fit_.... With ``figure_run`` and ``out``,
-    a Fig. 4-style gap figure of that run.
+    (from the tracks by ``gap_signal`` and ``detect_collisions`` with ``options``, the paper's
+    Sec. II C by default; ``eps`` and ``method``, where given, change it), record_fraction (frames
+    read / announced), frames_bridged (lost samples filled in), initial_gap (the tracker's gap at
+    the first frame [m]) and, with ``simulate_runs``, the same from ``simulate`` (the fitted
+    envelope where a probe file is given) sampled at the tracker's rate, with ``noise`` [m] added,
+    and put through the same detection, as sim_... columns; envelope fit columns fit_.... With
+    ``figure_run`` and ``out``, a Fig. 4-style gap figure of that run. A run whose tracker gap at
+    the first frame is more than INITIAL_GAP_WARNING from its s0 is named to ``log``.
 
     Everything is checked before any file is analysed: the options, the run sheet, that its files
     exist and that ``figure_run`` is one of its runs. A tracker file that holds less than the
     frames its header announces is refused (MeasurementFileError stating how much it holds)
     unless ``allow_partial``. ``log`` receives one line per run (file layout, frames)."""
-    check_analysis_options(direction, eps, method, noise)
+    check_analysis_options(direction, noise)
+    options = options.replace(**{name: value for name, value in (("eps", eps), ("method", method)) if value is not None})
     sheet = check_runsheet(runsheet, base)
     if figure_run is not None and str(figure_run) not in set(sheet["run"]):
         raise ValueError(f"option 'figure' = {figure_run!r} is not a run of the run sheet; its runs are {list(sheet['run'])}")
@@ -373,14 +481,19 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
             log(f"run {run['run']}: {path.name}: {tracks.attrs['layout_description']}, bodies {tracks.attrs['bodies']}, "
                 f"{tracks.attrs['frames_read']}/{tracks.attrs['frames_announced']} frames at {tracks.attrs['frequency']:g} Hz"
                 + "".join(f"; warning: {w}" for w in tracks.attrs["warnings"]))
-        signal = gap_signal(tracks, float(run["s0"]), bodies, direction)
-        events, measured = detect_collisions(signal, eps=eps, case=run["run"], method=method)
+        signal = gap_signal(tracks, float(run["s0"]), bodies, direction, float(run["diameter"]), options)
+        events, measured = detect_collisions(signal, case=run["run"], options=options)
+        if log is not None and abs(signal.attrs["initial_gap"] - run["s0"]) > INITIAL_GAP_WARNING:
+            log(f"run {run['run']}: the tracker puts the disks {1000 * signal.attrs['initial_gap']:.1f} mm apart at the "
+                f"first frame, the run sheet says s0 = {1000 * run['s0']:.1f} mm: check the bodies' order, --direction "
+                "and the diameter, or whether the record starts mid-surge")
         if figure_run is not None and out is not None and str(run["run"]) == str(figure_run):
-            figures.gap_figure(signal, events, Path(out) / f"gap_{run['run']}.png", eps,
+            figures.gap_figure(signal, events, Path(out) / f"gap_{run['run']}.png", options.eps,
                                f"run {run['run']}: gap and detected collisions")
-        row = {"run": run["run"], **measured, "record_fraction": fraction}
+        row = {"run": run["run"], **measured, "record_fraction": fraction,
+               "frames_bridged": signal.attrs["frames_bridged"], "initial_gap": signal.attrs["initial_gap"]}
         inputs = {"frequency": float(run["frequency"]), "amplitude": float(run["amplitude"]), "s0": float(run["s0"]),
-                  "duration": float(signal["time"].iloc[-1])}
+                  "diameter": float(run["diameter"]), "duration": float(signal["time"].iloc[-1])}
         probes = run.get("probes")
         if isinstance(probes, str) and probes:
             record = read_probes(Path(base) / probes)
@@ -392,8 +505,9 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
         if simulate_runs:
             rate = tracks.attrs.get("frequency") or 200.0
             result = simulate(pd.DataFrame([inputs], index=[run["run"]]), device=device, trajectories=True, sample_rate=rate)
-            simulated = gap_signal(simulated_tracks(result, run["run"], noise=noise), inputs["s0"])
-            _, sim = detect_collisions(simulated, eps=eps, case=run["run"], method=method)
+            simulated = gap_signal(simulated_tracks(result, run["run"], noise=noise), inputs["s0"],
+                                   diameter=inputs["diameter"], options=options)
+            _, sim = detect_collisions(simulated, case=run["run"], options=options)
             row.update({f"sim_{k}": v for k, v in sim.items()})
         rows.append(row)
     return pd.DataFrame(rows)

@@ -154,6 +154,8 @@ CASE_COLUMNS = {
 RUN_COLUMNS = {
     "run": ("-", "run label from the run sheet"),
     "record_fraction": ("-", "frames in the tracker file over the frames its header announces"),
+    "frames_bridged": ("-", "lost tracker samples filled in by linear interpolation in time (lost_frames = 'bridge')"),
+    "initial_gap": ("m", "gap between the closest edges at the first frame, as the detection formed it"),
 }
 
 VALIDATION_COLUMNS = {

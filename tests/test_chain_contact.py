@@ -8,6 +8,7 @@ import pytest
 from scipy.optimize import brentq
 
 from floewarp.chains import simulate_chains
+from floewarp.sea import SEA_STREAM, jonswap_components
 
 FLAT = dict(amplitude=0.0, c_d=0.0, t_s=0.0)
 
@@ -98,11 +99,9 @@ def test_a_dense_chain_under_a_steep_sea_resolves_every_step():
         "frequency": 1.0, "amplitude": [0.0625, 0.0], "sea": ["regular", "jonswap"], "hs": 4.0, "tp": 8.0,
         "depth": [0.83, 200.0], "diameter": [0.4, 3.0], "thickness": [0.015, 0.5], "ice_density": [636.0, 917.0],
         "diameter_spread": [0.1, 0.3], "duration": 16.0}, index=["packed_lab", "packed_field"])
-    from floewarp.chains import jonswap_components
-
     lab = simulate_chains(chains.loc[["packed_lab"]], dt=1e-3).summary.iloc[0]
     field = simulate_chains(chains.loc[["packed_field"]], dt=0.01).summary.iloc[0]
-    a, k, _, _ = jonswap_components(4.0, 8.0, 3.3, 32, 200.0, 9.81, np.random.default_rng([0, 11]))
+    a, k, _, _ = jonswap_components(4.0, 8.0, 3.3, 32, 200.0, 9.81, np.random.default_rng([0, SEA_STREAM]))
     for summary, steepest in ((lab, 0.0625 * 5.0), (field, float(np.sum(a * k)))):
         assert summary["status"] == "ok" and summary["unresolved_contacts"] == 0
         assert summary["collisions"] > 100 and summary["impacts_per_floe_per_period"] < 10

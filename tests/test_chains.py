@@ -4,10 +4,12 @@ interpenetration, periodic wrap-around, layout independence, determinism, bad in
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.optimize import brentq
 
 import floewarp
-from floewarp.chains import simulate_chains
+from floewarp.chains import simulate_chains, validate_chains
 from floewarp.paper import paper_cases
+from floewarp.sea import SEA_STREAM, jonswap_components
 
 LAB_DENSITY = 1.2 / (np.pi * 0.2**2 * 0.015)  # the paper's 1.2 kg disks
 
@@ -176,8 +178,6 @@ def test_free_floe_under_jonswap_sea_matches_a_numpy_rk4_of_eq5(dt):
     sums the components once per step and reaches the later stages by a series in the in-step
     phase shift (dt = 1 ms), or falls back to direct sums where the shift is too large (10 ms);
     both agree with the reference to 1e-11 m in position and 1e-10 m/s in velocity after 20 s."""
-    from floewarp.chains import jonswap_components, validate_chains
-
     chain = pd.DataFrame({"floe_count": [1], "boundary": "open", "sea": "jonswap", "hs": 0.05, "tp": 1.0,
                           "components": 24, "attenuation": 0.02, "t_s": 2.0, "beta": 2.0, "c_d": 0.05,
                           "duration": 20.0}, index=["lone"])
@@ -254,10 +254,6 @@ def test_jonswap_sea_statistics_and_attenuation():
     from linear theory (recomputed here with scipy's root finder); the implied attenuation is
     α = ε_d / (2 F); and the energy closes: the work of the sea on the floes equals what
     collisions, drag and moorings dissipate, within 2 % over the 30 s run."""
-    from scipy.optimize import brentq
-
-    from floewarp.chains import jonswap_components
-
     amplitude, k, omega, _ = jonswap_components(2.0, 8.0, 3.3, 64, 1000.0, 9.81, np.random.default_rng(0))
     np.testing.assert_allclose(4 * np.sqrt(np.sum(amplitude**2) / 2), 2.0, rtol=1e-12)
     np.testing.assert_allclose(omega**2, 9.81 * k * np.tanh(k * 1000.0), rtol=1e-12)
@@ -279,7 +275,7 @@ def test_jonswap_sea_statistics_and_attenuation():
     area = ((x[-1] - x[0]) + 0.5 * (d[0] + d[-1])) * d.mean()
     rate = summary["dissipated_energy"] / (30.0 * area)
     np.testing.assert_allclose(summary["dissipation_rate"], rate, rtol=1e-10)
-    a, _, w, _ = jonswap_components(1.0, 8.0, 3.3, 32, 100.0, 9.81, np.random.default_rng([0, 11]))
+    a, _, w, _ = jonswap_components(1.0, 8.0, 3.3, 32, 100.0, 9.81, np.random.default_rng([0, SEA_STREAM]))
     wavenumber = np.array([brentq(lambda q: 9.81 * q * np.tanh(q * 100.0) - wm**2, 1e-8, 10.0, xtol=1e-15) for wm in w])
     group = 0.5 * w / wavenumber * (1 + 2 * wavenumber * 100.0 / np.sinh(2 * wavenumber * 100.0))
     flux = 0.5 * 1000.0 * 9.81 * np.sum(a**2 * group)

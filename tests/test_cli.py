@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from floewarp import experiments as ex
 from floewarp.cli import main
 
 
@@ -94,8 +95,6 @@ def test_an_unwritable_output_folder_fails_before_computing(tmp_path, capsys, co
     cases.write_text("label,frequency\na,1.0\n")
     sheet = tmp_path / "sheet.csv"
     if command == "analyze":
-        from floewarp import experiments as ex
-
         sheet = ex.example_campaign(tmp_path / "campaign")
     argument = {"simulate": [cases], "chain": [], "analyze": [sheet], "validate": ["--quick"]}[command]
     started = time.perf_counter()
@@ -114,8 +113,6 @@ def test_analyze_options_out_of_range_are_refused_before_anything(tmp_path, caps
     """Out-of-range analyze options, and a --figure run the sheet does not have, are refused naming
     the option, before any file is analysed or any output folder made (nothing claims a figure
     it never wrote)."""
-    from floewarp import experiments as ex
-
     sheet = ex.example_campaign(tmp_path / "campaign")
     code, out, err = run(capsys, "analyze", sheet, "--out", tmp_path / "out", *options)
     assert code == 2 and fragment in err, err
@@ -125,8 +122,6 @@ def test_analyze_options_out_of_range_are_refused_before_anything(tmp_path, caps
 def test_analyze_that_fails_leaves_no_empty_folder(tmp_path, capsys):
     """A run whose tracker file is damaged fails with its file and line named, and the output folder
     the command had made is removed again."""
-    from floewarp import experiments as ex
-
     sheet = ex.example_campaign(tmp_path / "campaign")
     track = tmp_path / "campaign" / "run02.tsv"
     lines = track.read_bytes().split(b"\r\n")
@@ -141,8 +136,6 @@ def test_analyze_the_example_campaign(tmp_path, capsys):
     """The shipped campaign analyses as written in the README: three runs, the regimes its runs were
     made with (II, I, II; the apex test, since run02's disks come within 3 mm without touching, which
     the paper's ε band alone counts), the envelope fitted, the figure drawn."""
-    from floewarp import experiments as ex
-
     sheet = ex.example_campaign(tmp_path / "campaign")
     code, out, err = run(capsys, "analyze", sheet, "--out", tmp_path / "out", "--figure", "run01", "--method", "apex")
     assert code == 0, err

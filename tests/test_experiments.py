@@ -125,7 +125,8 @@ def _score(cases, result, method, noise):
     same, found, errors = 0, [], []
     for label in cases.index:
         truth = result.events[result.events["case"] == label]
-        signal = ex.gap_signal(ex.simulated_tracks(result, label, noise=noise, seed=3), 0.02, diameter=0.4)
+        signal = ex.gap_signal(ex.simulated_tracks(result, label, noise=noise, seed=3), 0.02,
+                               options=ex.DetectionOptions(pitched_edges=True))
         events, _ = ex.detect_collisions(signal, method=method)
         same += len(events) == len(truth)
         for t, v in zip(truth["t"], truth["v_col"]):
@@ -204,3 +205,115 @@ def test_mirrored_tracks_read_against_the_waves_give_the_same_gap_and_events(sim
         pd.testing.assert_frame_equal(events_forward, events_backward)
         wrong = ex.gap_signal(mirrored, 0.02, direction=1)
         assert np.abs(wrong["gap"] - forward["gap"]).max() > 0.01
+
+
+def _tracks(t, x1, x2, bodies=("Disk1", "Disk2")):
+    """Tracker tracks (the tidy table ``read_qtm_tsv`` returns) of two bodies at positions x1, x2 [m]."""
+    frames = [pd.DataFrame({"frame": np.arange(1, len(t) + 1), "time": t, "body": body, "x": x})
+              for body, x in zip(bodies, (x1, x2))]
+    tracks = pd.concat(frames, ignore_index=True)
+    tracks.attrs["bodies"] = list(bodies)
+    return tracks
+
+
+def _contacts(t, times, speed, rest_gap=0.02, diameter=0.4):
+    """Disk centres [m] whose closest edges start ``rest_gap`` apart and close to contact at each
+    of ``times``: each disk moves towards the other at ``speed`` [m/s] for 0.1 s before and back
+    after (a V of the gap reaching zero), as a head-on elastic collision looks in a track."""
+    x1 = np.zeros_like(t)
+    x2 = np.full_like(t, diameter + rest_gap)
+    reach = rest_gap / (2 * speed)
+    for tc in times:
+        near = np.abs(t - tc) < reach
+        x1[near] += speed * (reach - np.abs(t[near] - tc))
+        x2[near] -= speed * (reach - np.abs(t[near] - tc))
+    return x1, x2
+
+
+CONTACT_TIMES = [3.0, 9.0, 15.0, 21.0]
+GAP_CHOICES = dict(first_frame=ex.DetectionOptions(gap_from="first_frame"), tracker=ex.PAPER_DETECTION)
+
+
+def test_a_record_started_mid_surge_keeps_its_gap_from_the_tracker():
+    """Four contacts and a near miss that closes to 6 mm (the disks never touch there), in a record
+    whose first frame is taken mid-surge: both disks surge 30 mm, and their gap, 29 mm at the first
+    frame, closes to its 20 mm rest (the run sheet's s0) within a few seconds. The gap from the
+    tracker's positions (Eq. 2, the paper's) counts the four contacts exactly, at their times, and
+    reports the 29 mm initial gap; the gap from s0 and the first frame is 9 mm short throughout
+    and counts the near miss as a fifth collision."""
+    t = np.arange(0, 24, 0.005)
+    x1, x2 = _contacts(t, CONTACT_TIMES, 0.1)
+    x1 += 0.2 * np.clip(0.07 - np.abs(t - 12.0), 0, None)  # the gap dips from 20 to 6 mm and opens again
+    common = 0.03 * np.sin(2 * np.pi * t + 1.0)
+    tracks = _tracks(t, x1 + common, x2 + common + 0.009 * np.exp(-t / 0.5))
+    tracker = ex.gap_signal(tracks, s0=0.02)
+    assert tracker.attrs["initial_gap"] == pytest.approx(0.029, abs=1e-12)
+    events, summary = ex.detect_collisions(tracker)
+    assert summary["n_collisions"] == 4
+    np.testing.assert_allclose(events["t"], CONTACT_TIMES, atol=0.006)
+    _, offset = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02, options=GAP_CHOICES["first_frame"]))
+    assert offset["n_collisions"] == 5
+
+
+def test_a_burst_of_lost_frames_at_a_contact_is_bridged():
+    """The tracker loses disk 2 for 9 frames (45 ms) at the third of four contacts, which close at
+    0.2 m/s (V_col = 0.1 m/s). Bridged (each body's lost frames interpolated in time, the default),
+    the gap still reaches 2.5 mm there, inside the 3 mm band, and all four contacts count, at their
+    times; dropped (rows with a lost body left out), the nearest kept frames lie 5 mm apart and
+    that contact is missed. The contacts away from the burst keep their V_col within 1 %."""
+    t = np.arange(0, 24, 0.005)
+    x1, x2 = _contacts(t, CONTACT_TIMES, 0.1, rest_gap=0.05)
+    lost = np.abs(t - CONTACT_TIMES[2]) <= 0.0201
+    tracks = _tracks(t, x1, np.where(lost, np.nan, x2))
+    bridged = ex.gap_signal(tracks, s0=0.05)
+    assert bridged.attrs["frames_bridged"] == lost.sum() == 9 and len(bridged) == len(t)
+    events, summary = ex.detect_collisions(bridged)
+    assert summary["n_collisions"] == 4
+    np.testing.assert_allclose(events["t"], CONTACT_TIMES, atol=0.006)
+    away = (events["t"] - CONTACT_TIMES[2]).abs() > 1
+    np.testing.assert_allclose(events.loc[away, "v_col"], 0.1, rtol=0.01)
+    dropped = ex.gap_signal(tracks, s0=0.05, options=ex.DetectionOptions(lost_frames="drop"))
+    assert len(dropped) == len(t) - 9
+    _, missed = ex.detect_collisions(dropped)
+    assert missed["n_collisions"] == 3
+
+
+def test_tracker_jitter_is_not_taken_into_the_gap_of_the_whole_record():
+    """Uniform tracker jitter of ±0.5 mm on each disk, four contacts at V_col = 0.05 m/s and a 1 s
+    hover of the disks 4.5 mm apart: the jitter moves any one gap sample by at most 1 mm, so the
+    tracker's gap (the default) never enters the 3 mm band during the hover and counts the four
+    contacts, each V_col within 30 % (10-sample fits of jittered samples). With the gap from the
+    first frame, that frame's jitter (here its worst case, −0.5 mm on disk 1 and +0.5 mm on disk
+    2) shortens every gap of the record by 1 mm, and the hover's samples dip into the band: a
+    fifth collision."""
+    t = np.arange(0, 24, 0.005)
+    x1, x2 = _contacts(t, CONTACT_TIMES, 0.05)
+    x1 += 0.0155 * np.clip((0.7 - np.abs(t - 12.0)) / 0.2, 0, 1)  # closest edges 4.5 mm apart for 1 s
+    jitter = np.random.default_rng(7).uniform(-0.0005, 0.0005, (2, len(t)))
+    jitter[:, 0] = (-0.0005, 0.0005)
+    tracks = _tracks(t, x1 + jitter[0], x2 + jitter[1])
+    events, summary = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02))
+    assert summary["n_collisions"] == 4
+    np.testing.assert_allclose(events["t"], CONTACT_TIMES, atol=0.011)
+    np.testing.assert_allclose(events["v_col"], 0.05, rtol=0.3)
+    _, shifted = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02, options=GAP_CHOICES["first_frame"]))
+    assert shifted["n_collisions"] == 5
+
+
+def test_detection_choices_are_options_with_the_papers_defaults():
+    """Each detection choice is an option of DetectionOptions whose default is Sec. II C's: the gap
+    from the tracker's positions, lost frames bridged, in-plane edges, a 3 mm band, a 2 s merge
+    radius and 10-sample velocity fits; `floewarp analyze` takes the same defaults (by
+    construction) and an option outside its range is refused, naming it."""
+    from floewarp.cli import build_parser
+
+    paper = ex.PAPER_DETECTION
+    assert (paper.gap_from, paper.lost_frames, paper.pitched_edges) == ("tracker", "bridge", False)
+    assert (paper.eps, paper.merge_radius, paper.fit_samples, paper.method) == (0.003, 2.0, 10, "paper")
+    args = build_parser().parse_args(["analyze", "sheet.csv"])
+    for name in ("gap_from", "lost_frames", "pitched_edges", "eps", "merge_radius", "fit_samples", "method"):
+        assert getattr(args, name) == getattr(paper, name), name
+    for bad, fragment in ((dict(gap_from="origin"), "'gap_from'"), (dict(lost_frames="guess"), "'lost_frames'"),
+                          (dict(eps=-0.001), "'eps'"), (dict(fit_samples=1), "'fit_samples'")):
+        with pytest.raises(ValueError, match=fragment):
+            ex.DetectionOptions(**bad)
