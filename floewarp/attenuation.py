@@ -169,6 +169,39 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
     profile a run used and the one its powers give, and how far the solution moved.
     """
     complete = validate_chains(chains)
+    tp = _check_attenuation(complete, floes, periods=periods, average_periods=average_periods, tolerance=tolerance,
+                            relaxation=relaxation, response_exponent=response_exponent, floes_per_bin=floes_per_bin,
+                            max_iterations=max_iterations, replicates=replicates, burn_in=burn_in)
+    dt, duration, window = _run_length(complete, tp, dt, periods, average_periods)
+    runs = _replicate(chains, complete, replicates).assign(duration=duration, average_start=duration - window)
+    seas = {label: sea_components(row) for label, row in complete.iterrows()}
+    started = time.perf_counter()
+    edges, solves = _start_solves(complete, runs, floes, seas, device, dt, floes_per_bin)
+    cost = {"chain_seconds": 0.0, "floe_steps": 0}
+    history, iteration, active = [], 0, list(complete.index)
+    while active and iteration < max_iterations:
+        iteration += 1
+        history += _iterate(iteration, active, complete, runs, floes, seas, edges, solves, device, dt, window, replicates,
+                            cost, tolerance=tolerance, burn_in=burn_in, relaxation=relaxation,
+                            response_exponent=response_exponent)
+        if progress is not None:
+            moved = max(solves[label].last["change"] for label in active)
+            progress(f"attenuate: iteration {iteration}: flux profile moved by up to {moved:.1%} of the flux taken or left "
+                     f"(converged below {tolerance:.0%}); {sum(not solves[label].converged for label in active)} of "
+                     f"{len(complete)} chains still settling")
+        active = [label for label in active if not solves[label].converged]
+    out = _tables(complete, solves, seas, edges, pd.DataFrame(history))
+    seconds = time.perf_counter() - started
+    out.timings = {"seconds": seconds, **cost,
+                   "floe_steps_per_second": cost["floe_steps"] / seconds if seconds > 0 else float("nan")}
+    return out
+
+
+def _check_attenuation(complete: pd.DataFrame, floes, *, periods, average_periods, tolerance, relaxation,
+                       response_exponent, floes_per_bin, max_iterations, replicates, burn_in) -> float:
+    """The checks of an attenuate call before anything runs: open or moored chains without an
+    imposed decay or a drift force, one peak period for all, the options in range and a floes
+    table of the replicate chains. Returns the peak period [s]; ValueError names what is wrong."""
     bad = complete["boundary"] == "periodic"
     if bad.any():
         raise ValueError(f"chain(s) {list(complete.index[bad])}: attenuation needs open or moored ends, not periodic")
@@ -193,47 +226,47 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
         if set(floes["chain"]) != expected:
             raise ValueError(f"the floes table must place the floes of each replicate chain LABEL#r, r < replicates: "
                              f"expected chains {sorted(expected)[:6]}..., got {sorted(set(floes['chain']))[:6]}")
-    tp = float(period[0])
+    return float(period[0])
+
+
+def _run_length(complete: pd.DataFrame, tp: float, dt: float | None, periods: float, average_periods: float):
+    """(dt [s], run duration [s], averaging window [s]): the step 1/200 of the shortest period (at
+    most 10 ms) unless given, a whole number of steps over ``periods`` peak periods."""
     shortest = min(tp / 3.0 if row["sea"] == "jonswap" else tp for _, row in complete.iterrows())
     dt = dt if dt is not None else min(shortest / 200.0, 0.01)
-    duration = round(periods * tp / dt) * dt
-    window = average_periods * tp
-    runs = _replicate(chains, complete, replicates).assign(duration=duration, average_start=duration - window)
-    seas = {label: sea_components(row) for label, row in complete.iterrows()}
-    started = time.perf_counter()
+    return dt, round(periods * tp / dt) * dt, average_periods * tp
+
+
+def _start_solves(complete, runs, floes, seas, device, dt, floes_per_bin):
+    """The bins of each chain (from its first replicate's layout, run for two steps) and its solve,
+    started from the unattenuated sea."""
     first = simulate_chains(runs.assign(duration=2 * dt, average_start=0.0), floes, device, dt=dt, keep_floes=True)
     edges = {label: _bin_edges(first.floes, f"{label}#0", floes_per_bin) for label in complete.index}
-    solves = {label: _ChainSolve(profile=np.repeat(seas[label][0][:, None], len(edges[label]), axis=1),
-                                 group=group_velocity(seas[label][2], seas[label][1], row["depth"])[:, None])
+    solves = {label: _ChainSolve(profile=np.repeat(seas[label].amplitude[:, None], len(edges[label]), axis=1),
+                                 group=group_velocity(seas[label].omega, seas[label].wavenumber, row["depth"])[:, None])
               for label, row in complete.iterrows()}
-    chain_seconds, floe_steps, iteration, history = 0.0, 0, 0, []
-    active = list(complete.index)
-    while active and iteration < max_iterations:
-        iteration += 1
-        # Only the chains still settling run again: a converged chain keeps its last run.
-        result = _run(_rows_of(runs, active), None if floes is None else _rows_of(floes, active, "chain"), device, dt,
-                      edges, {label: solves[label].profile for label in active}, replicates)
-        chain_seconds += result.timings["prepare"] + result.timings["kernel"] + result.timings["tables"]
-        floe_steps += result.timings["floe_steps"]
-        powers, losses, each = _bin_powers(complete.loc[active], result, seas, edges, window, replicates)
-        marched = _march(complete.loc[active], seas, edges, powers, {label: solves[label].profile for label in active},
-                         response=response_exponent)
-        for label in active:
-            solves[label].replicate_powers = each[label]
-            solves[label].advance(iteration, marched[label], powers[label], losses[label], _rows_of(result.summary, [label]),
-                                  tolerance=tolerance, burn_in=burn_in, relaxation=relaxation)
-            history.append({"chain": label, "iteration": iteration, **solves[label].last})
-        if progress is not None:
-            moved = max(solves[label].last["change"] for label in active)
-            progress(f"attenuate: iteration {iteration}: flux profile moved by up to {moved:.1%} of the flux taken or left "
-                     f"(converged below {tolerance:.0%}); {sum(not solves[label].converged for label in active)} of "
-                     f"{len(complete)} chains still settling")
-        active = [label for label in active if not solves[label].converged]
-    out = _tables(complete, solves, seas, edges, pd.DataFrame(history))
-    seconds = time.perf_counter() - started
-    out.timings = {"seconds": seconds, "chain_seconds": chain_seconds, "floe_steps": floe_steps,
-                   "floe_steps_per_second": floe_steps / seconds if seconds > 0 else float("nan")}
-    return out
+    return edges, solves
+
+
+def _iterate(iteration, active, complete, runs, floes, seas, edges, solves, device, dt, window, replicates, cost, *,
+             tolerance, burn_in, relaxation, response_exponent) -> list[dict]:
+    """One iteration of the fixed point, for the chains still settling (a converged chain keeps its
+    last run): run them with their profiles, measure each bin's power, march the energy balance and
+    move each solve on. Adds the run's cost to ``cost``; returns the history rows."""
+    result = _run(_rows_of(runs, active), None if floes is None else _rows_of(floes, active, "chain"), device, dt,
+                  edges, {label: solves[label].profile for label in active}, replicates)
+    cost["chain_seconds"] += result.timings["prepare"] + result.timings["kernel"] + result.timings["tables"]
+    cost["floe_steps"] += result.timings["floe_steps"]
+    powers, losses, each = _bin_powers(complete.loc[active], result, seas, edges, window, replicates)
+    marched = _march(complete.loc[active], seas, edges, powers, {label: solves[label].profile for label in active},
+                     response=response_exponent)
+    rows = []
+    for label in active:
+        solves[label].replicate_powers = each[label]
+        solves[label].advance(iteration, marched[label], powers[label], losses[label], _rows_of(result.summary, [label]),
+                              tolerance=tolerance, burn_in=burn_in, relaxation=relaxation)
+        rows.append({"chain": label, "iteration": iteration, **solves[label].last})
+    return rows
 
 
 def _rows_of(table, labels, column=None):

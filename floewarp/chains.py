@@ -27,8 +27,10 @@ from .cases import INPUT_COLUMNS, InputColumn, default_t_m
 from .device import resolve_device, warp
 from .dispersion import group_velocity
 from .kernels import chain as kernels
+from .paper import MERGE_RADIUS
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS
-from .sea import sea_components
+from .sea import SeaComponents, sea_components
+from .status import failed, join_words
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
@@ -61,13 +63,13 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
     # tracks with ~0.1 mm noise: ~2 mm/s), and it ends the shrinking bounces of a floe pressed
     # against its neighbour after log(v0 / 1 mm/s) / log(1/ε) of them (inelastic collapse,
     # McNamara & Young 1992; a resting-contact threshold as in Baraff 1994).
-    "resting_speed": InputColumn(1.0e-3, "m/s", "V_col below which a hard contact is plastic (resting contact)", 0.0),
+    "plastic_speed": InputColumn(1.0e-3, "m/s", "V_col below which a hard contact is plastic (the pair moves as one)", 0.0),
     # Impacts: collisions of V_col ≥ 5 mm/s, below the weakest collision the paper reports (12 mm/s
     # at 1.1 Hz, a/s0 = 0.5) and above what its tracking resolves.
     "impact_speed": InputColumn(5.0e-3, "m/s", "V_col from which a collision counts as an impact", 0.0),
     # Impacts of one pair within 2 s of the first of a group are one, as the paper's Sec. II C merges
-    # detections within a 2 s radius.
-    "merge_window": InputColumn(2.0, "s", "impacts of one pair within this of its group's first count once", 0.0),
+    # detections within a 2 s radius (the toolkit's DetectionOptions.merge_radius, the same constant).
+    "merge_radius": InputColumn(MERGE_RADIUS, "s", "impacts of one pair within this of its group's first count once", 0.0),
     "average_start": InputColumn(0.0, "s", "start of the window over which energy flows and contact forces are averaged", 0.0),
     "held": InputColumn(0, "-", "1: floes held in place (V = 0), the drag-only limit of the attenuation", 0, 1, integer=True),
     "sea": InputColumn("regular", "-", "'regular' (one component) or 'jonswap'", choices=("regular", "jonswap")),
@@ -94,6 +96,10 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
     "gravity": _shared("gravity"),
     "duration": _shared("duration", "simulated time"),
 }
+#: Chain columns of earlier versions and their names now: ``resting_speed`` (the two-disk model's
+#: option of that name is another threshold, 1 µm/s below which a contact is not counted) and
+#: ``merge_window`` (the toolkit's and the paper's merge radius).
+RENAMED_CHAIN_COLUMNS = {"resting_speed": "plastic_speed", "merge_window": "merge_radius"}
 #: Per-floe table columns (optional ``floes`` argument): chain label, position [m], diameter [m],
 #: mass [kg], velocity [m/s] (initial).
 FLOE_COLUMNS = ("chain", "position", "diameter", "mass", "velocity")
@@ -125,6 +131,10 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
         raise ValueError("chains must be a non-empty pandas DataFrame, one row per chain")
     if not chains.index.is_unique:
         raise ValueError("chains index has duplicate labels; each chain needs its own label (use reset_index())")
+    renamed = {c: RENAMED_CHAIN_COLUMNS[c] for c in chains.columns if c in RENAMED_CHAIN_COLUMNS}
+    if renamed:
+        raise ValueError(f"chain column(s) {sorted(renamed)} are now called {[renamed[c] for c in sorted(renamed)]} "
+                         "(the same quantities): rename them")
     unknown = [c for c in chains.columns if c not in CHAIN_COLUMNS]
     if unknown:
         raise ValueError(f"unknown chain column(s) {unknown}; allowed: {sorted(CHAIN_COLUMNS)}")
@@ -327,12 +337,9 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
     layout.boundary = i32([BOUNDARIES[b] for b in complete["boundary"]])
     layout.length = f64(lengths)
     layout.contact = i32([CONTACTS[c] for c in complete["contact"]])
-    layout.restitution = f64(complete["restitution"].to_numpy())
-    layout.stiffness = f64(complete["contact_stiffness"].to_numpy())
-    layout.damping = f64(complete["contact_damping"].to_numpy())
-    layout.K = f64(complete["K"].to_numpy())
-    layout.C = f64(complete["C"].to_numpy())
-    for name in ("resting_speed", "impact_speed", "merge_window", "average_start"):
+    # The struct's fields carry the chains table's column names.
+    for name in ("restitution", "contact_stiffness", "contact_damping", "K", "C", "plastic_speed", "impact_speed",
+                 "merge_radius", "average_start"):
         setattr(layout, name, f64(complete[name].to_numpy()))
     layout.held = i32(complete["held"].to_numpy())
     layout.c_m = f64(complete["c_m"].to_numpy())
@@ -589,10 +596,25 @@ def _run_in_threads(chains, floes, device, threads, options, complete):
     return ChainResult(summary=summary, floes=floe_table, events=events, timings=timings)
 
 
-def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity, keep_floes, final_row, energy_flows=True):
-    """Phase 5: the per-chain summary, the per-floe table and the event log from the device arrays."""
-    complete, per_chain, components = problem.complete, problem.per_chain, problem.components
-    counts, offsets, lengths = problem.counts, problem.offsets, problem.lengths
+@dataclass
+class _FinalState:
+    """What the tables of a chain run are made from: the device arrays copied back once, shape
+    (floes,) unless said, and the floes' mechanical energy at the end [J]."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    diameter: np.ndarray
+    mass: np.ndarray
+    half_extent: np.ndarray
+    arrays: dict
+    end_energy: np.ndarray
+    collisions: np.ndarray
+
+
+def _final_state(problem: ChainProblem, state, stats, final_row: int) -> _FinalState:
+    """The device arrays back on the host, the last step's work booked, and each floe's energy at
+    the end (kinetic with added mass, and the moored end floes' spring)."""
+    complete, counts, offsets = problem.complete, problem.counts, problem.offsets
     rows = state.position.numpy()
     position = rows[final_row]
     velocity = state.velocity.numpy()[final_row]
@@ -600,7 +622,6 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
     # The work of the last step's force over the last step's displacement (the kernels book each
     # step's at the next step's start).
     last_work = stats.wave_force.numpy() * (position - rows[1 - final_row]) if problem.steps > 1 else 0.0
-    half = state.half_extent.numpy()[final_row]
     arrays = {name: getattr(stats, name).numpy() for name in (
         "collisions", "contact_events", "impacts", "v_col_sum", "dissipated", "contact_impulse", "max_overlap",
         "floe_contact_steps", "wave_power", "drag_loss", "mooring_loss", "start_energy", "v_col_histogram", "event_count",
@@ -614,96 +635,146 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
     rest = state.rest_position.numpy()
     inertia = state.mass.numpy() * (1 + np.repeat(complete["c_m"].to_numpy(), counts))
     end_energy = 0.5 * inertia * velocity**2 + 0.5 * stiffness * (position - rest) ** 2
-    collisions = arrays["collisions"].astype(np.int64)
-    edges = 10 ** (-4 + 6 * np.arange(65) / 64)
-    rows = []
-    for c, (label, row) in enumerate(complete.iterrows()):
-        start, n = offsets[c], counts[c]
-        own = slice(start, start + n)
-        count = int(collisions[own].sum())
-        x, d, h = position[own], diameter[own], half[own]
-        gaps = (x[1:] - h[1:]) - (x[:-1] + h[:-1])
-        if row["boundary"] == "periodic" and n >= 2:
-            gaps = np.append(gaps, (x[0] + lengths[c] - h[0]) - (x[-1] + h[-1]))
-        span = lengths[c] if row["boundary"] == "periodic" else (x[-1] - x[0]) + 0.5 * (d[0] + d[-1])
-        area = span * d.mean()
-        amplitude, wavenumber, omega, _ = components[c]
-        energy = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2)
-        group = group_velocity(omega, wavenumber, row["depth"])
-        flux = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2 * group)
-        window = max(duration - max(row["average_start"], 0.0), 1e-300)
-        per_area = 1.0 / (window * area)
-        rate = arrays["dissipated"][own].sum() * per_area
-        wave_power = arrays["wave_power"][own].sum() * per_area
-        losses = rate + (arrays["drag_loss"][own].sum() + arrays["mooring_loss"][own].sum()) * per_area
-        stored = (end_energy[own].sum() - arrays["start_energy"][own].sum()) * per_area
-        period = row["tp"] if row["sea"] == "jonswap" else 1.0 / row["frequency"]
-        cumulative = np.cumsum(arrays["v_col_histogram"][c])
-        quantiles = {}
-        for q in (0.05, 0.25, 0.5, 0.75, 0.95):
-            if count == 0:
-                quantiles[f"v_col_q{round(q * 100):02d}"] = np.nan
-                continue
-            b = int(np.searchsorted(cumulative, q * cumulative[-1]))
-            quantiles[f"v_col_q{round(q * 100):02d}"] = math.sqrt(edges[b] * edges[b + 1])
-        unresolved = int(arrays["unresolved"][c])
-        dropped = max(int(arrays["event_count"][c]) - event_capacity, 0) if event_capacity > 0 else 0
-        finite = np.all(np.isfinite(x)) and np.all(np.isfinite(velocity[own]))
-        words = [w for w, bad in (("nonfinite", not finite), ("unresolved_contacts", unresolved > 0),
-                                  ("event_overflow", dropped > 0)) if bad]
-        impacts = int(arrays["impacts"][own].sum())
-        rows.append({
-            "length": span, "collisions": count, "collision_rate_per_floe": count / (n * duration),
+    return _FinalState(position=position, velocity=velocity, diameter=diameter, mass=state.mass.numpy(),
+                       half_extent=state.half_extent.numpy()[final_row], arrays=arrays, end_energy=end_energy,
+                       collisions=arrays["collisions"].astype(np.int64))
+
+
+#: Bin edges [m/s] of the kernels' V_col histogram: 64 bins, log-spaced over 10⁻⁴–10² m/s.
+V_COL_HISTOGRAM_EDGES = 10 ** (-4 + 6 * np.arange(65) / 64)
+
+
+def _collision_counts(final: _FinalState, own, row, span, n, duration, steps) -> dict:
+    """Collisions, contact events and impacts of one chain, per floe per second and per peak period,
+    and the fraction of the time its floes spent in contact."""
+    arrays = final.arrays
+    count = int(final.collisions[own].sum())
+    impacts = int(arrays["impacts"][own].sum())
+    period = row["tp"] if row["sea"] == "jonswap" else 1.0 / row["frequency"]
+    return {"length": span, "collisions": count, "collision_rate_per_floe": count / (n * duration),
             "contact_events": int(arrays["contact_events"][own].sum()), "impacts": impacts,
             "impact_rate_per_floe": impacts / (n * duration), "peak_period": period,
             "impacts_per_floe_per_period": impacts / (n * duration) * period,
-            "contact_time_fraction": float(arrays["floe_contact_steps"][own].mean() / max(problem.steps, 1)),
-            "v_col_mean": arrays["v_col_sum"][own].sum() / count if count else np.nan, **quantiles,
-            "dissipated_energy": arrays["dissipated"][own].sum(), "dissipation_rate": rate,
+            "contact_time_fraction": float(arrays["floe_contact_steps"][own].mean() / max(steps, 1))}
+
+
+def _v_col_statistics(final: _FinalState, own, histogram: np.ndarray) -> dict:
+    """Mean V_col [m/s] of one chain's collisions, and its quantiles from the kernels' histogram
+    (each the geometric centre of its bin); NaN without collisions."""
+    count = int(final.collisions[own].sum())
+    cumulative = np.cumsum(histogram)
+    statistics = {"v_col_mean": final.arrays["v_col_sum"][own].sum() / count if count else np.nan}
+    for q in (0.05, 0.25, 0.5, 0.75, 0.95):
+        if count == 0:
+            statistics[f"v_col_q{round(q * 100):02d}"] = np.nan
+            continue
+        b = int(np.searchsorted(cumulative, q * cumulative[-1]))
+        statistics[f"v_col_q{round(q * 100):02d}"] = math.sqrt(V_COL_HISTOGRAM_EDGES[b] * V_COL_HISTOGRAM_EDGES[b + 1])
+    return statistics
+
+
+def _energy_books(final: _FinalState, own, row, components: SeaComponents, area: float, duration: float) -> dict:
+    """One chain's energy books over its averaging window, per unit sea-surface area [W/m²]: what
+    the collisions dissipated, the drag and moorings took and the sea's work on the floes, their
+    closure, and the sea's energy and flux with the attenuation the dissipation implies."""
+    arrays = final.arrays
+    amplitude, wavenumber, omega, _ = components
+    energy = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2)
+    group = group_velocity(omega, wavenumber, row["depth"])
+    flux = 0.5 * row["water_density"] * row["gravity"] * np.sum(amplitude**2 * group)
+    window = max(duration - max(row["average_start"], 0.0), 1e-300)
+    per_area = 1.0 / (window * area)
+    rate = arrays["dissipated"][own].sum() * per_area
+    wave_power = arrays["wave_power"][own].sum() * per_area
+    losses = rate + (arrays["drag_loss"][own].sum() + arrays["mooring_loss"][own].sum()) * per_area
+    stored = (final.end_energy[own].sum() - arrays["start_energy"][own].sum()) * per_area
+    return {"dissipated_energy": arrays["dissipated"][own].sum(), "dissipation_rate": rate,
             "drag_loss_rate": arrays["drag_loss"][own].sum() * per_area,
             "mooring_loss_rate": arrays["mooring_loss"][own].sum() * per_area,
             "wave_power_rate": wave_power,
             "energy_residual": (wave_power - losses - stored) / max(abs(wave_power), losses, abs(stored), 1e-300),
             "wave_energy": energy, "wave_energy_flux": flux, "attenuation_rate": rate / (2 * flux) if flux > 0 else np.nan,
-            "attenuation_rate_all_losses": wave_power / (2 * flux) if flux > 0 else np.nan,
+            "attenuation_rate_all_losses": wave_power / (2 * flux) if flux > 0 else np.nan}
+
+
+def _status(final: _FinalState, own, unresolved: int, event_count: int, event_capacity: int) -> dict:
+    """Unresolved contacts, dropped events and the status words of one chain (``floewarp.status``)."""
+    dropped = max(event_count - event_capacity, 0) if event_capacity > 0 else 0
+    finite = np.all(np.isfinite(final.position[own])) and np.all(np.isfinite(final.velocity[own]))
+    words = [w for w, bad in (("nonfinite", not finite), ("unresolved_contacts", unresolved > 0),
+                              ("event_overflow", dropped > 0)) if bad]
+    return {"unresolved_contacts": unresolved, "events_dropped": dropped, "status": join_words(words)}
+
+
+def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity, keep_floes, final_row, energy_flows=True):
+    """Phase 5: the per-chain summary, the per-floe table and the event log from the device arrays.
+
+    Per chain, as named steps: its collision counts, its V_col statistics, its energy books, its
+    clustering, and its status words; a failed chain's numbers are NaN."""
+    complete, components = problem.complete, problem.components
+    counts, offsets, lengths = problem.counts, problem.offsets, problem.lengths
+    final = _final_state(problem, state, stats, final_row)
+    rows = []
+    for c, (label, row) in enumerate(complete.iterrows()):
+        start, n = offsets[c], counts[c]
+        own = slice(start, start + n)
+        x, d, h = final.position[own], final.diameter[own], final.half_extent[own]
+        gaps = (x[1:] - h[1:]) - (x[:-1] + h[:-1])
+        if row["boundary"] == "periodic" and n >= 2:
+            gaps = np.append(gaps, (x[0] + lengths[c] - h[0]) - (x[-1] + h[-1]))
+        span = lengths[c] if row["boundary"] == "periodic" else (x[-1] - x[0]) + 0.5 * (d[0] + d[-1])
+        amplitude, wavenumber = components[c].amplitude, components[c].wavenumber
+        rows.append({
+            **_collision_counts(final, own, row, span, n, duration, problem.steps),
+            **_v_col_statistics(final, own, final.arrays["v_col_histogram"][c]),
+            **_energy_books(final, own, row, components[c], span * d.mean(), duration),
             "contact_fraction": float(np.mean(gaps <= 1e-9)) if len(gaps) else np.nan,
             "gap_cv": float(np.std(gaps) / np.mean(gaps)) if len(gaps) and np.mean(gaps) > 0 else np.nan,
             "peak_wavelength": float(2 * np.pi / wavenumber[np.argmax(amplitude)]),
-            "max_overlap": float(arrays["max_overlap"][own].max()), "unresolved_contacts": unresolved,
-            "events_dropped": dropped, "status": "|".join(words) if words else "ok",
+            "max_overlap": float(final.arrays["max_overlap"][own].max()),
+            **_status(final, own, int(final.arrays["unresolved"][c]), int(final.arrays["event_count"][c]), event_capacity),
         })
     summary = pd.concat([complete, pd.DataFrame(rows, index=complete.index)], axis=1)
     if not energy_flows:
         for name in ("wave_power_rate", "drag_loss_rate", "mooring_loss_rate", "energy_residual", "attenuation_rate_all_losses"):
             summary[name] = np.nan
-    failed = summary["status"].str.contains("nonfinite")
-    if failed.any():
+    chain_failed = failed(summary["status"])
+    if chain_failed.any():
         numeric = [c for c in rows[0] if c != "status"]
-        summary.loc[failed, numeric] = np.nan
-    floe_table = pd.DataFrame()
-    if keep_floes:
-        chain_label = np.repeat(np.asarray(complete.index), counts)
-        window = np.repeat([max(duration - max(a, 0.0), 1e-300) for a in complete["average_start"]], counts)
-        floe_table = pd.DataFrame({
-            "chain": chain_label, "index": np.concatenate([np.arange(n) for n in counts]),
-            "position": position, "velocity": velocity, "diameter": diameter, "mass": state.mass.numpy(),
-            "collisions": collisions, "impacts": arrays["impacts"].astype(np.int64),
-            "contact_events": arrays["contact_events"].astype(np.int64),
-            "contact_time_fraction": arrays["floe_contact_steps"] / max(problem.steps, 1),
-            "contact_force_mean": arrays["contact_impulse"] / window,
-            "wave_power": arrays["wave_power"] / window, "drag_loss": arrays["drag_loss"] / window,
-            "mooring_loss": arrays["mooring_loss"] / window, "dissipation": arrays["dissipated"] / window,
-            "energy_gain": (end_energy - arrays["start_energy"]) / window})
+        summary.loc[chain_failed, numeric] = np.nan
+    floe_table = _floe_table(problem, final, duration) if keep_floes else pd.DataFrame()
+    return summary, floe_table, _event_table(problem, stats, final, event_capacity)
+
+
+def _floe_table(problem: ChainProblem, final: _FinalState, duration: float) -> pd.DataFrame:
+    """One row per floe: its final state, its collisions and impacts, and its energy books over the
+    averaging window [W]."""
+    complete, counts, arrays = problem.complete, problem.counts, final.arrays
+    window = np.repeat([max(duration - max(a, 0.0), 1e-300) for a in complete["average_start"]], counts)
+    return pd.DataFrame({
+        "chain": np.repeat(np.asarray(complete.index), counts), "index": np.concatenate([np.arange(n) for n in counts]),
+        "position": final.position, "velocity": final.velocity, "diameter": final.diameter, "mass": final.mass,
+        "collisions": final.collisions, "impacts": arrays["impacts"].astype(np.int64),
+        "contact_events": arrays["contact_events"].astype(np.int64),
+        "contact_time_fraction": arrays["floe_contact_steps"] / max(problem.steps, 1),
+        "contact_force_mean": arrays["contact_impulse"] / window,
+        "wave_power": arrays["wave_power"] / window, "drag_loss": arrays["drag_loss"] / window,
+        "mooring_loss": arrays["mooring_loss"] / window, "dissipation": arrays["dissipated"] / window,
+        "energy_gain": (final.end_energy - arrays["start_energy"]) / window})
+
+
+def _event_table(problem: ChainProblem, stats, final: _FinalState, event_capacity: int) -> pd.DataFrame:
+    """The logged collisions of every chain (at most ``event_capacity`` each), in time order."""
     events = pd.DataFrame(columns=["chain", "pair", "t", "v_back", "v_front", "v_col"])
-    if event_capacity > 0:
-        frames = []
-        times, pairs = stats.event_time.numpy(), stats.event_pair.numpy()
-        backs, fronts = stats.event_v_back.numpy(), stats.event_v_front.numpy()
-        for c, label in enumerate(complete.index):
-            n = min(int(arrays["event_count"][c]), event_capacity)
-            frames.append(pd.DataFrame({"chain": [label] * n, "pair": pairs[c, :n], "t": times[c, :n],
-                                        "v_back": backs[c, :n], "v_front": fronts[c, :n]}))
-        events = pd.concat(frames, ignore_index=True)
-        events["v_col"] = 0.5 * np.abs(events["v_back"] - events["v_front"])
-        events = events.sort_values(["chain", "t", "pair"], kind="stable").reset_index(drop=True)
-    return summary, floe_table, events
+    if event_capacity <= 0:
+        return events
+    frames = []
+    times, pairs = stats.event_time.numpy(), stats.event_pair.numpy()
+    backs, fronts = stats.event_v_back.numpy(), stats.event_v_front.numpy()
+    for c, label in enumerate(problem.complete.index):
+        n = min(int(final.arrays["event_count"][c]), event_capacity)
+        frames.append(pd.DataFrame({"chain": [label] * n, "pair": pairs[c, :n], "t": times[c, :n],
+                                    "v_back": backs[c, :n], "v_front": fronts[c, :n]}))
+    events = pd.concat(frames, ignore_index=True)
+    events["v_col"] = 0.5 * np.abs(events["v_back"] - events["v_front"])
+    return events.sort_values(["chain", "t", "pair"], kind="stable").reset_index(drop=True)

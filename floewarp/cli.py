@@ -240,7 +240,7 @@ def command_chain(args) -> int:
     written += write_table(result.floes, out, "floes", "chain_floes", CHAIN_FLOE_SCHEMAS, index=False)
     if len(result.events):
         written += write_table(result.events, out, "events", "chain_events", CHAIN_EVENT_SCHEMAS, index=False)
-    # Impacts (contacts faster than impact_speed, a pair's impacts within merge_window counted once)
+    # Impacts (contacts faster than impact_speed, a pair's impacts within merge_radius counted once)
     # are what a sensor on a floe counts; collisions include the chatter of floes in contact.
     print(result.summary[["floe_count", "collisions", "impacts", "impacts_per_floe_per_period", "contact_time_fraction",
                           "v_col_mean", "dissipation_rate", "attenuation_rate", "status"]].to_string(float_format="%.4g"))

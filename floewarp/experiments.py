@@ -31,6 +31,7 @@ import pandas as pd
 from . import figures, measures
 from .engine import simulate
 from .measures import collision_frequency, regime_of
+from .paper import MERGE_RADIUS
 from .measurement_files import (MeasurementFileError, MeasurementWarning, QTM_FIELDS, QTM_LAYOUTS, TRACK_COLUMNS,
                                 read_probes, read_qtm_tsv, write_probes, write_qtm_tsv)
 
@@ -94,7 +95,7 @@ class DetectionOptions:
     lost_frames: str = "bridge"
     pitched_edges: bool = False
     eps: float = 0.003
-    merge_radius: float = 2.0
+    merge_radius: float = MERGE_RADIUS
     fit_samples: int = 10
     method: str = "paper"
     apex_tolerance: float = 0.001

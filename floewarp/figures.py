@@ -15,6 +15,7 @@ import contourpy
 import matplotlib
 import numpy as np
 import pandas as pd
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import FixedLocator, LogLocator, NullFormatter, ScalarFormatter
 
@@ -25,9 +26,11 @@ TARGET_AMPLITUDES_MM = (10, 20, 40)
 
 
 def _subplots(*grid, **options):
-    """(figure, axes) as ``pyplot.subplots`` gives them, on a Figure of its own (see above)."""
+    """(figure, axes) as ``pyplot.subplots`` gives them, on a Figure of its own (see above) with an
+    Agg canvas (PNG files; the layout engine then reuses one renderer instead of drawing twice)."""
     figsize = options.pop("figsize", None)
     figure = Figure(figsize=figsize)
+    FigureCanvasAgg(figure)
     return figure, figure.subplots(*grid, **options)
 
 

@@ -113,10 +113,10 @@ class ChainSea:
 @wp.struct
 class ChainLayout:
     """Chains as runs of floes: floe_offset, floe_count, boundary (BOUNDARY_*), length [m] of a
-    periodic domain, contact (CONTACT_*), restitution ε, stiffness [N/m] and damping [N s/m] of the
-    soft contact, mooring K [N/m] and C [N s/m] of the two end floes of a moored chain;
-    resting_speed [m/s] (V_col below which a hard contact is plastic), impact_speed [m/s] (V_col from
-    which a collision is an impact), merge_window [s] (impacts of one pair closer than this are one),
+    periodic domain, contact (CONTACT_*), restitution ε, contact_stiffness [N/m] and contact_damping
+    [N s/m] of the soft contact, mooring K [N/m] and C [N s/m] of the two end floes of a moored chain;
+    plastic_speed [m/s] (V_col below which a hard contact is plastic), impact_speed [m/s] (V_col from
+    which a collision is an impact), merge_radius [s] (impacts of one pair closer than this are one),
     average_start [s] (start of the window of the energy accumulators), held (1: floes held in place,
     for the drag-only attenuation check), c_m (added mass): the floes' inertia is m (1 + c_m) (Eq. 5),
     which sets their kinetic energy, what a contact dissipates, and how a spring accelerates them (a
@@ -129,13 +129,13 @@ class ChainLayout:
     length: wp.array(dtype=wp.float64)
     contact: wp.array(dtype=wp.int32)
     restitution: wp.array(dtype=wp.float64)
-    stiffness: wp.array(dtype=wp.float64)
-    damping: wp.array(dtype=wp.float64)
+    contact_stiffness: wp.array(dtype=wp.float64)
+    contact_damping: wp.array(dtype=wp.float64)
     K: wp.array(dtype=wp.float64)
     C: wp.array(dtype=wp.float64)
-    resting_speed: wp.array(dtype=wp.float64)
+    plastic_speed: wp.array(dtype=wp.float64)
     impact_speed: wp.array(dtype=wp.float64)
-    merge_window: wp.array(dtype=wp.float64)
+    merge_radius: wp.array(dtype=wp.float64)
     average_start: wp.array(dtype=wp.float64)
     held: wp.array(dtype=wp.int32)
     c_m: wp.array(dtype=wp.float64)
@@ -180,7 +180,7 @@ class PairStatistics:
     """Accumulators of the pair (floe f, its down-wave neighbour), shape (floe_count,), each written
     only by the thread of that pair: collisions (contacts at V_col ≥ resting speed, at most one per
     step), contact_events (contacts that began: an impulse after a step without one), impacts
-    (collisions at V_col ≥ impact speed, those within merge_window of the group's first merged into
+    (collisions at V_col ≥ impact speed, those within merge_radius of the group's first merged into
     it), impact_group [s] (time of the current group's first impact), pair_stamp (step + 1 of the
     pair's last impulse), v_col_sum [m/s], dissipated energy [J] and contact_impulse [N s] (since
     average_start), max_overlap [m]; per floe: floe_contact_steps (steps the floe spent pushed into a
@@ -713,7 +713,7 @@ def record_contact(layout: ChainLayout, stats: PairStatistics, chain: int, f: in
     the impulse, from average_start on; a contact event if the pair had no impulse in the previous
     step; and, for the pair's first impulse of the step at V_col = ½|v_back − v_front| (Eq. 13) of at
     least the resting speed, a collision (histogram, event log) and, from the impact speed up, an
-    impact unless it falls within merge_window of the first impact of the pair's current group.
+    impact unless it falls within merge_radius of the first impact of the pair's current group.
     book_energy = 0 leaves the energy to the caller (the plastic cluster solve books it exactly)."""
     stamp = step + 1
     approach = v_back - v_front
@@ -728,7 +728,7 @@ def record_contact(layout: ChainLayout, stats: PairStatistics, chain: int, f: in
     if previous != step:
         stats.contact_events[f] = stats.contact_events[f] + 1
     v_col = f64(0.5) * wp.abs(approach)
-    if v_col < layout.resting_speed[chain]:
+    if v_col < layout.plastic_speed[chain]:
         return
     stats.collisions[f] = stats.collisions[f] + 1
     stats.v_col_sum[f] = stats.v_col_sum[f] + v_col
@@ -739,7 +739,7 @@ def record_contact(layout: ChainLayout, stats: PairStatistics, chain: int, f: in
         stats.event_pair[chain, slot] = pair
         stats.event_v_back[chain, slot] = v_back
         stats.event_v_front[chain, slot] = v_front
-    if v_col >= layout.impact_speed[chain] and t - stats.impact_group[f] > layout.merge_window[chain]:
+    if v_col >= layout.impact_speed[chain] and t - stats.impact_group[f] > layout.merge_radius[chain]:
         stats.impacts[f] = stats.impacts[f] + 1
         stats.impact_group[f] = t
 
@@ -805,7 +805,7 @@ def separate(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int
 def plastic_below(layout: ChainLayout, chain: int, v_back: wp.float64, v_front: wp.float64):
     """The restitution of a hard contact at these velocities: the chain's ε, or 0 below its resting
     speed (the pair then moves as one until the forces pull it apart)."""
-    if f64(0.5) * (v_back - v_front) < layout.resting_speed[chain]:
+    if f64(0.5) * (v_back - v_front) < layout.plastic_speed[chain]:
         return f64(0.0)
     return layout.restitution[chain]
 
@@ -828,8 +828,8 @@ def soft_contact(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
     m_back = inertia(layout, floes, chain, f)
     m_front = inertia(layout, floes, chain, j)
     reduced_mass = m_back * m_front / (m_back + m_front)
-    stiffness = layout.stiffness[chain]
-    damping = layout.damping[chain]
+    stiffness = layout.contact_stiffness[chain]
+    damping = layout.contact_damping[chain]
     omega = wp.sqrt(stiffness / reduced_mass)
     count = wp.clamp(int(wp.ceil(dt * omega * SOFT_STEPS_PER_RADIAN)), 1, SOFT_MAX_SUBSTEPS)
     if damping > f64(0.0):

@@ -2,6 +2,7 @@
 and exit code 2, before anything is computed or written; no silent wrong answer; Ctrl-C ends
 with one line (and, for sweeps, the command that resumes)."""
 
+import inspect
 import json
 import os
 import signal
@@ -14,8 +15,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import floewarp
 from floewarp import experiments as ex
-from floewarp.cli import main
+from floewarp.cli import build_parser, main
 
 
 def run(capsys, *argv):
@@ -247,3 +249,25 @@ def test_ctrl_c_in_simulate_and_chain_is_one_line(tmp_path, command):
     code, err = _interrupt(args, tmp_path, lambda: time.time() - launched > 4)
     assert code == 130 and "Traceback" not in err, err
     assert f"floewarp {command}: interrupted" in err
+
+
+def test_command_line_and_python_share_their_defaults():
+    """Every flag that sets an option of the API defaults to the API's own default, for simulate
+    (SimulateOptions), chain (simulate_chains) and attenuate (attenuate), and `attenuate --floes`
+    (the per-floe table of `chain`) is refused with the flag that gives the count."""
+    parser = build_parser()
+    simulate = parser.parse_args(["simulate", "cases.csv"])
+    defaults = floewarp.SimulateOptions()
+    for name in ("method", "rtol", "atol", "dt", "event_capacity"):
+        assert getattr(simulate, name) == getattr(defaults, name), name
+    for command, function, names in (
+            (["chain"], floewarp.simulate_chains, ("dt", "contact_rounds", "event_capacity")),
+            (["attenuate"], floewarp.attenuate, ("periods", "average_periods", "floes_per_bin", "replicates", "tolerance",
+                                                 "max_iterations"))):
+        args = parser.parse_args(command)
+        signature = inspect.signature(function).parameters
+        for name in names:
+            assert getattr(args, name) == signature[name].default, (command, name)
+    with pytest.raises(SystemExit) as stopped:
+        parser.parse_args(["attenuate", "--floes", "45"])
+    assert stopped.value.code == 2

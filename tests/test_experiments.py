@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 from floewarp import experiments as ex
+from floewarp.cli import build_parser
 
 
 @pytest.fixture()
@@ -305,8 +306,6 @@ def test_detection_choices_are_options_with_the_papers_defaults():
     from the tracker's positions, lost frames bridged, in-plane edges, a 3 mm band, a 2 s merge
     radius and 10-sample velocity fits; `floewarp analyze` takes the same defaults (by
     construction) and an option outside its range is refused, naming it."""
-    from floewarp.cli import build_parser
-
     paper = ex.PAPER_DETECTION
     assert (paper.gap_from, paper.lost_frames, paper.pitched_edges) == ("tracker", "bridge", False)
     assert (paper.eps, paper.merge_radius, paper.fit_samples, paper.method) == (0.003, 2.0, 10, "paper")
