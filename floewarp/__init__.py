@@ -6,67 +6,54 @@ of thin floating disks*, Phys. Fluids 29, 127102, integrated for many experiment
     import floewarp
     result = floewarp.simulate(floewarp.paper_cases())
     result.summary[["frequency", "a_over_s0", "regime", "f_col", "v_col_mean"]]
+
+Every public name is exported here, once, from the module that defines it (``PUBLIC``). The
+modules are imported when one of their names is first used (PEP 562, as Scientific Python's
+SPEC 1 lays out), so ``import floewarp`` costs nothing that a script does not use: the engine
+does not load matplotlib, and a sweep does not load the calibration's scipy. Inside the package
+every import is at module level; docs/architecture.md draws the layers.
 """
 
-from . import experiments
-from .attenuation import AttenuationResult, alpha_resolved, attenuate, floe_layout, floe_size_distribution, write_attenuation
-from .calibration import CalibrationResult, calibrate, calibrated, calibrated_paper_cases
-from .cases import INPUT_COLUMNS, grid, validate_cases
-from .chains import CHAIN_COLUMNS, ChainResult, simulate_chains
-from .device import available_devices, default_device
-from .dispersion import frequency_from_wavenumber, wavenumber_from_frequency
-from .engine import LongRunWarning, SimulationResult, check_simulation, simulate
-from .input_files import InputFileError, read_table_file
-from .measures import regime_of
-from .options import SimulateOptions
-from .paper import drag_catalogue, extended_cases, paper_cases
-from .schema import EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS
-from .sea import jonswap_components
-from .sweep import SweepConfig, SweepError, read_cases, read_cells, run_sweep
-from .validation import compare_with_paper, run_validation
+import importlib
+
 from .version import __version__
 
-__all__ = [
-    "AttenuationResult",
-    "CalibrationResult",
-    "CHAIN_COLUMNS",
-    "ChainResult",
-    "EVENT_COLUMNS",
-    "INPUT_COLUMNS",
-    "InputFileError",
-    "LongRunWarning",
-    "SUMMARY_OUTPUT_COLUMNS",
-    "SimulateOptions",
-    "SimulationResult",
-    "SweepConfig",
-    "SweepError",
-    "alpha_resolved",
-    "attenuate",
-    "available_devices",
-    "calibrate",
-    "calibrated",
-    "calibrated_paper_cases",
-    "check_simulation",
-    "compare_with_paper",
-    "default_device",
-    "drag_catalogue",
-    "experiments",
-    "extended_cases",
-    "floe_layout",
-    "floe_size_distribution",
-    "frequency_from_wavenumber",
-    "grid",
-    "jonswap_components",
-    "paper_cases",
-    "read_cases",
-    "read_cells",
-    "read_table_file",
-    "regime_of",
-    "run_sweep",
-    "run_validation",
-    "simulate_chains",
-    "simulate",
-    "validate_cases",
-    "wavenumber_from_frequency",
-    "write_attenuation",
-]
+#: The public names, by the module that defines each.
+PUBLIC = {
+    "attenuation": ("AttenuationResult", "alpha_resolved", "attenuate", "floe_layout", "floe_size_distribution",
+                    "write_attenuation"),
+    "calibration": ("CalibrationResult", "calibrate", "calibrated", "calibrated_paper_cases"),
+    "cases": ("INPUT_COLUMNS", "grid", "validate_cases"),
+    "chains": ("CHAIN_COLUMNS", "ChainResult", "simulate_chains"),
+    "device": ("available_devices", "default_device"),
+    "dispersion": ("frequency_from_wavenumber", "wavenumber_from_frequency"),
+    "engine": ("LongRunWarning", "SimulationResult", "check_simulation", "simulate"),
+    "input_files": ("InputFileError", "read_table_file"),
+    "measures": ("regime_of",),
+    "options": ("SimulateOptions",),
+    "paper": ("drag_catalogue", "extended_cases", "paper_cases"),
+    "schema": ("EVENT_COLUMNS", "SUMMARY_OUTPUT_COLUMNS"),
+    "sea": ("jonswap_components",),
+    "sweep": ("SweepConfig", "SweepError", "read_cases", "read_cells", "run_sweep"),
+    "validation": ("compare_with_paper", "run_validation"),
+}
+#: Submodules that are public as a whole.
+PUBLIC_MODULES = ("experiments",)
+_HOME = {name: module for module, names in PUBLIC.items() for name in names}
+
+__all__ = sorted([*_HOME, *PUBLIC_MODULES, "__version__"])
+
+
+def __getattr__(name: str):
+    if name in _HOME:
+        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+    elif name in PUBLIC_MODULES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module 'floewarp' has no attribute {name!r}")
+    globals()[name] = value  # the next access is a plain lookup
+    return value
+
+
+def __dir__():
+    return __all__

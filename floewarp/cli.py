@@ -138,6 +138,8 @@ def sweep_config(args):
             settings[name] = getattr(args, name)
     if args.chunk_cells is not None:
         settings["chunk_cells"] = args.chunk_cells
+    if args.no_figures:
+        settings["figures"] = False
     if args.rtol is not None:
         settings.setdefault("simulate", {})["rtol"] = args.rtol
     known = {f.name for f in dataclasses.fields(SweepConfig)}
@@ -412,6 +414,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", help="run chunks on the Dask scheduler at tcp://host:port")
     sweep.add_argument("--resume", action="store_true", help="continue the sweep already in --out after a crash (same configuration; a rerun does the same)")
     sweep.add_argument("--rtol", type=float, help=f"relative tolerance of the integrator [default: {SIMULATE_DEFAULTS.rtol:g}]")
+    sweep.add_argument("--no-figures", action="store_true", help="write the tables and the NetCDF only, no PNG maps")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(handler=command_sweep)
 

@@ -9,7 +9,12 @@ as the paper's Sec. III B does. It shares no code with floewarp.
 
 from __future__ import annotations
 
+import functools
 import math
+import multiprocessing
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -110,6 +115,18 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
         out["t"] = np.concatenate(samples_t) if samples_t else np.zeros(0)
         out["y"] = np.concatenate(samples_y, axis=1) if samples_y else np.zeros((4, 0))
     return out
+
+
+def reference_runs(cases: list[dict], **options) -> list[dict]:
+    """``reference_run`` of each case, in order, spread over the machine's cores (the reference is
+    plain Python, one core each; the cases are independent). ``options`` as for ``reference_run``."""
+    workers = min(len(cases), os.cpu_count() or 1)
+    if workers <= 1:
+        return [reference_run(case, **options) for case in cases]
+    # fork: the workers need nothing but this module, which the parent has imported already
+    context = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
+    with ProcessPoolExecutor(workers, mp_context=context) as pool:
+        return list(pool.map(functools.partial(reference_run, **options), cases))
 
 
 def reference_run_pressed(case: dict, t_eval, rtol=1e-11, atol=1e-13, method="DOP853", max_step_periods=1 / 32):

@@ -1,8 +1,12 @@
 """The public contract: grid(), tables, trajectories, files and the command line."""
 
+import importlib
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
+import warp as wp
 
 import floewarp
 from floewarp.cli import main
@@ -17,8 +21,6 @@ def test_public_names_are_exported_once():
 
 def test_readme_documents_every_column():
     """Every input and output column appears in the README's tables."""
-    from pathlib import Path
-
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     for name in list(floewarp.INPUT_COLUMNS) + list(floewarp.SUMMARY_OUTPUT_COLUMNS) + list(floewarp.EVENT_COLUMNS):
         assert f"`{name}`" in readme, name
@@ -123,17 +125,14 @@ def test_cli_validate_quick(tmp_path):
 
 
 @pytest.mark.parametrize("module_name", ["floewarp.kernels.two_disk", "floewarp.kernels.chain"])
-def test_kernel_modules_compile_for_a_gpu_without_one(module_name, tmp_path):
+def test_kernel_modules_compile_for_a_gpu_without_one(module_name):
     """CI has no GPU, yet the GPU runs the same kernels: each kernel module is compiled here for an
     H100 (sm_90, PTX through Warp's bundled NVRTC), so a construct that only the CUDA code path
     rejects fails in CI instead of on the lent machine."""
-    import importlib
-
-    import warp as wp
-
     module = importlib.import_module(module_name)
     try:
-        paths = wp.compile_aot_module(module, arch=90, module_dir=tmp_path, use_ptx=True)
+        # Into Warp's kernel cache, as every build: the PTX of this source is compiled once per machine.
+        paths = wp.compile_aot_module(module, arch=90, use_ptx=True)
     except RuntimeError as error:  # a Warp build without NVRTC; a compile error raises Exception
         if "nvrtc" in str(error).lower():
             pytest.skip(f"no CUDA compiler in this Warp build: {error}")

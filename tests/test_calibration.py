@@ -189,7 +189,7 @@ def test_sweep_draws_replicates_from_the_posterior(tmp_path):
 
     out = tmp_path / "sweep"
     code = main(["sweep", "--uncertain", "posterior", "--axis", "a_over_s0=0.5,1.5", "--axis", "wavelength_over_D=2.5,5",
-                 "--replicates", "3", "--out", str(out)])
+                 "--replicates", "3", "--out", str(out), "--no-figures"])
     assert code == 0
     cases = read_cases(out)
     assert len(cases) == 12 and cases["posterior_row"].between(0, len(calibration.shipped_posterior()) - 1).all()

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy.optimize import brentq
 
-from floewarp.chains import simulate_chains
+from floewarp.chains import CHAIN_COLUMNS, simulate_chains
 from floewarp.sea import SEA_STREAM, jonswap_components
 
 FLAT = dict(amplitude=0.0, c_d=0.0, t_s=0.0)
@@ -132,13 +132,21 @@ def test_soft_contact_converges_to_hard_contact_as_the_spring_stiffens():
                            "concentration": 0.9, "restitution": 0.6, "diameter_spread": 0.2, "seed": np.arange(8),
                            "duration": 20.0}, index=[f"c{i}" for i in range(8)])
     columns = ["impact_rate_per_floe", "dissipation_rate"]
-    hard = simulate_chains(chains).summary
-    assert (hard["status"] == "ok").all()
-    norms, contact_time = [], []
-    for stiffness in (1e3, 1e4, 1e5, 1e6):
+    stiffnesses = (1e3, 1e4, 1e5, 1e6)
+    # Every variant in one run (chains are independent: each gets the bits it would get alone).
+    variants = [chains.assign(contact="hard", contact_stiffness=CHAIN_COLUMNS["contact_stiffness"].default,
+                              contact_damping=CHAIN_COLUMNS["contact_damping"].default)]
+    for stiffness in stiffnesses:
         critical = 2 * np.sqrt(stiffness * 1.32 / 2)
         damping = brentq(lambda c: _soft_restitution(stiffness, c) - 0.6, 1e-3 * critical, 0.999 * critical, xtol=1e-3)
-        soft = simulate_chains(chains.assign(contact="soft", contact_stiffness=stiffness, contact_damping=damping)).summary
+        variants.append(chains.assign(contact="soft", contact_stiffness=stiffness, contact_damping=damping)
+                        .rename(index=lambda label: f"{label}/k{stiffness:g}"))
+    summary = simulate_chains(pd.concat(variants)).summary
+    hard = summary.iloc[:len(chains)]
+    assert (hard["status"] == "ok").all()
+    norms, contact_time = [], []
+    for k, stiffness in enumerate(stiffnesses, 1):
+        soft = summary.iloc[k * len(chains):(k + 1) * len(chains)]
         assert (soft["status"] == "ok").all()
         norms.append(float(np.max(np.abs(soft[columns].mean() / hard[columns].mean() - 1))))
         contact_time.append(float(soft["contact_time_fraction"].mean() - hard["contact_time_fraction"].mean()))

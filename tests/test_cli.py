@@ -218,7 +218,7 @@ def test_ctrl_c_in_a_sweep_prints_how_to_resume(tmp_path):
     exact command that resumes; that command then finishes the sweep."""
     out = tmp_path / "sweep"
     args = ["sweep", "--out", out, "--axis", "a_over_s0=0.3:2.0:64", "--axis", "wavelength_over_D=2:8:4:log",
-            "--replicates", "2", "--chunk-cells", "2", "--quiet", "--threads", "1"]
+            "--replicates", "2", "--chunk-cells", "2", "--quiet", "--threads", "1", "--no-figures"]
     manifest = out / "manifest.json"
 
     def started():

@@ -27,7 +27,8 @@ def _assert_described(path):
 def small_sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("sweep") / "sweep"
     config = SweepConfig(axes={"a_over_s0": {"values": [0.6, 1.4, 2.0]}, "wavelength_over_D": {"values": [2.5, 5.0]}},
-                         fixed={"c_d": 0.01}, replicates=3, chunk_cells=4, out=str(out), simulate={"max_step_periods": 0.125})
+                         fixed={"c_d": 0.01}, replicates=3, chunk_cells=4, out=str(out), simulate={"max_step_periods": 0.125},
+                         figures=False)
     run_sweep(config, progress=False, log=lambda *_: None)
     return config, out
 

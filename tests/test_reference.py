@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 import floewarp
-from scipy_reference import reference_run
+from scipy_reference import reference_run_pressed, reference_runs
 
 SAMPLE_RATE = 200.0
 
@@ -13,11 +13,11 @@ SAMPLE_RATE = 200.0
 @pytest.fixture(scope="module")
 def both(random_cases):
     result = floewarp.simulate(random_cases, trajectories=True, sample_rate=SAMPLE_RATE)
-    references = {}
-    for label, row in random_cases.iterrows():
-        t_eval = np.arange(0.0, row["duration"] + 1e-9, 1.0 / SAMPLE_RATE)
-        references[label] = reference_run(row.to_dict(), t_eval=t_eval)
-    return result, references
+    durations = set(random_cases["duration"])
+    assert len(durations) == 1
+    t_eval = np.arange(0.0, durations.pop() + 1e-9, 1.0 / SAMPLE_RATE)
+    runs = reference_runs([row.to_dict() for _, row in random_cases.iterrows()], t_eval=t_eval)
+    return result, dict(zip(random_cases.index, runs))
 
 
 def test_random_cases_cover_collisions(both):
@@ -70,13 +70,11 @@ def test_step_counts_match_scipy_rk45_at_the_same_tolerance():
     step cap T/16 it accepts within 3 % of the steps scipy's RK45 (the same pair) accepts, and
     rejects within 20 % (or 10 steps) of its rejections. A wrong tableau or error weight still
     converges but takes far more steps (a typo in one error weight: 458×)."""
-    from scipy_reference import reference_run
-
     cases = floewarp.validate_cases(floewarp.paper_cases()).loc[STEP_COUNT_CASES]
     summary = floewarp.simulate(cases).summary
-    for label, row in cases.iterrows():
-        inputs = {k: v for k, v in row.items() if not k.startswith("paper_")}
-        reference = reference_run(inputs, rtol=1e-8, atol=1e-10, method="RK45", max_step_periods=1 / 16)
+    inputs = [{k: v for k, v in row.items() if not k.startswith("paper_")} for _, row in cases.iterrows()]
+    references = reference_runs(inputs, rtol=1e-8, atol=1e-10, method="RK45", max_step_periods=1 / 16)
+    for label, reference in zip(cases.index, references):
         # scipy evaluates the right-hand side 6 times per attempted step (FSAL) and twice per restart
         # (start of each segment between the transient's end, the collisions and the record's end).
         segments = len(reference["events"]) + 2
@@ -95,8 +93,6 @@ def test_pressed_disks_come_to_resting_contact():
     contact force vanishes: the same single collision (time within 2 ms, V_col within 1 %), the
     positions at 200 Hz within 0.05 mm over the whole record, and the overlap never more than one
     step's free flight allows, ½ |ΔẌ| h² < 0.1 mm (without the correction it grows to 2 cm)."""
-    from scipy_reference import reference_run_pressed
-
     cases = pd.DataFrame({"amplitude": 0.0, "restitution": 0.0, "M_s": [-0.02, -0.02], "M_d": [0.01, 0.0],
                           "K": [0.32, 0.6], "t_s": 2.0, "t_m": [1.0, 15.0], "kappa": [10.0, 0.5], "duration": 30.0},
                          index=["pressed", "slowly_pressed"])

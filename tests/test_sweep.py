@@ -19,7 +19,8 @@ from floewarp.sweep import SweepConfig, SweepError, cell_cases, read_cases, run_
 def small(tmp_path, name="sweep", **changes):
     settings = dict(axes={"a_over_s0": {"start": 0.3, "stop": 2.0, "num": 6},
                           "wavelength_over_D": {"start": 2.0, "stop": 8.0, "num": 4, "spacing": "log"}},
-                    replicates=2, chunk_cells=5, out=str(tmp_path / name), simulate={"max_step_periods": 0.125})
+                    replicates=2, chunk_cells=5, out=str(tmp_path / name), simulate={"max_step_periods": 0.125},
+                    figures=False)  # the maps are drawn (and checked) where a test asks for them
     settings.update(changes)
     return SweepConfig(**settings)
 
@@ -63,7 +64,7 @@ def test_each_cell_draws_its_own_replicates():
 def test_sweep_tables_match_direct_simulation(tmp_path):
     """Each per-case row equals a direct simulate() of the same inputs, and the per-cell regime
     probabilities are the replicate fractions."""
-    config = small(tmp_path)
+    config = small(tmp_path, figures=True)
     result = run_sweep(config, progress=False, log=quiet)
     cases = read_cases(config.out)
     assert len(cases) == config.case_count == 48
@@ -103,7 +104,7 @@ def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
     out = tmp_path / "killed"
     args = [sys.executable, "-m", "floewarp.cli", "sweep", "--out", str(out), "--axis", "a_over_s0=0.3:2.0:48",
             "--axis", "wavelength_over_D=2:8:4:log", "--replicates", "2", "--chunk-cells", "2", "--quiet",
-            "--threads", "1"]
+            "--threads", "1", "--no-figures"]
     # From another folder, so that the installed package (not the source tree) is imported.
     process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=tmp_path)
     manifest = out / "manifest.json"
@@ -131,7 +132,7 @@ def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
     resumed = read_cases(out)
     reference = SweepConfig(axes={"a_over_s0": {"start": 0.3, "stop": 2.0, "num": 48},
                                   "wavelength_over_D": {"start": 2.0, "stop": 8.0, "num": 4, "spacing": "log"}},
-                            replicates=2, chunk_cells=2, out=str(tmp_path / "whole"), threads=1)
+                            replicates=2, chunk_cells=2, out=str(tmp_path / "whole"), threads=1, figures=False)
     whole = run_sweep(reference, progress=False, log=quiet)
     pd.testing.assert_frame_equal(resumed, read_cases(whole["out"]))
     pd.testing.assert_frame_equal(pd.read_parquet(out / "cells.parquet"), whole["cells"])
@@ -197,11 +198,8 @@ c_d = 0.02
 [uncertain]
 phase = {low = 0.0, high = 1.0}
 """)
-    from floewarp.cli import main as cli_main
-    import argparse
-
     with pytest.raises(SystemExit):
-        cli_main(["sweep", "--help"])
+        main(["sweep", "--help"])
     text = capsys.readouterr().out
     for option in ("--axis", "--fixed", "--uncertain", "--replicates", "--resume", "--workers", "--scheduler", "--config"):
         assert option in text
@@ -209,7 +207,8 @@ phase = {low = 0.0, high = 1.0}
 
     parser_args = argparse.Namespace(config=path, out=str(tmp_path / "t"), axis=None, fixed=["K=0.3"], uncertain=None,
                                      no_uncertain=False, replicates=None, seed=None, chunk_cells=None, device=None,
-                                     threads=None, workers=None, scheduler=None, resume=False, rtol=None, quiet=True)
+                                     threads=None, workers=None, scheduler=None, resume=False, rtol=None, quiet=True,
+                                     no_figures=False)
     config = sweep_config(parser_args)
     assert config.replicates == 3 and config.seed == 7
     assert config.fixed == {"c_d": 0.02, "K": 0.3}

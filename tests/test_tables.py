@@ -107,7 +107,8 @@ def test_sweep_cell_table_from_its_cases(tmp_path):
     (ddof 1) and quantiles (linear interpolation) of f_col over the replicates, the same of V_col
     over the replicates that collided, the mean ΔSurge, the replicate count and the cell's inputs."""
     config = SweepConfig(axes={"a_over_s0": {"values": [0.6, 1.4]}, "wavelength_over_D": {"values": [2.5, 4.0, 7.0]}},
-                         replicates=6, chunk_cells=4, out=str(tmp_path / "sweep"), simulate={"max_step_periods": 0.125})
+                         replicates=6, chunk_cells=4, out=str(tmp_path / "sweep"), simulate={"max_step_periods": 0.125},
+                         figures=False)
     cells = run_sweep(config, progress=False, log=lambda *_: None)["cells"]
     cases = read_cases(config.out)
     assert (cells["n_collisions_mean"] > 0).sum() >= 2
@@ -137,7 +138,7 @@ def test_sweep_cells_leave_failed_cases_out_of_the_statistics(tmp_path):
     f_col statistics come from the cases that ran, as the replicate rows say."""
     config = SweepConfig(axes={"a_over_s0": {"values": [1.0]}, "wavelength_over_D": {"values": [2.5, 4.0, 7.0]}},
                          replicates=4, chunk_cells=3, out=str(tmp_path / "budget"),
-                         simulate={"max_step_periods": 0.125, "max_steps": 2400})
+                         simulate={"max_step_periods": 0.125, "max_steps": 2400}, figures=False)
     cells = run_sweep(config, progress=False, log=lambda *_: None)["cells"]
     cases = read_cases(config.out)
     failed = cases["status"].str.contains("max_steps")

@@ -92,7 +92,8 @@ class SweepConfig:
     replicate's unmeasured inputs (floewarp.calibration.CALIBRATED_COLUMNS, except axes and fixed
     columns) from a draw of the shipped calibration posterior. replicates per cell; seed;
     chunk_cells: cells per chunk. simulate: options passed to ``simulate`` (rtol, atol, ...).
-    Not hashed (where it runs): out, device, threads, workers, scheduler.
+    Not hashed (where it runs and what else it writes): out, device, threads, workers, scheduler,
+    and figures (False: the tables and the NetCDF only, no PNG maps).
     """
 
     axes: dict = field(default_factory=lambda: json.loads(json.dumps(DEFAULT_AXES)))
@@ -107,8 +108,9 @@ class SweepConfig:
     threads: int | None = None
     workers: int | None = None
     scheduler: str | None = None
+    figures: bool = True
 
-    RUN_FIELDS = ("out", "device", "threads", "workers", "scheduler")
+    RUN_FIELDS = ("out", "device", "threads", "workers", "scheduler", "figures")
 
     def science(self) -> dict:
         """The part of the configuration that determines the results."""
@@ -153,6 +155,8 @@ class SweepConfig:
             value = getattr(self, name)
             if not _is_integer(value) or value < 1:
                 raise SweepError(f"{name} = {value!r} must be a positive integer")
+        if not isinstance(self.figures, (bool, np.bool_)):
+            raise SweepError(f"figures = {self.figures!r} must be true or false")
         if not _is_integer(self.seed) or self.seed < 0:
             raise SweepError(f"seed = {self.seed!r} must be a non-negative integer")
         for name in ("threads", "workers"):

@@ -171,11 +171,12 @@ def _run_chunks(config: SweepConfig, todo: list[int], distributed, record) -> No
 
 
 def finish_sweep(config: SweepConfig, out: Path) -> pd.DataFrame:
-    """Per-cell table (with the ΔSurge/s0 predictor), its NetCDF and figures of a completed sweep."""
+    """Per-cell table (with the ΔSurge/s0 predictor), its NetCDF and (unless ``config.figures`` is
+    False) the maps of a completed sweep over a_over_s0 × wavelength_over_D."""
     cells = cell_statistics(read_cases(out), cell_inputs(config))
     cells["surge_predictor"] = solitary_surge_predictor(config, cells)
     write_cells(out, cells, config)
-    if set(config.axes) == {"a_over_s0", "wavelength_over_D"}:
+    if config.figures and set(config.axes) == {"a_over_s0", "wavelength_over_D"}:
         write_sweep_figures(out, cells, config)
     return cells
 
