@@ -197,31 +197,33 @@ def test_unknown_chain_in_the_floes_table_is_refused(tmp_path, capsys):
     assert code == 2 and "chain(s) ['c2'] that are not in the chains table" in err
 
 
-def _interrupt(args, tmp_path, wait_for):
-    """Start `floewarp ARGS` in a subprocess, wait until ``wait_for()`` holds, send SIGINT; returns
-    (exit code, stderr)."""
+def _interrupt(args, tmp_path, wait_for, settle=0.3):
+    """Start `floewarp ARGS` in a subprocess, wait until ``wait_for(stderr so far)`` holds and then
+    ``settle`` seconds, send SIGINT; returns (exit code, stderr)."""
     environment = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    process = subprocess.Popen([sys.executable, "-m", "floewarp.cli", *map(str, args)], cwd=tmp_path,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=environment)
-    deadline = time.time() + 120
-    while time.time() < deadline and process.poll() is None and not wait_for():
-        time.sleep(0.05)
-    time.sleep(0.3)
-    assert process.poll() is None, process.stderr.read().decode()
-    process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=120)
-    return process.returncode, err.decode(errors="replace")
+    log = tmp_path / "stderr.txt"
+    with open(log, "wb") as stderr:
+        process = subprocess.Popen([sys.executable, "-m", "floewarp.cli", *map(str, args)], cwd=tmp_path,
+                                   stdout=subprocess.DEVNULL, stderr=stderr, env=environment)
+        deadline = time.time() + 120
+        while time.time() < deadline and process.poll() is None and not wait_for(log.read_text(errors="replace")):
+            time.sleep(0.05)
+        time.sleep(settle)
+        assert process.poll() is None, log.read_text(errors="replace")
+        process.send_signal(signal.SIGINT)
+        process.wait(timeout=120)
+    return process.returncode, log.read_text(errors="replace")
 
 
 def test_ctrl_c_in_a_sweep_prints_how_to_resume(tmp_path):
     """SIGINT mid-sweep: exit 130, no traceback, one line saying how many chunks are saved and the
     exact command that resumes; that command then finishes the sweep."""
     out = tmp_path / "sweep"
-    args = ["sweep", "--out", out, "--axis", "a_over_s0=0.3:2.0:64", "--axis", "wavelength_over_D=2:8:4:log",
+    args = ["sweep", "--out", out, "--axis", "a_over_s0=0.3:2.0:16", "--axis", "wavelength_over_D=2:8:4:log",
             "--replicates", "2", "--chunk-cells", "2", "--quiet", "--threads", "1", "--no-figures"]
     manifest = out / "manifest.json"
 
-    def started():
+    def started(_):
         try:
             return len(json.loads(manifest.read_text())["chunks"]) >= 2
         except (OSError, ValueError, KeyError):
@@ -245,8 +247,8 @@ def test_ctrl_c_in_simulate_and_chain_is_one_line(tmp_path, command):
         path = tmp_path / "chains.csv"
         pd.DataFrame({"chain": ["a"], "floe_count": [2000], "duration": [300.0]}).to_csv(path, index=False)
         args = ["chain", path, "--out", tmp_path / "out", "--quiet"]
-    launched = time.time()
-    code, err = _interrupt(args, tmp_path, lambda: time.time() - launched > 4)
+    # Interrupted a second into the run (it names its device once the checks are done).
+    code, err = _interrupt(args, tmp_path, lambda err: "running on" in err, settle=1.0)
     assert code == 130 and "Traceback" not in err, err
     assert f"floewarp {command}: interrupted" in err
 

@@ -1,6 +1,7 @@
 """Sweeps: deterministic replicates, statistics, atomic parts, resume after SIGKILL, refusal of
 changed configurations and unwritable or full outputs, Dask workers, configuration files."""
 
+import argparse
 import json
 import signal
 import subprocess
@@ -102,7 +103,7 @@ def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
     """A real `floewarp sweep` killed with SIGKILL mid-run and resumed with --resume ends with the
     same per-case and per-cell tables as an uninterrupted run."""
     out = tmp_path / "killed"
-    args = [sys.executable, "-m", "floewarp.cli", "sweep", "--out", str(out), "--axis", "a_over_s0=0.3:2.0:48",
+    args = [sys.executable, "-m", "floewarp.cli", "sweep", "--out", str(out), "--axis", "a_over_s0=0.3:2.0:24",
             "--axis", "wavelength_over_D=2:8:4:log", "--replicates", "2", "--chunk-cells", "2", "--quiet",
             "--threads", "1", "--no-figures"]
     # From another folder, so that the installed package (not the source tree) is imported.
@@ -125,12 +126,12 @@ def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
     errors = process.stderr.read().decode(errors="replace")[-2000:]
     assert exited is None, f"the sweep ended before it could be killed (exit {exited}): {errors}"
     partial = len(json.loads(manifest.read_text())["chunks"])
-    assert 5 <= partial < 96, f"the run was not killed mid-way ({partial} of 96 chunks): {errors}"
+    assert 5 <= partial < 48, f"the run was not killed mid-way ({partial} of 48 chunks): {errors}"
     assert not [p for p in (out / "cases").iterdir() if p.name.startswith(".")], "a temporary part was left visible"
 
     assert main(args[3:] + ["--resume"]) == 0
     resumed = read_cases(out)
-    reference = SweepConfig(axes={"a_over_s0": {"start": 0.3, "stop": 2.0, "num": 48},
+    reference = SweepConfig(axes={"a_over_s0": {"start": 0.3, "stop": 2.0, "num": 24},
                                   "wavelength_over_D": {"start": 2.0, "stop": 8.0, "num": 4, "spacing": "log"}},
                             replicates=2, chunk_cells=2, out=str(tmp_path / "whole"), threads=1, figures=False)
     whole = run_sweep(reference, progress=False, log=quiet)
