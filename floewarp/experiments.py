@@ -331,7 +331,7 @@ def fit_envelope(time, elevation, frequency: float, t_end: float | None = None, 
     time [s] (shifted by ``time_offset``, e.g. the travel time from the probe to disk 1),
     elevation [m], frequency [Hz], t_end [s]: fit only up to it (default: whole record).
     For each (t_s, β) on a coarse-to-fine grid the model is linear in (a_m cos φ, a_m sin φ)
-    and is solved by least squares. Returns an ``EnvelopeFit``: a dict of the input columns
+    and is solved by least squares (its 2 × 2 normal equations, for every β of a t_s at once). Returns an ``EnvelopeFit``: a dict of the input columns
     amplitude [m], t_s [s], beta and phase [rad] that ``simulate`` takes as they are, with the
     fit's alpha = a_m / t_s^β and its rms residual [m] as attributes.
     """
@@ -340,23 +340,34 @@ def fit_envelope(time, elevation, frequency: float, t_end: float | None = None, 
     keep = np.isfinite(elevation) & (time >= 0) & ((time <= t_end) if t_end is not None else True)
     time, elevation = time[keep], elevation[keep]
     omega = 2 * math.pi * frequency
+    sine, cosine = np.sin(-omega * time), np.cos(-omega * time)
+    energy = float(elevation @ elevation)
 
-    def solve(t_s, beta):
-        ramp = envelope_ramp(time, t_s, beta)
-        basis = np.stack([ramp * np.sin(-omega * time), ramp * np.cos(-omega * time)], axis=1)
-        (c, s), *_ = np.linalg.lstsq(basis, elevation, rcond=None)
-        residual = float(np.sqrt(np.mean((basis @ np.array([c, s]) - elevation) ** 2)))
-        return residual, math.hypot(c, s), math.atan2(s, c) % (2 * math.pi)
+    def solve(t_s, betas):
+        """The least-squares fit at t_s for every β of ``betas``: its normal equations are 2 × 2 in
+        (a_m cos φ, a_m sin φ), built from the ramps of all β at once. Returns the rms residuals
+        [m], amplitudes [m] and phases [rad], each of shape (betas,)."""
+        ramp = np.where(time < t_s, np.clip(time / t_s, 0, None)[None, :] ** betas[:, None], 1.0) if t_s > 0 \
+            else np.ones((len(betas), len(time)))
+        rs, rc = ramp * sine, ramp * cosine
+        ss, sc, cc = np.einsum("bt,bt->b", rs, rs), np.einsum("bt,bt->b", rs, rc), np.einsum("bt,bt->b", rc, rc)
+        bs, bc = rs @ elevation, rc @ elevation
+        determinant = ss * cc - sc * sc
+        c = (cc * bs - sc * bc) / determinant
+        s_ = (ss * bc - sc * bs) / determinant
+        # ‖η − Φx‖² = ηᵀη − bᵀx at the least-squares solution x.
+        residual = np.sqrt(np.maximum(energy - (c * bs + s_ * bc), 0.0) / len(time))
+        return residual, np.hypot(c, s_), np.mod(np.arctan2(s_, c), 2 * math.pi)
 
     t_grid = np.linspace(0.1, max(time.max() * 0.9, 0.2), 60)
     b_grid = np.linspace(0.2, 5.0, 49)
     best = None
     for _ in range(4):
         for t_s in t_grid:
-            for beta in b_grid:
-                residual, amplitude, phase = solve(t_s, beta)
-                if best is None or residual < best[0]:
-                    best = (residual, amplitude, phase, t_s, beta)
+            residuals, amplitudes, phases = solve(t_s, b_grid)
+            k = int(np.argmin(residuals))
+            if best is None or residuals[k] < best[0]:
+                best = (float(residuals[k]), float(amplitudes[k]), float(phases[k]), t_s, b_grid[k])
         t_step, b_step = t_grid[1] - t_grid[0], b_grid[1] - b_grid[0]
         t_grid = np.linspace(max(best[3] - 2 * t_step, 1e-3), best[3] + 2 * t_step, 21)
         b_grid = np.linspace(max(best[4] - 2 * b_step, 1e-3), best[4] + 2 * b_step, 21)
