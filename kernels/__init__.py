@@ -1,7 +1,21 @@
 """Warp kernels of floewarp (installed as ``floewarp.kernels``).
 
-One file per physical process: ``waves`` (incident wave, Eqs. 6–7), ``sliding`` (slope-sliding
-equation of motion, Eqs. 5, 14–15), ``contact`` (edges and collisions, Eqs. 9–12),
-``integrators`` (Dormand–Prince 5(4) and RK4 with dense output) and ``two_disk`` (the
-ensemble kernel that integrates one experiment per thread).
+One file per physical process, pointwise physics in ``@wp.func`` and thin kernels:
+
+- ``waves``: the incident wave (Eqs. 6–7: transient envelope, surface slope and particle
+  velocity) and the float64 sine/cosine with one argument reduction per step;
+- ``sliding``: the slope-sliding equation of motion of one floe (Eqs. 5, 14–15: slope force,
+  drag, mooring, drift and scattering forces);
+- ``contact``: pitch-corrected edges (Eqs. 9–10) and the restitution impulse (Eqs. 11–12, and
+  its unequal-mass form for chains);
+- ``integrators``: Dormand–Prince 5(4) with its dense output and RK4, generated for any
+  right-hand side, with the error norm and step control of ode45;
+- ``two_disk``: the ensemble kernel that integrates one whole two-disk experiment per thread
+  (``integrate_two_disk``), with its case and output structs and their packing;
+- ``chain``: the chains' per-floe RK4 kernels (regular and spectral seas), the contact passes
+  (``detect_contacts``, ``resolve_pairs``), the exact cluster solve (``find_clusters``,
+  ``solve_clusters``) and the clock (``tick``), with the structs they share.
+
+These modules import only Warp and each other (docs/architecture.md). The host code that packs
+their arrays and launches them is ``floewarp.engine`` and ``floewarp.chains``.
 """
