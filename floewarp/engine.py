@@ -141,7 +141,7 @@ def _warn_long_run(steps, device, threads) -> float:
     return seconds
 
 
-def _steady_start(duration, t_s, period, steady_window):
+def steady_window_start(duration, t_s, period, steady_window):
     """Start [s] of a window of whole wave periods ending at ``duration``, after the transient,
     at most ``steady_window`` long; ``duration`` (an empty window) where not one period fits."""
     longest = np.minimum(steady_window, duration - np.maximum(t_s, 0.0))
@@ -180,7 +180,7 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     estimated_seconds = _warn_long_run(estimated_steps, device, threads)
     slot_of, slots, sample_count = _trajectory_slots(complete, trajectories, options.sample_rate)
 
-    steady_start = _steady_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
+    steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
                                  options.steady_window)
     packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
                                  options.max_step_periods)
@@ -251,10 +251,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     wp = warp()
     case_count = len(slots)
     event_capacity = options.event_capacity
-    tracking_interval = 1.0 / options.tracking_rate if options.tracking_rate > 0 else 0.0
-    settings = two_disk.integrator_settings(options.method_code, options.rtol, options.atol, options.dt,
-                                            options.max_steps, event_capacity, options.resting_speed,
-                                            1.0 / options.sample_rate, tracking_interval)
+    settings = integrator_settings(options)
     bounds = _shard_bounds(case_count, device, threads, progress)
     bar = _progress_bar(case_count, "cases", progress)
     stage = {"upload": 0.0, "kernel": 0.0, "download": 0.0}
@@ -332,6 +329,16 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     timings["tables"] = time.perf_counter() - finished
     timings["threads"] = min(threads, len(pairs)) if device.is_cpu else 1
     return raw
+
+
+def integrator_settings(options: SimulateOptions):
+    """The kernel's ``IntegratorSettings`` struct from the options: the integrator by its number,
+    the tolerances, the step, the step budget, the event log's rows, the resting speed, and the
+    sampling and tracking intervals [s] (0: no tracker)."""
+    tracking_interval = 1.0 / options.tracking_rate if options.tracking_rate > 0 else 0.0
+    return two_disk.integrator_settings(options.method_code, options.rtol, options.atol, options.dt, options.max_steps,
+                                        options.event_capacity, options.resting_speed, 1.0 / options.sample_rate,
+                                        tracking_interval)
 
 
 def _shard_bounds(case_count, device, threads, progress):

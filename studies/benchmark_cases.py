@@ -7,11 +7,13 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from floewarp.options import SimulateOptions
 from floewarp.paper import paper_cases
 
-#: floewarp's default tolerances and step cap (SimulateOptions), spelled out so a benchmark
-#: states what it timed.
-RTOL, ATOL, MAX_STEP_PERIODS = 1e-8, 1e-10, 1 / 16
+#: floewarp's default tolerances and step cap (SimulateOptions), named so that a benchmark states
+#: what it timed and the alternatives are held to the same.
+DEFAULTS = SimulateOptions()
+RTOL, ATOL, MAX_STEP_PERIODS = DEFAULTS.rtol, DEFAULTS.atol, DEFAULTS.max_step_periods
 
 
 def tiled_paper_cases(count: int, seed: int = 0) -> pd.DataFrame:

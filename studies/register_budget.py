@@ -31,10 +31,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # benchmark, also unde
 
 import warp as wp  # noqa: E402
 
-from benchmark_cases import MAX_STEP_PERIODS, tiled_paper_cases  # noqa: E402
+from benchmark_cases import DEFAULTS, MAX_STEP_PERIODS, tiled_paper_cases  # noqa: E402
 from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
 from floewarp.device import resolve_device  # noqa: E402
-from floewarp.engine import _steady_start  # noqa: E402
+from floewarp.engine import integrator_settings, steady_window_start  # noqa: E402
 from floewarp.kernels import two_disk  # noqa: E402
 
 VARIANTS = (
@@ -69,12 +69,13 @@ def main(argv=None):
     complete = validate_cases(tiled_paper_cases(count))
     waves = wave_quantities(complete)
     period = 1.0 / waves["frequency"]
-    steady_start = _steady_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), np.asarray(period), 30.0)
+    steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), np.asarray(period),
+                                       DEFAULTS.steady_window)
     packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
                                  MAX_STEP_PERIODS)
     event_capacity = 32
-    # simulate()'s defaults: dopri5, rtol 1e-8, atol 1e-10, 5e6 steps, resting 1e-6 m/s, 200 Hz tracker.
-    settings = two_disk.integrator_settings(0, 1e-8, 1e-10, 1e-3, 5_000_000, event_capacity, 1e-6, 0.005, 0.005)
+    # simulate()'s defaults (SimulateOptions), with a smaller event log.
+    settings = integrator_settings(DEFAULTS.replace(event_capacity=event_capacity))
     cases, keep = two_disk.upload_cases(packed, 0, count, device)
     slots = np.full(count, -1, dtype=np.int32)
     reference, rows = None, []
