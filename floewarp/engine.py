@@ -222,12 +222,16 @@ def _trajectory_slots(complete: pd.DataFrame, trajectories, sample_rate: float):
     return slot_of, slots, sample_count
 
 
-def check_simulation(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions | None = None,
-                     **changes) -> pd.DataFrame:
-    """Every check ``simulate(cases, device, options, **changes)`` makes before it runs, without
-    running: the options, the cases table, each case's step budget and the device. Returns the
-    completed cases table; ValueError names what is wrong."""
-    complete, _, _ = check_cases(cases, resolve_options(options, changes))
+def check_simulation(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions | None = None, *,
+                     trajectories=None, threads: int | None = None, **changes) -> pd.DataFrame:
+    """Every check ``simulate(cases, device, options, trajectories=..., threads=..., **changes)``
+    makes before it runs, without running: the options, the cases table, each case's step budget,
+    the traced cases, the threads and the device. Returns the completed cases table; ValueError
+    names what is wrong."""
+    options = resolve_options(options, changes)
+    complete, _, _ = check_cases(cases, options)
+    _check_threads(threads)
+    _trajectory_slots(complete, trajectories, options.sample_rate)
     resolve_device(device)
     return complete
 

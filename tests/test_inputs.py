@@ -1,11 +1,14 @@
 """Bad input is refused before any launch, with the column, the rows and the allowed range;
 failed cases are flagged, never returned as numbers; event overflow is reported."""
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
 
 import floewarp
+from floewarp.sweep.config import SWEEP_OPTIONS
 
 
 def _cases(**columns):
@@ -147,3 +150,27 @@ def test_event_overflow_is_counted_and_reported():
     assert (small.events.groupby("case").size() == 2).all()
     for column in ("n_collisions", "f_col", "v_col_mean", "v_col_max"):
         np.testing.assert_array_equal(small.summary[column], full.summary[column])
+
+
+def test_simulate_options_are_one_checked_frozen_record():
+    """The options of simulate are one frozen SimulateOptions: its docstring states every field;
+    simulate's keywords change the same record (same bits as passing the record); a bad value is
+    refused when the record is made, naming it; a sweep's [simulate] table changes the sweep's own
+    defaults (no event table) and nothing else, and an unknown key is named."""
+    options = floewarp.SimulateOptions()
+    for name in options.names():
+        assert f"{name} [" in options.__doc__ or f"{name}:" in options.__doc__, name
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        options.rtol = 1e-3
+    cases = _cases()
+    by_keyword = floewarp.simulate(cases, rtol=1e-9, max_step_periods=0.125).summary
+    by_record = floewarp.simulate(cases, options=options.replace(rtol=1e-9, max_step_periods=0.125)).summary
+    pd.testing.assert_frame_equal(by_keyword, by_record)
+    with pytest.raises(ValueError, match="option 'max_step_periods' = 0.5 out of range"):
+        floewarp.SimulateOptions(max_step_periods=0.5)
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['rtoll'\]"):
+        options.replace(rtoll=1e-9)
+    config = floewarp.SweepConfig(simulate={"rtol": 1e-9})
+    assert config.simulate_options() == SWEEP_OPTIONS.replace(rtol=1e-9) and SWEEP_OPTIONS.event_capacity == 0
+    with pytest.raises(floewarp.SweepError, match="rtoll"):
+        floewarp.SweepConfig(simulate={"rtoll": 1e-9}).check()
