@@ -1,6 +1,8 @@
 """The public contract: grid(), tables, trajectories, files and the command line."""
 
 import importlib
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +19,19 @@ def test_public_names_are_exported_once():
     for name in ("simulate", "grid", "paper_cases", "extended_cases", "run_validation", "INPUT_COLUMNS"):
         assert name in floewarp.__all__ and hasattr(floewarp, name)
     assert len(floewarp.paper_cases()) == 22
+
+
+def test_import_loads_only_what_is_used():
+    """`import floewarp` loads a module when one of its names is first used: every public name and
+    submodule resolves, and a process that only simulates never loads matplotlib or scipy."""
+    for name in floewarp.__all__:
+        assert getattr(floewarp, name) is not None, name
+    assert floewarp.sweep.run_sweep is floewarp.run_sweep and floewarp.calibration.calibrate is floewarp.calibrate
+    script = ("import sys, floewarp; floewarp.simulate(floewarp.paper_cases().iloc[:1]); "
+              "print(sorted(m for m in ('matplotlib', 'scipy', 'xarray') if m in sys.modules))")
+    completed = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert completed.returncode == 0, completed.stderr
+    assert completed.stdout.strip() == "[]", completed.stdout
 
 
 def test_readme_documents_every_column():
