@@ -21,7 +21,7 @@ def test_public_names_are_exported_once():
     assert len(floewarp.paper_cases()) == 22
 
 
-def test_import_loads_only_what_is_used():
+def test_import_loads_only_what_is_used(tmp_path):
     """`import floewarp` loads a module when one of its names is first used: every public name and
     submodule resolves, and a process that only simulates never loads matplotlib or scipy."""
     for name in floewarp.__all__:
@@ -29,7 +29,8 @@ def test_import_loads_only_what_is_used():
     assert floewarp.sweep.run_sweep is floewarp.run_sweep and floewarp.calibration.calibrate is floewarp.calibrate
     script = ("import sys, floewarp; floewarp.simulate(floewarp.paper_cases().iloc[:1]); "
               "print(sorted(m for m in ('matplotlib', 'scipy', 'xarray') if m in sys.modules))")
-    completed = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    # From another folder, so that the installed package (not the source tree) is imported.
+    completed = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert completed.returncode == 0, completed.stderr
     assert completed.stdout.strip() == "[]", completed.stdout
 
