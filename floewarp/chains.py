@@ -28,9 +28,10 @@ from .device import resolve_device, warp
 from .dispersion import group_velocity
 from .kernels import chain as kernels
 from .paper import MERGE_RADIUS
-from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS
+from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS, DOMAIN_COLUMNS
 from .sea import SeaComponents, sea_components
 from .status import failed, join_words
+from .validity import physics_domain
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
@@ -697,6 +698,19 @@ def _energy_books(final: _FinalState, own, row, components: SeaComponents, area:
             "attenuation_rate_all_losses": wave_power / (2 * flux) if flux > 0 else np.nan}
 
 
+def sea_domain(row, components: SeaComponents) -> dict:
+    """Where one chain's physics holds (``floewarp.validity.physics_domain``): a regular wave by its
+    amplitude, a JONSWAP sea by H_s and its peak wavenumber, against the chain's mean diameter."""
+    peak = int(np.argmax(components.amplitude))
+    if row["sea"] == "jonswap":
+        amplitude, height = 0.5 * row["hs"], row["hs"]
+    else:
+        amplitude, height = row["amplitude"], None
+    domain = physics_domain(amplitude, components.wavenumber[peak], row["depth"], row["diameter"], height)
+    return {"steepness": float(domain["steepness"]), "breaking": bool(domain["breaking"]),
+            "d_over_lambda": float(domain["d_over_lambda"]), "domain": str(domain["domain"])}
+
+
 def _status(final: _FinalState, own, unresolved: int, event_count: int, event_capacity: int) -> dict:
     """Unresolved contacts, dropped events and the status words of one chain (``floewarp.status``)."""
     dropped = max(event_count - event_capacity, 0) if event_capacity > 0 else 0
@@ -732,6 +746,7 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             "gap_cv": float(np.std(gaps) / np.mean(gaps)) if len(gaps) and np.mean(gaps) > 0 else np.nan,
             "peak_wavelength": float(2 * np.pi / wavenumber[np.argmax(amplitude)]),
             "max_overlap": float(final.arrays["max_overlap"][own].max()),
+            **sea_domain(row, components[c]),
             **_status(final, own, int(final.arrays["unresolved"][c]), int(final.arrays["event_count"][c]), event_capacity),
         })
     summary = pd.concat([complete, pd.DataFrame(rows, index=complete.index)], axis=1)
@@ -740,7 +755,7 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             summary[name] = np.nan
     chain_failed = failed(summary["status"])
     if chain_failed.any():
-        numeric = [c for c in rows[0] if c != "status"]
+        numeric = [c for c in rows[0] if c != "status" and c not in DOMAIN_COLUMNS]  # the domain is the inputs'
         summary.loc[chain_failed, numeric] = np.nan
     floe_table = _floe_table(problem, final, duration) if keep_floes else pd.DataFrame()
     return summary, floe_table, _event_table(problem, stats, final, event_capacity)

@@ -37,6 +37,7 @@ from .status import failed
 from .sweep import SweepConfig, SweepError, SweepInterrupted, load_toml, run_sweep
 from .tables import TableWriteError, check_writable, remove_if_empty, write_table
 from .validation import run_validation
+from .validity import outside_domain
 
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
@@ -214,8 +215,9 @@ def command_simulate(args) -> int:
         raise
     paths = result.to_files(out)
     failures = int(failed(result.summary["status"]).sum())
+    outside = int(outside_domain(result.summary["domain"]).sum())
     print(f"{len(result.summary)} cases, {len(result.events)} collisions" + (f", {failures} failed (see status)" if failures else "")
-          + "; wrote:")
+          + (f", {outside} outside their physics (see domain)" if outside else "") + "; wrote:")
     for path in paths:
         print(f"  {path}")
     return 0
@@ -310,6 +312,8 @@ def command_attenuate(args) -> int:
           f"{summary['dissipation']:.4g} W/m: collisions {summary['dissipation_collisions']:.3g}, drag "
           f"{summary['dissipation_drag']:.3g}, moorings {summary['dissipation_moorings']:.3g}; energy closure "
           f"{summary['energy_closure']:+.2%}; {summary['impacts_per_floe_per_period']:.3g} impacts per floe per period")
+    print(f"physics: steepness ka = {summary['steepness']:.3g}, D / lambda = {summary['d_over_lambda']:.3g} (at the peak); "
+          + (f"outside: {summary['domain']}" if summary["domain"] else "inside every assumption of the model"))
     if pd.notna(summary["alpha_exponent"]):
         print(f"alpha = {summary['alpha_prefactor']:.3g} f^{summary['alpha_exponent']:.2f} 1/m "
               "(field studies of the marginal ice zone report exponents of 2 to 4)")

@@ -28,6 +28,7 @@ from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
 from .status import FAILED_WORDS, join_words
 from .tables import write_table
+from .validity import physics_domain
 
 #: The kernel's status bits (``floewarp.kernels.two_disk``) and the status word of each.
 STATUS_BITS = {
@@ -437,6 +438,8 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
         "wavelength": waves["wavelength"],
         "a_over_s0": complete["amplitude"].to_numpy() / complete["s0"].to_numpy(),
         "wavelength_over_D": np.asarray(waves["wavelength"]) / complete["diameter"].to_numpy(),
+        **physics_domain(complete["amplitude"].to_numpy(), waves["wavenumber"], complete["depth"].to_numpy(),
+                         complete["diameter"].to_numpy()),
     }
 
     count = raw["collision_count"].astype(np.int64)

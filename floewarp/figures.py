@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
 from matplotlib.ticker import FixedLocator, LogLocator, NullFormatter, ScalarFormatter
 
 from .paper import paper_cases
@@ -211,11 +212,63 @@ def _paper_points(ax):
                    color=colour if marker == "x" else None, s=40, linewidths=1.5, label=f"paper test: {regime}", zorder=4)
 
 
+#: How the maps mark the cells whose physics does not hold (most of their replicates outside it).
+DOMAIN_HATCHES = {"breaking": ("////", "beyond Miche's breaking limit"),
+                  "slope_short_wave": ("\\\\", "λ < 3 D: outside slope sliding's range (Eq. 5)"),
+                  "table_edge": ("xx", "outside the potential forcing's table")}
+
+
+def domain_masks(cells) -> dict:
+    """For each violation of ``floewarp.validity.VIOLATIONS`` that some cell has, a boolean grid
+    (a_over_s0 × wavelength_over_D, as ``_cell_grid``) of the cells where it holds for more than
+    half the replicates."""
+    masks = {}
+    for violation in DOMAIN_HATCHES:
+        column = f"cases_{violation}"
+        if column in cells and (cells[column] > 0).any():
+            share = cells[column] / cells["replicates"]
+            _, _, grid = _cell_grid(cells.assign(share=share), "share")
+            masks[violation] = np.nan_to_num(grid) > 0.5
+    return masks
+
+
+def _cell_edges(centres, log: bool) -> np.ndarray:
+    """Edges of the cells around ``centres`` (midpoints, geometric on a log axis; the outer cells as
+    wide as their neighbours)."""
+    values = np.log(centres) if log else np.asarray(centres, dtype=float)
+    if len(values) == 1:
+        edges = values + np.array([-0.5, 0.5]) * (0.1 if log else max(abs(values[0]) * 0.1, 1e-3))
+    else:
+        middle = 0.5 * (values[1:] + values[:-1])
+        edges = np.concatenate([[2 * values[0] - middle[0]], middle, [2 * values[-1] - middle[-1]]])
+    return np.exp(edges) if log else edges
+
+
+def hatch_cells(ax, x, y, mask, hatch: str, label: str) -> list:
+    """Hatch the cells of ``mask`` (shape (len(y), len(x))) of a map drawn at cell centres x (log) and
+    y, one patch per run of neighbouring cells in a row; returns the patches (one legend entry,
+    ``label``)."""
+    x_edges, y_edges = _cell_edges(x, log=True), _cell_edges(y, log=False)
+    patches = []
+    for i, row in enumerate(np.asarray(mask, dtype=bool)):
+        steps = np.diff(np.concatenate([[0], row.astype(int), [0]]))
+        for first, stop in zip(np.flatnonzero(steps == 1), np.flatnonzero(steps == -1)):
+            patch = Rectangle((x_edges[first], y_edges[i]), x_edges[stop] - x_edges[first], y_edges[i + 1] - y_edges[i],
+                              fill=False, hatch=hatch, edgecolor="0.35", linewidth=0.0, zorder=3,
+                              label=label if not patches else None)
+            ax.add_patch(patch)
+            patches.append(patch)
+    return patches
+
+
 def write_sweep_figures(out: Path, cells, config) -> list[Path]:
     """Regime-probability maps (Fig. 5 style, the paper's tests overlaid, and the ΔSurge/s0 = 1
-    contour of Eq. 4 from the model's solitary-disk RAO), and f_col / V_col maps."""
+    contour of Eq. 4 from the model's solitary-disk RAO), and f_col / V_col maps. Cells whose
+    physics does not hold (``domain_masks``: beyond breaking, outside the forcing's range) are
+    hatched on every map."""
     paths = []
     x, y, predictor = _cell_grid(cells, "surge_predictor")
+    masks = domain_masks(cells)
     fig, axes = _subplots(1, 3, figsize=(15, 4.6), sharey=True)
     for ax, regime, cmap in zip(axes, ("I", "II", "III"), ("Greys", "Greens", "Purples")):
         _, _, p = _cell_grid(cells, f"p_{regime}")
@@ -227,6 +280,8 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
         if min(predictor.shape) >= 2 and np.isfinite(predictor).sum() >= 4 and np.nanmax(predictor) > 1 > np.nanmin(predictor):
             for path in _long_contour_paths(x, y, predictor, 1.0):
                 ax.plot(path[:, 0], path[:, 1], "--", color="tab:red", lw=1.2)
+        for violation, mask in masks.items():
+            hatch_cells(ax, x, y, mask, *DOMAIN_HATCHES[violation])
         _paper_points(ax)
         _wavelength_axis(ax)
         ax.set_title(f"regime {regime}")
@@ -246,6 +301,8 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
         _, _, values = _cell_grid(cells, column)
         mesh = ax.pcolormesh(x, y, scale * values, cmap="viridis", shading="nearest")
         fig.colorbar(mesh, ax=ax, label=label)
+        for violation, mask in masks.items():
+            hatch_cells(ax, x, y, mask, *DOMAIN_HATCHES[violation])
         _paper_points(ax)
         _wavelength_axis(ax)
         ax.set_title(title, fontsize=9)

@@ -11,6 +11,15 @@ from __future__ import annotations
 
 import re
 
+#: Where a case's physics holds (``floewarp.validity``), in every summary: unit, meaning.
+DOMAIN_COLUMNS = {
+    "steepness": ("-", "wave steepness ka (a JONSWAP sea: k_p H_s / 2); weakly nonlinear above about 0.21 (Sec. II A)"),
+    "breaking": ("-", "the wave is beyond Miche's breaking limit, H / λ > 0.142 tanh(kh) (H = 2a, or H_s)"),
+    "d_over_lambda": ("-", "floe diameter over wavelength D / λ (a JONSWAP sea: over the peak wavelength)"),
+    "domain": ("-", "the assumptions the case violates, joined by '|', empty when none: breaking, slope_short_wave "
+                    "(λ < 3 D under the slope forcing of Eq. 5), table_edge"),
+}
+
 #: Derived inputs added to the two-disk summary: unit, meaning.
 DERIVED_COLUMNS = {
     "wavenumber": ("1/m", "wavenumber k from the finite-depth dispersion relation ω² = g k tanh kh"),
@@ -18,6 +27,7 @@ DERIVED_COLUMNS = {
     "wavelength": ("m", "incident wavelength λ = 2π / k"),
     "a_over_s0": ("-", "steady (measured) amplitude a_m over the initial gap s0"),
     "wavelength_over_D": ("-", "wavelength over disk diameter λ / D"),
+    **DOMAIN_COLUMNS,
 }
 
 SUMMARY_OUTPUT_COLUMNS = {
@@ -102,6 +112,7 @@ CHAIN_SUMMARY_COLUMNS = {
     "max_overlap": ("m", "largest overlap of any pair at a step's end"),
     "unresolved_contacts": ("-", "pair-steps left overlapping and approaching after the contact passes"),
     "events_dropped": ("-", "collisions past event_capacity (counted, not logged)"),
+    **DOMAIN_COLUMNS,
     "status": ("-", "'ok', or words joined by '|': nonfinite, unresolved_contacts, event_overflow"),
 }
 
@@ -142,6 +153,11 @@ CELL_COLUMNS = {
     "p_failed": ("-", "fraction of replicates whose integration failed (nonfinite, max_steps, step_underflow)"),
     "n_collisions_mean": ("-", "mean collision count over the replicates"),
     "relative_surge_mean": ("m", "mean ΔSurge (Eq. 4) over the replicates"),
+    "steepness_max": ("-", "largest wave steepness ka of the cell's replicates"),
+    "cases_breaking": ("-", "replicates beyond Miche's breaking limit (domain 'breaking')"),
+    "cases_slope_short_wave": ("-", "replicates with λ < 3 D under the slope forcing (domain 'slope_short_wave')"),
+    "cases_table_edge": ("-", "replicates outside the potential forcing's table (domain 'table_edge')"),
+    "cases_outside_domain": ("-", "replicates that violate any assumption of their model (a non-empty domain)"),
     "surge_predictor": ("-", "ΔSurge/s0 (Eq. 4) from the model's solitary-disk RAO; ≥ 1 predicts surge-driven collisions"),
 }
 

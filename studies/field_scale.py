@@ -213,6 +213,9 @@ def main(argv=None):
     exponents = trusted["alpha_exponent"].dropna()
     split = trusted[["dissipation_collisions", "dissipation_drag", "dissipation_moorings"]].sum()
     print(f"\n{len(summary)} cases in {seconds:.0f} s on {args.device}; statuses: {summary['status'].value_counts().to_dict()}")
+    outside = summary["domain"] != ""
+    print(f"outside their physics (floewarp.validity): {int(outside.sum())} of {len(summary)} cases "
+          f"({summary.loc[outside, 'domain'].value_counts().to_dict()})")
     print(f"coupled solve: {floe_steps:.3g} floe-steps in {solve_seconds:.0f} s, {floe_steps / solve_seconds:.3g} floe-steps/s "
           "(every chain run, replicates included, host work included)")
     print(f"impacts per floe per peak period: median {trusted['impacts_per_floe_per_period'].median():.3g}, "

@@ -21,12 +21,12 @@ from .config import SweepConfig, SweepError, SweepInterrupted, cell_cases, expan
 from .statistics import cell_inputs, cell_statistics
 from .store import prepare_output, read_cases, record_chunk, write_cells
 
-#: The columns of a sweep part before the inputs: cell, replicate, the wave in both forms, and the
-#: summary statistics kept per case.
+#: The columns of a sweep part before the inputs: cell, replicate, the wave in both forms, where its
+#: physics holds, and the summary statistics kept per case.
 PART_COLUMNS = ["cell", "replicate", "frequency", "wavelength", "a_over_s0", "wavelength_over_D", "wavenumber",
-                "n_collisions", "f_col", "v_col_mean", "v_col_max", "t_first", "regime", "separation_mean",
-                "midpoint_drift", "surge_rao_1", "surge_rao_2", "relative_surge", "min_gap", "steps_accepted",
-                "steps_rejected", "status"]
+                "steepness", "breaking", "d_over_lambda", "domain", "n_collisions", "f_col", "v_col_mean", "v_col_max",
+                "t_first", "regime", "separation_mean", "midpoint_drift", "surge_rao_1", "surge_rao_2", "relative_surge",
+                "min_gap", "steps_accepted", "steps_rejected", "status"]
 
 
 def run_chunk(science: dict, chunk: int, device: str = "cpu", threads: int | None = None) -> pd.DataFrame:
@@ -139,6 +139,11 @@ def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, 
     cells = finish_sweep(config, out)
     seconds = time.perf_counter() - started
     log(f"done: {config.case_count} cases in {seconds:.1f} s; tables and figures in {out}/")
+    outside = int(cells["cases_outside_domain"].sum())
+    if outside:
+        log(f"  {outside} of {config.case_count} cases are outside their physics (beyond breaking: "
+            f"{int(cells['cases_breaking'].sum())}, λ < 3 D under slope sliding: {int(cells['cases_slope_short_wave'].sum())}); "
+            "the cell table counts them and the maps hatch their cells")
     for name in ("cases/", "cells.parquet", "cells.csv", "cells.nc", "regime_probability.png", "collision_maps.png"):
         if (out / name).exists():
             log(f"  {out / name}")

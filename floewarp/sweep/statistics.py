@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 
 from ..cases import INPUT_COLUMNS
+from ..validity import VIOLATIONS, outside_domain
 from .config import SweepConfig
 
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
@@ -37,6 +38,12 @@ def cell_statistics(cases: pd.DataFrame, cell_inputs=()) -> pd.DataFrame:
         for q in QUANTILES:
             table[f"{column}_q{round(q * 100):02d}"] = values.quantile(q)
     table["relative_surge_mean"] = grouped["relative_surge"].mean()
+    # Where the physics holds, over every replicate (a failed one included: its domain is its inputs').
+    by_cell = cases.groupby("cell")
+    table["steepness_max"] = by_cell["steepness"].max()
+    for violation in VIOLATIONS:
+        table[f"cases_{violation}"] = by_cell["domain"].agg(lambda d, v=violation: int(outside_domain(d, v).sum()))
+    table["cases_outside_domain"] = by_cell["domain"].agg(lambda d: int(outside_domain(d).sum()))
     return table
 
 
