@@ -48,7 +48,7 @@ __all__ = sorted([*_HOME, *PUBLIC_MODULES, "__version__"])
 def __getattr__(name: str):
     if name in _HOME:
         value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
-    elif name in PUBLIC_MODULES or (not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}")):
+    elif not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}"):
         # A submodule by its name (floewarp.calibration, floewarp.sweep ...), as after importing it.
         value = importlib.import_module(f".{name}", __name__)
     else:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .dispersion import wavenumber_from_frequency
+from .dispersion import angular_frequency, wavenumber_from_frequency
 
 
 @dataclass(frozen=True)
@@ -167,7 +167,7 @@ def wave_quantities(complete: pd.DataFrame) -> dict[str, np.ndarray]:
     gravity = complete["gravity"].to_numpy()
     if "wavelength" in complete.columns:
         wavenumber = 2.0 * np.pi / complete["wavelength"].to_numpy()
-        omega = np.sqrt(gravity * wavenumber * np.tanh(wavenumber * depth))
+        omega = angular_frequency(wavenumber, depth, gravity)
     else:
         omega = 2.0 * np.pi * complete["frequency"].to_numpy()
         wavenumber = wavenumber_from_frequency(complete["frequency"].to_numpy(), depth, gravity)

@@ -634,9 +634,10 @@ def _final_state(problem: ChainProblem, state, stats, final_row: int) -> _FinalS
             moored_end[[start, start + n - 1]] = True
     stiffness = np.repeat(complete["K"].to_numpy(), counts) * moored_end
     rest = state.rest_position.numpy()
-    inertia = state.mass.numpy() * (1 + np.repeat(complete["c_m"].to_numpy(), counts))
+    mass = state.mass.numpy()
+    inertia = mass * (1 + np.repeat(complete["c_m"].to_numpy(), counts))
     end_energy = 0.5 * inertia * velocity**2 + 0.5 * stiffness * (position - rest) ** 2
-    return _FinalState(position=position, velocity=velocity, diameter=diameter, mass=state.mass.numpy(),
+    return _FinalState(position=position, velocity=velocity, diameter=diameter, mass=mass,
                        half_extent=state.half_extent.numpy()[final_row], arrays=arrays, end_energy=end_energy,
                        collisions=arrays["collisions"].astype(np.int64))
 

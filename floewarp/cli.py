@@ -31,7 +31,7 @@ from .device import available_devices, default_device, describe_device
 from .engine import check_simulation, simulate
 from .input_files import read_table_file
 from .measurement_files import MeasurementFileError
-from .options import SimulateOptions
+from .options import METHODS, SimulateOptions
 from .schema import RUN_COLUMNS, SUMMARY_OUTPUT_COLUMNS
 from .status import failed
 from .sweep import SweepConfig, SweepError, SweepInterrupted, load_toml, run_sweep
@@ -377,7 +377,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--index-col", help="the column that labels the cases")
     run.add_argument("--out", default="floewarp-output/simulate", help="output folder (default: %(default)s)")
     run.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N' (default: %(default)s)")
-    run.add_argument("--method", default=SIMULATE_DEFAULTS.method, choices=["dopri5", "rk4"],
+    run.add_argument("--method", default=SIMULATE_DEFAULTS.method, choices=sorted(METHODS),
                      help="integrator (default: %(default)s)")
     run.add_argument("--rtol", type=float, default=SIMULATE_DEFAULTS.rtol,
                      help="relative tolerance of dopri5 (default: %(default)s)")

@@ -182,7 +182,7 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     slot_of, slots, sample_count = _trajectory_slots(complete, trajectories, options.sample_rate)
 
     steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
-                                 options.steady_window)
+                                       options.steady_window)
     packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
                                  options.max_step_periods)
     timings = {}

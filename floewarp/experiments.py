@@ -31,6 +31,7 @@ import pandas as pd
 from . import figures, measures
 from .engine import simulate
 from .measures import collision_frequency, regime_of
+from .options import OptionRange
 from .paper import MERGE_RADIUS
 from .measurement_files import (MeasurementFileError, MeasurementWarning, QTM_FIELDS, QTM_LAYOUTS, TRACK_COLUMNS,
                                 read_probes, read_qtm_tsv, write_probes, write_qtm_tsv)
@@ -101,21 +102,18 @@ class DetectionOptions:
     apex_tolerance: float = 0.001
 
     CHOICES = {"gap_from": ("tracker", "first_frame"), "lost_frames": ("bridge", "drop"), "method": ("paper", "apex")}
-    RANGES = {"eps": (0.0, 0.1, "m"), "merge_radius": (0.0, 60.0, "s"), "apex_tolerance": (0.0, 0.1, "m")}
+    RANGES = {"eps": OptionRange(0.0, 0.1, "m", low_open=False), "merge_radius": OptionRange(0.0, 60.0, "s", low_open=False),
+              "apex_tolerance": OptionRange(0.0, 0.1, "m", low_open=False),
+              "fit_samples": OptionRange(2, 1000, "samples", integer=True)}
 
     def __post_init__(self):
         for name, allowed in self.CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"option '{name}' = {getattr(self, name)!r}: use one of {list(allowed)}")
-        for name, (low, high, unit) in self.RANGES.items():
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float, np.floating)) and not isinstance(value, bool) and math.isfinite(value)
-                    and low <= value <= high):
-                raise ValueError(f"option '{name}' = {value!r} out of range; allowed [{low:g}, {high:g}] {unit}")
+        for name, allowed in self.RANGES.items():
+            allowed.check(name, getattr(self, name))
         if not isinstance(self.pitched_edges, (bool, np.bool_)):
             raise ValueError(f"option 'pitched_edges' = {self.pitched_edges!r} must be True or False")
-        if isinstance(self.fit_samples, bool) or not isinstance(self.fit_samples, (int, np.integer)) or not 2 <= self.fit_samples <= 1000:
-            raise ValueError(f"option 'fit_samples' = {self.fit_samples!r} must be an integer in [2, 1000]")
 
     def replace(self, **changes) -> DetectionOptions:
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
@@ -130,14 +128,17 @@ PAPER_DETECTION = DetectionOptions()
 LAB_DIAMETER = 0.4
 
 
-def _body_columns(tracks: pd.DataFrame, names, value: str, lost_frames: str) -> pd.DataFrame:
-    """One column per body of ``value`` on the tracker's time stamps; lost frames bridged by linear
-    interpolation in time or their rows dropped (``DetectionOptions.lost_frames``)."""
+def _body_columns(tracks: pd.DataFrame, names, value: str, lost_frames: str) -> tuple[pd.DataFrame, int]:
+    """One column per body of ``value`` on the tracker's time stamps, lost frames bridged by linear
+    interpolation in time or their rows dropped (``DetectionOptions.lost_frames``), and how many
+    samples were filled in."""
     wide = tracks.pivot_table(index="time", columns="body", values=value, dropna=False)[names]
+    lost = wide.isna()
     if lost_frames == "bridge":
         # Only inside each body's record: nothing is made up before its first or after its last frame.
         wide = wide.interpolate(method="index", limit_area="inside")
-    return wide.dropna()
+    wide = wide.dropna()
+    return wide, int(lost.loc[wide.index].to_numpy().sum())
 
 
 def gap_signal(tracks: pd.DataFrame, s0: float | None = None, bodies=None, direction: int = 1,
@@ -164,9 +165,7 @@ def gap_signal(tracks: pd.DataFrame, s0: float | None = None, bodies=None, direc
     missing = [n for n in names if n not in set(tracks["body"])]
     if missing:
         raise ValueError(f"bodies {missing} are not in the tracks (bodies there: {sorted(set(tracks['body']))})")
-    raw = tracks.pivot_table(index="time", columns="body", values="x", dropna=False)[names]
-    wide = _body_columns(tracks, names, "x", options.lost_frames)
-    bridged = int(raw.loc[wide.index].isna().to_numpy().sum())
+    wide, bridged = _body_columns(tracks, names, "x", options.lost_frames)
     x1 = direction * (wide[names[0]] - wide[names[0]].iloc[0])
     x2 = direction * (wide[names[1]] - wide[names[1]].iloc[0])
     if options.gap_from == "tracker":
@@ -176,7 +175,7 @@ def gap_signal(tracks: pd.DataFrame, s0: float | None = None, bodies=None, direc
     if options.pitched_edges:
         if "pitch" not in tracks.columns:
             raise ValueError("gap_signal: pitched edges need the tracker's pitch, which the tracks do not have")
-        pitch = _body_columns(tracks, names, "pitch", options.lost_frames).reindex(wide.index)
+        pitch = _body_columns(tracks, names, "pitch", options.lost_frames)[0].reindex(wide.index)
         chord = 0.5 * diameter * (1 - np.cos(pitch.to_numpy()))
         gap = gap + (chord - chord[0]).sum(axis=1)
     signal = pd.DataFrame({"time": wide.index.to_numpy(), "x1": x1.to_numpy(), "x2": x2.to_numpy(), "gap": gap})
@@ -400,8 +399,8 @@ def simulated_tracks(result, label, noise: float = 0.0, seed: int = 0, direction
 
 
 RUNSHEET_COLUMNS = ("run", "tracks", "probes", "frequency", "amplitude", "s0", "diameter")
-#: Allowed range of the simulated tracks' noise of ``analyze_runs``: (low, high, unit).
-NOISE_RANGE = (0.0, 0.1, "m")
+#: Allowed noise [m] of the simulated tracks of ``analyze_runs``.
+NOISE_RANGE = OptionRange(0.0, 0.1, "m", low_open=False)
 #: A tracker gap at the first frame this far [m] from the run sheet's s0 is reported: a wrong body
 #: order, direction or diameter, or a record that starts mid-surge.
 INITIAL_GAP_WARNING = 0.005
@@ -412,9 +411,7 @@ def check_analysis_options(direction=1, noise=0.0) -> None:
     (the detection's own options are checked by ``DetectionOptions``)."""
     if direction not in (1, -1):
         raise ValueError(f"option 'direction' = {direction!r}: use +1 (tracker x with the waves) or -1")
-    low, high, unit = NOISE_RANGE
-    if not (isinstance(noise, (int, float, np.floating)) and math.isfinite(noise) and low <= noise <= high):
-        raise ValueError(f"option 'noise' = {noise!r} out of range; allowed [{low:g}, {high:g}] {unit}")
+    NOISE_RANGE.check("noise", noise)
 
 
 def check_runsheet(runsheet: pd.DataFrame, base: Path = Path(".")) -> pd.DataFrame:

@@ -123,9 +123,6 @@ class SimulateOptions:
         """A copy with ``changes`` (checked as a new record is)."""
         return SimulateOptions.from_mapping(changes, self)
 
-    def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
     @property
     def method_code(self) -> int:
         """The integrator's number in the kernel (``METHODS``)."""

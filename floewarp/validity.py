@@ -13,6 +13,7 @@ Arrays broadcast; SI units.
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
 #: Miche's limit of a wave's steepness: a wave of height H breaks once H / λ > 0.142 tanh(kh)
 #: (Miche 1944; 1/7 in deep water).
@@ -42,15 +43,17 @@ def physics_domain(amplitude, wavenumber, depth, diameter, height=None) -> dict:
     d_over_lambda = np.asarray(diameter, dtype=float) / wavelength
     short = d_over_lambda > 1 / SLOPE_SHORTEST_WAVELENGTH
     breaking, short = np.broadcast_arrays(breaking, short)
-    domain = np.array(["|".join(word for word, bad in (("breaking", b), ("slope_short_wave", s)) if bad)
-                       for b, s in zip(breaking.ravel(), short.ravel())], dtype=object).reshape(breaking.shape)
+    # Two flags make four words: each case's is picked from them, not joined row by row (10⁶ cases a run).
+    domain = np.array(["", "slope_short_wave", "breaking", "breaking|slope_short_wave"], dtype=object)[
+        2 * breaking.astype(int) + short.astype(int)]
     return {"steepness": amplitude * wavenumber, "breaking": breaking, "d_over_lambda": d_over_lambda, "domain": domain}
 
 
 def outside_domain(domain, violation: str | None = None) -> np.ndarray:
     """True where a ``domain`` value (one string, or a column of them) names ``violation``, or any
     violation when None."""
-    values = np.atleast_1d(np.asarray(domain, dtype=object))
-    if violation is None:
-        return np.array([bool(value) for value in values])
-    return np.array([violation in str(value).split("|") for value in values])
+    # A column holds few distinct domains: each is tested once.
+    codes, distinct = pd.factorize(np.atleast_1d(np.asarray(domain, dtype=object)))
+    hits = np.array([bool(value) if violation is None else violation in str(value).split("|") for value in distinct]
+                    + [False], dtype=bool)  # the last: a missing value (code −1) violates nothing
+    return hits[codes]

@@ -29,7 +29,7 @@ import warp as wp
 
 import floewarp
 from floewarp.chains import validate_chains
-from floewarp.dispersion import wavenumber_from_frequency
+from floewarp.sea import sea_components
 
 
 def chains_table(floes, chain_size, steps, sea="regular"):
@@ -59,9 +59,8 @@ def numpy_rate(floes, chain_size, steps, contact_rounds=2):
     gap = row["diameter"] * (1 / row["concentration"] - 1)
     spacing = row["diameter"] + gap
     length = n * spacing
-    k = float(wavenumber_from_frequency(row["frequency"], row["depth"], row["gravity"]))
-    k = max(round(k * length / (2 * np.pi)), 1) * 2 * np.pi / length
-    omega = np.sqrt(row["gravity"] * k * np.tanh(k * row["depth"]))
+    sea = sea_components(row, length)  # the chain's own periodic sea
+    k, omega = float(sea.wavenumber[0]), float(sea.omega[0])
     coth = 1 / np.tanh(k * row["depth"])
     area = np.pi * row["diameter"] ** 2 / 4
     mass = row["ice_density"] * area * row["thickness"]

@@ -39,11 +39,11 @@ def cell_statistics(cases: pd.DataFrame, cell_inputs=()) -> pd.DataFrame:
             table[f"{column}_q{round(q * 100):02d}"] = values.quantile(q)
     table["relative_surge_mean"] = grouped["relative_surge"].mean()
     # Where the physics holds, over every replicate (a failed one included: its domain is its inputs').
-    by_cell = cases.groupby("cell")
-    table["steepness_max"] = by_cell["steepness"].max()
-    for violation in VIOLATIONS:
-        table[f"cases_{violation}"] = by_cell["domain"].agg(lambda d, v=violation: int(outside_domain(d, v).sum()))
-    table["cases_outside_domain"] = by_cell["domain"].agg(lambda d: int(outside_domain(d).sum()))
+    table["steepness_max"] = cases.groupby("cell")["steepness"].max()
+    flags = pd.DataFrame({**{f"cases_{violation}": outside_domain(cases["domain"], violation) for violation in VIOLATIONS},
+                          "cases_outside_domain": outside_domain(cases["domain"])}, index=cases.index)
+    for column, counts in flags.groupby(cases["cell"]).sum().items():
+        table[column] = counts.astype(np.int64)
     return table
 
 
