@@ -30,6 +30,7 @@ over each particle's proposal), and the held-out conditions are predicted from t
 from __future__ import annotations
 
 import importlib.util
+import json
 import math
 import time
 from dataclasses import dataclass, field
@@ -144,8 +145,9 @@ def synthetic_observations(truth: pd.Series, device="cpu", threads=None) -> pd.D
     return synthetic
 
 
-def condition_cases(parameters: pd.DataFrame, conditions: pd.DataFrame) -> pd.DataFrame:
-    """Every condition for every parameter row, particle-major: labels 'particle/condition'."""
+def condition_cases(parameters: pd.DataFrame, conditions: pd.DataFrame, forcing: str = "slope") -> pd.DataFrame:
+    """Every condition for every parameter row, particle-major: labels 'particle/condition';
+    ``forcing``: the surge model of every case ("slope", Eq. 5, or "potential")."""
     n, m = len(parameters), len(conditions)
     k = wavenumber_from_frequency(conditions["frequency"].to_numpy(), 0.83)
     ratio = 2 * np.pi / k / LAB_DIAMETER
@@ -154,15 +156,18 @@ def condition_cases(parameters: pd.DataFrame, conditions: pd.DataFrame) -> pd.Da
                                     np.tile(conditions["amplitude"].to_numpy(), n), np.tile(ratio, n))
     inputs["frequency"] = np.tile(conditions["frequency"].to_numpy(), n)
     inputs["amplitude"] = np.tile(conditions["amplitude"].to_numpy(), n)
+    if forcing != "slope":  # the slope forcing is the default: its tables stay as they were
+        inputs["forcing"] = forcing
     inputs.index = [f"{p}/{c}" for p in range(n) for c in conditions.index]
     return inputs
 
 
-def simulate_particles(parameters: pd.DataFrame, conditions: pd.DataFrame, device="cpu", threads=None) -> pd.DataFrame:
+def simulate_particles(parameters: pd.DataFrame, conditions: pd.DataFrame, device="cpu", threads=None,
+                       forcing: str = "slope") -> pd.DataFrame:
     """Summary statistics of every condition under every parameter row: one row per (particle,
     condition) with particle, condition, n_collisions, regime, f_col, v_col_tracked_mean,
     separation_mean, midpoint_drift (failed cases as NaN)."""
-    cases = condition_cases(parameters, conditions)
+    cases = condition_cases(parameters, conditions, forcing)
     summary = simulate(cases, device=device, event_capacity=0, threads=threads, progress=False).summary
     out = summary[["n_collisions", "regime", "f_col", "v_col_tracked_mean", "separation_mean", "midpoint_drift"]].copy()
     out["particle"] = np.repeat(np.arange(len(parameters)), len(conditions))
@@ -256,7 +261,8 @@ class CalibrationResult:
 
 def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFrame | None = None,
               device: str = "cpu", seed: int = 0, quantile: float = 0.5, threads: int | None = None,
-              progress=None, fixed: dict | None = None, max_batches: int = 6, simulator=None) -> CalibrationResult:
+              progress=None, fixed: dict | None = None, max_batches: int = 6, simulator=None,
+              forcing: str = "slope") -> CalibrationResult:
     """Run the ABC-SMC calibration (module docstring): a first population of ``population``
     particles from the prior, then ``generations`` − 1 more, each of proposals in batches of
     ``population`` (at most ``max_batches``) until ``population`` fall below the threshold, the
@@ -266,12 +272,13 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
     c0 as log10) instead of calibrated. simulator: in place of the two-disk model, a callable
     taking a parameter table (one row per particle, columns NAMES) and returning (a table with a
     ``particle`` column, the discrepancy matrix of shape (particles, conditions)); for checking
-    the sampler on problems whose posterior is known. Returns a CalibrationResult."""
+    the sampler on problems whose posterior is known. forcing: the surge model of every simulated
+    case ("slope", Eq. 5, or "potential", floewarp.hydrodynamics). Returns a CalibrationResult."""
     started = time.perf_counter()
     observed = observations() if observed is None else observed
     fixed = dict(fixed or {})
     free = _check_calibration_options(population, generations, fixed)
-    evaluate = simulator or (lambda batch: _simulate_batch(batch, observed, device, threads))
+    evaluate = simulator or (lambda batch: _simulate_batch(batch, observed, device, threads, forcing))
     rng = np.random.default_rng(seed)
     history = _History()
     threshold, accepted, weights, covariance = np.inf, None, None, None
@@ -309,10 +316,10 @@ def _check_calibration_options(population, generations, fixed) -> list[str]:
     return [name for name in NAMES if name not in fixed]
 
 
-def _simulate_batch(batch: pd.DataFrame, observed: pd.DataFrame, device, threads):
+def _simulate_batch(batch: pd.DataFrame, observed: pd.DataFrame, device, threads, forcing="slope"):
     """(summary rows, discrepancy matrix) of a batch of particles: every observed condition of every
     particle simulated as one ensemble."""
-    simulated = simulate_particles(batch, observed, device, threads)
+    simulated = simulate_particles(batch, observed, device, threads, forcing)
     return simulated, discrepancies(simulated, observed, len(batch))
 
 
@@ -503,13 +510,53 @@ def _predict(simulated, label, chosen, ratio, prefix):
 
 
 POSTERIOR_FILE = "posterior.parquet"
+#: The shipped posterior of the calibration under each forcing (studies/calibration.py --ship).
+POSTERIOR_FILES = {"slope": POSTERIOR_FILE, "potential": "posterior_potential.parquet"}
+#: The held-out skill of each shipped calibration (``skill`` of its cross-validation), which
+#: ``calibrated`` reads to choose the forcing.
+SKILL_FILE = "calibration_skill.json"
 
 
-def shipped_posterior() -> pd.DataFrame:
-    """The posterior sample that ships with floewarp (made by studies/calibration.py)."""
-    path = resources.files("floewarp").joinpath("data", POSTERIOR_FILE)
+def shipped_posterior(forcing: str = "slope") -> pd.DataFrame:
+    """The posterior sample of the calibration under ``forcing`` that ships with floewarp (made
+    by studies/calibration.py --ship [--forcing potential])."""
+    if forcing not in POSTERIOR_FILES:
+        raise ValueError(f"forcing = {forcing!r}: the shipped calibrations are {sorted(POSTERIOR_FILES)}")
+    path = resources.files("floewarp").joinpath("data", POSTERIOR_FILES[forcing])
+    if not path.is_file():
+        raise ValueError(f"no shipped calibration under forcing = {forcing!r} (floewarp/data/{POSTERIOR_FILES[forcing]}): "
+                         f"make it with python studies/calibration.py --ship --forcing {forcing}")
     with path.open("rb") as handle:
         return pd.read_parquet(handle)
+
+
+def shipped_forcings() -> list[str]:
+    """The forcings with a shipped calibration (a posterior in floewarp/data), slope first."""
+    return [forcing for forcing, name in POSTERIOR_FILES.items()
+            if resources.files("floewarp").joinpath("data", name).is_file()]
+
+
+def shipped_skill() -> dict:
+    """{forcing: held-out skill (``skill``'s dict)} of the shipped calibrations; {} when none is recorded."""
+    path = resources.files("floewarp").joinpath("data", SKILL_FILE)
+    if not path.is_file():
+        return {}
+    return json.loads(path.read_text())
+
+
+def preferred_forcing(skills: dict | None = None) -> str:
+    """The forcing whose shipped calibration predicts held-out conditions best (leave one
+    frequency group out): the higher held-out regime accuracy, then the smaller sum of the median
+    held-out f_col and V_col errors. "slope" (the paper's model) when only it is recorded."""
+    skills = shipped_skill() if skills is None else skills
+    candidates = [f for f in POSTERIOR_FILES if f in skills] or ["slope"]
+
+    def score(forcing):
+        held = skills[forcing]
+        return (-held["held_out_regime_accuracy"],
+                held["held_out_f_col_error_median"] + held["held_out_v_col_error_median"])
+
+    return min(candidates, key=lambda f: score(f) if f in skills else (0.0, 0.0))
 
 
 def point_estimate(posterior: pd.DataFrame) -> pd.Series:
@@ -529,11 +576,17 @@ def point_estimate(posterior: pd.DataFrame) -> pd.Series:
 CALIBRATED_COLUMNS = ("t_s", "beta", "phase", "c_d", "restitution", "K", "C", "M_d", "M_s")
 
 
-def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterior: pd.DataFrame | None = None) -> pd.DataFrame:
+def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterior: pd.DataFrame | None = None,
+               forcing: str | None = None) -> pd.DataFrame:
     """A cases table for ``simulate`` in which every calibrated input the user did not give
     (t_s, beta, phase, c_d, restitution, K, C, M_d, M_s) is filled from the calibration; the
     columns the user gave are kept. Only frequency (or wavelength) and the measured amplitude are
     needed for a lab test of the paper's set-up.
+
+    forcing: whose calibration fills them, "slope" or "potential"; by default the one with the
+    better held-out skill (``preferred_forcing``), or the one the cases' own ``forcing`` column
+    names. The choice is the output's ``forcing`` column. With ``posterior`` given, its forcing
+    is ``forcing`` (default "slope").
 
     replicates = 0: one row per case at the posterior's point estimate (``point_estimate``: the
     particle closest to the paper's results). replicates = N: N posterior draws per case (by
@@ -542,7 +595,8 @@ def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterio
     """
     if not isinstance(replicates, (int, np.integer)) or replicates < 0:
         raise ValueError(f"option 'replicates' = {replicates!r} must be a non-negative integer")
-    posterior = shipped_posterior() if posterior is None else posterior
+    forcing = _calibration_forcing(cases, forcing, posterior)
+    posterior = shipped_posterior(forcing) if posterior is None else posterior
     complete = validate_cases(cases)
     waves = wave_quantities(complete)
     ratio = waves["wavelength"] / complete["diameter"].to_numpy()
@@ -566,16 +620,34 @@ def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterio
     for column in CALIBRATED_COLUMNS:
         if column not in cases.columns:
             out[column] = filled[column].to_numpy()
+    out["forcing"] = forcing
     assert all(c in INPUT_COLUMNS for c in CALIBRATED_COLUMNS)
     return out
 
 
-def calibrated_paper_cases(posterior: pd.DataFrame | None = None) -> pd.DataFrame:
+def _calibration_forcing(cases: pd.DataFrame, forcing, posterior) -> str:
+    """The forcing of ``calibrated``: the argument, else the cases' own (one for all), else the
+    preferred one (slope with a posterior given)."""
+    given = list(pd.unique(cases["forcing"])) if "forcing" in cases.columns else []
+    if len(given) > 1:
+        raise ValueError(f"calibrated: the cases' column 'forcing' has {given}; one calibration fills a table, "
+                         "so give one forcing (or call calibrated per forcing)")
+    if forcing is not None and given and given[0] != forcing:
+        raise ValueError(f"calibrated: forcing = {forcing!r}, but the cases' column 'forcing' is {given[0]!r}")
+    chosen = forcing or (given[0] if given else ("slope" if posterior is not None else preferred_forcing()))
+    if chosen not in POSTERIOR_FILES:
+        raise ValueError(f"calibrated: forcing = {chosen!r}; allowed: {sorted(POSTERIOR_FILES)}")
+    return chosen
+
+
+def calibrated_paper_cases(posterior: pd.DataFrame | None = None, forcing: str | None = None) -> pd.DataFrame:
     """The paper's 22 conditions (``floewarp.paper_cases()``: the same rows and ``paper_`` columns)
     with every unmeasured input (t_s, beta, phase, c_d, restitution, K, C, M_d, M_s) at the
-    calibration's point estimate (``calibrated``) instead of the hand-tuned values."""
+    calibration's point estimate (``calibrated``, under ``forcing``: by default the preferred one)
+    instead of the hand-tuned values."""
     cases = paper_cases()
-    return calibrated(cases.drop(columns=[c for c in CALIBRATED_COLUMNS if c in cases.columns]), posterior=posterior)
+    return calibrated(cases.drop(columns=[c for c in CALIBRATED_COLUMNS if c in cases.columns]), posterior=posterior,
+                      forcing=forcing)
 
 
 def write_calibration(result: CalibrationResult, validation: pd.DataFrame | None, out) -> list:
@@ -651,11 +723,12 @@ def skill(validation: pd.DataFrame) -> dict:
 
 
 def run_calibration(out, population: int = 1000, generations: int = 5, device="cpu", seed: int = 0, threads=None,
-                    progress=None) -> tuple:
+                    progress=None, forcing: str = "slope") -> tuple:
     """The whole calibration as ``floewarp calibrate`` runs it: ABC-SMC against the paper, the
     leave-one-frequency-out cross-validation, and every table and figure (``write_calibration``)
     in ``out``. Returns (result, validation, paths)."""
-    result = calibrate(population, generations, device=device, seed=seed, threads=threads, progress=progress)
+    result = calibrate(population, generations, device=device, seed=seed, threads=threads, progress=progress,
+                       forcing=forcing)
     validation = cross_validate(result)
     paths = write_calibration(result, validation, out)
     return result, validation, paths

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersion import angular_frequency, wavenumber_from_frequency
+from .hydrodynamics import disk_hydrodynamics, mean_drift_force
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,9 @@ class InputColumn:
         return bad
 
 
+#: The surge models of a case: the paper's slope sliding (Eq. 5), or linear potential flow.
+FORCINGS = ("slope", "potential")
+
 LAB_DIAMETER = 0.4
 LAB_S0 = 0.02
 
@@ -70,7 +74,8 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
     "beta": InputColumn(2.0, "-", "exponent β of the transient envelope", 0.0),
     "depth": InputColumn(0.83, "m", "water depth h", 0.0, low_open=True),
     "diameter": InputColumn(LAB_DIAMETER, "m", "disk diameter D", 0.0, low_open=True),
-    "thickness": InputColumn(0.015, "m", "disk thickness H (descriptive: Eq. 5 uses the mass)", 0.0, low_open=True),
+    "thickness": InputColumn(0.015, "m", "disk thickness T (Eq. 5 uses the mass; the potential forcing the pitch inertia "
+                                                "and centre of gravity of a uniform disk of this thickness)", 0.0, low_open=True),
     "mass": InputColumn(1.2, "kg", "disk mass m", 0.0, low_open=True),
     "c_m": InputColumn(0.1, "-", "added-mass coefficient", 0.0),
     "c_d": InputColumn(0.005, "-", "drag coefficient (Eq. 5)", 0.0),
@@ -80,14 +85,21 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
     "s0": InputColumn(LAB_S0, "m", "initial gap between the closest edges", 0.0, low_open=True),
     "duration": InputColumn(60.0, "s", "length of the record", 0.0, low_open=True),
     "M_s": InputColumn(0.0, "N", "maximum scattering force (Eq. 15)"),
-    "M_d": InputColumn(0.0, "N", "maximum drift force (Eq. 15)"),
+    "M_d": InputColumn(0.0, "N", "maximum drift force (Eq. 15), or 'auto': the potential-flow mean drift of the "
+                                 "shipped table (floewarp.hydrodynamics)"),
     "kappa": InputColumn(10.0, "1/s", "sigmoid steepness κ (Eq. 15)", 0.0, low_open=True),
     "t_m": InputColumn(np.nan, "s", "sigmoid inflection time t_m (Eq. 15); default t_s / 2"),
     "initial_velocity_1": InputColumn(0.0, "m/s", "disk 1 velocity at t = 0 (Eq. 8: 0)"),
     "initial_velocity_2": InputColumn(0.0, "m/s", "disk 2 velocity at t = 0 (Eq. 8: 0)"),
     "water_density": InputColumn(1000.0, "kg/m^3", "water density ρ", 0.0, low_open=True),
     "gravity": InputColumn(9.81, "m/s^2", "gravitational acceleration g", 0.0, low_open=True),
+    "forcing": InputColumn("slope", "-", "surge model: 'slope' (Eq. 5, the paper's) or 'potential' (linear potential "
+                                        "flow, floewarp.hydrodynamics)", choices=FORCINGS),
 }
+#: Text columns of the cases table; every other input column is numeric.
+TEXT_COLUMNS = tuple(name for name, column in INPUT_COLUMNS.items() if column.choices)
+#: The word of a drift force M_d taken from the hydrodynamic table.
+AUTO = "auto"
 
 def default_t_m(t_s):
     """Default sigmoid inflection t_m [s] of Eq. 15: the middle of the transient, t_s / 2."""
@@ -122,10 +134,23 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
     if "frequency" in cases.columns and "wavelength" in cases.columns:
         raise ValueError("columns 'frequency' and 'wavelength' both given: give one of them")
     out = pd.DataFrame(index=cases.index)
+    drift_auto = np.zeros(len(cases), dtype=bool)
     for name, column in INPUT_COLUMNS.items():
+        if column.choices and name in cases.columns:
+            words = cases[name]
+            bad = ~words.isin(list(column.choices)).to_numpy()
+            if bad.any():
+                raise ValueError(f"column '{name}' has {words[bad].iloc[0]!r} in {_bad_rows(cases, bad)}; "
+                                 f"allowed: {column.describe_range()}")
+            out[name] = words.astype(object).to_numpy()
+            continue
         if name in cases.columns:
+            given = cases[name]
+            if name == "M_d" and given.dtype == object:
+                drift_auto = given.astype(str).str.lower().eq(AUTO).to_numpy()
+                given = given.where(~drift_auto, 0.0)
             try:
-                values = pd.to_numeric(cases[name], errors="raise").to_numpy(dtype=np.float64)
+                values = pd.to_numeric(given, errors="raise").to_numpy(dtype=np.float64)
             except (ValueError, TypeError) as error:
                 raise ValueError(f"column '{name}' must be numeric [{column.unit}]: {error}") from None
             bad = ~np.isfinite(values)
@@ -142,8 +167,8 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
         else:
             out[name] = column.default
     for name, column in INPUT_COLUMNS.items():
-        if name not in cases.columns:
-            continue  # defaults are in range
+        if name not in cases.columns or column.choices:
+            continue  # defaults are in range; words were checked above
         values = out[name].to_numpy()
         bad = column.out_of_range(values)
         if bad.any():
@@ -154,10 +179,26 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
             )
     if "t_m" not in cases.columns:
         out["t_m"] = default_t_m(out["t_s"].to_numpy())
+    if drift_auto.any():
+        out["M_d"] = np.where(drift_auto, table_drift_force(out, drift_auto), out["M_d"].to_numpy())
     for name in cases.columns:
         if str(name).startswith("paper_"):
             out[name] = cases[name]
     return out
+
+
+def table_drift_force(complete: pd.DataFrame, rows: np.ndarray) -> np.ndarray:
+    """M_d [N] of the ``rows`` (a mask) whose M_d is 'auto': the free disk's potential-flow mean
+    drift force at the case's wave, ρ g a² D × the shipped table's coefficient
+    (``floewarp.hydrodynamics``), zero elsewhere. TableRangeError names a case outside the table."""
+    chosen = complete.loc[rows]
+    waves = wave_quantities(chosen)
+    coefficients = disk_hydrodynamics(waves["wavenumber"], waves["omega"], chosen["depth"], chosen["diameter"],
+                                      chosen["mass"], chosen["thickness"], chosen["water_density"], chosen["gravity"],
+                                      labels=chosen.index)
+    force = np.zeros(len(complete))
+    force[rows] = mean_drift_force(chosen["amplitude"].to_numpy(), coefficients["drift_coefficient"])
+    return force
 
 
 def wave_quantities(complete: pd.DataFrame) -> dict[str, np.ndarray]:

@@ -1,8 +1,10 @@
 """simulate_chains(): many independent 1D chains of floes, one row per chain in, tables out.
 
 Beyond the paper: N floes on a line (Shen & Ackley 1991), each forced by Eq. 5 at its own
-position, under a regular wave or a JONSWAP sea, colliding with its neighbours by restitution
-(unequal masses) or a spring–dashpot, with periodic, open or moored ends.
+position (or, with forcing = "potential", by each sea component's linear potential-flow
+excitation, ``potential_coefficients``), under a regular wave or a JONSWAP sea, colliding with its
+neighbours by restitution (unequal masses) or a spring–dashpot, with periodic, open or moored
+ends. The floes do not scatter waves onto each other: multiple scattering is left out.
 
 Wave attenuation implied by the collisions (energy-flux balance): with a ∝ exp(−α x), the
 wave energy flux F = E c_g = (1/16) ρ g H_s² c_g [W/m] (for a regular wave H_s = 2√2 a)
@@ -26,6 +28,7 @@ from tqdm import tqdm
 from .cases import INPUT_COLUMNS, InputColumn, default_t_m
 from .device import resolve_device, warp
 from .dispersion import group_velocity
+from .hydrodynamics import TableRangeError, disk_hydrodynamics
 from .kernels import chain as kernels
 from .paper import MERGE_RADIUS
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS, DOMAIN_COLUMNS
@@ -35,6 +38,7 @@ from .validity import physics_domain
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
+FORCING_MODELS = {"slope": 0, "potential": 1}
 
 
 def _shared(name: str, meaning: str | None = None) -> InputColumn:
@@ -96,6 +100,8 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
     "water_density": _shared("water_density"),
     "gravity": _shared("gravity"),
     "duration": _shared("duration", "simulated time"),
+    "forcing": _shared("forcing", "surge model of the floes: 'slope' (Eq. 5) or 'potential' (linear potential flow, "
+                                  "each sea component's excitation; uniform floes only)"),
 }
 #: Chain columns of earlier versions and their names now: ``resting_speed`` (the two-disk model's
 #: option of that name is another threshold, 1 µm/s below which a contact is not counted) and
@@ -170,6 +176,11 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
     if periodic_decay.any():
         raise ValueError(f"column 'attenuation' > 0 with periodic ends in row(s) {_bad(out, periodic_decay.to_numpy())}: "
                          "a decaying sea is not periodic; use 'open' or 'moored' ends")
+    spread = (out["forcing"] == "potential") & (out["diameter_spread"] > 0)
+    if spread.any():
+        raise ValueError(f"forcing 'potential' with diameter_spread > 0 in row(s) {_bad(out, spread.to_numpy())}: the "
+                         "potential forcing packs one floe's coefficients per sea component, so its floes must be "
+                         "alike (diameter_spread = 0)")
     no_energy = (out["sea"] == "jonswap") & (out["hs"] <= 0)
     if no_energy.any():
         raise ValueError(f"JONSWAP spectrum with no energy (hs = 0) in row(s) {_bad(out, no_energy.to_numpy())}; "
@@ -226,6 +237,13 @@ class ChainProblem:
     steps: int
     dt: float
     profiles: dict | None = None
+    potential: dict = field(default_factory=dict)
+
+    @property
+    def c_m(self) -> np.ndarray:
+        """Each chain's added-mass coefficient: its c_m, or A₁₁/m at the peak under the potential forcing."""
+        return np.array([self.potential[label]["c_m"] if label in self.potential else row["c_m"]
+                         for label, row in self.complete.iterrows()])
 
     @property
     def counts(self) -> np.ndarray:
@@ -285,8 +303,41 @@ def setup_chains(chains: pd.DataFrame, floes: pd.DataFrame | None, dt: float, pr
             if np.shape(amplitudes)[0] != len(components[c][0]) or np.shape(amplitudes)[1] < 2 or not step > 0:
                 raise ValueError(f"chain {label!r}: the profile needs ({len(components[c][0])} components, >= 2 nodes) "
                                  f"amplitudes and a positive step, got {np.shape(amplitudes)} and {step}")
+    if floes is not None:
+        given = complete.index[(complete["forcing"] == "potential") & complete.index.isin(set(floes["chain"]))]
+        if len(given):
+            raise ValueError(f"chain(s) {list(given)[:10]}: the potential forcing needs alike floes, so their layout "
+                             "cannot come from a floes table (run them with forcing 'slope', or without the table)")
+    potential = {label: potential_coefficients(row, per_chain[c], components[c], label)
+                 for c, (label, row) in enumerate(complete.iterrows()) if row["forcing"] == "potential"}
     return ChainProblem(complete=complete, per_chain=per_chain, components=components,
-                        steps=int(round(durations[0] / dt)), dt=dt, profiles=profiles or None)
+                        steps=int(round(durations[0] / dt)), dt=dt, profiles=profiles or None, potential=potential)
+
+
+def potential_coefficients(row, floes, components: SeaComponents, label) -> dict:
+    """The potential forcing of one chain of alike floes (``floewarp.hydrodynamics``): for each sea
+    component m, the excitation with the pitch coupling folded in, F₁*(ω_m) [N/m] per unit
+    amplitude (complex); the added mass and radiation damping at the peak component (the largest
+    amplitude), c_m = A₁₁(ω_p)/m and B₁₁(ω_p) [N s/m], which act on the floe's velocity at every
+    frequency (a single-frequency radiation model: the memory of the radiated waves across the
+    spectrum is left out); and radiation_share, each component's part of the radiated power
+    B₁₁ V², in proportion to |F₁* a_m|² (the linear response of each frequency). Floes do not
+    scatter onto each other (no multiple scattering). TableRangeError names a component outside
+    the table."""
+    diameter, mass = float(floes[0][0]), float(floes[1][0])
+    amplitude, wavenumber, omega, _ = components
+    count = len(wavenumber)
+    try:
+        hydro = disk_hydrodynamics(wavenumber, omega, row["depth"], diameter, mass, row["thickness"],
+                                   row["water_density"], row["gravity"], labels=[f"{label}, component {m}" for m in range(count)])
+    except TableRangeError as error:
+        raise TableRangeError(f"chain {label!r} (forcing 'potential'): {error}") from None
+    peak = int(np.argmax(amplitude))
+    folded = hydro["folded_surge_excitation"]
+    power = np.abs(folded * amplitude) ** 2
+    return {"excitation": folded, "c_m": float(hydro["surge_added_mass"][peak] / mass),
+            "surge_added_mass": float(hydro["surge_added_mass"][peak]), "surge_damping": float(hydro["surge_damping"][peak]),
+            "radiation_share": power / power.sum() if power.sum() > 0 else np.full(count, 1.0 / count)}
 
 
 def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, resolve_components: bool = False):
@@ -318,8 +369,24 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
     sea.omega = f64(np.concatenate([c[2] for c in components]))
     sea.phase = f64(np.concatenate([c[3] for c in components]))
     sea.coth_kh = f64(1 / np.tanh(wavenumber * depth_of))
-    for name in ("t_s", "beta", "attenuation", "c_m", "c_d", "water_density", "gravity", "M_d", "kappa", "t_m"):
+    for name in ("t_s", "beta", "attenuation", "c_d", "water_density", "gravity", "M_d", "kappa", "t_m"):
         setattr(sea, name, f64(complete[name].to_numpy()))
+    sea.c_m = f64(problem.c_m)
+    # The potential forcing's constants: per component, the excitation's coefficients of a sin θ and
+    # a cos θ and the share of the radiated power; per chain, the model and B₁₁ (zero: slope).
+    excitation = np.zeros(len(wavenumber), dtype=complex)
+    share = np.zeros(len(wavenumber))
+    damping = np.zeros(len(per_chain))
+    for label, coefficients in problem.potential.items():
+        c = complete.index.get_loc(label)
+        run = slice(component_offset[c], component_offset[c] + component_count[c])
+        excitation[run] = coefficients["excitation"]
+        share[run] = coefficients["radiation_share"]
+        damping[c] = coefficients["surge_damping"]
+    sea.excitation_sin, sea.excitation_cos = f64(excitation.real), f64(excitation.imag)
+    sea.radiation_share = f64(share)
+    sea.radiation_damping = f64(damping)
+    sea.forcing_model = i32([FORCING_MODELS[f] for f in complete["forcing"]])
     sea.origin = f64(position[offsets])
     nodes = np.zeros(len(per_chain), dtype=np.int32)
     profile_start = np.zeros(len(per_chain))
@@ -343,7 +410,7 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
                  "merge_radius", "average_start"):
         setattr(layout, name, f64(complete[name].to_numpy()))
     layout.held = i32(complete["held"].to_numpy())
-    layout.c_m = f64(complete["c_m"].to_numpy())
+    layout.c_m = f64(problem.c_m)
     layout.floe_chain = i32(floe_chain)
     state = kernels.Floes()
     state.diameter, state.mass, state.rest_position = f64(diameter), f64(mass), f64(position)
@@ -635,7 +702,7 @@ def _final_state(problem: ChainProblem, state, stats, final_row: int) -> _FinalS
     stiffness = np.repeat(complete["K"].to_numpy(), counts) * moored_end
     rest = state.rest_position.numpy()
     mass = state.mass.numpy()
-    inertia = mass * (1 + np.repeat(complete["c_m"].to_numpy(), counts))
+    inertia = mass * (1 + np.repeat(problem.c_m, counts))
     end_energy = 0.5 * inertia * velocity**2 + 0.5 * stiffness * (position - rest) ** 2
     return _FinalState(position=position, velocity=velocity, diameter=diameter, mass=mass,
                        half_extent=state.half_extent.numpy()[final_row], arrays=arrays, end_energy=end_energy,
@@ -707,7 +774,8 @@ def sea_domain(row, components: SeaComponents) -> dict:
         amplitude, height = 0.5 * row["hs"], row["hs"]
     else:
         amplitude, height = row["amplitude"], None
-    domain = physics_domain(amplitude, components.wavenumber[peak], row["depth"], row["diameter"], height)
+    domain = physics_domain(amplitude, components.wavenumber[peak], row["depth"], row["diameter"], height,
+                            slope_forcing=row.get("forcing", "slope") == "slope")
     return {"steepness": float(domain["steepness"]), "breaking": bool(domain["breaking"]),
             "d_over_lambda": float(domain["d_over_lambda"]), "domain": str(domain["domain"])}
 
@@ -747,6 +815,8 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             "gap_cv": float(np.std(gaps) / np.mean(gaps)) if len(gaps) and np.mean(gaps) > 0 else np.nan,
             "peak_wavelength": float(2 * np.pi / wavenumber[np.argmax(amplitude)]),
             "max_overlap": float(final.arrays["max_overlap"][own].max()),
+            "surge_added_mass": problem.potential.get(label, {}).get("surge_added_mass", np.nan),
+            "surge_damping": problem.potential.get(label, {}).get("surge_damping", np.nan),
             **sea_domain(row, components[c]),
             **_status(final, own, int(final.arrays["unresolved"][c]), int(final.arrays["event_count"][c]), event_capacity),
         })

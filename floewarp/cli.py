@@ -26,6 +26,7 @@ import pandas as pd
 from . import experiments as ex
 from .attenuation import alpha_resolved, attenuate, floe_layout, write_attenuation
 from .calibration import posterior_summary, run_calibration, skill
+from .cases import FORCINGS
 from .chains import CHAIN_EVENT_SCHEMAS, CHAIN_FLOE_SCHEMAS, CHAIN_SUMMARY_SCHEMAS, simulate_chains
 from .device import available_devices, default_device, describe_device
 from .engine import check_simulation, simulate
@@ -125,6 +126,8 @@ def sweep_config(args):
         settings["axes"] = {name: _axis_spec(name, value) for name, value in _pairs(args.axis, "--axis").items()}
     if args.fixed:
         settings.setdefault("fixed", {}).update({n: _number(v, f"--fixed {n}") for n, v in _pairs(args.fixed, "--fixed").items()})
+    if args.forcing is not None:
+        settings.setdefault("fixed", {})["forcing"] = args.forcing
     if args.no_uncertain:
         settings["uncertain"] = {}
     if args.uncertain == ["posterior"]:
@@ -190,7 +193,15 @@ def command_validate(args) -> int:
           f"(paper_cases()), {int(table['calibrated_regime_ok'].sum())}/{len(table)} with the calibrated ones "
           f"(calibrated_paper_cases(): calibrated_* columns)")
     print(f"observed regimes (Table I): {int(table['observed_regime_ok'].sum())}/{len(table)} tuned, "
-          f"{int(table['calibrated_observed_regime_ok'].sum())}/{len(table)} calibrated")
+          f"{int(table['calibrated_observed_regime_ok'].sum())}/{len(table)} calibrated "
+          f"(forcing {table['calibrated_forcing'].iloc[0]!r}, the better held-out skill)")
+    for forcing in ("slope", "potential"):
+        if f"{forcing}_calibrated_observed_regime_ok" in table:
+            f_checks = table[f"{forcing}_calibrated_f_col_ok"].dropna()
+            v_checks = table[f"{forcing}_calibrated_v_col_ok"].dropna()
+            print(f"  calibrated under {forcing:9s}: observed regimes {int(table[f'{forcing}_calibrated_observed_regime_ok'].sum())}"
+                  f"/{len(table)}, f_col in range {int(f_checks.sum())}/{len(f_checks)}, "
+                  f"V_col in range {int(v_checks.sum())}/{len(v_checks)}")
     print(result["fig10"].to_string(float_format="%.4g"))
     print(result["extended"][["regime", "paper_extended_regime", "separation_mean", "paper_separation",
                               "midpoint_drift", "paper_midpoint"]].to_string(float_format="%.4g"))
@@ -202,6 +213,10 @@ def command_validate(args) -> int:
 
 def command_simulate(args) -> int:
     cases = read_table_file(args.cases, "cases", args.index_col)
+    if args.forcing is not None:
+        if "forcing" in cases.columns:
+            _say(f"floewarp simulate: --forcing {args.forcing} replaces the table's forcing column")
+        cases = cases.assign(forcing=args.forcing)
     options = SimulateOptions(method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
                               event_capacity=args.event_capacity)
     check_simulation(cases, args.device, options)
@@ -330,7 +345,7 @@ def command_calibrate(args) -> int:
     out = _prepare_out(args.out)
     _running_on(args.device)
     result, validation, paths = run_calibration(out, args.population, args.generations, args.device, args.seed,
-                                                progress=_say)
+                                                progress=_say, forcing=args.forcing)
     print(f"{result.cases} simulated experiments in {result.seconds:.0f} s")
     print(result.generations.to_string(float_format="%.3g"))
     summary = posterior_summary(result.posterior)
@@ -338,7 +353,8 @@ def command_calibrate(args) -> int:
     scores = skill(validation)
     print(f"regime accuracy: in sample {scores['in_sample_regime_accuracy']:.2f}, "
           f"held out (one frequency group at a time) {scores['held_out_regime_accuracy']:.2f}")
-    print(f"use it: floewarp.calibrated(cases, posterior=pandas.read_parquet('{out / 'posterior.parquet'}'))")
+    print(f"use it: floewarp.calibrated(cases, posterior=pandas.read_parquet('{out / 'posterior.parquet'}'), "
+          f"forcing={args.forcing!r})")
     print("wrote:")
     for path in paths:
         print(f"  {path}")
@@ -386,6 +402,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--dt", type=float, default=SIMULATE_DEFAULTS.dt, help="fixed step of rk4 [s] (default: %(default)s)")
     run.add_argument("--event-capacity", type=int, default=SIMULATE_DEFAULTS.event_capacity,
                      help="event rows kept per case (default: %(default)s)")
+    run.add_argument("--forcing", choices=FORCINGS, help="surge model of every case: 'slope' (Eq. 5) or 'potential' "
+                                                         "(linear potential flow; README: which forcing to use) "
+                                                         "[default: the table's forcing column, else slope]")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=command_simulate)
 
@@ -418,6 +437,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", help="run chunks on the Dask scheduler at tcp://host:port")
     sweep.add_argument("--resume", action="store_true", help="continue the sweep already in --out after a crash (same configuration; a rerun does the same)")
     sweep.add_argument("--rtol", type=float, help=f"relative tolerance of the integrator [default: {SIMULATE_DEFAULTS.rtol:g}]")
+    sweep.add_argument("--forcing", choices=FORCINGS, help="surge model of every case (a fixed column): 'slope' "
+                                                           "(Eq. 5) or 'potential' [default: slope]")
     sweep.add_argument("--no-figures", action="store_true", help="write the tables and the NetCDF only, no PNG maps")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(handler=command_sweep)
@@ -519,6 +540,8 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("--seed", type=int, default=0)
     calibrate.add_argument("--device", default="cpu")
     calibrate.add_argument("--out", default="floewarp-output/calibration")
+    calibrate.add_argument("--forcing", default=api_default(run_calibration, "forcing"), choices=FORCINGS,
+                           help="surge model of every simulated case [default: %(default)s]")
     calibrate.set_defaults(handler=command_calibrate)
 
     devices = commands.add_parser("devices", help="list the devices Warp sees")

@@ -22,7 +22,9 @@ from tqdm import tqdm
 
 from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 from .device import resolve_device, warp
+from .hydrodynamics import disk_hydrodynamics, excitation_sin_cos
 from .kernels import two_disk
+from .kernels.sliding import FORCING_POTENTIAL
 from .measures import collision_frequency, regime_of, relative_surge, surge_rao
 from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
@@ -127,6 +129,37 @@ def check_cases(cases: pd.DataFrame, options: SimulateOptions) -> tuple[pd.DataF
     return complete, waves, estimate_steps(complete, 1.0 / waves["frequency"], options)
 
 
+def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
+    """The potential forcing's constants of the cases with ``forcing == "potential"``
+    (``floewarp.hydrodynamics``), for the kernel and the summary: ``rows`` (bool, shape (cases,));
+    ``packed``, the kernel's fields (two_disk.POTENTIAL_FIELDS, and c_m = A₁₁/m where potential),
+    None without such cases; ``surge_added_mass`` A₁₁ [kg], ``surge_damping`` B₁₁ [N s/m] and
+    ``surge_rao_linear`` |ξ₁| tanh(kh) / a [-] of the moored disk's three-degree-of-freedom linear
+    response, NaN under the slope forcing. TableRangeError names cases outside the table."""
+    count = len(complete)
+    rows = (complete["forcing"] == "potential").to_numpy()
+    summary = {name: np.full(count, np.nan) for name in ("surge_added_mass", "surge_damping", "surge_rao_linear")}
+    if not rows.any():
+        return {"rows": rows, "packed": None, **summary}
+    chosen = complete.loc[rows]
+    hydro = disk_hydrodynamics(waves["wavenumber"][rows], waves["omega"][rows], chosen["depth"], chosen["diameter"],
+                               chosen["mass"], chosen["thickness"], chosen["water_density"], chosen["gravity"],
+                               chosen["K"], chosen["C"], labels=chosen.index)
+    excitation_sin, excitation_cos = excitation_sin_cos(hydro["folded_surge_excitation"])
+    packed = {name: np.zeros(count) for name in two_disk.POTENTIAL_FIELDS}
+    packed["c_m"] = complete["c_m"].to_numpy(dtype=np.float64).copy()
+    packed["forcing_model"][rows] = float(FORCING_POTENTIAL)
+    packed["surge_damping"][rows] = hydro["surge_damping"]
+    packed["excitation_sin"][rows] = excitation_sin
+    packed["excitation_cos"][rows] = excitation_cos
+    packed["c_m"][rows] = hydro["surge_added_mass"] / chosen["mass"].to_numpy()
+    summary["surge_added_mass"][rows] = hydro["surge_added_mass"]
+    summary["surge_damping"][rows] = hydro["surge_damping"]
+    summary["surge_rao_linear"][rows] = surge_rao(np.abs(hydro["surge_rao"]), 1.0, waves["wavenumber"][rows],
+                                                  chosen["depth"].to_numpy())
+    return {"rows": rows, "packed": packed, **summary}
+
+
 def _check_threads(threads) -> None:
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1):
         raise ValueError(f"option 'threads' = {threads!r} must be a positive integer")
@@ -174,6 +207,7 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     options = resolve_options(options, changes)
     complete, waves, estimated_steps = check_cases(cases, options)
     _check_threads(threads)
+    potential = potential_forcing(complete, waves)
     period = 1.0 / waves["frequency"]
     device = resolve_device(device)
     if threads is None:
@@ -184,7 +218,7 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
                                        options.steady_window)
     packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
-                                 options.max_step_periods)
+                                 options.max_step_periods, potential["packed"])
     timings = {}
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
@@ -195,7 +229,7 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
                     max_steps=options.max_steps, event_capacity=options.event_capacity,
                     resting_speed=options.resting_speed, steady_window=options.steady_window, device=str(device),
                     sample_rate=options.sample_rate if slot_of else None)
-    result = _tables(complete, waves, steady_start, raw, options.event_capacity, slot_of, 1.0 / options.sample_rate,
+    result = _tables(complete, waves, potential, steady_start, raw, options.event_capacity, slot_of, 1.0 / options.sample_rate,
                      settings)
     timings["tables"] += time.perf_counter() - tables_started
     result.timings = timings
@@ -230,7 +264,8 @@ def check_simulation(cases: pd.DataFrame, device: str = "cpu", options: Simulate
     the traced cases, the threads and the device. Returns the completed cases table; ValueError
     names what is wrong."""
     options = resolve_options(options, changes)
-    complete, _, _ = check_cases(cases, options)
+    complete, waves, _ = check_cases(cases, options)
+    potential_forcing(complete, waves)
     _check_threads(threads)
     _trajectory_slots(complete, trajectories, options.sample_rate)
     resolve_device(device)
@@ -430,7 +465,7 @@ def _status_words(bits):
     return join_words(word for bit, word in STATUS_BITS.items() if bits & bit)
 
 
-def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_interval, settings):
+def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_of, sample_interval, settings):
     labels = complete.index
     derived = {
         "wavenumber": waves["wavenumber"],
@@ -439,7 +474,10 @@ def _tables(complete, waves, steady_start, raw, event_capacity, slot_of, sample_
         "a_over_s0": complete["amplitude"].to_numpy() / complete["s0"].to_numpy(),
         "wavelength_over_D": np.asarray(waves["wavelength"]) / complete["diameter"].to_numpy(),
         **physics_domain(complete["amplitude"].to_numpy(), waves["wavenumber"], complete["depth"].to_numpy(),
-                         complete["diameter"].to_numpy()),
+                         complete["diameter"].to_numpy(), slope_forcing=~potential["rows"]),
+        "surge_added_mass": potential["surge_added_mass"],
+        "surge_damping": potential["surge_damping"],
+        "surge_rao_linear": potential["surge_rao_linear"],
     }
 
     count = raw["collision_count"].astype(np.int64)

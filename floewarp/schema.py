@@ -27,6 +27,11 @@ DERIVED_COLUMNS = {
     "wavelength": ("m", "incident wavelength λ = 2π / k"),
     "a_over_s0": ("-", "steady (measured) amplitude a_m over the initial gap s0"),
     "wavelength_over_D": ("-", "wavelength over disk diameter λ / D"),
+    "surge_added_mass": ("kg", "potential forcing: surge added mass A11 at the wave frequency (the kernel's c_m = A11 / m); "
+                               "NaN under the slope forcing"),
+    "surge_damping": ("N s/m", "potential forcing: surge radiation damping B11 at the wave frequency; NaN under slope"),
+    "surge_rao_linear": ("-", "potential forcing: the moored disk's linear surge RAO |xi1| tanh(kh) / a from the "
+                              "three-degree-of-freedom solution (surge, heave, pitch); NaN under slope"),
     **DOMAIN_COLUMNS,
 }
 
@@ -110,6 +115,9 @@ CHAIN_SUMMARY_COLUMNS = {
     "gap_cv": ("-", "standard deviation over mean of the final gaps (a clustering measure)"),
     "peak_wavelength": ("m", "wavelength of the largest sea component"),
     "max_overlap": ("m", "largest overlap of any pair at a step's end"),
+    "surge_added_mass": ("kg", "potential forcing: a floe's surge added mass A11 at the peak frequency (c_m = A11 / m); "
+                               "NaN under the slope forcing"),
+    "surge_damping": ("N s/m", "potential forcing: a floe's surge radiation damping B11 at the peak frequency; NaN under slope"),
     "unresolved_contacts": ("-", "pair-steps left overlapping and approaching after the contact passes"),
     "events_dropped": ("-", "collisions past event_capacity (counted, not logged)"),
     **DOMAIN_COLUMNS,
@@ -181,7 +189,9 @@ VALIDATION_COLUMNS = {
     "v_col_ok": ("-", "V_col inside the paper's range ±25 % (regime II tests)"),
     "agreement": ("-", "model regime against the observed regime (Fig. 12)"),
     "observed_regime_ok": ("-", "model regime equals the observed regime (Table I)"),
-    "calibrated_model_regime": ("-", "floewarp's regime with the calibrated inputs (calibrated_paper_cases())"),
+    "calibrated_model_regime": ("-", "floewarp's regime with the calibrated inputs (calibrated_paper_cases(): the "
+                                     "forcing whose calibration has the better held-out skill, calibrated_forcing)"),
+    "calibrated_forcing": ("-", "the forcing of the calibrated_* columns: the one floewarp.calibrated chooses"),
     "calibrated_regime_ok": ("-", "calibrated model regime equals the paper's basic model"),
     "calibrated_observed_regime_ok": ("-", "calibrated model regime equals the observed regime"),
     "calibrated_f_col": ("Hz", "f_col with the calibrated inputs"),
@@ -256,7 +266,9 @@ def describe(column: str, *schemas: dict) -> tuple[str, str]:
     if column in INDEX_COLUMNS:
         return INDEX_COLUMNS[column]
     for prefix, what in (("paper_", "reported by the paper (Yiew et al. 2017)"), ("sim_", "of the simulated run"),
-                         ("fit_", "of the envelope fit to the probe record")):
+                         ("fit_", "of the envelope fit to the probe record"),
+                         ("slope_", "under the slope forcing (Eq. 5) and its calibration"),
+                         ("potential_", "under the potential forcing and its calibration")):
         if column.startswith(prefix):
             unit, meaning = describe(column[len(prefix):], *schemas)
             return unit, f"{meaning}, {what}" if meaning else what

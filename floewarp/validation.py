@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from . import figures
-from .calibration import calibrated_paper_cases
+from .calibration import calibrated_paper_cases, preferred_forcing, shipped_forcings
 from .cases import INPUT_COLUMNS
 from .engine import simulate
 from .paper import (F_COL_TOLERANCE, FIG10_CASE, FIG10_F_COL, FIG10_TOLERANCE, SEPARATION_TOLERANCE, V_COL_TOLERANCE,
@@ -129,14 +129,22 @@ def run_validation(out_dir="floewarp-output/validate", device="cpu", quick=False
     progress(f"[1/4] the 22 conditions of Table I on {device}, with the tuned and with the calibrated inputs")
     conditions = simulate(paper_cases(), device=device)
     table = compare_with_paper(conditions.summary)
-    # The same conditions with every unmeasured input from the calibration (docs/calibration.md).
-    calibrated = compare_with_paper(simulate(calibrated_paper_cases(), device=device).summary)
-    for name in ("model_regime", "regime_ok", "f_col", "f_col_ok", "v_col_mean", "v_col_tracked_mean", "v_col_ok"):
-        if name in calibrated:
-            table[f"calibrated_{name}"] = calibrated[name]
-    # The calibration fits the observed regimes (the paper's basic model missed some).
+    # The same conditions with every unmeasured input from the calibration (docs/calibration.md),
+    # under each forcing that has a shipped calibration; calibrated_* is the one floewarp.calibrated
+    # chooses by held-out skill.
     table["observed_regime_ok"] = table["model_regime"] == table["paper_regime"]
-    table["calibrated_observed_regime_ok"] = table["calibrated_model_regime"] == table["paper_regime"]
+    preferred = preferred_forcing()
+    for forcing in shipped_forcings():
+        calibrated = compare_with_paper(simulate(calibrated_paper_cases(forcing=forcing), device=device).summary)
+        for name in ("model_regime", "regime_ok", "f_col", "f_col_ok", "v_col_mean", "v_col_tracked_mean", "v_col_ok"):
+            if name in calibrated:
+                table[f"{forcing}_calibrated_{name}"] = calibrated[name]
+        table[f"{forcing}_calibrated_observed_regime_ok"] = calibrated["model_regime"] == table["paper_regime"]
+    for name in ("model_regime", "regime_ok", "f_col", "f_col_ok", "v_col_mean", "v_col_tracked_mean", "v_col_ok",
+                 "observed_regime_ok"):
+        if f"{preferred}_calibrated_{name}" in table:
+            table[f"calibrated_{name}"] = table[f"{preferred}_calibrated_{name}"]
+    table["calibrated_forcing"] = preferred
 
     progress("[2/4] Fig. 10 (c_d = 0.005, 0.05) and the extended model of Sec. V")
     fig10_cases = pd.DataFrame([{**FIG10_CASE, "c_d": c_d} for c_d in FIG10_F_COL], index=["fig10_cd0.005", "fig10_cd0.05"])

@@ -30,18 +30,20 @@ VIOLATIONS = {
 }
 
 
-def physics_domain(amplitude, wavenumber, depth, diameter, height=None) -> dict:
+def physics_domain(amplitude, wavenumber, depth, diameter, height=None, slope_forcing=True) -> dict:
     """Where a case's physics holds, for waves of amplitude a [m] (or height H [m], default 2a:
     a JONSWAP sea's significant height), wavenumber k [1/m] on depth h [m], and floes of diameter
-    D [m]. Returns arrays: ``steepness`` ka [-], ``breaking`` (H / λ > 0.142 tanh kh),
-    ``d_over_lambda`` D / λ [-] and ``domain``, the violations joined by "|" ("" when none)."""
+    D [m]; ``slope_forcing`` (bool, broadcast) is True where the case's surge model is slope
+    sliding (Eq. 5), whose λ > 3 D limit does not bind the potential forcing. Returns arrays:
+    ``steepness`` ka [-], ``breaking`` (H / λ > 0.142 tanh kh), ``d_over_lambda`` D / λ [-] and
+    ``domain``, the violations joined by "|" ("" when none)."""
     amplitude = np.asarray(amplitude, dtype=float)
     wavenumber = np.asarray(wavenumber, dtype=float)
     height = 2 * amplitude if height is None else np.asarray(height, dtype=float)
     wavelength = 2 * np.pi / wavenumber
     breaking = height / wavelength > MICHE_STEEPNESS * np.tanh(wavenumber * np.asarray(depth, dtype=float))
     d_over_lambda = np.asarray(diameter, dtype=float) / wavelength
-    short = d_over_lambda > 1 / SLOPE_SHORTEST_WAVELENGTH
+    short = (d_over_lambda > 1 / SLOPE_SHORTEST_WAVELENGTH) & np.asarray(slope_forcing, dtype=bool)
     breaking, short = np.broadcast_arrays(breaking, short)
     # Two flags make four words: each case's is picked from them, not joined row by row (10⁶ cases a run).
     domain = np.array(["", "slope_short_wave", "breaking", "breaking|slope_short_wave"], dtype=object)[

@@ -84,6 +84,10 @@ class ChainSea:
     Amplitude profiles (coupled attenuation): a chain with profile_nodes > 1 takes component m's
     amplitude at x from profile[m, :], sampled at profile_start + i profile_step [m] (linear in
     between, held beyond the ends) instead of amplitude[m] and the exponential attenuation.
+    The potential forcing (forcing_model FORCING_POTENTIAL, per chain): radiation_damping B₁₁ [N s/m]
+    per chain; per component, excitation_sin and excitation_cos [N/m], the coefficients of a_m sin θ_m
+    and a_m cos θ_m in the floe's excitation, and radiation_share, the component's part of the
+    radiated power B₁₁ V² in the per-component energy books (zero under the slope forcing).
     """
 
     component_offset: wp.array(dtype=wp.int32)
@@ -108,6 +112,16 @@ class ChainSea:
     profile_start: wp.array(dtype=wp.float64)
     profile_step: wp.array(dtype=wp.float64)
     profile: wp.array2d(dtype=wp.float64)
+    forcing_model: wp.array(dtype=wp.int32)
+    radiation_damping: wp.array(dtype=wp.float64)
+    excitation_sin: wp.array(dtype=wp.float64)
+    excitation_cos: wp.array(dtype=wp.float64)
+    radiation_share: wp.array(dtype=wp.float64)
+
+
+# The forcing models of a chain (floewarp.chains.FORCING_MODELS).
+FORCING_SLOPE = wp.constant(0)
+FORCING_POTENTIAL = wp.constant(1)
 
 
 @wp.struct
@@ -227,7 +241,8 @@ class FloeForcing:
     """Constants of one floe's Eq. 5 (+ Eq. 15 drift) for a step, read once from the arrays: mass
     [kg], wetted area W [m²], 1/(m(1+c_m)) [1/kg], mooring K [N/m], C [N s/m] and rest position [m]
     (zero K and C for a free floe); the chain's gravity [m/s²], water density [kg/m³], c_d, drift
-    M_d [N], κ [1/s], t_m [s]; its envelope t_s [s], β and attenuation [1/m] from origin [m]."""
+    M_d [N], κ [1/s], t_m [s]; its envelope t_s [s], β and attenuation [1/m] from origin [m]; its
+    forcing model (FORCING_SLOPE or FORCING_POTENTIAL) and radiation damping B₁₁ [N s/m]."""
 
     mass: wp.float64
     wetted_area: wp.float64
@@ -245,6 +260,8 @@ class FloeForcing:
     beta: wp.float64
     attenuation: wp.float64
     origin: wp.float64
+    forcing_model: int
+    radiation_damping: wp.float64
 
 
 @wp.func
@@ -274,6 +291,8 @@ def floe_forcing(layout: ChainLayout, floes: Floes, sea: ChainSea, chain: int, f
     forcing.beta = sea.beta[chain]
     forcing.attenuation = sea.attenuation[chain]
     forcing.origin = sea.origin[chain]
+    forcing.forcing_model = sea.forcing_model[chain]
+    forcing.radiation_damping = sea.radiation_damping[chain]
     return forcing
 
 
@@ -367,6 +386,71 @@ def regular_acceleration(forcing: FloeForcing, amplitude: wp.float64, wavenumber
     phase sin/cos at (x, t) are given: ``floe_acceleration`` without the trigonometry."""
     scaled = sea_scale(forcing, x, t) * amplitude
     return acceleration_in_sea(forcing, t, x, v, scaled * wavenumber * cos_phase, omega * scaled * sin_phase * coth_kh)
+
+
+@wp.func
+def potential_sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.float64, t: wp.float64):
+    """(excitation [N], surface slope ∂η/∂x [-], water velocity V_w [m/s]) of the chain's sea at x, t
+    under the potential forcing: Σ_m a_m (F_s,m sin θ_m + F_c,m cos θ_m) with each component's own
+    coefficients, and the slope and V_w of Eqs. 6–7b (the pitched edges and the drag), envelope and
+    attenuation included."""
+    scale = sea_scale(forcing, x, t)
+    excitation = f64(0.0)
+    slope = f64(0.0)
+    water_velocity = f64(0.0)
+    start = sea.component_offset[chain]
+    for m in range(start, start + sea.component_count[chain]):
+        amplitude = scale * component_amplitude(sea, chain, m, x)
+        sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
+        excitation += amplitude * (sea.excitation_sin[m] * sin_theta + sea.excitation_cos[m] * cos_theta)
+        slope += amplitude * sea.wavenumber[m] * cos_theta
+        water_velocity += sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
+    return excitation, slope, water_velocity
+
+
+@wp.func
+def potential_acceleration(forcing: FloeForcing, t: wp.float64, x: wp.float64, v: wp.float64,
+                           excitation: wp.float64, water_velocity: wp.float64):
+    """Ẍ [m/s²] of a floe under the potential forcing: (m + A₁₁) Ẍ = excitation − B₁₁ V + drag
+    + mooring + drift (Eq. 15), with A₁₁ in inverse_inertia."""
+    force = sliding_force(forcing.mass, forcing.gravity, f64(0.0), forcing.water_density, forcing.c_d,
+                          forcing.wetted_area, water_velocity, v, x - forcing.rest_position, forcing.K, forcing.C)
+    force += excitation - forcing.radiation_damping * v
+    if forcing.M_d != f64(0.0):
+        force += forcing.M_d * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
+    return force * forcing.inverse_inertia
+
+
+@wp.func
+def potential_stage(sea: ChainSea, forcing: FloeForcing, chain: int, t: wp.float64, x: wp.float64, v: wp.float64):
+    """Ẍ [m/s²] of a floe under the potential forcing at one RK4 stage (t, x, v): a direct sum."""
+    excitation, _slope, water_velocity = potential_sea_at(sea, forcing, chain, x, t)
+    return potential_acceleration(forcing, t, x, v, excitation, water_velocity)
+
+
+@wp.func
+def free_flight_potential(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain: int, f: int, t: wp.float64,
+                          x: wp.float64, v: wp.float64, dt: wp.float64):
+    """``free_flight_regular`` under the potential forcing (the same five values, any number of
+    components): four direct sums over the components, one per RK4 stage, not the slope forcing's
+    in-step rotations and moments. The stage-1 "slope" it returns is the slope whose Eq. 5 force
+    −m g ∂η/∂x equals the potential wave force, excitation − B₁₁ V, which the energy books then
+    charge to the sea (the radiated power B₁₁ V² goes back to it)."""
+    half = f64(0.5) * dt
+    sixth = dt / f64(6.0)
+    excitation, _slope, water = potential_sea_at(sea, forcing, chain, x, t)
+    a1 = potential_acceleration(forcing, t, x, v, excitation, water)
+    v2 = v + half * a1
+    a2 = potential_stage(sea, forcing, chain, t + half, x + half * v, v2)
+    v3 = v + half * a2
+    a3 = potential_stage(sea, forcing, chain, t + half, x + half * v2, v3)
+    v4 = v + dt * a3
+    a4 = potential_stage(sea, forcing, chain, t + dt, x + dt * v3, v4)
+    x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
+    v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
+    _end_excitation, end_slope, _end_water = potential_sea_at(sea, forcing, chain, x_new, t + dt)
+    equivalent_slope = -(excitation - forcing.radiation_damping * v) / (forcing.mass * forcing.gravity)
+    return x_new, v_new, half_chord(floes.diameter[f], end_slope), equivalent_slope, water
 
 
 # Largest in-step phase shift k_m E [rad] for which the moment series (through E³) of SeaMoments
@@ -574,10 +658,17 @@ def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics,
         for m in range(start, start + sea.component_count[chain]):
             amplitude = scale * component_amplitude(sea, chain, m, x)
             sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
-            slope_m = amplitude * sea.wavenumber[m] * cos_theta
             water_m = sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
-            stats.component_power[f, m - start] = stats.component_power[f, m - start] + (
-                -forcing.mass * forcing.gravity * slope_m * v + drag * water_m) * dt
+            if forcing.forcing_model == FORCING_POTENTIAL:
+                # The component's excitation, less its share of the power radiated back.
+                wave_m = amplitude * (sea.excitation_sin[m] * sin_theta + sea.excitation_cos[m] * cos_theta) \
+                    - sea.radiation_share[m] * forcing.radiation_damping * v
+                stats.component_power[f, m - start] = stats.component_power[f, m - start] + (
+                    wave_m * v + drag * water_m) * dt
+            else:
+                slope_m = amplitude * sea.wavenumber[m] * cos_theta
+                stats.component_power[f, m - start] = stats.component_power[f, m - start] + (
+                    -forcing.mass * forcing.gravity * slope_m * v + drag * water_m) * dt
 
 
 def _advance_floes_kernel(many_components: bool):
@@ -614,7 +705,9 @@ def _advance_floes_kernel(many_components: bool):
             half_extent = f64(0.0)
             slope = f64(0.0)
             water = f64(0.0)
-            if wp.static(many_components):
+            if forcing.forcing_model == FORCING_POTENTIAL:
+                x_new, v_new, half_extent, slope, water = free_flight_potential(sea, forcing, floes, chain, f, t, x, v, dt)
+            elif wp.static(many_components):
                 x_new, v_new, half_extent, slope, water = free_flight_spectral(sea, forcing, floes, chain, f, t, x, v, dt)
             else:
                 x_new, v_new, half_extent, slope, water = free_flight_regular(sea, forcing, floes, chain, f, t, x, v, dt)

@@ -1,8 +1,15 @@
-"""Slope-sliding equation of motion of one floating disk (Eqs. 5, 14 and 15).
+"""Surge of one floating disk: slope sliding (Eqs. 5, 14 and 15) or linear potential flow.
 
+Slope forcing (the paper's model, the default):
 m(1+c_m) Ẍ = −m g ∂η/∂x + ρ c_d W |V̂| V̂ − K (X − X(0)) − C V + F_s + F_d,
 with V̂ = V_w − V (Eq. 7), W = πR², and the sigmoid scattering and drift forces of Eq. 15.
 The extended forces vanish when M_s = M_d = 0, which is the paper's basic model (Eq. 5).
+
+Potential forcing (``floewarp.hydrodynamics``): the wave force is the potential-flow excitation of
+the case's frequency, with the pitch coupling folded in, and the radiation damping,
+(m + A₁₁) Ẍ = â [F_s sin θ + F_c cos θ] − B₁₁ V + ρ c_d W |V̂| V̂ − K X̃ − C V + F_s + F_d,
+θ = kX − ωt + φ₀; A₁₁ enters as c_m = A₁₁/m. Every coefficient is a constant of the case, packed
+with it: no table lookup in the kernel.
 """
 
 import warp as wp
@@ -20,8 +27,10 @@ class DiskForcing:
     coth_kh [-], mass m [kg], added-mass coefficient c_m [-], drag coefficient c_d [-], wetted_area
     W = πR² [m²], water_density ρ [kg/m³], gravity g [m/s²], mooring stiffness K [N/m] and damping
     C [N s/m], scattering force M_s [N], drift force M_d [N], sigmoid rate κ [1/s] and midpoint t_m [s]
-    (Eqs. 14-15). Each field has the name of its column in the cases table, from the table to the
-    kernel (CASE_COLUMNS).
+    (Eqs. 14-15). Each of those has the name of its column in the cases table, from the table to
+    the kernel (CASE_COLUMNS). The potential forcing's: forcing_model (FORCING_SLOPE or
+    FORCING_POTENTIAL), surge_damping B₁₁ [N s/m], and the excitation's coefficients of â sin θ and
+    â cos θ, excitation_sin and excitation_cos [N/m] (zero under the slope forcing).
     """
 
     wavenumber: wp.float64
@@ -43,6 +52,15 @@ class DiskForcing:
     M_d: wp.float64
     kappa: wp.float64
     t_m: wp.float64
+    forcing_model: wp.float64
+    surge_damping: wp.float64
+    excitation_sin: wp.float64
+    excitation_cos: wp.float64
+
+
+# The forcing models of a case (a float field, as every packed field is float64).
+FORCING_SLOPE = wp.constant(f64(0.0))
+FORCING_POTENTIAL = wp.constant(f64(1.0))
 
 
 @wp.func
@@ -78,6 +96,16 @@ def sliding_force(
 
 
 @wp.func
+def potential_wave_force(envelope: wp.float64, sin_phase: wp.float64, cos_phase: wp.float64,
+                         excitation_sin: wp.float64, excitation_cos: wp.float64, radiation_damping: wp.float64,
+                         velocity: wp.float64):
+    """Linear potential-flow wave force on a disk [N]: the excitation â (F_s sin θ + F_c cos θ),
+    with F_s, F_c [N/m] the real and imaginary parts of the complex excitation per unit amplitude
+    (``floewarp.hydrodynamics.excitation_sin_cos``), less the radiation damping B₁₁ V [N s/m × m/s]."""
+    return envelope * (excitation_sin * sin_phase + excitation_cos * cos_phase) - radiation_damping * velocity
+
+
+@wp.func
 def disk_acceleration(
     forcing: DiskForcing,
     t: wp.float64,
@@ -97,10 +125,14 @@ def disk_acceleration(
     # polynomials (sin_cos) cost less than two libm calls, at every one of the seven stages of a
     # step, for both disks.
     sin_theta, cos_theta = sin_cos(theta)
+    slope = surface_slope(envelope, forcing.wavenumber, cos_theta)
+    if forcing.forcing_model == FORCING_POTENTIAL:
+        # No slope: the excitation and the radiation damping take the place of −m g ∂η/∂x.
+        slope = f64(0.0)
     force = sliding_force(
         forcing.mass,
         forcing.gravity,
-        surface_slope(envelope, forcing.wavenumber, cos_theta),
+        slope,
         forcing.water_density,
         forcing.c_d,
         forcing.wetted_area,
@@ -110,6 +142,9 @@ def disk_acceleration(
         forcing.K,
         forcing.C,
     )
+    if forcing.forcing_model == FORCING_POTENTIAL:
+        force += potential_wave_force(envelope, sin_theta, cos_theta, forcing.excitation_sin, forcing.excitation_cos,
+                                      forcing.surge_damping, velocity)
     # Most cases have no Eq. 15 forces; the exp of the ramp is then skipped (adding 0 changes nothing).
     if forcing.M_s != f64(0.0) or forcing.M_d != f64(0.0):
         ramp = sigmoid_ramp(t, forcing.kappa, forcing.t_m)

@@ -97,6 +97,10 @@ class TwoDiskCases:
     initial_step: wp.array(dtype=wp.float64)
     initial_velocity_1: wp.array(dtype=wp.float64)
     initial_velocity_2: wp.array(dtype=wp.float64)
+    forcing_model: wp.array(dtype=wp.float64)
+    surge_damping: wp.array(dtype=wp.float64)
+    excitation_sin: wp.array(dtype=wp.float64)
+    excitation_cos: wp.array(dtype=wp.float64)
 
 
 CASE_COLUMNS = ("amplitude", "phase", "t_s", "beta", "mass", "c_m", "c_d", "water_density", "gravity", "K", "C", "M_s",
@@ -107,8 +111,13 @@ DERIVED_FIELDS = ("wavenumber", "omega", "coth_kh", "wetted_area", "rest_positio
                   "max_step", "initial_step")
 """Fields of TwoDiskCases that ``pack_cases`` derives (dispersion, geometry, windows, steps)."""
 
+POTENTIAL_FIELDS = ("forcing_model", "surge_damping", "excitation_sin", "excitation_cos")
+"""Fields of TwoDiskCases of the potential forcing (``floewarp.hydrodynamics``); c_m carries
+A₁₁/m there. Zero (the slope forcing) unless ``pack_cases`` is given them."""
 
-def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step_periods: float) -> dict:
+
+def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step_periods: float,
+               potential: dict | None = None) -> dict:
     """The kernel's view of a completed cases table: one contiguous float64 array, shape
     (case_count,), per field of TwoDiskCases, under the field's name.
 
@@ -117,7 +126,9 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
     steady_start [s] of each case's steady window; period [s]; max_step_periods: the step cap in
     wave periods (the first step is a hundredth of it). Every field is a table column of the same
     name (CASE_COLUMNS) or derived here (DERIVED_FIELDS); the struct, this dict and ``load_case``
-    agree by construction, which ``upload_cases`` checks.
+    agree by construction, which ``upload_cases`` checks. ``potential``: arrays of POTENTIAL_FIELDS
+    and ``c_m`` (shape (case_count,)) for a table with potential-forcing cases; absent fields are
+    zero, the slope forcing.
     """
     packed = {name: np.ascontiguousarray(table[name], dtype=np.float64) for name in CASE_COLUMNS}
     diameter = packed["diameter"]
@@ -133,6 +144,16 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
         max_step=max_step_periods * period,
         initial_step=0.01 * max_step_periods * period,
     )
+    count = len(diameter)
+    potential = {} if potential is None else potential
+    unknown = set(potential) - set(POTENTIAL_FIELDS) - {"c_m"}
+    if unknown:
+        raise ValueError(f"pack_cases: unknown potential-forcing fields {sorted(unknown)}")
+    for name in POTENTIAL_FIELDS + ("c_m",):
+        if name in potential:
+            packed[name] = np.ascontiguousarray(np.broadcast_to(potential[name], (count,)), dtype=np.float64)
+        elif name != "c_m":
+            packed[name] = np.zeros(count)
     return {name: packed[name] for name in TwoDiskCases.vars}
 
 
@@ -331,6 +352,10 @@ def load_case(cases: TwoDiskCases, i: int):
     case.forcing.M_d = cases.M_d[i]
     case.forcing.kappa = cases.kappa[i]
     case.forcing.t_m = cases.t_m[i]
+    case.forcing.forcing_model = cases.forcing_model[i]
+    case.forcing.surge_damping = cases.surge_damping[i]
+    case.forcing.excitation_sin = cases.excitation_sin[i]
+    case.forcing.excitation_cos = cases.excitation_cos[i]
     case.diameter = cases.diameter[i]
     case.restitution = cases.restitution[i]
     case.rest_position_1 = cases.rest_position_1[i]

@@ -5,15 +5,19 @@ pair, the Fig. 13 separations), the leave-one-frequency-out cross-validation, th
 tracked V_col over the instantaneous one, and a coverage check on synthetic results made by the
 model itself at known inputs drawn from the posterior. Writes the posterior (Parquet) and its
 diagnostics and figures, and with --ship copies the posterior into the package
-(floewarp/data/posterior.parquet), which floewarp.calibrated reads.
+(floewarp/data/posterior.parquet, or posterior_potential.parquet under --forcing potential) with its
+held-out skill (floewarp/data/calibration_skill.json), which floewarp.calibrated reads: it uses
+the forcing whose calibration predicts the held-out frequencies better.
 
     python studies/calibration.py --quick                # 60 particles x 3 generations, no coverage, about 30 s
     python studies/calibration.py --ship                 # 1000 x 5 (about 2 x 10^5 simulated experiments), 3 coverage truths
+    python studies/calibration.py --ship --forcing potential   # the same under the potential forcing
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import sys
 import time
@@ -38,7 +42,10 @@ def main(argv=None):
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="floewarp-output/calibration")
-    parser.add_argument("--ship", action="store_true", help="copy the posterior into floewarp/data/posterior.parquet")
+    parser.add_argument("--ship", action="store_true", help="copy the posterior into floewarp/data/ (posterior.parquet, "
+                                                            "or posterior_potential.parquet with --forcing potential)")
+    parser.add_argument("--forcing", default="slope", choices=("slope", "potential"),
+                        help="surge model of every simulated case (default: slope, Eq. 5)")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/calibration.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip(), flush=True)
     population = args.population or (64 if args.quick else 1000)
@@ -47,7 +54,8 @@ def main(argv=None):
     out = Path(args.out)
     started = time.perf_counter()
     result, validation, paths = calibration.run_calibration(out, population, generations, args.device, args.seed,
-                                                            progress=lambda line: print(line, flush=True))
+                                                            progress=lambda line: print(line, flush=True),
+                                                            forcing=args.forcing)
     print(f"\n{result.cases} simulated experiments ({len(result.particles)} particles x 22 conditions) in "
           f"{result.seconds:.0f} s on {args.device}")
     print(result.generations.to_string(float_format="%.3g"))
@@ -94,9 +102,15 @@ def main(argv=None):
                              ({"covered": ("-", "truth inside the 90 % interval"),
                                "width_over_prior": ("-", "90 % interval width over the prior's")},), index=False)
     if args.ship:
-        target = Path(calibration.__file__).resolve().parent / "data" / calibration.POSTERIOR_FILE
+        data = Path(calibration.__file__).resolve().parent / "data"
+        target = data / calibration.POSTERIOR_FILES[args.forcing]
         shutil.copyfile(out / "posterior.parquet", target)
-        paths.append(target)
+        # The held-out skill beside it: floewarp.calibrated chooses the forcing by it.
+        skills = calibration.shipped_skill()
+        skills[args.forcing] = {**scores, "command": f"python studies/calibration.py {' '.join(sys.argv[1:] if argv is None else argv)}"}
+        (data / calibration.SKILL_FILE).write_text(json.dumps(skills, indent=2, sort_keys=True) + "\n")
+        paths += [target, data / calibration.SKILL_FILE]
+        print(f"shipped; floewarp.calibrated now uses forcing = {calibration.preferred_forcing(skills)!r}")
     print(f"\nwall time {time.perf_counter() - started:.0f} s; wrote:")
     for path in paths:
         print(f"  {path}")

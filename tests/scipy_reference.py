@@ -32,6 +32,11 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
 
     ``case`` takes the input columns of floewarp (missing keys get the lab values above).
     Trajectory samples are only returned up to the first collision (for position checks).
+    With ``surge_excitation`` (complex force per unit amplitude [N/m], capytaine's convention:
+    F(t) = Re[F̂ η̂ e^{−iωt}] for the elevation η = Re[η̂ e^{−iωt}] at the disk's centre),
+    ``surge_added_mass`` A₁₁ [kg] and ``surge_damping`` B₁₁ [N s/m], the wave force is the linear
+    potential-flow one, (m + A₁₁) Ẍ = Re[F̂ η̂(X, t)] − B₁₁ V + drag + mooring + Eq. 15, with
+    η = â sin(kX − ωt + φ₀) = Re[−i â e^{i(kX − ωt + φ₀)}].
     """
     p = {**LAB, **case}
     if p["t_m"] is None:
@@ -44,6 +49,7 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     W = math.pi * D**2 / 4
     X0 = np.array([0.0, D + p["s0"]])
     sign = np.array([-1.0, 1.0])
+    potential = "surge_excitation" in p
 
     def envelope(t):
         if p["t_s"] <= 0 or t >= p["t_s"]:
@@ -57,9 +63,15 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
         slope = a * k * np.cos(arg)
         vhat = omega * a * np.sin(arg) * coth - V
         ramp = 1 / (1 + math.exp(-p["kappa"] * (t - p["t_m"])))
-        force = (-m * g * slope + p["water_density"] * p["c_d"] * W * np.abs(vhat) * vhat
+        if potential:
+            wave = np.real(p["surge_excitation"] * (-1j * a) * np.exp(1j * arg)) - p["surge_damping"] * V
+            inertia = m + p["surge_added_mass"]
+        else:
+            wave = -m * g * slope
+            inertia = m * (1 + p["c_m"])
+        force = (wave + p["water_density"] * p["c_d"] * W * np.abs(vhat) * vhat
                  - p["K"] * (X - X0) - p["C"] * V + (sign * p["M_s"] + p["M_d"]) * ramp)
-        return np.concatenate([V, force / (m * (1 + p["c_m"]))])
+        return np.concatenate([V, force / inertia])
 
     def gap(t, y):
         a = envelope(t)

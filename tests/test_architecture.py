@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: The layers of docs/architecture.md, lowest first. A module imports only from layers below its
 #: own; inside a layer only within its own subpackage (``kernels``, ``sweep``), and without cycles.
 LAYERS = [
-    ("facts and foundations", {"version", "paper", "schema", "status", "dispersion", "measures", "validity", "options",
+    ("facts and foundations", {"version", "paper", "schema", "status", "dispersion", "measures", "validity", "options", "hydrodynamics",
                                "device", "kernels", "kernels.waves", "kernels.sliding", "kernels.contact", "kernels.integrators",
                                "kernels.two_disk", "kernels.chain"}),
     ("inputs and outputs", {"cases", "sea", "tables", "input_files", "measurement_files"}),

@@ -22,7 +22,10 @@ def test_packed_fields_are_the_struct_fields_under_the_table_names():
                                  np.zeros(5), period, 1 / 16)
     assert list(packed) == list(two_disk.TwoDiskCases.vars)
     assert set(two_disk.CASE_COLUMNS) <= set(INPUT_COLUMNS)
-    assert set(two_disk.CASE_COLUMNS) | set(two_disk.DERIVED_FIELDS) == set(two_disk.TwoDiskCases.vars)
+    assert (set(two_disk.CASE_COLUMNS) | set(two_disk.DERIVED_FIELDS) | set(two_disk.POTENTIAL_FIELDS)
+            == set(two_disk.TwoDiskCases.vars))
+    for name in two_disk.POTENTIAL_FIELDS:  # the slope forcing, unless the potential one is packed
+        np.testing.assert_array_equal(packed[name], 0.0)
     for name in two_disk.CASE_COLUMNS:
         np.testing.assert_array_equal(packed[name], complete[name].to_numpy(dtype=float))
     np.testing.assert_allclose(packed["wetted_area"], np.pi * complete["diameter"] ** 2 / 4, rtol=1e-15)

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from ..calibration import CALIBRATED_COLUMNS, NAMES, inputs_from_parameters, shipped_posterior
-from ..cases import INPUT_COLUMNS, dimensional_wave, validate_cases, wave_quantities
+from ..cases import AUTO, INPUT_COLUMNS, dimensional_wave, validate_cases, wave_quantities
 from ..device import resolve_device, warp
 from ..engine import check_cases
 from ..options import SimulateOptions
@@ -116,12 +116,16 @@ class SweepConfig:
         """The part of the configuration that determines the results."""
         return {k: v for k, v in dataclasses.asdict(self).items() if k not in self.RUN_FIELDS}
 
+    def forcing(self) -> str:
+        """The surge model of the sweep's cases: its fixed ``forcing``, else the default slope."""
+        return str(self.fixed.get("forcing", INPUT_COLUMNS["forcing"].default))
+
     def digest(self) -> str:
         """Hash of ``science()``; with uncertain = "posterior", of the shipped posterior too (another
         calibration is another sweep, and must not resume this one)."""
         science = self.science()
         if self.uncertain == POSTERIOR:
-            values = pd.util.hash_pandas_object(shipped_posterior(), index=False).to_numpy()
+            values = pd.util.hash_pandas_object(shipped_posterior(self.forcing()), index=False).to_numpy()
             science["posterior"] = hashlib.sha256(values.tobytes()).hexdigest()[:16]
         return hashlib.sha256(json.dumps(science, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -164,7 +168,10 @@ class SweepConfig:
             if value is not None and (not _is_integer(value) or value < 1):
                 raise SweepError(f"{name} = {value!r} must be a positive integer")
         if self.uncertain == POSTERIOR:
-            shipped_posterior()  # it must load: a broken install fails here, before anything is written
+            try:  # it must load: a broken install fails here, before anything is written
+                shipped_posterior(self.forcing())
+            except ValueError as error:
+                raise SweepError(f"uncertain = \"posterior\": {error}") from None
         for kind, names in (("axis", self.axes), ("fixed", self.fixed),
                             ("uncertain", {} if self.uncertain == POSTERIOR else self.uncertain)):
             if not isinstance(names, dict):
@@ -179,6 +186,13 @@ class SweepConfig:
         for name, spec in self.axes.items():
             self._check_axis(name, spec)
         for name, value in self.fixed.items():
+            column = INPUT_COLUMNS.get(name)
+            if column is not None and column.choices:
+                if value not in column.choices:
+                    raise SweepError(f"fixed '{name}' = {value!r}; allowed: {column.describe_range()}")
+                continue
+            if name == "M_d" and value == AUTO:
+                continue  # the table's mean drift (checked with the cases, before anything runs)
             if not _is_number(value):
                 raise SweepError(f"fixed '{name}' = {value!r} is not a number")
             _check_value(f"fixed '{name}'", name, np.array([float(value)]))
@@ -295,7 +309,8 @@ def cell_cases(config: SweepConfig, first_cell: int, stop_cell: int) -> pd.DataF
         for (name, values), index in zip(axes.items(), multi):
             columns[name] = values[index]
     for name, value in config.fixed.items():
-        columns[name] = np.full(len(rows), float(value))
+        # Words (forcing = "potential", M_d = "auto") stay words; everything else is a number.
+        columns[name] = np.full(len(rows), value, dtype=object) if isinstance(value, str) else np.full(len(rows), float(value))
     if config.uncertain == POSTERIOR:
         return _posterior_cases(config, cells, rows, replicate, columns)
     draws = np.empty((len(cells), replicates, len(config.uncertain)))
@@ -318,7 +333,7 @@ def cell_cases(config: SweepConfig, first_cell: int, stop_cell: int) -> pd.DataF
 def _posterior_cases(config, cells, rows, replicate, columns):
     """cell_cases with each replicate's unmeasured inputs from a posterior draw, by weight, from a
     generator seeded by (seed, cell) as the uniform draws are."""
-    posterior = shipped_posterior()
+    posterior = shipped_posterior(config.forcing())  # the calibration of the sweep's own forcing
     weights = posterior["weight"].to_numpy() / posterior["weight"].sum()
     picks = np.concatenate([np.random.default_rng([config.seed, int(cell)]).choice(len(posterior), config.replicates, p=weights)
                             for cell in cells]) if len(cells) else np.zeros(0, dtype=int)

@@ -1,0 +1,224 @@
+"""The potential forcing (``forcing = "potential"``) in the two-disk engine: the kernel integrates
+the linear potential-flow surge that ``floewarp.hydrodynamics`` solves, against an independent
+scipy reference and against the linear three-degree-of-freedom solution; the slope forcing is
+unchanged; a drift force 'auto' comes from the table; cases outside it are refused."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import floewarp
+from floewarp.hydrodynamics import TableRangeError
+from scipy_reference import reference_runs
+
+FREQUENCIES = np.array([0.5, 0.75, 1.0, 1.2, 1.5])  # λ/D from 12.3 to 1.7 (Table I)
+
+
+def test_lone_disk_surge_is_the_three_degree_of_freedom_solution():
+    """A disk too far from the other to touch it, without drag (c_d = 0, as the paper's RAO check,
+    Sec. III A), surges under the potential forcing with the RAO of the linear surge–heave–pitch
+    solution the summary reports (surge_rao_linear: the pitch coupling folded into the surge
+    excitation), within 0.3 %, from λ/D = 12 down to 1.7: the folding is exact for linear motion."""
+    cases = pd.DataFrame({"frequency": FREQUENCIES, "forcing": "potential", "c_d": 0.0, "s0": 5.0, "amplitude": 0.01})
+    summary = floewarp.simulate(cases).summary
+    assert (summary["n_collisions"] == 0).all() and (summary["status"] == "ok").all()
+    np.testing.assert_allclose(summary["surge_rao_1"], summary["surge_rao_linear"], rtol=3e-3)
+    np.testing.assert_allclose(summary["surge_rao_2"], summary["surge_rao_linear"], rtol=3e-3)
+    # c_m = A11 / m from the table: about the paper's c_m = 0.1 for the lab disk.
+    assert summary["surge_added_mass"].between(0.08 * 1.2, 0.14 * 1.2).all()
+
+
+def test_potential_two_disk_runs_match_an_independent_reference():
+    """Colliding disks under the potential forcing (regular waves of Table I, drag, mooring,
+    collisions with ε = 1 and 0.6): the same collision count as scipy's DOP853 with exact events on
+    the same equations written in complex form (tests/scipy_reference.py, F(t) = Re[F̂ η̂]), each
+    collision time within 2 ms and V_col within 1 %."""
+    cases = pd.DataFrame({"frequency": [0.75, 1.0, 1.0, 1.3], "amplitude": [0.02, 0.02, 0.01, 0.02],
+                          "restitution": [1.0, 0.6, 1.0, 1.0], "forcing": "potential", "duration": 30.0},
+                         index=["f0.75", "f1", "f1_a10", "f1.3"])
+    result = floewarp.simulate(cases)
+    summary = result.summary
+    from scipy_reference import LAB
+
+    complete = floewarp.validate_cases(cases)
+    references = reference_runs([
+        {**{k: v for k, v in row.items() if k in LAB and k != "c_m"},
+         "surge_added_mass": summary.loc[label, "surge_added_mass"],
+         "surge_damping": summary.loc[label, "surge_damping"],
+         "surge_excitation": _folded_excitation(cases.loc[[label]])}
+        for label, row in complete.iterrows()])
+    assert sum(len(r["events"]) for r in references) >= 10
+    for label, reference in zip(cases.index, references):
+        events = result.events[result.events["case"] == label]
+        assert len(events) == len(reference["events"]), label
+        if reference["events"]:
+            times = np.array([e[0] for e in reference["events"]])
+            v_col = np.array([0.5 * abs(e[1] - e[2]) for e in reference["events"]])
+            np.testing.assert_allclose(events["t"], times, rtol=0, atol=2e-3, err_msg=label)
+            np.testing.assert_allclose(events["v_col"], v_col, rtol=1e-2, err_msg=label)
+
+
+def _folded_excitation(case: pd.DataFrame) -> complex:
+    """F₁* [N/m] of one case, from the public hydrodynamics function (the reference takes it as input)."""
+    from floewarp.cases import wave_quantities
+    from floewarp.hydrodynamics import disk_hydrodynamics
+
+    complete = floewarp.validate_cases(case)
+    waves = wave_quantities(complete)
+    row = complete.iloc[0]
+    hydro = disk_hydrodynamics(waves["wavenumber"], waves["omega"], row["depth"], row["diameter"], row["mass"],
+                               row["thickness"], row["water_density"], row["gravity"], row["K"], row["C"])
+    return complex(hydro["folded_surge_excitation"][0])
+
+
+def test_slope_forcing_is_the_default_and_writing_it_changes_no_bit():
+    """forcing = "slope" written out gives the same bits as the column left out (the paper's
+    model is the default), and its potential-only summary columns are NaN."""
+    cases = floewarp.paper_cases().head(6)
+    plain = floewarp.simulate(cases).summary
+    written = floewarp.simulate(cases.assign(forcing="slope")).summary
+    pd.testing.assert_frame_equal(plain, written)
+    assert plain[["surge_added_mass", "surge_damping", "surge_rao_linear"]].isna().all().all()
+
+
+def test_the_short_wave_limit_binds_only_the_slope_forcing():
+    """slope_short_wave (λ < 3 D) is a violation of Eq. 5 only: the same short wave under the
+    potential forcing is inside its domain."""
+    cases = pd.DataFrame({"frequency": [1.5, 1.5], "forcing": ["slope", "potential"], "duration": 5.0})
+    summary = floewarp.simulate(cases).summary
+    assert summary["domain"].tolist() == ["slope_short_wave", ""]
+
+
+def test_auto_drift_force_is_the_tables_and_mixed_with_numbers():
+    """M_d = "auto" takes the free disk's mean drift force from the table, ρ g a² D × the table's
+    coefficient (positive, larger for shorter waves); numbers in the same column stay as given."""
+    cases = pd.DataFrame({"frequency": [1.0, 1.5, 1.5], "M_d": ["auto", "auto", 0.085], "duration": 5.0})
+    complete = floewarp.validate_cases(cases)
+    assert complete["M_d"].dtype == np.float64
+    assert 0 < complete["M_d"].iloc[0] < complete["M_d"].iloc[1]
+    assert complete["M_d"].iloc[2] == 0.085
+    with pytest.raises(ValueError, match="column 'M_d' must be numeric"):
+        floewarp.validate_cases(cases.assign(M_d=["auto", "tuned", 0.0]))
+
+
+def test_bad_forcing_and_cases_outside_the_table_are_refused_before_anything_runs():
+    """An unknown forcing word is refused naming the column, the row and the words allowed; a
+    potential case beyond the table (a 10 m floe in 1.5 Hz waves, kD ≈ 90) is refused by
+    check_simulation and simulate alike, naming the case and the table's range."""
+    with pytest.raises(ValueError, match=r"column 'forcing' has 'bem' in row\(s\) 1.*'slope', 'potential'"):
+        floewarp.validate_cases(pd.DataFrame({"forcing": ["slope", "bem"]}))
+    big = pd.DataFrame({"frequency": [1.5], "diameter": [10.0], "mass": [1000.0], "thickness": [0.5], "s0": [0.5],
+                        "forcing": ["potential"]}, index=["big floe"])
+    for call in (floewarp.check_simulation, floewarp.simulate):
+        with pytest.raises(TableRangeError, match=r"'big floe'.*covers kD in"):
+            call(big)
+
+
+def test_calibrated_takes_the_forcing_with_the_better_held_out_skill():
+    """floewarp.calibrated fills a table from the calibration whose held-out skill (leave one
+    frequency group out) is better: the higher regime accuracy first, then the smaller f_col plus
+    V_col error; the paper's slope model without a rival. The choice is the output's forcing
+    column; a forcing the cases give is kept, and two in one table are refused."""
+    from floewarp.calibration import preferred_forcing
+
+    slope = {"held_out_regime_accuracy": 0.80, "held_out_f_col_error_median": 0.10, "held_out_v_col_error_median": 0.30}
+    assert preferred_forcing({"slope": slope}) == preferred_forcing({}) == "slope"
+    assert preferred_forcing({"slope": slope, "potential": {**slope, "held_out_regime_accuracy": 0.85}}) == "potential"
+    assert preferred_forcing({"slope": slope, "potential": {**slope, "held_out_v_col_error_median": 0.35}}) == "slope"
+    assert preferred_forcing({"slope": slope, "potential": {**slope, "held_out_f_col_error_median": 0.05}}) == "potential"
+    cases = pd.DataFrame({"frequency": [0.75, 1.0], "amplitude": 0.0172})
+    filled = floewarp.calibrated(cases, forcing="slope")
+    assert (filled["forcing"] == "slope").all()
+    assert (floewarp.calibrated(cases.assign(forcing="slope"))["forcing"] == "slope").all()
+    with pytest.raises(ValueError, match="one calibration fills a table"):
+        floewarp.calibrated(cases.assign(forcing=["slope", "potential"]))
+
+
+LAB_DENSITY = 1.2 / (np.pi * 0.2**2 * 0.015)  # the paper's 1.2 kg disks
+
+
+def test_two_floe_moored_chain_under_potential_forcing_is_the_two_disk_engine():
+    """A 2-floe chain under the potential forcing of a regular wave is the two-disk model under it
+    (the same coefficients from the same table): on the paper's regime II conditions the same
+    collision count and V_col within 1 %, and its summary reports the same A₁₁ and B₁₁. Without the
+    mooring dashpot (C = 0; K as in the lab): a chain folds the pitch coupling into the excitation
+    for a free floe (most of its floes are), the two-disk engine for its moored disks, and with the
+    lab's C (comparable to B₁₁) that moves V_col by up to 3 % on the weak a/s0 = 0.5 collisions."""
+    cases = floewarp.paper_cases()
+    cases = cases[cases["paper_regime"] == "II"].assign(forcing="potential", duration=30.0, C=0.0)
+    chains = pd.DataFrame({"floe_count": 2, "boundary": "moored", "frequency": cases["frequency"],
+                           "amplitude": cases["amplitude"], "c_d": cases["c_d"], "concentration": 0.4 / 0.42,
+                           "ice_density": LAB_DENSITY, "forcing": "potential", "duration": 30.0, "C": 0.0},
+                          index=cases.index)
+    chain = floewarp.simulate_chains(chains).summary
+    disks = floewarp.simulate(cases).summary
+    assert (chain["status"] == "ok").all() and (disks["status"] == "ok").all()
+    np.testing.assert_allclose(chain["surge_added_mass"], disks["surge_added_mass"], rtol=1e-12)
+    np.testing.assert_allclose(chain["surge_damping"], disks["surge_damping"], rtol=1e-12)
+    assert disks["n_collisions"].sum() > 20
+    np.testing.assert_array_equal(chain["collisions"], disks["n_collisions"])
+    collided = disks["n_collisions"] > 0
+    np.testing.assert_allclose(chain.loc[collided, "v_col_mean"], disks.loc[collided, "v_col_mean"], rtol=0.01)
+
+
+def test_lone_floe_under_potential_jonswap_forcing_matches_a_numpy_rk4():
+    """A lone floe under a 12-component JONSWAP sea and the potential forcing (each component's own
+    excitation, A₁₁ and B₁₁ of the peak) follows (m + A₁₁) Ẍ = Σ a_m Re[F̂_m (−i) e^{iθ_m}] − B₁₁ V
+    + drag, integrated by the same fixed-step RK4 in plain numpy float64 with the coefficients from
+    floewarp.hydrodynamics: within 1e-11 m and 1e-10 m/s after 10 s. The energy books close."""
+    from floewarp.hydrodynamics import disk_hydrodynamics
+    from floewarp.sea import jonswap_components
+
+    chain = pd.DataFrame({"floe_count": [1], "boundary": "open", "sea": "jonswap", "hs": 0.03, "tp": 1.2,
+                          "components": 12, "t_s": 2.0, "c_d": 0.05, "forcing": "potential", "duration": 10.0},
+                         index=["lone"])
+    dt = 1e-3
+    result = floewarp.simulate_chains(chain, dt=dt, keep_floes=True)
+    summary = result.summary.iloc[0]
+    assert summary["status"] == "ok" and abs(summary["energy_residual"]) < 1e-3
+    row = floewarp.validate_chains(chain).iloc[0]
+    amplitude, wavenumber, omega, phase = jonswap_components(
+        row["hs"], row["tp"], row["gamma"], int(row["components"]), row["depth"], row["gravity"],
+        np.random.default_rng([int(row["seed"]), 11]))
+    area = np.pi * row["diameter"] ** 2 / 4
+    mass = row["ice_density"] * area * row["thickness"]
+    hydro = disk_hydrodynamics(wavenumber, omega, row["depth"], row["diameter"], mass, row["thickness"],
+                               row["water_density"], row["gravity"])
+    peak = np.argmax(amplitude)
+    inertia = mass + hydro["surge_added_mass"][peak]
+    damping = hydro["surge_damping"][peak]
+    coth = 1 / np.tanh(wavenumber * row["depth"])
+
+    def acceleration(t, x, v):
+        envelope = 1.0 if t >= row["t_s"] else (t / row["t_s"]) ** row["beta"]
+        theta = wavenumber * x - omega * t + phase
+        excitation = envelope * np.sum(np.real(hydro["folded_surge_excitation"] * (-1j * amplitude) * np.exp(1j * theta)))
+        relative = envelope * np.sum(omega * amplitude * coth * np.sin(theta)) - v
+        force = excitation - damping * v + row["water_density"] * row["c_d"] * area * abs(relative) * relative
+        return force / inertia
+
+    x, v = 0.0, 0.0
+    for n in range(int(round(row["duration"] / dt))):
+        t = n * dt
+        a1 = acceleration(t, x, v)
+        a2 = acceleration(t + dt / 2, x + dt / 2 * v, v + dt / 2 * a1)
+        a3 = acceleration(t + dt / 2, x + dt / 2 * (v + dt / 2 * a1), v + dt / 2 * a2)
+        a4 = acceleration(t + dt, x + dt * (v + dt / 2 * a2), v + dt * a3)
+        x, v = (x + dt / 6 * (v + 2 * (v + dt / 2 * a1) + 2 * (v + dt / 2 * a2) + (v + dt * a3)),
+                v + dt / 6 * (a1 + 2 * (a2 + a3) + a4))
+    assert abs(x) > 1e-3
+    np.testing.assert_allclose(result.floes["position"].iloc[0], x, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(result.floes["velocity"].iloc[0], v, rtol=0, atol=1e-10)
+
+
+def test_potential_chains_refuse_unlike_floes_and_components_outside_the_table():
+    """The potential forcing packs one floe's coefficients per component: a chain with a diameter
+    spread is refused, naming the column; a JONSWAP sea whose tail reaches past the table (30 m
+    floes under 6 s seas: 3 f_p is kD ≈ 31) is refused naming the chain and the component."""
+    with pytest.raises(ValueError, match="diameter_spread"):
+        floewarp.validate_chains(pd.DataFrame({"forcing": ["potential"], "diameter_spread": [0.2]}))
+    field = pd.DataFrame({"floe_count": [4], "sea": "jonswap", "hs": 1.0, "tp": 6.0, "diameter": 30.0, "thickness": 1.0,
+                          "ice_density": 900.0, "water_density": 1025.0, "depth": 1000.0, "forcing": "potential",
+                          "duration": 60.0, "boundary": "open"}, index=["field"])
+    with pytest.raises(TableRangeError, match=r"chain 'field'.*component"):
+        floewarp.simulate_chains(field, dt=0.01)
