@@ -13,6 +13,9 @@ ratios, and writes a JSON record.
     python studies/benchmark.py                   # CPU, every core
     python studies/benchmark.py --device cuda     # GPU sizes 10^3 .. 10^6
     python studies/benchmark.py --quick           # small sizes, a few scipy cases
+
+Last, the potential forcing (issue 20) against the slope forcing on the same cases: the ratio of
+their kernel times and of their kernel cost per disk-step.
 """
 
 from __future__ import annotations
@@ -36,8 +39,11 @@ import floewarp  # noqa: E402
 from benchmark_cases import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases  # noqa: E402
 from numba_two_disk import agreement, compile_numba, simulate_numba  # noqa: E402
 
-def time_floewarp(count: int, device: str, repeats: int, threads: int | None, tracking_rate: float = 200.0):
+def time_floewarp(count: int, device: str, repeats: int, threads: int | None, tracking_rate: float = 200.0,
+                  forcing: str = "slope"):
     cases = tiled_paper_cases(count)
+    if forcing != "slope":
+        cases = cases.assign(forcing=forcing)
     best = None
     for _ in range(repeats):
         started = time.perf_counter()
@@ -99,6 +105,8 @@ def main(argv=None):
                         help="rate of the simulated tracker [Hz], 0 to switch it off (default: %(default)s)")
     parser.add_argument("--numba-steps-per-period", type=int, default=128,
                         help="fixed RK4 steps per wave period of the numba alternative (default: %(default)s)")
+    parser.add_argument("--forcing-size", type=int, help="cases of the potential-against-slope kernel timing "
+                                                          "(default: the largest size)")
     parser.add_argument("--out", default="floewarp-output/benchmark.json", help="JSON record (default: %(default)s)")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/benchmark.py {' '.join(sys.argv[1:])}".strip())
@@ -135,6 +143,20 @@ def main(argv=None):
                       f"cases/s, {alt['disk_steps_per_second']:.3g} disk-steps/s; floewarp is {alt['floewarp_over_numba']:.1f}x "
                       f"faster; equal collision counts in {alt['equal_collision_counts']:.1%} of cases, median |V_col| "
                       f"difference {alt['v_col_relative_difference_median']:.2g}", flush=True)
+    # The potential forcing's kernel cost against the slope forcing's, on the same cases (issue 20:
+    # within 1.2x). Adaptive steps differ between the two models, so the cost per disk-step is the
+    # kernel's own figure; the kernel time is what a user waits.
+    size = args.forcing_size or sizes[-1]
+    slope = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate)
+    potential = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, forcing="potential")
+    slope.pop("summary"), potential.pop("summary")
+    record["forcing"] = dict(cases=size, slope=slope, potential=potential,
+                             kernel_time_ratio=potential["kernel_seconds"] / slope["kernel_seconds"],
+                             per_step_ratio=slope["disk_steps_per_second"] / potential["disk_steps_per_second"],
+                             steps_ratio=potential["steps_per_case"] / slope["steps_per_case"])
+    print(f"forcing, {size} paper cases: potential / slope kernel time {record['forcing']['kernel_time_ratio']:.3f}, "
+          f"per disk-step {record['forcing']['per_step_ratio']:.3f}, steps {record['forcing']['steps_ratio']:.3f} "
+          f"(slope {slope['kernel_seconds']:.3g} s, potential {potential['kernel_seconds']:.3g} s in the kernel)", flush=True)
     if args.scaling and args.device == "cpu":
         record["scaling"] = []
         for row in record["floewarp"]:

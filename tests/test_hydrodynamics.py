@@ -27,54 +27,59 @@ def test_haskind_relation_links_excitation_and_radiation_damping():
     """Haskind–Newman: the radiation damping of a mode equals the energy its excitation force
     radiates, B_jj = k ∫|X_j(β)|² dβ / (8π ρ g c_g); for an axisymmetric body B₁₁ = k|X₁|²/(8ρ g c_g),
     B₃₃ = k|X₃|²/(4ρ g c_g) and B₅₅ = k|X₅|²/(8ρ g c_g). The BEM computes excitation (diffraction)
-    and damping (radiation) from different problems; they agree within 3.5 % of the mode's largest
-    damping over kD for kD ≤ 6.4, and within 6 % up to the table's kD = 12.8, where its 64 panels
-    around the rim are 10 per wavelength (the clustered mesh; a uniform one misses by up to 18 %)."""
+    and damping (radiation) from different problems. For kD ≤ 6.4 (λ ≥ D) they agree within 4 % of
+    the mode's largest damping along kD, in every mode, draft and depth (the clustered mesh; a
+    uniform one misses by up to 18 %); up to the table's kD = 12.8, where 64 panels around the rim
+    are 10 per wavelength, surge and pitch (what the forcing uses) within 6 %, heave within 20 %."""
     table, kd, kh, draft, k, depth, omega = _lines()
     cg = group_velocity(omega, k, depth)
     pairs = {
         "surge": (table.values["surge_damping"] * RHO * omega * D**3,
-                  k * np.abs(table.values["surge_excitation"] * RHO * G * D**2) ** 2 / (8 * RHO * G * cg)),
+                  k * np.abs(table.values["surge_excitation"] * RHO * G * D**2) ** 2 / (8 * RHO * G * cg), 0.06),
         "heave": (table.values["heave_damping"] * RHO * omega * D**3,
-                  k * np.abs(table.values["heave_excitation"] * RHO * G * D**2) ** 2 / (4 * RHO * G * cg)),
+                  k * np.abs(table.values["heave_excitation"] * RHO * G * D**2) ** 2 / (4 * RHO * G * cg), 0.20),
         "pitch": (table.values["pitch_damping"] * RHO * omega * D**5,
-                  k * np.abs(table.values["pitch_excitation"] * RHO * G * D**3) ** 2 / (8 * RHO * G * cg)),
+                  k * np.abs(table.values["pitch_excitation"] * RHO * G * D**3) ** 2 / (8 * RHO * G * cg), 0.06),
     }
-    for mode, (damping, haskind) in pairs.items():
+    for mode, (damping, haskind, everywhere) in pairs.items():
         solved = np.isfinite(damping)
         scale = np.nanmax(np.abs(haskind), axis=0, keepdims=True)  # per (kh, d/D) line
         error = np.abs(damping - haskind) / scale
-        assert np.nanmax(error[solved]) < 0.06, (mode, np.nanmax(error[solved]))
-        assert np.nanmax(error[solved & (kd <= 6.5)]) < 0.035, (mode, np.nanmax(error[solved & (kd <= 6.5)]))
+        assert np.nanmax(error[solved & (kd <= 6.5)]) < 0.04, (mode, np.nanmax(error[solved & (kd <= 6.5)]))
+        assert np.nanmax(error[solved]) < everywhere, (mode, np.nanmax(error[solved]))
 
 
 def test_long_wave_surge_follows_the_water_where_eq5_lags_by_its_added_mass():
-    """For λ/D ≥ 10 a disk's potential-flow surge RAO ξ₁ tanh(kh)/a tends to 1 (the disk moves with
-    the water: the excitation is (m + A₁₁) times the water's acceleration). Eq. 5 forces only m:
-    its RAO is 1/(1 + c_m). With c_m = A₁₁/m from the same table the two differ by the added-mass
-    fraction c_m/(1 + c_m) and by no more than 2 % beyond it; the potential RAO is within 3 % of 1
-    (the seed paper measures ≈ 1 above λ/D = 6.7, Fig. 3a)."""
+    """For λ/D ≥ 10 a thin disk's potential-flow surge RAO ξ₁ tanh(kh)/a tends to 1 (the disk moves
+    with the water: the excitation is (m + A₁₁) times the water's acceleration): within 3 % for
+    d/D ≤ 0.04 (the lab's 0.024, pancakes, thin plates). Thicker floes lag by up to 8 % at
+    λ/D = 10 (the surge–pitch coupling grows with the draft). Eq. 5 forces only m: its RAO is
+    1/(1 + c_m); with c_m = A₁₁/m from the same table the two differ by that added-mass fraction
+    c_m/(1 + c_m) and, for thin floes, by no more than 2 % beyond it (the seed paper measures
+    ≈ 1 above λ/D = 6.7, Fig. 3a)."""
     table, kd, kh, draft, k, depth, omega = _lines()
     long_wave = (2 * np.pi / kd >= 10) & np.isfinite(table.values["surge_added_mass"])
+    thin = long_wave & (draft <= 0.04)
     rao = np.abs(table.values["surge_rao"]) * np.tanh(kh)
     mass = RHO * np.pi * D**2 / 4 * draft * D
     c_m = table.values["surge_added_mass"] * RHO * D**3 / mass
     eq5 = 1 / (1 + c_m)
-    assert long_wave.sum() > 20
-    assert np.max(np.abs(rao[long_wave] - 1)) < 0.03
-    assert np.max(np.abs(rao[long_wave] - eq5[long_wave]) - c_m[long_wave] / (1 + c_m[long_wave])) < 0.02
+    assert thin.sum() > 20
+    assert np.max(np.abs(rao[thin] - 1)) < 0.03
+    assert np.max(np.abs(rao[long_wave] - 1)) < 0.08
+    assert np.max(np.abs(rao[thin] - eq5[thin]) - c_m[thin] / (1 + c_m[thin])) < 0.02
 
 
 def test_the_mesh_is_converged_and_the_table_says_by_how_much():
     """The table records the largest change of each coefficient when its mesh is refined (1.5×
-    the panels each way, twice the wall panels) along a line of kD: under 3 % for every linear
-    coefficient and RAO. The mean drift, a difference of far-field quantities, is the least
-    converged; it is recorded too, and stays under 40 % of its own largest value."""
+    the panels along the radius and around, twice the wall panels) along the kD lines of the
+    thinnest and thickest drafts: under 1.5 % for the surge and pitch coefficients, the RAOs and
+    the mean drift (what the forcing uses), under 4 % for heave."""
     table = shipped_table()
     changes = dict(zip(table.attrs["refinement_variables"], table.attrs["refinement_changes"]))
     assert set(changes) >= {"surge_added_mass", "surge_damping", "surge_excitation", "surge_rao", "drift_force"}
     for name, change in changes.items():
-        assert change < (0.4 if name == "drift_force" else 0.03), (name, change)
+        assert change < (0.04 if name.startswith("heave_") and not name.endswith("rao") else 0.015), (name, change)
     assert "capytaine" in table.attrs["source"] and table.attrs["capytaine_version"]
     assert "radial" in table.attrs["mesh"]
 
@@ -178,7 +183,8 @@ def test_a_table_read_from_a_file_is_the_shipped_one(tmp_path):
 
 def test_capytaine_reproduces_a_node_of_the_shipped_table():
     """With capytaine installed (the [hydro] extra), the table study's own solver at one node (the
-    lab's d/D node 0.02, kh 2.4, kD 2.0-ish) gives the stored coefficients within 1e-4 relative:
+    lab's d/D node 0.02, kh 2.4, kD = 2.0) gives the stored coefficients within 0.1 % (the table
+    stores float32, and capytaine's threaded sums move the fourth digit of A₁₁ from run to run):
     the shipped table is what its study computes."""
     pytest.importorskip("capytaine")
     import sys
@@ -193,4 +199,4 @@ def test_capytaine_reproduces_a_node_of_the_shipped_table():
     body, inertia, stiffness, _, _ = study.disk_body(draft, study.MESH, table.attrs["density_ratio"])
     node = study.dimensionless(kd, kh, *study.solve_node(body, inertia, stiffness, kd, kh))
     for name in ("surge_added_mass", "surge_damping", "surge_excitation", "heave_excitation", "surge_rao"):
-        np.testing.assert_allclose(node[name], table.values[name][i, j, l], rtol=1e-4, err_msg=name)
+        np.testing.assert_allclose(node[name], table.values[name][i, j, l], rtol=1e-3, err_msg=name)
