@@ -5,7 +5,8 @@ The seed paper's slope-sliding surge (Eq. 5) holds for wavelengths above about t
 pitch (Yiew et al. 2016, cited in Sec. I and III). ``studies/hydrodynamic_table.py`` solves the
 boundary-element problem with capytaine over kD × kh × d/D and writes it, dimensionless, to
 ``floewarp/data/hydrodynamic_table.nc``; this module only reads and interpolates that table, so
-the potential forcing needs no BEM solver at run time.
+the potential forcing needs no BEM solver at run time (nor xarray: the file is NetCDF-4, read
+with h5py).
 
 For a case (a disk of diameter D, mass m and thickness T, in water of depth h, under a wave of
 wavenumber k and angular frequency ω) it gives, per unit wave amplitude:
@@ -39,8 +40,8 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
+import h5py
 import numpy as np
-import xarray as xr
 
 #: The shipped table, in the package's data folder.
 TABLE_FILE = "hydrodynamic_table.nc"
@@ -69,26 +70,25 @@ class HydrodynamicTable:
     attrs: dict
 
     @classmethod
-    def from_dataset(cls, dataset: xr.Dataset) -> "HydrodynamicTable":
-        nodes = {axis: np.asarray(dataset[axis].values, dtype=np.float64) for axis in AXES}
-        values = {}
-        for name in REAL_VARIABLES:
-            values[name] = np.asarray(dataset[name].transpose(*AXES).values, dtype=np.float64)
-        for name in COMPLEX_VARIABLES:
-            real = dataset[f"{name}_real"].transpose(*AXES).values
-            imag = dataset[f"{name}_imag"].transpose(*AXES).values
-            values[name] = np.asarray(real, dtype=np.float64) + 1j * np.asarray(imag, dtype=np.float64)
-        attrs = dict(dataset.attrs)
-        if "mesh_refinement_change" in dataset:
-            attrs["refinement_variables"] = [str(v) for v in dataset["variable"].values]
-            attrs["refinement_changes"] = [float(v) for v in dataset["mesh_refinement_change"].values]
-        return cls(nodes=nodes, values=values, attrs=attrs)
-
-    @classmethod
     def read(cls, path) -> "HydrodynamicTable":
-        """A table from a NetCDF file written by ``studies/hydrodynamic_table.py``."""
-        with xr.open_dataset(path, engine="h5netcdf") as dataset:
-            return cls.from_dataset(dataset.load())
+        """A table from a NetCDF-4 file written by ``studies/hydrodynamic_table.py``. Read with h5py
+        (NetCDF-4 is HDF5), so that simulating does not import xarray; xarray reads the same file."""
+        with h5py.File(path, "r") as file:
+            nodes = {axis: np.asarray(file[axis][...], dtype=np.float64) for axis in AXES}
+
+            def variable(name):
+                data = file[name]
+                order = [list(scale.keys())[0] for scale in data.dims]  # the dimension of each axis
+                return np.transpose(np.asarray(data[...], dtype=np.float64), [order.index(a) for a in AXES])
+
+            values = {name: variable(name) for name in REAL_VARIABLES}
+            for name in COMPLEX_VARIABLES:
+                values[name] = variable(f"{name}_real") + 1j * variable(f"{name}_imag")
+            attrs = {key: _attribute(value) for key, value in file.attrs.items()}
+            if "mesh_refinement_change" in file:
+                attrs["refinement_variables"] = [v.decode() if isinstance(v, bytes) else str(v) for v in file["variable"][...]]
+                attrs["refinement_changes"] = [float(v) for v in file["mesh_refinement_change"][...]]
+        return cls(nodes=nodes, values=values, attrs=attrs)
 
     def ranges(self) -> dict:
         """(lowest, highest) node of each axis; kh above its highest is deep water."""
@@ -128,6 +128,15 @@ class HydrodynamicTable:
         for name in result:
             result[name] = np.where(inside, result[name], np.nan)
         return result, inside
+
+
+def _attribute(value):
+    """A NetCDF attribute as Python: numbers (stored as 1-element arrays) as scalars, text as str."""
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.ndarray):
+        return value.item() if value.size == 1 else value.tolist()
+    return value.item() if isinstance(value, np.generic) else value
 
 
 @functools.lru_cache(maxsize=1)

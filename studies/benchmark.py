@@ -118,9 +118,14 @@ def main(argv=None):
     record = dict(device=args.device, host=platform.node(), cpu_count=os.cpu_count(), rtol=RTOL, atol=ATOL,
                   max_step_periods=MAX_STEP_PERIODS, floewarp=[], scipy=None)
     print(f"scipy solve_ivp RK45 + events, one case at a time: {scipy_cases} cases ...", flush=True)
-    record["scipy"] = time_scipy(scipy_cases)
-    scipy_rate = record["scipy"]["cases_per_second"]
-    print(f"  {scipy_rate:.3g} cases/s ({record['scipy']['seconds']:.1f} s)")
+    try:
+        record["scipy"] = time_scipy(scipy_cases)
+    except ImportError as error:  # a GPU host without scipy: floewarp's own figures still come
+        print(f"  left out: {error}")
+        scipy_rate = float("nan")
+    else:
+        scipy_rate = record["scipy"]["cases_per_second"]
+        print(f"  {scipy_rate:.3g} cases/s ({record['scipy']['seconds']:.1f} s)")
     for size in sizes:
         row = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate)
         summary = row.pop("summary")

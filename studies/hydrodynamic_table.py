@@ -108,8 +108,8 @@ def disk_mass_properties(draft_over_diameter: float, density_ratio: float):
 
 def solve_node(body, inertia, stiffness, kd: float, kh: float):
     """One (kD, kh) node: capytaine's dataset for the three DOFs, its RAOs and the mean drift."""
-    import capytaine as cpt
-    from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force
+    import capytaine as cpt  # the [hydro] extra: this study only
+    from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force  # the [hydro] extra
 
     wavenumber = kd / DIAMETER
     depth = kh / wavenumber
@@ -240,7 +240,7 @@ def main(argv=None):
                         help="rho_ice / rho_w of the free disk whose RAOs and drift are stored (the lab's 636/1000)")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/hydrodynamic_table.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
-    import capytaine as cpt
+    import capytaine as cpt  # the [hydro] extra: this study only
 
     cpt.set_logging("ERROR")
     root = Path(__file__).resolve().parents[1]
