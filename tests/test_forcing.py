@@ -222,3 +222,34 @@ def test_potential_chains_refuse_unlike_floes_and_components_outside_the_table()
                           "duration": 60.0, "boundary": "open"}, index=["field"])
     with pytest.raises(TableRangeError, match=r"chain 'field'.*component"):
         floewarp.simulate_chains(field, dt=0.01)
+
+
+def test_simulate_and_sweep_take_forcing_from_the_command_line(tmp_path, capsys):
+    """`floewarp simulate --forcing potential` runs every case of the file under the potential
+    forcing (its summary says so and reports A₁₁); `floewarp sweep --forcing potential` holds the
+    forcing fixed in its cases; an unknown word is refused by argparse (exit 2)."""
+    from floewarp.cli import build_parser, main, sweep_config
+
+    path = tmp_path / "cases.csv"
+    path.write_text("frequency,amplitude,duration\n1.2,0.02,5\n0.8,0.01,5\n")
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out"), "--forcing", "potential", "--quiet"]) == 0
+    summary = pd.read_parquet(tmp_path / "out" / "summary.parquet")
+    assert (summary["forcing"] == "potential").all() and summary["surge_added_mass"].notna().all()
+    config = sweep_config(build_parser().parse_args(["sweep", "--forcing", "potential", "--replicates", "1",
+                                                     "--axis", "a_over_s0=0.5,1", "--axis", "wavelength_over_D=3,6"]))
+    config.check()
+    assert config.fixed["forcing"] == "potential" and config.forcing() == "potential"
+    from floewarp.sweep.config import cell_cases
+
+    assert (cell_cases(config, 0, 2)["forcing"] == "potential").all()
+    from floewarp.sweep import SweepError
+    from floewarp.sweep.config import validate_sweep
+
+    short = sweep_config(build_parser().parse_args(["sweep", "--forcing", "potential", "--replicates", "1",
+                                                    "--axis", "a_over_s0=0.5,1", "--axis", "wavelength_over_D=0.2,3"]))
+    with pytest.raises(SweepError, match="hydrodynamic table"):
+        validate_sweep(short)  # λ/D = 0.2 is kD = 31: refused before anything is written
+    with pytest.raises(SystemExit) as stopped:
+        build_parser().parse_args(["simulate", "cases.csv", "--forcing", "bem"])
+    assert stopped.value.code == 2
+    capsys.readouterr()

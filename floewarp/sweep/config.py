@@ -22,7 +22,7 @@ import pandas as pd
 from ..calibration import CALIBRATED_COLUMNS, NAMES, inputs_from_parameters, shipped_posterior
 from ..cases import AUTO, INPUT_COLUMNS, dimensional_wave, validate_cases, wave_quantities
 from ..device import resolve_device, warp
-from ..engine import check_cases
+from ..engine import check_cases, potential_forcing
 from ..options import SimulateOptions
 
 try:
@@ -370,7 +370,8 @@ def validate_sweep(config: SweepConfig) -> None:
     """Every check of a sweep, before anything is written: the configuration's structure and
     values (``SweepConfig.check``, the [simulate] options among them), its devices, and every case
     it will run (``floewarp.engine.check_cases``: the cases table and the step budget of
-    ``simulate``), built in batches. SweepError names what is wrong."""
+    ``simulate``, and the potential forcing's table range), built in batches. SweepError names
+    what is wrong."""
     config.check()
     if not (config.workers or config.scheduler):
         for name in expand_devices(config.device):
@@ -382,6 +383,7 @@ def validate_sweep(config: SweepConfig) -> None:
     batch_cells = max(1, VALIDATION_BATCH // config.replicates)
     for first in range(0, config.cell_count, batch_cells):
         try:
-            check_cases(cell_cases(config, first, min(first + batch_cells, config.cell_count)), options)
+            complete, waves, _ = check_cases(cell_cases(config, first, min(first + batch_cells, config.cell_count)), options)
+            potential_forcing(complete, waves)  # a potential case outside the hydrodynamic table
         except ValueError as error:
             raise SweepError(f"the sweep's cases: {error}") from None
