@@ -57,7 +57,7 @@ import pandas as pd
 
 from . import figures
 from .cases import INPUT_COLUMNS
-from .chains import CHAIN_COLUMNS, sea_domain, simulate_chains, validate_chains
+from .chains import CHAIN_COLUMNS, components_beyond_table, sea_domain, simulate_chains, validate_chains
 from .dispersion import group_velocity, wavenumber_from_frequency
 from .schema import (ATTENUATION_ALPHA_COLUMNS, ATTENUATION_PROFILE_COLUMNS, ATTENUATION_SUMMARY_COLUMNS,
                      CHAIN_SUMMARY_COLUMNS)
@@ -636,7 +636,7 @@ def _tables(complete, solves, seas, edges, history):
             **{name: float(solve.summary[name].mean()) for name in (
                 "impacts_per_floe_per_period", "impact_rate_per_floe", "collision_rate_per_floe", "v_col_mean",
                 "contact_time_fraction", "energy_residual")},
-            **sea_domain(row, seas[label]),
+            **sea_domain(row, seas[label], components_beyond_table(row, seas[label])),
             "status": "|".join([s for s in statuses if s != "ok"] + ([] if solve.converged else ["unconverged"])
                                + (["energy_unclosed"] if unclosed else [])) or "ok",
         })

@@ -28,7 +28,7 @@ from tqdm import tqdm
 from .cases import INPUT_COLUMNS, InputColumn, default_t_m
 from .device import resolve_device, warp
 from .dispersion import group_velocity
-from .hydrodynamics import TableRangeError, disk_hydrodynamics
+from .hydrodynamics import TableRangeError, disk_hydrodynamics, shipped_table
 from .kernels import chain as kernels
 from .paper import MERGE_RADIUS
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS, DOMAIN_COLUMNS
@@ -322,22 +322,37 @@ def potential_coefficients(row, floes, components: SeaComponents, label) -> dict
     frequency (a single-frequency radiation model: the memory of the radiated waves across the
     spectrum is left out); and radiation_share, each component's part of the radiated power
     B₁₁ V², in proportion to |F₁* a_m|² (the linear response of each frequency). Floes do not
-    scatter onto each other (no multiple scattering). TableRangeError names a component outside
-    the table."""
+    scatter onto each other (no multiple scattering).
+
+    A JONSWAP tail reaches kD beyond the table (kD > its last node, waves much shorter than the
+    floe): those components get no excitation, the limit the table tends to (a floe many
+    wavelengths long averages their pressure out: its surge excitation at the last node is a few
+    per cent of the peak's), their water velocity still drives the drag, and the chain's domain
+    says ``table_edge`` (``components_beyond_table`` counts them). The peak must lie inside the
+    table, and every component above its first node: TableRangeError names the component."""
     diameter, mass = float(floes[0][0]), float(floes[1][0])
     amplitude, wavenumber, omega, _ = components
     count = len(wavenumber)
+    beyond = wavenumber * diameter > shipped_table().ranges()["kD"][1]
+    peak = int(np.argmax(amplitude))
+    if beyond[peak]:
+        beyond[:] = False  # the peak itself outside: refused below, naming it
+    inside = ~beyond
     try:
-        hydro = disk_hydrodynamics(wavenumber, omega, row["depth"], diameter, mass, row["thickness"],
-                                   row["water_density"], row["gravity"], labels=[f"{label}, component {m}" for m in range(count)])
+        hydro = disk_hydrodynamics(wavenumber[inside], omega[inside], row["depth"], diameter, mass, row["thickness"],
+                                   row["water_density"], row["gravity"],
+                                   labels=[f"{label}, component {m}" for m in np.flatnonzero(inside)])
     except TableRangeError as error:
         raise TableRangeError(f"chain {label!r} (forcing 'potential'): {error}") from None
-    peak = int(np.argmax(amplitude))
-    folded = hydro["folded_surge_excitation"]
+    folded = np.zeros(count, dtype=complex)
+    folded[inside] = hydro["folded_surge_excitation"]
+    at_peak = int(np.flatnonzero(inside).tolist().index(peak))
     power = np.abs(folded * amplitude) ** 2
-    return {"excitation": folded, "c_m": float(hydro["surge_added_mass"][peak] / mass),
-            "surge_added_mass": float(hydro["surge_added_mass"][peak]), "surge_damping": float(hydro["surge_damping"][peak]),
-            "radiation_share": power / power.sum() if power.sum() > 0 else np.full(count, 1.0 / count)}
+    return {"excitation": folded, "c_m": float(hydro["surge_added_mass"][at_peak] / mass),
+            "surge_added_mass": float(hydro["surge_added_mass"][at_peak]),
+            "surge_damping": float(hydro["surge_damping"][at_peak]),
+            "radiation_share": power / power.sum() if power.sum() > 0 else np.full(count, 1.0 / count),
+            "components_beyond_table": int(beyond.sum())}
 
 
 def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, resolve_components: bool = False):
@@ -766,9 +781,18 @@ def _energy_books(final: _FinalState, own, row, components: SeaComponents, area:
             "attenuation_rate_all_losses": wave_power / (2 * flux) if flux > 0 else np.nan}
 
 
-def sea_domain(row, components: SeaComponents) -> dict:
+def components_beyond_table(row, components: SeaComponents) -> int:
+    """Sea components of a potential-forcing chain past the table's kD (``potential_coefficients``);
+    0 under the slope forcing. Uses the chain row's mean diameter."""
+    if row.get("forcing", "slope") != "potential":
+        return 0
+    return int(np.sum(components.wavenumber * row["diameter"] > shipped_table().ranges()["kD"][1]))
+
+
+def sea_domain(row, components: SeaComponents, beyond_table: int = 0) -> dict:
     """Where one chain's physics holds (``floewarp.validity.physics_domain``): a regular wave by its
-    amplitude, a JONSWAP sea by H_s and its peak wavenumber, against the chain's mean diameter."""
+    amplitude, a JONSWAP sea by H_s and its peak wavenumber, against the chain's mean diameter;
+    ``table_edge`` when ``beyond_table`` of its components lie past the potential forcing's table."""
     peak = int(np.argmax(components.amplitude))
     if row["sea"] == "jonswap":
         amplitude, height = 0.5 * row["hs"], row["hs"]
@@ -776,8 +800,9 @@ def sea_domain(row, components: SeaComponents) -> dict:
         amplitude, height = row["amplitude"], None
     domain = physics_domain(amplitude, components.wavenumber[peak], row["depth"], row["diameter"], height,
                             slope_forcing=row.get("forcing", "slope") == "slope")
+    words = [word for word in str(domain["domain"]).split("|") if word] + (["table_edge"] if beyond_table else [])
     return {"steepness": float(domain["steepness"]), "breaking": bool(domain["breaking"]),
-            "d_over_lambda": float(domain["d_over_lambda"]), "domain": str(domain["domain"])}
+            "d_over_lambda": float(domain["d_over_lambda"]), "domain": join_words(words) if words else ""}
 
 
 def _status(final: _FinalState, own, unresolved: int, event_count: int, event_capacity: int) -> dict:
@@ -817,7 +842,8 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             "max_overlap": float(final.arrays["max_overlap"][own].max()),
             "surge_added_mass": problem.potential.get(label, {}).get("surge_added_mass", np.nan),
             "surge_damping": problem.potential.get(label, {}).get("surge_damping", np.nan),
-            **sea_domain(row, components[c]),
+            "components_beyond_table": problem.potential.get(label, {}).get("components_beyond_table", 0),
+            **sea_domain(row, components[c], problem.potential.get(label, {}).get("components_beyond_table", 0)),
             **_status(final, own, int(final.arrays["unresolved"][c]), int(final.arrays["event_count"][c]), event_capacity),
         })
     summary = pd.concat([complete, pd.DataFrame(rows, index=complete.index)], axis=1)

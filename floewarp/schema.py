@@ -17,7 +17,7 @@ DOMAIN_COLUMNS = {
     "breaking": ("-", "the wave is beyond Miche's breaking limit, H / λ > 0.142 tanh(kh) (H = 2a, or H_s)"),
     "d_over_lambda": ("-", "floe diameter over wavelength D / λ (a JONSWAP sea: over the peak wavelength)"),
     "domain": ("-", "the assumptions the case violates, joined by '|', empty when none: breaking, slope_short_wave "
-                    "(λ < 3 D under the slope forcing of Eq. 5), table_edge"),
+                    "(λ < 3 D under the slope forcing of Eq. 5), table_edge (sea components past the potential forcing's table)"),
 }
 
 #: Derived inputs added to the two-disk summary: unit, meaning.
@@ -118,6 +118,8 @@ CHAIN_SUMMARY_COLUMNS = {
     "surge_added_mass": ("kg", "potential forcing: a floe's surge added mass A11 at the peak frequency (c_m = A11 / m); "
                                "NaN under the slope forcing"),
     "surge_damping": ("N s/m", "potential forcing: a floe's surge radiation damping B11 at the peak frequency; NaN under slope"),
+    "components_beyond_table": ("-", "potential forcing: sea components past the hydrodynamic table's kD, given no excitation "
+                                     "(domain 'table_edge')"),
     "unresolved_contacts": ("-", "pair-steps left overlapping and approaching after the contact passes"),
     "events_dropped": ("-", "collisions past event_capacity (counted, not logged)"),
     **DOMAIN_COLUMNS,

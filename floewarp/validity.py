@@ -26,7 +26,8 @@ VIOLATIONS = {
     "breaking": "the wave is steeper than Miche's limit, H / λ > 0.142 tanh(kh): it breaks, and no model here holds",
     "slope_short_wave": "λ < 3 D under the slope forcing (Eq. 5): slope sliding does not predict the surge of "
                         "floes this long against the wave",
-    "table_edge": "outside the hydrodynamic table of the potential forcing",
+    "table_edge": "sea components past the potential forcing's hydrodynamic table (kD above its last node): a chain "
+                  "gives them no excitation, the short-wave limit (cases outside the table otherwise are refused)",
 }
 
 

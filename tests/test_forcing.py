@@ -211,17 +211,22 @@ def test_lone_floe_under_potential_jonswap_forcing_matches_a_numpy_rk4():
     np.testing.assert_allclose(result.floes["velocity"].iloc[0], v, rtol=0, atol=1e-10)
 
 
-def test_potential_chains_refuse_unlike_floes_and_components_outside_the_table():
+def test_potential_chains_refuse_unlike_floes_and_flag_a_tail_past_the_table():
     """The potential forcing packs one floe's coefficients per component: a chain with a diameter
-    spread is refused, naming the column; a JONSWAP sea whose tail reaches past the table (30 m
-    floes under 6 s seas: 3 f_p is kD ≈ 31) is refused naming the chain and the component."""
+    spread is refused, naming the column. A JONSWAP tail past the table (30 m floes under 6 s
+    seas: 3 f_p is kD ≈ 31, the peak kD ≈ 3.4) runs with no excitation from those components, and
+    the chain's domain says table_edge with the count; a peak past the table (300 m floes) is
+    refused, naming the chain and the component."""
     with pytest.raises(ValueError, match="diameter_spread"):
         floewarp.validate_chains(pd.DataFrame({"forcing": ["potential"], "diameter_spread": [0.2]}))
     field = pd.DataFrame({"floe_count": [4], "sea": "jonswap", "hs": 1.0, "tp": 6.0, "diameter": 30.0, "thickness": 1.0,
                           "ice_density": 900.0, "water_density": 1025.0, "depth": 1000.0, "forcing": "potential",
-                          "duration": 60.0, "boundary": "open"}, index=["field"])
+                          "duration": 30.0, "boundary": "open", "components": 16}, index=["field"])
+    summary = floewarp.simulate_chains(field, dt=0.01).summary.iloc[0]
+    assert summary["status"] == "ok" and "table_edge" in summary["domain"].split("|")
+    assert 0 < summary["components_beyond_table"] < 16
     with pytest.raises(TableRangeError, match=r"chain 'field'.*component"):
-        floewarp.simulate_chains(field, dt=0.01)
+        floewarp.simulate_chains(field.assign(diameter=300.0, thickness=3.0), dt=0.01)
 
 
 def test_simulate_and_sweep_take_forcing_from_the_command_line(tmp_path, capsys):
@@ -253,3 +258,18 @@ def test_simulate_and_sweep_take_forcing_from_the_command_line(tmp_path, capsys)
         build_parser().parse_args(["simulate", "cases.csv", "--forcing", "bem"])
     assert stopped.value.code == 2
     capsys.readouterr()
+
+
+def test_attenuation_under_the_potential_forcing_closes_its_energy_books():
+    """The coupled attenuation solve runs its chains under the chains' own forcing: under the
+    potential forcing (regular and 8-component JONSWAP seas over lab floes) each component's
+    power is its excitation's work less its share of the radiated power, and the flux the chain
+    removes equals what its floes dissipate and gain within 2 % (energy_closure)."""
+    chains = pd.DataFrame({"floe_count": 12, "sea": ["regular", "jonswap"], "frequency": 0.8, "amplitude": 0.02,
+                           "hs": 0.04, "tp": 1.25, "components": 8, "boundary": "open", "c_d": 0.05,
+                           "forcing": "potential"}, index=["regular", "jonswap"])
+    result = floewarp.attenuate(chains, replicates=1, max_iterations=3, periods=12, average_periods=6)
+    summary = result.summary
+    assert (summary["forcing"] == "potential").all()
+    assert (summary["transmission"] < 1).all() and (summary["transmission"] > 0).all()
+    assert (summary["energy_closure"].abs() < 0.02).all(), summary["energy_closure"]
