@@ -209,7 +209,7 @@ phase = {low = 0.0, high = 1.0}
     parser_args = argparse.Namespace(config=path, out=str(tmp_path / "t"), axis=None, fixed=["K=0.3"], uncertain=None,
                                      no_uncertain=False, replicates=None, seed=None, chunk_cells=None, device=None,
                                      threads=None, workers=None, scheduler=None, resume=False, rtol=None, quiet=True,
-                                     no_figures=False)
+                                     no_figures=False, forcing=None)
     config = sweep_config(parser_args)
     assert config.replicates == 3 and config.seed == 7
     assert config.fixed == {"c_d": 0.02, "K": 0.3}
