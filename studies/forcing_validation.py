@@ -33,6 +33,7 @@ from matplotlib.figure import Figure
 
 import floewarp
 from floewarp import calibration
+from floewarp.figures import plain_log_labels
 from floewarp.validation import compare_with_paper
 
 FORCINGS = ("slope", "potential")
@@ -129,6 +130,7 @@ def figures(raos: pd.DataFrame, drift: pd.DataFrame, folders) -> list[Path]:
     left.axvline(3.0, color="0.6", lw=0.8, ls="--")
     left.text(3.05, 0.45, "λ = 3D", color="0.4", fontsize=8)
     left.set_xscale("log")
+    plain_log_labels(left.xaxis)
     left.set_xlabel("λ / D")
     left.set_ylabel("surge RAO  a_surge tanh(kh) / a")
     left.set_ylim(0.4, 1.15)
@@ -147,7 +149,7 @@ def figures(raos: pd.DataFrame, drift: pd.DataFrame, folders) -> list[Path]:
     right.set_ylabel("v_drift / c_p")
     right.set_yscale("log")
     right.legend(fontsize=7, ncol=2)
-    right.set_title("solitary disk, K = C = 0, M_d = auto")
+    right.set_title("solitary disk, K = C = 0, M_d = auto (down-wave drift only)")
     fig.tight_layout()
     paths = []
     for folder in folders:
