@@ -273,3 +273,19 @@ def test_attenuation_under_the_potential_forcing_closes_its_energy_books():
     assert (summary["forcing"] == "potential").all()
     assert (summary["transmission"] < 1).all() and (summary["transmission"] > 0).all()
     assert (summary["energy_closure"].abs() < 0.02).all(), summary["energy_closure"]
+
+
+def test_potential_surge_rao_follows_the_papers_measurements_where_slope_sliding_cannot():
+    """Fig. 3(a), Sec. II B: a solitary disk's measured surge RAO is ≈ 0.62 at λ/D = 1.72, ≈ 0.87 at
+    2.7 and ≈ 1 at 6.7. Under the potential forcing (c_d = 0, no contact) floewarp is within 0.07 of
+    each; slope sliding gives 1/(1 + c_m) ≈ 0.91 everywhere, 0.29 too high at λ/D = 1.72."""
+    measured = {1.72: 0.62, 2.7: 0.87, 6.7: 1.0}
+    cases = floewarp.cases.dimensional_wave(pd.DataFrame({
+        "wavelength_over_D": np.tile(list(measured), 2), "forcing": np.repeat(["slope", "potential"], 3),
+        "c_d": 0.0, "s0": 5.0, "amplitude": 0.01}))
+    summary = floewarp.simulate(cases).summary
+    for forcing, tolerance in (("potential", 0.07),):
+        rao = summary[summary["forcing"] == forcing]["surge_rao_1"].to_numpy()
+        np.testing.assert_allclose(rao, list(measured.values()), atol=tolerance, err_msg=forcing)
+    slope = summary[summary["forcing"] == "slope"]["surge_rao_1"].to_numpy()
+    assert slope[0] - 0.62 > 0.25 and np.all(np.abs(slope - 1 / 1.1) < 0.01)
