@@ -192,7 +192,8 @@ def solitary_surge_predictor(config: SweepConfig, cells: pd.DataFrame) -> pd.Ser
     ΔSurge = 2 a_surge |sin(k (D + s0) / 2)| with the lab s0 (φ2 − φ1 = k (D + s0)).
 
     NaN where the solitary disk does not surge but drifts (steep waves: its fitted surge RAO falls
-    below half the linear slope-sliding value 1/(1 + c_m)), where Eq. 4 does not apply."""
+    below half its linear value, 1/(1 + c_m) under slope sliding, the three-degree-of-freedom
+    surge_rao_linear under the potential forcing), where Eq. 4 does not apply."""
     cases = pd.DataFrame({"amplitude": cells["amplitude"], "wavelength": cells["wavelength"]}, index=cells.index)
     for name in cell_inputs(config):
         cases[name] = cells[name]
@@ -204,5 +205,6 @@ def solitary_surge_predictor(config: SweepConfig, cells: pd.DataFrame) -> pd.Ser
     depth = summary["depth"]
     surge = summary["surge_rao_1"] * summary["amplitude"] / np.tanh(summary["wavenumber"] * depth)
     predictor = 2 * surge * np.abs(np.sin(summary["wavenumber"] * (diameter + s0) / 2)) / s0
-    surging = summary["surge_rao_1"] >= 0.5 / (1 + summary["c_m"])
+    linear = summary["surge_rao_linear"].where(summary["forcing"] == "potential", 1 / (1 + summary["c_m"]))
+    surging = summary["surge_rao_1"] >= 0.5 * linear
     return predictor.where(surging)
