@@ -242,7 +242,8 @@ class FloeForcing:
     [kg], wetted area W [m²], 1/(m(1+c_m)) [1/kg], mooring K [N/m], C [N s/m] and rest position [m]
     (zero K and C for a free floe); the chain's gravity [m/s²], water density [kg/m³], c_d, drift
     M_d [N], κ [1/s], t_m [s]; its envelope t_s [s], β and attenuation [1/m] from origin [m]; its
-    forcing model (FORCING_SLOPE or FORCING_POTENTIAL) and radiation damping B₁₁ [N s/m]."""
+    forcing model (FORCING_SLOPE or FORCING_POTENTIAL), radiation damping B₁₁ [N s/m] and the
+    excitation coefficients [N/m] of its sea's first component (a regular sea's only one)."""
 
     mass: wp.float64
     wetted_area: wp.float64
@@ -262,6 +263,8 @@ class FloeForcing:
     origin: wp.float64
     forcing_model: int
     radiation_damping: wp.float64
+    excitation_sin: wp.float64
+    excitation_cos: wp.float64
 
 
 @wp.func
@@ -293,6 +296,10 @@ def floe_forcing(layout: ChainLayout, floes: Floes, sea: ChainSea, chain: int, f
     forcing.origin = sea.origin[chain]
     forcing.forcing_model = sea.forcing_model[chain]
     forcing.radiation_damping = sea.radiation_damping[chain]
+    # A regular sea's one component: its excitation coefficients ride with the floe's constants.
+    first = sea.component_offset[chain]
+    forcing.excitation_sin = sea.excitation_sin[first]
+    forcing.excitation_cos = sea.excitation_cos[first]
     return forcing
 
 
@@ -379,12 +386,29 @@ def rotate(sin_phase: wp.float64, cos_phase: wp.float64, delta: wp.float64):
 
 
 @wp.func
+def potential_acceleration(forcing: FloeForcing, t: wp.float64, x: wp.float64, v: wp.float64,
+                           excitation: wp.float64, water_velocity: wp.float64):
+    """Ẍ [m/s²] of a floe under the potential forcing: (m + A₁₁) Ẍ = excitation − B₁₁ V + drag
+    + mooring + drift (Eq. 15), with A₁₁ in inverse_inertia."""
+    force = sliding_force(forcing.mass, forcing.gravity, f64(0.0), forcing.water_density, forcing.c_d,
+                          forcing.wetted_area, water_velocity, v, x - forcing.rest_position, forcing.K, forcing.C)
+    force += excitation - forcing.radiation_damping * v
+    if forcing.M_d != f64(0.0):
+        force += forcing.M_d * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
+    return force * forcing.inverse_inertia
+
+
+@wp.func
 def regular_acceleration(forcing: FloeForcing, amplitude: wp.float64, wavenumber: wp.float64, omega: wp.float64,
                          coth_kh: wp.float64, t: wp.float64, x: wp.float64, v: wp.float64, sin_phase: wp.float64,
                          cos_phase: wp.float64):
     """Ẍ [m/s²] of a floe under one regular component (a_m [m], k [1/m], ω [rad/s], coth kh) whose
     phase sin/cos at (x, t) are given: ``floe_acceleration`` without the trigonometry."""
     scaled = sea_scale(forcing, x, t) * amplitude
+    if forcing.forcing_model == FORCING_POTENTIAL:
+        return potential_acceleration(forcing, t, x, v,
+                                      scaled * (forcing.excitation_sin * sin_phase + forcing.excitation_cos * cos_phase),
+                                      omega * scaled * sin_phase * coth_kh)
     return acceleration_in_sea(forcing, t, x, v, scaled * wavenumber * cos_phase, omega * scaled * sin_phase * coth_kh)
 
 
@@ -406,19 +430,6 @@ def potential_sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.floa
         slope += amplitude * sea.wavenumber[m] * cos_theta
         water_velocity += sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
     return excitation, slope, water_velocity
-
-
-@wp.func
-def potential_acceleration(forcing: FloeForcing, t: wp.float64, x: wp.float64, v: wp.float64,
-                           excitation: wp.float64, water_velocity: wp.float64):
-    """Ẍ [m/s²] of a floe under the potential forcing: (m + A₁₁) Ẍ = excitation − B₁₁ V + drag
-    + mooring + drift (Eq. 15), with A₁₁ in inverse_inertia."""
-    force = sliding_force(forcing.mass, forcing.gravity, f64(0.0), forcing.water_density, forcing.c_d,
-                          forcing.wetted_area, water_velocity, v, x - forcing.rest_position, forcing.K, forcing.C)
-    force += excitation - forcing.radiation_damping * v
-    if forcing.M_d != f64(0.0):
-        force += forcing.M_d * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
-    return force * forcing.inverse_inertia
 
 
 @wp.func
@@ -571,7 +582,14 @@ def free_flight_regular(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain
     scaled = sea_scale(forcing, x, t) * amplitude
     slope = scaled * k * c0
     water = w * scaled * s0 * coth_kh
-    a1 = acceleration_in_sea(forcing, t, x, v, slope, water)
+    a1 = f64(0.0)
+    if forcing.forcing_model == FORCING_POTENTIAL:
+        excitation = scaled * (forcing.excitation_sin * s0 + forcing.excitation_cos * c0)
+        a1 = potential_acceleration(forcing, t, x, v, excitation, water)
+        # The energy books charge −m g × slope to the sea: the slope of the potential wave force.
+        slope = -(excitation - forcing.radiation_damping * v) / (forcing.mass * forcing.gravity)
+    else:
+        a1 = acceleration_in_sea(forcing, t, x, v, slope, water)
     a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
     v2 = v + half * a1
     s3, c3 = rotate(s2, c2, k * half * half * a1)
@@ -705,10 +723,13 @@ def _advance_floes_kernel(many_components: bool):
             half_extent = f64(0.0)
             slope = f64(0.0)
             water = f64(0.0)
-            if forcing.forcing_model == FORCING_POTENTIAL:
-                x_new, v_new, half_extent, slope, water = free_flight_potential(sea, forcing, floes, chain, f, t, x, v, dt)
-            elif wp.static(many_components):
-                x_new, v_new, half_extent, slope, water = free_flight_spectral(sea, forcing, floes, chain, f, t, x, v, dt)
+            if wp.static(many_components):
+                if forcing.forcing_model == FORCING_POTENTIAL:
+                    x_new, v_new, half_extent, slope, water = free_flight_potential(sea, forcing, floes, chain, f, t,
+                                                                                    x, v, dt)
+                else:
+                    x_new, v_new, half_extent, slope, water = free_flight_spectral(sea, forcing, floes, chain, f, t,
+                                                                                   x, v, dt)
             else:
                 x_new, v_new, half_extent, slope, water = free_flight_regular(sea, forcing, floes, chain, f, t, x, v, dt)
             if layout.held[chain] != 0:

@@ -161,25 +161,27 @@ def test_two_floe_moored_chain_under_potential_forcing_is_the_two_disk_engine():
     np.testing.assert_allclose(chain.loc[collided, "v_col_mean"], disks.loc[collided, "v_col_mean"], rtol=0.01)
 
 
-def test_lone_floe_under_potential_jonswap_forcing_matches_a_numpy_rk4():
-    """A lone floe under a 12-component JONSWAP sea and the potential forcing (each component's own
-    excitation, A₁₁ and B₁₁ of the peak) follows (m + A₁₁) Ẍ = Σ a_m Re[F̂_m (−i) e^{iθ_m}] − B₁₁ V
-    + drag, integrated by the same fixed-step RK4 in plain numpy float64 with the coefficients from
-    floewarp.hydrodynamics: within 1e-11 m and 1e-10 m/s after 10 s. The energy books close."""
+@pytest.mark.parametrize("sea", ["regular", "jonswap"])
+def test_lone_floe_under_potential_forcing_matches_a_numpy_rk4(sea):
+    """A lone floe under the potential forcing of a regular wave or a 12-component JONSWAP sea
+    (each component's own excitation, A₁₁ and B₁₁ of the peak) follows (m + A₁₁) Ẍ =
+    Σ a_m Re[F̂_m (−i) e^{iθ_m}] − B₁₁ V + drag, integrated by the same fixed-step RK4 in plain numpy
+    float64 with direct sin/cos at every stage and the coefficients from floewarp.hydrodynamics:
+    within 1e-11 m and 1e-10 m/s after 10 s (the regular sea's kernel reaches its later stages by
+    in-step rotations, the spectral one by direct sums). The energy books close within 0.2 % (their
+    trapezoidal booking is second order in dt: 0.16 % at dt = 1 ms, 0.04 % at 0.5 ms, regular)."""
     from floewarp.hydrodynamics import disk_hydrodynamics
-    from floewarp.sea import jonswap_components
+    from floewarp.sea import sea_components
 
-    chain = pd.DataFrame({"floe_count": [1], "boundary": "open", "sea": "jonswap", "hs": 0.03, "tp": 1.2,
-                          "components": 12, "t_s": 2.0, "c_d": 0.05, "forcing": "potential", "duration": 10.0},
-                         index=["lone"])
+    chain = pd.DataFrame({"floe_count": [1], "boundary": "open", "sea": sea, "frequency": 0.9, "amplitude": 0.02,
+                          "hs": 0.03, "tp": 1.2, "components": 12, "t_s": 2.0, "c_d": 0.05, "forcing": "potential",
+                          "duration": 10.0}, index=["lone"])
     dt = 1e-3
     result = floewarp.simulate_chains(chain, dt=dt, keep_floes=True)
     summary = result.summary.iloc[0]
-    assert summary["status"] == "ok" and abs(summary["energy_residual"]) < 1e-3
+    assert summary["status"] == "ok" and abs(summary["energy_residual"]) < 2e-3
     row = floewarp.validate_chains(chain).iloc[0]
-    amplitude, wavenumber, omega, phase = jonswap_components(
-        row["hs"], row["tp"], row["gamma"], int(row["components"]), row["depth"], row["gravity"],
-        np.random.default_rng([int(row["seed"]), 11]))
+    amplitude, wavenumber, omega, phase = sea_components(row)
     area = np.pi * row["diameter"] ** 2 / 4
     mass = row["ice_density"] * area * row["thickness"]
     hydro = disk_hydrodynamics(wavenumber, omega, row["depth"], row["diameter"], mass, row["thickness"],
