@@ -13,6 +13,7 @@ then even/odd restitution passes of whole arrays, no time-of-impact correction),
     python studies/chain_benchmark.py --device cuda    # GPU
     python studies/chain_benchmark.py --quick          # a tenth of the steps
     python studies/chain_benchmark.py --device cuda --profile
+    python studies/chain_benchmark.py --forcing-ratio  # slope against potential forcing, side by side
 """
 
 import argparse
@@ -32,21 +33,23 @@ from floewarp.chains import validate_chains
 from floewarp.sea import sea_components
 
 
-def chains_table(floes, chain_size, steps, sea="regular"):
+def chains_table(floes, chain_size, steps, sea="regular", forcing="slope"):
     chains = pd.DataFrame({"floe_count": chain_size, "frequency": 1.0, "amplitude": 0.02, "concentration": 0.9,
-                           "t_s": 0.0, "duration": steps * 1e-3}, index=[f"c{i}" for i in range(max(floes // chain_size, 1))])
+                           "t_s": 0.0, "duration": steps * 1e-3, "forcing": forcing},
+                          index=[f"c{i}" for i in range(max(floes // chain_size, 1))])
     if sea == "jonswap":
         chains = chains.assign(sea="jonswap", hs=0.04, tp=1.0, components=32)
     return chains
 
 
-def run(floes, chain_size, steps, device, sea="regular", floes_per_thread=None, energy_flows=True):
-    chains = chains_table(floes, chain_size, steps, sea)
+def run(floes, chain_size, steps, device, sea="regular", floes_per_thread=None, energy_flows=True, forcing="slope"):
+    chains = chains_table(floes, chain_size, steps, sea, forcing)
     floewarp.simulate_chains(chains.assign(duration=2e-3), device=device)  # compile / load first
     result = floewarp.simulate_chains(chains, device=device, floes_per_thread=floes_per_thread, energy_flows=energy_flows)
     rate = result.timings["floe_steps"] / result.timings["kernel"]
     collisions = int(result.summary["collisions"].sum())
-    return dict(floes=int(chains["floe_count"].sum()), steps=steps, sea=sea, device=device, energy_flows=energy_flows,
+    return dict(floes=int(chains["floe_count"].sum()), steps=steps, sea=sea, forcing=forcing, device=device,
+                energy_flows=energy_flows,
                 seconds=result.timings["kernel"],
                 floe_steps_per_second=rate, collisions=collisions, threads=result.timings.get("threads", 1),
                 unresolved=int(result.summary["unresolved_contacts"].sum()))
@@ -127,13 +130,28 @@ def main():
     parser.add_argument("--profile", action="store_true", help="time each kernel instead (ungraphed)")
     parser.add_argument("--floes-per-thread", type=int, default=None,
                         help="floes per kernel thread (default: 1 on a GPU, 256 on a CPU)")
+    parser.add_argument("--forcing-ratio", action="store_true",
+                        help="time the regular and the JONSWAP chains under the slope and the potential forcing, "
+                             "side by side, and print the ratios (issue 20)")
     parser.add_argument("--out", default="floewarp-output/chain_benchmark.json")
     args = parser.parse_args()
     print(f"reproduce: python studies/chain_benchmark.py {' '.join(sys.argv[1:])}".strip())
     if args.profile and not args.device.startswith("cuda"):
         parser.error("--profile times CUDA kernels; it needs --device cuda")
     scale = 10 if args.quick else 1
-    if args.profile:
+    if args.forcing_ratio:
+        floes = 100_000 if args.device == "cpu" else 1_000_000
+        size = floes // max(2, os.cpu_count() or 1) if args.device == "cpu" else 100_000
+        records = []
+        for sea, steps in (("regular", 2_000 // scale), ("jonswap", 500 // scale)):
+            pair = {forcing: run(floes, size, steps, args.device, sea, args.floes_per_thread, True, forcing)
+                    for forcing in ("slope", "potential")}
+            ratio = pair["potential"]["seconds"] / pair["slope"]["seconds"]
+            records += [pair["slope"], pair["potential"], {"sea": sea, "potential_over_slope": ratio}]
+            print(f"{floes} floes x {steps} steps, {sea}, {args.device}: slope {pair['slope']['floe_steps_per_second']:.3g}, "
+                  f"potential {pair['potential']['floe_steps_per_second']:.3g} floe-steps/s: potential / slope kernel "
+                  f"time {ratio:.2f}", flush=True)
+    elif args.profile:
         print(f"10000000 floes x {200 // scale} steps, per kernel on {args.device}:")
         records = [{"profile": profile(10_000_000, 100_000, 200 // scale, args.device, args.floes_per_thread)}]
     else:
