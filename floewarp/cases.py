@@ -96,8 +96,6 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
     "forcing": InputColumn("slope", "-", "surge model: 'slope' (Eq. 5, the paper's) or 'potential' (linear potential "
                                         "flow, floewarp.hydrodynamics)", choices=FORCINGS),
 }
-#: Text columns of the cases table; every other input column is numeric.
-TEXT_COLUMNS = tuple(name for name, column in INPUT_COLUMNS.items() if column.choices)
 #: The word of a drift force M_d taken from the hydrodynamic table.
 AUTO = "auto"
 
