@@ -13,7 +13,7 @@
 4. The calibration under each forcing (studies/calibration.py [--forcing potential]): held-out
    skill, leave one frequency group out, as shipped (floewarp/data/calibration_skill.json).
 
-    python studies/forcing_validation.py                       # about 1 min on 2 cores
+    python studies/forcing_validation.py                       # about 5 s on 2 cores
     python studies/forcing_validation.py --quick               # fewer wavelengths, 20 s records
     python studies/forcing_validation.py --figures docs/figures   # also write the figures there
 
