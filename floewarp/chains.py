@@ -28,7 +28,7 @@ from tqdm import tqdm
 from .cases import INPUT_COLUMNS, InputColumn, default_t_m
 from .device import resolve_device, warp
 from .dispersion import group_velocity
-from .hydrodynamics import TableRangeError, disk_hydrodynamics, shipped_table
+from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_hydrodynamics, shipped_table
 from .kernels import chain as kernels
 from .paper import MERGE_RADIUS
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS, DOMAIN_COLUMNS
@@ -318,9 +318,10 @@ def potential_coefficients(row, floes, components: SeaComponents, label) -> dict
     """The potential forcing of one chain of alike floes (``floewarp.hydrodynamics``): for each sea
     component m, the excitation with the pitch coupling folded in, F₁*(ω_m) [N/m] per unit
     amplitude (complex); the added mass and radiation damping at the peak component (the largest
-    amplitude), c_m = A₁₁(ω_p)/m and B₁₁(ω_p) [N s/m], which act on the floe's velocity at every
-    frequency (a single-frequency radiation model: the memory of the radiated waves across the
-    spectrum is left out); and radiation_share, each component's part of the radiated power
+    amplitude), c_m = A₁₁(ω_p)/m and B₁₁(ω_p) [N s/m], B₁₁ acting on the floe's velocity less its
+    running mean over RADIATION_MEMORY_PERIODS peak periods at every frequency (a single-frequency
+    radiation model: the memory of the radiated waves across the spectrum is left out); and
+    radiation_share, each component's part of the radiated power
     B₁₁ V², in proportion to |F₁* a_m|² (the linear response of each frequency). Floes do not
     scatter onto each other (no multiple scattering).
 
@@ -401,6 +402,8 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
     sea.excitation_sin, sea.excitation_cos = f64(excitation.real), f64(excitation.imag)
     sea.radiation_share = f64(share)
     sea.radiation_damping = f64(damping)
+    peak_periods = np.array([2 * np.pi / c[2][np.argmax(c[0])] for c in components])
+    sea.radiation_memory = f64(RADIATION_MEMORY_PERIODS * peak_periods)
     sea.forcing_model = i32([FORCING_MODELS[f] for f in complete["forcing"]])
     sea.origin = f64(position[offsets])
     nodes = np.zeros(len(per_chain), dtype=np.int32)
@@ -438,7 +441,7 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
                        ("cluster_start", total), ("cluster_end", total), ("cluster_region", regions),
                        ("block_previous", total)):
         setattr(state, name, wp.zeros(size, dtype=wp.int32, device=device))
-    for name in ("block_mass", "block_momentum", "velocity_before", "free_force"):
+    for name in ("block_mass", "block_momentum", "velocity_before", "free_force", "mean_velocity"):
         setattr(state, name, wp.zeros(total, dtype=wp.float64, device=device))
     stats = kernels.PairStatistics()
     for name in ("collisions", "contact_events", "impacts", "pair_stamp", "in_contact", "floe_contact_steps"):

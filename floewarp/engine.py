@@ -22,7 +22,7 @@ from tqdm import tqdm
 
 from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 from .device import resolve_device, warp
-from .hydrodynamics import disk_hydrodynamics, excitation_sin_cos
+from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_hydrodynamics, excitation_sin_cos
 from .kernels import two_disk
 from .kernels.sliding import FORCING_POTENTIAL
 from .measures import collision_frequency, regime_of, relative_surge, surge_rao
@@ -152,6 +152,7 @@ def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
     packed["surge_damping"][rows] = hydro["surge_damping"]
     packed["excitation_sin"][rows] = excitation_sin
     packed["excitation_cos"][rows] = excitation_cos
+    packed["radiation_memory"][rows] = RADIATION_MEMORY_PERIODS * 2 * np.pi / waves["omega"][rows]
     packed["c_m"][rows] = hydro["surge_added_mass"] / chosen["mass"].to_numpy()
     summary["surge_added_mass"][rows] = hydro["surge_added_mass"]
     summary["surge_damping"][rows] = hydro["surge_damping"]

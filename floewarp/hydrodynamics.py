@@ -50,6 +50,11 @@ COMPLEX_VARIABLES = ("surge_excitation", "heave_excitation", "pitch_excitation",
 REAL_VARIABLES = ("surge_added_mass", "heave_added_mass", "surge_pitch_added_mass", "pitch_added_mass",
                   "surge_damping", "heave_damping", "surge_pitch_damping", "pitch_damping", "drift_force")
 AXES = ("kD", "kh", "draft_over_diameter")
+#: The radiation damping acts on a floe's velocity less its running mean over this many wave
+#: periods: a body radiates at the wave frequency, not while it drifts (B(ω→0) = 0). An
+#: exponential mean over τ = 4 T leaves the damping of the oscillation within 0.2 % of B₁₁
+#: (1/(1 + (ωτ)⁻²)) and shifts its phase by 1/(ωτ) = 0.04 rad.
+RADIATION_MEMORY_PERIODS = 4.0
 
 
 class TableRangeError(ValueError):

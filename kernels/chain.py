@@ -87,7 +87,9 @@ class ChainSea:
     The potential forcing (forcing_model FORCING_POTENTIAL, per chain): radiation_damping B₁₁ [N s/m]
     per chain; per component, excitation_sin and excitation_cos [N/m], the coefficients of a_m sin θ_m
     and a_m cos θ_m in the floe's excitation, and radiation_share, the component's part of the
-    radiated power B₁₁ V² in the per-component energy books (zero under the slope forcing).
+    radiated power B₁₁ V² in the per-component energy books (zero under the slope forcing);
+    radiation_memory τ [s] per chain, over which a floe's running mean velocity V̄ is taken (the
+    damping acts on V − V̄: a drifting body does not radiate).
     """
 
     component_offset: wp.array(dtype=wp.int32)
@@ -117,6 +119,7 @@ class ChainSea:
     excitation_sin: wp.array(dtype=wp.float64)
     excitation_cos: wp.array(dtype=wp.float64)
     radiation_share: wp.array(dtype=wp.float64)
+    radiation_memory: wp.array(dtype=wp.float64)
 
 
 # The forcing models of a chain (floewarp.chains.FORCING_MODELS).
@@ -168,7 +171,8 @@ class Floes:
     region of a cluster's first floe. block_mass [kg], block_momentum [kg m/s], block_previous and
     velocity_before [m/s]: scratch of the plastic cluster solve, written only by a cluster's thread.
     free_force [N]: m (1 + c_m) times the floe's mean acceleration over the free flight of the step,
-    every force but the contacts (written with the energy flows)."""
+    every force but the contacts (written with the energy flows). mean_velocity [m/s]: the floe's
+    running mean velocity over the chain's radiation_memory (potential forcing only)."""
 
     diameter: wp.array(dtype=wp.float64)
     mass: wp.array(dtype=wp.float64)
@@ -187,6 +191,7 @@ class Floes:
     block_previous: wp.array(dtype=wp.int32)
     velocity_before: wp.array(dtype=wp.float64)
     free_force: wp.array(dtype=wp.float64)
+    mean_velocity: wp.array(dtype=wp.float64)
 
 
 @wp.struct
@@ -243,7 +248,9 @@ class FloeForcing:
     (zero K and C for a free floe); the chain's gravity [m/s²], water density [kg/m³], c_d, drift
     M_d [N], κ [1/s], t_m [s]; its envelope t_s [s], β and attenuation [1/m] from origin [m]; its
     forcing model (FORCING_SLOPE or FORCING_POTENTIAL), radiation damping B₁₁ [N s/m] and the
-    excitation coefficients [N/m] of its sea's first component (a regular sea's only one)."""
+    excitation coefficients [N/m] of its sea's first component (a regular sea's only one), its
+    running mean velocity V̄ [m/s] at mean_time [s] (the step's start, set by the RK4 kernel) and
+    the memory τ [s] of that mean."""
 
     mass: wp.float64
     wetted_area: wp.float64
@@ -265,6 +272,9 @@ class FloeForcing:
     radiation_damping: wp.float64
     excitation_sin: wp.float64
     excitation_cos: wp.float64
+    mean_velocity: wp.float64
+    mean_time: wp.float64
+    radiation_memory: wp.float64
 
 
 @wp.func
@@ -300,6 +310,9 @@ def floe_forcing(layout: ChainLayout, floes: Floes, sea: ChainSea, chain: int, f
     first = sea.component_offset[chain]
     forcing.excitation_sin = sea.excitation_sin[first]
     forcing.excitation_cos = sea.excitation_cos[first]
+    forcing.mean_velocity = floes.mean_velocity[f]
+    forcing.mean_time = f64(0.0)
+    forcing.radiation_memory = sea.radiation_memory[chain]
     return forcing
 
 
@@ -386,13 +399,21 @@ def rotate(sin_phase: wp.float64, cos_phase: wp.float64, delta: wp.float64):
 
 
 @wp.func
+def running_mean_velocity(forcing: FloeForcing, t: wp.float64, v: wp.float64):
+    """V̄ [m/s] at t inside a step: the mean at the step's start, moved by (t − t₀)(V − V̄)/τ."""
+    lag = (t - forcing.mean_time) / forcing.radiation_memory
+    return forcing.mean_velocity + lag * (v - forcing.mean_velocity)
+
+
+@wp.func
 def potential_acceleration(forcing: FloeForcing, t: wp.float64, x: wp.float64, v: wp.float64,
                            excitation: wp.float64, water_velocity: wp.float64):
-    """Ẍ [m/s²] of a floe under the potential forcing: (m + A₁₁) Ẍ = excitation − B₁₁ V + drag
-    + mooring + drift (Eq. 15), with A₁₁ in inverse_inertia."""
+    """Ẍ [m/s²] of a floe under the potential forcing: (m + A₁₁) Ẍ = excitation − B₁₁ (V − V̄) + drag
+    + mooring + drift (Eq. 15), with A₁₁ in inverse_inertia and V̄ the floe's running mean velocity,
+    which follows dV̄/dt = (V − V̄)/τ from the step's start."""
     force = sliding_force(forcing.mass, forcing.gravity, f64(0.0), forcing.water_density, forcing.c_d,
                           forcing.wetted_area, water_velocity, v, x - forcing.rest_position, forcing.K, forcing.C)
-    force += excitation - forcing.radiation_damping * v
+    force += excitation - forcing.radiation_damping * (v - running_mean_velocity(forcing, t, v))
     if forcing.M_d != f64(0.0):
         force += forcing.M_d * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
     return force * forcing.inverse_inertia
@@ -460,7 +481,8 @@ def free_flight_potential(sea: ChainSea, forcing: FloeForcing, floes: Floes, cha
     x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
     v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
     _end_excitation, end_slope, _end_water = potential_sea_at(sea, forcing, chain, x_new, t + dt)
-    equivalent_slope = -(excitation - forcing.radiation_damping * v) / (forcing.mass * forcing.gravity)
+    equivalent_slope = -(excitation - forcing.radiation_damping * (v - forcing.mean_velocity)) / (
+        forcing.mass * forcing.gravity)
     return x_new, v_new, half_chord(floes.diameter[f], end_slope), equivalent_slope, water
 
 
@@ -587,7 +609,7 @@ def free_flight_regular(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain
         excitation = scaled * (forcing.excitation_sin * s0 + forcing.excitation_cos * c0)
         a1 = potential_acceleration(forcing, t, x, v, excitation, water)
         # The energy books charge −m g × slope to the sea: the slope of the potential wave force.
-        slope = -(excitation - forcing.radiation_damping * v) / (forcing.mass * forcing.gravity)
+        slope = -(excitation - forcing.radiation_damping * (v - forcing.mean_velocity)) / (forcing.mass * forcing.gravity)
     else:
         a1 = acceleration_in_sea(forcing, t, x, v, slope, water)
     a2 = regular_acceleration(forcing, amplitude, k, w, coth_kh, t + half, x + half * v, v + half * a1, s2, c2)
@@ -680,7 +702,7 @@ def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics,
             if forcing.forcing_model == FORCING_POTENTIAL:
                 # The component's excitation, less its share of the power radiated back.
                 wave_m = amplitude * (sea.excitation_sin[m] * sin_theta + sea.excitation_cos[m] * cos_theta) \
-                    - sea.radiation_share[m] * forcing.radiation_damping * v
+                    - sea.radiation_share[m] * forcing.radiation_damping * (v - forcing.mean_velocity)
                 stats.component_power[f, m - start] = stats.component_power[f, m - start] + (
                     wave_m * v + drag * water_m) * dt
             else:
@@ -718,6 +740,7 @@ def _advance_floes_kernel(many_components: bool):
             x = floes.position[start, f]
             v = floes.velocity[start, f]
             forcing = floe_forcing(layout, floes, sea, chain, f)
+            forcing.mean_time = t
             x_new = f64(0.0)
             v_new = f64(0.0)
             half_extent = f64(0.0)
@@ -735,6 +758,10 @@ def _advance_floes_kernel(many_components: bool):
             if layout.held[chain] != 0:
                 x_new = x
                 v_new = f64(0.0)
+            if forcing.forcing_model == FORCING_POTENTIAL:
+                # The running mean the radiation damping is measured from, fed the step's mean velocity.
+                weight = f64(1.0) - wp.exp(-dt / forcing.radiation_memory)
+                floes.mean_velocity[f] = forcing.mean_velocity + weight * ((x_new - x) / dt - forcing.mean_velocity)
             if energy_flows != 0 and t >= layout.average_start[chain]:
                 booked = int(1)
                 if t - dt < layout.average_start[chain]:

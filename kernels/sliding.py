@@ -7,9 +7,10 @@ The extended forces vanish when M_s = M_d = 0, which is the paper's basic model 
 
 Potential forcing (``floewarp.hydrodynamics``): the wave force is the potential-flow excitation of
 the case's frequency, with the pitch coupling folded in, and the radiation damping,
-(m + A₁₁) Ẍ = â [F_s sin θ + F_c cos θ] − B₁₁ V + ρ c_d W |V̂| V̂ − K X̃ − C V + F_s + F_d,
-θ = kX − ωt + φ₀; A₁₁ enters as c_m = A₁₁/m. Every coefficient is a constant of the case, packed
-with it: no table lookup in the kernel.
+(m + A₁₁) Ẍ = â [F_s sin θ + F_c cos θ] − B₁₁ (V − V̄) + ρ c_d W |V̂| V̂ − K X̃ − C V + F_s + F_d,
+θ = kX − ωt + φ₀; A₁₁ enters as c_m = A₁₁/m, and V̄ is the disk's running mean velocity over a few
+wave periods, dV̄/dt = (V − V̄)/τ (a drifting body does not radiate). Every coefficient is a
+constant of the case, packed with it: no table lookup in the kernel.
 """
 
 import warp as wp
@@ -29,8 +30,9 @@ class DiskForcing:
     C [N s/m], scattering force M_s [N], drift force M_d [N], sigmoid rate κ [1/s] and midpoint t_m [s]
     (Eqs. 14-15). Each of those has the name of its column in the cases table, from the table to
     the kernel (CASE_COLUMNS). The potential forcing's: forcing_model (FORCING_SLOPE or
-    FORCING_POTENTIAL), surge_damping B₁₁ [N s/m], and the excitation's coefficients of â sin θ and
-    â cos θ, excitation_sin and excitation_cos [N/m] (zero under the slope forcing).
+    FORCING_POTENTIAL), surge_damping B₁₁ [N s/m], the excitation's coefficients of â sin θ and
+    â cos θ, excitation_sin and excitation_cos [N/m], and radiation_memory τ [s], the time over
+    which a disk's mean velocity is taken (zero under the slope forcing).
     """
 
     wavenumber: wp.float64
@@ -56,6 +58,7 @@ class DiskForcing:
     surge_damping: wp.float64
     excitation_sin: wp.float64
     excitation_cos: wp.float64
+    radiation_memory: wp.float64
 
 
 # The forcing models of a case (a float field, as every packed field is float64).
@@ -98,11 +101,20 @@ def sliding_force(
 @wp.func
 def potential_wave_force(envelope: wp.float64, sin_phase: wp.float64, cos_phase: wp.float64,
                          excitation_sin: wp.float64, excitation_cos: wp.float64, radiation_damping: wp.float64,
-                         velocity: wp.float64):
+                         oscillating_velocity: wp.float64):
     """Linear potential-flow wave force on a disk [N]: the excitation â (F_s sin θ + F_c cos θ),
     with F_s, F_c [N/m] the real and imaginary parts of the complex excitation per unit amplitude
-    (``floewarp.hydrodynamics.excitation_sin_cos``), less the radiation damping B₁₁ V [N s/m × m/s]."""
-    return envelope * (excitation_sin * sin_phase + excitation_cos * cos_phase) - radiation_damping * velocity
+    (``floewarp.hydrodynamics.excitation_sin_cos``), less the radiation damping B₁₁ (V − V̄)
+    [N s/m × m/s]: a body radiates waves at the wave frequency, not while it drifts (B(ω→0) = 0),
+    so the damping acts on the velocity less its running mean V̄ over a few periods."""
+    return envelope * (excitation_sin * sin_phase + excitation_cos * cos_phase) - radiation_damping * oscillating_velocity
+
+
+@wp.func
+def mean_velocity_weight(step: wp.float64, memory: wp.float64):
+    """Weight 1 − exp(−h/τ) [-] of a step of h [s] in a running mean over τ [s] (an exponential
+    low-pass, V̄ += w (V − V̄), exact for a velocity constant over the step)."""
+    return f64(1.0) - wp.exp(-step / memory)
 
 
 @wp.func
@@ -113,11 +125,14 @@ def disk_acceleration(
     velocity: wp.float64,
     rest_position: wp.float64,
     scattering_sign: wp.float64,
+    mean_velocity: wp.float64,
 ):
     """Acceleration Ẍ_j [m/s²] of disk j from Eq. 14 (Eq. 5 when M_s = M_d = 0).
 
     ``scattering_sign`` is (−1)^j: −1 for disk 1 (wave side), +1 for disk 2 (beach side), so the
     scattering force pushes the disks apart while the drift force pushes both down-wave.
+    ``mean_velocity`` V̄ [m/s]: the disk's running mean velocity, from which the potential
+    forcing's radiation damping is measured (unused under the slope forcing).
     """
     envelope = wave_envelope(t, forcing.amplitude, forcing.t_s, forcing.beta)
     theta = wave_phase(position, t, forcing.wavenumber, forcing.omega, forcing.phase)
@@ -144,7 +159,7 @@ def disk_acceleration(
     )
     if forcing.forcing_model == FORCING_POTENTIAL:
         force += potential_wave_force(envelope, sin_theta, cos_theta, forcing.excitation_sin, forcing.excitation_cos,
-                                      forcing.surge_damping, velocity)
+                                      forcing.surge_damping, velocity - mean_velocity)
     # Most cases have no Eq. 15 forces; the exp of the ramp is then skipped (adding 0 changes nothing).
     if forcing.M_s != f64(0.0) or forcing.M_d != f64(0.0):
         ramp = sigmoid_ramp(t, forcing.kappa, forcing.t_m)

@@ -15,7 +15,7 @@ import warp as wp
 
 from .contact import collision_velocities, pitched_half_chord
 from .integrators import dense_state, make_steppers, scaled_error_norm, step_size_factor
-from .sliding import DiskForcing, disk_acceleration
+from .sliding import FORCING_POTENTIAL, DiskForcing, disk_acceleration, mean_velocity_weight
 
 f64 = wp.float64
 
@@ -48,7 +48,9 @@ class TwoDiskCase:
     ending at ``duration``) over which separation, drift and surge are averaged; max_step and
     initial_step [s] of the adaptive integrator (fractions of this case's wave period, so a
     case integrates the same way whatever else is in the batch); initial velocities [m/s]
-    (zero in the paper, Eq. 8).
+    (zero in the paper, Eq. 8); mean_velocity_1, mean_velocity_2 [m/s]: the disks' running mean
+    velocities at mean_time [s] (the potential forcing's radiation damping acts on the velocity
+    less them): state the time loop updates, not inputs.
     """
 
     forcing: DiskForcing
@@ -62,6 +64,9 @@ class TwoDiskCase:
     initial_step: wp.float64
     initial_velocity_1: wp.float64
     initial_velocity_2: wp.float64
+    mean_velocity_1: wp.float64
+    mean_velocity_2: wp.float64
+    mean_time: wp.float64
 
 
 @wp.struct
@@ -101,6 +106,7 @@ class TwoDiskCases:
     surge_damping: wp.array(dtype=wp.float64)
     excitation_sin: wp.array(dtype=wp.float64)
     excitation_cos: wp.array(dtype=wp.float64)
+    radiation_memory: wp.array(dtype=wp.float64)
 
 
 CASE_COLUMNS = ("amplitude", "phase", "t_s", "beta", "mass", "c_m", "c_d", "water_density", "gravity", "K", "C", "M_s",
@@ -111,7 +117,7 @@ DERIVED_FIELDS = ("wavenumber", "omega", "coth_kh", "wetted_area", "rest_positio
                   "max_step", "initial_step")
 """Fields of TwoDiskCases that ``pack_cases`` derives (dispersion, geometry, windows, steps)."""
 
-POTENTIAL_FIELDS = ("forcing_model", "surge_damping", "excitation_sin", "excitation_cos")
+POTENTIAL_FIELDS = ("forcing_model", "surge_damping", "excitation_sin", "excitation_cos", "radiation_memory")
 """Fields of TwoDiskCases of the potential forcing (``floewarp.hydrodynamics``); c_m carries
 A₁₁/m there. Zero (the slope forcing) unless ``pack_cases`` is given them."""
 
@@ -356,6 +362,10 @@ def load_case(cases: TwoDiskCases, i: int):
     case.forcing.surge_damping = cases.surge_damping[i]
     case.forcing.excitation_sin = cases.excitation_sin[i]
     case.forcing.excitation_cos = cases.excitation_cos[i]
+    case.forcing.radiation_memory = cases.radiation_memory[i]
+    case.mean_velocity_1 = f64(0.0)
+    case.mean_velocity_2 = f64(0.0)
+    case.mean_time = f64(0.0)
     case.diameter = cases.diameter[i]
     case.restitution = cases.restitution[i]
     case.rest_position_1 = cases.rest_position_1[i]
@@ -371,12 +381,19 @@ def load_case(cases: TwoDiskCases, i: int):
 
 @wp.func
 def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
-    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2)."""
+    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2). The running mean velocities
+    V̄ of the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update, inside a step."""
+    mean_1 = case.mean_velocity_1
+    mean_2 = case.mean_velocity_2
+    if case.forcing.forcing_model == FORCING_POTENTIAL:
+        lag = (t - case.mean_time) / case.forcing.radiation_memory
+        mean_1 += lag * (y[2] - mean_1)
+        mean_2 += lag * (y[3] - mean_2)
     return wp.vec4d(
         y[2],
         y[3],
-        disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0)),
-        disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0)),
+        disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1),
+        disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2),
     )
 
 
@@ -798,6 +815,21 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
         if collided and settings.tracking_interval > f64(0.0) and tracker.held > 0 and tracker.pending == 0:
             tracker.pending = 1
             tracker.gap_before = tracker.separation[10] - case.diameter
+
+        if case.forcing.forcing_model == FORCING_POTENTIAL:
+            # The running means the radiation damping is measured from, once per accepted step, fed
+            # the step's mean velocity (an exponential mean, exact for a velocity constant over the
+            # step); inside the next step two_disk_rhs moves them on from here.
+            end_1 = y_new[0]
+            end_2 = y_new[1]
+            if collided:
+                end_1 = y_contact[0]
+                end_2 = y_contact[1]
+            span = t_end - t
+            weight = mean_velocity_weight(span, case.forcing.radiation_memory)
+            case.mean_velocity_1 += weight * ((end_1 - y[0]) / span - case.mean_velocity_1)
+            case.mean_velocity_2 += weight * ((end_2 - y[1]) / span - case.mean_velocity_2)
+            case.mean_time = t_end
 
         if collided:
             log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)

@@ -35,8 +35,9 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     With ``surge_excitation`` (complex force per unit amplitude [N/m], capytaine's convention:
     F(t) = Re[F̂ η̂ e^{−iωt}] for the elevation η = Re[η̂ e^{−iωt}] at the disk's centre),
     ``surge_added_mass`` A₁₁ [kg] and ``surge_damping`` B₁₁ [N s/m], the wave force is the linear
-    potential-flow one, (m + A₁₁) Ẍ = Re[F̂ η̂(X, t)] − B₁₁ V + drag + mooring + Eq. 15, with
-    η = â sin(kX − ωt + φ₀) = Re[−i â e^{i(kX − ωt + φ₀)}].
+    potential-flow one, (m + A₁₁) Ẍ = Re[F̂ η̂(X, t)] − B₁₁ (V − V̄) + drag + mooring + Eq. 15, with
+    η = â sin(kX − ωt + φ₀) = Re[−i â e^{i(kX − ωt + φ₀)}] and V̄ the disk's running mean velocity,
+    dV̄/dt = (V − V̄)/τ over ``radiation_memory`` τ [s] (two more states; collisions leave V̄ as is).
     """
     p = {**LAB, **case}
     if p["t_m"] is None:
@@ -57,20 +58,23 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
         return p["amplitude"] * (max(t, 0.0) / p["t_s"]) ** p["beta"]
 
     def rhs(t, y):
-        X, V = y[:2], y[2:]
+        X, V = y[:2], y[2:4]
         a = envelope(t)
         arg = k * X - omega * t + p["phase"]
         slope = a * k * np.cos(arg)
         vhat = omega * a * np.sin(arg) * coth - V
         ramp = 1 / (1 + math.exp(-p["kappa"] * (t - p["t_m"])))
         if potential:
-            wave = np.real(p["surge_excitation"] * (-1j * a) * np.exp(1j * arg)) - p["surge_damping"] * V
+            mean = y[4:6]
+            wave = np.real(p["surge_excitation"] * (-1j * a) * np.exp(1j * arg)) - p["surge_damping"] * (V - mean)
             inertia = m + p["surge_added_mass"]
         else:
             wave = -m * g * slope
             inertia = m * (1 + p["c_m"])
         force = (wave + p["water_density"] * p["c_d"] * W * np.abs(vhat) * vhat
                  - p["K"] * (X - X0) - p["C"] * V + (sign * p["M_s"] + p["M_d"]) * ramp)
+        if potential:
+            return np.concatenate([V, force / inertia, (V - mean) / p["radiation_memory"]])
         return np.concatenate([V, force / inertia])
 
     def gap(t, y):
@@ -86,7 +90,7 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     T_end = p["duration"]
     breaks = sorted({b for b in (p["t_s"], T_end) if 0 < b <= T_end})
     max_step = max_step_periods / p["frequency"]
-    t, y = 0.0, np.array([X0[0], X0[1], 0.0, 0.0])
+    t, y = 0.0, np.array([X0[0], X0[1], 0.0, 0.0] + ([0.0, 0.0] if potential else []))
     events = []
     samples_t, samples_y = [], []
     first = True
@@ -104,7 +108,7 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
             times = t_eval[(t_eval > last_sample) & ((t_eval < end) if sol.status == 1 else (t_eval <= end))]
             if len(times):
                 samples_t.append(times)
-                samples_y.append(sol.sol(times).reshape(4, -1))
+                samples_y.append(sol.sol(times)[:4].reshape(4, -1))
                 last_sample = times[-1]
         if sol.status == 1:
             tc = sol.t_events[0][0]

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 import floewarp
-from floewarp.hydrodynamics import TableRangeError
+from floewarp.hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError
 from scipy_reference import reference_runs
 
 FREQUENCIES = np.array([0.5, 0.75, 1.0, 1.2, 1.5])  # λ/D from 12.3 to 1.7 (Table I)
@@ -31,12 +31,14 @@ def test_lone_disk_surge_is_the_three_degree_of_freedom_solution():
 def test_potential_two_disk_runs_match_an_independent_reference():
     """Colliding disks under the potential forcing (regular waves of Table I, drag, mooring,
     collisions with ε = 1 and 0.6): the same collision count as scipy's DOP853 with exact events on
-    the same equations written in complex form (tests/scipy_reference.py, F(t) = Re[F̂ η̂]), each
-    collision time within 2 ms and V_col within 1 %."""
+    the same equations written in complex form (tests/scipy_reference.py, F(t) = Re[F̂ η̂]; the
+    running mean velocity of the radiation damping as two more states), each collision time within
+    2 ms and V_col within 1 %. At rtol = 1e-10: the 1.3 Hz case grazes its second contact (V_col
+    27 mm/s), after which the default rtol = 1e-8 moves the third collision's V_col by 2 %."""
     cases = pd.DataFrame({"frequency": [0.75, 1.0, 1.0, 1.3], "amplitude": [0.02, 0.02, 0.01, 0.02],
                           "restitution": [1.0, 0.6, 1.0, 1.0], "forcing": "potential", "duration": 30.0},
                          index=["f0.75", "f1", "f1_a10", "f1.3"])
-    result = floewarp.simulate(cases)
+    result = floewarp.simulate(cases, rtol=1e-10, atol=1e-12)
     summary = result.summary
     from scipy_reference import LAB
 
@@ -45,7 +47,8 @@ def test_potential_two_disk_runs_match_an_independent_reference():
         {**{k: v for k, v in row.items() if k in LAB and k != "c_m"},
          "surge_added_mass": summary.loc[label, "surge_added_mass"],
          "surge_damping": summary.loc[label, "surge_damping"],
-         "surge_excitation": _folded_excitation(cases.loc[[label]])}
+         "surge_excitation": _folded_excitation(cases.loc[[label]]),
+         "radiation_memory": RADIATION_MEMORY_PERIODS / row["frequency"]}
         for label, row in complete.iterrows()])
     assert sum(len(r["events"]) for r in references) >= 10
     for label, reference in zip(cases.index, references):
@@ -165,7 +168,9 @@ def test_two_floe_moored_chain_under_potential_forcing_is_the_two_disk_engine():
 def test_lone_floe_under_potential_forcing_matches_a_numpy_rk4(sea):
     """A lone floe under the potential forcing of a regular wave or a 12-component JONSWAP sea
     (each component's own excitation, A₁₁ and B₁₁ of the peak) follows (m + A₁₁) Ẍ =
-    Σ a_m Re[F̂_m (−i) e^{iθ_m}] − B₁₁ V + drag, integrated by the same fixed-step RK4 in plain numpy
+    Σ a_m Re[F̂_m (−i) e^{iθ_m}] − B₁₁ (V − V̄) + drag (V̄: the running mean velocity over four peak
+    periods, dV̄/dt = (V − V̄)/τ inside a step, fed each step's mean velocity at its end),
+    integrated by the same fixed-step RK4 in plain numpy
     float64 with direct sin/cos at every stage and the coefficients from floewarp.hydrodynamics:
     within 1e-11 m and 1e-10 m/s after 10 s (the regular sea's kernel reaches its later stages by
     in-step rotations, the spectral one by direct sums). The energy books close within 0.2 % (their
@@ -190,24 +195,29 @@ def test_lone_floe_under_potential_forcing_matches_a_numpy_rk4(sea):
     inertia = mass + hydro["surge_added_mass"][peak]
     damping = hydro["surge_damping"][peak]
     coth = 1 / np.tanh(wavenumber * row["depth"])
+    memory = RADIATION_MEMORY_PERIODS * 2 * np.pi / omega[peak]
+    mean, start = 0.0, 0.0
 
     def acceleration(t, x, v):
         envelope = 1.0 if t >= row["t_s"] else (t / row["t_s"]) ** row["beta"]
         theta = wavenumber * x - omega * t + phase
         excitation = envelope * np.sum(np.real(hydro["folded_surge_excitation"] * (-1j * amplitude) * np.exp(1j * theta)))
         relative = envelope * np.sum(omega * amplitude * coth * np.sin(theta)) - v
-        force = excitation - damping * v + row["water_density"] * row["c_d"] * area * abs(relative) * relative
+        running = mean + (t - start) / memory * (v - mean)
+        force = excitation - damping * (v - running) + row["water_density"] * row["c_d"] * area * abs(relative) * relative
         return force / inertia
 
     x, v = 0.0, 0.0
     for n in range(int(round(row["duration"] / dt))):
-        t = n * dt
+        t = start = n * dt
         a1 = acceleration(t, x, v)
         a2 = acceleration(t + dt / 2, x + dt / 2 * v, v + dt / 2 * a1)
         a3 = acceleration(t + dt / 2, x + dt / 2 * (v + dt / 2 * a1), v + dt / 2 * a2)
         a4 = acceleration(t + dt, x + dt * (v + dt / 2 * a2), v + dt * a3)
-        x, v = (x + dt / 6 * (v + 2 * (v + dt / 2 * a1) + 2 * (v + dt / 2 * a2) + (v + dt * a3)),
-                v + dt / 6 * (a1 + 2 * (a2 + a3) + a4))
+        x_new, v = (x + dt / 6 * (v + 2 * (v + dt / 2 * a1) + 2 * (v + dt / 2 * a2) + (v + dt * a3)),
+                    v + dt / 6 * (a1 + 2 * (a2 + a3) + a4))
+        mean += (1 - np.exp(-dt / memory)) * ((x_new - x) / dt - mean)
+        x = x_new
     assert abs(x) > 1e-3
     np.testing.assert_allclose(result.floes["position"].iloc[0], x, rtol=0, atol=1e-11)
     np.testing.assert_allclose(result.floes["velocity"].iloc[0], v, rtol=0, atol=1e-10)
@@ -291,3 +301,25 @@ def test_potential_surge_rao_follows_the_papers_measurements_where_slope_sliding
         np.testing.assert_allclose(rao, list(measured.values()), atol=tolerance, err_msg=forcing)
     slope = summary[summary["forcing"] == "slope"]["surge_rao_1"].to_numpy()
     assert slope[0] - 0.62 > 0.25 and np.all(np.abs(slope - 1 / 1.1) < 0.01)
+
+
+@pytest.mark.parametrize("engine", ["two_disk", "chain"])
+def test_a_drifting_disk_is_not_radiation_damped(engine):
+    """A body radiates waves at the wave frequency, not while it drifts (B(ω→0) = 0): the
+    potential forcing's damping acts on V − V̄, V̄ the running mean over four periods. A free disk
+    (K = C = 0) pushed by a steady drift force M_d = 0.01 N against its quadratic drag reaches
+    the drag-only terminal speed √(M_d / (ρ c_d W)) = 39.9 mm/s within 2 % in both engines (with
+    B₁₁ on the whole velocity it would be 21 % slower), in a wave of 1 mm."""
+    terminal = np.sqrt(0.01 / (1000.0 * 0.05 * np.pi * 0.2**2))
+    common = dict(frequency=1.0, amplitude=0.001, c_d=0.05, K=0.0, C=0.0, M_d=0.01, t_s=0.0, duration=60.0,
+                  forcing="potential")
+    if engine == "two_disk":
+        result = floewarp.simulate(pd.DataFrame([{**common, "s0": 5.0}]), trajectories=True, sample_rate=10.0)
+        track = result.trajectories[result.trajectories["t"] >= 40.0]
+        speed = np.polyfit(track["t"], track["X1"], 1)[0]
+    else:
+        chain = pd.DataFrame([{**common, "floe_count": 1, "boundary": "open", "ice_density": LAB_DENSITY}])
+        early = floewarp.simulate_chains(chain.assign(duration=40.0), dt=2e-3, keep_floes=True).floes["position"].iloc[0]
+        late = floewarp.simulate_chains(chain, dt=2e-3, keep_floes=True).floes["position"].iloc[0]
+        speed = (late - early) / 20.0
+    assert abs(speed / terminal - 1) < 0.02, (engine, speed, terminal)
