@@ -322,7 +322,7 @@ def potential_coefficients(row, floes, components: SeaComponents, label) -> dict
     running mean over RADIATION_MEMORY_PERIODS peak periods at every frequency (a single-frequency
     radiation model: the memory of the radiated waves across the spectrum is left out); and
     radiation_share, each component's part of the radiated power
-    B₁₁ V², in proportion to |F₁* a_m|² (the linear response of each frequency). Floes do not
+    B₁₁ (V − V̄) V, in proportion to |F₁* a_m|² (the linear response of each frequency). Floes do not
     scatter onto each other (no multiple scattering).
 
     A JONSWAP tail reaches kD beyond the table (kD > its last node, waves much shorter than the
@@ -334,7 +334,7 @@ def potential_coefficients(row, floes, components: SeaComponents, label) -> dict
     diameter, mass = float(floes[0][0]), float(floes[1][0])
     amplitude, wavenumber, omega, _ = components
     count = len(wavenumber)
-    beyond = wavenumber * diameter > shipped_table().ranges()["kD"][1]
+    beyond = past_table(wavenumber, diameter)
     peak = int(np.argmax(amplitude))
     if beyond[peak]:
         beyond[:] = False  # the peak itself outside: refused below, naming it
@@ -347,7 +347,7 @@ def potential_coefficients(row, floes, components: SeaComponents, label) -> dict
         raise TableRangeError(f"chain {label!r} (forcing 'potential'): {error}") from None
     folded = np.zeros(count, dtype=complex)
     folded[inside] = hydro["folded_surge_excitation"]
-    at_peak = int(np.flatnonzero(inside).tolist().index(peak))
+    at_peak = int(np.count_nonzero(inside[:peak]))  # the peak's row among the solved components
     power = np.abs(folded * amplitude) ** 2
     return {"excitation": folded, "c_m": float(hydro["surge_added_mass"][at_peak] / mass),
             "surge_added_mass": float(hydro["surge_added_mass"][at_peak]),
@@ -789,7 +789,12 @@ def components_beyond_table(row, components: SeaComponents) -> int:
     0 under the slope forcing. Uses the chain row's mean diameter."""
     if row.get("forcing", "slope") != "potential":
         return 0
-    return int(np.sum(components.wavenumber * row["diameter"] > shipped_table().ranges()["kD"][1]))
+    return int(np.sum(past_table(components.wavenumber, row["diameter"])))
+
+
+def past_table(wavenumber, diameter) -> np.ndarray:
+    """True for the sea components whose kD lies past the hydrodynamic table's last node."""
+    return np.asarray(wavenumber) * diameter > shipped_table().ranges()["kD"][1]
 
 
 def sea_domain(row, components: SeaComponents, beyond_table: int = 0) -> dict:
@@ -835,6 +840,7 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             gaps = np.append(gaps, (x[0] + lengths[c] - h[0]) - (x[-1] + h[-1]))
         span = lengths[c] if row["boundary"] == "periodic" else (x[-1] - x[0]) + 0.5 * (d[0] + d[-1])
         amplitude, wavenumber = components[c].amplitude, components[c].wavenumber
+        beyond = problem.potential.get(label, {}).get("components_beyond_table", 0)
         rows.append({
             **_collision_counts(final, own, row, span, n, duration, problem.steps),
             **_v_col_statistics(final, own, final.arrays["v_col_histogram"][c]),
@@ -845,8 +851,8 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             "max_overlap": float(final.arrays["max_overlap"][own].max()),
             "surge_added_mass": problem.potential.get(label, {}).get("surge_added_mass", np.nan),
             "surge_damping": problem.potential.get(label, {}).get("surge_damping", np.nan),
-            "components_beyond_table": problem.potential.get(label, {}).get("components_beyond_table", 0),
-            **sea_domain(row, components[c], problem.potential.get(label, {}).get("components_beyond_table", 0)),
+            "components_beyond_table": beyond,
+            **sea_domain(row, components[c], beyond),
             **_status(final, own, int(final.arrays["unresolved"][c]), int(final.arrays["event_count"][c]), event_capacity),
         })
     summary = pd.concat([complete, pd.DataFrame(rows, index=complete.index)], axis=1)

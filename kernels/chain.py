@@ -87,7 +87,7 @@ class ChainSea:
     The potential forcing (forcing_model FORCING_POTENTIAL, per chain): radiation_damping B₁₁ [N s/m]
     per chain; per component, excitation_sin and excitation_cos [N/m], the coefficients of a_m sin θ_m
     and a_m cos θ_m in the floe's excitation, and radiation_share, the component's part of the
-    radiated power B₁₁ V² in the per-component energy books (zero under the slope forcing);
+    radiated power B₁₁ (V − V̄) V in the per-component energy books (zero under the slope forcing);
     radiation_memory τ [s] per chain, over which a floe's running mean velocity V̄ is taken (the
     damping acts on V − V̄: a drifting body does not radiate).
     """
@@ -466,8 +466,8 @@ def free_flight_potential(sea: ChainSea, forcing: FloeForcing, floes: Floes, cha
     """``free_flight_regular`` under the potential forcing (the same five values, any number of
     components): four direct sums over the components, one per RK4 stage, not the slope forcing's
     in-step rotations and moments. The stage-1 "slope" it returns is the slope whose Eq. 5 force
-    −m g ∂η/∂x equals the potential wave force, excitation − B₁₁ V, which the energy books then
-    charge to the sea (the radiated power B₁₁ V² goes back to it)."""
+    −m g ∂η/∂x equals the potential wave force, excitation − B₁₁ (V − V̄), which the energy books
+    then charge to the sea (the radiated power B₁₁ (V − V̄) V goes back to it)."""
     half = f64(0.5) * dt
     sixth = dt / f64(6.0)
     excitation, _slope, water = potential_sea_at(sea, forcing, chain, x, t)
@@ -480,7 +480,7 @@ def free_flight_potential(sea: ChainSea, forcing: FloeForcing, floes: Floes, cha
     a4 = potential_stage(sea, forcing, chain, t + dt, x + dt * v3, v4)
     x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
     v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
-    _end_excitation, end_slope, _end_water = potential_sea_at(sea, forcing, chain, x_new, t + dt)
+    end_slope, _end_water = sea_at(sea, forcing, chain, x_new, t + dt)  # the pitched edges need no excitation
     equivalent_slope = -(excitation - forcing.radiation_damping * (v - forcing.mean_velocity)) / (
         forcing.mass * forcing.gravity)
     return x_new, v_new, half_chord(floes.diameter[f], end_slope), equivalent_slope, water

@@ -82,3 +82,14 @@ def chain_reference(positions, diameters, masses, velocities, *, frequency, ampl
         else:
             raise RuntimeError(sol.message)
     return dict(events=events, x=y[:n], v=y[n:])
+
+
+def rk4_step(acceleration, t, x, v, dt):
+    """One classical RK4 step of ẍ = acceleration(t, x, v) in plain float64: the (x, v) after dt,
+    the same stages as the chains' free flight (the lone-floe references of the chain tests)."""
+    a1 = acceleration(t, x, v)
+    a2 = acceleration(t + dt / 2, x + dt / 2 * v, v + dt / 2 * a1)
+    a3 = acceleration(t + dt / 2, x + dt / 2 * (v + dt / 2 * a1), v + dt / 2 * a2)
+    a4 = acceleration(t + dt, x + dt * (v + dt / 2 * a2), v + dt * a3)
+    return (x + dt / 6 * (v + 2 * (v + dt / 2 * a1) + 2 * (v + dt / 2 * a2) + (v + dt * a3)),
+            v + dt / 6 * (a1 + 2 * (a2 + a3) + a4))

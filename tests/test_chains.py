@@ -9,6 +9,7 @@ from scipy.optimize import brentq
 import floewarp
 from floewarp.chains import simulate_chains, validate_chains
 from floewarp.paper import paper_cases
+from chain_reference import rk4_step
 from floewarp.sea import SEA_STREAM, jonswap_components
 
 LAB_DENSITY = 1.2 / (np.pi * 0.2**2 * 0.015)  # the paper's 1.2 kg disks
@@ -202,13 +203,7 @@ def test_free_floe_under_jonswap_sea_matches_a_numpy_rk4_of_eq5(dt):
 
     x, v = 0.0, 0.0
     for n in range(int(round(row["duration"] / dt))):
-        t = n * dt
-        a1 = acceleration(t, x, v)
-        a2 = acceleration(t + dt / 2, x + dt / 2 * v, v + dt / 2 * a1)
-        a3 = acceleration(t + dt / 2, x + dt / 2 * (v + dt / 2 * a1), v + dt / 2 * a2)
-        a4 = acceleration(t + dt, x + dt * (v + dt / 2 * a2), v + dt * a3)
-        x, v = (x + dt / 6 * (v + 2 * (v + dt / 2 * a1) + 2 * (v + dt / 2 * a2) + (v + dt * a3)),
-                v + dt / 6 * (a1 + 2 * (a2 + a3) + a4))
+        x, v = rk4_step(acceleration, n * dt, x, v, dt)
     assert abs(x) > 1e-3  # the floe did move
     np.testing.assert_allclose(result.floes["position"].iloc[0], x, rtol=0, atol=1e-11)
     np.testing.assert_allclose(result.floes["velocity"].iloc[0], v, rtol=0, atol=1e-10)

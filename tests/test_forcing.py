@@ -9,6 +9,7 @@ import pytest
 
 import floewarp
 from floewarp.hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError
+from chain_reference import rk4_step
 from scipy_reference import reference_runs
 
 FREQUENCIES = np.array([0.5, 0.75, 1.0, 1.2, 1.5])  # λ/D from 12.3 to 1.7 (Table I)
@@ -209,13 +210,8 @@ def test_lone_floe_under_potential_forcing_matches_a_numpy_rk4(sea):
 
     x, v = 0.0, 0.0
     for n in range(int(round(row["duration"] / dt))):
-        t = start = n * dt
-        a1 = acceleration(t, x, v)
-        a2 = acceleration(t + dt / 2, x + dt / 2 * v, v + dt / 2 * a1)
-        a3 = acceleration(t + dt / 2, x + dt / 2 * (v + dt / 2 * a1), v + dt / 2 * a2)
-        a4 = acceleration(t + dt, x + dt * (v + dt / 2 * a2), v + dt * a3)
-        x_new, v = (x + dt / 6 * (v + 2 * (v + dt / 2 * a1) + 2 * (v + dt / 2 * a2) + (v + dt * a3)),
-                    v + dt / 6 * (a1 + 2 * (a2 + a3) + a4))
+        start = n * dt
+        x_new, v = rk4_step(acceleration, start, x, v, dt)
         mean += (1 - np.exp(-dt / memory)) * ((x_new - x) / dt - mean)
         x = x_new
     assert abs(x) > 1e-3
