@@ -35,10 +35,13 @@ class InputColumn:
     high_open: bool = False
     choices: tuple = ()
     integer: bool = False
+    boolean: bool = False
 
     def describe_range(self) -> str:
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.boolean:
+            return "True or False (or 1 or 0)"
         if self.low == -np.inf and self.high == np.inf:
             return "any finite value"
         left = "(" if self.low_open else "["
@@ -82,7 +85,8 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
     "K": InputColumn(0.32, "N/m", "mooring spring constant", 0.0),
     "C": InputColumn(0.5, "N s/m", "mooring damping constant", 0.0),
     "restitution": InputColumn(1.0, "-", "restitution coefficient ε (Eq. 11b)", 0.0, 1.0),
-    "s0": InputColumn(LAB_S0, "m", "initial gap between the closest edges", 0.0, low_open=True),
+    "s0": InputColumn(LAB_S0, "m", "initial gap between the closest edges; below 0 (disks without barriers only) the "
+                                   "pair starts rafted, disk 1 over disk 2 by −s0 < D"),
     "duration": InputColumn(60.0, "s", "length of the record", 0.0, low_open=True),
     "M_s": InputColumn(0.0, "N", "maximum scattering force (Eq. 15)"),
     "M_d": InputColumn(0.0, "N", "maximum drift force (Eq. 15), or 'auto': the potential-flow mean drift of the "
@@ -93,6 +97,19 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
     "initial_velocity_2": InputColumn(0.0, "m/s", "disk 2 velocity at t = 0 (Eq. 8: 0)"),
     "water_density": InputColumn(1000.0, "kg/m^3", "water density ρ", 0.0, low_open=True),
     "gravity": InputColumn(9.81, "m/s^2", "gravitational acceleration g", 0.0, low_open=True),
+    "edge_barrier": InputColumn(True, "-", "the disks carry edge barriers, as the paper's (Sec. II A): no rafting, and "
+                                           "overwash only over the barrier; False: rafting and overwash "
+                                           "(floewarp.kernels.rafting)", boolean=True),
+    "barrier_height": InputColumn(0.05, "m", "height of the edge barriers above the disk's top (the paper's 50 mm); "
+                                             "water must rise over it to overwash a disk with barriers", 0.0),
+    "ice_density": InputColumn(np.nan, "kg/m^3", "density of the disks; derived from the mass, m / (π R² T), which is "
+                                                 "primary: give it instead of the mass, or beside it (they must agree "
+                                                 "within 1 %)", 0.0, low_open=True),
+    "raft_friction": InputColumn(0.3, "-", "Coulomb friction coefficient μ between rafted disks: sea ice on sea ice "
+                                           "0.1–0.6 (Schulson & Fortt 2012; Lishman et al. 2011), wet PVC on PVC "
+                                           "about 0.2–0.4; docs/rafting.md", 0.0, 2.0),
+    "overwash_damping": InputColumn(0.0, "-", "share of the wave's surge force an overwashed disk loses while water is "
+                                              "over it (0: off, the default; docs/rafting.md)", 0.0, 1.0),
     "forcing": InputColumn("slope", "-", "surge model: 'slope' (Eq. 5, the paper's) or 'potential' (linear potential "
                                         "flow, floewarp.hydrodynamics)", choices=FORCINGS),
 }
@@ -134,6 +151,9 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
     out = pd.DataFrame(index=cases.index)
     drift_auto = np.zeros(len(cases), dtype=bool)
     for name, column in INPUT_COLUMNS.items():
+        if column.boolean and name in cases.columns:
+            out[name] = _boolean_column(cases, name)
+            continue
         if column.choices and name in cases.columns:
             words = cases[name]
             bad = ~words.isin(list(column.choices)).to_numpy()
@@ -165,24 +185,81 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
         else:
             out[name] = column.default
     for name, column in INPUT_COLUMNS.items():
-        if name not in cases.columns or column.choices:
-            continue  # defaults are in range; words were checked above
+        if name not in cases.columns or column.choices or column.boolean:
+            continue  # defaults are in range; words and flags were checked above
         values = out[name].to_numpy()
         bad = column.out_of_range(values)
         if bad.any():
-            hint = "; s0 <= 0 would start the disks overlapping" if name == "s0" else ""
+            hint = ""
             raise ValueError(
                 f"column '{name}' out of range in {_bad_rows(cases, bad)} "
                 f"(values {values[bad][:5].tolist()}); allowed range {column.describe_range()} {column.unit}{hint}"
             )
     if "t_m" not in cases.columns:
         out["t_m"] = default_t_m(out["t_s"].to_numpy())
+    _check_floes(cases, out)
     if drift_auto.any():
         out["M_d"] = np.where(drift_auto, table_drift_force(out, drift_auto), out["M_d"].to_numpy())
     for name in cases.columns:
         if str(name).startswith("paper_"):
             out[name] = cases[name]
     return out
+
+
+def _boolean_column(cases: pd.DataFrame, name: str) -> np.ndarray:
+    """A flag column as bool: True/False, or the numbers 1/0; ValueError naming the rows otherwise."""
+    given = cases[name]
+    def flag(value):
+        if isinstance(value, (bool, np.bool_)):
+            return bool(value)
+        if isinstance(value, (int, float, np.integer, np.floating)) and value in (0, 1):
+            return bool(value)
+        return None
+    flags = [flag(value) for value in given]
+    bad = np.array([value is None for value in flags])
+    if bad.any():
+        raise ValueError(f"column '{name}' has {given[bad].iloc[0]!r} in {_bad_rows(cases, bad)}; "
+                         f"allowed: {INPUT_COLUMNS[name].describe_range()}")
+    return np.array(flags, dtype=bool)
+
+
+def _check_floes(cases: pd.DataFrame, out: pd.DataFrame) -> None:
+    """The checks that tie columns together, in place on the completed table ``out``: the mass
+    (primary) and ice_density (derived, or the mass from it when only it is given); the initial gap
+    (s0 > 0 with barriers, s0 ≠ 0 and −s0 < D without); a floating disk (density below the
+    water's) wherever it can raft or be overwashed."""
+    volume = np.pi * out["diameter"].to_numpy() ** 2 / 4.0 * out["thickness"].to_numpy()
+    derived = out["mass"].to_numpy() / volume
+    if "ice_density" in cases.columns:
+        given = out["ice_density"].to_numpy()
+        if "mass" in cases.columns:
+            bad = np.abs(given - derived) > 0.01 * derived
+            if bad.any():
+                raise ValueError(
+                    f"columns 'mass' and 'ice_density' disagree in {_bad_rows(cases, bad)}: mass / (π R² T) = "
+                    f"{np.round(derived[bad][:5], 1).tolist()} kg/m^3 against ice_density {given[bad][:5].tolist()} "
+                    "kg/m^3 (allowed: within 1 %); the mass is primary, give one of them")
+        else:
+            out["mass"] = given * volume
+            derived = given
+    out["ice_density"] = derived
+    s0 = out["s0"].to_numpy()
+    barrier = out["edge_barrier"].to_numpy(dtype=bool)
+    bad = barrier & (s0 <= 0)
+    if bad.any():
+        raise ValueError(f"column 's0' out of range in {_bad_rows(cases, bad)} (values {s0[bad][:5].tolist()}); "
+                         "allowed range (0, inf) m for disks with edge barriers: s0 <= 0 would start them overlapping "
+                         "(s0 < 0 starts a rafted pair, without barriers only)")
+    bad = ~barrier & ((s0 == 0) | (s0 <= -out["diameter"].to_numpy()))
+    if bad.any():
+        raise ValueError(f"column 's0' out of range in {_bad_rows(cases, bad)} (values {s0[bad][:5].tolist()}); "
+                         "allowed range (−D, 0) ∪ (0, inf) m for disks without barriers: below 0 the pair starts "
+                         "rafted by −s0, which must stay under the diameter D")
+    sinks = ~barrier & (derived >= out["water_density"].to_numpy())
+    if sinks.any():
+        raise ValueError(f"column 'ice_density' (mass / (π R² T)) out of range in {_bad_rows(cases, sinks)} (values "
+                         f"{np.round(derived[sinks][:5], 1).tolist()} kg/m^3): a disk without barriers must float "
+                         "(density below water_density) to have a freeboard")
 
 
 def table_drift_force(complete: pd.DataFrame, rows: np.ndarray) -> np.ndarray:

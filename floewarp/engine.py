@@ -39,6 +39,7 @@ STATUS_BITS = {
     int(two_disk.STATUS_MAX_STEPS): "max_steps",
     int(two_disk.STATUS_STEP_UNDERFLOW): "step_underflow",
     int(two_disk.STATUS_RESTING_CONTACT): "resting_contact",
+    int(two_disk.STATUS_RAFT_OVERRUN): "raft_overrun",
 }
 #: The bits after which a case's numbers are not trustworthy and are returned as NaN.
 FAILED_BITS = sum(bit for bit, word in STATUS_BITS.items() if word in FAILED_WORDS)
@@ -154,6 +155,9 @@ def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
     packed["excitation_cos"][rows] = excitation_cos
     packed["radiation_memory"][rows] = RADIATION_MEMORY_PERIODS * 2 * np.pi / waves["omega"][rows]
     packed["c_m"][rows] = hydro["surge_added_mass"] / chosen["mass"].to_numpy()
+    # The heave and pitch the rafting and overwash tests pose the disks with (kernels.rafting).
+    packed["heave_sin"][rows], packed["heave_cos"][rows] = excitation_sin_cos(hydro["heave_rao"])
+    packed["pitch_sin"][rows], packed["pitch_cos"][rows] = excitation_sin_cos(hydro["pitch_rao"])
     summary["surge_added_mass"][rows] = hydro["surge_added_mass"]
     summary["surge_damping"][rows] = hydro["surge_damping"]
     summary["surge_rao_linear"][rows] = surge_rao(np.abs(hydro["surge_rao"]), 1.0, waves["wavenumber"][rows],
@@ -510,6 +514,15 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
             "min_gap": raw["min_gap"],
             "v_col_tracked_mean": np.where(raw["tracked_count"] > 0, raw["v_col_tracked_sum"] / np.maximum(raw["tracked_count"], 1), np.nan),
             "v_col_tracked_max": np.where(raw["tracked_count"] > 0, raw["v_col_tracked_max"], np.nan),
+            "n_rafting": raw["raft_count"].astype(np.int64),
+            "rafted": (raw["raft_count"] > 0) | (complete["s0"].to_numpy() < 0),
+            "raft_time_fraction": np.where(in_window, raw["raft_time"] / window, np.nan),
+            "max_overlap": raw["max_overlap"],
+            "overwash_fraction": np.where(raw["clock_samples"] > 0,
+                                          raw["overwash_samples"] / np.maximum(raw["clock_samples"], 1), np.nan),
+            "overwash": raw["overwash_samples"] > 0,
+            "collision_dissipation": raw["collision_work"],
+            "friction_dissipation": raw["friction_work"],
             "steady_start": np.where(in_window, steady_start, np.nan),
             "events_logged": np.minimum(count, event_capacity),
             "events_dropped": raw["events_dropped"].astype(np.int64),
@@ -524,7 +537,8 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
     for name in [name for name in columns if name in complete]:
         base[name] = columns.pop(name)  # an input the dispersion relation completes (frequency)
     summary = pd.concat([base, pd.DataFrame(columns, index=labels)], axis=1)
-    numeric = [name for name in SUMMARY_OUTPUT_COLUMNS if name not in ("status", "regime", "steps_accepted", "steps_rejected")]
+    numeric = [name for name in SUMMARY_OUTPUT_COLUMNS
+               if name not in ("status", "regime", "steps_accepted", "steps_rejected", "rafted", "overwash")]
     if failed.any():
         for name in numeric:
             summary[name] = summary[name].astype(np.float64)
@@ -548,6 +562,7 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
         "v1": v1,
         "v2": v2,
         "v_col": 0.5 * np.abs(v1 - v2),
+        "kind": np.where(raw["event_kind"][kept] == 0, "collision", "rafting").astype(object),
     })
 
     frames = []

@@ -36,7 +36,7 @@ DERIVED_COLUMNS = {
 }
 
 SUMMARY_OUTPUT_COLUMNS = {
-    "n_collisions": ("-", "number of collisions over the record"),
+    "n_collisions": ("-", "number of contact events over the record, collisions and rafting alike"),
     "f_col": ("Hz", "collision frequency: 1 / mean interval between successive collisions (0 with fewer than two)"),
     "v_col_mean": ("m/s", "mean collision velocity ½|V1 − V2| (Eq. 13); NaN without collisions"),
     "v_col_max": ("m/s", "largest collision velocity; NaN without collisions"),
@@ -55,6 +55,15 @@ SUMMARY_OUTPUT_COLUMNS = {
     "v_col_tracked_mean": ("m/s", "mean V_col as the experiments measure it: slopes of linear fits of the 10 samples of "
                                   "200 Hz tracks before the contact sample (Sec. II C); NaN without collisions"),
     "v_col_tracked_max": ("m/s", "largest tracked V_col"),
+    "n_rafting": ("-", "contact events that began rafting (one edge passed above the other; counted in n_collisions)"),
+    "rafted": ("-", "the pair rafted during the record (n_rafting > 0, or it started rafted, s0 < 0)"),
+    "raft_time_fraction": ("-", "fraction of the steady window the pair spent rafted"),
+    "max_overlap": ("m", "largest overlap of the rafted pair (0 when it never rafted)"),
+    "overwash_fraction": ("-", "fraction of the steady window (32 samples a wave period) with water over an edge of "
+                               "either disk: above its freeboard, plus the barrier's height with barriers"),
+    "overwash": ("-", "water washed over either disk during the steady window (overwash_fraction > 0)"),
+    "collision_dissipation": ("J", "kinetic energy the collision impulses dissipated, ¼ m (1 − ε²) ΔV² each"),
+    "friction_dissipation": ("J", "energy the rafted pair's Coulomb friction dissipated, ∫ μ N |V1 − V2| dt"),
     "steady_start": ("s", "start of the steady window (an integer number of wave periods before the end)"),
     "events_logged": ("-", "collisions written to the event table"),
     "events_dropped": ("-", "collisions past event_capacity (counted in the statistics, not in the event table)"),
@@ -62,8 +71,8 @@ SUMMARY_OUTPUT_COLUMNS = {
                               "not counted as collisions"),
     "steps_accepted": ("-", "accepted integrator steps"),
     "steps_rejected": ("-", "rejected integrator steps"),
-    "status": ("-", "'ok', or words joined by '|': nonfinite, max_steps, step_underflow (numbers are NaN), "
-               "event_overflow, resting_contact"),
+    "status": ("-", "'ok', or words joined by '|': nonfinite, max_steps, step_underflow, raft_overrun (the rider "
+                    "passed wholly over the other disk; numbers are NaN), event_overflow, resting_contact"),
 }
 
 EVENT_COLUMNS = {
@@ -73,6 +82,7 @@ EVENT_COLUMNS = {
     "v1": ("m/s", "disk 1 velocity going into the collision"),
     "v2": ("m/s", "disk 2 velocity going into the collision"),
     "v_col": ("m/s", "collision velocity ½|v1 − v2| (Eq. 13)"),
+    "kind": ("-", "'collision' (the edge faces met: Eq. 12's impulse) or 'rafting' (one edge passed above the other)"),
 }
 
 TRAJECTORY_COLUMNS = {

@@ -23,7 +23,7 @@ STATUS_WORDS = {
     "energy_unclosed": "the attenuation's flux drop and dissipation differ by more than CLOSURE_LIMIT",
 }
 #: Words after which a row's numbers are NaN.
-FAILED_WORDS = frozenset({"nonfinite", "max_steps", "step_underflow"})
+FAILED_WORDS = frozenset({"nonfinite", "max_steps", "step_underflow", "raft_overrun"})
 
 
 def join_words(words) -> str:

@@ -126,13 +126,16 @@ def disk_acceleration(
     rest_position: wp.float64,
     scattering_sign: wp.float64,
     mean_velocity: wp.float64,
+    wave_factor: wp.float64,
 ):
     """Acceleration Ẍ_j [m/s²] of disk j from Eq. 14 (Eq. 5 when M_s = M_d = 0).
 
     ``scattering_sign`` is (−1)^j: −1 for disk 1 (wave side), +1 for disk 2 (beach side), so the
     scattering force pushes the disks apart while the drift force pushes both down-wave.
     ``mean_velocity`` V̄ [m/s]: the disk's running mean velocity, from which the potential
-    forcing's radiation damping is measured (unused under the slope forcing).
+    forcing's radiation damping is measured (unused under the slope forcing). ``wave_factor`` [-]
+    scales the wave's surge force (the slope term, or the potential excitation): 1 but while the
+    option ``overwash_damping`` finds water over the disk (``kernels.rafting``).
     """
     envelope = wave_envelope(t, forcing.amplitude, forcing.t_s, forcing.beta)
     theta = wave_phase(position, t, forcing.wavenumber, forcing.omega, forcing.phase)
@@ -140,7 +143,7 @@ def disk_acceleration(
     # polynomials (sin_cos) cost less than two libm calls, at every one of the seven stages of a
     # step, for both disks.
     sin_theta, cos_theta = sin_cos(theta)
-    slope = surface_slope(envelope, forcing.wavenumber, cos_theta)
+    slope = surface_slope(envelope, forcing.wavenumber, cos_theta) * wave_factor
     if forcing.forcing_model == FORCING_POTENTIAL:
         # No slope: the excitation and the radiation damping take the place of −m g ∂η/∂x.
         slope = f64(0.0)
@@ -158,7 +161,7 @@ def disk_acceleration(
         forcing.C,
     )
     if forcing.forcing_model == FORCING_POTENTIAL:
-        force += potential_wave_force(envelope, sin_theta, cos_theta, forcing.excitation_sin, forcing.excitation_cos,
+        force += potential_wave_force(envelope * wave_factor, sin_theta, cos_theta, forcing.excitation_sin, forcing.excitation_cos,
                                       forcing.surge_damping, velocity - mean_velocity)
     # Most cases have no Eq. 15 forces; the exp of the ramp is then skipped (adding 0 changes nothing).
     if forcing.M_s != f64(0.0) or forcing.M_d != f64(0.0):

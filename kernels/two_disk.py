@@ -13,9 +13,12 @@ State y = (X1, X2, V1, V2): disk centre positions [m] and velocities [m/s].
 import numpy as np
 import warp as wp
 
-from .contact import collision_velocities, pitched_half_chord
+from .contact import collision_velocities, half_chord, pitched_half_chord
 from .integrators import dense_state, make_steppers, scaled_error_norm, step_size_factor
+from .rafting import (CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water_height, floe_corners, floe_pose,
+                      raft_friction_force, raft_normal_force)
 from .sliding import FORCING_POTENTIAL, DiskForcing, disk_acceleration, mean_velocity_weight
+from .waves import sin_cos, wave_envelope, wave_phase
 
 f64 = wp.float64
 
@@ -31,6 +34,11 @@ STATUS_EVENT_OVERFLOW = wp.constant(2)
 STATUS_MAX_STEPS = wp.constant(4)
 STATUS_STEP_UNDERFLOW = wp.constant(8)
 STATUS_RESTING_CONTACT = wp.constant(16)
+STATUS_RAFT_OVERRUN = wp.constant(32)
+
+# Overwash is sampled on a clock of this many instants per wave period over the steady window
+# (an unbiased estimate of the overwashed fraction, resolved to 1/32 of a period per crossing).
+OVERWASH_SAMPLES_PER_PERIOD = 32
 
 # Contact search: the closing predicate is tested at CONTACT_SAMPLES evenly spaced points of
 # every accepted step (steps are capped at a fraction of the wave period, so the gap cannot
@@ -51,6 +59,15 @@ class TwoDiskCase:
     (zero in the paper, Eq. 8); mean_velocity_1, mean_velocity_2 [m/s]: the disks' running mean
     velocities at mean_time [s] (the potential forcing's radiation damping acts on the velocity
     less them): state the time loop updates, not inputs.
+
+    Rafting and overwash (``kernels.rafting``): thickness T [m] and draft d = m / (ρ W) [m] of
+    the disks; edge_barrier (1: the paper's barriers, no rafting; 0: none) of height
+    barrier_height [m]; raft_friction μ [-]; overwash_damping [-], the share of the wave's surge
+    force an overwashed disk loses (0: off); overwash_interval [s] of the overwash clock; the
+    potential forcing's heave and pitch RAOs per unit amplitude, heave_sin/heave_cos [-] and
+    pitch_sin/pitch_cos [rad/m] (zero under the slope forcing, where the disks follow the
+    surface). raft_state: CONTACT_COLLISION (0) when not rafted, else which disk rides on top:
+    state, not input.
     """
 
     forcing: DiskForcing
@@ -67,6 +84,18 @@ class TwoDiskCase:
     mean_velocity_1: wp.float64
     mean_velocity_2: wp.float64
     mean_time: wp.float64
+    thickness: wp.float64
+    draft: wp.float64
+    edge_barrier: wp.float64
+    barrier_height: wp.float64
+    raft_friction: wp.float64
+    overwash_damping: wp.float64
+    overwash_interval: wp.float64
+    heave_sin: wp.float64
+    heave_cos: wp.float64
+    pitch_sin: wp.float64
+    pitch_cos: wp.float64
+    raft_state: int
 
 
 @wp.struct
@@ -107,17 +136,30 @@ class TwoDiskCases:
     excitation_sin: wp.array(dtype=wp.float64)
     excitation_cos: wp.array(dtype=wp.float64)
     radiation_memory: wp.array(dtype=wp.float64)
+    thickness: wp.array(dtype=wp.float64)
+    draft: wp.array(dtype=wp.float64)
+    edge_barrier: wp.array(dtype=wp.float64)
+    barrier_height: wp.array(dtype=wp.float64)
+    raft_friction: wp.array(dtype=wp.float64)
+    overwash_damping: wp.array(dtype=wp.float64)
+    overwash_interval: wp.array(dtype=wp.float64)
+    heave_sin: wp.array(dtype=wp.float64)
+    heave_cos: wp.array(dtype=wp.float64)
+    pitch_sin: wp.array(dtype=wp.float64)
+    pitch_cos: wp.array(dtype=wp.float64)
 
 
 CASE_COLUMNS = ("amplitude", "phase", "t_s", "beta", "mass", "c_m", "c_d", "water_density", "gravity", "K", "C", "M_s",
-                "M_d", "kappa", "t_m", "diameter", "restitution", "duration", "initial_velocity_1", "initial_velocity_2")
+                "M_d", "kappa", "t_m", "diameter", "restitution", "duration", "initial_velocity_1", "initial_velocity_2",
+                "thickness", "edge_barrier", "barrier_height", "raft_friction", "overwash_damping")
 """Fields of TwoDiskCases copied straight from the cases table's column of the same name."""
 
 DERIVED_FIELDS = ("wavenumber", "omega", "coth_kh", "wetted_area", "rest_position_1", "rest_position_2", "steady_start",
-                  "max_step", "initial_step")
+                  "max_step", "initial_step", "draft", "overwash_interval")
 """Fields of TwoDiskCases that ``pack_cases`` derives (dispersion, geometry, windows, steps)."""
 
-POTENTIAL_FIELDS = ("forcing_model", "surge_damping", "excitation_sin", "excitation_cos", "radiation_memory")
+POTENTIAL_FIELDS = ("forcing_model", "surge_damping", "excitation_sin", "excitation_cos", "radiation_memory",
+                    "heave_sin", "heave_cos", "pitch_sin", "pitch_cos")
 """Fields of TwoDiskCases of the potential forcing (``floewarp.hydrodynamics``); c_m carries
 A₁₁/m there. Zero (the slope forcing) unless ``pack_cases`` is given them."""
 
@@ -149,6 +191,9 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
         steady_start=np.ascontiguousarray(steady_start, dtype=np.float64),
         max_step=max_step_periods * period,
         initial_step=0.01 * max_step_periods * period,
+        # d = m / (ρ W): the draft of a floating disk of the case's mass (its freeboard is T − d).
+        draft=packed["mass"] / (packed["water_density"] * np.pi * diameter**2 / 4.0),
+        overwash_interval=period / OVERWASH_SAMPLES_PER_PERIOD,
     )
     count = len(diameter)
     potential = {} if potential is None else potential
@@ -240,8 +285,14 @@ class TwoDiskOutputs:
     surge_trend_j [m s²] of (X_j − X_j(0)) τ, τ the time from the window centre.
     Tracked collision velocities (``Tracker``): tracked_count collisions measured, their sum and
     largest V_col [m/s] as the experiments measure it.
+    Rafting and overwash: raft_count, the contacts that began rafting (counted in collision_count
+    too); raft_time [s], the steady window's time spent rafted; max_overlap [m], the largest
+    overlap of a rafted pair; overwash_samples of the steady window's overwash clock with water
+    over an edge of either disk, of clock_samples; friction_work [J], the energy the rafted
+    pair's friction dissipated; collision_work [J], the kinetic energy the impulses dissipated.
     Event log, shape (case_count, event_capacity): event_time [s], event_velocity_1 and
-    event_velocity_2 [m/s] going into the collision.
+    event_velocity_2 [m/s] going into the contact, event_kind (0 a collision, else the
+    rafted state it began, ``kernels.rafting``).
     Trajectories, shape (trajectory_count, sample_count) of vec4d (X1, X2, V1, V2), written for
     cases whose trajectory_slot is not −1.
     """
@@ -269,14 +320,22 @@ class TwoDiskOutputs:
     tracked_count: wp.array(dtype=wp.int32)
     v_col_tracked_sum: wp.array(dtype=wp.float64)
     v_col_tracked_max: wp.array(dtype=wp.float64)
+    raft_count: wp.array(dtype=wp.int32)
+    raft_time: wp.array(dtype=wp.float64)
+    max_overlap: wp.array(dtype=wp.float64)
+    overwash_samples: wp.array(dtype=wp.int32)
+    clock_samples: wp.array(dtype=wp.int32)
+    friction_work: wp.array(dtype=wp.float64)
+    collision_work: wp.array(dtype=wp.float64)
     event_time: wp.array2d(dtype=wp.float64)
     event_velocity_1: wp.array2d(dtype=wp.float64)
     event_velocity_2: wp.array2d(dtype=wp.float64)
+    event_kind: wp.array2d(dtype=wp.float64)
     trajectory_slot: wp.array(dtype=wp.int32)
     trajectory: wp.array2d(dtype=wp.vec4d)
 
 
-EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2")
+EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2", "event_kind")
 
 
 def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_count: int, device) -> TwoDiskOutputs:
@@ -301,7 +360,7 @@ def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_co
 @wp.kernel
 def compact_events(out: TwoDiskOutputs, event_capacity: int, offsets: wp.array(dtype=wp.int64),
                    event_time: wp.array(dtype=wp.float64), event_velocity_1: wp.array(dtype=wp.float64),
-                   event_velocity_2: wp.array(dtype=wp.float64)):
+                   event_velocity_2: wp.array(dtype=wp.float64), event_kind: wp.array(dtype=wp.float64)):
     """Gather each case's logged events (min(collision_count, event_capacity) rows of the event
     log) into flat arrays at the case's offset, so that only logged events leave the device."""
     i = wp.tid()
@@ -311,11 +370,12 @@ def compact_events(out: TwoDiskOutputs, event_capacity: int, offsets: wp.array(d
         event_time[start + wp.int64(k)] = out.event_time[i, k]
         event_velocity_1[start + wp.int64(k)] = out.event_velocity_1[i, k]
         event_velocity_2[start + wp.int64(k)] = out.event_velocity_2[i, k]
+        event_kind[start + wp.int64(k)] = out.event_kind[i, k]
 
 
 def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, device) -> dict:
     """The per-case outputs of one launch as numpy arrays, shape (count,), and its logged events
-    compacted on the device (``compact_events``): event_time, event_velocity_1/2 flat in case
+    compacted on the device (``compact_events``): event_time, event_velocity_1/2, event_kind flat in case
     order, event_offset (int64, shape (count + 1,)) the first row of each case's events."""
     raw = {name: getattr(out, name).numpy() for name in TwoDiskOutputs.vars
            if name not in EVENT_FIELDS and name not in ("trajectory", "trajectory_slot")}
@@ -327,7 +387,7 @@ def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, devic
     if total:
         wp.launch(compact_events, dim=count, device=device,
                   inputs=[out, int(event_capacity), wp.array(offsets[:-1], dtype=wp.int64, device=device),
-                          flat["event_time"], flat["event_velocity_1"], flat["event_velocity_2"]])
+                          flat["event_time"], flat["event_velocity_1"], flat["event_velocity_2"], flat["event_kind"]])
     for name in EVENT_FIELDS:
         raw[name] = flat[name].numpy()[:total]
     raw["event_offset"] = offsets
@@ -376,33 +436,29 @@ def load_case(cases: TwoDiskCases, i: int):
     case.initial_step = cases.initial_step[i]
     case.initial_velocity_1 = cases.initial_velocity_1[i]
     case.initial_velocity_2 = cases.initial_velocity_2[i]
+    case.thickness = cases.thickness[i]
+    case.draft = cases.draft[i]
+    case.edge_barrier = cases.edge_barrier[i]
+    case.barrier_height = cases.barrier_height[i]
+    case.raft_friction = cases.raft_friction[i]
+    case.overwash_damping = cases.overwash_damping[i]
+    case.overwash_interval = cases.overwash_interval[i]
+    case.heave_sin = cases.heave_sin[i]
+    case.heave_cos = cases.heave_cos[i]
+    case.pitch_sin = cases.pitch_sin[i]
+    case.pitch_cos = cases.pitch_cos[i]
+    case.raft_state = CONTACT_COLLISION
+    # A gap below zero at rest (s0 < 0, floes without barriers only) starts the pair rafted,
+    # disk 1 on top.
+    if case.edge_barrier == f64(0.0) and case.rest_position_2 - case.rest_position_1 < case.diameter:
+        case.raft_state = RAFT_BACK_ON_TOP
     return case
 
 
 @wp.func
-def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
-    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2). The running mean velocities
-    V̄ of the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update, inside a step."""
-    mean_1 = case.mean_velocity_1
-    mean_2 = case.mean_velocity_2
-    if case.forcing.forcing_model == FORCING_POTENTIAL:
-        lag = (t - case.mean_time) / case.forcing.radiation_memory
-        mean_1 += lag * (y[2] - mean_1)
-        mean_2 += lag * (y[3] - mean_2)
-    return wp.vec4d(
-        y[2],
-        y[3],
-        disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1),
-        disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2),
-    )
-
-
-two_disk_dopri5_step, two_disk_rk4_step = make_steppers(two_disk_rhs, TwoDiskCase, wp.vec4d)
-
-
-@wp.func
 def contact_gap(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
-    """Gap X_2f − X_1r [m] between the pitch-corrected closest edges (Eqs. 2, 9, 10); ≤ 0 is contact."""
+    """Gap X_2f − X_1r [m] between the pitch-corrected closest edges (Eqs. 2, 9, 10); ≤ 0 is contact
+    (and, for a rafted pair, minus its overlap)."""
     f = case.forcing
     half_1 = pitched_half_chord(
         case.diameter, y[0], t, f.amplitude, f.t_s, f.beta, f.wavenumber, f.omega, f.phase
@@ -411,6 +467,131 @@ def contact_gap(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
         case.diameter, y[1], t, f.amplitude, f.t_s, f.beta, f.wavenumber, f.omega, f.phase
     )
     return (y[1] - half_2) - (y[0] + half_1)
+
+
+@wp.func
+def disk_pose(case: TwoDiskCase, t: wp.float64, x: wp.float64):
+    """(envelope â [m], heave ζ [m], slope tan Θ [-]) of a disk centred at x [m] at time t [s]:
+    following the surface under the slope forcing, from the RAOs under the potential forcing
+    (``rafting.floe_pose``)."""
+    f = case.forcing
+    envelope = wave_envelope(t, f.amplitude, f.t_s, f.beta)
+    sin_theta, cos_theta = sin_cos(wave_phase(x, t, f.wavenumber, f.omega, f.phase))
+    heave, slope = floe_pose(envelope, f.wavenumber, sin_theta, cos_theta, f.forcing_model != FORCING_POTENTIAL,
+                             case.heave_sin, case.heave_cos, case.pitch_sin, case.pitch_cos)
+    return envelope, heave, slope
+
+
+@wp.func
+def classify_contact(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """The kind of the contact of state y at time t (``rafting.contact_kind``): disk 1's front
+    face against disk 2's back face, each disk posed by ``disk_pose``. Disks with edge barriers
+    always collide."""
+    if case.edge_barrier != f64(0.0):
+        return CONTACT_COLLISION
+    _envelope_1, heave_1, slope_1 = disk_pose(case, t, y[0])
+    _envelope_2, heave_2, slope_2 = disk_pose(case, t, y[1])
+    _bb1, _bt1, front_bottom_1, front_top_1 = floe_corners(y[0], heave_1, slope_1, case.diameter, case.thickness,
+                                                           case.draft)
+    back_bottom_2, back_top_2, _fb2, _ft2 = floe_corners(y[1], heave_2, slope_2, case.diameter, case.thickness,
+                                                         case.draft)
+    return contact_kind(front_bottom_1, front_top_1, back_bottom_2, back_top_2)
+
+
+@wp.func
+def disk_freeboards(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """Freeboards [m] of disks 1 and 2: T − d, less (for the floe beneath) or plus (for the
+    rider) d L / D while rafted with overlap L, the rider's weight shifted onto the lower floe."""
+    freeboard_1 = case.thickness - case.draft
+    freeboard_2 = freeboard_1
+    if case.raft_state != CONTACT_COLLISION:
+        shift = case.draft * wp.min(wp.max(-contact_gap(case, t, y) / case.diameter, f64(0.0)), f64(1.0))
+        if case.raft_state == RAFT_BACK_ON_TOP:
+            freeboard_1 += shift
+            freeboard_2 -= shift
+        else:
+            freeboard_1 -= shift
+            freeboard_2 += shift
+    return freeboard_1, freeboard_2
+
+
+@wp.func
+def edge_excess(case: TwoDiskCase, t: wp.float64, x: wp.float64, freeboard: wp.float64):
+    """How far [m] the water at the wetter edge of a disk centred at x rises above its freeboard
+    (plus the barrier's height, with barriers): > 0 is overwash (Skene et al. 2015)."""
+    f = case.forcing
+    envelope, heave, slope = disk_pose(case, t, x)
+    half = half_chord(case.diameter, slope)
+    back, _cb = sin_cos(wave_phase(x - half, t, f.wavenumber, f.omega, f.phase))
+    front, _cf = sin_cos(wave_phase(x + half, t, f.wavenumber, f.omega, f.phase))
+    water = wp.max(edge_water_height(envelope * back, heave, slope, -half),
+                   edge_water_height(envelope * front, heave, slope, half))
+    return water - freeboard - case.edge_barrier * case.barrier_height
+
+
+@wp.func
+def overwash_excess(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """(``edge_excess`` of disk 1, of disk 2) [m] at state y and time t."""
+    freeboard_1, freeboard_2 = disk_freeboards(case, t, y)
+    return edge_excess(case, t, y[0], freeboard_1), edge_excess(case, t, y[1], freeboard_2)
+
+
+@wp.func
+def free_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """(Ẍ1, Ẍ2) [m/s²] of Eq. 14, without the rafted pair's friction. The running mean
+    velocities V̄ of the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update,
+    inside a step; with ``overwash_damping`` an overwashed disk's wave force is cut by it."""
+    mean_1 = case.mean_velocity_1
+    mean_2 = case.mean_velocity_2
+    if case.forcing.forcing_model == FORCING_POTENTIAL:
+        lag = (t - case.mean_time) / case.forcing.radiation_memory
+        mean_1 += lag * (y[2] - mean_1)
+        mean_2 += lag * (y[3] - mean_2)
+    factor_1 = f64(1.0)
+    factor_2 = f64(1.0)
+    if case.overwash_damping > f64(0.0):
+        excess_1, excess_2 = overwash_excess(case, t, y)
+        if excess_1 > f64(0.0):
+            factor_1 = f64(1.0) - case.overwash_damping
+        if excess_2 > f64(0.0):
+            factor_2 = f64(1.0) - case.overwash_damping
+    return (disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1, factor_1),
+            disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2, factor_2))
+
+
+@wp.func
+def raft_friction(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, acceleration_1: wp.float64,
+                  acceleration_2: wp.float64):
+    """Friction [N] on disk 1 of the rafted pair at state y (disk 2 feels its opposite): Coulomb
+    with μ = raft_friction and the rider's weight on the overlap as the normal force
+    (``rafting.raft_normal_force``, ``rafting.raft_friction_force``)."""
+    inertia = case.forcing.mass * (f64(1.0) + case.forcing.c_m)
+    normal = raft_normal_force(case.forcing.mass, case.forcing.gravity, -contact_gap(case, t, y), case.diameter)
+    return raft_friction_force(acceleration_1, acceleration_2, y[2], y[3], inertia, inertia, normal,
+                               case.raft_friction)
+
+
+@wp.func
+def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2) (``free_accelerations``), with
+    the Coulomb friction between the disks while they are rafted (``raft_friction``)."""
+    acceleration_1, acceleration_2 = free_accelerations(case, t, y)
+    if case.raft_state != CONTACT_COLLISION:
+        force = raft_friction(case, t, y, acceleration_1, acceleration_2)
+        inertia = case.forcing.mass * (f64(1.0) + case.forcing.c_m)
+        acceleration_1 += force / inertia
+        acceleration_2 -= force / inertia
+    return wp.vec4d(y[2], y[3], acceleration_1, acceleration_2)
+
+
+@wp.func
+def friction_power(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """Power [W] the rafted pair's friction dissipates at state y: −F (V1 − V2) ≥ 0."""
+    acceleration_1, acceleration_2 = free_accelerations(case, t, y)
+    return -raft_friction(case, t, y, acceleration_1, acceleration_2) * (y[2] - y[3])
+
+
+two_disk_dopri5_step, two_disk_rk4_step = make_steppers(two_disk_rhs, TwoDiskCase, wp.vec4d)
 
 
 @wp.func
@@ -539,7 +720,8 @@ def track_step(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, t: wp.
 class CollisionLog:
     """One case's collision statistics as its integration goes: status bits (STATUS_*),
     collision_count, events_dropped past the event log's capacity, resting_contacts, the times of
-    the first and last collision [s], and the sum and largest V_col [m/s] (Eq. 13)."""
+    the first and last collision [s], and the sum and largest V_col [m/s] (Eq. 13); raft_count of
+    the contacts that began rafting, and collision_work [J], the kinetic energy the impulses took."""
 
     status: int
     collision_count: int
@@ -549,6 +731,95 @@ class CollisionLog:
     t_last: wp.float64
     v_col_sum: wp.float64
     v_col_max: wp.float64
+    raft_count: int
+    collision_work: wp.float64
+
+
+@wp.struct
+class RaftLog:
+    """Rafting and overwash as the integration goes: the steady window's rafted time [s], the
+    largest rafted overlap [m], the friction's work [J], and the overwash clock: the index of its
+    next sample, the samples taken and those with water over an edge."""
+
+    raft_time: wp.float64
+    max_overlap: wp.float64
+    friction_work: wp.float64
+    clock_index: int
+    clock_samples: int
+    overwash_samples: int
+
+
+@wp.func
+def start_raft_log():
+    """A RaftLog with nothing logged yet."""
+    raft = RaftLog()
+    raft.raft_time = f64(0.0)
+    raft.max_overlap = f64(0.0)
+    raft.friction_work = f64(0.0)
+    raft.clock_index = int(0)
+    raft.clock_samples = int(0)
+    raft.overwash_samples = int(0)
+    return raft
+
+
+@wp.func
+def locate_raft_end(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d,
+                    q3: wp.vec4d, q4: wp.vec4d, max_overlap: wp.float64):
+    """Phase 1 of a rafted step: where the overlap returns to zero inside [t, t + h_step] (the
+    relative surge has separated the pair), on CONTACT_SAMPLES points of the dense output then
+    CONTACT_BISECTIONS bisections, as ``locate_contact``. Returns (ends, theta_end, max_overlap):
+    theta_end ∈ (0, 1] the step fraction of the end (1 without one), max_overlap [m] updated with
+    the overlaps seen before it."""
+    theta_end = f64(1.0)
+    ends = bool(False)
+    theta_before = f64(0.0)
+    for sample in range(1, CONTACT_SAMPLES + 1):
+        theta = f64(sample) / f64(CONTACT_SAMPLES)
+        gap = contact_gap(case, t + theta * h_step, dense_state(y, q1, q2, q3, q4, theta))
+        if gap > f64(0.0):
+            low = theta_before
+            high = theta
+            for _bisection in range(CONTACT_BISECTIONS):
+                middle = f64(0.5) * (low + high)
+                if contact_gap(case, t + middle * h_step, dense_state(y, q1, q2, q3, q4, middle)) > f64(0.0):
+                    high = middle
+                else:
+                    low = middle
+            theta_end = high
+            ends = True
+            break
+        max_overlap = wp.max(max_overlap, -gap)
+        theta_before = theta
+    return ends, theta_end, max_overlap
+
+
+@wp.func
+def raft_increment(case: TwoDiskCase, t: wp.float64, t_end: wp.float64, theta_end: wp.float64, y: wp.vec4d,
+                   y_end: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d, q4: wp.vec4d):
+    """Work [J] of the rafted pair's friction over the accepted part [t, t_end] of a step, by
+    Simpson's rule on the dense output (``friction_power``)."""
+    middle = dense_state(y, q1, q2, q3, q4, f64(0.5) * theta_end)
+    return (t_end - t) / f64(6.0) * (friction_power(case, t, y) + f64(4.0) * friction_power(
+        case, f64(0.5) * (t + t_end), middle) + friction_power(case, t_end, y_end))
+
+
+@wp.func
+def overwash_step(raft: RaftLog, case: TwoDiskCase, t: wp.float64, t_end: wp.float64, h_step: wp.float64,
+                  y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d, q4: wp.vec4d):
+    """The overwash clock's samples steady_start + n × overwash_interval (n from 0, the last half
+    an interval before the end) that fall in [t, t_end] of a step: each counts, and counts as
+    overwashed when water rises over an edge of either disk (``overwash_excess``)."""
+    while True:
+        t_sample = case.steady_start + f64(raft.clock_index) * case.overwash_interval
+        if t_sample > t_end or t_sample > case.duration - f64(0.5) * case.overwash_interval:
+            break
+        if t_sample >= t:
+            excess_1, excess_2 = overwash_excess(case, t_sample, dense_state(y, q1, q2, q3, q4, (t_sample - t) / h_step))
+            raft.clock_samples += 1
+            if excess_1 > f64(0.0) or excess_2 > f64(0.0):
+                raft.overwash_samples += 1
+        raft.clock_index += 1
+    return raft
 
 
 @wp.func
@@ -622,19 +893,17 @@ def write_samples(out: TwoDiskOutputs, slot: int, sample_index: int, interval: w
 
 
 @wp.func
-def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: CollisionLog,
-                    t_end: wp.float64, y_contact: wp.vec4d):
-    """Phase 4: the restitution impulse of Eq. 12 at a located collision, logged (Eq. 13's V_col
-    into the statistics, the velocities going in into the event log while it has room). Returns
-    the log and the state just after the impulse."""
-    v1 = y_contact[2]
-    v2 = y_contact[3]
+def log_contact(settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: CollisionLog, t_end: wp.float64,
+                v1: wp.float64, v2: wp.float64, kind: int):
+    """Log a contact at t_end [s] with velocities v1, v2 [m/s] going in: Eq. 13's V_col into the
+    statistics, the event into the event log while it has room, and a rafting one (kind not
+    CONTACT_COLLISION) into raft_count. Returns the log."""
     v_col = f64(0.5) * wp.abs(v1 - v2)
-    v1_after, v2_after = collision_velocities(v1, v2, case.forcing.mass, case.forcing.mass, case.restitution)
     if log.collision_count < settings.event_capacity:
         out.event_time[i, log.collision_count] = t_end
         out.event_velocity_1[i, log.collision_count] = v1
         out.event_velocity_2[i, log.collision_count] = v2
+        out.event_kind[i, log.collision_count] = f64(kind)
     elif settings.event_capacity > 0:
         # Capacity 0 asks for no event log at all, so nothing overflows.
         log.events_dropped += 1
@@ -645,6 +914,29 @@ def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDis
     log.t_last = t_end
     log.v_col_sum += v_col
     log.v_col_max = wp.max(log.v_col_max, v_col)
+    if kind != CONTACT_COLLISION:
+        log.raft_count += 1
+    return log
+
+
+@wp.func
+def impulse_work(mass: wp.float64, restitution: wp.float64, v1: wp.float64, v2: wp.float64):
+    """Kinetic energy [J] the impulse of Eq. 12 takes from two disks of mass m going in at v1, v2:
+    ¼ m (1 − ε²) (v1 − v2)² (half the reduced mass times the approach speed squared, less ε²)."""
+    approach = v1 - v2
+    return f64(0.25) * mass * (f64(1.0) - restitution * restitution) * approach * approach
+
+
+@wp.func
+def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: CollisionLog,
+                    t_end: wp.float64, y_contact: wp.vec4d):
+    """Phase 4: the restitution impulse of Eq. 12 at a located collision, logged (``log_contact``)
+    and its dissipation booked. Returns the log and the state just after the impulse."""
+    v1 = y_contact[2]
+    v2 = y_contact[3]
+    v1_after, v2_after = collision_velocities(v1, v2, case.forcing.mass, case.forcing.mass, case.restitution)
+    log = log_contact(settings, out, i, log, t_end, v1, v2, CONTACT_COLLISION)
+    log.collision_work += impulse_work(case.forcing.mass, case.restitution, v1, v2)
     return log, wp.vec4d(y_contact[0], y_contact[1], v1_after, v2_after)
 
 
@@ -659,6 +951,7 @@ def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float
     v1_after, v2_after = collision_velocities(y[2], y[3], case.forcing.mass, case.forcing.mass, case.restitution)
     log.resting_contacts += 1
     log.status = log.status | STATUS_RESTING_CONTACT
+    log.collision_work += impulse_work(case.forcing.mass, case.restitution, y[2], y[3])
     return log, wp.vec4d(y[0] + f64(0.5) * overlap_gap, y[1] - f64(0.5) * overlap_gap, v1_after, v2_after), overlap_gap
 
 
@@ -674,6 +967,8 @@ def start_log():
     log.t_last = f64(0.0)
     log.v_col_sum = f64(0.0)
     log.v_col_max = f64(0.0)
+    log.raft_count = int(0)
+    log.collision_work = f64(0.0)
     return log
 
 
@@ -696,7 +991,7 @@ def start_tracker(case: TwoDiskCase, interval: wp.float64, y: wp.vec4d):
 @wp.func
 def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted: int, steps_rejected: int,
                   min_gap: wp.float64, steady_duration: wp.float64, steady_a: wp.vec4d, steady_b: wp.vec4d,
-                  tracker: Tracker):
+                  tracker: Tracker, raft: RaftLog):
     """Write case i's results, once, at the end of its integration."""
     out.collision_count[i] = log.collision_count
     out.events_dropped[i] = log.events_dropped
@@ -721,6 +1016,13 @@ def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted
     out.tracked_count[i] = tracker.count
     out.v_col_tracked_sum[i] = tracker.v_col_sum
     out.v_col_tracked_max[i] = tracker.v_col_max
+    out.raft_count[i] = log.raft_count
+    out.raft_time[i] = raft.raft_time
+    out.max_overlap[i] = raft.max_overlap
+    out.overwash_samples[i] = raft.overwash_samples
+    out.clock_samples[i] = raft.clock_samples
+    out.friction_work[i] = raft.friction_work
+    out.collision_work[i] = log.collision_work
 
 
 @wp.kernel
@@ -744,9 +1046,13 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
     last_accepted = bool(True)
 
     log = start_log()
+    raft = start_raft_log()
     steps_accepted = int(0)
     steps_rejected = int(0)
     min_gap = contact_gap(case, t, y)
+    if case.raft_state != CONTACT_COLLISION:
+        raft.max_overlap = -min_gap
+        min_gap = f64(0.0)
     steady_duration = f64(0.0)
     steady_a = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
     steady_b = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
@@ -786,9 +1092,23 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             log.status = log.status | STATUS_NONFINITE
             break
 
-        collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
+        collided = bool(False)
+        raft_ends = bool(False)
+        theta_end = f64(1.0)
+        if case.raft_state == CONTACT_COLLISION:
+            collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
+        else:
+            raft_ends, theta_end, max_overlap = locate_raft_end(case, t, h_step, y, q1, q2, q3, q4, raft.max_overlap)
+            raft.max_overlap = max_overlap
+            if raft.max_overlap >= case.diameter:
+                # The rider has passed wholly over the other disk: beyond this model (two disks in a line).
+                log.status = log.status | STATUS_RAFT_OVERRUN
+                break
         y_contact = dense_state(y, q1, q2, q3, q4, theta_end)
-        if collided and f64(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
+        kind = CONTACT_COLLISION
+        if collided:
+            kind = classify_contact(case, t + theta_end * h_step, y_contact)
+        if collided and kind == CONTACT_COLLISION and f64(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
             # A contact too slow to be a collision: keep the whole step and apply the impulse
             # at its end, so that sustained contact cannot stall the integration.
             collided = False
@@ -796,13 +1116,20 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
         if collided:
             min_gap = wp.min(min_gap, contact_gap(case, t + theta_end * h_step, y_contact))
         t_end = t + theta_end * h_step
-        if lands_on_stop and not collided:
+        if lands_on_stop and not collided and not raft_ends:
             t_end = stop
+        y_end = y_new
+        if collided or raft_ends:
+            y_end = y_contact
+
+        if case.raft_state != CONTACT_COLLISION:
+            raft.friction_work += raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
+            if t >= case.steady_start:
+                raft.raft_time += t_end - t
+        if t_end >= case.steady_start:
+            raft = overwash_step(raft, case, t, t_end, h_step, y, q1, q2, q3, q4)
 
         if t >= case.steady_start:
-            y_end = y_new
-            if collided:
-                y_end = y_contact
             da, db = steady_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
             steady_a += da
             steady_b += db
@@ -820,26 +1147,38 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             # The running means the radiation damping is measured from, once per accepted step, fed
             # the step's mean velocity (an exponential mean, exact for a velocity constant over the
             # step); inside the next step two_disk_rhs moves them on from here.
-            end_1 = y_new[0]
-            end_2 = y_new[1]
-            if collided:
-                end_1 = y_contact[0]
-                end_2 = y_contact[1]
+            end_1 = y_end[0]
+            end_2 = y_end[1]
             span = t_end - t
             weight = mean_velocity_weight(span, case.forcing.radiation_memory)
             case.mean_velocity_1 += weight * ((end_1 - y[0]) / span - case.mean_velocity_1)
             case.mean_velocity_2 += weight * ((end_2 - y[1]) / span - case.mean_velocity_2)
             case.mean_time = t_end
 
-        if collided:
+        if collided and kind != CONTACT_COLLISION:
+            # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.
+            log = log_contact(settings, out, i, log, t_end, y_contact[2], y_contact[3], kind)
+            case.raft_state = kind
+            y = y_contact
+            dydt = two_disk_rhs(case, t_end, y)
+        elif collided:
             log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
+            dydt = two_disk_rhs(case, t_end, y)
+        elif raft_ends:
+            case.raft_state = CONTACT_COLLISION
+            y = y_contact
             dydt = two_disk_rhs(case, t_end, y)
         else:
             y = y_new
             dydt = dydt_new
-            if is_colliding(case, t_end, y):
-                log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
-                min_gap = wp.min(min_gap, overlap_gap)
+            if case.raft_state == CONTACT_COLLISION and is_colliding(case, t_end, y):
+                kind = classify_contact(case, t_end, y)
+                if kind != CONTACT_COLLISION:
+                    log = log_contact(settings, out, i, log, t_end, y[2], y[3], kind)
+                    case.raft_state = kind
+                else:
+                    log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
+                    min_gap = wp.min(min_gap, overlap_gap)
                 dydt = two_disk_rhs(case, t_end, y)
 
         if settings.method == METHOD_RK4:
@@ -849,4 +1188,5 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
         last_accepted = True
         t = t_end
 
-    write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, steady_duration, steady_a, steady_b, tracker)
+    write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, steady_duration, steady_a, steady_b, tracker,
+                  raft)
