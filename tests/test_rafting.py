@@ -1,0 +1,334 @@
+"""Rafting and overwash of disks without edge barriers (kernels/rafting.py, docs/rafting.md)."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import floewarp
+from floewarp.hydrodynamics import disk_hydrodynamics, excitation_sin_cos
+from floewarp.paper import paper_cases
+
+from rafting_reference import STICK_SPEED, rafted_pair
+
+DATA = Path(__file__).parent / "data"
+LAB_MASS, LAB_D, GRAVITY = 1.2, 0.4, 9.81
+
+
+def _geometry(poses):
+    """Corners and contact kind of pairs of floes, through the kernel's own @wp.func."""
+    import warp as wp
+
+    from floewarp.device import warp
+    from floewarp.kernels.rafting import contact_kind, floe_corners
+
+    warp()
+
+    @wp.kernel
+    def evaluate(pose: wp.array2d(dtype=wp.float64), corners: wp.array3d(dtype=wp.float64),
+                 kinds: wp.array(dtype=wp.int32)):
+        i = wp.tid()
+        bb1, bt1, fb1, ft1 = floe_corners(pose[i, 0], pose[i, 1], pose[i, 2], pose[i, 6], pose[i, 7], pose[i, 8])
+        bb2, bt2, fb2, ft2 = floe_corners(pose[i, 3], pose[i, 4], pose[i, 5], pose[i, 6], pose[i, 7], pose[i, 8])
+        for j in range(2):
+            corners[i, 0, j] = bb1[j]
+            corners[i, 1, j] = bt1[j]
+            corners[i, 2, j] = fb1[j]
+            corners[i, 3, j] = ft1[j]
+            corners[i, 4, j] = bb2[j]
+            corners[i, 5, j] = bt2[j]
+            corners[i, 6, j] = fb2[j]
+            corners[i, 7, j] = ft2[j]
+        kinds[i] = contact_kind(fb1, ft1, bb2, bt2)
+
+    pose = wp.array(np.asarray(poses, dtype=np.float64), dtype=wp.float64)
+    corners = wp.zeros((len(poses), 8, 2), dtype=wp.float64)
+    kinds = wp.zeros(len(poses), dtype=wp.int32)
+    wp.launch(evaluate, dim=len(poses), inputs=[pose, corners, kinds])
+    return corners.numpy(), kinds.numpy()
+
+
+def test_corners_and_contact_kind_of_two_tilted_rectangles_by_hand():
+    """floe_corners rotates a D × T rectangle rigidly about its waterline centre, draft d below it,
+    and contact_kind calls rafting when one face lies wholly above the other (the authors' test).
+    Worked by hand for D = 0.4, T = 0.015, d = 0.01 and tilts tan Θ = ±0.75 (cos 0.8, sin ±0.6):
+    floe 1 at (0, 0) tilted up has bottom centre (0.006, −0.008) and front corners (0.166, 0.112)
+    and (0.157, 0.124)."""
+    D, T, d = 0.4, 0.015, 0.01
+    poses = [
+        [0.0, 0.0, 0.75, 0.4, 0.05, -0.75, D, T, d],   # floe 2 tilted down, 0.05 m up: its back face is higher
+        [0.0, 0.0, 0.75, 0.4, 0.0, 0.75, D, T, d],     # floe 2 parallel: its back face is 0.24 m lower
+        [0.0, 0.0, 0.75, 0.4, 0.005, -0.75, D, T, d],  # the faces' extents overlap by 7 mm: a collision
+    ]
+    corners, kinds = _geometry(poses)
+    np.testing.assert_allclose(corners[0, :4], [[-0.154, -0.128], [-0.163, -0.116], [0.166, 0.112], [0.157, 0.124]],
+                               atol=1e-15)
+    # Floe 2, tilted down (sin −0.6, normal (0.6, 0.8)), waterline centre (0.4, 0.05): bottom centre
+    # (0.394, 0.042), back corners (0.234, 0.162) and (0.243, 0.174).
+    np.testing.assert_allclose(corners[0, 4:6], [[0.234, 0.162], [0.243, 0.174]], atol=1e-15)
+    np.testing.assert_allclose(corners[1, 4:6], [[0.246, -0.128], [0.237, -0.116]], atol=1e-15)
+    np.testing.assert_allclose(corners[2, 4:6], [[0.234, 0.117], [0.243, 0.129]], atol=1e-15)
+    assert kinds.tolist() == [2, 1, 0]  # front on top, back on top, collision
+    # Each rectangle keeps its shape: sides D and T, at right angles.
+    for floe in (corners[0, :4], corners[0, 4:]):
+        bb, bt, fb, ft = floe
+        assert math.isclose(np.linalg.norm(fb - bb), D, abs_tol=1e-15)
+        assert math.isclose(np.linalg.norm(bt - bb), T, abs_tol=1e-15)
+        assert abs(np.dot(fb - bb, bt - bb)) < 1e-15
+
+
+def test_paper_cases_are_bit_identical_to_before_rafting(paper_result):
+    """The paper's 22 conditions (disks with barriers) give the very bits they gave before rafting
+    and overwash existed (tests/data/paper_bits.json, captured at commit 56f8a53): every
+    statistic, step count and event."""
+    bits = json.loads((DATA / "paper_bits.json").read_text())
+    summary = paper_result.summary
+    assert [str(label) for label in summary.index] == bits["labels"]
+    for column, values in bits["summary"].items():
+        now = [float(v).hex() for v in summary[column].to_numpy(dtype=float)]
+        assert now == values, column
+    for column, values in bits["events"].items():
+        assert [float(v).hex() for v in paper_result.events[column].to_numpy(dtype=float)] == values, column
+    assert (summary["n_rafting"] == 0).all() and not summary["rafted"].any()
+    assert (paper_result.events["kind"] == "collision").all()
+
+
+def test_barrier_height_moves_only_the_overwash():
+    """With barriers, the barrier's height enters only the overwash test: two heights give the same
+    bits in every other output, and a 1 m barrier is never overwashed."""
+    cases = paper_cases().iloc[[0, 9, 20]]
+    low = floewarp.simulate(cases.assign(edge_barrier=True, barrier_height=0.0)).summary
+    high = floewarp.simulate(cases.assign(barrier_height=1.0)).summary
+    for column in ("n_collisions", "f_col", "v_col_mean", "min_gap", "relative_surge", "steps_accepted"):
+        np.testing.assert_array_equal(low[column].to_numpy(), high[column].to_numpy(), err_msg=column)
+    assert (high["overwash_fraction"] == 0).all()
+    assert low["overwash_fraction"].max() > 0
+
+
+@pytest.fixture(scope="module")
+def free_grid():
+    """The lab disks without barriers over a/s0 0.5–2 × λ/D 1.7–12, default inputs."""
+    cases = floewarp.grid(a_over_s0=[0.5, 1, 2], wavelength_over_D=[1.7, 2.7, 4, 6.7, 12], edge_barrier=False)
+    return floewarp.simulate(cases, trajectories=True, sample_rate=200.0)
+
+
+def test_disks_with_barriers_never_raft_and_free_disks_raft_only_in_short_steep_waves(free_grid):
+    """A disk with a barrier cannot raft; without barriers, rafting (one edge above the other at
+    contact) needs a wave whose curvature over a diameter lifts one edge past the other's
+    thickness: none at λ/D ≥ 4 for a ≤ 40 mm, but some at λ/D = 1.7 (the seed's Bennetts &
+    Williams 2015: collisions turn into rafting at large steepness). Every rafting event is
+    counted in n_collisions and logged with kind 'rafting'."""
+    barrier = floewarp.simulate(floewarp.grid(a_over_s0=[0.5, 1, 2], wavelength_over_D=[1.7, 2.7, 4, 6.7, 12]))
+    assert (barrier.summary["n_rafting"] == 0).all()
+    s = free_grid.summary
+    long = s["wavelength_over_D"] >= 4
+    assert (s.loc[long, "n_rafting"] == 0).all()
+    assert (s.loc[s["wavelength_over_D"] == 1.7, "n_rafting"] > 0).all()
+    assert (s["n_rafting"] <= s["n_collisions"]).all()
+    events = free_grid.events
+    per_case = events.groupby("case")["kind"].apply(lambda k: int((k == "rafting").sum()))
+    logged = s["events_logged"] == s["n_collisions"]
+    np.testing.assert_array_equal(per_case.reindex(s.index, fill_value=0)[logged], s.loc[logged, "n_rafting"])
+    assert s.loc[s["n_rafting"] > 0, "max_overlap"].gt(0).all()
+    assert (s.loc[s["n_rafting"] == 0, "max_overlap"] == 0).all()
+
+
+def test_no_interpenetration_outside_the_rafted_state(free_grid):
+    """Outside the rafted state the disks never overlap beyond the contact location's tolerance:
+    min_gap (tracked only while not rafted) ≥ −1e-9 m for every case, rafted ones included."""
+    assert free_grid.summary["min_gap"].min() >= -1e-9
+
+
+def _edge_excess(x, t, amplitude, k, omega, diameter, freeboard):
+    """Independent overwash test of one disk following the surface at centre x: water at the edges
+    x ± (D/2) cos Θ over the disk's plane, less the freeboard (Skene et al. 2015)."""
+    slope = amplitude * k * np.cos(k * x - omega * t)
+    half = 0.5 * diameter / np.sqrt(1 + slope**2)
+    heave = amplitude * np.sin(k * x - omega * t)
+    water = [amplitude * np.sin(k * (x + s * half) - omega * t) - (heave + slope * s * half) for s in (-1, 1)]
+    return np.maximum(*water) - freeboard
+
+
+def test_overwash_fraction_matches_the_criterion_on_the_trajectory(free_grid):
+    """overwash_fraction is the share of the steady window with water above either disk's
+    freeboard T − m/(ρ π R²) at an edge. Evaluated independently on the 200 Hz trajectory of the
+    cases that never raft (where both freeboards are T − d), the fractions agree within 0.03 (the
+    kernel samples 32 instants a period). Overwash needs short waves: none at λ/D = 12."""
+    s = free_grid.summary
+    traces = free_grid.trajectories
+    checked = 0
+    for label, row in s[s["n_rafting"] == 0].iterrows():
+        trace = traces[(traces["case"] == label) & (traces["t"] >= row["steady_start"])]
+        freeboard = row["thickness"] - row["mass"] / (row["water_density"] * math.pi * row["diameter"] ** 2 / 4)
+        omega = 2 * math.pi * row["frequency"]
+        excess = [_edge_excess(trace[x].to_numpy(), trace["t"].to_numpy(), row["amplitude"], row["wavenumber"], omega,
+                               row["diameter"], freeboard) for x in ("X1", "X2")]
+        fraction = np.mean((excess[0] > 0) | (excess[1] > 0))
+        assert abs(fraction - row["overwash_fraction"]) < 0.03, (label, fraction, row["overwash_fraction"])
+        checked += 1
+    assert checked >= 8
+    assert (s.loc[s["wavelength_over_D"] == 12, "overwash_fraction"] == 0).all()
+    assert s["overwash_fraction"].max() > 0.4
+    np.testing.assert_array_equal(s["overwash"], s["overwash_fraction"] > 0)
+
+
+def test_overwash_damping_cuts_the_surge_of_overwashed_disks_only():
+    """The option overwash_damping (off by default) removes that share of the wave's surge force
+    while water is over a disk: the surge of an overwashed disk (λ/D = 2.7, a = 20 mm, no
+    barriers) falls, while a long wave that never overwashes gives the same bits with it on."""
+    base = floewarp.grid(amplitude=0.02, wavelength_over_D=[2.7, 12], edge_barrier=False, s0=0.2)
+    off = floewarp.simulate(base).summary
+    on = floewarp.simulate(base.assign(overwash_damping=0.5)).summary
+    assert off.loc[0, "overwash_fraction"] > 0.2 and off.loc[1, "overwash_fraction"] == 0
+    assert on.loc[0, "surge_amplitude_1"] < 0.9 * off.loc[0, "surge_amplitude_1"]
+    for column in ("surge_amplitude_1", "relative_surge", "steps_accepted", "min_gap"):
+        assert on.loc[1, column] == off.loc[1, column], column
+
+
+def _rafted_case(**changes):
+    """Disks without barriers that start rafted by 0.1 m (s0 = −0.1), no drag: a long wave
+    (λ/D = 12, a = 20 mm) and Eq. 15's scattering force M_s pulling them apart."""
+    case = dict(wavelength_over_D=12.0, amplitude=0.02, edge_barrier=False, s0=-0.1, c_d=0.0, M_s=0.3, t_s=2.0,
+                duration=30.0)
+    case.update(changes)
+    return floewarp.grid(**case)
+
+
+def friction_threshold(row) -> float:
+    """The friction μ* that holds a rafted pair of overlap L stuck (derivation in docs/rafting.md):
+    stuck, the disks share one acceleration, so the friction must supply half the difference of
+    their other forces, M_s + (m g / 2) (∂η/∂x(X1) − ∂η/∂x(X2)), at most M_s + m g a k sin(k ΔX / 2)
+    for centres ΔX = D − L apart (moorings and dashpots pull alike on disks moving together);
+    the rider's weight on the overlap gives μ N = μ m g L / D."""
+    L = -row["s0"]
+    k = row["wavenumber"]
+    most = row["M_s"] + row["mass"] * GRAVITY * row["amplitude"] * k * math.sin(0.5 * k * (row["diameter"] - L))
+    return most * row["diameter"] / (row["mass"] * GRAVITY * L)
+
+
+def test_a_rafted_pair_stays_above_the_friction_threshold_and_separates_below():
+    """Above the derived threshold μ* (×1.25) the pair stays rafted for the whole record and never
+    slips (|V1 − V2| stays inside the 1e-3 m/s stick band); below it (×0.75) it slips and the
+    scattering force separates it (the overlap returns to zero and rafted time stops)."""
+    probe = floewarp.simulate(_rafted_case()).summary.iloc[0]
+    threshold = friction_threshold(probe)
+    assert 0.05 < threshold < 0.5
+    stuck = floewarp.simulate(_rafted_case(raft_friction=1.25 * threshold), trajectories=True)
+    summary = stuck.summary.iloc[0]
+    assert summary["rafted"] and summary["raft_time_fraction"] == 1.0 and summary["status"] == "ok"
+    trace = stuck.trajectories
+    assert (trace["V1"] - trace["V2"]).abs().max() < STICK_SPEED
+    np.testing.assert_allclose(trace["X2"] - trace["X1"], LAB_D - 0.1, atol=2e-3)
+    slips = floewarp.simulate(_rafted_case(raft_friction=0.75 * threshold), trajectories=True)
+    summary = slips.summary.iloc[0]
+    assert summary["raft_time_fraction"] < 0.5 and summary["friction_dissipation"] > 0
+    assert (slips.trajectories["X2"] - slips.trajectories["X1"]).iloc[-1] > LAB_D
+
+
+def test_friction_work_equals_the_kinetic_energy_lost():
+    """Energy books: a rafted pair in still water (a = 0, no mooring, no drag) closing at 0.1 m/s
+    comes to rest against its friction; the friction work booked, friction_dissipation, equals the
+    kinetic energy ½ m (1 + c_m) (V1² + V2²) lost, within 0.5 %."""
+    cases = _rafted_case(amplitude=0.0, M_s=0.0, K=0.0, C=0.0, initial_velocity_1=0.05, initial_velocity_2=-0.05,
+                         duration=5.0)
+    result = floewarp.simulate(cases, trajectories=True)
+    summary = result.summary.iloc[0]
+    end = result.trajectories.iloc[-1]
+    inertia = LAB_MASS * (1 + summary["c_m"])
+    lost = 0.5 * inertia * (0.05**2 + 0.05**2) - 0.5 * inertia * (end["V1"] ** 2 + end["V2"] ** 2)
+    assert lost > 0.9 * 0.5 * inertia * 0.005
+    assert summary["friction_dissipation"] == pytest.approx(lost, rel=5e-3)
+    assert summary["collision_dissipation"] == 0
+
+
+def test_collision_dissipation_is_the_kinetic_energy_the_impulses_take():
+    """Energy books of a collision: two disks in still water (no mooring, no drag) closing at
+    0.1 m/s with ε = 0.5 lose ¼ m (1 − ε²) ΔV² of kinetic energy, which collision_dissipation books."""
+    cases = floewarp.grid(amplitude=0.0, frequency=1.0, K=0.0, C=0.0, c_d=0.0, c_m=0.0, restitution=0.5,
+                          initial_velocity_1=0.05, initial_velocity_2=-0.05, duration=2.0)
+    result = floewarp.simulate(cases, trajectories=True)
+    summary = result.summary.iloc[0]
+    end = result.trajectories.iloc[-1]
+    lost = 0.5 * LAB_MASS * (2 * 0.05**2) - 0.5 * LAB_MASS * (end["V1"] ** 2 + end["V2"] ** 2)
+    assert summary["n_collisions"] == 1
+    assert summary["collision_dissipation"] == pytest.approx(lost, rel=1e-9)
+    assert summary["collision_dissipation"] == pytest.approx(0.25 * LAB_MASS * 0.75 * 0.1**2, rel=1e-9)
+
+
+def test_rafted_pair_matches_the_scipy_reference():
+    """floewarp's rafted pair (slope forcing, Karnopp friction, the pitched overlap) against the
+    independent solve_ivp reference (tests/rafting_reference.py) just below the friction threshold
+    (μ = 0.116 against μ* = 0.122: about 7 s of stick-slip before the scattering force parts the
+    pair): the positions agree within 1e-6 m over the whole rafted span (measured 8e-9 m), the
+    pair parts within 0.05 s of the reference's time, and the friction work agrees within 1e-4."""
+    cases = _rafted_case(raft_friction=0.116, duration=20.0)
+    result = floewarp.simulate(cases, trajectories=True, sample_rate=100.0, rtol=1e-9, atol=1e-11)
+    row = result.summary.iloc[0]
+    case = {name: float(row[name]) for name in ("frequency", "amplitude", "t_s", "beta", "depth", "diameter", "mass",
+                                                "c_m", "c_d", "K", "C", "M_s", "kappa", "t_m", "s0", "raft_friction",
+                                                "duration", "water_density", "gravity")}
+    trace = result.trajectories
+    reference = rafted_pair(case, trace["t"].to_numpy())
+    assert reference["raft_end"] is not None and 5 < reference["raft_end"] < 15
+    n = len(reference["t"])
+    np.testing.assert_allclose(trace[["X1", "X2"]].to_numpy()[:n], reference["y"][:, :2], atol=1e-6)
+    slip = np.abs(reference["y"][:, 2] - reference["y"][:, 3])
+    assert 0.2 < np.mean(slip < STICK_SPEED) < 0.9  # both sticking and slipping were exercised
+    gap = (trace["X2"] - trace["X1"]).to_numpy()
+    # floewarp's overlap ends where the pitched gap turns positive: the first sample past it.
+    floewarp_end = trace["t"].to_numpy()[np.argmax(gap > LAB_D + 1e-3)]
+    assert abs(floewarp_end - reference["raft_end"]) < 0.05
+    assert row["friction_dissipation"] == pytest.approx(reference["work"], rel=1e-4)
+
+
+def test_potential_heave_and_pitch_follow_the_surface_in_long_waves():
+    """Under the potential forcing the disks are posed by their heave and pitch RAOs
+    (floe_pose). In long waves (kD = 0.52) a disk follows the surface: heave ≈ η (H_s ≈ 1) and its
+    tilt tan Θ = −ψ ≈ ∂η/∂x = a k cos θ (P_c ≈ −k), within 2 %: the slope forcing's pose."""
+    k = 2 * math.pi / 4.8
+    omega = math.sqrt(GRAVITY * k * math.tanh(k * 0.83))
+    hydro = disk_hydrodynamics(k, omega, 0.83, LAB_D, LAB_MASS, 0.015, 1000.0, GRAVITY, 0.32, 0.5)
+    heave_sin, heave_cos = excitation_sin_cos(hydro["heave_rao"])
+    pitch_sin, pitch_cos = excitation_sin_cos(hydro["pitch_rao"])
+    assert heave_sin == pytest.approx(1.0, abs=0.02) and abs(heave_cos) < 0.02
+    assert -pitch_cos == pytest.approx(k, rel=0.02) and abs(pitch_sin) < 0.02 * k
+
+
+def test_potential_forcing_rafts_and_overwashes_like_slope_in_long_waves():
+    """The potential forcing's pose gives the slope forcing's classification where the two poses
+    agree (long waves, nothing rafts) and also finds overwash in short waves."""
+    cases = floewarp.grid(amplitude=0.04, wavelength_over_D=[2.7, 12], edge_barrier=False, forcing="potential")
+    summary = floewarp.simulate(cases).summary
+    assert summary.loc[1, "n_rafting"] == 0 and summary.loc[1, "overwash_fraction"] == 0
+    assert summary.loc[0, "overwash_fraction"] > 0
+    assert (summary["status"] == "ok").all()
+
+
+@pytest.mark.parametrize("changes, words", [
+    (dict(edge_barrier="maybe"), ["edge_barrier", "True or False"]),
+    (dict(s0=-0.1), ["s0", "edge barriers"]),
+    (dict(s0=-0.5, edge_barrier=False), ["s0", "diameter"]),
+    (dict(mass=1.2, ice_density=900.0), ["mass", "ice_density", "1 %"]),
+    (dict(ice_density=1200.0, edge_barrier=False), ["ice_density", "float"]),
+    (dict(raft_friction=3.0), ["raft_friction", "[0, 2]"]),
+    (dict(overwash_damping=1.5), ["overwash_damping", "[0, 1]"]),
+])
+def test_bad_rafting_inputs_are_refused_naming_the_column(changes, words):
+    """Bad rafting inputs raise before anything runs, naming the column and its allowed range."""
+    cases = pd.DataFrame({name: [value] for name, value in changes.items()})
+    with pytest.raises(ValueError) as error:
+        floewarp.validate_cases(cases)
+    for word in words:
+        assert word in str(error.value)
+
+
+def test_ice_density_or_mass_either_is_given():
+    """The mass is primary; ice_density, given alone, sets it (m = ρ_ice π R² T), and the
+    completed table always holds both, consistent."""
+    complete = floewarp.validate_cases(pd.DataFrame({"ice_density": [636.0], "thickness": [0.015]}))
+    assert complete["mass"].iloc[0] == pytest.approx(636.0 * math.pi * 0.04 * 0.015)
+    complete = floewarp.validate_cases(pd.DataFrame({"mass": [1.2]}))
+    assert complete["ice_density"].iloc[0] == pytest.approx(1.2 / (math.pi * 0.04 * 0.015))
