@@ -8,6 +8,9 @@ One file per physical process, pointwise physics in ``@wp.func`` and thin kernel
   drag, mooring, drift and scattering forces);
 - ``contact``: pitch-corrected edges (Eqs. 9–10) and the restitution impulse (Eqs. 11–12, and
   its unequal-mass form for chains);
+- ``rafting``: floes without edge barriers: a floe's pose (heave, tilt), the corners of its
+  cross-section, the kind of a contact (collision or rafting, the authors' edge test), Coulomb
+  friction of a rafted pair (Karnopp's stick band) and the water over an edge (overwash);
 - ``integrators``: Dormand–Prince 5(4) with its dense output and RK4, generated for any
   right-hand side, with the error norm and step control of ode45;
 - ``two_disk``: the ensemble kernel that integrates one whole two-disk experiment per thread

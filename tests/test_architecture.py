@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LAYERS = [
     ("facts and foundations", {"version", "paper", "schema", "status", "dispersion", "measures", "validity", "options", "hydrodynamics",
                                "device", "kernels", "kernels.waves", "kernels.sliding", "kernels.contact", "kernels.integrators",
-                               "kernels.two_disk", "kernels.chain"}),
+                               "kernels.rafting", "kernels.two_disk", "kernels.chain"}),
     ("inputs and outputs", {"cases", "sea", "tables", "input_files", "measurement_files"}),
     ("engines", {"engine", "chains"}),
     ("figures", {"figures"}),
