@@ -173,6 +173,8 @@ CELL_COLUMNS = {
     "p_failed": ("-", "fraction of replicates whose integration failed (nonfinite, max_steps, step_underflow)"),
     "n_collisions_mean": ("-", "mean collision count over the replicates"),
     "relative_surge_mean": ("m", "mean ΔSurge (Eq. 4) over the replicates"),
+    "p_rafted": ("-", "fraction of the replicates that rafted (disks without edge barriers)"),
+    "p_overwash": ("-", "fraction of the replicates overwashed during the steady window"),
     "steepness_max": ("-", "largest wave steepness ka of the cell's replicates"),
     "cases_breaking": ("-", "replicates beyond Miche's breaking limit (domain 'breaking')"),
     "cases_slope_short_wave": ("-", "replicates with λ < 3 D under the slope forcing (domain 'slope_short_wave')"),

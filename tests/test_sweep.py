@@ -245,3 +245,23 @@ def test_cells_carry_their_other_inputs(tmp_path):
     linear = 2 * 0.01 / (1.1 * np.tanh(k * cells["depth"])) * np.abs(np.sin(k * 0.42 / 2)) / 0.02
     np.testing.assert_allclose(cells["surge_predictor"], linear, rtol=0.03)
     assert linear.iloc[0] > 1.2 * linear.iloc[1]
+
+
+def test_sweep_cells_report_rafting_and_overwash(tmp_path):
+    """A sweep of disks without barriers (fixed edge_barrier = False) gives per cell p_rafted and
+    p_overwash, the fractions of its replicates that rafted and were overwashed, and the
+    quantiles of raft_time_fraction, from the per-case rows; with barriers nothing rafts."""
+    config = small(tmp_path, fixed={"edge_barrier": False},
+                   axes={"a_over_s0": {"start": 1.0, "stop": 2.0, "num": 2},
+                         "wavelength_over_D": {"start": 1.7, "stop": 12.0, "num": 3, "spacing": "log"}})
+    result = run_sweep(config, progress=False, log=quiet)
+    cases = read_cases(config.out)
+    cells = result["cells"]
+    for cell, own in cases.groupby("cell"):
+        assert cells.loc[cell, "p_rafted"] == np.mean(own["rafted"])
+        assert cells.loc[cell, "p_overwash"] == np.mean(own["overwash"])
+        assert cells.loc[cell, "raft_time_fraction_q50"] == pytest.approx(own["raft_time_fraction"].quantile(0.5), rel=1e-12)
+    assert cells["p_rafted"].max() > 0 and cells["p_overwash"].max() > 0
+    assert (cells.loc[cells["wavelength_over_D"] > 10, "p_rafted"] == 0).all()
+    barrier = run_sweep(small(tmp_path, "barrier"), progress=False, log=quiet)["cells"]
+    assert (barrier["p_rafted"] == 0).all()

@@ -193,6 +193,10 @@ class SweepConfig:
                 continue
             if name == "M_d" and value == AUTO:
                 continue  # the table's mean drift (checked with the cases, before anything runs)
+            if column is not None and column.boolean:
+                if not isinstance(value, (bool, np.bool_)):
+                    raise SweepError(f"fixed '{name}' = {value!r}; allowed: true or false")
+                continue
             if not _is_number(value):
                 raise SweepError(f"fixed '{name}' = {value!r} is not a number")
             _check_value(f"fixed '{name}'", name, np.array([float(value)]))

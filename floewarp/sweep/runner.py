@@ -26,7 +26,8 @@ from .store import prepare_output, read_cases, record_chunk, write_cells
 PART_COLUMNS = ["cell", "replicate", "frequency", "wavelength", "a_over_s0", "wavelength_over_D", "wavenumber",
                 "steepness", "breaking", "d_over_lambda", "domain", "n_collisions", "f_col", "v_col_mean", "v_col_max",
                 "t_first", "regime", "separation_mean", "midpoint_drift", "surge_rao_1", "surge_rao_2", "relative_surge",
-                "min_gap", "steps_accepted", "steps_rejected", "status"]
+                "min_gap", "n_rafting", "rafted", "raft_time_fraction", "max_overlap", "overwash_fraction", "overwash",
+                "steps_accepted", "steps_rejected", "status"]
 
 
 def run_chunk(science: dict, chunk: int, device: str = "cpu", threads: int | None = None) -> pd.DataFrame:

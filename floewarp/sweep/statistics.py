@@ -17,7 +17,8 @@ QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 def cell_statistics(cases: pd.DataFrame, cell_inputs=()) -> pd.DataFrame:
     """Per-cell statistics: p_I, p_II, p_III (fractions of replicates in each regime), p_failed,
     n_collisions_mean, f_col and v_col_mean: mean, std and quantiles q05..q95 over the replicates
-    (V_col over replicates with collisions). ``cell_inputs``: further input columns that are
+    (V_col over replicates with collisions); p_rafted and p_overwash (fractions of the replicates
+    that rafted, that were overwashed) and raft_time_fraction's mean and quantiles. ``cell_inputs``: further input columns that are
     constant within a cell (the sweep's other axes and fixed values), copied to the table."""
     ok = cases[cases["regime"].notna()]
     grouped = ok.groupby("cell")
@@ -38,6 +39,12 @@ def cell_statistics(cases: pd.DataFrame, cell_inputs=()) -> pd.DataFrame:
         for q in QUANTILES:
             table[f"{column}_q{round(q * 100):02d}"] = values.quantile(q)
     table["relative_surge_mean"] = grouped["relative_surge"].mean()
+    # Rafting and overwash (disks without barriers; zero with them), over the replicates that ran.
+    table["p_rafted"] = grouped["rafted"].mean()
+    table["p_overwash"] = grouped["overwash"].mean()
+    table["raft_time_fraction_mean"] = grouped["raft_time_fraction"].mean()
+    for q in QUANTILES:
+        table[f"raft_time_fraction_q{round(q * 100):02d}"] = grouped["raft_time_fraction"].quantile(q)
     # Where the physics holds, over every replicate (a failed one included: its domain is its inputs').
     table["steepness_max"] = cases.groupby("cell")["steepness"].max()
     flags = pd.DataFrame({**{f"cases_{violation}": outside_domain(cases["domain"], violation) for violation in VIOLATIONS},

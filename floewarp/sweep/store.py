@@ -26,7 +26,9 @@ from ..tables import TableWriteError, atomic_write_bytes, check_writable, parque
 from ..version import __version__
 from .config import DIMENSIONLESS_AXES, SweepConfig, SweepError
 
-MANIFEST_VERSION = 2
+MANIFEST_VERSION = 3
+"""Layout of a sweep's parts: 3 added the rafting and overwash columns; a folder of another
+version is not resumed (its parts would lack columns)."""
 CASE_SCHEMAS = (CASE_COLUMNS, SUMMARY_OUTPUT_COLUMNS, DERIVED_COLUMNS, INPUT_COLUMNS)
 CELL_SCHEMAS = (CELL_COLUMNS, SUMMARY_OUTPUT_COLUMNS, DERIVED_COLUMNS, INPUT_COLUMNS)
 
@@ -56,6 +58,10 @@ def prepare_output(config: SweepConfig, resume: bool) -> tuple[Path, dict]:
                 "chunk_count": config.chunk_count, "case_count": config.case_count, "chunks": {}}
     if path.exists():
         old = json.loads(path.read_text())
+        if old.get("version") != MANIFEST_VERSION:
+            raise SweepError(f"cannot {'resume' if resume else 'write'} into {out}: its parts were written by a floewarp "
+                             f"with sweep layout {old.get('version')} (this one writes {MANIFEST_VERSION}: rafting and "
+                             "overwash columns); use another --out")
         # The same configuration continues (nothing is recomputed that is already written);
         # another configuration never writes into this folder.
         if old.get("digest") != manifest["digest"]:
