@@ -261,9 +261,25 @@ def hatch_cells(ax, x, y, mask, hatch: str, label: str) -> list:
     return patches
 
 
+def raft_overwash_overlay(ax, cells, x, y) -> None:
+    """Mark, on a map drawn at cell centres x (λ/D) and y (a/s0), the cells where most replicates
+    rafted (p_rafted > 0.5: orange triangles) and the cells where most were overwashed
+    (p_overwash > 0.5: blue dots), beside the paper's regimes; nothing where neither happens
+    (disks with barriers)."""
+    for column, marker, colour, label in (("p_rafted", "^", "tab:orange", "most replicates rafted"),
+                                          ("p_overwash", ".", "tab:blue", "most replicates overwashed")):
+        if column not in cells or not (cells[column] > 0.5).any():
+            continue
+        _, _, grid = _cell_grid(cells, column)
+        rows, columns = np.nonzero(np.nan_to_num(grid) > 0.5)
+        ax.scatter(np.asarray(x)[columns], np.asarray(y)[rows], marker=marker, color=colour, s=28 if marker == "^" else 40,
+                   label=label, zorder=5, linewidths=0)
+
+
 def write_sweep_figures(out: Path, cells, config) -> list[Path]:
     """Regime-probability maps (Fig. 5 style, the paper's tests overlaid, and the ΔSurge/s0 = 1
-    contour of Eq. 4 from the model's solitary-disk RAO), and f_col / V_col maps. Cells whose
+    contour of Eq. 4 from the model's solitary-disk RAO, the cells where most replicates rafted or
+    were overwashed marked, ``raft_overwash_overlay``), and f_col / V_col maps. Cells whose
     physics does not hold (``domain_masks``: beyond breaking, outside the forcing's range) are
     hatched on every map."""
     paths = []
@@ -282,6 +298,7 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
                 ax.plot(path[:, 0], path[:, 1], "--", color="tab:red", lw=1.2)
         for violation, mask in masks.items():
             hatch_cells(ax, x, y, mask, *DOMAIN_HATCHES[violation])
+        raft_overwash_overlay(ax, cells, x, y)
         _paper_points(ax)
         _wavelength_axis(ax)
         ax.set_title(f"regime {regime}")
