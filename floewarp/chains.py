@@ -100,6 +100,11 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
     "water_density": _shared("water_density"),
     "gravity": _shared("gravity"),
     "duration": _shared("duration", "simulated time"),
+    "edge_barrier": _shared("edge_barrier", "the floes carry edge barriers (the default, as the paper's disks): no "
+                                            "rafting; False: contacts whose edges pass one above the other raft "
+                                            "(hard contact only), and water over an edge counts as overwash"),
+    "barrier_height": _shared("barrier_height"),
+    "raft_friction": _shared("raft_friction"),
     "forcing": _shared("forcing", "surge model of the floes: 'slope' (Eq. 5) or 'potential' (linear potential flow, "
                                   "each sea component's excitation; uniform floes only)"),
 }
@@ -153,6 +158,14 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
             out[name] = column.default
             continue
         values = chains[name]
+        if column.boolean:
+            flags = values.map(lambda v: bool(v) if isinstance(v, (bool, np.bool_)) or v in (0, 1) else None)
+            bad = flags.isna().to_numpy()
+            if bad.any():
+                raise ValueError(f"column '{name}' has {values[bad].iloc[0]!r} in row(s) {_bad(chains, bad)}; "
+                                 f"allowed: {column.describe_range()}")
+            out[name] = flags.astype(bool)
+            continue
         if column.choices:
             bad = ~values.isin(list(column.choices))
             if bad.any():
@@ -181,6 +194,10 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
         raise ValueError(f"forcing 'potential' with diameter_spread > 0 in row(s) {_bad(out, spread.to_numpy())}: the "
                          "potential forcing packs one floe's coefficients per sea component, so its floes must be "
                          "alike (diameter_spread = 0)")
+    soft_rafting = ~out["edge_barrier"].astype(bool) & (out["contact"] == "soft")
+    if soft_rafting.any():
+        raise ValueError(f"column 'edge_barrier' False with contact 'soft' in row(s) {_bad(out, soft_rafting.to_numpy())}: "
+                         "rafting is modelled for hard contact only; use contact 'hard' or edge_barrier True")
     no_energy = (out["sea"] == "jonswap") & (out["hs"] <= 0)
     if no_energy.any():
         raise ValueError(f"JONSWAP spectrum with no energy (hs = 0) in row(s) {_bad(out, no_energy.to_numpy())}; "
@@ -430,6 +447,10 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
     layout.held = i32(complete["held"].to_numpy())
     layout.c_m = f64(problem.c_m)
     layout.floe_chain = i32(floe_chain)
+    layout.edge_barrier = i32(complete["edge_barrier"].astype(bool).to_numpy())
+    for name in ("barrier_height", "raft_friction", "thickness"):
+        setattr(layout, name, f64(complete[name].to_numpy()))
+    layout.overwash_stride = i32(overwash_stride(problem))
     state = kernels.Floes()
     state.diameter, state.mass, state.rest_position = f64(diameter), f64(mass), f64(position)
     # Double-buffered state: row step % 2 starts the step, the other row receives it.
@@ -443,8 +464,10 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
         setattr(state, name, wp.zeros(size, dtype=wp.int32, device=device))
     for name in ("block_mass", "block_momentum", "velocity_before", "free_force", "mean_velocity"):
         setattr(state, name, wp.zeros(total, dtype=wp.float64, device=device))
+    state.raft_state = wp.zeros(total, dtype=wp.int32, device=device)
     stats = kernels.PairStatistics()
-    for name in ("collisions", "contact_events", "impacts", "pair_stamp", "in_contact", "floe_contact_steps"):
+    for name in ("collisions", "contact_events", "impacts", "pair_stamp", "in_contact", "floe_contact_steps",
+                 "rafting_events", "raft_steps", "raft_stops", "overwash_samples"):
         setattr(stats, name, wp.zeros(total, dtype=wp.int32, device=device))
     for name in ("v_col_sum", "dissipated", "contact_impulse", "max_overlap", "wave_power", "drag_loss", "mooring_loss",
                  "start_energy", "wave_force"):
@@ -479,6 +502,16 @@ class PassSchedule:
     advance_kernels: list
     regions: int
     region_run: int
+
+
+#: Overwash samples per peak wave period (``kernels.chain.sample_overwash``).
+OVERWASH_SAMPLES_PER_PERIOD = 16
+
+
+def overwash_stride(problem) -> np.ndarray:
+    """Steps between two overwash samples of each chain: a sixteenth of its peak period, at least one."""
+    periods = np.array([2 * np.pi / c[2][np.argmax(c[0])] for c in problem.components])
+    return np.maximum(np.round(periods / (OVERWASH_SAMPLES_PER_PERIOD * problem.dt)), 1).astype(np.int32)
 
 
 def schedule_passes(problem: ChainProblem, device, wp, floes_per_thread) -> PassSchedule:
@@ -532,10 +565,11 @@ def step_commands(problem: ChainProblem, schedule: PassSchedule, arrays, dt: flo
         launches.append((kernels.mark_every_region, schedule.regions, [state, clock]))
     for contact_round in range(contact_rounds):
         for parity in schedule.parities:
-            launches.append((kernels.resolve_pairs, thread_count, [layout, state, stats, clock, dt, parity,
+            launches.append((kernels.resolve_pairs, thread_count, [sea, layout, state, stats, clock, dt, parity,
                                                                    1 if contact_round == 0 else 0, schedule.region_run]))
     launches.append((kernels.find_clusters, thread_count, [layout, state, clock, schedule.region_run]))
     launches.append((kernels.solve_clusters, thread_count, [layout, state, stats, clock, dt, schedule.region_run]))
+    launches.append((kernels.sample_overwash, int(problem.counts.sum()), [sea, layout, state, stats, clock, dt]))
     launches.append((kernels.tick, 1, [clock]))
     recorded = [wp.launch(kernel, dim=dim, inputs=inputs, device=device, record_cmd=True) for kernel, dim, inputs in launches]
     return [command for command in recorded if command is not None]
@@ -711,7 +745,7 @@ def _final_state(problem: ChainProblem, state, stats, final_row: int) -> _FinalS
     arrays = {name: getattr(stats, name).numpy() for name in (
         "collisions", "contact_events", "impacts", "v_col_sum", "dissipated", "contact_impulse", "max_overlap",
         "floe_contact_steps", "wave_power", "drag_loss", "mooring_loss", "start_energy", "v_col_histogram", "event_count",
-        "unresolved")}
+        "unresolved", "rafting_events", "raft_steps", "raft_stops", "overwash_samples")}
     arrays["wave_power"] = arrays["wave_power"] + arrays["drag_loss"] + last_work
     moored_end = np.zeros(len(diameter), dtype=bool)
     for c, (start, n) in enumerate(zip(offsets, counts)):
@@ -813,6 +847,24 @@ def sea_domain(row, components: SeaComponents, beyond_table: int = 0) -> dict:
             "d_over_lambda": float(domain["d_over_lambda"]), "domain": join_words(words) if words else ""}
 
 
+def _rafting_counts(problem: ChainProblem, final: _FinalState, own, row, c: int, n: int) -> dict:
+    """One chain's rafting and overwash: rafting events, the share of pair-steps rafted and the
+    floes overwashed over the averaging window, and the mean overwashed share of a floe's samples."""
+    arrays = final.arrays
+    first = int(math.ceil(max(row["average_start"], 0.0) / problem.dt - 1e-9))
+    window_steps = max(problem.steps - first, 0)
+    stride = int(overwash_stride(problem)[c])
+    samples = len(range(first + (-first) % stride, problem.steps, stride)) if window_steps else 0
+    pairs = n if row["boundary"] == "periodic" and n >= 2 else n - 1
+    overwash = arrays["overwash_samples"][own]
+    return {"rafting_events": int(arrays["rafting_events"][own].sum()),
+            "raft_time_fraction": float(arrays["raft_steps"][own].sum() / (pairs * window_steps))
+            if pairs > 0 and window_steps else np.nan,
+            "raft_stops": int(arrays["raft_stops"][own].sum()),
+            "overwashed_floes": int(np.count_nonzero(overwash)),
+            "overwash_fraction": float(overwash.mean() / samples) if samples else np.nan}
+
+
 def _status(final: _FinalState, own, unresolved: int, event_count: int, event_capacity: int) -> dict:
     """Unresolved contacts, dropped events and the status words of one chain (``floewarp.status``)."""
     dropped = max(event_count - event_capacity, 0) if event_capacity > 0 else 0
@@ -849,6 +901,7 @@ def _chain_tables(problem: ChainProblem, state, stats, duration, event_capacity,
             "gap_cv": float(np.std(gaps) / np.mean(gaps)) if len(gaps) and np.mean(gaps) > 0 else np.nan,
             "peak_wavelength": float(2 * np.pi / wavenumber[np.argmax(amplitude)]),
             "max_overlap": float(final.arrays["max_overlap"][own].max()),
+            **_rafting_counts(problem, final, own, row, c, n),
             "surge_added_mass": problem.potential.get(label, {}).get("surge_added_mass", np.nan),
             "surge_damping": problem.potential.get(label, {}).get("surge_damping", np.nan),
             "components_beyond_table": beyond,

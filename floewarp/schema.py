@@ -124,7 +124,15 @@ CHAIN_SUMMARY_COLUMNS = {
     "contact_fraction": ("-", "fraction of pairs in contact at the end"),
     "gap_cv": ("-", "standard deviation over mean of the final gaps (a clustering measure)"),
     "peak_wavelength": ("m", "wavelength of the largest sea component"),
-    "max_overlap": ("m", "largest overlap of any pair at a step's end"),
+    "max_overlap": ("m", "largest overlap of any pair at a step's end (rafted pairs not counted)"),
+    "rafting_events": ("-", "contacts that began rafting (one edge passed above the other; floes without barriers), "
+                            "counted as contact events and collisions too"),
+    "raft_time_fraction": ("-", "fraction of the pair-steps of the averaging window spent rafted"),
+    "raft_stops": ("-", "pair-steps a rafted pair lay stacked (one floe wholly on the other) and was stopped from "
+                        "closing further: a chain in a line cannot let a floe pass over another"),
+    "overwashed_floes": ("-", "floes with water over an edge in at least one sample of the averaging window"),
+    "overwash_fraction": ("-", "mean over the floes of the share of their overwash samples (16 a peak period) with "
+                               "water over an edge above the freeboard (plus the barrier)"),
     "surge_added_mass": ("kg", "potential forcing: a floe's surge added mass A11 at the peak frequency (c_m = A11 / m); "
                                "NaN under the slope forcing"),
     "surge_damping": ("N s/m", "potential forcing: a floe's surge radiation damping B11 at the peak frequency; NaN under slope"),

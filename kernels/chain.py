@@ -41,6 +41,7 @@ contiguous run of floes. Units SI; positions of floe centres [m], velocities [m/
 import warp as wp
 
 from .contact import collision_velocities, half_chord
+from .rafting import CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water_height, floe_corners, raft_normal_force
 from .sliding import sigmoid_ramp, sliding_force
 from .waves import C2, C4, C6, C8, C10, C12, C14, S3, S5, S7, S9, S11, S13, sin_cos, wave_envelope
 
@@ -138,7 +139,10 @@ class ChainLayout:
     for the drag-only attenuation check), c_m (added mass): the floes' inertia is m (1 + c_m) (Eq. 5),
     which sets their kinetic energy, what a contact dissipates, and how a spring accelerates them (a
     restitution impulse's velocities do not depend on it: c_m is the same for both floes); all shape
-    (chain_count,). floe_chain: chain of each floe, shape (floe_count,)."""
+    (chain_count,). floe_chain: chain of each floe, shape (floe_count,). Rafting and overwash
+    (``kernels.rafting``), shape (chain_count,): edge_barrier (1: the floes carry barriers, no
+    rafting), barrier_height [m], raft_friction μ, thickness T [m], overwash_stride (steps between
+    two overwash samples)."""
 
     floe_offset: wp.array(dtype=wp.int32)
     floe_count: wp.array(dtype=wp.int32)
@@ -157,6 +161,11 @@ class ChainLayout:
     held: wp.array(dtype=wp.int32)
     c_m: wp.array(dtype=wp.float64)
     floe_chain: wp.array(dtype=wp.int32)
+    edge_barrier: wp.array(dtype=wp.int32)
+    barrier_height: wp.array(dtype=wp.float64)
+    raft_friction: wp.array(dtype=wp.float64)
+    thickness: wp.array(dtype=wp.float64)
+    overwash_stride: wp.array(dtype=wp.int32)
 
 
 @wp.struct
@@ -172,7 +181,9 @@ class Floes:
     velocity_before [m/s]: scratch of the plastic cluster solve, written only by a cluster's thread.
     free_force [N]: m (1 + c_m) times the floe's mean acceleration over the free flight of the step,
     every force but the contacts (written with the energy flows). mean_velocity [m/s]: the floe's
-    running mean velocity over the chain's radiation_memory (potential forcing only)."""
+    running mean velocity over the chain's radiation_memory (potential forcing only). raft_state:
+    state of the pair whose back floe is f, CONTACT_COLLISION (0) or which floe rides on top
+    (``kernels.rafting``)."""
 
     diameter: wp.array(dtype=wp.float64)
     mass: wp.array(dtype=wp.float64)
@@ -192,6 +203,7 @@ class Floes:
     velocity_before: wp.array(dtype=wp.float64)
     free_force: wp.array(dtype=wp.float64)
     mean_velocity: wp.array(dtype=wp.float64)
+    raft_state: wp.array(dtype=wp.int32)
 
 
 @wp.struct
@@ -213,7 +225,10 @@ class PairStatistics:
     (floe_count, components)
     when the sea's components are resolved (else (1, 1)): each component's share of wave_power;
     per chain: v_col_histogram (chain_count, HISTOGRAM_BINS), unresolved pair-steps, event_count,
-    and the event log (chain_count, capacity): time [s], pair, v_back, v_front [m/s]."""
+    and the event log (chain_count, capacity): time [s], pair, v_back, v_front [m/s]. Rafting, per
+    pair: rafting_events (contacts
+    that began rafting, counted as contact events and collisions too), raft_steps (steps rafted
+    since average_start), raft_stops (steps a stacked pair was stopped from closing); per floe: overwash_samples (overwash samples with water over an edge)."""
 
     collisions: wp.array(dtype=wp.int32)
     contact_events: wp.array(dtype=wp.int32)
@@ -239,6 +254,10 @@ class PairStatistics:
     event_pair: wp.array2d(dtype=wp.int32)
     event_v_back: wp.array2d(dtype=wp.float64)
     event_v_front: wp.array2d(dtype=wp.float64)
+    rafting_events: wp.array(dtype=wp.int32)
+    raft_steps: wp.array(dtype=wp.int32)
+    raft_stops: wp.array(dtype=wp.int32)
+    overwash_samples: wp.array(dtype=wp.int32)
 
 
 @wp.struct
@@ -891,6 +910,10 @@ def classify_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, f: i
     """After the free flight: mark the region of pair f (front floe j; gap [m], velocities [m/s]) if it
     overlaps while approaching (soft contact: overlaps or was in contact), else record an overlap
     without approach; an overlap stamps both floes as in contact this step."""
+    if floes.raft_state[f] != CONTACT_COLLISION:
+        # A rafted pair feels its friction in every step's passes (``raft_pair``).
+        mark_region(floes, f, step + 1)
+        return
     if gap < f64(0.0):
         floes.contact_stamp[f] = step + 1
         floes.contact_stamp[j] = step + 1
@@ -1017,11 +1040,97 @@ def soft_contact(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
 
 
 @wp.func
-def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, f: int,
-                 first_round: int):
+def surface_at(sea: ChainSea, chain: int, x: wp.float64, t: wp.float64):
+    """(elevation η [m], slope ∂η/∂x [-]) of the chain's sea at x, t: the sum over its components of
+    Eq. 6, with envelope and attenuation (the pose of a floe that follows the surface)."""
+    scale = wave_envelope(t, f64(1.0), sea.t_s[chain], sea.beta[chain])
+    if sea.attenuation[chain] > f64(0.0):
+        scale = scale * wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
+    elevation = f64(0.0)
+    slope = f64(0.0)
+    start = sea.component_offset[chain]
+    for m in range(start, start + sea.component_count[chain]):
+        amplitude = scale * component_amplitude(sea, chain, m, x)
+        sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
+        elevation += amplitude * sin_theta
+        slope += amplitude * sea.wavenumber[m] * cos_theta
+    return elevation, slope
+
+
+@wp.func
+def floe_draft(sea: ChainSea, floes: Floes, chain: int, f: int):
+    """Draft d = m / (ρ π R²) [m] of floe f."""
+    return floes.mass[f] / (sea.water_density[chain] * QUARTER_PI * floes.diameter[f] * floes.diameter[f])
+
+
+@wp.func
+def classify_chain_contact(sea: ChainSea, layout: ChainLayout, floes: Floes, row: int, f: int, j: int,
+                           wrap: wp.float64, chain: int, t: wp.float64):
+    """The kind of the contact of pair (f, j) in state row at time t (``rafting.contact_kind``): each
+    floe posed on the surface (heave η, tilt ∂η/∂x at its centre, as the two-disk model's slope
+    forcing, for either forcing), f's front face against j's back face."""
+    x_back = floes.position[row, f]
+    x_front = floes.position[row, j] + wrap
+    heave_back, slope_back = surface_at(sea, chain, x_back, t)
+    heave_front, slope_front = surface_at(sea, chain, x_front, t)
+    thickness = layout.thickness[chain]
+    _bb, _bt, front_bottom, front_top = floe_corners(x_back, heave_back, slope_back, floes.diameter[f], thickness,
+                                                     floe_draft(sea, floes, chain, f))
+    back_bottom, back_top, _fb, _ft = floe_corners(x_front, heave_front, slope_front, floes.diameter[j], thickness,
+                                                   floe_draft(sea, floes, chain, j))
+    return contact_kind(front_bottom, front_top, back_bottom, back_top)
+
+
+@wp.func
+def raft_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64, f: int, j: int,
+              wrap: wp.float64, chain: int, gravity: wp.float64):
+    """One step of a rafted pair (f, j): rafting ends where the relative surge has parted the floes
+    (overlap back to zero); else the Coulomb friction of the rider's weight on the overlap,
+    N = m g min(L / D, 1) (``rafting.raft_normal_force``), as one impulse over the step, at most
+    μ N dt and at most what stops the pair's relative motion (Coulomb's stick, exact at the step:
+    time-stepping friction as Stewart & Trinkle 1996). Its kinetic-energy loss, J Δv − ½ J² (1/I_b
+    + 1/I_f), is booked with the contacts' dissipation; the floes' neighbours are marked."""
+    row = 1 - step % 2
+    gap = pair_gap(floes, row, f, j, wrap)
+    if gap >= f64(0.0):
+        floes.raft_state[f] = CONTACT_COLLISION
+        return
+    rider = f
+    if floes.raft_state[f] != RAFT_BACK_ON_TOP:
+        rider = j
+    normal = raft_normal_force(floes.mass[rider], gravity, -gap, floes.diameter[rider])
+    limit = layout.raft_friction[chain] * normal * dt
+    m_back = inertia(layout, floes, chain, f)
+    m_front = inertia(layout, floes, chain, j)
+    v_back = floes.velocity[row, f]
+    v_front = floes.velocity[row, j]
+    slip = v_back - v_front
+    impulse = wp.clamp(slip * m_back * m_front / (m_back + m_front), -limit, limit)
+    if -gap >= wp.min(floes.diameter[f], floes.diameter[j]) and slip > f64(0.0):
+        # Stacked: one floe lies wholly on the other. A chain in a line cannot let it pass over, so
+        # the pair stops closing there (a plastic stop), counted in raft_stops.
+        impulse = slip * m_back * m_front / (m_back + m_front)
+        stats.raft_stops[f] = stats.raft_stops[f] + 1
+    floes.velocity[row, f] = v_back - impulse / m_back
+    floes.velocity[row, j] = v_front + impulse / m_front
+    if f64(step) * dt >= layout.average_start[chain]:
+        stats.dissipated[f] = stats.dissipated[f] + impulse * slip - f64(0.5) * impulse * impulse * (
+            f64(1.0) / m_back + f64(1.0) / m_front)
+        stats.raft_steps[f] = stats.raft_steps[f] + 1
+    floes.touched[f] = step + 1
+    floes.touched[j] = step + 1
+    mark_region(floes, previous_floe(layout, f), step + 1)
+    mark_region(floes, j, step + 1)
+
+
+@wp.func
+def resolve_pair(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairStatistics, step: int, dt: wp.float64,
+                 f: int, first_round: int):
     """Resolve the contact of pair f (back floe f), if any: restitution impulse at the time of impact
     (hard; plastic below the resting speed, the overlap left removed) or the spring–dashpot over
-    the step (soft)."""
+    the step (soft). Floes without barriers: a new contact whose edges pass one above the other
+    starts rafting instead (``classify_chain_contact``, no impulse), and a rafted pair gets its
+    friction (``raft_pair``, in the first round)."""
     stamp = step + 1
     j, wrap, _parity = pair_of(layout, f)
     if j < 0:
@@ -1033,6 +1142,10 @@ def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
     if layout.contact[chain] == CONTACT_SOFT:
         if first_round == 1:
             soft_contact(layout, floes, stats, step, dt, f, j, wrap, chain, pair)
+        return
+    if floes.raft_state[f] != CONTACT_COLLISION:
+        if first_round == 1:
+            raft_pair(layout, floes, stats, step, dt, f, j, wrap, chain, sea.gravity[chain])
         return
     gap = pair_gap(floes, row, f, j, wrap)
     x_back = floes.position[row, f]
@@ -1046,6 +1159,17 @@ def resolve_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
     reduced_mass = inflate * m_back * m_front / (m_back + m_front)
     t_end = f64(stamp) * dt
 
+    if gap < f64(0.0) and v_back > v_front and layout.edge_barrier[chain] == 0 and floes.touched[f] != stamp:
+        kind = classify_chain_contact(sea, layout, floes, row, f, j, wrap, chain, t_end)
+        if kind != CONTACT_COLLISION:
+            # Rafting: one edge passes above the other, no impulse; the pair is rafted from here.
+            floes.raft_state[f] = kind
+            record_contact(layout, stats, chain, f, pair, step, t_end, v_back, v_front, reduced_mass, f64(1.0),
+                           f64(0.0), 0)
+            stats.rafting_events[f] = stats.rafting_events[f] + 1
+            floes.touched[f] = stamp
+            floes.touched[j] = stamp
+            return
     if gap < f64(0.0) and v_back > v_front:
         theta = f64(1.0)
         if first_round == 1 and floes.touched[f] != stamp and floes.touched[j] != stamp:
@@ -1098,14 +1222,17 @@ def unresolved_pair(layout: ChainLayout, floes: Floes, row: int, f: int):
         return False
     if layout.contact[layout.floe_chain[f]] != CONTACT_HARD:
         return False
+    if floes.raft_state[f] != CONTACT_COLLISION:
+        return False
     return pair_gap(floes, row, f, j, wrap) < f64(-1.0e-12) and floes.velocity[row, f] > floes.velocity[row, j]
 
 
 @wp.func
 def overlapping(layout: ChainLayout, floes: Floes, row: int, f: int):
-    """Whether pair f (back floe f) overlaps in state row."""
+    """Whether pair f (back floe f) overlaps in state row; a rafted pair's overlap is its own, not
+    a contact's (it bounds the clusters)."""
     j, wrap, _parity = pair_of(layout, f)
-    if j < 0:
+    if j < 0 or floes.raft_state[f] != CONTACT_COLLISION:
         return False
     return pair_gap(floes, row, f, j, wrap) < f64(0.0)
 
@@ -1338,8 +1465,9 @@ def detect_contacts(layout: ChainLayout, floes: Floes, stats: PairStatistics, cl
 
 
 @wp.kernel
-def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, clock: wp.array(dtype=wp.int32),
-                  dt: wp.float64, parity: int, first_round: int, regions_per_thread: int):
+def resolve_pairs(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairStatistics,
+                  clock: wp.array(dtype=wp.int32), dt: wp.float64, parity: int, first_round: int,
+                  regions_per_thread: int):
     """One pass of contact resolution over the pairs of one parity (``pair_of``: no two share a
     floe), in marked regions only; each thread takes a run of regions; launch with
     dim = ceil(region count / run)."""
@@ -1351,7 +1479,7 @@ def resolve_pairs(layout: ChainLayout, floes: Floes, stats: PairStatistics, cloc
             for f in range(region * REGION_FLOES, wp.min((region + 1) * REGION_FLOES, floe_count)):
                 j, _wrap, pair_parity = pair_of(layout, f)
                 if j >= 0 and pair_parity == parity:
-                    resolve_pair(layout, floes, stats, step, dt, f, first_round)
+                    resolve_pair(sea, layout, floes, stats, step, dt, f, first_round)
 
 
 @wp.kernel
@@ -1382,6 +1510,33 @@ def solve_clusters(layout: ChainLayout, floes: Floes, stats: PairStatistics, clo
             for s in range(region * REGION_FLOES, wp.min((region + 1) * REGION_FLOES, floe_count)):
                 if floes.cluster_start[s] == step + 1:
                     solve_cluster(layout, floes, stats, step, dt, s)
+
+
+@wp.kernel
+def sample_overwash(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairStatistics,
+                    clock: wp.array(dtype=wp.int32), dt: wp.float64):
+    """Every overwash_stride steps from average_start on, count floe f's sample as overwashed where
+    the water at either edge, x ± the pitched half extent, rises over the floe's plane (posed on the
+    surface, ``surface_at``) by more than its freeboard T − d, plus the barrier's height with
+    barriers (Skene et al. 2015; ``rafting.edge_water_height``); launch with dim = floe count."""
+    f = wp.tid()
+    step = clock[0]
+    chain = layout.floe_chain[f]
+    t = f64(step) * dt
+    if step % layout.overwash_stride[chain] != 0 or t < layout.average_start[chain]:
+        return
+    row = step % 2
+    x = floes.position[row, f]
+    half = floes.half_extent[row, f]
+    heave, slope = surface_at(sea, chain, x, t)
+    back, _s_back = surface_at(sea, chain, x - half, t)
+    front, _s_front = surface_at(sea, chain, x + half, t)
+    water = wp.max(edge_water_height(back, heave, slope, -half), edge_water_height(front, heave, slope, half))
+    freeboard = layout.thickness[chain] - floe_draft(sea, floes, chain, f)
+    if layout.edge_barrier[chain] != 0:
+        freeboard = freeboard + layout.barrier_height[chain]
+    if water > freeboard:
+        stats.overwash_samples[f] = stats.overwash_samples[f] + 1
 
 
 @wp.kernel
