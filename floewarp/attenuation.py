@@ -635,7 +635,8 @@ def _tables(complete, solves, seas, edges, history):
             "alpha_peak": float(alphas[peak]), "alpha_peak_stderr": float(stderr[peak]),
             **{name: float(solve.summary[name].mean()) for name in (
                 "impacts_per_floe_per_period", "impact_rate_per_floe", "collision_rate_per_floe", "v_col_mean",
-                "contact_time_fraction", "energy_residual")},
+                "contact_time_fraction", "energy_residual", "rafting_events", "raft_time_fraction", "overwashed_floes",
+                "overwash_fraction")},
             **sea_domain(row, seas[label], components_beyond_table(row, seas[label])),
             "status": "|".join([s for s in statuses if s != "ok"] + ([] if solve.converged else ["unconverged"])
                                + (["energy_unclosed"] if unclosed else [])) or "ok",

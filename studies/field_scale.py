@@ -12,9 +12,15 @@ Writes a gridded dataset as NetCDF through xarray (dims hs, tp, diameter, concen
 restitution, and f_over_fp for α; CF units and long names), the tables as Parquet and CSV, and
 figures; prints the headline numbers and the wall time.
 
+The floes carry no edge barriers (field floes have none): a contact whose edges pass one above
+the other rafts (``floewarp.kernels.rafting``), and water over a floe's edge is overwash; the
+tables report rafting events, rafted time and overwashed floes per sea state. ``--edge-barrier``
+runs the floes with barriers instead (no rafting: the study before rafting existed).
+
 Caveats: 1D (one row of floes in a strip one diameter wide, a unidirectional sea), no wave
-scattering or reflection by the floes, no floe breakup, no rafting or ridging; floes are rigid
-and slide on the wave slope (the paper's Eq. 5), so they do not flex.
+scattering or reflection by the floes, no floe breakup, no ridging; rafting stops where one floe
+lies wholly on another (``raft_stops``); floes are rigid and slide on the wave slope (the paper's
+Eq. 5), so they do not flex, and overwash water does not change their motion.
 
     python studies/field_scale.py --quick                 # 12 cases, about a minute
     python studies/field_scale.py                         # 216 cases (Hs 0.5-6 m, Tp 6-16 s, D 0.3-30 m, ...)
@@ -55,15 +61,16 @@ AXIS_UNITS = {"hs": ("m", "significant wave height"), "tp": ("s", "peak period")
 STATISTICS = ("impacts_per_floe_per_period", "impact_rate_per_floe", "collision_rate_per_floe", "v_col_mean",
               "contact_time_fraction", "transmission", "incident_flux", "dissipation", "dissipation_collisions",
               "dissipation_drag", "dissipation_moorings", "energy_closure", "alpha_peak", "alpha_peak_stderr", "alpha_exponent",
-              "alpha_prefactor", "length", "iterations")
+              "alpha_prefactor", "length", "iterations", "rafting_events", "raft_time_fraction", "overwashed_floes",
+              "overwash_fraction")
 
 
-def field_chains(grid: dict, floes: int, components: int) -> pd.DataFrame:
+def field_chains(grid: dict, floes: int, components: int, edge_barrier: bool = False) -> pd.DataFrame:
     rows = list(itertools.product(*(grid[a] for a in AXES)))
     chains = pd.DataFrame(rows, columns=list(AXES))
     chains = chains.assign(sea="jonswap", gamma=3.3, components=components, depth=500.0, ice_density=917.0,
                            thickness=np.minimum(0.05 + 0.1 * chains["diameter"], 1.0), floe_count=floes, boundary="open",
-                           c_d=0.01, t_s=0.0, diameter_spread=0.3)
+                           c_d=0.01, t_s=0.0, diameter_spread=0.3, edge_barrier=edge_barrier)
     chains.index = [f"hs{r.hs:g}_tp{r.tp:g}_d{r.diameter:g}_c{r.concentration:g}_e{r.restitution:g}" for r in chains.itertuples()]
     return chains
 
@@ -89,7 +96,7 @@ def dataset(summary: pd.DataFrame, alpha: pd.DataFrame, grid: dict):
     out = xr.Dataset(variables, coords=coords)
     out.attrs.update(title="floewarp field-scale study: impacts and wave attenuation computed from chains of floes",
                      Conventions="CF-1.8", source=f"floewarp {floewarp.__version__}",
-                     caveats="1D chains, unidirectional sea, no scattering, no floe breakup, no rafting")
+                     caveats="1D chains, unidirectional sea, no scattering, no floe breakup, no ridging; rafting stops where one floe lies wholly on another")
     return out
 
 
@@ -126,7 +133,7 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
                 ax.set_ylim(bottom=1e-9)  # α below this is no attenuation at field scale (1/1000 km)
             legend_outside(ax)
     fig.suptitle(f"Field-scale chains of floes under JONSWAP seas, {len(summary)} cases of status ok "
-                 "(1D, no scattering, breakup or rafting)")
+                 "(1D, no scattering, breakup or ridging)")
     fig.tight_layout()
     paths = [out / "field_scale.png"]
     fig.savefig(paths[0], dpi=110)
@@ -170,6 +177,8 @@ def main(argv=None):
     parser.add_argument("--components", type=int, default=16, help="JONSWAP components")
     parser.add_argument("--fsd", choices=["uniform", "power"], default="uniform",
                         help="floe-size distribution: uniform D (1 ± 0.3), or a power law N(>D) ~ D^-2 over D/3..3D")
+    parser.add_argument("--edge-barrier", action="store_true",
+                        help="floes with edge barriers (no rafting, overwash only over the barrier)")
     parser.add_argument("--out", default="floewarp-output/field_scale")
     parser.add_argument("--replot", action="store_true", help="redraw the figures from the tables in --out, without running")
     args = parser.parse_args(argv)
@@ -183,7 +192,7 @@ def main(argv=None):
     grid = QUICK if args.quick else FULL
     floes = args.floes or (24 if args.quick else 32)
     periods, average = (12.0, 8.0) if args.quick else (16.0, 10.0)
-    chains = field_chains(grid, floes, args.components)
+    chains = field_chains(grid, floes, args.components, args.edge_barrier)
     summaries, alphas, floe_steps, solve_seconds = [], [], 0, 0.0
     for tp, group in chains.groupby("tp"):
         layout = floe_layout(group, args.replicates, args.fsd, spread=0.3)
@@ -206,7 +215,8 @@ def main(argv=None):
     paths += figures(summary, alpha, out)
     seconds = time.perf_counter() - started
     columns = ["hs", "tp", "diameter", "concentration", "restitution", "impacts_per_floe_per_period", "transmission",
-               "alpha_peak", "alpha_exponent", "energy_closure", "status"]
+               "alpha_peak", "alpha_exponent", "energy_closure", "rafting_events", "raft_time_fraction", "overwash_fraction",
+               "status"]
     print(summary[columns].to_string(float_format="%.3g"))
     trusted = summary[summary["status"] == "ok"]
     print(f"(headline numbers over the {len(trusted)} cases of status ok: converged and energy closed)")
