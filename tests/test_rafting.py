@@ -332,3 +332,96 @@ def test_ice_density_or_mass_either_is_given():
     assert complete["mass"].iloc[0] == pytest.approx(636.0 * math.pi * 0.04 * 0.015)
     complete = floewarp.validate_cases(pd.DataFrame({"mass": [1.2]}))
     assert complete["ice_density"].iloc[0] == pytest.approx(1.2 / (math.pi * 0.04 * 0.015))
+
+
+# ---- Chains ---------------------------------------------------------------------------------------
+
+def _barrier_chains():
+    """Four small chains of the lab floes (with barriers, the default): periodic, JONSWAP, moored, soft."""
+    return pd.DataFrame({
+        "floe_count": [24, 16, 12, 10], "boundary": ["periodic", "open", "moored", "periodic"],
+        "contact": ["hard", "hard", "hard", "soft"], "sea": ["regular", "jonswap", "regular", "regular"],
+        "frequency": [1.3, 1.0, 0.8, 1.1], "amplitude": [0.04, 0.02, 0.03, 0.02], "hs": 0.05, "tp": 1.2,
+        "diameter": 0.4, "thickness": 0.015, "restitution": [0.8, 0.5, 1.0, 0.7], "duration": 6.0,
+        "diameter_spread": [0.0, 0.2, 0.0, 0.0], "components": 8,
+    }, index=["periodic", "jonswap", "moored", "soft"])
+
+
+def test_chains_with_barriers_are_bit_identical_to_before_rafting():
+    """Chains of floes with barriers (the default) give the bits they gave before rafting existed
+    (tests/data/chain_bits.json, commit 56f8a53): collisions, impacts, V_col, dissipation and the
+    energy books of a periodic, a JONSWAP, a moored and a soft-contact chain; none rafts."""
+    from floewarp.chains import simulate_chains
+
+    bits = json.loads((DATA / "chain_bits.json").read_text())
+    summary = simulate_chains(_barrier_chains(), dt=1e-3).summary
+    for column, values in bits["summary"].items():
+        assert [float(v).hex() for v in summary[column].to_numpy(dtype=float)] == values, column
+    assert (summary["rafting_events"] == 0).all() and (summary["raft_time_fraction"] == 0).all()
+
+
+@pytest.fixture(scope="module")
+def rafting_chains():
+    """Periodic chains of 24 lab floes without barriers: a short steep wave (1.3 Hz, 40 mm) that
+    rafts them, and a long gentle one (0.5 Hz, 20 mm) that does not."""
+    from floewarp.chains import simulate_chains
+
+    chains = pd.DataFrame({"floe_count": 24, "diameter": 0.4, "thickness": 0.015, "frequency": [1.3, 0.5],
+                           "amplitude": [0.04, 0.02], "edge_barrier": False, "duration": 8.0, "boundary": "periodic"},
+                          index=["steep", "gentle"])
+    return simulate_chains(chains, dt=1e-3).summary
+
+
+def test_chains_raft_in_steep_short_waves_and_their_energy_books_close(rafting_chains):
+    """Chains classify each new contact by the two-disk edge test: without barriers the steep short
+    wave rafts pairs (rafting events, counted as contact events and collisions, and rafted time),
+    the long gentle one does not. A rafted pair's friction impulses are booked with the contacts'
+    dissipation: the chain's energy books (wave power against dissipation, drag, moorings and the
+    floes' energy gain) still close within 1e-3, with no contact left unresolved."""
+    steep, gentle = rafting_chains.loc["steep"], rafting_chains.loc["gentle"]
+    assert steep["rafting_events"] > 10 and 0 < steep["raft_time_fraction"] < 1
+    assert steep["rafting_events"] <= steep["contact_events"]
+    assert gentle["rafting_events"] == 0 and gentle["raft_time_fraction"] == 0
+    assert (rafting_chains["status"] == "ok").all() and (rafting_chains["unresolved_contacts"] == 0).all()
+    assert abs(steep["energy_residual"]) < 1e-3
+    assert steep["dissipated_energy"] > 0
+
+
+def test_chain_overwash_matches_the_criterion_on_held_floes():
+    """Overwash in chains is the two-disk criterion on the floes' surface pose: for floes held in
+    place (held = 1) under a short regular wave, the overwashed share of the samples (16 a period,
+    from t = 0) agrees within 0.03 (the kernel poses a held floe's pitched edges from its free
+    flight's end) with an independent evaluation at the same instants, every
+    floe is overwashed (measured: 0.5417 both), and a 1 m barrier keeps the water off."""
+    from floewarp.chains import simulate_chains
+
+    chains = pd.DataFrame({"floe_count": 8, "diameter": 0.4, "thickness": 0.015, "frequency": 1.3, "amplitude": 0.02,
+                           "edge_barrier": [False, True], "barrier_height": [0.05, 1.0], "held": 1, "duration": 4.0,
+                           "boundary": "open", "t_s": 0.0}, index=["free", "barrier"])
+    dt = 1e-3
+    result = simulate_chains(chains, dt=dt, keep_floes=True)
+    summary = result.summary
+    row = summary.loc["free"]
+    k = 2 * math.pi / row["peak_wavelength"]
+    omega = 2 * math.pi * 1.3
+    stride = max(round(1 / 1.3 / (16 * dt)), 1)
+    times = np.arange(0, round(4.0 / dt), stride) * dt
+    x = result.floes.loc[result.floes["chain"] == "free", "position"].to_numpy()
+    density = row["ice_density"]
+    freeboard = 0.015 * (1 - density / 1000.0)
+    excess = np.array([_edge_excess(x, t, 0.02, k, omega, 0.4, freeboard) for t in times])
+    expected = np.mean(excess > 0)
+    assert 0.2 < expected < 0.8
+    assert row["overwash_fraction"] == pytest.approx(expected, abs=0.03)
+    assert row["overwashed_floes"] == 8
+    assert summary.loc["barrier", "overwashed_floes"] == 0
+
+
+def test_chain_rafting_inputs_are_checked():
+    """Rafting needs hard contact; a flag column takes True/False (or 1/0) only."""
+    from floewarp.chains import validate_chains
+
+    with pytest.raises(ValueError, match="hard contact only"):
+        validate_chains(pd.DataFrame({"edge_barrier": [False], "contact": ["soft"]}))
+    with pytest.raises(ValueError, match="edge_barrier"):
+        validate_chains(pd.DataFrame({"edge_barrier": ["no"]}))
