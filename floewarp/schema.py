@@ -62,6 +62,8 @@ SUMMARY_OUTPUT_COLUMNS = {
     "overwash_fraction": ("-", "fraction of the steady window (32 samples a wave period) with water over an edge of "
                                "either disk: above its freeboard, plus the barrier's height with barriers"),
     "overwash": ("-", "water washed over either disk during the steady window (overwash_fraction > 0)"),
+    "overwash_fraction_1": ("-", "overwash_fraction of disk 1 alone (the up-wave disk)"),
+    "overwash_fraction_2": ("-", "overwash_fraction of disk 2 alone"),
     "collision_dissipation": ("J", "kinetic energy the collision impulses dissipated, ¼ m (1 − ε²) ΔV² each"),
     "friction_dissipation": ("J", "energy the rafted pair's Coulomb friction dissipated, ∫ μ N |V1 − V2| dt"),
     "steady_start": ("s", "start of the steady window (an integer number of wave periods before the end)"),

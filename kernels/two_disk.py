@@ -288,7 +288,7 @@ class TwoDiskOutputs:
     Rafting and overwash: raft_count, the contacts that began rafting (counted in collision_count
     too); raft_time [s], the steady window's time spent rafted; max_overlap [m], the largest
     overlap of a rafted pair; overwash_samples of the steady window's overwash clock with water
-    over an edge of either disk, of clock_samples; friction_work [J], the energy the rafted
+    over an edge of either disk, of clock_samples (overwash_samples_1, _2: of disk 1, of disk 2); friction_work [J], the energy the rafted
     pair's friction dissipated; collision_work [J], the kinetic energy the impulses dissipated.
     Event log, shape (case_count, event_capacity): event_time [s], event_velocity_1 and
     event_velocity_2 [m/s] going into the contact, event_kind (0 a collision, else the
@@ -324,6 +324,8 @@ class TwoDiskOutputs:
     raft_time: wp.array(dtype=wp.float64)
     max_overlap: wp.array(dtype=wp.float64)
     overwash_samples: wp.array(dtype=wp.int32)
+    overwash_samples_1: wp.array(dtype=wp.int32)
+    overwash_samples_2: wp.array(dtype=wp.int32)
     clock_samples: wp.array(dtype=wp.int32)
     friction_work: wp.array(dtype=wp.float64)
     collision_work: wp.array(dtype=wp.float64)
@@ -739,7 +741,8 @@ class CollisionLog:
 class RaftLog:
     """Rafting and overwash as the integration goes: the steady window's rafted time [s], the
     largest rafted overlap [m], the friction's work [J], and the overwash clock: the index of its
-    next sample, the samples taken and those with water over an edge."""
+    next sample, the samples taken and those with water over an edge of either disk, of disk 1 and
+    of disk 2."""
 
     raft_time: wp.float64
     max_overlap: wp.float64
@@ -747,6 +750,8 @@ class RaftLog:
     clock_index: int
     clock_samples: int
     overwash_samples: int
+    overwash_samples_1: int
+    overwash_samples_2: int
 
 
 @wp.func
@@ -759,6 +764,8 @@ def start_raft_log():
     raft.clock_index = int(0)
     raft.clock_samples = int(0)
     raft.overwash_samples = int(0)
+    raft.overwash_samples_1 = int(0)
+    raft.overwash_samples_2 = int(0)
     return raft
 
 
@@ -818,6 +825,10 @@ def overwash_step(raft: RaftLog, case: TwoDiskCase, t: wp.float64, t_end: wp.flo
             raft.clock_samples += 1
             if excess_1 > f64(0.0) or excess_2 > f64(0.0):
                 raft.overwash_samples += 1
+            if excess_1 > f64(0.0):
+                raft.overwash_samples_1 += 1
+            if excess_2 > f64(0.0):
+                raft.overwash_samples_2 += 1
         raft.clock_index += 1
     return raft
 
@@ -1020,6 +1031,8 @@ def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted
     out.raft_time[i] = raft.raft_time
     out.max_overlap[i] = raft.max_overlap
     out.overwash_samples[i] = raft.overwash_samples
+    out.overwash_samples_1[i] = raft.overwash_samples_1
+    out.overwash_samples_2[i] = raft.overwash_samples_2
     out.clock_samples[i] = raft.clock_samples
     out.friction_work[i] = raft.friction_work
     out.collision_work[i] = log.collision_work

@@ -6,8 +6,9 @@ scattering force) start rafted, disk 1 over disk 2, with overlap L = (D/2)(cos �
 the disks feel Coulomb friction with the rider's weight on the overlap, N = m g min(L/D, 1):
 sliding, F1 = −μ N sign(V1 − V2); inside the stick band |V1 − V2| < 1e-3 m/s (Karnopp 1985),
 the force that equalises the accelerations, m_e (a2 − a1)/2 for equal inertias m_e = m(1 + c_m),
-clamped to ±μ N; F2 = −F1. The run stops where L returns to zero. scipy's solve_ivp (DOP853) with
-a terminal event on L; shares no code with floewarp.
+clamped to ±μ N; F2 = −F1. Where L returns to zero the pair parts: the run goes on as two free
+disks (no friction) until they touch again (L back above zero) or the record ends. scipy's
+solve_ivp (DOP853) with terminal events on L; shares no code with floewarp.
 """
 
 from __future__ import annotations
@@ -22,12 +23,14 @@ STICK_SPEED = 1.0e-3
 
 
 def rafted_pair(case: dict, t_eval, rtol=1e-10, atol=1e-12, max_step=2e-3):
-    """Integrate a rafted pair until its overlap returns to zero or the record ends.
+    """Integrate a rafted pair until its overlap returns to zero, then the parted disks until they
+    touch again, or until the record ends.
 
     ``case``: frequency [Hz], amplitude [m], t_s [s], beta, depth [m], diameter [m], mass [kg],
     c_m, c_d, K [N/m], C [N s/m], M_s [N], kappa [1/s], t_m [s], s0 (< 0) [m], raft_friction,
     duration [s], water_density, gravity. Returns dict(t=t_eval up to the end, y=(X1, X2, V1, V2)
-    at those times, raft_end=time [s] the overlap returned to zero or None, work=friction work [J]).
+    at those times, raft_end=time [s] the overlap returned to zero or None, contact=time [s] the
+    parted disks touched again or None, work=friction work [J]).
     """
     p = case
     g, h, D, m = p["gravity"], p["depth"], p["diameter"], p["mass"]
@@ -67,20 +70,35 @@ def rafted_pair(case: dict, t_eval, rtol=1e-10, atol=1e-12, max_step=2e-3):
             return -limit if slip > 0 else limit
         return min(max(0.5 * (f2 - f1), -limit), limit)
 
-    def rhs(t, y):
+    def rhs(t, y, rafted=True):
         f1 = free_force(t, y[0], y[2], rest[0], -1.0)
         f2 = free_force(t, y[1], y[3], rest[1], 1.0)
-        force = friction(t, y, f1, f2)
+        force = friction(t, y, f1, f2) if rafted else 0.0
         return [y[2], y[3], (f1 + force) / inertia, (f2 - force) / inertia, -force * (y[2] - y[3])]
 
-    def separated(t, y):
+    def parted(t, y):
         return overlap(t, y)
 
-    separated.terminal = True
-    separated.direction = -1
+    parted.terminal = True
+    parted.direction = -1
+
+    def touched(t, y):
+        return overlap(t, y)
+
+    touched.terminal = True
+    touched.direction = 1
     t_eval = np.asarray(t_eval, dtype=float)
-    solution = solve_ivp(rhs, (0.0, p["duration"]), [rest[0], rest[1], 0.0, 0.0, 0.0], method="DOP853",
-                         rtol=rtol, atol=atol, max_step=max_step, events=separated, dense_output=True)
-    end = float(solution.t_events[0][0]) if len(solution.t_events[0]) else None
-    kept = t_eval[t_eval <= (end if end is not None else p["duration"])]
-    return {"t": kept, "y": solution.sol(kept)[:4].T, "raft_end": end, "work": float(solution.y[4, -1])}
+    options = dict(method="DOP853", rtol=rtol, atol=atol, max_step=max_step, dense_output=True)
+    rafted = solve_ivp(rhs, (0.0, p["duration"]), [rest[0], rest[1], 0.0, 0.0, 0.0], events=parted, **options)
+    end = float(rafted.t_events[0][0]) if len(rafted.t_events[0]) else None
+    pieces = [(rafted.sol, end if end is not None else p["duration"])]
+    contact = None
+    if end is not None:
+        free = solve_ivp(lambda t, y: rhs(t, y, rafted=False), (end, p["duration"]), rafted.y[:, -1], events=touched,
+                         **options)
+        contact = float(free.t_events[0][0]) if len(free.t_events[0]) else None
+        pieces.append((free.sol, contact if contact is not None else p["duration"]))
+    kept = t_eval[t_eval <= pieces[-1][1]]
+    y = np.where((kept <= pieces[0][1])[:, None], pieces[0][0](np.minimum(kept, pieces[0][1]))[:4].T,
+                 pieces[-1][0](np.clip(kept, pieces[-1][0].t_min, pieces[-1][1]))[:4].T)
+    return {"t": kept, "y": y, "raft_end": end, "contact": contact, "work": float(rafted.y[4, -1])}

@@ -262,8 +262,10 @@ def test_rafted_pair_matches_the_scipy_reference():
     """floewarp's rafted pair (slope forcing, Karnopp friction, the pitched overlap) against the
     independent solve_ivp reference (tests/rafting_reference.py) just below the friction threshold
     (μ = 0.116 against μ* = 0.122: about 7 s of stick-slip before the scattering force parts the
-    pair): the positions agree within 1e-6 m over the whole rafted span (measured 8e-9 m), the
-    pair parts within 0.05 s of the reference's time, and the friction work agrees within 1e-4."""
+    pair), and after it parts as two free disks until they touch again: the positions agree within
+    1e-6 m over the whole rafted span and the free flight after it (measured 8e-9 m; a parting
+    placed a few ms late gives 1e-4 m), the pair parts within 0.05 s of the reference's time, and
+    the friction work agrees within 1e-4."""
     cases = _rafted_case(raft_friction=0.116, duration=20.0)
     result = floewarp.simulate(cases, trajectories=True, sample_rate=100.0, rtol=1e-9, atol=1e-11)
     row = result.summary.iloc[0]
@@ -274,6 +276,7 @@ def test_rafted_pair_matches_the_scipy_reference():
     reference = rafted_pair(case, trace["t"].to_numpy())
     assert reference["raft_end"] is not None and 5 < reference["raft_end"] < 15
     n = len(reference["t"])
+    assert reference["t"][-1] > reference["raft_end"] + 1.0  # a second of free flight compared
     np.testing.assert_allclose(trace[["X1", "X2"]].to_numpy()[:n], reference["y"][:, :2], atol=1e-6)
     slip = np.abs(reference["y"][:, 2] - reference["y"][:, 3])
     assert 0.2 < np.mean(slip < STICK_SPEED) < 0.9  # both sticking and slipping were exercised
@@ -425,3 +428,54 @@ def test_chain_rafting_inputs_are_checked():
         validate_chains(pd.DataFrame({"edge_barrier": [False], "contact": ["soft"]}))
     with pytest.raises(ValueError, match="edge_barrier"):
         validate_chains(pd.DataFrame({"edge_barrier": ["no"]}))
+
+
+def test_a_rafted_pair_shifts_the_riders_weight_in_the_overwash_test():
+    """While rafted with overlap L, the rider's weight on the floe beneath shifts the vertical
+    balance: the lower disk's freeboard falls by d L / D and the rider's rises by as much. A pair
+    stuck rafted (s0 = −0.1, μ = 2, disk 1 on top) under λ/D = 4, a = 20 mm: each disk's overwash
+    fraction equals the criterion evaluated on the 200 Hz trajectory with its loaded freeboard
+    within 0.03, and differs from the one with the unloaded freeboard T − d by more than 0.05
+    (the rider less often, the floe beneath more often)."""
+    cases = _rafted_case(wavelength_over_D=4.0, M_s=0.0, raft_friction=2.0)
+    result = floewarp.simulate(cases, trajectories=True, sample_rate=200.0)
+    row = result.summary.iloc[0]
+    assert row["raft_time_fraction"] == 1.0
+    trace = result.trajectories[result.trajectories["t"] >= row["steady_start"]]
+    t = trace["t"].to_numpy()
+    x1, x2 = trace["X1"].to_numpy(), trace["X2"].to_numpy()
+    k, omega, a, D = row["wavenumber"], 2 * math.pi * row["frequency"], row["amplitude"], row["diameter"]
+    draft = row["mass"] / (row["water_density"] * math.pi * D**2 / 4)
+    cos = [1 / np.sqrt(1 + (a * k * np.cos(k * x - omega * t)) ** 2) for x in (x1, x2)]
+    overlap = 0.5 * D * (cos[0] + cos[1]) - (x2 - x1)
+    shift = draft * np.clip(overlap / D, 0, 1)
+    freeboard = row["thickness"] - draft
+    for x, sign, column in ((x1, 1, "overwash_fraction_1"), (x2, -1, "overwash_fraction_2")):
+        loaded = np.mean(_edge_excess(x, t, a, k, omega, D, freeboard + sign * shift) > 0)
+        unloaded = np.mean(_edge_excess(x, t, a, k, omega, D, freeboard) > 0)
+        assert sign * (unloaded - loaded) > 0.05, column
+        assert row[column] == pytest.approx(loaded, abs=0.03), column
+    assert row["overwash_fraction"] >= max(row["overwash_fraction_1"], row["overwash_fraction_2"])
+
+
+def test_two_floe_moored_chain_rafts_like_the_two_disk_engine():
+    """A 2-floe moored chain is the two-disk model (test_chains.py); without barriers it classifies
+    the same contacts as rafting and its rafted pair, stepped by friction impulses, spends the same
+    share of the steady window rafted: equal collision and rafting counts, raft_time_fraction
+    within 0.02, on seven lab waves (λ/D 1.7–3.2, a 20–40 mm) that raft from 1 to 81 times."""
+    from floewarp.chains import simulate_chains
+
+    waves = [(1.7, 0.02), (1.7, 0.04), (2.0, 0.04), (2.4, 0.04), (2.7, 0.02), (2.7, 0.04), (3.2, 0.04)]
+    cases = pd.concat([floewarp.grid(wavelength_over_D=lam, amplitude=a, edge_barrier=False) for lam, a in waves],
+                      ignore_index=True)
+    disks = floewarp.simulate(cases).summary
+    density = LAB_MASS / (math.pi * 0.2**2 * 0.015)
+    chains = pd.DataFrame({"floe_count": 2, "boundary": "moored", "frequency": disks["frequency"],
+                           "amplitude": disks["amplitude"], "concentration": 0.4 / 0.42, "ice_density": density,
+                           "edge_barrier": False, "average_start": disks["steady_start"]}, index=disks.index)
+    chain = simulate_chains(chains).summary
+    assert (chain["status"] == "ok").all() and (disks["status"] == "ok").all()
+    np.testing.assert_array_equal(chain["collisions"], disks["n_collisions"])
+    np.testing.assert_array_equal(chain["rafting_events"], disks["n_rafting"])
+    assert disks["n_rafting"].min() >= 1 and disks["n_rafting"].max() >= 50
+    np.testing.assert_allclose(chain["raft_time_fraction"], disks["raft_time_fraction"], atol=0.02)
