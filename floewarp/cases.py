@@ -41,7 +41,7 @@ class InputColumn:
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         if self.boolean:
-            return "True or False (or 1 or 0)"
+            return "True or False (or 1 or 0, or the words true/false, yes/no)"
         if self.low == -np.inf and self.high == np.inf:
             return "any finite value"
         left = "(" if self.low_open else "["
@@ -206,16 +206,22 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def boolean_flag(value):
+    """A flag's value as bool: True/False, 1/0, or the words true/false, yes/no, 1/0 (any case, as
+    CSV and TOML files give them); None for anything else."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, float, np.integer, np.floating)) and value in (0, 1):
+        return bool(value)
+    if isinstance(value, str):
+        return {"true": True, "false": False, "yes": True, "no": False, "1": True, "0": False}.get(value.strip().lower())
+    return None
+
+
 def _boolean_column(cases: pd.DataFrame, name: str) -> np.ndarray:
     """A flag column as bool: True/False, or the numbers 1/0; ValueError naming the rows otherwise."""
     given = cases[name]
-    def flag(value):
-        if isinstance(value, (bool, np.bool_)):
-            return bool(value)
-        if isinstance(value, (int, float, np.integer, np.floating)) and value in (0, 1):
-            return bool(value)
-        return None
-    flags = [flag(value) for value in given]
+    flags = [boolean_flag(value) for value in given]
     bad = np.array([value is None for value in flags])
     if bad.any():
         raise ValueError(f"column '{name}' has {given[bad].iloc[0]!r} in {_bad_rows(cases, bad)}; "

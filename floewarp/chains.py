@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from .cases import INPUT_COLUMNS, InputColumn, default_t_m
+from .cases import INPUT_COLUMNS, InputColumn, boolean_flag, default_t_m
 from .device import resolve_device, warp
 from .dispersion import group_velocity
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_hydrodynamics, shipped_table
@@ -159,7 +159,7 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
             continue
         values = chains[name]
         if column.boolean:
-            flags = values.map(lambda v: bool(v) if isinstance(v, (bool, np.bool_)) or v in (0, 1) else None)
+            flags = values.map(boolean_flag)
             bad = flags.isna().to_numpy()
             if bad.any():
                 raise ValueError(f"column '{name}' has {values[bad].iloc[0]!r} in row(s) {_bad(chains, bad)}; "

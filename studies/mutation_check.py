@@ -256,10 +256,11 @@ MUTATIONS = [
              "        if slip > f64(0.0):\n            return limit", (R,), "friction pushes the sliding pair on"),
     Mutation("raft-stick-unclamped", "kernels/rafting.py", "    return wp.min(wp.max(needed, -limit), limit)",
              "    return needed", (R,), "a stuck pair never slips, whatever the force"),
-    Mutation("raft-end-never", "kernels/two_disk.py",
-             "            if contact_gap(case, t + middle * h_step, dense_state(y, q1, q2, q3, q4, middle)) > f64(0.0):",
-             "            if contact_gap(case, t + middle * h_step, dense_state(y, q1, q2, q3, q4, middle)) > f64(1.0):",
-             (R,), "the end of rafting located at the wrong place"),
+    # (Misplacing the end inside its bracket is near-equivalent: the friction vanishes with the
+    # overlap, N = m g L / D, so a quarter-step late end changes nothing measurable.)
+    Mutation("raft-end-early", "kernels/two_disk.py", "        if gap > f64(0.0):\n            low = theta_before",
+             "        if gap > f64(-0.01):\n            low = theta_before", (R,),
+             "rafting ends while the disks still overlap by up to 1 cm"),
     Mutation("raft-no-friction-in-rhs", "kernels/two_disk.py", "    if case.raft_state != CONTACT_COLLISION:\n        force = raft_friction",
              "    if case.raft_state == -1:\n        force = raft_friction", (R,), "a rafted two-disk pair without friction"),
     Mutation("barrier-ignored-in-kind", "kernels/two_disk.py", "    if case.edge_barrier != f64(0.0):\n        return CONTACT_COLLISION",

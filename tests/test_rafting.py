@@ -479,3 +479,28 @@ def test_two_floe_moored_chain_rafts_like_the_two_disk_engine():
     np.testing.assert_array_equal(chain["rafting_events"], disks["n_rafting"])
     assert disks["n_rafting"].min() >= 1 and disks["n_rafting"].max() >= 50
     np.testing.assert_allclose(chain["raft_time_fraction"], disks["raft_time_fraction"], atol=0.02)
+
+
+def test_flags_from_files_take_words():
+    """A flag column read from CSV or TOML may hold words: true/false, yes/no, 1/0, any case."""
+    complete = floewarp.validate_cases(pd.DataFrame({"edge_barrier": ["false", "No", "TRUE", "1", 0]}))
+    assert complete["edge_barrier"].tolist() == [False, False, True, True, False]
+
+
+def test_regime_map_marks_rafted_and_overwashed_cells():
+    """The sweep's regime map marks the cells where most replicates rafted (p_rafted > 0.5) and
+    where most were overwashed, one marker per such cell; none for cells with barriers."""
+    from matplotlib.figure import Figure
+
+    from floewarp.figures import raft_overwash_overlay
+
+    cells = pd.DataFrame({"a_over_s0": [1.0, 1.0, 2.0, 2.0], "wavelength_over_D": [2.0, 8.0, 2.0, 8.0],
+                          "p_rafted": [0.75, 0.0, 1.0, 0.25], "p_overwash": [1.0, 0.0, 1.0, 1.0]})
+    ax = Figure().subplots()
+    raft_overwash_overlay(ax, cells, np.array([2.0, 8.0]), np.array([1.0, 2.0]))
+    marks = {c.get_label(): c.get_offsets().data.tolist() for c in ax.collections}
+    assert sorted(map(tuple, marks["most replicates rafted"])) == [(2.0, 1.0), (2.0, 2.0)]
+    assert sorted(map(tuple, marks["most replicates overwashed"])) == [(2.0, 1.0), (2.0, 2.0), (8.0, 2.0)]
+    empty = Figure().subplots()
+    raft_overwash_overlay(empty, cells.assign(p_rafted=0.0, p_overwash=0.0), np.array([2.0, 8.0]), np.array([1.0, 2.0]))
+    assert not empty.collections

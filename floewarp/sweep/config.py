@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from ..calibration import CALIBRATED_COLUMNS, NAMES, inputs_from_parameters, shipped_posterior
-from ..cases import AUTO, INPUT_COLUMNS, dimensional_wave, validate_cases, wave_quantities
+from ..cases import AUTO, INPUT_COLUMNS, boolean_flag, dimensional_wave, validate_cases, wave_quantities
 from ..device import resolve_device, warp
 from ..engine import check_cases, potential_forcing
 from ..options import SimulateOptions
@@ -194,7 +194,7 @@ class SweepConfig:
             if name == "M_d" and value == AUTO:
                 continue  # the table's mean drift (checked with the cases, before anything runs)
             if column is not None and column.boolean:
-                if not isinstance(value, (bool, np.bool_)):
+                if boolean_flag(value) is None:
                     raise SweepError(f"fixed '{name}' = {value!r}; allowed: true or false")
                 continue
             if not _is_number(value):
