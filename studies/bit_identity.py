@@ -18,6 +18,7 @@ column that differs and its largest relative difference, and columns that appear
 from __future__ import annotations
 
 import argparse
+import json
 import pickle
 import sys
 import tempfile
@@ -115,6 +116,42 @@ def capture(out: Path, names) -> None:
         print(f"captured {name}", flush=True)
 
 
+#: The frozen bits the suite holds the model to (tests/test_rafting.py): what ``freeze`` writes.
+FROZEN = Path(__file__).resolve().parents[1] / "tests" / "data"
+PAPER_BIT_COLUMNS = ("n_collisions", "f_col", "v_col_mean", "v_col_max", "t_first", "separation_mean", "midpoint_drift",
+                     "relative_surge", "min_gap", "surge_amplitude_1", "surge_amplitude_2", "v_col_tracked_mean",
+                     "steps_accepted", "steps_rejected")
+CHAIN_BIT_COLUMNS = ("collisions", "contact_events", "impacts", "v_col_mean", "dissipated_energy", "energy_residual",
+                     "max_overlap", "contact_time_fraction", "wave_power_rate")
+
+
+def _hex(values) -> list[str]:
+    return [float(v).hex() for v in np.asarray(values, dtype=float)]
+
+
+def freeze(commit: str) -> None:
+    """Write tests/data/paper_bits.json (paper_cases() with default options) and chain_bits.json
+    (the barrier chains listed in that file) from the code as it is: for a change meant to move
+    those results, said so in its commit. ``commit``: the revision the bits are of."""
+    result = floewarp.simulate(floewarp.paper_cases())
+    paper = {"note": f"bits of paper_cases() with default options at {commit}: float.hex of each value; regenerate "
+                     "(python studies/bit_identity.py freeze COMMIT) only for a change meant to move these numbers",
+             "labels": [str(label) for label in result.summary.index],
+             "summary": {c: _hex(result.summary[c]) for c in PAPER_BIT_COLUMNS},
+             "events": {c: _hex(result.events[c]) for c in ("t", "v1", "v2")}}
+    (FROZEN / "paper_bits.json").write_text(json.dumps(paper, indent=0))
+    chain_file = FROZEN / "chain_bits.json"
+    chains = pd.DataFrame(json.loads(chain_file.read_text())["chains"])
+    chains = chains.set_index("label")
+    summary = floewarp.simulate_chains(chains, dt=1e-3).summary
+    frozen = {"note": f"bits of these barrier chains (dt = 1e-3 s) at {commit}: float.hex of each value; regenerate "
+                      "(python studies/bit_identity.py freeze COMMIT) only for a change meant to move these numbers",
+              "chains": chains.reset_index().to_dict(orient="list"),
+              "summary": {c: _hex(summary[c]) for c in CHAIN_BIT_COLUMNS}}
+    chain_file.write_text(json.dumps(frozen, indent=0))
+    print(f"froze {FROZEN / 'paper_bits.json'} and {chain_file} at {commit}")
+
+
 def _differences(before, after, where: str) -> list[str]:
     if isinstance(before, dict):
         found = []
@@ -167,11 +204,16 @@ def main(argv=None) -> int:
     take.add_argument("out", type=Path)
     take.add_argument("--quick", action="store_true", help="the two-disk scenarios only")
     take.add_argument("--only", nargs="*", choices=sorted(SCENARIOS), help="these scenarios only")
+    frozen = commands.add_parser("freeze", help="rewrite the bits the suite is held to (tests/data/*_bits.json)")
+    frozen.add_argument("commit", help="the revision the bits are of (for the files' notes)")
     against = commands.add_parser("compare", help="compare two captures, column by column")
     against.add_argument("before", type=Path)
     against.add_argument("after", type=Path)
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/bit_identity.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
+    if args.command == "freeze":
+        freeze(args.commit)
+        return 0
     if args.command == "compare":
         return compare(args.before, args.after)
     capture(args.out, args.only or (QUICK if args.quick else tuple(SCENARIOS)))

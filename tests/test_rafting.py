@@ -339,17 +339,6 @@ def test_ice_density_or_mass_either_is_given():
 
 # ---- Chains ---------------------------------------------------------------------------------------
 
-def _barrier_chains():
-    """Four small chains of the lab floes (with barriers, the default): periodic, JONSWAP, moored, soft."""
-    return pd.DataFrame({
-        "floe_count": [24, 16, 12, 10], "boundary": ["periodic", "open", "moored", "periodic"],
-        "contact": ["hard", "hard", "hard", "soft"], "sea": ["regular", "jonswap", "regular", "regular"],
-        "frequency": [1.3, 1.0, 0.8, 1.1], "amplitude": [0.04, 0.02, 0.03, 0.02], "hs": 0.05, "tp": 1.2,
-        "diameter": 0.4, "thickness": 0.015, "restitution": [0.8, 0.5, 1.0, 0.7], "duration": 6.0,
-        "diameter_spread": [0.0, 0.2, 0.0, 0.0], "components": 8,
-    }, index=["periodic", "jonswap", "moored", "soft"])
-
-
 def test_chains_with_barriers_are_bit_identical_to_before_rafting():
     """Chains of floes with barriers (the default) give the bits they gave before rafting existed
     (tests/data/chain_bits.json, commit 56f8a53): collisions, impacts, V_col, dissipation and the
@@ -357,7 +346,7 @@ def test_chains_with_barriers_are_bit_identical_to_before_rafting():
     from floewarp.chains import simulate_chains
 
     bits = json.loads((DATA / "chain_bits.json").read_text())
-    summary = simulate_chains(_barrier_chains(), dt=1e-3).summary
+    summary = simulate_chains(pd.DataFrame(bits["chains"]).set_index("label"), dt=1e-3).summary
     for column, values in bits["summary"].items():
         assert [float(v).hex() for v in summary[column].to_numpy(dtype=float)] == values, column
     assert (summary["rafting_events"] == 0).all() and (summary["raft_time_fraction"] == 0).all()
