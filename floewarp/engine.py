@@ -165,6 +165,28 @@ def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
     return {"rows": rows, "packed": packed, **summary}
 
 
+def overwash_possible(complete: pd.DataFrame, waves: dict, potential: dict) -> np.ndarray:
+    """Whether water can rise over an edge of the case's disks at all (``kernels.rafting``): the
+    water at an edge over the disk's plane there is at most â (1 + |H|) + tan Θ_max D/2, with the
+    heave |ζ| ≤ â |H| and tilt tan Θ_max of the disk's pose (slope forcing: H = 1, tan Θ_max = â k;
+    potential: its RAOs, tan(min(â |P|, 1.5))), against the lowest freeboard a disk can have, T − 2d
+    (beneath a rider), plus the barrier's height. False where the bound stays below it: the
+    kernel then skips the overwash clock, whose fraction is 0 without sampling."""
+    amplitude = complete["amplitude"].to_numpy(dtype=np.float64)
+    diameter = complete["diameter"].to_numpy(dtype=np.float64)
+    heave = np.ones(len(complete))
+    tilt = amplitude * waves["wavenumber"]
+    packed = potential["packed"]
+    if packed is not None:
+        rows = potential["rows"]
+        heave[rows] = np.hypot(packed["heave_sin"], packed["heave_cos"])[rows]
+        tilt[rows] = np.tan(np.minimum(amplitude * np.hypot(packed["pitch_sin"], packed["pitch_cos"]), 1.5))[rows]
+    draft = complete["mass"].to_numpy() / (complete["water_density"].to_numpy() * np.pi * diameter**2 / 4)
+    lowest = complete["thickness"].to_numpy() - 2 * draft + np.where(
+        complete["edge_barrier"].to_numpy(dtype=bool), complete["barrier_height"].to_numpy(), 0.0)
+    return amplitude * (1 + heave) + 0.5 * diameter * tilt > lowest
+
+
 def _check_threads(threads) -> None:
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1):
         raise ValueError(f"option 'threads' = {threads!r} must be a positive integer")
@@ -223,7 +245,8 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
                                        options.steady_window)
     packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
-                                 options.max_step_periods, potential["packed"])
+                                 options.max_step_periods, potential["packed"],
+                                 overwash_clock=overwash_possible(complete, waves, potential))
     timings = {}
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
@@ -518,13 +541,17 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
             "rafted": (raw["raft_count"] > 0) | (complete["s0"].to_numpy() < 0),
             "raft_time_fraction": np.where(in_window, raw["raft_time"] / window, np.nan),
             "max_overlap": raw["max_overlap"],
+            # No samples in a steady window: the clock was off, no water could reach an edge.
             "overwash_fraction": np.where(raw["clock_samples"] > 0,
-                                          raw["overwash_samples"] / np.maximum(raw["clock_samples"], 1), np.nan),
+                                          raw["overwash_samples"] / np.maximum(raw["clock_samples"], 1),
+                                          np.where(in_window, 0.0, np.nan)),
             "overwash": raw["overwash_samples"] > 0,
             "overwash_fraction_1": np.where(raw["clock_samples"] > 0,
-                                            raw["overwash_samples_1"] / np.maximum(raw["clock_samples"], 1), np.nan),
+                                            raw["overwash_samples_1"] / np.maximum(raw["clock_samples"], 1),
+                                            np.where(in_window, 0.0, np.nan)),
             "overwash_fraction_2": np.where(raw["clock_samples"] > 0,
-                                            raw["overwash_samples_2"] / np.maximum(raw["clock_samples"], 1), np.nan),
+                                            raw["overwash_samples_2"] / np.maximum(raw["clock_samples"], 1),
+                                            np.where(in_window, 0.0, np.nan)),
             "collision_dissipation": raw["collision_work"],
             "friction_dissipation": raw["friction_work"],
             "steady_start": np.where(in_window, steady_start, np.nan),

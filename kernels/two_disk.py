@@ -63,7 +63,8 @@ class TwoDiskCase:
     Rafting and overwash (``kernels.rafting``): thickness T [m] and draft d = m / (ρ W) [m] of
     the disks; edge_barrier (1: the paper's barriers, no rafting; 0: none) of height
     barrier_height [m]; raft_friction μ [-]; overwash_damping [-], the share of the wave's surge
-    force an overwashed disk loses (0: off); overwash_interval [s] of the overwash clock; the
+    force an overwashed disk loses (0: off); overwash_interval [s] of the overwash clock (0: off,
+    where no water can reach an edge); the
     potential forcing's heave and pitch RAOs per unit amplitude, heave_sin/heave_cos [-] and
     pitch_sin/pitch_cos [rad/m] (zero under the slope forcing, where the disks follow the
     surface). raft_state: CONTACT_COLLISION (0) when not rafted, else which disk rides on top:
@@ -165,7 +166,7 @@ A₁₁/m there. Zero (the slope forcing) unless ``pack_cases`` is given them.""
 
 
 def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step_periods: float,
-               potential: dict | None = None) -> dict:
+               potential: dict | None = None, overwash_clock=True) -> dict:
     """The kernel's view of a completed cases table: one contiguous float64 array, shape
     (case_count,), per field of TwoDiskCases, under the field's name.
 
@@ -176,7 +177,9 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
     name (CASE_COLUMNS) or derived here (DERIVED_FIELDS); the struct, this dict and ``load_case``
     agree by construction, which ``upload_cases`` checks. ``potential``: arrays of POTENTIAL_FIELDS
     and ``c_m`` (shape (case_count,)) for a table with potential-forcing cases; absent fields are
-    zero, the slope forcing.
+    zero, the slope forcing. ``overwash_clock`` (bool, or shape (case_count,)): False where water
+    cannot rise over an edge at all (``floewarp.engine.overwash_possible``), which stops the
+    overwash clock there (overwash_interval 0).
     """
     packed = {name: np.ascontiguousarray(table[name], dtype=np.float64) for name in CASE_COLUMNS}
     diameter = packed["diameter"]
@@ -193,7 +196,7 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
         initial_step=0.01 * max_step_periods * period,
         # d = m / (ρ W): the draft of a floating disk of the case's mass (its freeboard is T − d).
         draft=packed["mass"] / (packed["water_density"] * np.pi * diameter**2 / 4.0),
-        overwash_interval=period / OVERWASH_SAMPLES_PER_PERIOD,
+        overwash_interval=np.where(overwash_clock, period / OVERWASH_SAMPLES_PER_PERIOD, 0.0),
     )
     count = len(diameter)
     potential = {} if potential is None else potential
@@ -1139,7 +1142,7 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             raft.friction_work += raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
             if t >= case.steady_start:
                 raft.raft_time += t_end - t
-        if t_end >= case.steady_start:
+        if t_end >= case.steady_start and case.overwash_interval > f64(0.0):
             raft = overwash_step(raft, case, t, t_end, h_step, y, q1, q2, q3, q4)
 
         if t >= case.steady_start:

@@ -34,7 +34,7 @@ import warp as wp  # noqa: E402
 from benchmark_cases import DEFAULTS, MAX_STEP_PERIODS, tiled_paper_cases  # noqa: E402
 from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
 from floewarp.device import resolve_device  # noqa: E402
-from floewarp.engine import integrator_settings, steady_window_start  # noqa: E402
+from floewarp.engine import integrator_settings, overwash_possible, potential_forcing, steady_window_start  # noqa: E402
 from floewarp.kernels import two_disk  # noqa: E402
 
 VARIANTS = (
@@ -71,8 +71,11 @@ def main(argv=None):
     period = 1.0 / waves["frequency"]
     steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), np.asarray(period),
                                        DEFAULTS.steady_window)
+    # As simulate() packs them: the overwash clock only where water can reach an edge.
+    potential = potential_forcing(complete, waves)
     packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
-                                 MAX_STEP_PERIODS)
+                                 MAX_STEP_PERIODS, potential["packed"],
+                                 overwash_clock=overwash_possible(complete, waves, potential))
     event_capacity = 32
     # simulate()'s defaults (SimulateOptions), with a smaller event log.
     settings = integrator_settings(DEFAULTS.replace(event_capacity=event_capacity))

@@ -493,3 +493,32 @@ def test_regime_map_marks_rafted_and_overwashed_cells():
     empty = Figure().subplots()
     raft_overwash_overlay(empty, cells.assign(p_rafted=0.0, p_overwash=0.0), np.array([2.0, 8.0]), np.array([1.0, 2.0]))
     assert not empty.collections
+
+
+def test_overwash_clock_is_skipped_only_where_no_water_can_reach_an_edge(free_grid):
+    """The kernel skips the overwash clock where ``overwash_possible``'s bound on the water over an
+    edge, â (1 + |H|) + tan Θ_max D/2, stays below the lowest freeboard: the bound holds on every
+    200 Hz sample of the lab grid's trajectories (slope forcing, the water height over each edge
+    evaluated independently), and skipped cases report an overwash fraction of exactly 0."""
+    from floewarp.engine import overwash_possible, potential_forcing
+    from floewarp.cases import validate_cases, wave_quantities
+
+    s = free_grid.summary
+    traces = free_grid.trajectories
+    complete = validate_cases(s[[c for c in floewarp.INPUT_COLUMNS if c in s.columns and c != "frequency"]])
+    waves = wave_quantities(complete)
+    bound = complete["amplitude"].to_numpy() * (2 + waves["wavenumber"] * complete["diameter"].to_numpy() / 2)
+    for (label, row), limit in zip(s.iterrows(), bound):
+        trace = traces[traces["case"] == label]
+        omega = 2 * math.pi * row["frequency"]
+        for x in ("X1", "X2"):
+            water = _edge_excess(trace[x].to_numpy(), trace["t"].to_numpy(), row["amplitude"], row["wavenumber"],
+                                 omega, row["diameter"], 0.0)
+            assert water.max() <= limit + 1e-12
+    barrier = paper_cases()
+    complete = validate_cases(barrier)
+    waves = wave_quantities(complete)
+    possible = overwash_possible(complete, waves, potential_forcing(complete, waves))
+    assert 0 < possible.sum() < len(barrier)
+    result = floewarp.simulate(barrier.loc[~possible]).summary
+    assert (result["overwash_fraction"] == 0).all()
