@@ -410,13 +410,13 @@ def test_chain_overwash_matches_the_criterion_on_held_floes():
 
 
 def test_chain_rafting_inputs_are_checked():
-    """Rafting needs hard contact; a flag column takes True/False (or 1/0) only."""
+    """Rafting needs hard contact; a flag column takes True/False (1/0, true/false, yes/no) only."""
     from floewarp.chains import validate_chains
 
     with pytest.raises(ValueError, match="hard contact only"):
         validate_chains(pd.DataFrame({"edge_barrier": [False], "contact": ["soft"]}))
     with pytest.raises(ValueError, match="edge_barrier"):
-        validate_chains(pd.DataFrame({"edge_barrier": ["no"]}))
+        validate_chains(pd.DataFrame({"edge_barrier": ["maybe"]}))
 
 
 def test_a_rafted_pair_shifts_the_riders_weight_in_the_overwash_test():
