@@ -1159,7 +1159,8 @@ def resolve_pair(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairSt
     reduced_mass = inflate * m_back * m_front / (m_back + m_front)
     t_end = f64(stamp) * dt
 
-    if gap < f64(0.0) and v_back > v_front and layout.edge_barrier[chain] == 0 and floes.touched[f] != stamp:
+    # Classified in every round: a floe its other neighbour's impulse just moved may still raft.
+    if gap < f64(0.0) and v_back > v_front and layout.edge_barrier[chain] == 0:
         kind = classify_chain_contact(sea, layout, floes, row, f, j, wrap, chain, t_end)
         if kind != CONTACT_COLLISION:
             # Rafting: one edge passes above the other, no impulse; the pair is rafted from here.
