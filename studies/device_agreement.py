@@ -1,5 +1,8 @@
 """Same code, two devices: the paper cases and 2 000 random cases on the CPU and on a GPU.
 
+Every fourth random case has no edge barriers (rafting and overwash, docs/rafting.md), and a
+few chains without barriers run on both devices too.
+
 Reports the largest differences in collision counts, times and velocities between devices
 (the kernels are identical; only the devices' float64 libm results may differ in the last bit).
 
@@ -27,6 +30,7 @@ def random_cases(count, seed=1):
         "frequency": rng.uniform(0.5, 1.5, count), "amplitude": rng.uniform(0.005, 0.06, count),
         "c_d": rng.uniform(0, 0.1, count), "phase": rng.uniform(0, 2 * np.pi, count),
         "M_d": rng.uniform(0, 0.05, count) * (rng.random(count) < 0.5), "M_s": rng.uniform(0, 0.02, count),
+        "edge_barrier": np.arange(count) % 4 != 3,
     }, index=[f"r{i}" for i in range(count)])
 
 
@@ -34,7 +38,15 @@ def agreement_cases(quick: bool) -> pd.DataFrame:
     """The 22 paper conditions (inputs only) and 200 or 2 000 random cases."""
     cases = pd.concat([paper_cases().drop(columns=[c for c in paper_cases().columns if c.startswith("paper_")]),
                        random_cases(200 if quick else 2000)])
-    return cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0})
+    return cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0, "edge_barrier": True}).astype({"edge_barrier": bool})
+
+
+def rafting_chains() -> pd.DataFrame:
+    """Periodic chains of lab floes without barriers under steep short waves, and a JONSWAP one."""
+    return pd.DataFrame({"floe_count": 64, "diameter": 0.4, "thickness": 0.015, "frequency": [1.3, 1.1, 1.0],
+                         "amplitude": [0.04, 0.03, 0.02], "sea": ["regular", "regular", "jonswap"], "hs": 0.06,
+                         "tp": 0.9, "edge_barrier": False, "duration": 10.0, "boundary": "periodic"},
+                        index=["steep", "mid", "jonswap"])
 
 
 def main(argv=None):
@@ -64,6 +76,19 @@ def main(argv=None):
     record["regime_agreement"] = float((cpu.summary["regime"] == gpu.summary["regime"]).mean())
     record["paper_regimes_gpu"] = gpu.summary.loc[paper_cases().index, "regime"].tolist()
     record["differing_cases"] = list(same_count[~same_count].index[:20])
+    free = ~cases["edge_barrier"].to_numpy(dtype=bool)
+    record["cases_without_barriers"] = int(free.sum())
+    record["same_rafting_count"] = int((cpu.summary["n_rafting"] == gpu.summary["n_rafting"])[free].sum())
+    record["max_overwash_fraction_difference"] = float(np.nanmax(np.abs(cpu.summary["overwash_fraction"]
+                                                                        - gpu.summary["overwash_fraction"])))
+    if not args.compare:
+        chains = rafting_chains()
+        on_cpu = floewarp.simulate_chains(chains, device="cpu").summary
+        on_gpu = floewarp.simulate_chains(chains, device=args.device).summary
+        record["chains"] = {label: {column: [float(on_cpu.loc[label, column]), float(on_gpu.loc[label, column])]
+                                    for column in ("collisions", "rafting_events", "raft_time_fraction",
+                                                   "overwash_fraction", "energy_residual")}
+                            for label in chains.index}
     print(json.dumps(record, indent=2))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
