@@ -522,3 +522,12 @@ def test_overwash_clock_is_skipped_only_where_no_water_can_reach_an_edge(free_gr
     assert 0 < possible.sum() < len(barrier)
     result = floewarp.simulate(barrier.loc[~possible]).summary
     assert (result["overwash_fraction"] == 0).all()
+
+
+def test_with_barriers_only_the_test_the_paper_left_out_is_overwashed(paper_result):
+    """With the paper's 50 mm barriers, water must rise over the barrier: none of the 22 analysed
+    conditions is overwashed, nor 1.4 Hz at 40 mm, but 1.5 Hz at 40 mm is, the test the paper did
+    not analyse for "wave spilling over the edge barrier" (Sec. II A)."""
+    assert (paper_result.summary["overwash_fraction"] == 0).all()
+    steep = floewarp.simulate(floewarp.grid(frequency=[1.4, 1.5], amplitude=0.04)).summary
+    assert steep.loc[0, "overwash_fraction"] == 0 and steep.loc[1, "overwash_fraction"] > 0.1
