@@ -539,7 +539,9 @@ def _bin_step(energy_in, rate, target, width, group, used_in=None, exact=False, 
         had = float(np.sum(group * used_in))
         ratio = flux_in.sum() / had if had > 0 else 1.0
         goal = target * ratio ** (1 + response)
-        with np.errstate(invalid="ignore"):  # inf × 0 where a spent component meets ratio 0: discarded by where
+        # inf × 0: a spent component (rate inf, kept by the where) or one without loss (rate 0 → NaN,
+        # which removes nothing below, as 0 does).
+        with np.errstate(invalid="ignore"):
             rate = np.where(np.isinf(rate), rate, rate * ratio**response)  # inf (the run had it spent): all goes
     if goal < 0:
         carried = flux_in.sum()
