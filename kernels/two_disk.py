@@ -542,10 +542,23 @@ def overwash_excess(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 
 
 @wp.func
-def free_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
-    """(Ẍ1, Ẍ2) [m/s²] of Eq. 14, without the rafted pair's friction. The running mean
-    velocities V̄ of the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update,
-    inside a step; with ``overwash_damping`` an overwashed disk's wave force is cut by it."""
+def raft_friction(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, acceleration_1: wp.float64,
+                  acceleration_2: wp.float64):
+    """Friction [N] on disk 1 of the rafted pair at state y (disk 2 feels its opposite): Coulomb
+    with μ = raft_friction and the rider's weight on the overlap as the normal force
+    (``rafting.raft_normal_force``, ``rafting.raft_friction_force``)."""
+    inertia = case.forcing.mass * (f64(1.0) + case.forcing.c_m)
+    normal = raft_normal_force(case.forcing.mass, case.forcing.gravity, -contact_gap(case, t, y), case.diameter)
+    return raft_friction_force(acceleration_1, acceleration_2, y[2], y[3], inertia, inertia, normal,
+                               case.raft_friction)
+
+
+@wp.func
+def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2), with the Coulomb friction
+    between the disks while they are rafted (``raft_friction``). The running mean velocities V̄ of
+    the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update, inside a step; with
+    ``overwash_damping`` an overwashed disk's wave force is cut by it."""
     mean_1 = case.mean_velocity_1
     mean_2 = case.mean_velocity_2
     if case.forcing.forcing_model == FORCING_POTENTIAL:
@@ -560,33 +573,43 @@ def free_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
             factor_1 = f64(1.0) - case.overwash_damping
         if excess_2 > f64(0.0):
             factor_2 = f64(1.0) - case.overwash_damping
-    return (disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1, factor_1),
-            disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2, factor_2))
-
-
-@wp.func
-def raft_friction(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, acceleration_1: wp.float64,
-                  acceleration_2: wp.float64):
-    """Friction [N] on disk 1 of the rafted pair at state y (disk 2 feels its opposite): Coulomb
-    with μ = raft_friction and the rider's weight on the overlap as the normal force
-    (``rafting.raft_normal_force``, ``rafting.raft_friction_force``)."""
-    inertia = case.forcing.mass * (f64(1.0) + case.forcing.c_m)
-    normal = raft_normal_force(case.forcing.mass, case.forcing.gravity, -contact_gap(case, t, y), case.diameter)
-    return raft_friction_force(acceleration_1, acceleration_2, y[2], y[3], inertia, inertia, normal,
-                               case.raft_friction)
-
-
-@wp.func
-def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
-    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2) (``free_accelerations``), with
-    the Coulomb friction between the disks while they are rafted (``raft_friction``)."""
-    acceleration_1, acceleration_2 = free_accelerations(case, t, y)
+    acceleration_1 = disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1, factor_1)
+    acceleration_2 = disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2, factor_2)
     if case.raft_state != CONTACT_COLLISION:
         force = raft_friction(case, t, y, acceleration_1, acceleration_2)
         inertia = case.forcing.mass * (f64(1.0) + case.forcing.c_m)
         acceleration_1 += force / inertia
         acceleration_2 -= force / inertia
     return wp.vec4d(y[2], y[3], acceleration_1, acceleration_2)
+
+
+@wp.func
+def plain_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """``two_disk_rhs`` of a case that is not rafted and has no overwash damping (every case with
+    barriers, and most without): the same arithmetic without those two branches, so that the
+    hot path of Eq. 14 stays the size it was before rafting (the CPU compiler keeps it inline)."""
+    mean_1 = case.mean_velocity_1
+    mean_2 = case.mean_velocity_2
+    if case.forcing.forcing_model == FORCING_POTENTIAL:
+        lag = (t - case.mean_time) / case.forcing.radiation_memory
+        mean_1 += lag * (y[2] - mean_1)
+        mean_2 += lag * (y[3] - mean_2)
+    return wp.vec4d(
+        y[2],
+        y[3],
+        disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1, f64(1.0)),
+        disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2, f64(1.0)),
+    )
+
+
+@wp.func
+def free_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """(Ẍ1, Ẍ2) [m/s²] of Eq. 14 without the rafted pair's friction: ``two_disk_rhs`` of the
+    case as if not rafted."""
+    free = case
+    free.raft_state = CONTACT_COLLISION
+    dydt = two_disk_rhs(free, t, y)
+    return dydt[2], dydt[3]
 
 
 @wp.func
@@ -597,6 +620,14 @@ def friction_power(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 
 
 two_disk_dopri5_step, two_disk_rk4_step = make_steppers(two_disk_rhs, TwoDiskCase, wp.vec4d)
+plain_dopri5_step, plain_rk4_step = make_steppers(plain_rhs, TwoDiskCase, wp.vec4d)
+
+
+@wp.func
+def needs_full_rhs(case: TwoDiskCase):
+    """Whether a step must take ``two_disk_rhs`` (rafted, or overwash damping on) rather than
+    ``plain_rhs``."""
+    return case.raft_state != CONTACT_COLLISION or case.overwash_damping > f64(0.0)
 
 
 @wp.func
@@ -1089,10 +1120,17 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
         lands_on_stop = h >= stop - t
 
         error_norm = f64(0.0)
+        full = needs_full_rhs(case)
         if settings.method == METHOD_RK4:
-            y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_rk4_step(case, t, y, dydt, h_step)
+            if full:
+                y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_rk4_step(case, t, y, dydt, h_step)
+            else:
+                y_new, dydt_new, error, q1, q2, q3, q4 = plain_rk4_step(case, t, y, dydt, h_step)
         else:
-            y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_dopri5_step(case, t, y, dydt, h_step)
+            if full:
+                y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_dopri5_step(case, t, y, dydt, h_step)
+            else:
+                y_new, dydt_new, error, q1, q2, q3, q4 = plain_dopri5_step(case, t, y, dydt, h_step)
             error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
 
         if error_norm > f64(1.0):
