@@ -314,7 +314,7 @@ def run_one(mutation: Mutation, timeout: float) -> dict:
     started = time.perf_counter()
     try:
         path.write_text(original.replace(mutation.old, mutation.new))
-        command = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-m", "not slow", *mutation.tests]
+        command = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-n", "0", "-m", "not slow", *mutation.tests]
         try:
             completed = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
             outcome = "survived" if completed.returncode == 0 else "killed"
