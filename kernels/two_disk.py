@@ -554,17 +554,25 @@ def raft_friction(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, acceleration_1:
 
 
 @wp.func
-def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
-    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2), with the Coulomb friction
-    between the disks while they are rafted (``raft_friction``). The running mean velocities V̄ of
-    the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update, inside a step; with
-    ``overwash_damping`` an overwashed disk's wave force is cut by it."""
+def running_means(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """The disks' running mean velocities V̄ [m/s] at time t inside a step: from their last update,
+    dV̄/dt = (V − V̄)/τ (the potential forcing's radiation damping acts on V − V̄)."""
     mean_1 = case.mean_velocity_1
     mean_2 = case.mean_velocity_2
     if case.forcing.forcing_model == FORCING_POTENTIAL:
         lag = (t - case.mean_time) / case.forcing.radiation_memory
         mean_1 += lag * (y[2] - mean_1)
         mean_2 += lag * (y[3] - mean_2)
+    return mean_1, mean_2
+
+
+@wp.func
+def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2), with the Coulomb friction
+    between the disks while they are rafted (``raft_friction``). The running mean velocities V̄ of
+    the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update, inside a step; with
+    ``overwash_damping`` an overwashed disk's wave force is cut by it."""
+    mean_1, mean_2 = running_means(case, t, y)
     factor_1 = f64(1.0)
     factor_2 = f64(1.0)
     if case.overwash_damping > f64(0.0):
@@ -588,12 +596,7 @@ def plain_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
     """``two_disk_rhs`` of a case that is not rafted and has no overwash damping (every case with
     barriers, and most without): the same arithmetic without those two branches, so that the
     hot path of Eq. 14 stays the size it was before rafting (the CPU compiler keeps it inline)."""
-    mean_1 = case.mean_velocity_1
-    mean_2 = case.mean_velocity_2
-    if case.forcing.forcing_model == FORCING_POTENTIAL:
-        lag = (t - case.mean_time) / case.forcing.radiation_memory
-        mean_1 += lag * (y[2] - mean_1)
-        mean_2 += lag * (y[3] - mean_2)
+    mean_1, mean_2 = running_means(case, t, y)
     return wp.vec4d(
         y[2],
         y[3],

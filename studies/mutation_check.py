@@ -116,8 +116,9 @@ MUTATIONS = [
     Mutation("chain-step-tick-dropped", "floewarp/chains.py", "launches.append((kernels.tick, 1, [clock]))",
              "pass", (CH,), "a chain step that never advances its clock (the recorded step's last launch lost)"),
     # --- host statistics -------------------------------------------------------------------------
-    Mutation("failed-status-max-steps", "floewarp/status.py", 'frozenset({"nonfinite", "max_steps", "step_underflow"})',
-             'frozenset({"nonfinite", "step_underflow"})', ("tests/test_inputs.py",),
+    Mutation("failed-status-max-steps", "floewarp/status.py",
+             'frozenset({"nonfinite", "max_steps", "step_underflow", "raft_overrun"})',
+             'frozenset({"nonfinite", "step_underflow", "raft_overrun"})', ("tests/test_inputs.py",),
              "a case out of steps returns numbers instead of NaN"),
     Mutation("miche-depth-dropped", "floewarp/validity.py",
              "> MICHE_STEEPNESS * np.tanh(wavenumber * np.asarray(depth, dtype=float))", "> MICHE_STEEPNESS",
