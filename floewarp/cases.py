@@ -152,7 +152,7 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
     drift_auto = np.zeros(len(cases), dtype=bool)
     for name, column in INPUT_COLUMNS.items():
         if column.boolean and name in cases.columns:
-            out[name] = _boolean_column(cases, name)
+            out[name] = boolean_column(cases, name, column)
             continue
         if column.choices and name in cases.columns:
             words = cases[name]
@@ -218,14 +218,15 @@ def boolean_flag(value):
     return None
 
 
-def _boolean_column(cases: pd.DataFrame, name: str) -> np.ndarray:
-    """A flag column as bool: True/False, or the numbers 1/0; ValueError naming the rows otherwise."""
-    given = cases[name]
+def boolean_column(table: pd.DataFrame, name: str, column: InputColumn) -> np.ndarray:
+    """A flag column of a cases or chains table as bool (``boolean_flag``); ValueError naming the
+    column, the rows and what is allowed otherwise."""
+    given = table[name]
     flags = [boolean_flag(value) for value in given]
     bad = np.array([value is None for value in flags])
     if bad.any():
-        raise ValueError(f"column '{name}' has {given[bad].iloc[0]!r} in {_bad_rows(cases, bad)}; "
-                         f"allowed: {INPUT_COLUMNS[name].describe_range()}")
+        raise ValueError(f"column '{name}' has {given[bad].iloc[0]!r} in {_bad_rows(table, bad)}; "
+                         f"allowed: {column.describe_range()}")
     return np.array(flags, dtype=bool)
 
 

@@ -25,16 +25,16 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from .cases import INPUT_COLUMNS, InputColumn, boolean_flag, default_t_m
+from .cases import INPUT_COLUMNS, InputColumn, boolean_column, default_t_m
 from .device import resolve_device, warp
 from .dispersion import group_velocity
-from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_hydrodynamics, shipped_table
+from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_draft, disk_hydrodynamics, shipped_table
 from .kernels import chain as kernels
 from .paper import MERGE_RADIUS
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS, DOMAIN_COLUMNS
 from .sea import SeaComponents, sea_components
 from .status import failed, join_words
-from .validity import physics_domain
+from .validity import physics_domain, water_can_reach_edge
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
@@ -159,12 +159,7 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
             continue
         values = chains[name]
         if column.boolean:
-            flags = values.map(boolean_flag)
-            bad = flags.isna().to_numpy()
-            if bad.any():
-                raise ValueError(f"column '{name}' has {values[bad].iloc[0]!r} in row(s) {_bad(chains, bad)}; "
-                                 f"allowed: {column.describe_range()}")
-            out[name] = flags.astype(bool)
+            out[name] = boolean_column(chains, name, column)
             continue
         if column.choices:
             bad = ~values.isin(list(column.choices))
@@ -514,6 +509,26 @@ def overwash_stride(problem) -> np.ndarray:
     return np.maximum(np.round(periods / (OVERWASH_SAMPLES_PER_PERIOD * problem.dt)), 1).astype(np.int32)
 
 
+def overwash_possible(problem) -> np.ndarray:
+    """Per chain: whether water can rise over a floe's edge at all (``validity.water_can_reach_edge``):
+    floes on the surface see |η| and |ζ| at most Σ a_m (the largest profile amplitude of a coupled
+    sea) and a tilt at most Σ a_m k_m, against the lowest freeboard T − d (the heaviest floe), plus
+    the barrier. An attenuating sea (amplitudes may exceed a_m up-wave of the origin) always may.
+    Where no chain can, the step leaves out the overwash kernel."""
+    possible = []
+    for c, (label, row) in enumerate(problem.complete.iterrows()):
+        amplitude, wavenumber = problem.components[c].amplitude, problem.components[c].wavenumber
+        if problem.profiles and label in problem.profiles:
+            amplitude = np.max(np.asarray(problem.profiles[label][2], dtype=np.float64), axis=1)
+        diameter, mass = problem.per_chain[c][0], problem.per_chain[c][1]
+        lowest = row["thickness"] - np.max(disk_draft(mass, diameter, row["water_density"])) + (
+            row["barrier_height"] if row["edge_barrier"] else 0.0)
+        surface = float(np.sum(np.abs(amplitude)))
+        possible.append(row["attenuation"] > 0 or bool(water_can_reach_edge(
+            surface, surface, float(np.sum(np.abs(amplitude) * wavenumber)), float(np.max(diameter)), lowest)))
+    return np.array(possible, dtype=bool)
+
+
 def schedule_passes(problem: ChainProblem, device, wp, floes_per_thread) -> PassSchedule:
     counts = problem.counts
     total = int(counts.sum())
@@ -569,7 +584,8 @@ def step_commands(problem: ChainProblem, schedule: PassSchedule, arrays, dt: flo
                                                                    1 if contact_round == 0 else 0, schedule.region_run]))
     launches.append((kernels.find_clusters, thread_count, [layout, state, clock, schedule.region_run]))
     launches.append((kernels.solve_clusters, thread_count, [layout, state, stats, clock, dt, schedule.region_run]))
-    launches.append((kernels.sample_overwash, int(problem.counts.sum()), [sea, layout, state, stats, clock, dt]))
+    if overwash_possible(problem).any():
+        launches.append((kernels.sample_overwash, int(problem.counts.sum()), [sea, layout, state, stats, clock, dt]))
     launches.append((kernels.tick, 1, [clock]))
     recorded = [wp.launch(kernel, dim=dim, inputs=inputs, device=device, record_cmd=True) for kernel, dim, inputs in launches]
     return [command for command in recorded if command is not None]

@@ -22,7 +22,7 @@ from tqdm import tqdm
 
 from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 from .device import resolve_device, warp
-from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_hydrodynamics, excitation_sin_cos
+from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_draft, disk_hydrodynamics, excitation_sin_cos
 from .kernels import two_disk
 from .kernels.sliding import FORCING_POTENTIAL
 from .measures import collision_frequency, regime_of, relative_surge, surge_rao
@@ -30,7 +30,7 @@ from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
 from .status import FAILED_WORDS, join_words
 from .tables import write_table
-from .validity import physics_domain
+from .validity import physics_domain, water_can_reach_edge
 
 #: The kernel's status bits (``floewarp.kernels.two_disk``) and the status word of each.
 STATUS_BITS = {
@@ -174,17 +174,17 @@ def overwash_possible(complete: pd.DataFrame, waves: dict, potential: dict) -> n
     kernel then skips the overwash clock, whose fraction is 0 without sampling."""
     amplitude = complete["amplitude"].to_numpy(dtype=np.float64)
     diameter = complete["diameter"].to_numpy(dtype=np.float64)
-    heave = np.ones(len(complete))
+    heave = np.ones(len(complete))  # |ζ| per unit amplitude
     tilt = amplitude * waves["wavenumber"]
     packed = potential["packed"]
     if packed is not None:
         rows = potential["rows"]
         heave[rows] = np.hypot(packed["heave_sin"], packed["heave_cos"])[rows]
         tilt[rows] = np.tan(np.minimum(amplitude * np.hypot(packed["pitch_sin"], packed["pitch_cos"]), 1.5))[rows]
-    draft = complete["mass"].to_numpy() / (complete["water_density"].to_numpy() * np.pi * diameter**2 / 4)
+    draft = disk_draft(complete["mass"].to_numpy(), diameter, complete["water_density"].to_numpy())
     lowest = complete["thickness"].to_numpy() - 2 * draft + np.where(
         complete["edge_barrier"].to_numpy(dtype=bool), complete["barrier_height"].to_numpy(), 0.0)
-    return amplitude * (1 + heave) + 0.5 * diameter * tilt > lowest
+    return water_can_reach_edge(amplitude, amplitude * heave, tilt, diameter, lowest)
 
 
 def _check_threads(threads) -> None:
@@ -518,6 +518,11 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
         depth = complete["depth"].to_numpy()
         amplitude = complete["amplitude"].to_numpy()
         surge = _surge_fit(raw, waves["omega"], steady_start, in_window)
+
+        def clock_share(samples):
+            # No samples in a steady window: the clock was off, no water could reach an edge.
+            return np.where(raw["clock_samples"] > 0, samples / np.maximum(raw["clock_samples"], 1),
+                            np.where(in_window, 0.0, np.nan))
         values = {
             "n_collisions": count,
             "f_col": f_col,
@@ -541,17 +546,10 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
             "rafted": (raw["raft_count"] > 0) | (complete["s0"].to_numpy() < 0),
             "raft_time_fraction": np.where(in_window, raw["raft_time"] / window, np.nan),
             "max_overlap": raw["max_overlap"],
-            # No samples in a steady window: the clock was off, no water could reach an edge.
-            "overwash_fraction": np.where(raw["clock_samples"] > 0,
-                                          raw["overwash_samples"] / np.maximum(raw["clock_samples"], 1),
-                                          np.where(in_window, 0.0, np.nan)),
+            "overwash_fraction": clock_share(raw["overwash_samples"]),
             "overwash": raw["overwash_samples"] > 0,
-            "overwash_fraction_1": np.where(raw["clock_samples"] > 0,
-                                            raw["overwash_samples_1"] / np.maximum(raw["clock_samples"], 1),
-                                            np.where(in_window, 0.0, np.nan)),
-            "overwash_fraction_2": np.where(raw["clock_samples"] > 0,
-                                            raw["overwash_samples_2"] / np.maximum(raw["clock_samples"], 1),
-                                            np.where(in_window, 0.0, np.nan)),
+            "overwash_fraction_1": clock_share(raw["overwash_samples_1"]),
+            "overwash_fraction_2": clock_share(raw["overwash_samples_2"]),
             "collision_dissipation": raw["collision_work"],
             "friction_dissipation": raw["friction_work"],
             "steady_start": np.where(in_window, steady_start, np.nan),

@@ -60,3 +60,12 @@ def outside_domain(domain, violation: str | None = None) -> np.ndarray:
     hits = np.array([bool(value) if violation is None else violation in str(value).split("|") for value in distinct]
                     + [False], dtype=bool)  # the last: a missing value (code −1) violates nothing
     return hits[codes]
+
+
+def water_can_reach_edge(surface, heave, tilt, diameter, lowest_freeboard) -> np.ndarray:
+    """Whether the water at a floe's edge can rise over the floe's plane there by more than
+    ``lowest_freeboard`` [m] (its lowest freeboard, plus any barrier) at all: the water over an edge
+    at x ± (D/2) cos Θ is η(x_e) − ζ − tan Θ Δx, at most ``surface`` + ``heave`` + ``tilt`` D/2 for a
+    surface |η| ≤ surface [m], a heave |ζ| ≤ heave [m] and a tilt |tan Θ| ≤ tilt [-]. Where False,
+    no overwash is possible and its sampling can be skipped (``kernels.rafting``)."""
+    return np.asarray(surface) + np.asarray(heave) + 0.5 * np.asarray(diameter) * np.asarray(tilt) > lowest_freeboard

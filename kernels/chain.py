@@ -41,7 +41,7 @@ contiguous run of floes. Units SI; positions of floe centres [m], velocities [m/
 import warp as wp
 
 from .contact import collision_velocities, half_chord
-from .rafting import CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water_height, floe_corners, raft_normal_force
+from .rafting import CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water, floe_corners, raft_normal_force
 from .sliding import sigmoid_ramp, sliding_force
 from .waves import C2, C4, C6, C8, C10, C12, C14, S3, S5, S7, S9, S11, S13, sin_cos, wave_envelope
 
@@ -336,12 +336,19 @@ def floe_forcing(layout: ChainLayout, floes: Floes, sea: ChainSea, chain: int, f
 
 
 @wp.func
+def envelope_decay(t_s: wp.float64, beta: wp.float64, attenuation: wp.float64, origin: wp.float64, x: wp.float64,
+                   t: wp.float64):
+    """Transient envelope (t_s [s], β) × exponential attenuation [1/m] from origin [m], at x, t [-]."""
+    scale = wave_envelope(t, f64(1.0), t_s, beta)
+    if attenuation > f64(0.0):
+        scale = scale * wp.exp(-attenuation * (x - origin))
+    return scale
+
+
+@wp.func
 def sea_scale(forcing: FloeForcing, x: wp.float64, t: wp.float64):
     """Factor [-] on every component's amplitude at x, t: transient envelope × attenuation."""
-    scale = wave_envelope(t, f64(1.0), forcing.t_s, forcing.beta)
-    if forcing.attenuation > f64(0.0):
-        scale = scale * wp.exp(-forcing.attenuation * (x - forcing.origin))
-    return scale
+    return envelope_decay(forcing.t_s, forcing.beta, forcing.attenuation, forcing.origin, x, t)
 
 
 @wp.func
@@ -1043,9 +1050,7 @@ def soft_contact(layout: ChainLayout, floes: Floes, stats: PairStatistics, step:
 def surface_at(sea: ChainSea, chain: int, x: wp.float64, t: wp.float64):
     """(elevation η [m], slope ∂η/∂x [-]) of the chain's sea at x, t: the sum over its components of
     Eq. 6, with envelope and attenuation (the pose of a floe that follows the surface)."""
-    scale = wave_envelope(t, f64(1.0), sea.t_s[chain], sea.beta[chain])
-    if sea.attenuation[chain] > f64(0.0):
-        scale = scale * wp.exp(-sea.attenuation[chain] * (x - sea.origin[chain]))
+    scale = envelope_decay(sea.t_s[chain], sea.beta[chain], sea.attenuation[chain], sea.origin[chain], x, t)
     elevation = f64(0.0)
     slope = f64(0.0)
     start = sea.component_offset[chain]
@@ -1105,11 +1110,12 @@ def raft_pair(layout: ChainLayout, floes: Floes, stats: PairStatistics, step: in
     v_back = floes.velocity[row, f]
     v_front = floes.velocity[row, j]
     slip = v_back - v_front
-    impulse = wp.clamp(slip * m_back * m_front / (m_back + m_front), -limit, limit)
+    stopping = slip * m_back * m_front / (m_back + m_front)  # the impulse that ends the relative motion
+    impulse = wp.clamp(stopping, -limit, limit)
     if -gap >= wp.min(floes.diameter[f], floes.diameter[j]) and slip > f64(0.0):
         # Stacked: one floe lies wholly on the other. A chain in a line cannot let it pass over, so
         # the pair stops closing there (a plastic stop), counted in raft_stops.
-        impulse = slip * m_back * m_front / (m_back + m_front)
+        impulse = stopping
         stats.raft_stops[f] = stats.raft_stops[f] + 1
     floes.velocity[row, f] = v_back - impulse / m_back
     floes.velocity[row, j] = v_front + impulse / m_front
@@ -1519,7 +1525,7 @@ def sample_overwash(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: Pai
     """Every overwash_stride steps from average_start on, count floe f's sample as overwashed where
     the water at either edge, x ± the pitched half extent, rises over the floe's plane (posed on the
     surface, ``surface_at``) by more than its freeboard T − d, plus the barrier's height with
-    barriers (Skene et al. 2015; ``rafting.edge_water_height``); launch with dim = floe count."""
+    barriers (Skene et al. 2015; ``rafting.edge_water``); launch with dim = floe count."""
     f = wp.tid()
     step = clock[0]
     chain = layout.floe_chain[f]
@@ -1532,7 +1538,7 @@ def sample_overwash(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: Pai
     heave, slope = surface_at(sea, chain, x, t)
     back, _s_back = surface_at(sea, chain, x - half, t)
     front, _s_front = surface_at(sea, chain, x + half, t)
-    water = wp.max(edge_water_height(back, heave, slope, -half), edge_water_height(front, heave, slope, half))
+    water = edge_water(back, front, heave, slope, half)
     freeboard = layout.thickness[chain] - floe_draft(sea, floes, chain, f)
     if layout.edge_barrier[chain] != 0:
         freeboard = freeboard + layout.barrier_height[chain]

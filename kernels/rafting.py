@@ -131,3 +131,12 @@ def edge_water_height(surface: wp.float64, heave: wp.float64, slope: wp.float64,
     the edge where this exceeds the freeboard (plus any barrier): the relative-elevation test of
     Skene et al. (2015) and Nelli et al. (2017) for thin floating plates."""
     return surface - (heave + slope * edge_offset)
+
+
+@wp.func
+def edge_water(back_surface: wp.float64, front_surface: wp.float64, heave: wp.float64, slope: wp.float64,
+               half_extent: wp.float64):
+    """The higher of ``edge_water_height`` at a floe's two edges [m]: the back one at −half_extent
+    with the surface η there back_surface, the front one at +half_extent with front_surface."""
+    return wp.max(edge_water_height(back_surface, heave, slope, -half_extent),
+                  edge_water_height(front_surface, heave, slope, half_extent))

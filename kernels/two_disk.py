@@ -15,7 +15,7 @@ import warp as wp
 
 from .contact import collision_velocities, half_chord, pitched_half_chord
 from .integrators import dense_state, make_steppers, scaled_error_norm, step_size_factor
-from .rafting import (CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water_height, floe_corners, floe_pose,
+from .rafting import (CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water, floe_corners, floe_pose,
                       raft_friction_force, raft_normal_force)
 from .sliding import FORCING_POTENTIAL, DiskForcing, disk_acceleration, mean_velocity_weight
 from .waves import sin_cos, wave_envelope, wave_phase
@@ -529,9 +529,7 @@ def edge_excess(case: TwoDiskCase, t: wp.float64, x: wp.float64, freeboard: wp.f
     half = half_chord(case.diameter, slope)
     back, _cb = sin_cos(wave_phase(x - half, t, f.wavenumber, f.omega, f.phase))
     front, _cf = sin_cos(wave_phase(x + half, t, f.wavenumber, f.omega, f.phase))
-    water = wp.max(edge_water_height(envelope * back, heave, slope, -half),
-                   edge_water_height(envelope * front, heave, slope, half))
-    return water - freeboard - case.edge_barrier * case.barrier_height
+    return edge_water(envelope * back, envelope * front, heave, slope, half) - freeboard - case.edge_barrier * case.barrier_height
 
 
 @wp.func
@@ -567,12 +565,21 @@ def running_means(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 
 
 @wp.func
+def disk_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, wave_factor_1: wp.float64,
+                       wave_factor_2: wp.float64):
+    """(Ẍ1, Ẍ2) [m/s²] of Eq. 14 for y = (X1, X2, V1, V2), each disk's wave force scaled by its
+    wave factor (1, or 1 − overwash_damping while overwashed)."""
+    mean_1, mean_2 = running_means(case, t, y)
+    return (disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1, wave_factor_1),
+            disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2, wave_factor_2))
+
+
+@wp.func
 def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
     """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2), with the Coulomb friction
     between the disks while they are rafted (``raft_friction``). The running mean velocities V̄ of
     the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update, inside a step; with
     ``overwash_damping`` an overwashed disk's wave force is cut by it."""
-    mean_1, mean_2 = running_means(case, t, y)
     factor_1 = f64(1.0)
     factor_2 = f64(1.0)
     if case.overwash_damping > f64(0.0):
@@ -581,8 +588,7 @@ def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
             factor_1 = f64(1.0) - case.overwash_damping
         if excess_2 > f64(0.0):
             factor_2 = f64(1.0) - case.overwash_damping
-    acceleration_1 = disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1, factor_1)
-    acceleration_2 = disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2, factor_2)
+    acceleration_1, acceleration_2 = disk_accelerations(case, t, y, factor_1, factor_2)
     if case.raft_state != CONTACT_COLLISION:
         force = raft_friction(case, t, y, acceleration_1, acceleration_2)
         inertia = case.forcing.mass * (f64(1.0) + case.forcing.c_m)
@@ -596,13 +602,8 @@ def plain_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
     """``two_disk_rhs`` of a case that is not rafted and has no overwash damping (every case with
     barriers, and most without): the same arithmetic without those two branches, so that the
     hot path of Eq. 14 stays the size it was before rafting (the CPU compiler keeps it inline)."""
-    mean_1, mean_2 = running_means(case, t, y)
-    return wp.vec4d(
-        y[2],
-        y[3],
-        disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1, f64(1.0)),
-        disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2, f64(1.0)),
-    )
+    acceleration_1, acceleration_2 = disk_accelerations(case, t, y, f64(1.0), f64(1.0))
+    return wp.vec4d(y[2], y[3], acceleration_1, acceleration_2)
 
 
 @wp.func
