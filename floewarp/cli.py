@@ -270,9 +270,7 @@ def command_chain(args) -> int:
 
 
 def command_analyze(args) -> int:
-    options = ex.DetectionOptions(gap_from=args.gap_from, lost_frames=args.lost_frames, pitched_edges=args.pitched_edges,
-                                  eps=args.eps, merge_radius=args.merge_radius, fit_samples=args.fit_samples,
-                                  method=args.method)
+    options = ex.DetectionOptions(**{field.name: getattr(args, field.name) for field in dataclasses.fields(ex.DetectionOptions)})
     ex.check_analysis_options(args.direction, args.noise)
     sheet = read_table_file(args.runsheet, "run sheet", label_columns=()).reset_index(drop=True)
     ex.check_runsheet(sheet, args.runsheet.parent)
@@ -466,20 +464,15 @@ def build_parser() -> argparse.ArgumentParser:
                                                      "default 0.4); paths relative to the sheet")
     analyze.add_argument("--out", default="floewarp-output/analyze", help="output folder")
     analyze.add_argument("--direction", type=int, default=1, choices=[1, -1], help="+1 if the tracker's x axis points with the waves")
-    paper = ex.PAPER_DETECTION  # every detection default is the paper's (Sec. II C): floewarp.experiments.DetectionOptions
-    analyze.add_argument("--gap-from", default=paper.gap_from, choices=ex.DetectionOptions.CHOICES["gap_from"],
-                         help="the gap from the tracker's positions (Eq. 2), or from s0 and the change since the first frame")
-    analyze.add_argument("--lost-frames", default=paper.lost_frames, choices=ex.DetectionOptions.CHOICES["lost_frames"],
-                         help="lost frames bridged by linear interpolation in time, or their rows dropped")
-    analyze.add_argument("--pitched-edges", action="store_true", default=paper.pitched_edges,
-                         help="edges pitched by the tracker's pitch (Eq. 9) instead of the paper's in-plane edges")
-    analyze.add_argument("--eps", type=float, default=paper.eps, help="contact band on the gap [m] (Sec. II C), in [0, 0.1]")
-    analyze.add_argument("--merge-radius", type=float, default=paper.merge_radius,
-                         help="contacts within this of a group's first are one collision [s]")
-    analyze.add_argument("--fit-samples", type=int, default=paper.fit_samples,
-                         help="samples of the velocity fits before a contact")
-    analyze.add_argument("--method", default=paper.method, choices=ex.DetectionOptions.CHOICES["method"],
-                         help="detection method")
+    # Every detection option, its default and its help come from floewarp.experiments.DetectionOptions.
+    for field in dataclasses.fields(ex.DetectionOptions):
+        flag, default, text = "--" + field.name.replace("_", "-"), field.default, ex.DetectionOptions.HELP[field.name]
+        if field.type in ("bool", bool):
+            analyze.add_argument(flag, action="store_true", default=default, help=text)
+        elif field.name in ex.DetectionOptions.CHOICES:
+            analyze.add_argument(flag, default=default, choices=ex.DetectionOptions.CHOICES[field.name], help=text)
+        else:
+            analyze.add_argument(flag, type=type(default), default=default, help=text)
     analyze.add_argument("--simulate", action="store_true", help="also simulate each run (fitted envelope where probes are given)")
     analyze.add_argument("--noise", type=float, default=0.0, help="noise [m] added to the simulated tracks, in [0, 0.1]")
     analyze.add_argument("--figure", help="run to draw as a Fig. 4-style gap figure")

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy import signal as scipy_signal
 
 from . import figures, measures
 from .engine import simulate
@@ -36,10 +37,11 @@ from .paper import MERGE_RADIUS
 from .measurement_files import (MeasurementFileError, MeasurementWarning, QTM_FIELDS, QTM_LAYOUTS, TRACK_COLUMNS,
                                 read_probes, read_qtm_tsv, write_probes, write_qtm_tsv)
 
-__all__ = ["DetectionOptions", "EnvelopeFit", "MeasurementFileError", "PAPER_DETECTION", "MeasurementWarning", "QTM_FIELDS", "QTM_LAYOUTS", "RUNSHEET_COLUMNS",
+__all__ = ["DEFAULT_DETECTION", "DetectionOptions", "EVENT_COLUMNS", "EnvelopeFit", "GAP_CONVENTIONS", "GapConventionError",
+           "MeasurementFileError", "PAPER_DETECTION", "MeasurementWarning", "QTM_FIELDS", "QTM_LAYOUTS", "RUNSHEET_COLUMNS",
            "TRACK_COLUMNS", "analyze_runs", "collision_summary", "detect_collisions", "drift_velocity", "envelope_model",
-           "envelope_ramp", "example_campaign", "fit_envelope", "gap_signal", "read_probes", "read_qtm_tsv",
-           "relative_surge", "simulated_tracks", "surge", "surge_rao", "write_probes", "write_qtm_tsv"]
+           "envelope_ramp", "example_campaign", "fit_envelope", "gap_convention", "gap_signal", "jolts", "read_probes", "read_qtm_tsv",
+           "relative_surge", "rest_distance", "simulated_tracks", "surge", "surge_rao", "write_probes", "write_qtm_tsv"]
 
 
 class EnvelopeFit(dict):
@@ -62,17 +64,31 @@ class EnvelopeFit(dict):
         return {**self, "alpha": self.alpha, "rms": self.rms}
 
 
+#: How the gap between the closest edges is formed from a tracker's positions (DetectionOptions.gap_from).
+GAP_CONVENTIONS = {
+    "centres": "absolute centres: each body's position is its disk's centre, s = |x2 − x1| − D",
+    "body_local": "body-local: each body was defined where it rested, s = s0 + d (x2 − x1) in the tracker's frame",
+    "first_frame": "from the first frame: s = s0 + d [(x2 − x2(0)) − (x1 − x1(0))]",
+}
+
+
 @dataclass(frozen=True)
 class DetectionOptions:
-    """The choices by which collisions are found in tracked runs (Sec. II C). Every default is the
-    paper's; each alternative is what another reading of the records would do, kept so that its
-    effect can be measured.
+    """The choices by which collisions are found in tracked runs. The defaults are the authors' own
+    analysis of their Qualisys exports; Sec. II C as written is ``PAPER_DETECTION``, and each
+    alternative is kept so that its effect can be measured.
 
-    gap_from: how the gap s(t) between the closest edges is formed. "tracker" (the paper's Eq. 2):
-    from the tracker's positions of the disk centres, s = d (X2 − X1) − D, so the record may start
-    anywhere. "first_frame": s0 + d [(X2 − X2(0)) − (X1 − X1(0))], which assumes the disks rest s0
-    apart at the first frame; a record that starts mid-surge, or a first frame's tracker noise,
-    offsets the whole gap by that frame's error.
+    gap_from: how the gap s(t) between the closest edges is formed (``GAP_CONVENTIONS``).
+    A Qualisys 6D export gives each rigid body's position relative to the origin the body was
+    defined with, so the same run can come in two conventions. "centres": the bodies were defined
+    at the disks' centres in one frame, s = |x2 − x1| − D (Sec. II C's Eq. 2). "body_local": each
+    body was defined where it rested, so at rest both positions are near 0 and s = s0 + d (x2 − x1)
+    with the positions as the file gives them (the authors' x1 − (x2 − s0) for d = −1).
+    "first_frame": s0 + d [(x2 − x2(0)) − (x1 − x1(0))] in either convention, which assumes the
+    disks rest s0 apart at the first frame. "auto" (default) decides per run from the median
+    distance |x2 − x1| over the first ``rest_window`` [s]: within ``centres_tolerance`` [m] of D + s0
+    is "centres", at most ``local_tolerance`` [m] is "body_local", anything else is refused
+    (``GapConventionError``), never analysed.
     lost_frames: frames the tracker lost (NaN in the export). "bridge": each body's lost frames are
     filled by linear interpolation in time between its frames either side (what the tracker's
     gap-fill does before an export), so the record keeps one sample every 1/200 s, the contact
@@ -80,33 +96,81 @@ class DetectionOptions:
     span the 10 time steps Sec. II C names. "drop": rows where either body is lost are left out
     (a contact inside a burst of lost frames can then be missed, and a fit spans more time).
     Frames lost before a body's first or after its last tracked frame are dropped either way.
-    pitched_edges: False (the paper's in-plane edges, X ± D/2); True adds the edges' pitch from
-    the tracker's pitch, (D/2)(1 − cos θ) per disk (Eq. 9), relative to the first frame.
-    eps [m]: the contact band: a contact is a run of samples with s(t) ≤ eps (the paper's 3 mm,
-    which absorbs the in-plane approximation, small errors of the initial separation and tracker
-    noise). merge_radius [s]: contacts within this time of the first of a group are one collision
-    (the paper's 2 s radius), the one that came closest. fit_samples: samples of the linear fit of
-    each disk's displacement that gives its velocity going into a contact (the paper's 10).
-    method: "paper" (the band alone; the paper then confirmed its events on video) or "apex" (an
-    automatic stand-in for the video check: lines fitted before and after the closest sample must
-    close and open and meet at a gap ≤ apex_tolerance [m]).
+    pitched_edges: False (in-plane edges, X ± D/2); True adds the edges' pitch from the tracker's
+    pitch, (D/2)(1 − cos θ) per disk (Eq. 9), relative to the first frame.
+
+    method: "authors" (default), "paper" or "apex".
+    "authors", the authors' detection as their analysis code does it: a contact sample has a gap
+    ≤ ``contact_gap`` [m] (1 mm), or a gap ≤ ``near_gap`` [m] (5 mm) where both disks' positions,
+    high-passed, are at least ``jolt`` [m] (0.5 mm) in magnitude: a jolt in both tracks confirms a
+    near contact. The high-pass is a causal Butterworth of order ``highpass_order`` (3) with its
+    cutoff at ``highpass_cutoff`` (4) times the wave frequency. Contact samples more than
+    ``merge_radius`` [s] (2 s) apart start a new group; each group is one collision, at its
+    sample of smallest gap. Each disk's velocity is the slope of a linear fit over the
+    ``fit_samples`` (10) samples ending at that sample, and over those starting there after it.
+    "paper", Sec. II C as written: a contact is a run of samples with s(t) ≤ ``eps`` [m] (3 mm),
+    at its sample of smallest gap; contacts within ``merge_radius`` of the first of a group are
+    one collision, the closest; velocities from the ``fit_samples`` samples before the contact.
+    (The paper then confirmed its events on video, which is not done here.) "apex": the same
+    band, keeping a contact only where lines fitted before and after the closest sample close and
+    open and meet at a gap ≤ ``apex_tolerance`` [m] (an automatic stand-in for the video check).
+    In every method V_col = ½|V1 − V2| (Eq. 3), and the ratio of that speed after the contact to
+    that before is the collision's restitution.
     """
 
-    gap_from: str = "tracker"
+    gap_from: str = "auto"
     lost_frames: str = "bridge"
     pitched_edges: bool = False
+    method: str = "authors"
     eps: float = 0.003
     merge_radius: float = MERGE_RADIUS
     fit_samples: int = 10
-    method: str = "paper"
     apex_tolerance: float = 0.001
+    contact_gap: float = 0.001
+    near_gap: float = 0.005
+    jolt: float = 0.0005
+    highpass_order: int = 3
+    highpass_cutoff: float = 4.0
+    rest_window: float = 1.0
+    centres_tolerance: float = 0.005
+    local_tolerance: float = 0.010
 
-    CHOICES = {"gap_from": ("tracker", "first_frame"), "lost_frames": ("bridge", "drop"), "method": ("paper", "apex")}
+    CHOICES = {"gap_from": ("auto",) + tuple(GAP_CONVENTIONS), "lost_frames": ("bridge", "drop"),
+               "method": ("authors", "paper", "apex")}
     RANGES = {"eps": OptionRange(0.0, 0.1, "m", low_open=False), "merge_radius": OptionRange(0.0, 60.0, "s", low_open=False),
               "apex_tolerance": OptionRange(0.0, 0.1, "m", low_open=False),
-              "fit_samples": OptionRange(2, 1000, "samples", integer=True)}
+              "fit_samples": OptionRange(2, 1000, "samples", integer=True),
+              "contact_gap": OptionRange(-0.1, 0.1, "m", low_open=False), "near_gap": OptionRange(-0.1, 0.1, "m", low_open=False),
+              "jolt": OptionRange(0.0, 0.1, "m", low_open=False),
+              "highpass_order": OptionRange(1, 8, "", integer=True),
+              "highpass_cutoff": OptionRange(0.0, 100.0, "× the wave frequency"),
+              "rest_window": OptionRange(0.0, 600.0, "s"),
+              "centres_tolerance": OptionRange(0.0, 1.0, "m"), "local_tolerance": OptionRange(0.0, 1.0, "m")}
+    #: Each option's meaning and unit, for ``floewarp analyze --help``.
+    HELP = {
+        "gap_from": "how the gap is formed: auto (decided per run from the rest distance), centres, body_local or first_frame",
+        "lost_frames": "lost frames bridged by linear interpolation in time, or their rows dropped",
+        "pitched_edges": "edges pitched by the tracker's pitch (Eq. 9) instead of in-plane edges",
+        "method": "detection: authors (their analysis code), paper (Sec. II C as written) or apex",
+        "eps": "paper/apex: the contact band on the gap, Sec. II C [m]",
+        "merge_radius": "paper/apex: contacts within this of a group's first are one collision; authors: contact "
+                        "samples further apart than this start a new collision [s]",
+        "fit_samples": "samples of each velocity fit (before and after a contact)",
+        "apex_tolerance": "apex: largest gap at which the fitted lines may meet [m]",
+        "contact_gap": "authors: a sample with a gap at most this is a contact [m]",
+        "near_gap": "authors: a sample with a gap at most this is a contact if both tracks jolt [m]",
+        "jolt": "authors: high-passed position both disks must reach at a near contact [m]",
+        "highpass_order": "authors: order of the causal Butterworth high-pass",
+        "highpass_cutoff": "authors: the high-pass cutoff in multiples of the wave frequency [-]",
+        "rest_window": "gap_from auto: the first seconds of the record over which the rest distance is taken [s]",
+        "centres_tolerance": "gap_from auto: a rest distance within this of D + s0 is absolute centres [m]",
+        "local_tolerance": "gap_from auto: a rest distance at most this is body-local [m]",
+    }
 
     def __post_init__(self):
+        if self.gap_from == "tracker":
+            raise ValueError("option 'gap_from' = 'tracker' is now 'centres' (the tracker's positions as the disks' "
+                             f"centres); use one of {list(self.CHOICES['gap_from'])}")
         for name, allowed in self.CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"option '{name}' = {getattr(self, name)!r}: use one of {list(allowed)}")
@@ -114,6 +178,9 @@ class DetectionOptions:
             allowed.check(name, getattr(self, name))
         if not isinstance(self.pitched_edges, (bool, np.bool_)):
             raise ValueError(f"option 'pitched_edges' = {self.pitched_edges!r} must be True or False")
+        if self.near_gap < self.contact_gap:
+            raise ValueError(f"option 'near_gap' = {self.near_gap!r} is below 'contact_gap' = {self.contact_gap!r}; "
+                             "a near contact lies between the two [m]")
 
     def replace(self, **changes) -> DetectionOptions:
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
@@ -122,8 +189,14 @@ class DetectionOptions:
         return dataclasses.replace(self, **changes)
 
 
-#: The paper's detection (Sec. II C).
-PAPER_DETECTION = DetectionOptions()
+class GapConventionError(ValueError):
+    """A run whose rest distance fits neither gap convention: refused rather than analysed."""
+
+
+#: The default detection: the convention decided per run, the authors' method.
+DEFAULT_DETECTION = DetectionOptions()
+#: Sec. II C as the paper writes it (its 3 mm band, 2 s merge radius, fits before the contact).
+PAPER_DETECTION = DetectionOptions(method="paper")
 #: The lab disks' diameter [m] (Sec. II A), the default of the tracker gap.
 LAB_DIAMETER = 0.4
 
@@ -141,22 +214,52 @@ def _body_columns(tracks: pd.DataFrame, names, value: str, lost_frames: str) -> 
     return wide, int(lost.loc[wide.index].to_numpy().sum())
 
 
+def rest_distance(time, x1, x2, window: float) -> float:
+    """The rest distance [m]: median |x2 − x1| of two tracker positions [m] over the first ``window``
+    seconds of the record (still water before the waves arrive). time [s], x1, x2: one shape."""
+    time, x1, x2 = (np.asarray(v, float) for v in (time, x1, x2))
+    return float(np.median(np.abs(x2 - x1)[time <= time[0] + window]))
+
+
+def gap_convention(distance: float, s0: float, diameter: float = LAB_DIAMETER,
+                   options: DetectionOptions = DEFAULT_DETECTION) -> str:
+    """Which gap convention (``GAP_CONVENTIONS``) a tracked run with this ``rest_distance`` r [m]
+    follows: "centres" where |r − (D + s0)| ≤ centres_tolerance, "body_local" where r ≤
+    local_tolerance; s0, D [m]. A rest distance that fits neither raises ``GapConventionError``
+    naming both distances and the override."""
+    centres = abs(distance - (diameter + s0))
+    if centres <= options.centres_tolerance:
+        return "centres"
+    if distance <= options.local_tolerance:
+        return "body_local"
+    raise GapConventionError(
+        f"the bodies rest {1000 * distance:.1f} mm apart along the tracker's x (median over the first "
+        f"{options.rest_window:g} s), {1000 * centres:.1f} mm from D + s0 = {1000 * (diameter + s0):.1f} mm (absolute "
+        f"centres need {1000 * options.centres_tolerance:g} mm or less) and {1000 * distance:.1f} mm from 0 (body-local "
+        f"needs {1000 * options.local_tolerance:g} mm or less): neither convention fits. Check the bodies, s0 and the "
+        "diameter, or choose the convention with --gap-from centres, body_local or first_frame "
+        "(DetectionOptions.gap_from)")
+
+
 def gap_signal(tracks: pd.DataFrame, s0: float | None = None, bodies=None, direction: int = 1,
-               diameter: float = LAB_DIAMETER, options: DetectionOptions = PAPER_DETECTION) -> pd.DataFrame:
-    """Gap s(t) [m] between the closest edges of the two disks (Sec. II C, Eq. 2) from a tracked run
+               diameter: float = LAB_DIAMETER, options: DetectionOptions = DEFAULT_DETECTION) -> pd.DataFrame:
+    """Gap s(t) [m] between the closest edges of the two disks from a tracked run
     (``read_qtm_tsv``), formed as ``options`` says (``DetectionOptions``: gap_from, lost_frames,
-    pitched_edges; the paper's by default): s = d (X2 − X1) − D from the tracker's positions, d = +1
-    when the tracker's x axis points with the waves and −1 against. bodies = (disk 1 on the wave
-    side, disk 2); default: the first two. s0 [m]: the run sheet's initial gap, needed for
-    gap_from = "first_frame". diameter D [m] (the lab disks' 0.4 m by default).
+    pitched_edges): by default in the convention the file follows, decided from its rest distance
+    (``gap_convention``): |x2 − x1| − D for absolute centres (Eq. 2), s0 + d (x2 − x1) for
+    body-local positions, d = +1 when the tracker's x axis points with the waves and −1 against.
+    bodies = (disk 1 on the wave side, disk 2); default: the first two. s0 [m]: the run sheet's
+    initial gap (needed by every convention but "centres"). diameter D [m] (the lab disks' 0.4 m
+    by default).
 
     Returns time [s], x1, x2 [m] (each disk's displacement along the waves since the first frame)
-    and gap [m]; attrs: frames_bridged (samples filled in), initial_gap (the gap at the first frame
-    [m], which a run sheet's s0 should match)."""
+    and gap [m]; attrs: gap_convention (the convention used), rest_distance (median |x2 − x1| over
+    the rest window [m]), frames_bridged (samples filled in), initial_gap (the gap at the first
+    frame [m], which a run sheet's s0 should match)."""
     if direction not in (1, -1):
         raise ValueError(f"direction = {direction!r} must be +1 (tracker x with the waves) or -1")
-    if options.gap_from == "first_frame" and s0 is None:
-        raise ValueError("gap_signal: gap_from = 'first_frame' needs the initial gap s0 [m]")
+    if options.gap_from != "centres" and s0 is None:
+        raise ValueError(f"gap_signal: gap_from = {options.gap_from!r} needs the initial gap s0 [m]")
     if not (isinstance(diameter, (int, float, np.floating)) and math.isfinite(diameter) and diameter > 0):
         raise ValueError(f"diameter = {diameter!r} must be a positive number [m]")
     names = list(bodies or tracks.attrs.get("bodies") or tracks["body"].unique()[:2])
@@ -166,63 +269,52 @@ def gap_signal(tracks: pd.DataFrame, s0: float | None = None, bodies=None, direc
     if missing:
         raise ValueError(f"bodies {missing} are not in the tracks (bodies there: {sorted(set(tracks['body']))})")
     wide, bridged = _body_columns(tracks, names, "x", options.lost_frames)
-    x1 = direction * (wide[names[0]] - wide[names[0]].iloc[0])
-    x2 = direction * (wide[names[1]] - wide[names[1]].iloc[0])
-    if options.gap_from == "tracker":
-        gap = (direction * (wide[names[1]] - wide[names[0]]) - diameter).to_numpy()
+    if wide.empty:
+        raise ValueError(f"bodies {names} are never tracked in the same frame")
+    position_1, position_2 = wide[names[0]].to_numpy(), wide[names[1]].to_numpy()
+    time = wide.index.to_numpy()
+    rest = rest_distance(time, position_1, position_2, options.rest_window)
+    convention = gap_convention(rest, s0, diameter, options) if options.gap_from == "auto" else options.gap_from
+    x1 = direction * (position_1 - position_1[0])
+    x2 = direction * (position_2 - position_2[0])
+    if convention == "centres":
+        gap = np.abs(position_2 - position_1) - diameter
+    elif convention == "body_local":
+        gap = s0 + direction * (position_2 - position_1)
     else:
-        gap = s0 + (x2 - x1).to_numpy()
+        gap = s0 + (x2 - x1)
     if options.pitched_edges:
         if "pitch" not in tracks.columns:
             raise ValueError("gap_signal: pitched edges need the tracker's pitch, which the tracks do not have")
         pitch = _body_columns(tracks, names, "pitch", options.lost_frames)[0].reindex(wide.index)
         chord = 0.5 * diameter * (1 - np.cos(pitch.to_numpy()))
         gap = gap + (chord - chord[0]).sum(axis=1)
-    signal = pd.DataFrame({"time": wide.index.to_numpy(), "x1": x1.to_numpy(), "x2": x2.to_numpy(), "gap": gap})
-    signal.attrs.update(frames_bridged=bridged, initial_gap=float(gap[0]) if len(gap) else math.nan)
+    signal = pd.DataFrame({"time": time, "x1": x1, "x2": x2, "gap": gap})
+    signal.attrs.update(gap_convention=convention, rest_distance=rest, frames_bridged=bridged,
+                        initial_gap=float(gap[0]))
     return signal
 
 
-def detect_collisions(signal: pd.DataFrame, eps: float | None = None, merge_radius: float | None = None,
-                      fit_samples: int | None = None, case=0, method: str | None = None,
-                      apex_tolerance: float | None = None, options: DetectionOptions = PAPER_DETECTION):
-    """Collisions from a ``gap_signal`` table, by the paper's method (Sec. II C) or with a
-    sub-sample refinement of it (``DetectionOptions``: eps, merge_radius, fit_samples, method,
-    apex_tolerance; the keywords, where given, change ``options``).
+def _velocity(t, x, window: slice) -> float:
+    """Slope [m/s] of a linear fit of x [m] over t [s] in ``window``; NaN with fewer than 2 samples."""
+    return float(np.polyfit(t[window], x[window], 1)[0]) if window.stop - window.start >= 2 else math.nan
 
-    method="paper": a contact is a run of samples with s(t) ≤ eps (default 3 mm); the collision
-    time is the sample of smallest gap in the run. The paper then confirmed events on video,
-    which is not done here, so approaches closer than eps that never touch count as collisions.
-    method="apex": each such run is tested for contact: lines fitted to the gap over the
-    ``fit_samples`` samples before and after its smallest sample must close and open, and meet
-    (the V's apex) at a gap ≤ apex_tolerance [m]; a smooth near miss has its apex near its
-    minimum gap and is rejected. The collision time is the apex time (between samples).
-    In both, contacts within ``merge_radius`` (2 s) of the first of a group are merged into one
-    collision, the one that came closest (smallest gap, or apex gap), and each disk's velocity is
-    the slope of a linear fit of its displacement over the ``fit_samples`` (10) samples before the
-    contact; V_col = ½|V1 − V2| (Eq. 3).
-    Returns (events, summary row) with the columns of ``simulate``'s events and summary.
-    """
-    changes = {name: value for name, value in (("eps", eps), ("merge_radius", merge_radius), ("fit_samples", fit_samples),
-                                               ("method", method), ("apex_tolerance", apex_tolerance)) if value is not None}
-    options = options.replace(**changes)
-    eps, merge_radius, fit_samples = options.eps, options.merge_radius, options.fit_samples
-    method, apex_tolerance = options.method, options.apex_tolerance
-    t = signal["time"].to_numpy()
-    gap = signal["gap"].to_numpy()
-    x1, x2 = signal["x1"].to_numpy(), signal["x2"].to_numpy()
-    below = gap <= eps
+
+def _band_candidates(t, gap, x1, x2, options: DetectionOptions) -> list[dict]:
+    """Sec. II C's contacts ("paper", "apex"): each run of samples with gap ≤ eps, at its closest
+    sample (or its V's apex), with the velocities fitted before and after it."""
+    fit_samples, below = options.fit_samples, gap <= options.eps
     starts = np.flatnonzero(below & ~np.concatenate([[False], below[:-1]]))
     stops = np.flatnonzero(below & ~np.concatenate([below[1:], [False]]))
     candidates = []
     for start, stop in zip(starts, stops):
         contact = start + int(np.argmin(gap[start:stop + 1]))
         before = slice(max(contact - fit_samples, 0), contact)
+        after = slice(contact + 1, min(contact + 1 + fit_samples, len(t)))
         if before.stop - before.start < 2:
             continue
-        time = t[contact]
-        if method == "apex":
-            after = slice(contact + 1, min(contact + 1 + fit_samples, len(t)))
+        time, depth = t[contact], gap[contact]
+        if options.method == "apex":
             if after.stop - after.start < 2:
                 continue
             closing, offset_before = np.polyfit(t[before] - t[contact], gap[before], 1)
@@ -230,29 +322,102 @@ def detect_collisions(signal: pd.DataFrame, eps: float | None = None, merge_radi
             if not (closing < 0 < opening):
                 continue
             apex = (offset_after - offset_before) / (closing - opening)
-            if closing * apex + offset_before > apex_tolerance or abs(apex) > fit_samples * (t[1] - t[0]):
+            if closing * apex + offset_before > options.apex_tolerance or abs(apex) > fit_samples * (t[1] - t[0]):
                 continue
             time = t[contact] + apex
             depth = closing * apex + offset_before
-        else:
-            depth = gap[contact]
-        v1 = np.polyfit(t[before], x1[before], 1)[0]
-        v2 = np.polyfit(t[before], x2[before], 1)[0]
-        candidates.append({"t": time, "v1": v1, "v2": v2, "depth": depth})
-    # Merge: candidates within merge_radius of the first of a group are one collision, the one
-    # that came closest (a near miss shortly before a contact does not take its place).
-    events = []
-    group: list[dict] = []
+        candidates.append({"t": time, "depth": depth, "before": before, "after": after})
+    return candidates
+
+
+def _merged(candidates: list[dict], merge_radius: float) -> list[dict]:
+    """Candidates within merge_radius of the first of a group are one collision, the one that came
+    closest (a near miss shortly before a contact does not take its place): Sec. II C."""
+    events, group = [], []
     for candidate in candidates + [None]:
         if candidate is not None and group and candidate["t"] - group[0]["t"] <= merge_radius:
             group.append(candidate)
             continue
         if group:
-            chosen = min(group, key=lambda c: c["depth"])
-            events.append({"case": case, "k": len(events), "t": chosen["t"], "v1": chosen["v1"], "v2": chosen["v2"],
-                           "v_col": 0.5 * abs(chosen["v1"] - chosen["v2"])})
+            events.append(min(group, key=lambda c: c["depth"]))
         group = [candidate] if candidate is not None else []
-    table = pd.DataFrame(events, columns=["case", "k", "t", "v1", "v2", "v_col"])
+    return events
+
+
+def jolts(time, x, frequency: float, options: DetectionOptions = DEFAULT_DETECTION) -> np.ndarray:
+    """A track's high-passed position [m], shape of ``x``: a causal Butterworth high-pass of order
+    ``options.highpass_order`` with its cutoff at ``options.highpass_cutoff`` × the wave frequency
+    [Hz], run forward from the record's first sample (the track is taken relative to it, so the
+    filter starts at rest). The waves' surge falls below its cutoff; a collision's sudden change of
+    velocity does not. time [s] (evenly spaced), x [m]."""
+    time, x = np.asarray(time, float), np.asarray(x, float)
+    rate = 1.0 / float(np.median(np.diff(time)))
+    cutoff = options.highpass_cutoff * frequency
+    if not 0 < cutoff < rate / 2:
+        raise ValueError(f"the high-pass cutoff {options.highpass_cutoff:g} × {frequency:g} Hz = {cutoff:g} Hz must lie "
+                         f"below the tracker's Nyquist frequency {rate / 2:g} Hz (option 'highpass_cutoff')")
+    b, a = scipy_signal.butter(options.highpass_order, cutoff, btype="highpass", fs=rate)
+    return scipy_signal.lfilter(b, a, x - x[0])
+
+
+def _authors_candidates(t, gap, x1, x2, frequency: float, options: DetectionOptions) -> list[dict]:
+    """The authors' collisions: contact samples (gap ≤ contact_gap, or ≤ near_gap where both tracks
+    jolt by ≥ jolt), grouped wherever consecutive ones are more than merge_radius apart, each group
+    at its sample of smallest gap, with fits over the fit_samples samples ending and starting there."""
+    if frequency is None or not (math.isfinite(frequency) and frequency > 0):
+        raise ValueError(f"method 'authors' needs the wave frequency [Hz] for its high-pass, got {frequency!r}")
+    near = (gap > options.contact_gap) & (gap <= options.near_gap)
+    both_jolt = (np.abs(jolts(t, x1, frequency, options)) >= options.jolt) & \
+        (np.abs(jolts(t, x2, frequency, options)) >= options.jolt)
+    samples = np.flatnonzero((gap <= options.contact_gap) | (near & both_jolt))
+    if not len(samples):
+        return []
+    groups = np.split(samples, np.flatnonzero(np.diff(t[samples]) > options.merge_radius) + 1)
+    events = []
+    for group in groups:
+        contact = int(group[np.argmin(gap[group])])
+        events.append({"t": t[contact], "depth": gap[contact],
+                       "before": slice(max(contact - options.fit_samples + 1, 0), contact + 1),
+                       "after": slice(contact, min(contact + options.fit_samples, len(t)))})
+    return events
+
+
+EVENT_COLUMNS = ["case", "k", "t", "v1", "v2", "v_col", "v_col_after", "restitution", "gap_min"]
+
+
+def detect_collisions(signal: pd.DataFrame, eps: float | None = None, merge_radius: float | None = None,
+                      fit_samples: int | None = None, case=0, method: str | None = None,
+                      apex_tolerance: float | None = None, frequency: float | None = None,
+                      options: DetectionOptions = DEFAULT_DETECTION):
+    """Collisions from a ``gap_signal`` table by ``options.method`` (``DetectionOptions``: the
+    authors' detection by default, Sec. II C as written with "paper", its sub-sample refinement with
+    "apex"); the keywords, where given, change ``options``. frequency [Hz]: the wave frequency, which
+    the authors' high-pass needs.
+
+    Returns (events, summary row): events has one row per collision with case, k, t [s] (the
+    contact sample, or the apex time), v1, v2 [m/s] (each disk's velocity going into the contact),
+    v_col = ½|V1 − V2| [m/s] (Eq. 3), v_col_after (the same from the fits after it), restitution
+    (v_col_after / v_col) and gap_min [m] (the gap there); the summary has the columns of
+    ``simulate``'s summary (``collision_summary``).
+    """
+    changes = {name: value for name, value in (("eps", eps), ("merge_radius", merge_radius), ("fit_samples", fit_samples),
+                                               ("method", method), ("apex_tolerance", apex_tolerance)) if value is not None}
+    options = options.replace(**changes)
+    t = signal["time"].to_numpy()
+    gap = signal["gap"].to_numpy()
+    x1, x2 = signal["x1"].to_numpy(), signal["x2"].to_numpy()
+    if options.method == "authors":
+        chosen = _authors_candidates(t, gap, x1, x2, frequency, options)
+    else:
+        chosen = _merged(_band_candidates(t, gap, x1, x2, options), options.merge_radius)
+    events = []
+    for k, event in enumerate(chosen):
+        v1, v2 = _velocity(t, x1, event["before"]), _velocity(t, x2, event["before"])
+        after = 0.5 * abs(_velocity(t, x1, event["after"]) - _velocity(t, x2, event["after"]))
+        v_col = 0.5 * abs(v1 - v2)
+        events.append({"case": case, "k": k, "t": event["t"], "v1": v1, "v2": v2, "v_col": v_col, "v_col_after": after,
+                       "restitution": after / v_col if v_col > 0 else math.nan, "gap_min": event["depth"]})
+    table = pd.DataFrame(events, columns=EVENT_COLUMNS)
     return table, collision_summary(table)
 
 
@@ -454,16 +619,20 @@ def check_runsheet(runsheet: pd.DataFrame, base: Path = Path(".")) -> pd.DataFra
 def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int = 1, eps: float | None = None,
                  simulate_runs: bool = False, device: str = "cpu", bodies=None, method: str | None = None,
                  noise: float = 0.0, figure_run=None, out: Path | None = None, allow_partial: bool = False,
-                 log=None, options: DetectionOptions = PAPER_DETECTION) -> pd.DataFrame:
+                 log=None, options: DetectionOptions = DEFAULT_DETECTION) -> pd.DataFrame:
     """One row per run: measured run, n_collisions, f_col, v_col_mean, v_col_max, t_first, regime
-    (from the tracks by ``gap_signal`` and ``detect_collisions`` with ``options``, the paper's
-    Sec. II C by default; ``eps`` and ``method``, where given, change it), record_fraction (frames
-    read / announced), frames_bridged (lost samples filled in), initial_gap (the tracker's gap at
-    the first frame [m]) and, with ``simulate_runs``, the same from ``simulate`` (the fitted
+    (from the tracks by ``gap_signal`` and ``detect_collisions`` with ``options``: by default the
+    gap convention decided per run and the authors' detection; ``eps`` and ``method``, where given,
+    change it), restitution_mean (mean of the collisions' restitution), gap_convention (the
+    convention the gap was formed in), rest_distance (the bodies' distance at rest [m]),
+    record_fraction (frames read / announced), frames_bridged (lost samples filled in),
+    initial_gap (the gap at the first frame [m]) and, with ``simulate_runs``, the same from ``simulate`` (the fitted
     envelope where a probe file is given) sampled at the tracker's rate, with ``noise`` [m] added,
     and put through the same detection, as sim_... columns; envelope fit columns fit_.... With
     ``figure_run`` and ``out``, a Fig. 4-style gap figure of that run. A run whose tracker gap at
-    the first frame is more than INITIAL_GAP_WARNING from its s0 is named to ``log``.
+    the first frame is more than INITIAL_GAP_WARNING from its s0 is named to ``log``. A run whose rest
+    distance fits neither gap convention (``gap_convention``) is refused with a
+    ``GapConventionError`` naming the run; nothing is returned for any run.
 
     Everything is checked before any file is analysed: the options, the run sheet, that its files
     exist and that ``figure_run`` is one of its runs. A tracker file that holds less than the
@@ -490,8 +659,14 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
             log(f"run {run['run']}: {path.name}: {tracks.attrs['layout_description']}, bodies {tracks.attrs['bodies']}, "
                 f"{tracks.attrs['frames_read']}/{tracks.attrs['frames_announced']} frames at {tracks.attrs['frequency']:g} Hz"
                 + "".join(f"; warning: {w}" for w in tracks.attrs["warnings"]))
-        signal = gap_signal(tracks, float(run["s0"]), bodies, direction, float(run["diameter"]), options)
-        events, measured = detect_collisions(signal, case=run["run"], options=options)
+        try:
+            signal = gap_signal(tracks, float(run["s0"]), bodies, direction, float(run["diameter"]), options)
+        except GapConventionError as error:
+            raise GapConventionError(f"run {run['run']}: {path}: {error}") from None
+        if log is not None:
+            log(f"run {run['run']}: gap from {GAP_CONVENTIONS[signal.attrs['gap_convention']]} (bodies "
+                f"{1000 * signal.attrs['rest_distance']:.1f} mm apart at rest)")
+        events, measured = detect_collisions(signal, case=run["run"], frequency=float(run["frequency"]), options=options)
         if log is not None and abs(signal.attrs["initial_gap"] - run["s0"]) > INITIAL_GAP_WARNING:
             log(f"run {run['run']}: the tracker puts the disks {1000 * signal.attrs['initial_gap']:.1f} mm apart at the "
                 f"first frame, the run sheet says s0 = {1000 * run['s0']:.1f} mm: check the bodies' order, --direction "
@@ -499,8 +674,10 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
         if figure_run is not None and out is not None and str(run["run"]) == str(figure_run):
             figures.gap_figure(signal, events, Path(out) / f"gap_{run['run']}.png", options.eps,
                                f"run {run['run']}: gap and detected collisions")
-        row = {"run": run["run"], **measured, "record_fraction": fraction,
-               "frames_bridged": signal.attrs["frames_bridged"], "initial_gap": signal.attrs["initial_gap"]}
+        row = {"run": run["run"], **measured, "restitution_mean": float(events["restitution"].mean()) if len(events) else np.nan,
+               "gap_convention": signal.attrs["gap_convention"], "rest_distance": signal.attrs["rest_distance"],
+               "record_fraction": fraction, "frames_bridged": signal.attrs["frames_bridged"],
+               "initial_gap": signal.attrs["initial_gap"]}
         inputs = {"frequency": float(run["frequency"]), "amplitude": float(run["amplitude"]), "s0": float(run["s0"]),
                   "diameter": float(run["diameter"]), "duration": float(signal["time"].iloc[-1])}
         probes = run.get("probes")
@@ -516,7 +693,7 @@ def analyze_runs(runsheet: pd.DataFrame, base: Path = Path("."), direction: int 
             result = simulate(pd.DataFrame([inputs], index=[run["run"]]), device=device, trajectories=True, sample_rate=rate)
             simulated = gap_signal(simulated_tracks(result, run["run"], noise=noise), inputs["s0"],
                                    diameter=inputs["diameter"], options=options)
-            _, sim = detect_collisions(simulated, case=run["run"], options=options)
+            _, sim = detect_collisions(simulated, case=run["run"], frequency=inputs["frequency"], options=options)
             row.update({f"sim_{k}": v for k, v in sim.items()})
         rows.append(row)
     return pd.DataFrame(rows)

@@ -204,6 +204,10 @@ RUN_COLUMNS = {
     "record_fraction": ("-", "frames in the tracker file over the frames its header announces"),
     "frames_bridged": ("-", "lost tracker samples filled in by linear interpolation in time (lost_frames = 'bridge')"),
     "initial_gap": ("m", "gap between the closest edges at the first frame, as the detection formed it"),
+    "gap_convention": ("-", "how the tracker's positions gave the gap: centres (|x2 - x1| - D), body_local "
+                            "(s0 + d (x2 - x1)) or first_frame; decided per run from the rest distance by default"),
+    "rest_distance": ("m", "median distance between the two bodies' tracker positions over the record's first seconds"),
+    "restitution_mean": ("-", "mean over the collisions of V_col after the contact over V_col before it"),
 }
 
 VALIDATION_COLUMNS = {

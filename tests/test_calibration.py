@@ -26,7 +26,7 @@ def test_tracked_vcol_is_what_the_experiment_toolkit_measures():
         if not row["n_collisions"]:
             continue
         signal = ex.gap_signal(ex.simulated_tracks(result, label, noise=0.0, seed=0), float(row["s0"]))
-        events, _ = ex.detect_collisions(signal, merge_radius=1e-6)
+        events, _ = ex.detect_collisions(signal, merge_radius=1e-6, options=ex.PAPER_DETECTION)
         truth = result.events[result.events["case"] == label]
         # The toolkit also reports approaches within its 3 mm band that never touch (the paper
         # confirmed contacts on video): take the detection nearest each simulated collision.

@@ -135,14 +135,15 @@ def test_analyze_that_fails_leaves_no_empty_folder(tmp_path, capsys):
 
 
 def test_analyze_the_example_campaign(tmp_path, capsys):
-    """The shipped campaign analyses as written in the README: three runs, the regimes its runs were
-    made with (II, I, II; the apex test, since run02's disks come within 3 mm without touching, which
-    the paper's ε band alone counts), the envelope fitted, the figure drawn."""
+    """The shipped campaign analyses as written in the README, with every default: three runs, each
+    found body-local and said so, the regimes its runs were made with (II, I, II), the envelope
+    fitted, the figure drawn."""
     sheet = ex.example_campaign(tmp_path / "campaign")
-    code, out, err = run(capsys, "analyze", sheet, "--out", tmp_path / "out", "--figure", "run01", "--method", "apex")
+    code, out, err = run(capsys, "analyze", sheet, "--out", tmp_path / "out", "--figure", "run01")
     assert code == 0, err
     table = pd.read_parquet(tmp_path / "out" / "runs.parquet")
     assert list(table["regime"]) == ["II", "I", "II"]
+    assert (table["gap_convention"] == "body_local").all() and err.count("gap from body-local") == 3
     assert (table["record_fraction"] == 1).all() and table["fit_amplitude"].notna().all()
     assert (tmp_path / "out" / "gap_run01.png").stat().st_size > 10_000
     assert "12001/12001 frames" in err

@@ -107,7 +107,7 @@ def test_detection_merges_noise_and_measures_velocities():
     noise = 2e-4 * np.random.default_rng(1).standard_normal((2, len(t)))
     signal = pd.DataFrame({"time": t, "x1": x1 + noise[0], "x2": x2 + noise[1]})
     signal["gap"] = 0.1 + signal["x2"] - signal["x1"]
-    events, summary = ex.detect_collisions(signal, eps=0.003)
+    events, summary = ex.detect_collisions(signal, eps=0.003, options=ex.PAPER_DETECTION)
     assert summary["n_collisions"] == 4 and summary["regime"] == "II"
     np.testing.assert_allclose(events["t"], contacts, atol=0.02)
     np.testing.assert_allclose(events["v_col"], 0.05, rtol=0.15)  # 0.2 mm noise: ~9 % error per 10-sample slope
@@ -189,8 +189,10 @@ def test_analyze_cli_measured_beside_simulated(tmp_path):
 def test_mirrored_tracks_read_against_the_waves_give_the_same_gap_and_events(simulated_paper_runs):
     """A tracker whose x axis points against the waves records every x as −x. Read with
     direction = −1, such mirrored tracks give the same gap signal (to round-off) and the same
-    collisions (times and V_col) as the original tracks read with direction = +1; read with the
-    wrong direction, the gap is wrong (the disks seem to move apart as they approach)."""
+    collisions (times and V_col) as the original tracks read with direction = +1. The gap of
+    absolute centres, |x2 − x1| − D, does not depend on the direction; that of body-local
+    positions, s0 + d (x2 − x1), does: read with the wrong direction, the disks seem to move
+    apart as they approach."""
     cases, result = simulated_paper_runs
     for label in ("a20_f1", "a40_f0.5"):
         original = ex.simulated_tracks(result, label, direction=1)
@@ -204,7 +206,13 @@ def test_mirrored_tracks_read_against_the_waves_give_the_same_gap_and_events(sim
         events_backward, summary_backward = ex.detect_collisions(backward, method="apex")
         assert summary_forward["n_collisions"] == summary_backward["n_collisions"] > 0
         pd.testing.assert_frame_equal(events_forward, events_backward)
-        wrong = ex.gap_signal(mirrored, 0.02, direction=1)
+        assert forward.attrs["gap_convention"] == backward.attrs["gap_convention"] == "centres"
+        np.testing.assert_array_equal(ex.gap_signal(mirrored, 0.02, direction=1)["gap"], backward["gap"])
+        local = mirrored.assign(x=np.where(mirrored["body"] == "Disk2", mirrored["x"] + 0.42, mirrored["x"]))
+        right = ex.gap_signal(local, 0.02, direction=-1)
+        assert right.attrs["gap_convention"] == "body_local"
+        np.testing.assert_allclose(right["gap"], forward["gap"], rtol=0, atol=1e-12)
+        wrong = ex.gap_signal(local, 0.02, direction=1)
         assert np.abs(wrong["gap"] - forward["gap"]).max() > 0.01
 
 
@@ -232,7 +240,7 @@ def _contacts(t, times, speed, rest_gap=0.02, diameter=0.4):
 
 
 CONTACT_TIMES = [3.0, 9.0, 15.0, 21.0]
-GAP_CHOICES = dict(first_frame=ex.DetectionOptions(gap_from="first_frame"), tracker=ex.PAPER_DETECTION)
+GAP_CHOICES = dict(first_frame=ex.PAPER_DETECTION.replace(gap_from="first_frame"), tracker=ex.PAPER_DETECTION)
 
 
 def test_a_record_started_mid_surge_keeps_its_gap_from_the_tracker():
@@ -249,10 +257,12 @@ def test_a_record_started_mid_surge_keeps_its_gap_from_the_tracker():
     tracks = _tracks(t, x1 + common, x2 + common + 0.009 * np.exp(-t / 0.5))
     tracker = ex.gap_signal(tracks, s0=0.02)
     assert tracker.attrs["initial_gap"] == pytest.approx(0.029, abs=1e-12)
-    events, summary = ex.detect_collisions(tracker)
+    assert tracker.attrs["gap_convention"] == "centres"
+    events, summary = ex.detect_collisions(tracker, options=ex.PAPER_DETECTION)
     assert summary["n_collisions"] == 4
     np.testing.assert_allclose(events["t"], CONTACT_TIMES, atol=0.006)
-    _, offset = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02, options=GAP_CHOICES["first_frame"]))
+    _, offset = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02, options=GAP_CHOICES["first_frame"]),
+                                     options=ex.PAPER_DETECTION)
     assert offset["n_collisions"] == 5
 
 
@@ -268,14 +278,14 @@ def test_a_burst_of_lost_frames_at_a_contact_is_bridged():
     tracks = _tracks(t, x1, np.where(lost, np.nan, x2))
     bridged = ex.gap_signal(tracks, s0=0.05)
     assert bridged.attrs["frames_bridged"] == lost.sum() == 9 and len(bridged) == len(t)
-    events, summary = ex.detect_collisions(bridged)
+    events, summary = ex.detect_collisions(bridged, options=ex.PAPER_DETECTION)
     assert summary["n_collisions"] == 4
     np.testing.assert_allclose(events["t"], CONTACT_TIMES, atol=0.006)
     away = (events["t"] - CONTACT_TIMES[2]).abs() > 1
     np.testing.assert_allclose(events.loc[away, "v_col"], 0.1, rtol=0.01)
     dropped = ex.gap_signal(tracks, s0=0.05, options=ex.DetectionOptions(lost_frames="drop"))
     assert len(dropped) == len(t) - 9
-    _, missed = ex.detect_collisions(dropped)
+    _, missed = ex.detect_collisions(dropped, options=ex.PAPER_DETECTION)
     assert missed["n_collisions"] == 3
 
 
@@ -293,26 +303,38 @@ def test_tracker_jitter_is_not_taken_into_the_gap_of_the_whole_record():
     jitter = np.random.default_rng(7).uniform(-0.0005, 0.0005, (2, len(t)))
     jitter[:, 0] = (-0.0005, 0.0005)
     tracks = _tracks(t, x1 + jitter[0], x2 + jitter[1])
-    events, summary = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02))
+    events, summary = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02), options=ex.PAPER_DETECTION)
     assert summary["n_collisions"] == 4
     np.testing.assert_allclose(events["t"], CONTACT_TIMES, atol=0.011)
     np.testing.assert_allclose(events["v_col"], 0.05, rtol=0.3)
-    _, shifted = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02, options=GAP_CHOICES["first_frame"]))
+    _, shifted = ex.detect_collisions(ex.gap_signal(tracks, s0=0.02, options=GAP_CHOICES["first_frame"]),
+                                      options=ex.PAPER_DETECTION)
     assert shifted["n_collisions"] == 5
 
 
-def test_detection_choices_are_options_with_the_papers_defaults():
-    """Each detection choice is an option of DetectionOptions whose default is Sec. II C's: the gap
-    from the tracker's positions, lost frames bridged, in-plane edges, a 3 mm band, a 2 s merge
-    radius and 10-sample velocity fits; `floewarp analyze` takes the same defaults (by
-    construction) and an option outside its range is refused, naming it."""
+def test_detection_choices_are_options_with_the_authors_defaults():
+    """Each detection choice is an option of DetectionOptions. The defaults are the authors' own
+    analysis: the gap convention decided per run, lost frames bridged, in-plane edges, and their
+    method (1 mm contacts, 1-5 mm near contacts confirmed by a 0.5 mm jolt of both tracks through a
+    third-order high-pass at 4 f, groups split 2 s apart, 10-sample fits); PAPER_DETECTION is Sec.
+    II C as written (a 3 mm band, merged within 2 s). `floewarp analyze` takes every option with
+    the same default (by construction), and an option outside its range is refused, naming it."""
+    default = ex.DetectionOptions()
+    assert (default.gap_from, default.lost_frames, default.pitched_edges, default.method) == ("auto", "bridge", False, "authors")
+    assert (default.contact_gap, default.near_gap, default.jolt, default.highpass_order, default.highpass_cutoff,
+            default.merge_radius, default.fit_samples) == (0.001, 0.005, 0.0005, 3, 4.0, 2.0, 10)
     paper = ex.PAPER_DETECTION
-    assert (paper.gap_from, paper.lost_frames, paper.pitched_edges) == ("tracker", "bridge", False)
     assert (paper.eps, paper.merge_radius, paper.fit_samples, paper.method) == (0.003, 2.0, 10, "paper")
     args = build_parser().parse_args(["analyze", "sheet.csv"])
-    for name in ("gap_from", "lost_frames", "pitched_edges", "eps", "merge_radius", "fit_samples", "method"):
-        assert getattr(args, name) == getattr(paper, name), name
-    for bad, fragment in ((dict(gap_from="origin"), "'gap_from'"), (dict(lost_frames="guess"), "'lost_frames'"),
-                          (dict(eps=-0.001), "'eps'"), (dict(fit_samples=1), "'fit_samples'")):
+    import dataclasses
+    for field in dataclasses.fields(ex.DetectionOptions):
+        assert getattr(args, field.name) == getattr(default, field.name), field.name
+    args = build_parser().parse_args(["analyze", "sheet.csv", "--jolt", "0.001", "--highpass-order", "2", "--gap-from", "body_local"])
+    assert (args.jolt, args.highpass_order, args.gap_from) == (0.001, 2, "body_local")
+    for bad, fragment in ((dict(gap_from="origin"), "'gap_from'"), (dict(gap_from="tracker"), "now 'centres'"),
+                          (dict(lost_frames="guess"), "'lost_frames'"), (dict(eps=-0.001), "'eps'"),
+                          (dict(fit_samples=1), "'fit_samples'"), (dict(jolt=-1e-3), "'jolt'"),
+                          (dict(near_gap=0.0005), "'near_gap'"), (dict(highpass_order=0), "'highpass_order'"),
+                          (dict(method="video"), "'method'")):
         with pytest.raises(ValueError, match=fragment):
             ex.DetectionOptions(**bad)
