@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .dispersion import angular_frequency, wavenumber_from_frequency
-from .hydrodynamics import disk_hydrodynamics, mean_drift_force
+from .hydrodynamics import disk_draft, disk_hydrodynamics, mean_drift_force
 
 
 @dataclass(frozen=True)
@@ -167,10 +167,14 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
             if name == "M_d" and given.dtype == object:
                 drift_auto = given.astype(str).str.lower().eq(AUTO).to_numpy()
                 given = given.where(~drift_auto, 0.0)
-            try:
-                values = pd.to_numeric(given, errors="raise").to_numpy(dtype=np.float64)
-            except (ValueError, TypeError) as error:
-                raise ValueError(f"column '{name}' must be numeric [{column.unit}]: {error}") from None
+            numbers = pd.to_numeric(given, errors="coerce")
+            words = numbers.isna().to_numpy() & given.notna().to_numpy()
+            if words.any():
+                allowed = f"a number [{column.unit}] or the word '{AUTO}' (the shipped table's drift)" if name == "M_d" \
+                    else f"a number [{column.unit}]"
+                raise ValueError(f"column '{name}' has {given[words].iloc[0]!r} in {_bad_rows(cases, words)}; "
+                                 f"allowed: {allowed}")
+            values = numbers.to_numpy(dtype=np.float64)
             bad = ~np.isfinite(values)
             if bad.any():
                 default = "" if np.isnan(column.default) else f"; the default is {column.default:g}"
@@ -233,8 +237,8 @@ def boolean_column(table: pd.DataFrame, name: str, column: InputColumn) -> np.nd
 def _check_floes(cases: pd.DataFrame, out: pd.DataFrame) -> None:
     """The checks that tie columns together, in place on the completed table ``out``: the mass
     (primary) and ice_density (derived, or the mass from it when only it is given); the initial gap
-    (s0 > 0 with barriers, s0 ≠ 0 and −s0 < D without); a floating disk (density below the
-    water's) wherever it can raft or be overwashed."""
+    (s0 > 0 with barriers, s0 ≠ 0 and −s0 < D without); a disk that floats and stays afloat in the
+    wave's trough (``check_floating``)."""
     volume = np.pi * out["diameter"].to_numpy() ** 2 / 4.0 * out["thickness"].to_numpy()
     derived = out["mass"].to_numpy() / volume
     if "ice_density" in cases.columns:
@@ -262,11 +266,57 @@ def _check_floes(cases: pd.DataFrame, out: pd.DataFrame) -> None:
         raise ValueError(f"column 's0' out of range in {_bad_rows(cases, bad)} (values {s0[bad][:5].tolist()}); "
                          "allowed range (−D, 0) ∪ (0, inf) m for disks without barriers: below 0 the pair starts "
                          "rafted by −s0, which must stay under the diameter D")
-    sinks = ~barrier & (derived >= out["water_density"].to_numpy())
+    mass_columns = "columns 'ice_density' and 'thickness'" if "ice_density" in cases.columns and "mass" not in cases.columns \
+        else "columns 'mass', 'diameter' and 'thickness'"
+    check_floating(lambda mask: _bad_rows(cases, mask), out["mass"].to_numpy(), out["diameter"].to_numpy(),
+                   out["thickness"].to_numpy(), out["water_density"].to_numpy(), out["depth"].to_numpy(),
+                   out["amplitude"].to_numpy(), mass_columns=mass_columns, trough_column="amplitude")
+
+
+def check_floating(where, mass, diameter, thickness, water_density, depth, trough, *, mass_columns: str,
+                   trough_column: str) -> np.ndarray:
+    """Refuse floes that cannot float; returns their drafts d = m / (ρ_w π R²) [m] otherwise.
+
+    A floe floats where its draft is below its thickness, d < T (its density m / (π R² T) below
+    the water's), and it stays afloat in the wave's trough where the water is deeper than the
+    draft by the trough's depth below still water: h − a > d (the margin is the trough, a, the
+    lowest the surface falls in linear waves; a floe's heave follows it in long waves). Arrays of
+    one shape: mass [kg], diameter, thickness, depth, trough [m], water_density [kg/m^3].
+    ``where(mask)`` names the offending rows; mass_columns and trough_column name the inputs in
+    the message, which gives the draft against what was needed and what to change."""
+    mass, diameter, thickness, water_density, depth, trough = np.broadcast_arrays(
+        *(np.asarray(v, dtype=np.float64) for v in (mass, diameter, thickness, water_density, depth, trough)))
+    draft = disk_draft(mass, diameter, water_density)
+    sinks = draft >= thickness
     if sinks.any():
-        raise ValueError(f"column 'ice_density' (mass / (π R² T)) out of range in {_bad_rows(cases, sinks)} (values "
-                         f"{np.round(derived[sinks][:5], 1).tolist()} kg/m^3): a disk without barriers must float "
-                         "(density below water_density) to have a freeboard")
+        floating_mass = water_density * np.pi * diameter**2 / 4 * thickness
+        raise ValueError(
+            f"{mass_columns} give a floe that sinks in {where(sinks)}: its draft m / (ρ_w π R²) = "
+            f"{_mm(draft[sinks])} mm is not below its thickness {_mm(thickness[sinks])} mm (density m / (π R² T) = "
+            f"{_shown((mass / (np.pi * diameter**2 / 4 * thickness))[sinks], 1)} kg/m^3 against water_density "
+            f"{_shown(water_density[sinks], 1)} kg/m^3); a floe floats only below the water's density: lower the mass "
+            f"below {_shown(floating_mass[sinks], 4)} kg or ice_density below {_shown(water_density[sinks], 1)} kg/m^3, "
+            "or make it thicker than its draft")
+    aground = depth - trough <= draft
+    if aground.any():
+        raise ValueError(
+            f"columns 'depth' and '{trough_column}' leave the floe no water under it in {where(aground)}: depth − "
+            f"{trough_column} = {_mm((depth - trough)[aground])} mm is not above its draft {_mm(draft[aground])} mm "
+            f"(allowed: depth − {trough_column} > draft, the floe's bottom above the bed in the wave's trough); deepen the water beyond "
+            f"{_mm((draft + trough)[aground])} mm, or lower the {trough_column} or the mass")
+    return draft
+
+
+def _mm(values: np.ndarray):
+    """``values`` [m] in mm for a message (``_shown``, to 0.1 mm)."""
+    return _shown(1000 * np.asarray(values), 1)
+
+
+def _shown(values: np.ndarray, digits: int):
+    """``values`` for a message, rounded to ``digits``: one number where they are all alike (a
+    chain of equal floes), else the first five."""
+    values = np.round(np.asarray(values, dtype=np.float64), digits)
+    return float(values[0]) if np.all(values == values[0]) else values[:5].tolist()
 
 
 def table_drift_force(complete: pd.DataFrame, rows: np.ndarray) -> np.ndarray:

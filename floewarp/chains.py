@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from .cases import INPUT_COLUMNS, InputColumn, boolean_column, default_t_m
+from .cases import INPUT_COLUMNS, InputColumn, boolean_column, check_floating, default_t_m
 from .device import resolve_device, warp
 from .dispersion import group_velocity
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_draft, disk_hydrodynamics, shipped_table
@@ -212,12 +212,15 @@ def _layout_floes(complete, floes_table):
                 raise ValueError(f"floes table has {len(own)} floes for chain {label!r}, floe_count says {n}")
             diameter = own["diameter"].to_numpy(float) if "diameter" in own else np.full(n, row["diameter"])
             mass = own["mass"].to_numpy(float) if "mass" in own else row["ice_density"] * np.pi * diameter**2 / 4 * row["thickness"]
+            mass_columns = "floes table column 'mass' and chain column 'thickness'" if "mass" in own \
+                else "chain columns 'ice_density' and 'thickness'"
             position = own["position"].to_numpy(float)
             velocity = own["velocity"].to_numpy(float) if "velocity" in own else np.zeros(n)
             length = (position[-1] - position[0]) + 0.5 * (diameter[0] + diameter[-1]) + (diameter.mean() * (1 / row["concentration"] - 1))
         else:
             diameter = row["diameter"] * (1 + row["diameter_spread"] * rng.uniform(-1, 1, n))
             mass = row["ice_density"] * np.pi * diameter**2 / 4 * row["thickness"]
+            mass_columns = "chain columns 'ice_density' and 'thickness'"
             gap = diameter.mean() * (1 / row["concentration"] - 1)
             edges = np.concatenate([[0.0], np.cumsum(diameter[:-1] / 2 + diameter[1:] / 2 + gap)])
             position = edges
@@ -225,6 +228,12 @@ def _layout_floes(complete, floes_table):
             length = float(np.sum(diameter) + n * gap)
         if np.any(diameter <= 0) or np.any(mass <= 0):
             raise ValueError(f"chain {label!r}: non-positive floe diameter or mass")
+        jonswap = row["sea"] == "jonswap"
+        # A JONSWAP record's deepest trough is about Hs (the largest of some thousand Rayleigh troughs).
+        check_floating(lambda mask: f"chain {label!r}, " + (f"all {n} floes" if mask.all() else
+                                                            f"floe(s) {np.flatnonzero(mask)[:10].tolist()}"), mass, diameter,
+                       row["thickness"], row["water_density"], row["depth"], row["hs"] if jonswap else row["amplitude"],
+                       mass_columns=mass_columns, trough_column="hs" if jonswap else "amplitude")
         gaps = np.diff(position) - 0.5 * (diameter[1:] + diameter[:-1])
         if np.any(gaps < -1e-9):
             raise ValueError(f"chain {label!r}: floes {int(np.argmax(gaps < -1e-9))} and {int(np.argmax(gaps < -1e-9)) + 1} overlap initially "

@@ -16,8 +16,9 @@ LAB_DENSITY = 1.2 / (np.pi * 0.2**2 * 0.015)  # the paper's 1.2 kg disks
 
 
 def _free(**columns):
-    """Unforced, unmoored, drag-free chains: a regular sea of zero amplitude."""
-    base = dict(amplitude=0.0, c_d=0.0, t_s=0.0, boundary="open", duration=2.0)
+    """Unforced, unmoored, drag-free chains: a regular sea of zero amplitude. The floes are 60 mm
+    thick, so that the masses of these tests (up to 3 kg on 0.4 m) float (up to 7.5 kg would)."""
+    base = dict(amplitude=0.0, c_d=0.0, t_s=0.0, boundary="open", duration=2.0, thickness=0.06)
     base.update(columns)
     return pd.DataFrame([base])
 

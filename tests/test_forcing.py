@@ -101,7 +101,7 @@ def test_auto_drift_force_is_the_tables_and_mixed_with_numbers():
     assert complete["M_d"].dtype == np.float64
     assert 0 < complete["M_d"].iloc[0] < complete["M_d"].iloc[1]
     assert complete["M_d"].iloc[2] == 0.085
-    with pytest.raises(ValueError, match="column 'M_d' must be numeric"):
+    with pytest.raises(ValueError, match="column 'M_d' has 'tuned' in row.*allowed: a number \\[N\\] or the word 'auto'"):
         floewarp.validate_cases(cases.assign(M_d=["auto", "tuned", 0.0]))
 
 

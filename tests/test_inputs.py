@@ -63,11 +63,14 @@ def test_frequency_and_wavelength_together_are_refused():
 
 
 def test_empty_and_non_numeric_tables_are_refused():
-    """An empty table and a non-numeric column are refused."""
+    """An empty table and a non-numeric column are refused; a word names its rows and what the
+    column takes: a number, or for M_d a number or the word 'auto'."""
     with pytest.raises(ValueError, match="empty"):
         floewarp.simulate(pd.DataFrame({"frequency": []}))
-    with pytest.raises(ValueError, match="'amplitude' must be numeric"):
+    with pytest.raises(ValueError, match=r"column 'amplitude' has 'big' in row\(s\) 'a', 'b', 'c'; allowed: a number \[m\]"):
         floewarp.simulate(_cases(amplitude=["big", "small", "tiny"]))
+    with pytest.raises(ValueError, match=r"column 'M_d' has 'autp' in row\(s\) 'b'; allowed: a number \[N\] or the word 'auto'"):
+        floewarp.simulate(_cases(M_d=[0.01, "autp", "auto"]))
 
 
 @pytest.mark.parametrize("options, fragment", [
