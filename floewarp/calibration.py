@@ -215,7 +215,7 @@ def discrepancies(simulated: pd.DataFrame, observed: pd.DataFrame, particles: in
 
 def _prior_sample(count: int, rng, names=NAMES) -> pd.DataFrame:
     """A scrambled Sobol design of ``count`` points over the prior box of ``names``."""
-    from scipy.stats import qmc  # scipy is optional (the calibrate extra), and costs 0.8 s to import
+    from scipy.stats import qmc  # scipy.stats costs 0.8 s to import: only the calibration's draws need it
 
     # The first ``count`` points of a 2^m design (m the smallest with 2^m ≥ count): the balance of
     # Sobol' points holds for whole powers of two, and a population need not be one.
@@ -412,7 +412,7 @@ def _perturb(accepted: pd.DataFrame, weights: np.ndarray, covariance: np.ndarray
     """``count`` proposals: particles drawn by weight, moved by N(0, covariance), kept inside the
     prior; and each proposal's prior / proposal density ratio (up to a constant), the importance
     weight of population Monte Carlo ABC."""
-    from scipy.stats import multivariate_normal  # scipy is optional (the calibrate extra)
+    from scipy.stats import multivariate_normal  # scipy.stats: only the calibration's draws need it
 
     values = accepted[list(names)].to_numpy()
     out = []

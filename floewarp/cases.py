@@ -15,6 +15,7 @@ import pandas as pd
 
 from .dispersion import angular_frequency, wavenumber_from_frequency
 from .hydrodynamics import disk_draft, disk_hydrodynamics, mean_drift_force
+from .options import FORCINGS
 
 
 @dataclass(frozen=True)
@@ -61,8 +62,6 @@ class InputColumn:
         return bad
 
 
-#: The surge models of a case: the paper's slope sliding (Eq. 5), or linear potential flow.
-FORCINGS = ("slope", "potential")
 
 LAB_DIAMETER = 0.4
 LAB_S0 = 0.02

@@ -29,8 +29,8 @@ from .cases import INPUT_COLUMNS, InputColumn, boolean_column, check_floating, d
 from .device import resolve_device, warp
 from .dispersion import group_velocity
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_draft, disk_hydrodynamics, shipped_table
+from .measures import MERGE_RADIUS
 from .kernels import chain as kernels
-from .paper import MERGE_RADIUS
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS, DOMAIN_COLUMNS
 from .sea import SeaComponents, sea_components
 from .status import failed, join_words

@@ -8,6 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Detections of one collision within this time [s] of the first are merged (Sec. II C: "collisions
+#: within a 2 s radius interval are merged to identify a unique collision time").
+MERGE_RADIUS = 2.0
+
 
 def collision_frequency(n_collisions, t_first, t_last):
     """f_col [Hz] = 1 / mean interval between successive collisions = (n − 1) / (t_last − t_first)

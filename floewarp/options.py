@@ -47,6 +47,9 @@ class OptionRange:
                              f"{self.unit}".rstrip())
 
 
+#: The surge models of a case: the paper's slope sliding (Eq. 5), or linear potential flow.
+FORCINGS = ("slope", "potential")
+
 #: The allowed values of each numeric option of ``SimulateOptions``.
 SIMULATE_RANGES = {
     "rtol": OptionRange(1e-14, 1e-2, ""),

@@ -93,9 +93,6 @@ TUNED_DRAG = {
     (0.040, 1.1): 0.0018,
 }
 
-#: Detections of one collision within this time [s] of the first are merged (Sec. II C: "collisions
-#: within a 2 s radius interval are merged to identify a unique collision time").
-MERGE_RADIUS = 2.0
 #: f_col tolerance: the paper's largest stated model–data difference in f_col is 9.8 % (Sec. IV B).
 F_COL_TOLERANCE = 0.10
 #: V_col tolerance: the paper's mean model–data difference in V_col reaches 23.2 % (a/s0 = 2).

@@ -16,14 +16,20 @@ LAYERS = [
     ("facts and foundations", {"version", "paper", "schema", "status", "dispersion", "measures", "validity", "options", "hydrodynamics",
                                "device", "kernels", "kernels.waves", "kernels.sliding", "kernels.contact", "kernels.integrators",
                                "kernels.rafting", "kernels.two_disk", "kernels.chain"}),
-    ("inputs and outputs", {"cases", "sea", "tables", "input_files", "measurement_files"}),
+    ("inputs and outputs", {"cases", "sea", "tables", "input_files", "measurement_files", "detection"}),
     ("engines", {"engine", "chains"}),
     ("figures", {"figures"}),
     ("applications", {"calibration", "experiments", "attenuation"}),
     ("applications of applications", {"validation", "sweep", "sweep.config", "sweep.runner", "sweep.statistics",
                                       "sweep.store"}),
+    ("subcommands", {"commands", "commands.reporting", "commands.analyze", "commands.attenuate", "commands.calibrate",
+                     "commands.chain", "commands.devices", "commands.simulate", "commands.sweep", "commands.validate"}),
     ("entry points", {"cli", ""}),
 ]
+#: What the command line imports before it knows the subcommand: the flags' records and the
+#: subcommands' light package (so that --help answers at once); a subcommand's module is imported
+#: by ``cli.main`` when it runs.
+CLI_IMPORTS = {"commands", "detection", "options"}
 #: The only modules that may be imported inside a function: optional dependencies, not installed by
 #: ``pip install .`` (each import names its extra or reason in a comment on its line).
 OPTIONAL = {"scipy", "dask", "numba", "capytaine", "scipy_reference"}
@@ -122,3 +128,23 @@ def test_imports_inside_functions_are_optional_dependencies_with_a_reason(folder
 
         visit(ast.parse("\n".join(lines)), False)
     assert not offending, "imports inside functions:\n" + "\n".join(offending)
+
+
+def test_the_command_line_imports_a_subcommand_only_to_run_it():
+    """floewarp.cli imports, at its top, only the flags' records (options, detection) and the light
+    commands package; floewarp.commands itself imports nothing of floewarp. Run-time imports
+    (importlib) happen in two places only: the package's PEP 562 lazy names and cli.main, which
+    imports the subcommand it runs. Every subcommand has its module."""
+    modules = _modules()
+    assert {target for target, _, _ in _imports("cli", modules["cli"], modules)} <= CLI_IMPORTS
+    assert not _imports("commands", modules["commands"], modules)
+    dynamic = []
+    for name, path in modules.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Attribute) and node.attr == "import_module":
+                dynamic.append(name)
+    assert sorted(dynamic) == ["", "", "cli", "cli"], dynamic  # __getattr__: a name and a submodule
+    from floewarp.cli import build_parser
+
+    subcommands = build_parser()._subparsers._group_actions[0].choices
+    assert {f"commands.{name}" for name in subcommands} <= set(modules)

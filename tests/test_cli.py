@@ -256,7 +256,8 @@ def test_ctrl_c_in_simulate_and_chain_is_one_line(tmp_path, command):
 
 def test_command_line_and_python_share_their_defaults():
     """Every flag that sets an option of the API defaults to the API's own default, for simulate
-    (SimulateOptions), chain (simulate_chains) and attenuate (attenuate), and `attenuate --floes`
+    (SimulateOptions), chain (simulate_chains), attenuate (attenuate) and calibrate
+    (run_calibration), and `attenuate --floes`
     (the per-floe table of `chain`) is refused with the flag that gives the count."""
     parser = build_parser()
     simulate = parser.parse_args(["simulate", "cases.csv"])
@@ -271,6 +272,25 @@ def test_command_line_and_python_share_their_defaults():
         signature = inspect.signature(function).parameters
         for name in names:
             assert getattr(args, name) == signature[name].default, (command, name)
+    calibrate = parser.parse_args(["calibrate"])
+    assert calibrate.forcing == inspect.signature(floewarp.calibration.run_calibration).parameters["forcing"].default
     with pytest.raises(SystemExit) as stopped:
         parser.parse_args(["attenuate", "--floes", "45"])
     assert stopped.value.code == 2
+
+
+HEAVY = ("pandas", "warp", "scipy", "matplotlib", "xarray", "pyarrow", "floewarp.engine", "floewarp.experiments")
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["sweep", "--help"], ["analyze", "--help"], ["chain", "--help"],
+                                  ["attenuate", "--help"], ["calibrate", "--help"], ["simulate", "--help"]])
+def test_help_imports_nothing_heavy(argv):
+    """`floewarp --help` and each subcommand's --help answer without importing pandas, Warp, scipy,
+    matplotlib, xarray, pyarrow or the engine (what made --help take 3 s): the parser needs only
+    floewarp.options and floewarp.detection. Checked in a fresh interpreter by the modules it
+    loaded, not by a timing."""
+    code = ("import sys\nfrom floewarp.cli import main\ntry:\n    main(%r)\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in %r or m in %r))" % (argv, HEAVY, HEAVY))
+    completed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert completed.returncode == 0, completed.stderr
+    assert completed.stdout.strip().splitlines()[-1] == "[]", completed.stdout[-500:]

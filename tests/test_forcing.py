@@ -241,7 +241,8 @@ def test_simulate_and_sweep_take_forcing_from_the_command_line(tmp_path, capsys)
     """`floewarp simulate --forcing potential` runs every case of the file under the potential
     forcing (its summary says so and reports A₁₁); `floewarp sweep --forcing potential` holds the
     forcing fixed in its cases; an unknown word is refused by argparse (exit 2)."""
-    from floewarp.cli import build_parser, main, sweep_config
+    from floewarp.cli import build_parser, main
+    from floewarp.commands.sweep import sweep_config
 
     path = tmp_path / "cases.csv"
     path.write_text("frequency,amplitude,duration\n1.2,0.02,5\n0.8,0.01,5\n")

@@ -13,7 +13,8 @@ import pandas as pd
 import pytest
 
 import floewarp
-from floewarp.cli import main, sweep_config
+from floewarp.cli import main
+from floewarp.commands.sweep import sweep_config
 from floewarp.sweep import SweepConfig, SweepError, cell_cases, read_cases, run_sweep
 
 
