@@ -76,7 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--event-capacity", type=int, default=SIMULATE_DEFAULTS.event_capacity,
                      help="event rows kept per case (default: %(default)s)")
     run.add_argument("--forcing", choices=FORCINGS, help="surge model of every case: 'slope' (Eq. 5) or 'potential' "
-                                                         "(linear potential flow; README: which forcing to use) "
+                                                         "(linear potential flow; docs/forcing.md: which forcing to use) "
                                                          "[default: the table's forcing column, else slope]")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
 

@@ -83,7 +83,7 @@ class LongRunWarning(UserWarning):
 
 
 #: Case-steps per second assumed for the work estimate: one CPU thread, and one GPU (the measured
-#: rates of the README's Speed table, rounded down). A run estimated past LONG_RUN_SECONDS warns.
+#: rates of the Speed page's table (docs/speed.md), rounded down). A run estimated past LONG_RUN_SECONDS warns.
 STEP_RATE_CPU_THREAD = 1.0e6
 STEP_RATE_GPU = 5.0e8
 LONG_RUN_SECONDS = 600.0

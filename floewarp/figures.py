@@ -4,11 +4,21 @@ measurements, attenuation and calibration, written as PNG files.
 The figures are drawn on ``matplotlib.figure.Figure`` objects, not through pyplot: writing a
 figure file never switches the backend of the caller's session (a notebook keeps its own) and
 leaves no figure open in pyplot's registry. This module draws tables it is given and imports
-nothing from floewarp but the paper's test conditions (``floewarp.paper``).
+nothing from floewarp but the paper's test conditions (``floewarp.paper``) and the version.
+
+Every PNG records where it came from (``save_figure``), in its text chunks: ``Software`` (the
+floewarp version), ``Source`` (the command that drew it) and ``floewarp-figure-code`` (a hash of
+each source file that drew it: this module, and the study script where the figure is a
+study's), so that a shipped figure can be checked against today's code (``figure_provenance``,
+tests/test_docs.py) and redrawn by ``studies/make_figures.py``.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+import shlex
+import sys
 from pathlib import Path
 
 import contourpy
@@ -19,8 +29,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import FixedLocator, LogLocator, NullFormatter, ScalarFormatter
+from PIL import Image
 
 from .paper import paper_cases
+from .version import __version__
 
 REGIME_COLOURS = {"I": "#bbbbbb", "II": "#9fd89f", "III": "#c9a8e0"}
 TARGET_AMPLITUDES_MM = (10, 20, 40)
@@ -192,8 +204,54 @@ def write_validation_figures(out: Path, table, fig10, extended, sensitivity) -> 
 def _save(fig, path: Path, layout: bool = True) -> Path:
     if layout:
         fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path, dpi=120)
+
+
+#: The PNG text key of the hashes of the code that drew a figure.
+CODE_KEY = "floewarp-figure-code"
+
+
+def code_hash(path) -> str:
+    """The first 16 hex digits of the SHA-256 of a source file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def drawing_command() -> str:
+    """The command line that is running, as a user would type it: ``floewarp ...`` for the
+    console script, ``python studies/x.py ...`` for a script (its path relative to the working
+    folder where it lies below it)."""
+    program = sys.argv[0] if sys.argv and sys.argv[0] else "python"
+    arguments = sys.argv[1:]
+    if Path(program).name == "floewarp":
+        return shlex.join(["floewarp", *arguments])
+    if program.endswith(".py"):
+        relative = os.path.relpath(program)
+        return shlex.join(["python", program if relative.startswith("..") else relative, *arguments])
+    return shlex.join(["python", program, *arguments])
+
+
+def save_figure(fig, path, dpi: int = 120, study=None) -> Path:
+    """Write ``fig`` as a PNG at ``path`` [dpi] with its provenance in the PNG's text chunks:
+    Software (floewarp's version), Source (``drawing_command``) and CODE_KEY, the hashes of this
+    module and of ``study`` (the ``__file__`` of the study script that drew it, if one did), each
+    as ``name:hash`` with the name relative to the repository (``floewarp/figures.py``,
+    ``studies/x.py``)."""
+    code = [f"floewarp/figures.py:{code_hash(__file__)}"]
+    if study is not None:
+        code.append(f"studies/{Path(study).name}:{code_hash(study)}")
+    fig.savefig(path, dpi=dpi, metadata={"Software": f"floewarp {__version__}", "Source": drawing_command(),
+                                         CODE_KEY: " ".join(code)})
+    return Path(path)
+
+
+def figure_provenance(path) -> dict:
+    """The provenance ``save_figure`` wrote into a PNG: {"Software", "Source", CODE_KEY: {name: hash}}
+    (each missing key absent; an empty dict for a PNG written without it)."""
+    with Image.open(path) as image:
+        text = dict(getattr(image, "text", {}) or {})
+    if CODE_KEY in text:
+        text[CODE_KEY] = dict(item.rsplit(":", 1) for item in text[CODE_KEY].split())
+    return text
 
 
 def _cell_grid(cells, column):

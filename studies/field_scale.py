@@ -47,7 +47,7 @@ import floewarp  # noqa: E402
 from floewarp import alpha_resolved  # noqa: E402
 from floewarp.attenuation import attenuate, floe_layout  # noqa: E402
 from floewarp.chains import CHAIN_COLUMNS, CHAIN_SUMMARY_COLUMNS  # noqa: E402
-from floewarp.figures import legend_outside, plain_log_labels  # noqa: E402
+from floewarp.figures import legend_outside, plain_log_labels, save_figure  # noqa: E402
 from floewarp.schema import ATTENUATION_ALPHA_COLUMNS, ATTENUATION_SUMMARY_COLUMNS, describe  # noqa: E402
 from floewarp.tables import write_table  # noqa: E402
 
@@ -136,7 +136,7 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
                  "(1D, no scattering, breakup or ridging)")
     fig.tight_layout()
     paths = [out / "field_scale.png"]
-    fig.savefig(paths[0], dpi=110)
+    save_figure(fig, paths[0], dpi=110, study=__file__)
     plt.close(fig)
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(13, 4.8))
@@ -163,7 +163,7 @@ def figures(summary: pd.DataFrame, alpha: pd.DataFrame, out: Path) -> list:
     legend_outside(right)
     fig.tight_layout()
     paths.append(out / "field_alpha.png")
-    fig.savefig(paths[1], dpi=110)
+    save_figure(fig, paths[1], dpi=110, study=__file__)
     plt.close(fig)
     return paths
 

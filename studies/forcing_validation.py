@@ -33,7 +33,7 @@ from matplotlib.figure import Figure
 
 import floewarp
 from floewarp import calibration
-from floewarp.figures import plain_log_labels
+from floewarp.figures import plain_log_labels, save_figure
 from floewarp.validation import compare_with_paper
 
 FORCINGS = ("slope", "potential")
@@ -155,7 +155,7 @@ def figures(raos: pd.DataFrame, drift: pd.DataFrame, folders) -> list[Path]:
     for folder in folders:
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / "surge_rao_forcing.png"
-        fig.savefig(path, dpi=130)
+        save_figure(fig, path, dpi=130, study=__file__)
         paths.append(path)
     return paths
 

@@ -34,7 +34,7 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 
 import floewarp
-from floewarp.figures import plain_log_labels
+from floewarp.figures import plain_log_labels, save_figure
 from floewarp.tables import write_table
 
 SEPARATIONS = (0.02, 0.1)
@@ -140,7 +140,7 @@ def figure(summary: pd.DataFrame, forcing: str, folders) -> list[Path]:
     for folder in folders:
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / f"rafting_map_{forcing}.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path, dpi=110, study=__file__)
         paths.append(path)
     return paths
 
