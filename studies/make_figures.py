@@ -6,7 +6,7 @@ that drew it (``floewarp.figures.save_figure``); the PNGs are then copied into d
 tests/test_docs.py checks that every figure the docs reference was drawn by today's figure code,
 or is listed in PENDING with the reason it is not.
 
-    python studies/make_figures.py                    # every figure, about 20 minutes on 2 cores
+    python studies/make_figures.py                    # every figure, about 30 minutes on 2 cores
     python studies/make_figures.py --only regime_probability.png fig12_agreement.png
     python studies/make_figures.py --quick            # each command's quick mode, into floewarp-output/make_figures (not docs/)
     python studies/make_figures.py --list             # which command draws which figure
@@ -20,9 +20,6 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from types import SimpleNamespace
-
-from floewarp import calibration, figures
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "docs" / "figures"
@@ -49,10 +46,6 @@ def _study(script: str, *flags: str):
     return command
 
 
-def _marginals(out: Path, quick: bool) -> list[str]:
-    return [sys.executable, "studies/make_figures.py", "--posterior-marginals", str(out)]
-
-
 #: The commands, and the shipped figures each draws: {group: (command, {shipped name: name in its output})}.
 COMMANDS = {
     "sweep": (_sweep, {"regime_probability.png": "regime_probability.png"}),
@@ -62,24 +55,13 @@ COMMANDS = {
     "rafting": (_study("rafting_map.py"), {name: name for name in ("rafting_map_slope.png", "rafting_map_potential.png")}),
     "field": (_study("field_scale.py", "--edge-barrier"), {"field_scale.png": "field_scale.png",
                                                            "field_alpha.png": "field_alpha.png"}),
-    "calibration": (_marginals, {"calibration_marginals.png": "posterior_marginals.png"}),
+    "calibration": (_study("calibration.py"), {"calibration_marginals.png": "posterior_marginals.png",
+                                               "calibration_predictive_checks.png": "predictive_checks.png"}),
 }
-#: Shipped figures that no command here redraws yet, and why.
-PENDING = {
-    "calibration_predictive_checks.png": "needs the cross-validation of a full calibration (python studies/calibration.py "
-                                         "--ship, about 2 x 10^5 simulated experiments and its held-out refits: hours on "
-                                         "2 cores), which is not shipped",
-}
+#: Shipped figures that no command here redraws yet, and why (none today).
+PENDING: dict[str, str] = {}
 #: The commands' quick modes skip figures that only their full runs draw.
 QUICK_SKIPS = {"rafting_map_potential.png"}
-
-
-def draw_posterior_marginals(out: Path) -> None:
-    """The calibration's posterior marginals redrawn from the shipped posterior (what the full
-    calibration wrote): floewarp.figures.calibration_figures without the cross-validation."""
-    out.mkdir(parents=True, exist_ok=True)
-    posterior = calibration.shipped_posterior("slope")
-    figures.calibration_figures(SimpleNamespace(posterior=posterior), None, out, calibration.PARAMETERS)
 
 
 def main(argv=None):
@@ -90,11 +72,7 @@ def main(argv=None):
                         help="where the commands write (relative to the repository, as the PNGs record it)")
     parser.add_argument("--into", type=Path, help=f"where the figures are copied (default {SHIPPED}; none with --quick)")
     parser.add_argument("--list", action="store_true", help="list the figures and their commands")
-    parser.add_argument("--posterior-marginals", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    if args.posterior_marginals:
-        draw_posterior_marginals(args.posterior_marginals)
-        return 0
     print(f"reproduce: python studies/make_figures.py {' '.join(sys.argv[1:])}".strip())
     if args.list:
         for group, (command, names) in COMMANDS.items():
