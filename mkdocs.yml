@@ -13,6 +13,7 @@ nav:
       - Field-scale chains: field_scale.md
       - Experiments (tracked disks, wave probes): experiments.md
       - Forcings (slope and potential flow): forcing.md
+      - Two floes that feel each other (in progress): pair.md
       - Rafting and overwash: rafting.md
       - Calibrated inputs: calibration.md
       - Defaults and their sensitivity: catalogue.md

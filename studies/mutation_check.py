@@ -325,6 +325,15 @@ MUTATIONS = [
              "chain floes with barriers raft"),
     Mutation("sweep-p-rafted", "floewarp/sweep/statistics.py", 'table["p_rafted"] = grouped["rafted"].mean()',
              'table["p_rafted"] = grouped["overwash"].mean()', ("tests/test_sweep.py",), "p_rafted from the overwash"),
+    # --- the command line and the documentation (issue 30) ---------------------------------------
+    Mutation("cli-bad-input-unanswered", "floewarp/cli.py", "    except bad_input as error:",
+             "    except KeyError as error:", ("tests/test_cli.py",),
+             "a bad input escapes the dispatch as a traceback instead of one line and exit 2"),
+    Mutation("cli-imports-the-engine", "floewarp/cli.py", "from .options import FORCINGS, METHODS, SimulateOptions",
+             "from .options import FORCINGS, METHODS, SimulateOptions\nfrom . import engine  # noqa: F401",
+             ("tests/test_cli.py", "tests/test_architecture.py"), "--help loads the engine (Warp, pandas) again"),
+    Mutation("figure-provenance-command-lost", "floewarp/figures.py", '"Source": drawing_command(),', '"Source": "",',
+             ("tests/test_docs.py",), "a figure no longer records the command that drew it"),
     # --- floes that cannot float (issue 31) ------------------------------------------------------
     Mutation("floating-sinks-unchecked", "floewarp/cases.py", "    sinks = draft >= thickness",
              "    sinks = draft >= 2 * thickness", ("tests/test_floating.py",), "a floe denser than water is let run"),

@@ -11,6 +11,7 @@ from ..tables import remove_if_empty, write_table
 from . import CommandError, say
 from .reporting import prepare_out, running_on
 
+
 def run(args) -> int:
     options = ex.DetectionOptions(**{field.name: getattr(args, field.name) for field in dataclasses.fields(ex.DetectionOptions)})
     ex.check_analysis_options(args.direction, args.noise)

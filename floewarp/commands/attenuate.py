@@ -9,6 +9,7 @@ from ..tables import remove_if_empty
 from . import say
 from .reporting import prepare_out, running_on
 
+
 def run(args) -> int:
     row = dict(boundary="open", floe_count=args.floe_count, diameter=args.diameter, thickness=args.thickness,
                ice_density=args.ice_density, concentration=args.concentration, restitution=args.restitution,

@@ -6,6 +6,7 @@ from ..calibration import posterior_summary, run_calibration, skill
 from . import say
 from .reporting import prepare_out, running_on
 
+
 def run(args) -> int:
     out = prepare_out(args.out)
     running_on(args.device)

@@ -11,6 +11,7 @@ from ..validity import outside_domain
 from . import say
 from .reporting import prepare_out, running_on
 
+
 def run(args) -> int:
     cases = read_table_file(args.cases, "cases", args.index_col)
     if args.forcing is not None:

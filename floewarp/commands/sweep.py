@@ -9,6 +9,7 @@ import shlex
 from ..sweep import SweepConfig, SweepError, SweepInterrupted, load_toml, run_sweep
 from . import EXIT_INTERRUPTED, CommandError, say
 
+
 def _number(text: str, flag: str) -> float:
     """A number of a command-line option; '2pi' and 'pi' are understood."""
     cleaned = text.strip().replace("2pi", repr(2 * math.pi)).replace("pi", repr(math.pi))

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ..validation import run_validation
 from .reporting import prepare_out, running_on
 
+
 def run(args) -> int:
     out = prepare_out(args.out)
     running_on(args.device)

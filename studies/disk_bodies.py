@@ -1,0 +1,58 @@
+"""What the potential-flow studies share: the lab disk's mesh and mass properties for capytaine.
+
+``studies/hydrodynamic_table.py`` (a lone floating disk) and ``studies/pair_table.py`` (two disks
+in line with the wave) solve the same disk, meshed the same way; this module holds it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+DOFS = ("Surge", "Heave", "Pitch")
+#: The mesh, per unit diameter: radial panels (clustered at the rim), panels around, and side-wall
+#: panels (clustered at the bottom corner): wall_per_D per unit diameter of draft, at least wall_min.
+MESH = {"radial": 16, "around": 64, "wall_per_D": 50, "wall_min": 2}
+REFINED_MESH = {"radial": 24, "around": 96, "wall_per_D": 100, "wall_min": 4}
+WATER_DENSITY = 1000.0
+GRAVITY = 9.81
+DIAMETER = 1.0
+# Kochin angles: 3° apart, one past each end of [0, 2π] (the far-field drift differentiates them at β = 0).
+THETA = np.arange(-1, 122) * (2.0 * np.pi / 120)
+
+
+def disk_body(draft_over_diameter: float, mesh: dict, density_ratio: float):
+    """capytaine FloatingBody of the wetted part of a uniform disk of unit diameter, with a lid."""
+    import capytaine as cpt  # the optional extra [hydro]: this study only
+
+    radius = DIAMETER / 2
+    draft = draft_over_diameter * DIAMETER
+    radii = radius * np.sin(0.5 * np.pi * np.linspace(0.0, 1.0, mesh["radial"] + 1))
+    wall_panels = max(mesh["wall_min"], int(np.ceil(mesh["wall_per_D"] * draft / DIAMETER)))
+    # The flow turns the bottom corner: wall nodes z = −d cos(πs/2), dense there. With two uniform
+    # wall panels a d/D = 0.16 disk misses Haskind's relation in pitch by 29 %, with these (8) by 3 %.
+    heights = -draft * np.cos(0.5 * np.pi * np.linspace(0.0, 1.0, wall_panels + 1))
+    profile = [(r, 0.0, -draft) for r in radii] + [(radius, 0.0, z) for z in heights[1:]]
+    hull = cpt.RotationSymmetricMesh.from_profile_points(np.array(profile), n=mesh["around"])
+    lid = cpt.RotationSymmetricMesh.from_profile_points(np.array([(r, 0.0, -1e-3 * draft) for r in radii]),
+                                                        n=mesh["around"])
+    mass, inertia, stiffness, _ = disk_mass_properties(draft_over_diameter, density_ratio)
+    body = cpt.FloatingBody(mesh=hull, lid_mesh=lid, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)),
+                            mass=mass, center_of_mass=(0.0, 0.0, -draft + 0.5 * draft / density_ratio))
+    return body.with_only_dofs(list(DOFS)), inertia, stiffness, hull.nb_faces, lid.nb_faces
+
+
+def disk_mass_properties(draft_over_diameter: float, density_ratio: float):
+    """Mass [kg], the 3×3 inertia matrix about the waterplane's centre (surge, heave, pitch), the
+    hydrostatic stiffness, and the thickness [m] of a uniform free-floating disk of unit diameter
+    (Archimedes: m = ρ π R² d; centre of gravity at z_g = T/2 − d)."""
+    radius = DIAMETER / 2
+    draft = draft_over_diameter * DIAMETER
+    thickness = draft / density_ratio
+    mass = WATER_DENSITY * np.pi * radius**2 * draft
+    z_g = 0.5 * thickness - draft
+    pitch_inertia = mass * (radius**2 / 4 + thickness**2 / 12) + mass * z_g**2
+    inertia = np.array([[mass, 0, mass * z_g], [0, mass, 0], [mass * z_g, 0, pitch_inertia]])
+    heave = WATER_DENSITY * GRAVITY * np.pi * radius**2
+    pitch = WATER_DENSITY * GRAVITY * np.pi * radius**4 / 4 + mass * GRAVITY * (-0.5 * draft - z_g)
+    stiffness = np.diag([0.0, heave, pitch])
+    return mass, inertia, stiffness, thickness

@@ -1,0 +1,366 @@
+"""The potential flow of two floating disks in line with the wave (issue 28 §1), computed with capytaine.
+
+Two equal free-floating disks of unit diameter, the back one (up-wave, disk 1) at x = 0 and the
+front one (down-wave, disk 2) at x = 1 + s/D, in waves travelling along +x, solved as one
+capytaine problem (a Multibody of six degrees of freedom: each disk's surge, heave and pitch).
+Each node (kD, s/D, kh, d/D) keeps:
+
+- each disk's complex excitation (surge, heave, pitch), referred to the incident elevation at
+  its own centre (so that a disk alone, or far from the other, has the lone disk's);
+- the 6 × 6 added mass and radiation damping, with the cross-disk terms;
+- the free pair's motions (RAOs: both disks free, no moorings, as the lone table's RAOs);
+- **each disk's own mean drift force**, from the momentum flux through a vertical cylinder around
+  that disk alone (a control surface, from the free surface to the bed, of radius R + s/2 so that
+  it passes midway through the gap), and the pair's total from capytaine's far field (Maruo);
+- the same for the lone disk at the same (kD, kh, d/D), solved beside it.
+
+Why a control surface and not a pressure integration over each hull (near field, Pinkster):
+capytaine's velocity on the hull itself is not usable (on this mesh its normal component
+misses the radiation condition by 50 %, and at 2 mm off the hull by 21 %: the thin wall's
+panels and the sharp corner), while off the body the field is smooth and the control-surface
+drift of a lone disk equals the far-field drift within 0.4 % (kD 4 and 6, d/D 0.0225, kh 3).
+The control surface needs the velocity and elevation only on it, and no body motion terms.
+
+The checks recorded per node: the two disks' drifts summed against the pair's far-field drift,
+the lone disk's control-surface drift against its far-field drift, and each disk's drift through
+a second cylinder a quarter of the gap from its edge (the drift does not depend on where the
+surface runs, so the change measures how well the field in the gap is resolved):
+``drift_sum_error``, ``lone_drift_error``, ``control_surface_change``. Each node is written to its own NetCDF file in ``--nodes`` as it is
+solved; a rerun skips the nodes already there (same mesh and capytaine version), so the table
+can be built over several runs, on any number of machines; ``--assemble`` merges them into the
+table (CF-style NetCDF).
+
+    pip install ".[hydro]"
+    python studies/pair_table.py --quick                   # 2 kD x 2 s/D on a coarse mesh, ~5 min on 2 cores
+    python studies/pair_table.py                           # the table's nodes, resuming; ~1-2 min a node
+    python studies/pair_table.py --assemble                # nodes -> floewarp/data/pair_table.nc
+    python studies/pair_table.py --kd 4.0 --gap 0.05       # one node
+    python studies/pair_table.py --report                  # the solved nodes as a table
+
+Conventions as studies/hydrodynamic_table.py: complex amplitudes q(t) = Re[q e^{-iωt}], incident
+elevation Re[a e^{i(kx - ωt)}]; dimensionless forms likewise (excitation / (ρ g a D²), drift /
+(ρ g a² D), added mass / (ρ D³), damping / (ρ ω D³), with D⁴, D⁵ for the pitch couplings).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import itertools
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+from disk_bodies import DOFS, GRAVITY, MESH, THETA, WATER_DENSITY, disk_body
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The table's axes: kD over the lab's and the barrier-free campaign's waves (λ/D 12.6-1.05), the
+#: gap from nearly touching to beyond a wavelength, the lab's depth (h/D ≈ 2; deep water above
+#: kD ≈ 1.5) and the lab disks' draft. kh is one node for now: kh = 2.08 kD is the lab's.
+KD_NODES = np.array([0.5, 1.0, 1.6, 2.3, 3.0, 3.6, 4.2, 4.8, 5.4, 6.0])
+GAP_NODES = np.array([0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2])
+DEPTH_OVER_DIAMETER = 2.08
+DRAFT = 0.0225
+QUICK = dict(kd=np.array([2.3, 4.2]), gap=np.array([0.05, 0.8]),
+             mesh={"radial": 10, "around": 40, "wall_per_D": 40, "wall_min": 2})
+DENSITY_RATIO = 0.636
+NAMES = ("back", "front")
+#: Points of the control cylinder: around its half y ≥ 0 (the x-z plane is a mirror plane) and down
+#: to the bed (Gauss-Legendre in s, z = -h s², dense near the surface).
+CONTROL_POINTS = {"around": 96, "down": 48}
+
+
+def pair_bodies(gap: float, mesh: dict, draft: float = DRAFT):
+    """The two disks (back at x = 0, front at x = 1 + gap) as one capytaine Multibody, the lone disk,
+    and one disk's inertia and hydrostatic stiffness (3 × 3: surge, heave, pitch)."""
+    import capytaine as cpt  # the [hydro] extra: this study only
+
+    lone, inertia, stiffness, _, _ = disk_body(draft, mesh, DENSITY_RATIO)
+    back = lone.copy(name=NAMES[0])
+    front = lone.translated_x(1.0 + gap, name=NAMES[1])
+    return cpt.FloatingBody.join_bodies(back, front, name="pair"), lone, inertia, stiffness
+
+
+def solve(body, inertia, stiffness, omega: float, depth: float):
+    """Diffraction and radiation of ``body`` (any number of disks): the results (sources kept), the
+    dataset of coefficients, the dof names and the free motions ξ (per unit wave amplitude)."""
+    import capytaine as cpt  # the [hydro] extra: this study only
+
+    problems = [cpt.DiffractionProblem(body=body, wave_direction=0.0, omega=omega, water_depth=depth,
+                                       rho=WATER_DENSITY, g=GRAVITY)]
+    problems += [cpt.RadiationProblem(body=body, radiating_dof=dof, omega=omega, water_depth=depth,
+                                      rho=WATER_DENSITY, g=GRAVITY) for dof in body.dofs]
+    results = cpt.BEMSolver().solve_all(problems, keep_details=True, progress_bar=False)
+    data = cpt.assemble_dataset(results, hydrostatics=False)
+    dofs = list(body.dofs)
+    count = len(dofs) // 3
+    mass = np.kron(np.eye(count), inertia)
+    spring = np.kron(np.eye(count), stiffness)
+    added = data.added_mass.sel(influenced_dof=dofs, radiating_dof=dofs).values.reshape(len(dofs), len(dofs))
+    damping = data.radiation_damping.sel(influenced_dof=dofs, radiating_dof=dofs).values.reshape(len(dofs), len(dofs))
+    excitation = data.excitation_force.sel(influenced_dof=dofs).values.reshape(len(dofs))
+    motion = np.linalg.solve(-omega**2 * (mass + added) - 1j * omega * damping + spring, excitation)
+    return results, dofs, added, damping, excitation, motion
+
+
+def far_field_drift(results, dofs, motion) -> float:
+    """Mean surge drift [N per m² of wave amplitude] of everything in the problem: capytaine's far
+    field (Maruo) with the Kochin functions of the diffraction and of the free motions."""
+    from capytaine.post_pro.kochin import (
+        compute_kochin,  # the [hydro] extra: this study only
+    )
+    from capytaine.post_pro.mean_drift_force import (
+        far_field_mean_drift_force,  # the [hydro] extra
+    )
+
+    omega = results[0].omega
+    dataset = xr.Dataset(coords={"omega": [omega], "wave_direction": [0.0], "radiating_dof": dofs, "theta": THETA})
+    dataset["kochin_diffraction"] = (("omega", "wave_direction", "theta"), [[compute_kochin(results[0], THETA)]])
+    dataset["kochin_radiation"] = (("omega", "radiating_dof", "theta"), [[compute_kochin(r, THETA) for r in results[1:]]])
+    for name in ("wavenumber", "water_depth", "rho", "g"):
+        dataset[name] = getattr(results[0], name)
+    response = xr.DataArray(motion.reshape(1, 1, -1), dims=("omega", "wave_direction", "radiating_dof"),
+                            coords={"omega": [omega], "wave_direction": [0.0], "radiating_dof": dofs})
+    force = far_field_mean_drift_force(response, dataset)["drift_force_surge"]
+    return float(np.real(np.asarray(force.values).ravel()[0]))
+
+
+def total_sources(results, motion) -> np.ndarray:
+    """The source strengths of the total scattered field: diffraction plus Σ ξ_k × radiation k."""
+    return results[0].sources + sum(x * r.sources for x, r in zip(motion, results[1:]))
+
+
+def control_surface_drift(results, motion, centre_x: float, radius: float, chunk: int = 2000) -> float:
+    """Mean surge drift [N per m² of wave amplitude] on whatever lies inside the vertical cylinder of
+    ``radius`` about (centre_x, 0), from the free surface to the bed: minus the mean momentum flux
+    out through it, F = −∬ [−¼ρ|∇φ|² n_x + ½ρ Re(u_x conj(u_n))] dS − ¼ρg ∮ |ζ|² n_x dl (n out of
+    the cylinder; complex amplitudes of the total first-order field, incident + diffracted +
+    radiated by the free motions)."""
+    import capytaine as cpt  # the [hydro] extra: this study only
+    from capytaine.bem.airy_waves import (  # the [hydro] extra
+        airy_waves_free_surface_elevation,
+        airy_waves_velocity,
+    )
+
+    problem, omega, depth = results[0].problem, results[0].omega, results[0].water_depth
+    sources = total_sources(results, motion)
+    mesh = results[0].body.mesh_including_lid
+    engine = cpt.BEMSolver().engine
+    gf = dict(free_surface=results[0].free_surface, water_depth=depth, wavenumber=results[0].encounter_wavenumber)
+    around, down = CONTROL_POINTS["around"], CONTROL_POINTS["down"]
+    theta = (np.arange(around) + 0.5) * np.pi / around
+    s, w = np.polynomial.legendre.leggauss(down)
+    s, w = 0.5 * (s + 1), 0.5 * w
+    z, dz = -depth * s**2, depth * 2 * s * w
+    angle, height = np.meshgrid(theta, z, indexing="ij")
+    weight = np.outer(np.full(around, np.pi / around), dz).ravel() * radius
+    points = np.stack([centre_x + radius * np.cos(angle).ravel(), radius * np.sin(angle).ravel(), height.ravel()], axis=1)
+    normal = np.stack([np.cos(angle).ravel(), np.sin(angle).ravel(), np.zeros(angle.size)], axis=1)
+    flux = 0.0
+    for start in range(0, len(points), chunk):
+        part = points[start:start + chunk]
+        gradient = engine.build_fullK_matrix(part, mesh, **gf)
+        velocity = airy_waves_velocity(part, problem) + np.stack([g @ sources for g in gradient], axis=-1)
+        normal_velocity = np.sum(velocity * normal[start:start + chunk], axis=1)
+        integrand = (-0.25 * WATER_DENSITY * np.sum(np.abs(velocity)**2, axis=1) * normal[start:start + chunk, 0]
+                     + 0.5 * WATER_DENSITY * np.real(velocity[:, 0] * np.conj(normal_velocity)))
+        flux += np.sum(integrand * weight[start:start + chunk])
+    waterline = np.stack([centre_x + radius * np.cos(theta), radius * np.sin(theta), np.zeros(around)], axis=1)
+    scattered = engine.build_S_matrix(waterline, mesh, **gf) @ sources
+    elevation = airy_waves_free_surface_elevation(waterline, problem) + 1j * omega / GRAVITY * scattered
+    line = -0.25 * WATER_DENSITY * GRAVITY * np.sum(np.abs(elevation)**2 * np.cos(theta)) * radius * np.pi / around
+    return 2.0 * (-flux + line)  # both halves of the cylinder
+
+
+def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT) -> xr.Dataset:
+    """One node: the pair and the lone disk at kD, s/D, kh = DEPTH_OVER_DIAMETER kD, d/D; dimensionless."""
+    started = time.perf_counter()
+    wavenumber = kd
+    depth = DEPTH_OVER_DIAMETER
+    omega = float(np.sqrt(GRAVITY * wavenumber * np.tanh(wavenumber * depth)))
+    pair, lone, inertia, stiffness = pair_bodies(gap, mesh, draft)
+    results, dofs, added, damping, excitation, motion = solve(pair, inertia, stiffness, omega, depth)
+    lone_results, lone_dofs, lone_added, lone_damping, lone_excitation, lone_motion = solve(
+        lone, inertia, stiffness, omega, depth)
+    # The drift inside a control surface does not depend on where it runs (only the body inside
+    # matters): each disk's drift through a cylinder midway through the gap, and through one a
+    # quarter of the gap from its edge, tell how well the field near the gap is resolved.
+    centres = (0.0, 1.0 + gap)
+    drift = np.array([control_surface_drift(results, motion, centre, 0.5 + 0.5 * gap) for centre in centres])
+    inner = np.array([control_surface_drift(results, motion, centre, 0.5 + 0.25 * gap) for centre in centres])
+    pair_far = far_field_drift(results, dofs, motion)
+    lone_near = control_surface_drift(lone_results, lone_motion, 0.0, 0.75)
+    lone_far = far_field_drift(lone_results, lone_dofs, lone_motion)
+    rho, g = WATER_DENSITY, GRAVITY
+    # Each disk's excitation referred to the incident elevation at its own centre (the front's is
+    # e^{ik(1 + gap)} at the pair's origin).
+    # D = 1, so the forms of the module docstring reduce to these scales.
+    shift = np.repeat([1.0, np.exp(-1j * wavenumber * (1.0 + gap))], 3)
+    pair_dims, matrix_dims = ("body", "dof"), ("body", "dof", "other_body", "other_dof")
+    node = xr.Dataset(
+        {
+            "excitation": (pair_dims, (excitation * shift / (rho * g)).reshape(2, 3)),
+            "motion": (pair_dims, (motion * shift).reshape(2, 3)),
+            "added_mass": (matrix_dims, (added / rho).reshape(2, 3, 2, 3)),
+            "radiation_damping": (matrix_dims, (damping / (rho * omega)).reshape(2, 3, 2, 3)),
+            "drift_force": (("body",), drift / (rho * g)),
+            "drift_force_inner_surface": (("body",), inner / (rho * g)),
+            "pair_far_field_drift": ((), pair_far / (rho * g)),
+            "lone_excitation": (("dof",), lone_excitation / (rho * g)),
+            "lone_motion": (("dof",), lone_motion),
+            "lone_added_mass": (("dof", "other_dof"), lone_added / rho),
+            "lone_radiation_damping": (("dof", "other_dof"), lone_damping / (rho * omega)),
+            "lone_drift_force": ((), lone_near / (rho * g)),
+            "lone_far_field_drift": ((), lone_far / (rho * g)),
+        },
+        coords={"body": list(NAMES), "dof": list(DOFS), "other_body": list(NAMES), "other_dof": list(DOFS)},
+    ).expand_dims(kD=[kd], gap_over_diameter=[gap])
+    node.attrs.update(omega=omega, depth_over_diameter=depth, draft_over_diameter=draft,
+                      mesh=repr(mesh), elapsed_s=round(time.perf_counter() - started, 1))
+    return node
+
+
+def node_path(folder: Path, kd: float, gap: float) -> Path:
+    return folder / f"kD{kd:.3f}_gap{gap:.3f}.nc"
+
+
+def complex_to_parts(dataset: xr.Dataset) -> xr.Dataset:
+    """NetCDF has no complex numbers: each complex variable as NAME_real and NAME_imag."""
+    out = xr.Dataset(coords=dataset.coords, attrs=dataset.attrs)
+    for name, variable in dataset.data_vars.items():
+        if np.iscomplexobj(variable.values):
+            out[f"{name}_real"] = variable.real
+            out[f"{name}_imag"] = variable.imag
+        else:
+            out[name] = variable
+    return out
+
+
+def parts_to_complex(dataset: xr.Dataset) -> xr.Dataset:
+    out = xr.Dataset(coords=dataset.coords, attrs=dataset.attrs)
+    for name in dataset.data_vars:
+        if name.endswith("_imag"):
+            continue
+        if name.endswith("_real"):
+            base = name[:-5]
+            out[base] = dataset[name] + 1j * dataset[f"{base}_imag"]
+        else:
+            out[name] = dataset[name]
+    return out
+
+
+def summary_line(node: xr.Dataset) -> str:
+    """One node's drifts and surge excitations against the lone disk's, and its checks, in words."""
+    lone_surge = abs(complex(node["lone_excitation"].sel(dof="Surge")))
+    ratio = {name: abs(complex(node["excitation"].sel(body=name, dof="Surge"))) / lone_surge for name in NAMES}
+    drift = {name: float(node["drift_force"].sel(body=name)) for name in NAMES}
+    far, lone = float(node["pair_far_field_drift"]), float(node["lone_drift_force"])
+    inner = {name: float(node["drift_force_inner_surface"].sel(body=name)) for name in NAMES}
+    return (f"drift back {drift['back']:+.5f} ({inner['back']:+.5f} on the inner surface), front {drift['front']:+.5f} "
+            f"({inner['front']:+.5f}) (sum {sum(drift.values()):+.5f} against the "
+            f"far field's {far:+.5f}; lone {lone:+.5f}, far field {float(node['lone_far_field_drift']):+.5f}); "
+            f"surge excitation over the lone disk's: back {ratio['back']:.3f}, front {ratio['front']:.3f}")
+
+
+def build(kd_nodes, gap_nodes, mesh, folder: Path) -> None:
+    """Solve every node not already in ``folder`` (matching mesh), writing each as it is done."""
+    import capytaine as cpt  # the [hydro] extra: this study only
+
+    folder.mkdir(parents=True, exist_ok=True)
+    # Gap by gap: each pass over kD is a cross-section of the table that is of use on its own.
+    todo = [(kd, gap) for gap, kd in itertools.product(gap_nodes, kd_nodes)
+            if not (node_path(folder, kd, gap).exists()
+                    and xr.open_dataset(node_path(folder, kd, gap)).attrs.get("mesh") == repr(mesh))]
+    print(f"{len(kd_nodes) * len(gap_nodes) - len(todo)} nodes already in {folder}, {len(todo)} to solve", flush=True)
+    started = time.perf_counter()
+    for done, (kd, gap) in enumerate(todo, 1):
+        node = solve_node(kd, gap, mesh)
+        node.attrs["capytaine_version"] = cpt.__version__
+        path = node_path(folder, kd, gap)
+        temporary = path.with_suffix(".tmp")
+        complex_to_parts(node).to_netcdf(temporary, engine="h5netcdf")
+        temporary.replace(path)  # a node is there whole or not at all
+        elapsed = time.perf_counter() - started
+        print(f"kD {kd:.2f} s/D {gap:.3f}: {summary_line(node.isel(kD=0, gap_over_diameter=0))}; "
+              f"{node.attrs['elapsed_s']:.0f} s; {done}/{len(todo)}, about {elapsed / done * (len(todo) - done):.0f} s left",
+              flush=True)
+
+
+def assemble(folder: Path, out: Path) -> xr.Dataset:
+    """The nodes of ``folder`` merged into one table (NaN where a node is missing), with the checks."""
+    nodes = [parts_to_complex(xr.open_dataset(path)) for path in sorted(folder.glob("*.nc"))]
+    if not nodes:
+        raise SystemExit(f"no nodes in {folder}: run the build first")
+    table = xr.combine_by_coords(nodes, combine_attrs="drop_conflicts")
+    table["drift_sum_error"] = (table["drift_force"].sum("body") - table["pair_far_field_drift"]) / \
+        np.maximum(abs(table["pair_far_field_drift"]), 1e-6)
+    table["lone_drift_error"] = (table["lone_drift_force"] - table["lone_far_field_drift"]) / \
+        np.maximum(abs(table["lone_far_field_drift"]), 1e-6)
+    table["control_surface_change"] = abs(table["drift_force_inner_surface"] - table["drift_force"]).max("body") / \
+        np.maximum(abs(table["drift_force"]).max("body"), 1e-6)
+    table.attrs.update(
+        title="Linear potential flow of two floating disks in line with the wave (per-disk excitation, coupled "
+              "added mass and damping, free motions, each disk's mean drift), dimensionless",
+        Conventions="CF-1.10", source="capytaine BEM, studies/pair_table.py",
+        history=f"{datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}: assembled from "
+                f"{len(nodes)} nodes",
+        nodes=len(nodes))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    complex_to_parts(table).to_netcdf(out, engine="h5netcdf")
+    return table
+
+
+def report(folder: Path):
+    """The solved nodes as a table (one row each): excitation ratios, drifts and checks."""
+    rows = []
+    for path in sorted(folder.glob("*.nc")):
+        node = parts_to_complex(xr.open_dataset(path)).isel(kD=0, gap_over_diameter=0)
+        lone = abs(complex(node["lone_excitation"].sel(dof="Surge")))
+        drift = {name: float(node["drift_force"].sel(body=name)) for name in NAMES}
+        far = float(node["pair_far_field_drift"])
+        rows.append({"kD": float(node.kD), "lambda_over_D": 2 * np.pi / float(node.kD), "s_over_D": float(node.gap_over_diameter),
+                     **{f"F1_{name}/lone": abs(complex(node["excitation"].sel(body=name, dof="Surge"))) / lone for name in NAMES},
+                     **{f"drift_{name}": drift[name] for name in NAMES}, "drift_lone": float(node["lone_drift_force"]),
+                     "front-back": drift["front"] - drift["back"],
+                     "sum_vs_far": (sum(drift.values()) - far) / max(abs(far), 1e-6),
+                     "surface_change": float(abs(node["drift_force_inner_surface"] - node["drift_force"]).max()
+                                             / max(float(abs(node["drift_force"]).max()), 1e-6))})
+    return pd.DataFrame(rows).sort_values(["kD", "s_over_D"]).reset_index(drop=True)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="2 kD x 2 s/D nodes on a coarse mesh")
+    parser.add_argument("--kd", type=float, nargs="*", help="kD nodes (default: the table's)")
+    parser.add_argument("--gap", type=float, nargs="*", help="s/D nodes (default: the table's)")
+    parser.add_argument("--nodes", type=Path, help="folder of the solved nodes (default: studies/pair_table_nodes, "
+                                                   "or floewarp-output/pair_table_quick with --quick)")
+    parser.add_argument("--assemble", action="store_true", help="merge the nodes into --out")
+    parser.add_argument("--report", action="store_true", help="print the solved nodes as a table (drifts in rho g a^2 D)")
+    parser.add_argument("--out", type=Path, default=ROOT / "floewarp" / "data" / "pair_table.nc")
+    args = parser.parse_args(argv)
+    print(f"reproduce: python studies/pair_table.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
+    import capytaine as cpt  # the [hydro] extra: this study only
+
+    cpt.set_logging("ERROR")
+    mesh = QUICK["mesh"] if args.quick else MESH
+    folder = args.nodes or (ROOT / "floewarp-output" / "pair_table_quick" if args.quick else ROOT / "studies" / "pair_table_nodes")
+    if args.report:
+        print(report(folder).to_string(float_format="%.4g"))
+        return
+    if args.assemble:
+        table = assemble(folder, args.out)
+        print(table[["drift_force", "pair_far_field_drift", "drift_sum_error", "lone_drift_error"]].to_dataframe()
+              .to_string(float_format="%.4g"))
+        print(f"wrote {args.out}")
+        return
+    kd = np.array(args.kd) if args.kd else (QUICK["kd"] if args.quick else KD_NODES)
+    gap = np.array(args.gap) if args.gap else (QUICK["gap"] if args.quick else GAP_NODES)
+    build(kd, gap, mesh, folder)
+
+
+if __name__ == "__main__":
+    main()

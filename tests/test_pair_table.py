@@ -1,0 +1,93 @@
+"""The pair's potential flow (issue 28 §1), from the nodes studies/pair_table.py has solved and
+written (studies/pair_table_nodes/): its identities and limits, checked on the data as shipped
+(no BEM runs here)."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "studies"))
+import pair_table  # noqa: E402  (its readers and the node layout)
+
+NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*.nc"))
+#: What the issue measured with capytaine 3.0 on the same disks (d/D 0.0225, h/D 2.08, s/D 0.05):
+#: kD (from its λ/D) -> (front's surge excitation over a lone disk's, back's).
+ISSUE_SHELTER = {3.63: (0.34, 1.08), 2.32: (0.55, 0.96), 1.615: (0.68, 0.83), 0.942: (0.83, 0.84)}
+
+
+def _node(path):
+    return pair_table.parts_to_complex(xr.open_dataset(path)).isel(kD=0, gap_over_diameter=0)
+
+
+@pytest.fixture(scope="module")
+def nodes():
+    if not NODES:
+        pytest.fail("no solved nodes in studies/pair_table_nodes: run python studies/pair_table.py")
+    return [_node(path) for path in NODES]
+
+
+def test_the_two_drifts_add_up_to_the_pairs_far_field_drift(nodes):
+    """Each disk's mean drift (momentum flux through a cylinder around it alone) summed over the
+    pair equals the far-field (Maruo) drift of the pair, within 5 % (the issue's bound) or 2 × 10⁻⁵
+    ρ g a² D where the drift itself is that small (long waves)."""
+    for node in nodes:
+        total, far = float(node["drift_force"].sum()), float(node["pair_far_field_drift"])
+        assert abs(total - far) <= max(0.05 * abs(far), 2e-5), (float(node.kD), float(node.gap_over_diameter), total, far)
+
+
+def test_a_lone_disks_control_surface_drift_is_its_far_field_drift(nodes):
+    """The same momentum-flux integral around a lone disk gives capytaine's far-field drift within
+    5 % over kD: the control surface is a faithful near-body measure of drift."""
+    for node in nodes:
+        near, far = float(node["lone_drift_force"]), float(node["lone_far_field_drift"])
+        assert abs(near - far) <= max(0.05 * abs(far), 2e-5), (float(node.kD), near, far)
+
+
+def test_each_drift_does_not_depend_on_where_its_surface_runs(nodes):
+    """A disk's drift through a cylinder midway through the gap and through one a quarter of the
+    gap from its edge agree (theory: exactly) within 10 % of the larger drift, or 2 × 10⁻⁵: the
+    field in the gap is resolved well enough to split the pair's drift between its disks."""
+    for node in nodes:
+        mid, inner = node["drift_force"].values, node["drift_force_inner_surface"].values
+        scale = max(np.abs(mid).max(), 2e-4)
+        assert np.abs(mid - inner).max() <= 0.10 * scale, (float(node.kD), float(node.gap_over_diameter), mid, inner)
+
+
+def test_the_front_disk_is_sheltered_as_the_issue_measured(nodes):
+    """At s/D 0.05 the down-wave (front) disk feels a fraction of a lone disk's surge excitation
+    and the up-wave (back) one about a lone disk's: the ratios the issue measured with capytaine
+    3.0 at λ/D 1.73, 2.71, 3.89 and 6.67, within 0.05, at the table's nearest kD nodes (within
+    0.06 in kD)."""
+    checked = 0
+    for kd, (front, back) in ISSUE_SHELTER.items():
+        near = [n for n in nodes if abs(float(n.gap_over_diameter) - 0.05) < 1e-9 and abs(float(n.kD) - kd) < 0.06]
+        for node in near:
+            lone = abs(complex(node["lone_excitation"].sel(dof="Surge")))
+            ratio = {name: abs(complex(node["excitation"].sel(body=name, dof="Surge"))) / lone for name in ("front", "back")}
+            assert ratio["front"] == pytest.approx(front, abs=0.05), (kd, ratio)
+            assert ratio["back"] == pytest.approx(back, abs=0.05), (kd, ratio)
+            checked += 1
+    assert checked >= 1
+
+
+def test_far_apart_the_disks_tend_to_lone_disks(nodes):
+    """As the gap grows the interaction fades: at each kD solved at more than one gap, the front
+    disk's surge excitation (referred to its own centre) is nearer a lone disk's at the largest
+    gap than at the smallest."""
+    by_kd = {}
+    for node in nodes:
+        by_kd.setdefault(round(float(node.kD), 6), []).append(node)
+    compared = 0
+    for kd, group in by_kd.items():
+        if len(group) < 2:
+            continue
+        group.sort(key=lambda n: float(n.gap_over_diameter))
+        distance = [abs(complex(n["excitation"].sel(body="front", dof="Surge")) - complex(n["lone_excitation"].sel(dof="Surge")))
+                    for n in (group[0], group[-1])]
+        assert distance[1] < distance[0], (kd, distance)
+        compared += 1
+    assert compared >= 1
