@@ -169,7 +169,7 @@ def _velocity(t, x, window: slice) -> float:
     return float(np.polyfit(t[window], x[window], 1)[0]) if window.stop - window.start >= 2 else math.nan
 
 
-def _band_candidates(t, gap, x1, x2, options: DetectionOptions) -> list[dict]:
+def _band_candidates(t, gap, options: DetectionOptions) -> list[dict]:
     """Sec. II C's contacts ("paper", "apex"): each run of samples with gap ≤ eps, at its closest
     sample (or its V's apex), with the velocities fitted before and after it."""
     fit_samples, below = options.fit_samples, gap <= options.eps
@@ -278,7 +278,7 @@ def detect_collisions(signal: pd.DataFrame, eps: float | None = None, merge_radi
     if options.method == "authors":
         chosen = _authors_candidates(t, gap, x1, x2, frequency, options)
     else:
-        chosen = _merged(_band_candidates(t, gap, x1, x2, options), options.merge_radius)
+        chosen = _merged(_band_candidates(t, gap, options), options.merge_radius)
     events = []
     for k, event in enumerate(chosen):
         v1, v2 = _velocity(t, x1, event["before"]), _velocity(t, x2, event["before"])

@@ -109,12 +109,8 @@ def solve(body, inertia, stiffness, omega: float, depth: float):
 def far_field_drift(results, dofs, motion) -> float:
     """Mean surge drift [N per m² of wave amplitude] of everything in the problem: capytaine's far
     field (Maruo) with the Kochin functions of the diffraction and of the free motions."""
-    from capytaine.post_pro.kochin import (
-        compute_kochin,  # the [hydro] extra: this study only
-    )
-    from capytaine.post_pro.mean_drift_force import (
-        far_field_mean_drift_force,  # the [hydro] extra
-    )
+    from capytaine.post_pro.kochin import compute_kochin  # the [hydro] extra: this study only
+    from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force  # the [hydro] extra
 
     omega = results[0].omega
     dataset = xr.Dataset(coords={"omega": [omega], "wave_direction": [0.0], "radiating_dof": dofs, "theta": THETA})

@@ -8,6 +8,11 @@ from pathlib import Path
 
 import pytest
 
+try:
+    import tomllib
+except ImportError:  # Python 3.10
+    import tomli as tomllib
+
 ROOT = Path(__file__).resolve().parents[1]
 
 #: The layers of docs/architecture.md, lowest first. A module imports only from layers below its
@@ -148,3 +153,13 @@ def test_the_command_line_imports_a_subcommand_only_to_run_it():
 
     subcommands = build_parser()._subparsers._group_actions[0].choices
     assert {f"commands.{name}" for name in subcommands} <= set(modules)
+
+
+def test_every_subpackage_is_installed():
+    """Each folder of floewarp/ with an __init__.py is a package pyproject.toml installs: a new
+    subpackage missing there imports in an editable checkout and fails on `pip install .`."""
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {"floewarp." + ".".join(path.parent.relative_to(ROOT / "floewarp").parts)
+             for path in (ROOT / "floewarp").rglob("__init__.py")}
+    found = {name.rstrip(".") for name in found}
+    assert found <= listed, sorted(found - listed)
