@@ -35,11 +35,12 @@ def test_import_loads_only_what_is_used(tmp_path):
     assert completed.stdout.strip() == "[]", completed.stdout
 
 
-def test_readme_documents_every_column():
-    """Every input and output column appears in the README's tables."""
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+def test_the_guide_documents_every_column():
+    """Every input and output column appears in the tables of the user's guide (docs/python.md,
+    the page the README's table of inputs moved to)."""
+    guide = (Path(__file__).resolve().parents[1] / "docs" / "python.md").read_text()
     for name in list(floewarp.INPUT_COLUMNS) + list(floewarp.SUMMARY_OUTPUT_COLUMNS) + list(floewarp.EVENT_COLUMNS):
-        assert f"`{name}`" in readme, name
+        assert f"`{name}`" in guide, name
 
 
 def test_grid_is_the_cartesian_product_in_dimensionless_axes():

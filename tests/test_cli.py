@@ -135,7 +135,7 @@ def test_analyze_that_fails_leaves_no_empty_folder(tmp_path, capsys):
 
 
 def test_analyze_the_example_campaign(tmp_path, capsys):
-    """The shipped campaign analyses as written in the README, with every default: three runs, each
+    """The shipped campaign analyses as the experiments page writes it, with every default: three runs, each
     found body-local and said so, the regimes its runs were made with (II, I, II), the envelope
     fitted, the figure drawn."""
     sheet = ex.example_campaign(tmp_path / "campaign")
