@@ -248,17 +248,30 @@ def parts_to_complex(dataset: xr.Dataset) -> xr.Dataset:
     return out
 
 
+def node_row(node: xr.Dataset) -> dict:
+    """One solved node (its kD and s/D dimensions dropped) in numbers: each disk's surge excitation
+    over the lone disk's, the drifts [ρ g a² D] and the checks."""
+    lone = abs(complex(node["lone_excitation"].sel(dof="Surge")))
+    drift = {name: float(node["drift_force"].sel(body=name)) for name in NAMES}
+    inner = {name: float(node["drift_force_inner_surface"].sel(body=name)) for name in NAMES}
+    far = float(node["pair_far_field_drift"])
+    return {"kD": float(node.kD), "lambda_over_D": 2 * np.pi / float(node.kD), "s_over_D": float(node.gap_over_diameter),
+            **{f"F1_{name}/lone": abs(complex(node["excitation"].sel(body=name, dof="Surge"))) / lone for name in NAMES},
+            **{f"drift_{name}": drift[name] for name in NAMES}, **{f"inner_{name}": inner[name] for name in NAMES},
+            "drift_lone": float(node["lone_drift_force"]), "far_lone": float(node["lone_far_field_drift"]),
+            "far_pair": far, "front-back": drift["front"] - drift["back"],
+            "sum_vs_far": (sum(drift.values()) - far) / max(abs(far), 1e-6),
+            "surface_change": max(abs(inner[n] - drift[n]) for n in NAMES) / max(max(abs(v) for v in drift.values()), 1e-6)}
+
+
 def summary_line(node: xr.Dataset) -> str:
     """One node's drifts and surge excitations against the lone disk's, and its checks, in words."""
-    lone_surge = abs(complex(node["lone_excitation"].sel(dof="Surge")))
-    ratio = {name: abs(complex(node["excitation"].sel(body=name, dof="Surge"))) / lone_surge for name in NAMES}
-    drift = {name: float(node["drift_force"].sel(body=name)) for name in NAMES}
-    far, lone = float(node["pair_far_field_drift"]), float(node["lone_drift_force"])
-    inner = {name: float(node["drift_force_inner_surface"].sel(body=name)) for name in NAMES}
-    return (f"drift back {drift['back']:+.5f} ({inner['back']:+.5f} on the inner surface), front {drift['front']:+.5f} "
-            f"({inner['front']:+.5f}) (sum {sum(drift.values()):+.5f} against the "
-            f"far field's {far:+.5f}; lone {lone:+.5f}, far field {float(node['lone_far_field_drift']):+.5f}); "
-            f"surge excitation over the lone disk's: back {ratio['back']:.3f}, front {ratio['front']:.3f}")
+    row = node_row(node)
+    return (f"drift back {row['drift_back']:+.5f} ({row['inner_back']:+.5f} on the inner surface), front "
+            f"{row['drift_front']:+.5f} ({row['inner_front']:+.5f}) (sum {row['drift_back'] + row['drift_front']:+.5f} "
+            f"against the far field's {row['far_pair']:+.5f}; lone {row['drift_lone']:+.5f}, far field "
+            f"{row['far_lone']:+.5f}); surge excitation over the lone disk's: back {row['F1_back/lone']:.3f}, "
+            f"front {row['F1_front/lone']:.3f}")
 
 
 def build(kd_nodes, gap_nodes, mesh, folder: Path) -> None:
@@ -309,22 +322,13 @@ def assemble(folder: Path, out: Path) -> xr.Dataset:
     return table
 
 
-def report(folder: Path):
-    """The solved nodes as a table (one row each): excitation ratios, drifts and checks."""
-    rows = []
-    for path in sorted(folder.glob("*.nc")):
-        node = parts_to_complex(xr.open_dataset(path)).isel(kD=0, gap_over_diameter=0)
-        lone = abs(complex(node["lone_excitation"].sel(dof="Surge")))
-        drift = {name: float(node["drift_force"].sel(body=name)) for name in NAMES}
-        far = float(node["pair_far_field_drift"])
-        rows.append({"kD": float(node.kD), "lambda_over_D": 2 * np.pi / float(node.kD), "s_over_D": float(node.gap_over_diameter),
-                     **{f"F1_{name}/lone": abs(complex(node["excitation"].sel(body=name, dof="Surge"))) / lone for name in NAMES},
-                     **{f"drift_{name}": drift[name] for name in NAMES}, "drift_lone": float(node["lone_drift_force"]),
-                     "front-back": drift["front"] - drift["back"],
-                     "sum_vs_far": (sum(drift.values()) - far) / max(abs(far), 1e-6),
-                     "surface_change": float(abs(node["drift_force_inner_surface"] - node["drift_force"]).max()
-                                             / max(float(abs(node["drift_force"]).max()), 1e-6))})
-    return pd.DataFrame(rows).sort_values(["kD", "s_over_D"]).reset_index(drop=True)
+def report(folder: Path) -> pd.DataFrame:
+    """The solved nodes as a table (one row each, ``node_row``)."""
+    rows = [node_row(parts_to_complex(xr.open_dataset(path)).isel(kD=0, gap_over_diameter=0))
+            for path in sorted(folder.glob("*.nc"))]
+    columns = ["kD", "lambda_over_D", "s_over_D", "F1_back/lone", "F1_front/lone", "drift_back", "drift_front",
+               "drift_lone", "front-back", "sum_vs_far", "surface_change"]
+    return pd.DataFrame(rows)[columns].sort_values(["kD", "s_over_D"]).reset_index(drop=True)
 
 
 def main(argv=None):
