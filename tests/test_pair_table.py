@@ -74,10 +74,11 @@ def test_the_front_disk_is_sheltered_as_the_issue_measured(nodes):
     assert checked >= 1
 
 
-def test_far_apart_the_disks_tend_to_lone_disks(nodes):
-    """As the gap grows the interaction fades: at each kD solved at more than one gap, the front
-    disk's surge excitation (referred to its own centre) is nearer a lone disk's at the largest
-    gap than at the smallest."""
+def test_the_shelter_weakens_as_the_disks_part(nodes):
+    """As the gap opens the front disk is less sheltered: at every kD solved at more than one gap,
+    the magnitude of its surge excitation over a lone disk's grows from the smallest gap to the
+    largest. (The complex excitation does not approach the lone disk's monotonically: the waves
+    between the disks change phase with the gap, e.g. at kD 6 from s/D 0.05 to 0.2.)"""
     by_kd = {}
     for node in nodes:
         by_kd.setdefault(round(float(node.kD), 6), []).append(node)
@@ -86,8 +87,8 @@ def test_far_apart_the_disks_tend_to_lone_disks(nodes):
         if len(group) < 2:
             continue
         group.sort(key=lambda n: float(n.gap_over_diameter))
-        distance = [abs(complex(n["excitation"].sel(body="front", dof="Surge")) - complex(n["lone_excitation"].sel(dof="Surge")))
-                    for n in (group[0], group[-1])]
-        assert distance[1] < distance[0], (kd, distance)
+        ratio = [abs(complex(n["excitation"].sel(body="front", dof="Surge"))) / abs(complex(n["lone_excitation"].sel(dof="Surge")))
+                 for n in (group[0], group[-1])]
+        assert ratio[0] < ratio[1], (kd, ratio)
         compared += 1
     assert compared >= 1
