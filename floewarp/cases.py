@@ -16,6 +16,7 @@ import pandas as pd
 from .dispersion import angular_frequency, wavenumber_from_frequency
 from .hydrodynamics import disk_draft, disk_hydrodynamics, mean_drift_force
 from .options import FORCINGS
+from .pair_hydrodynamics import pair_hydrodynamics
 
 
 @dataclass(frozen=True)
@@ -109,8 +110,11 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
                                            "about 0.2–0.4; docs/rafting.md", 0.0, 2.0),
     "overwash_damping": InputColumn(0.0, "-", "share of the wave's surge force an overwashed disk loses while water is "
                                               "over it (0: off, the default; docs/rafting.md)", 0.0, 1.0),
-    "forcing": InputColumn("slope", "-", "surge model: 'slope' (Eq. 5, the paper's) or 'potential' (linear potential "
-                                        "flow, floewarp.hydrodynamics)", choices=FORCINGS),
+    "forcing": InputColumn("slope", "-", "surge model: 'slope' (Eq. 5, the paper's), 'potential' (linear potential "
+                                        "flow of a lone disk, floewarp.hydrodynamics) or 'pair' (of the pair at its rest "
+                                        "gap: each disk's excitation, the coupled radiation and each disk's drift, "
+                                        "floewarp.pair_hydrodynamics; M_s and M_d then come from it)",
+                           choices=FORCINGS),
 }
 #: The word of a drift force M_d taken from the hydrodynamic table.
 AUTO = "auto"
@@ -203,6 +207,9 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
     _check_floes(cases, out)
     if drift_auto.any():
         out["M_d"] = np.where(drift_auto, table_drift_force(out, drift_auto), out["M_d"].to_numpy())
+    pair = (out["forcing"] == "pair").to_numpy()
+    if pair.any():
+        out["M_s"], out["M_d"] = pair_drift_forces(cases, out, pair, drift_auto)
     for name in cases.columns:
         if str(name).startswith("paper_"):
             out[name] = cases[name]
@@ -330,6 +337,34 @@ def table_drift_force(complete: pd.DataFrame, rows: np.ndarray) -> np.ndarray:
     force = np.zeros(len(complete))
     force[rows] = mean_drift_force(chosen["amplitude"].to_numpy(), coefficients["drift_coefficient"])
     return force
+
+
+def pair_drift_forces(cases: pd.DataFrame, out: pd.DataFrame, rows: np.ndarray, drift_auto: np.ndarray):
+    """(M_s, M_d) [N] of the completed table ``out`` with those of the ``rows`` (a mask) under the
+    pair forcing taken from the pair's potential flow: each disk's mean drift at the case's wave and
+    rest gap, D_j = ρ g a² D × the pair table's coefficient (``floewarp.pair_hydrodynamics``), as
+    Eq. 15's M_d = (D₁ + D₂)/2 and M_s = (D₂ − D₁)/2 (disk 1 feels M_d − M_s). ValueError where such
+    a row gives M_s or M_d itself (they are the pair's outputs there); TableRangeError outside the
+    tables."""
+    for name in ("M_s", "M_d"):
+        given = rows & (out[name].to_numpy() != 0.0)
+        if name == "M_d":
+            given &= ~drift_auto
+        if given.any():
+            raise ValueError(f"column '{name}' is {out[name].to_numpy()[given][:5].tolist()} N in {_bad_rows(cases, given)} "
+                             "under forcing='pair', which takes each disk's drift from the pair's potential flow: "
+                             f"leave '{name}' out (or 0{' or auto' if name == 'M_d' else ''}) there, or choose "
+                             "forcing='potential' to give the Eq. 15 forces yourself")
+    chosen = out.loc[rows]
+    waves = wave_quantities(chosen)
+    pair = pair_hydrodynamics(waves["wavenumber"], waves["omega"], chosen["depth"], chosen["diameter"], chosen["mass"],
+                              chosen["thickness"], chosen["water_density"], chosen["gravity"],
+                              chosen["s0"] / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
+    drift = mean_drift_force(chosen["amplitude"].to_numpy()[:, None], pair["drift_coefficient"])
+    scattering, mean = out["M_s"].to_numpy().copy(), out["M_d"].to_numpy().copy()
+    scattering[rows] = 0.5 * (drift[:, 1] - drift[:, 0])
+    mean[rows] = 0.5 * (drift[:, 0] + drift[:, 1])
+    return scattering, mean
 
 
 def wave_quantities(complete: pd.DataFrame) -> dict[str, np.ndarray]:

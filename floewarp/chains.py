@@ -30,6 +30,7 @@ from .device import resolve_device, warp
 from .dispersion import group_velocity
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_draft, disk_hydrodynamics, shipped_table
 from .measures import MERGE_RADIUS
+from .options import CHAIN_FORCINGS
 from .kernels import chain as kernels
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS, DOMAIN_COLUMNS
 from .sea import SeaComponents, sea_components
@@ -105,8 +106,10 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
                                             "(hard contact only), and water over an edge counts as overwash"),
     "barrier_height": _shared("barrier_height"),
     "raft_friction": _shared("raft_friction"),
-    "forcing": _shared("forcing", "surge model of the floes: 'slope' (Eq. 5) or 'potential' (linear potential flow, "
-                                  "each sea component's excitation; uniform floes only)"),
+    "forcing": dataclasses.replace(
+        INPUT_COLUMNS["forcing"], choices=CHAIN_FORCINGS,
+        meaning="surge model of the floes: 'slope' (Eq. 5) or 'potential' (linear potential flow, each sea "
+                "component's excitation; uniform floes only); the two-disk model's 'pair' is not built for chains yet"),
 }
 #: Chain columns of earlier versions and their names now: ``resting_speed`` (the two-disk model's
 #: option of that name is another threshold, 1 µm/s below which a contact is not counted) and

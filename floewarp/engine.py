@@ -23,8 +23,9 @@ from tqdm import tqdm
 from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 from .device import resolve_device, warp
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_draft, disk_hydrodynamics, excitation_sin_cos
+from .pair_hydrodynamics import pair_hydrodynamics
 from .kernels import two_disk
-from .kernels.sliding import FORCING_POTENTIAL
+from .kernels.sliding import FORCING_PAIR, FORCING_POTENTIAL
 from .measures import collision_frequency, regime_of, relative_surge, surge_rao
 from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
@@ -131,29 +132,76 @@ def check_cases(cases: pd.DataFrame, options: SimulateOptions) -> tuple[pd.DataF
 
 
 def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
-    """The potential forcing's constants of the cases with ``forcing == "potential"``
-    (``floewarp.hydrodynamics``), for the kernel and the summary: ``rows`` (bool, shape (cases,));
-    ``packed``, the kernel's fields (two_disk.POTENTIAL_FIELDS, and c_m = A₁₁/m where potential),
-    None without such cases; ``surge_added_mass`` A₁₁ [kg], ``surge_damping`` B₁₁ [N s/m] and
-    ``surge_rao_linear`` |ξ₁| tanh(kh) / a [-] of the moored disk's three-degree-of-freedom linear
-    response, NaN under the slope forcing. TableRangeError names cases outside the table."""
+    """The potential and pair forcings' constants of the cases with ``forcing == "potential"`` or
+    ``"pair"`` (``floewarp.hydrodynamics``, ``floewarp.pair_hydrodynamics``), for the kernel and the
+    summary: ``rows`` (bool, shape (cases,), either forcing); ``packed``, the kernel's fields
+    (two_disk.POTENTIAL_FIELDS, and c_m = A₁₁/m there), None without such cases;
+    ``surge_added_mass`` A₁₁ [kg], ``surge_damping`` B₁₁ [N s/m] and ``surge_rao_linear``
+    |ξ₁| tanh(kh) / a [-] of disk 1's linear response (three degrees of freedom of the moored
+    disk; six of the moored pair), NaN under the slope forcing. TableRangeError names cases
+    outside the tables."""
     count = len(complete)
-    rows = (complete["forcing"] == "potential").to_numpy()
+    lone_rows = (complete["forcing"] == "potential").to_numpy()
+    pair_rows = (complete["forcing"] == "pair").to_numpy()
+    rows = lone_rows | pair_rows
     summary = {name: np.full(count, np.nan) for name in ("surge_added_mass", "surge_damping", "surge_rao_linear")}
     if not rows.any():
         return {"rows": rows, "packed": None, **summary}
+    packed = {name: np.zeros(count) for name in two_disk.POTENTIAL_FIELDS}
+    packed["c_m"] = complete["c_m"].to_numpy(dtype=np.float64).copy()
+    if lone_rows.any():
+        _pack_lone_disk(complete, waves, lone_rows, packed, summary)
+    if pair_rows.any():
+        _pack_pair(complete, waves, pair_rows, packed, summary)
+    packed["radiation_memory"][rows] = RADIATION_MEMORY_PERIODS * 2 * np.pi / waves["omega"][rows]
+    return {"rows": rows, "packed": packed, **summary}
+
+
+def _pack_pair(complete: pd.DataFrame, waves: dict, rows: np.ndarray, packed: dict, summary: dict) -> None:
+    """The pair forcing's kernel fields and summary of the ``rows``, in place: the pair's
+    interaction at the rest gap s0/D (``floewarp.pair_hydrodynamics``); the pose for rafting and
+    overwash from the lone disk's heave and pitch RAOs."""
+    chosen = complete.loc[rows]
+    mass = chosen["mass"].to_numpy()
+    pair = pair_hydrodynamics(waves["wavenumber"][rows], waves["omega"][rows], chosen["depth"], chosen["diameter"],
+                              mass, chosen["thickness"], chosen["water_density"], chosen["gravity"],
+                              chosen["s0"] / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
+    packed["forcing_model"][rows] = float(FORCING_PAIR)
+    excitation = pair["folded_surge_excitation"]
+    packed["excitation_sin"][rows], packed["excitation_cos"][rows] = excitation_sin_cos(excitation[:, 0])
+    packed["excitation_sin_2"][rows], packed["excitation_cos_2"][rows] = excitation_sin_cos(excitation[:, 1])
+    damping, added = pair["surge_damping"], pair["surge_added_mass"]
+    packed["surge_damping"][rows] = damping[:, 0, 0]
+    packed["surge_damping_2"][rows] = damping[:, 1, 1]
+    # B₁₂ = B₂₁ and A₁₂ = A₂₁ (reciprocity); the BEM's pair differs in round-off: their mean.
+    packed["surge_damping_cross"][rows] = 0.5 * (damping[:, 0, 1] + damping[:, 1, 0])
+    cross = 0.5 * (added[:, 0, 1] + added[:, 1, 0])
+    inertia_1, inertia_2 = mass + added[:, 0, 0], mass + added[:, 1, 1]
+    determinant = inertia_1 * inertia_2 - cross**2
+    packed["surge_coupling_11"][rows] = inertia_1 * inertia_2 / determinant
+    packed["surge_coupling_12"][rows] = -inertia_1 * cross / determinant
+    packed["surge_coupling_22"][rows] = inertia_1 * inertia_1 / determinant
+    packed["c_m"][rows] = added[:, 0, 0] / mass
+    lone = pair["lone"]
+    packed["heave_sin"][rows], packed["heave_cos"][rows] = excitation_sin_cos(lone["heave_rao"])
+    packed["pitch_sin"][rows], packed["pitch_cos"][rows] = excitation_sin_cos(lone["pitch_rao"])
+    summary["surge_added_mass"][rows] = added[:, 0, 0]
+    summary["surge_damping"][rows] = damping[:, 0, 0]
+    summary["surge_rao_linear"][rows] = surge_rao(np.abs(pair["response"][:, 0]), 1.0, waves["wavenumber"][rows],
+                                                  chosen["depth"].to_numpy())
+
+
+def _pack_lone_disk(complete: pd.DataFrame, waves: dict, rows: np.ndarray, packed: dict, summary: dict) -> None:
+    """The potential forcing's kernel fields and summary of the ``rows``, in place."""
     chosen = complete.loc[rows]
     hydro = disk_hydrodynamics(waves["wavenumber"][rows], waves["omega"][rows], chosen["depth"], chosen["diameter"],
                                chosen["mass"], chosen["thickness"], chosen["water_density"], chosen["gravity"],
                                chosen["K"], chosen["C"], labels=chosen.index)
     excitation_sin, excitation_cos = excitation_sin_cos(hydro["folded_surge_excitation"])
-    packed = {name: np.zeros(count) for name in two_disk.POTENTIAL_FIELDS}
-    packed["c_m"] = complete["c_m"].to_numpy(dtype=np.float64).copy()
     packed["forcing_model"][rows] = float(FORCING_POTENTIAL)
     packed["surge_damping"][rows] = hydro["surge_damping"]
     packed["excitation_sin"][rows] = excitation_sin
     packed["excitation_cos"][rows] = excitation_cos
-    packed["radiation_memory"][rows] = RADIATION_MEMORY_PERIODS * 2 * np.pi / waves["omega"][rows]
     packed["c_m"][rows] = hydro["surge_added_mass"] / chosen["mass"].to_numpy()
     # The heave and pitch the rafting and overwash tests pose the disks with (kernels.rafting).
     packed["heave_sin"][rows], packed["heave_cos"][rows] = excitation_sin_cos(hydro["heave_rao"])
@@ -162,7 +210,6 @@ def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
     summary["surge_damping"][rows] = hydro["surge_damping"]
     summary["surge_rao_linear"][rows] = surge_rao(np.abs(hydro["surge_rao"]), 1.0, waves["wavenumber"][rows],
                                                   chosen["depth"].to_numpy())
-    return {"rows": rows, "packed": packed, **summary}
 
 
 def overwash_possible(complete: pd.DataFrame, waves: dict, potential: dict) -> np.ndarray:
@@ -506,6 +553,8 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
         "surge_added_mass": potential["surge_added_mass"],
         "surge_damping": potential["surge_damping"],
         "surge_rao_linear": potential["surge_rao_linear"],
+        "drift_force_1": complete["M_d"].to_numpy() - complete["M_s"].to_numpy(),
+        "drift_force_2": complete["M_d"].to_numpy() + complete["M_s"].to_numpy(),
     }
 
     count = raw["collision_count"].astype(np.int64)

@@ -177,6 +177,19 @@ def disk_hydrodynamics(wavenumber, omega, depth, diameter, mass, thickness, wate
     ``folded_surge_excitation`` F₁* [N/m] (the pitch coupling folded in, module docstring);
     ``drift_coefficient`` [N/m²]: the free disk's mean drift force per a². ``table`` defaults to
     the shipped one. Raises TableRangeError naming the cases (``labels``) outside it."""
+    return disk_matrices(wavenumber, omega, depth, diameter, mass, thickness, water_density, gravity,
+                         mooring_stiffness, mooring_damping, table=table, labels=labels)["summary"]
+
+
+def disk_matrices(wavenumber, omega, depth, diameter, mass, thickness, water_density, gravity,
+                  mooring_stiffness=0.0, mooring_damping=0.0, table: HydrodynamicTable | None = None,
+                  labels=None) -> dict:
+    """``disk_hydrodynamics`` with the 3 × 3 matrices (surge, heave, pitch) it solves, per case:
+    ``inertia`` M [kg, kg m, kg m²], ``added`` A and ``damping`` B (radiation), ``stiffness`` (the
+    hydrostatics and the surge mooring K), ``mooring_damping`` (C on surge) and ``excitation`` F
+    (shape (..., 3), complex, per unit amplitude), the broadcast inputs under their names
+    (``wavenumber``, ``omega``, ``diameter``, ``water_density``, ``gravity``), and ``summary``,
+    ``disk_hydrodynamics``'s dict. ``floewarp.pair_hydrodynamics`` builds the pair's 6 × 6 from them."""
     table = shipped_table() if table is None else table
     k, omega, depth, diameter, mass, thickness, rho, g, stiffness, damping = np.broadcast_arrays(
         *(np.asarray(v, dtype=np.float64) for v in (wavenumber, omega, depth, diameter, mass, thickness,
@@ -202,46 +215,51 @@ def disk_hydrodynamics(wavenumber, omega, depth, diameter, mass, thickness, wate
             f"{ranges['draft_over_diameter'][1]:g}], and depth ≥ draft + 0.1 D; use forcing='slope' there, "
             "or extend the table (studies/hydrodynamic_table.py)")
     D = diameter
-    added = {
-        "11": coefficients["surge_added_mass"] * rho * D**3,
-        "33": coefficients["heave_added_mass"] * rho * D**3,
-        "15": coefficients["surge_pitch_added_mass"] * rho * D**4,
-        "55": coefficients["pitch_added_mass"] * rho * D**5,
-    }
-    radiation = {key: coefficients[name] * rho * omega * D**power for key, name, power in (
-        ("11", "surge_damping", 3), ("33", "heave_damping", 3), ("15", "surge_pitch_damping", 4),
-        ("55", "pitch_damping", 5))}
-    excitation = {
-        "1": coefficients["surge_excitation"] * rho * g * D**2,
-        "3": coefficients["heave_excitation"] * rho * g * D**2,
-        "5": coefficients["pitch_excitation"] * rho * g * D**3,
-    }
+    # The matrices' entries (surge 0, heave 1, pitch 2); heave–surge and heave–pitch couple not.
+    added = np.zeros(k.shape + (3, 3))
+    added[..., 0, 0] = coefficients["surge_added_mass"] * rho * D**3
+    added[..., 1, 1] = coefficients["heave_added_mass"] * rho * D**3
+    added[..., 0, 2] = added[..., 2, 0] = coefficients["surge_pitch_added_mass"] * rho * D**4
+    added[..., 2, 2] = coefficients["pitch_added_mass"] * rho * D**5
+    radiation = np.zeros(k.shape + (3, 3))
+    radiation[..., 0, 0] = coefficients["surge_damping"] * rho * omega * D**3
+    radiation[..., 1, 1] = coefficients["heave_damping"] * rho * omega * D**3
+    radiation[..., 0, 2] = radiation[..., 2, 0] = coefficients["surge_pitch_damping"] * rho * omega * D**4
+    radiation[..., 2, 2] = coefficients["pitch_damping"] * rho * omega * D**5
+    excitation = np.stack([coefficients["surge_excitation"] * rho * g * D**2,
+                           coefficients["heave_excitation"] * rho * g * D**2,
+                           coefficients["pitch_excitation"] * rho * g * D**3], axis=-1)
     # The disk's own inertia about the waterplane's centre and its hydrostatics (uniform density).
     radius = 0.5 * D
     z_g = 0.5 * thickness - draft
-    pitch_inertia = mass * (radius**2 / 4 + thickness**2 / 12) + mass * z_g**2
-    heave_stiffness = rho * g * np.pi * radius**2
-    pitch_stiffness = rho * g * np.pi * radius**4 / 4 + mass * g * (-0.5 * draft - z_g)
-    w2, iw = omega**2, 1j * omega
-    impedance = np.zeros(k.shape + (3, 3), dtype=complex)
-    impedance[..., 0, 0] = -w2 * (mass + added["11"]) - iw * (radiation["11"] + damping) + stiffness
-    impedance[..., 0, 2] = impedance[..., 2, 0] = -w2 * (mass * z_g + added["15"]) - iw * radiation["15"]
-    impedance[..., 1, 1] = -w2 * (mass + added["33"]) - iw * radiation["33"] + heave_stiffness
-    impedance[..., 2, 2] = -w2 * (pitch_inertia + added["55"]) - iw * radiation["55"] + pitch_stiffness
-    force = np.stack([excitation["1"], excitation["3"], excitation["5"]], axis=-1)
-    response = np.linalg.solve(impedance, force[..., None])[..., 0]
-    folded = excitation["1"] - impedance[..., 0, 2] * response[..., 2]
-    return {
+    inertia = np.zeros(k.shape + (3, 3))
+    inertia[..., 0, 0] = inertia[..., 1, 1] = mass
+    inertia[..., 0, 2] = inertia[..., 2, 0] = mass * z_g
+    inertia[..., 2, 2] = mass * (radius**2 / 4 + thickness**2 / 12) + mass * z_g**2
+    spring = np.zeros(k.shape + (3, 3))
+    spring[..., 0, 0] = stiffness
+    spring[..., 1, 1] = rho * g * np.pi * radius**2
+    spring[..., 2, 2] = rho * g * np.pi * radius**4 / 4 + mass * g * (-0.5 * draft - z_g)
+    mooring = np.zeros(k.shape + (3, 3))
+    mooring[..., 0, 0] = damping
+    w2, iw = (omega**2)[..., None, None], (1j * omega)[..., None, None]
+    impedance = -w2 * (inertia + added) - iw * (radiation + mooring) + spring
+    response = np.linalg.solve(impedance, excitation[..., None])[..., 0]
+    folded = excitation[..., 0] - impedance[..., 0, 2] * response[..., 2]
+    summary = {
         "draft": draft,
-        "surge_added_mass": added["11"],
-        "surge_damping": radiation["11"],
-        "surge_excitation": excitation["1"],
+        "surge_added_mass": added[..., 0, 0],
+        "surge_damping": radiation[..., 0, 0],
+        "surge_excitation": excitation[..., 0],
         "surge_rao": response[..., 0],
         "heave_rao": response[..., 1],
         "pitch_rao": response[..., 2],
         "folded_surge_excitation": folded,
         "drift_coefficient": coefficients["drift_force"] * rho * g * D,
     }
+    return {"wavenumber": k, "omega": omega, "diameter": D, "water_density": rho, "gravity": g, "inertia": inertia,
+            "added": added, "damping": radiation, "stiffness": spring, "mooring_damping": mooring,
+            "excitation": excitation, "drift_coefficient": summary["drift_coefficient"], "summary": summary}
 
 
 def mean_drift_force(amplitude, drift_coefficient):

@@ -47,8 +47,11 @@ class OptionRange:
                              f"{self.unit}".rstrip())
 
 
-#: The surge models of a case: the paper's slope sliding (Eq. 5), or linear potential flow.
-FORCINGS = ("slope", "potential")
+#: The surge models of a case: the paper's slope sliding (Eq. 5), linear potential flow of a lone
+#: disk, or of the pair (each disk sheltered by and radiating to the other: floewarp.pair_hydrodynamics).
+FORCINGS = ("slope", "potential", "pair")
+#: The surge models of a chain's floes (the pair's interaction is not yet carried along a chain).
+CHAIN_FORCINGS = ("slope", "potential")
 
 #: The allowed values of each numeric option of ``SimulateOptions``.
 SIMULATE_RANGES = {

@@ -32,6 +32,10 @@ DERIVED_COLUMNS = {
     "surge_damping": ("N s/m", "potential forcing: surge radiation damping B11 at the wave frequency; NaN under slope"),
     "surge_rao_linear": ("-", "potential forcing: the moored disk's linear surge RAO |xi1| tanh(kh) / a from the "
                               "three-degree-of-freedom solution (surge, heave, pitch); NaN under slope"),
+    "drift_force_1": ("N", "mean drift force on disk 1 (up-wave) once the Eq. 15 ramp is up, M_d - M_s: given under "
+                           "the slope and potential forcings, the pair's potential flow under 'pair'"),
+    "drift_force_2": ("N", "the same on disk 2 (down-wave), M_d + M_s; drift_force_2 - drift_force_1 > 0 parts the "
+                           "disks (Eq. 15's scattering force, 2 M_s)"),
     **DOMAIN_COLUMNS,
 }
 

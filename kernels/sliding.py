@@ -11,6 +11,13 @@ the case's frequency, with the pitch coupling folded in, and the radiation dampi
 θ = kX − ωt + φ₀; A₁₁ enters as c_m = A₁₁/m, and V̄ is the disk's running mean velocity over a few
 wave periods, dV̄/dt = (V − V̄)/τ (a drifting body does not radiate). Every coefficient is a
 constant of the case, packed with it: no table lookup in the kernel.
+
+Pair forcing (``floewarp.pair_hydrodynamics``): the potential forcing with each disk's own
+excitation (the up-wave disk shelters the other) and the pair's coupled radiation, the 2 × 2
+surge added mass and damping with their cross-disk terms,
+(M + A) Ẍ = F, F_j = â [F_s,j sin θ_j + F_c,j cos θ_j] − Σ_k B_jk (V_k − V̄_k) + (drag, mooring) + D_j σ(t),
+solved per stage as Ẍ = G F / (m + A₁₁) with G = (m + A₁₁)(M + A)⁻¹ packed per case; each disk's
+mean drift D_j enters through M_d ± M_s (Eq. 15's form, taken from the table, not given).
 """
 
 import warp as wp
@@ -32,7 +39,11 @@ class DiskForcing:
     the kernel (CASE_COLUMNS). The potential forcing's: forcing_model (FORCING_SLOPE or
     FORCING_POTENTIAL), surge_damping B₁₁ [N s/m], the excitation's coefficients of â sin θ and
     â cos θ, excitation_sin and excitation_cos [N/m], and radiation_memory τ [s], the time over
-    which a disk's mean velocity is taken (zero under the slope forcing).
+    which a disk's mean velocity is taken (zero under the slope forcing). The pair forcing's
+    (FORCING_PAIR; zero otherwise): disk 2's excitation, excitation_sin_2 and excitation_cos_2
+    [N/m] (disk 1's is excitation_sin/cos), surge_damping_2 B₂₂ and surge_damping_cross B₁₂ = B₂₁
+    [N s/m] (disk 1's is surge_damping), and the coupling G [-] of the surge accelerations,
+    surge_coupling_11, _12, _22 (G = (m + A₁₁)(M + A)⁻¹, symmetric; the identity for a lone disk).
     """
 
     wavenumber: wp.float64
@@ -59,11 +70,19 @@ class DiskForcing:
     excitation_sin: wp.float64
     excitation_cos: wp.float64
     radiation_memory: wp.float64
+    excitation_sin_2: wp.float64
+    excitation_cos_2: wp.float64
+    surge_damping_2: wp.float64
+    surge_damping_cross: wp.float64
+    surge_coupling_11: wp.float64
+    surge_coupling_12: wp.float64
+    surge_coupling_22: wp.float64
 
 
 # The forcing models of a case (a float field, as every packed field is float64).
 FORCING_SLOPE = wp.constant(f64(0.0))
 FORCING_POTENTIAL = wp.constant(f64(1.0))
+FORCING_PAIR = wp.constant(f64(2.0))
 
 
 @wp.func
@@ -100,14 +119,29 @@ def sliding_force(
 
 @wp.func
 def potential_wave_force(envelope: wp.float64, sin_phase: wp.float64, cos_phase: wp.float64,
-                         excitation_sin: wp.float64, excitation_cos: wp.float64, radiation_damping: wp.float64,
-                         oscillating_velocity: wp.float64):
+                         excitation_sin: wp.float64, excitation_cos: wp.float64, radiation_force: wp.float64):
     """Linear potential-flow wave force on a disk [N]: the excitation â (F_s sin θ + F_c cos θ),
     with F_s, F_c [N/m] the real and imaginary parts of the complex excitation per unit amplitude
-    (``floewarp.hydrodynamics.excitation_sin_cos``), less the radiation damping B₁₁ (V − V̄)
-    [N s/m × m/s]: a body radiates waves at the wave frequency, not while it drifts (B(ω→0) = 0),
-    so the damping acts on the velocity less its running mean V̄ over a few periods."""
-    return envelope * (excitation_sin * sin_phase + excitation_cos * cos_phase) - radiation_damping * oscillating_velocity
+    (``floewarp.hydrodynamics.excitation_sin_cos``), less the radiation damping force [N],
+    B₁₁ (V − V̄) for a lone disk (``radiation_damping_force``)."""
+    return envelope * (excitation_sin * sin_phase + excitation_cos * cos_phase) - radiation_force
+
+
+@wp.func
+def radiation_damping_force(damping: wp.float64, velocity: wp.float64, mean_velocity: wp.float64):
+    """B (V − V̄) [N]: a body radiates waves at the wave frequency, not while it drifts
+    (B(ω→0) = 0), so the damping B [N s/m] acts on the velocity V less its running mean V̄ over a
+    few periods [m/s]."""
+    return damping * (velocity - mean_velocity)
+
+
+@wp.func
+def pair_coupling(forcing: DiskForcing, acceleration_1: wp.float64, acceleration_2: wp.float64):
+    """The pair's surge accelerations (Ẍ1, Ẍ2) [m/s²] from each disk's force over m + A₁₁
+    (``disk_acceleration`` under the pair forcing): G (F1, F2) / (m + A₁₁), the cross added mass
+    A₁₂ coupling the two (G = (m + A₁₁)(M + A)⁻¹)."""
+    return (forcing.surge_coupling_11 * acceleration_1 + forcing.surge_coupling_12 * acceleration_2,
+            forcing.surge_coupling_12 * acceleration_1 + forcing.surge_coupling_22 * acceleration_2)
 
 
 @wp.func
@@ -125,17 +159,21 @@ def disk_acceleration(
     velocity: wp.float64,
     rest_position: wp.float64,
     scattering_sign: wp.float64,
-    mean_velocity: wp.float64,
+    excitation_sin: wp.float64,
+    excitation_cos: wp.float64,
+    radiation_force: wp.float64,
     wave_factor: wp.float64,
 ):
     """Acceleration Ẍ_j [m/s²] of disk j from Eq. 14 (Eq. 5 when M_s = M_d = 0).
 
     ``scattering_sign`` is (−1)^j: −1 for disk 1 (wave side), +1 for disk 2 (beach side), so the
     scattering force pushes the disks apart while the drift force pushes both down-wave.
-    ``mean_velocity`` V̄ [m/s]: the disk's running mean velocity, from which the potential
-    forcing's radiation damping is measured (unused under the slope forcing). ``wave_factor`` [-]
-    scales the wave's surge force (the slope term, or the potential excitation): 1 but while the
-    option ``overwash_damping`` finds water over the disk (``kernels.rafting``).
+    ``excitation_sin``, ``excitation_cos`` [N/m]: the disk's potential-flow excitation per unit
+    amplitude, and ``radiation_force`` [N] its radiation damping force, Σ_k B_jk (V_k − V̄_k)
+    (unused under the slope forcing). ``wave_factor`` [-] scales the wave's surge force (the slope
+    term, or the potential excitation): 1 but while the option ``overwash_damping`` finds water
+    over the disk (``kernels.rafting``). Under the pair forcing the result is the disk's force over
+    m + A₁₁, which ``pair_coupling`` turns into the pair's accelerations.
     """
     envelope = wave_envelope(t, forcing.amplitude, forcing.t_s, forcing.beta)
     theta = wave_phase(position, t, forcing.wavenumber, forcing.omega, forcing.phase)
@@ -144,7 +182,7 @@ def disk_acceleration(
     # step, for both disks.
     sin_theta, cos_theta = sin_cos(theta)
     slope = surface_slope(envelope, forcing.wavenumber, cos_theta) * wave_factor
-    if forcing.forcing_model == FORCING_POTENTIAL:
+    if forcing.forcing_model != FORCING_SLOPE:
         # No slope: the excitation and the radiation damping take the place of −m g ∂η/∂x.
         slope = f64(0.0)
     force = sliding_force(
@@ -160,9 +198,9 @@ def disk_acceleration(
         forcing.K,
         forcing.C,
     )
-    if forcing.forcing_model == FORCING_POTENTIAL:
-        force += potential_wave_force(envelope * wave_factor, sin_theta, cos_theta, forcing.excitation_sin, forcing.excitation_cos,
-                                      forcing.surge_damping, velocity - mean_velocity)
+    if forcing.forcing_model != FORCING_SLOPE:
+        force += potential_wave_force(envelope * wave_factor, sin_theta, cos_theta, excitation_sin, excitation_cos,
+                                      radiation_force)
     # Most cases have no Eq. 15 forces; the exp of the ramp is then skipped (adding 0 changes nothing).
     if forcing.M_s != f64(0.0) or forcing.M_d != f64(0.0):
         ramp = sigmoid_ramp(t, forcing.kappa, forcing.t_m)

@@ -17,7 +17,8 @@ from .contact import collision_velocities, half_chord, pitched_half_chord
 from .integrators import dense_state, make_steppers, scaled_error_norm, step_size_factor
 from .rafting import (CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water, floe_corners, floe_pose,
                       raft_friction_force, raft_normal_force)
-from .sliding import FORCING_POTENTIAL, DiskForcing, disk_acceleration, mean_velocity_weight
+from .sliding import (FORCING_PAIR, FORCING_SLOPE, DiskForcing, disk_acceleration, mean_velocity_weight, pair_coupling,
+                      radiation_damping_force)
 from .waves import sin_cos, wave_envelope, wave_phase
 
 f64 = wp.float64
@@ -137,6 +138,13 @@ class TwoDiskCases:
     excitation_sin: wp.array(dtype=wp.float64)
     excitation_cos: wp.array(dtype=wp.float64)
     radiation_memory: wp.array(dtype=wp.float64)
+    excitation_sin_2: wp.array(dtype=wp.float64)
+    excitation_cos_2: wp.array(dtype=wp.float64)
+    surge_damping_2: wp.array(dtype=wp.float64)
+    surge_damping_cross: wp.array(dtype=wp.float64)
+    surge_coupling_11: wp.array(dtype=wp.float64)
+    surge_coupling_12: wp.array(dtype=wp.float64)
+    surge_coupling_22: wp.array(dtype=wp.float64)
     thickness: wp.array(dtype=wp.float64)
     draft: wp.array(dtype=wp.float64)
     edge_barrier: wp.array(dtype=wp.float64)
@@ -160,9 +168,12 @@ DERIVED_FIELDS = ("wavenumber", "omega", "coth_kh", "wetted_area", "rest_positio
 """Fields of TwoDiskCases that ``pack_cases`` derives (dispersion, geometry, windows, steps)."""
 
 POTENTIAL_FIELDS = ("forcing_model", "surge_damping", "excitation_sin", "excitation_cos", "radiation_memory",
-                    "heave_sin", "heave_cos", "pitch_sin", "pitch_cos")
-"""Fields of TwoDiskCases of the potential forcing (``floewarp.hydrodynamics``); c_m carries
-A₁₁/m there. Zero (the slope forcing) unless ``pack_cases`` is given them."""
+                    "heave_sin", "heave_cos", "pitch_sin", "pitch_cos", "excitation_sin_2", "excitation_cos_2",
+                    "surge_damping_2", "surge_damping_cross", "surge_coupling_11", "surge_coupling_12",
+                    "surge_coupling_22")
+"""Fields of TwoDiskCases of the potential and pair forcings (``floewarp.hydrodynamics``,
+``floewarp.pair_hydrodynamics``; the last seven the pair's alone); c_m carries A₁₁/m there. Zero
+(the slope forcing) unless ``pack_cases`` is given them."""
 
 
 def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step_periods: float,
@@ -428,6 +439,13 @@ def load_case(cases: TwoDiskCases, i: int):
     case.forcing.excitation_sin = cases.excitation_sin[i]
     case.forcing.excitation_cos = cases.excitation_cos[i]
     case.forcing.radiation_memory = cases.radiation_memory[i]
+    case.forcing.excitation_sin_2 = cases.excitation_sin_2[i]
+    case.forcing.excitation_cos_2 = cases.excitation_cos_2[i]
+    case.forcing.surge_damping_2 = cases.surge_damping_2[i]
+    case.forcing.surge_damping_cross = cases.surge_damping_cross[i]
+    case.forcing.surge_coupling_11 = cases.surge_coupling_11[i]
+    case.forcing.surge_coupling_12 = cases.surge_coupling_12[i]
+    case.forcing.surge_coupling_22 = cases.surge_coupling_22[i]
     case.mean_velocity_1 = f64(0.0)
     case.mean_velocity_2 = f64(0.0)
     case.mean_time = f64(0.0)
@@ -482,7 +500,7 @@ def disk_pose(case: TwoDiskCase, t: wp.float64, x: wp.float64):
     f = case.forcing
     envelope = wave_envelope(t, f.amplitude, f.t_s, f.beta)
     sin_theta, cos_theta = sin_cos(wave_phase(x, t, f.wavenumber, f.omega, f.phase))
-    heave, slope = floe_pose(envelope, f.wavenumber, sin_theta, cos_theta, f.forcing_model != FORCING_POTENTIAL,
+    heave, slope = floe_pose(envelope, f.wavenumber, sin_theta, cos_theta, f.forcing_model == FORCING_SLOPE,
                              case.heave_sin, case.heave_cos, case.pitch_sin, case.pitch_cos)
     return envelope, heave, slope
 
@@ -557,7 +575,7 @@ def running_means(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
     dV̄/dt = (V − V̄)/τ (the potential forcing's radiation damping acts on V − V̄)."""
     mean_1 = case.mean_velocity_1
     mean_2 = case.mean_velocity_2
-    if case.forcing.forcing_model == FORCING_POTENTIAL:
+    if case.forcing.forcing_model != FORCING_SLOPE:
         lag = (t - case.mean_time) / case.forcing.radiation_memory
         mean_1 += lag * (y[2] - mean_1)
         mean_2 += lag * (y[3] - mean_2)
@@ -569,9 +587,26 @@ def disk_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, wave_facto
                        wave_factor_2: wp.float64):
     """(Ẍ1, Ẍ2) [m/s²] of Eq. 14 for y = (X1, X2, V1, V2), each disk's wave force scaled by its
     wave factor (1, or 1 − overwash_damping while overwashed)."""
+    f = case.forcing
     mean_1, mean_2 = running_means(case, t, y)
-    return (disk_acceleration(case.forcing, t, y[0], y[2], case.rest_position_1, f64(-1.0), mean_1, wave_factor_1),
-            disk_acceleration(case.forcing, t, y[1], y[3], case.rest_position_2, f64(1.0), mean_2, wave_factor_2))
+    radiation_1 = radiation_damping_force(f.surge_damping, y[2], mean_1)
+    radiation_2 = radiation_damping_force(f.surge_damping, y[3], mean_2)
+    excitation_sin_2 = f.excitation_sin
+    excitation_cos_2 = f.excitation_cos
+    if f.forcing_model == FORCING_PAIR:
+        # Each disk its own excitation and damping, and the other's radiation through B₁₂.
+        radiation_1 += radiation_damping_force(f.surge_damping_cross, y[3], mean_2)
+        radiation_2 = radiation_damping_force(f.surge_damping_2, y[3], mean_2) + radiation_damping_force(
+            f.surge_damping_cross, y[2], mean_1)
+        excitation_sin_2 = f.excitation_sin_2
+        excitation_cos_2 = f.excitation_cos_2
+    acceleration_1 = disk_acceleration(f, t, y[0], y[2], case.rest_position_1, f64(-1.0), f.excitation_sin,
+                                       f.excitation_cos, radiation_1, wave_factor_1)
+    acceleration_2 = disk_acceleration(f, t, y[1], y[3], case.rest_position_2, f64(1.0), excitation_sin_2,
+                                       excitation_cos_2, radiation_2, wave_factor_2)
+    if f.forcing_model == FORCING_PAIR:
+        acceleration_1, acceleration_2 = pair_coupling(f, acceleration_1, acceleration_2)
+    return acceleration_1, acceleration_2
 
 
 @wp.func
@@ -1201,7 +1236,7 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             tracker.pending = 1
             tracker.gap_before = tracker.separation[10] - case.diameter
 
-        if case.forcing.forcing_model == FORCING_POTENTIAL:
+        if case.forcing.forcing_model != FORCING_SLOPE:
             # The running means the radiation damping is measured from, once per accepted step, fed
             # the step's mean velocity (an exponential mean, exact for a velocity constant over the
             # step); inside the next step two_disk_rhs moves them on from here.

@@ -36,6 +36,7 @@ table (CF-style NetCDF).
     python studies/pair_table.py --assemble                # nodes -> floewarp/data/pair_table.nc
     python studies/pair_table.py --kd 4.0 --gap 0.05       # one node
     python studies/pair_table.py --report                  # the solved nodes as a table
+    python studies/pair_table.py --workers 16 --time-budget 540   # a 16-core host, whole nodes by 9 min
 
 Conventions as studies/hydrodynamic_table.py: complex amplitudes q(t) = Re[q e^{-iωt}], incident
 elevation Re[a e^{i(kx - ωt)}]; dimensionless forms likewise (excitation / (ρ g a D²), drift /
@@ -45,8 +46,11 @@ elevation Re[a e^{i(kx - ωt)}]; dimensionless forms likewise (excitation / (ρ 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import datetime
 import itertools
+import multiprocessing
+import os
 import sys
 import time
 from pathlib import Path
@@ -124,6 +128,30 @@ def far_field_drift(results, dofs, motion) -> float:
     return float(np.real(np.asarray(force.values).ravel()[0]))
 
 
+def haskind_diffraction(results) -> np.ndarray:
+    """Each dof's diffraction force from its radiation solution alone (Haskind's relation), the
+    independent check of the diffraction problem's forces.
+
+    With capytaine's conventions (normals out of the hull, ∂φ_j/∂n = −iω n·d_j on the hull, the
+    diffraction potential's ∂φ_D/∂n = −∂φ_0/∂n, p = iωρφ, F_j = −∫ p n·d_j dS), Green's second
+    identity turns F_D,j = −iωρ ∫ φ_D n·d_j dS into −ρ ∫ φ_j ∂φ_0/∂n dS, over every hull in the
+    problem: for a pair, disk 1's forces come from its radiation in the other disk's presence.
+    """
+    from capytaine.bem.airy_waves import airy_waves_velocity  # the [hydro] extra: this study only
+
+    diffraction = results[0].problem
+    mesh = diffraction.body.mesh
+    incident_normal_velocity = np.sum(airy_waves_velocity(mesh.faces_centers, diffraction) * mesh.faces_normals, axis=1)
+    hull = diffraction.body.hull_mask
+    return np.array([-diffraction.rho * np.sum(r.potential[hull] * incident_normal_velocity * mesh.faces_areas)
+                     for r in results[1:]])
+
+
+def diffraction_forces(results) -> np.ndarray:
+    """The diffraction problem's forces on each dof, in the order of the radiation problems."""
+    return np.array([results[0].forces[r.radiating_dof] for r in results[1:]])
+
+
 def total_sources(results, motion) -> np.ndarray:
     """The source strengths of the total scattered field: diffraction plus Σ ξ_k × radiation k."""
     return results[0].sources + sum(x * r.sources for x, r in zip(motion, results[1:]))
@@ -190,6 +218,8 @@ def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT) -> xr.Da
     pair_far = far_field_drift(results, dofs, motion)
     lone_near = control_surface_drift(lone_results, lone_motion, 0.0, 0.75)
     lone_far = far_field_drift(lone_results, lone_dofs, lone_motion)
+    haskind, lone_haskind = haskind_diffraction(results), haskind_diffraction(lone_results)
+    diffraction, lone_diffraction = diffraction_forces(results), diffraction_forces(lone_results)
     rho, g = WATER_DENSITY, GRAVITY
     # Each disk's excitation referred to the incident elevation at its own centre (the front's is
     # e^{ik(1 + gap)} at the pair's origin).
@@ -205,7 +235,11 @@ def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT) -> xr.Da
             "drift_force": (("body",), drift / (rho * g)),
             "drift_force_inner_surface": (("body",), inner / (rho * g)),
             "pair_far_field_drift": ((), pair_far / (rho * g)),
+            "diffraction_force": (pair_dims, (diffraction * shift / (rho * g)).reshape(2, 3)),
+            "haskind_diffraction_force": (pair_dims, (haskind * shift / (rho * g)).reshape(2, 3)),
             "lone_excitation": (("dof",), lone_excitation / (rho * g)),
+            "lone_diffraction_force": (("dof",), lone_diffraction / (rho * g)),
+            "lone_haskind_diffraction_force": (("dof",), lone_haskind / (rho * g)),
             "lone_motion": (("dof",), lone_motion),
             "lone_added_mass": (("dof", "other_dof"), lone_added / rho),
             "lone_radiation_damping": (("dof", "other_dof"), lone_damping / (rho * omega)),
@@ -274,28 +308,102 @@ def summary_line(node: xr.Dataset) -> str:
             f"front {row['F1_front/lone']:.3f}")
 
 
-def build(kd_nodes, gap_nodes, mesh, folder: Path) -> None:
-    """Solve every node not already in ``folder`` (matching mesh), writing each as it is done."""
+def write_node(node: xr.Dataset, folder: Path) -> Path:
+    """One solved node to its file, whole or not at all (written aside, then renamed)."""
+    path = node_path(folder, float(node.kD[0]), float(node.gap_over_diameter[0]))
+    temporary = path.with_suffix(".tmp")
+    complex_to_parts(node).to_netcdf(temporary, engine="h5netcdf")
+    temporary.replace(path)
+    return path
+
+
+#: The longest node this process has solved, s: a worker starts no node it cannot finish in time.
+_longest_node_s = 0.0
+
+
+def solve_and_write(kd: float, gap: float, mesh: dict, folder: Path, finish_by: float) -> str | None:
+    """Solve and write one node, unless it would end after ``finish_by`` (time.time(), s); the log line."""
+    global _longest_node_s
     import capytaine as cpt  # the [hydro] extra: this study only
 
+    cpt.set_logging("ERROR")
+    if time.time() + _longest_node_s > finish_by:
+        return None
+    node = solve_node(kd, gap, mesh)
+    node.attrs["capytaine_version"] = cpt.__version__
+    write_node(node, folder)
+    _longest_node_s = max(_longest_node_s, node.attrs["elapsed_s"])
+    return (f"kD {kd:.2f} s/D {gap:.3f}: {summary_line(node.isel(kD=0, gap_over_diameter=0))}; "
+            f"{node.attrs['elapsed_s']:.0f} s")
+
+
+def build(kd_nodes, gap_nodes, mesh, folder: Path, workers: int = 1, time_budget: float | None = None) -> None:
+    """Solve every node not already in ``folder`` (matching mesh), writing each as it is done.
+
+    ``workers`` processes solve nodes side by side, one thread each (a GPU host's 16 cores: 16
+    workers); with ``time_budget`` (s) no worker starts a node it expects to finish later than
+    that after the build's start (it expects its longest node so far), so a run under a time limit
+    ends with whole nodes only.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     # Gap by gap: each pass over kD is a cross-section of the table that is of use on its own.
     todo = [(kd, gap) for gap, kd in itertools.product(gap_nodes, kd_nodes)
             if not (node_path(folder, kd, gap).exists()
                     and xr.open_dataset(node_path(folder, kd, gap)).attrs.get("mesh") == repr(mesh))]
-    print(f"{len(kd_nodes) * len(gap_nodes) - len(todo)} nodes already in {folder}, {len(todo)} to solve", flush=True)
-    started = time.perf_counter()
-    for done, (kd, gap) in enumerate(todo, 1):
-        node = solve_node(kd, gap, mesh)
-        node.attrs["capytaine_version"] = cpt.__version__
-        path = node_path(folder, kd, gap)
-        temporary = path.with_suffix(".tmp")
-        complex_to_parts(node).to_netcdf(temporary, engine="h5netcdf")
-        temporary.replace(path)  # a node is there whole or not at all
-        elapsed = time.perf_counter() - started
-        print(f"kD {kd:.2f} s/D {gap:.3f}: {summary_line(node.isel(kD=0, gap_over_diameter=0))}; "
-              f"{node.attrs['elapsed_s']:.0f} s; {done}/{len(todo)}, about {elapsed / done * (len(todo) - done):.0f} s left",
-              flush=True)
+    print(f"{len(kd_nodes) * len(gap_nodes) - len(todo)} nodes already in {folder}, {len(todo)} to solve"
+          f"{f' on {workers} workers' if workers > 1 else ''}", flush=True)
+    started = time.time()
+    finish_by = started + time_budget if time_budget else float("inf")
+    if workers == 1:
+        lines = (solve_and_write(kd, gap, mesh, folder, finish_by) for kd, gap in todo)
+        pool = None
+    else:
+        # One BLAS/OpenMP thread per worker: spawned workers read these when they load numpy.
+        for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ[name] = "1"
+        pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        futures = [pool.submit(solve_and_write, kd, gap, mesh, folder, finish_by) for kd, gap in todo]
+        lines = (future.result() for future in concurrent.futures.as_completed(futures))
+    solved = 0
+    for line in lines:
+        if line is None:
+            continue
+        solved += 1
+        elapsed = time.time() - started
+        print(f"{line}; {solved}/{len(todo)} in {elapsed:.0f} s", flush=True)
+    if pool is not None:
+        pool.shutdown()
+    print(f"solved {solved} of {len(todo)} nodes in {time.time() - started:.0f} s"
+          f"{'; the rest did not fit the time budget: rerun to resume' if solved < len(todo) else ''}", flush=True)
+
+
+#: CF attributes of the table's variables (dimensionless: D = 1, ρ = 1, g = 1 in the module's forms).
+VARIABLE_ATTRIBUTES = {
+    "excitation": ("1", "each disk's excitation (Froude-Krylov and diffraction) / (rho g a D^2), D^3 for pitch, "
+                        "referred to the incident elevation at its own centre"),
+    "motion": ("1", "free pair's motions per unit amplitude (surge, heave / a; pitch / (a/D))"),
+    "added_mass": ("1", "added mass / (rho D^3) (D^4, D^5 with pitch), with the cross-disk terms"),
+    "radiation_damping": ("1", "radiation damping / (rho omega D^3) (D^4, D^5 with pitch), with the cross-disk terms"),
+    "drift_force": ("1", "each disk's mean surge drift / (rho g a^2 D), momentum flux through a cylinder midway "
+                         "through the gap"),
+    "drift_force_inner_surface": ("1", "the same through a cylinder a quarter of the gap from the disk's edge"),
+    "pair_far_field_drift": ("1", "the pair's mean surge drift / (rho g a^2 D), far field (Maruo)"),
+    "diffraction_force": ("1", "each disk's diffraction force / (rho g a D^2), from the diffraction problem"),
+    "haskind_diffraction_force": ("1", "the same from each dof's radiation potential (Haskind's relation)"),
+    "lone_excitation": ("1", "a lone disk's excitation, as excitation"),
+    "lone_motion": ("1", "a lone free disk's motions, as motion"),
+    "lone_added_mass": ("1", "a lone disk's added mass, as added_mass"),
+    "lone_radiation_damping": ("1", "a lone disk's radiation damping, as radiation_damping"),
+    "lone_drift_force": ("1", "a lone disk's mean drift through a cylinder of radius 0.75 D"),
+    "lone_far_field_drift": ("1", "a lone disk's mean drift, far field"),
+    "lone_diffraction_force": ("1", "a lone disk's diffraction force"),
+    "lone_haskind_diffraction_force": ("1", "a lone disk's diffraction force from Haskind's relation"),
+    "drift_sum_error": ("1", "(sum of the two disks' drifts - the pair's far-field drift) / |far field|"),
+    "lone_drift_error": ("1", "(lone control-surface drift - lone far-field drift) / |far field|"),
+    "control_surface_change": ("1", "largest change of a disk's drift between the two cylinders / largest drift"),
+    "haskind_error": ("1", "|Haskind - diffraction problem's diffraction force| / |excitation|, per disk and dof"),
+    "lone_haskind_error": ("1", "the same for the lone disk"),
+}
 
 
 def assemble(folder: Path, out: Path) -> xr.Dataset:
@@ -303,6 +411,13 @@ def assemble(folder: Path, out: Path) -> xr.Dataset:
     nodes = [parts_to_complex(xr.open_dataset(path)) for path in sorted(folder.glob("*.nc"))]
     if not nodes:
         raise SystemExit(f"no nodes in {folder}: run the build first")
+    # Nodes solved before a check was added lack its variables: NaN there, so that every node merges.
+    names = set().union(*(node.data_vars for node in nodes))
+    for index, node in enumerate(nodes):
+        for name in names - set(node.data_vars):
+            like = next(n[name] for n in nodes if name in n.data_vars)
+            nodes[index][name] = xr.full_like(like.reindex_like(node, method=None), np.nan)
+        nodes[index].attrs = {key: value for key, value in node.attrs.items() if key not in ("omega", "elapsed_s")}
     table = xr.combine_by_coords(nodes, combine_attrs="drop_conflicts")
     table["drift_sum_error"] = (table["drift_force"].sum("body") - table["pair_far_field_drift"]) / \
         np.maximum(abs(table["pair_far_field_drift"]), 1e-6)
@@ -310,6 +425,16 @@ def assemble(folder: Path, out: Path) -> xr.Dataset:
         np.maximum(abs(table["lone_far_field_drift"]), 1e-6)
     table["control_surface_change"] = abs(table["drift_force_inner_surface"] - table["drift_force"]).max("body") / \
         np.maximum(abs(table["drift_force"]).max("body"), 1e-6)
+    if "haskind_diffraction_force" in table:
+        table["haskind_error"] = abs(table["haskind_diffraction_force"] - table["diffraction_force"]) / \
+            abs(table["excitation"])
+        table["lone_haskind_error"] = abs(table["lone_haskind_diffraction_force"] - table["lone_diffraction_force"]) / \
+            abs(table["lone_excitation"])
+    for name, (units, meaning) in VARIABLE_ATTRIBUTES.items():
+        if name in table:
+            table[name].attrs.update(units=units, long_name=meaning)
+    table["kD"].attrs.update(units="1", long_name="wavenumber times disk diameter")
+    table["gap_over_diameter"].attrs.update(units="1", long_name="gap between the disks' closest edges over the diameter")
     table.attrs.update(
         title="Linear potential flow of two floating disks in line with the wave (per-disk excitation, coupled "
               "added mass and damping, free motions, each disk's mean drift), dimensionless",
@@ -341,6 +466,8 @@ def main(argv=None):
     parser.add_argument("--assemble", action="store_true", help="merge the nodes into --out")
     parser.add_argument("--report", action="store_true", help="print the solved nodes as a table (drifts in rho g a^2 D)")
     parser.add_argument("--out", type=Path, default=ROOT / "floewarp" / "data" / "pair_table.nc")
+    parser.add_argument("--workers", type=int, default=1, help="nodes solved side by side, one thread each")
+    parser.add_argument("--time-budget", type=float, help="s: start no node that would end later than this")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/pair_table.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
     import capytaine as cpt  # the [hydro] extra: this study only
@@ -359,7 +486,7 @@ def main(argv=None):
         return
     kd = np.array(args.kd) if args.kd else (QUICK["kd"] if args.quick else KD_NODES)
     gap = np.array(args.gap) if args.gap else (QUICK["gap"] if args.quick else GAP_NODES)
-    build(kd, gap, mesh, folder)
+    build(kd, gap, mesh, folder, workers=args.workers, time_budget=args.time_budget)
 
 
 if __name__ == "__main__":

@@ -38,6 +38,10 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     potential-flow one, (m + A₁₁) Ẍ = Re[F̂ η̂(X, t)] − B₁₁ (V − V̄) + drag + mooring + Eq. 15, with
     η = â sin(kX − ωt + φ₀) = Re[−i â e^{i(kX − ωt + φ₀)}] and V̄ the disk's running mean velocity,
     dV̄/dt = (V − V̄)/τ over ``radiation_memory`` τ [s] (two more states; collisions leave V̄ as is).
+    The pair's potential flow: ``surge_excitation`` a pair of complex forces (disk 1's, disk 2's,
+    each referred to the wave at its own centre), ``surge_added_mass`` and ``surge_damping`` 2 × 2
+    matrices; then (m I + A) Ẍ = Re[F̂_j η̂(X_j, t)] − B (V − V̄) + ..., solved for Ẍ at each
+    evaluation.
     """
     p = {**LAB, **case}
     if p["t_m"] is None:
@@ -66,15 +70,18 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
         ramp = 1 / (1 + math.exp(-p["kappa"] * (t - p["t_m"])))
         if potential:
             mean = y[4:6]
-            wave = np.real(p["surge_excitation"] * (-1j * a) * np.exp(1j * arg)) - p["surge_damping"] * (V - mean)
-            inertia = m + p["surge_added_mass"]
+            damping, added = np.asarray(p["surge_damping"]), np.asarray(p["surge_added_mass"])
+            radiation = damping @ (V - mean) if damping.ndim == 2 else damping * (V - mean)
+            wave = np.real(np.asarray(p["surge_excitation"]) * (-1j * a) * np.exp(1j * arg)) - radiation
+            inertia = m * np.eye(2) + added if added.ndim == 2 else m + added
         else:
             wave = -m * g * slope
             inertia = m * (1 + p["c_m"])
         force = (wave + p["water_density"] * p["c_d"] * W * np.abs(vhat) * vhat
                  - p["K"] * (X - X0) - p["C"] * V + (sign * p["M_s"] + p["M_d"]) * ramp)
         if potential:
-            return np.concatenate([V, force / inertia, (V - mean) / p["radiation_memory"]])
+            acceleration = np.linalg.solve(inertia, force) if np.ndim(inertia) == 2 else force / inertia
+            return np.concatenate([V, acceleration, (V - mean) / p["radiation_memory"]])
         return np.concatenate([V, force / inertia])
 
     def gap(t, y):

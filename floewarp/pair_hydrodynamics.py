@@ -1,0 +1,212 @@
+"""Linear potential flow of a pair of floating disks in line with the wave, from the shipped pair table.
+
+A floe beside another does not feel the waves as a floe alone: the up-wave (back) disk shelters
+the down-wave (front) one, the radiated waves of each move the other (cross added mass and
+damping), and each has its own mean drift (issue 28). ``studies/pair_table.py`` solves the
+two-disk boundary-element problem with capytaine over kD × s/D (for the lab's disks, d/D 0.0225,
+h/D 2.08) and ``--assemble`` writes ``floewarp/data/pair_table.nc``; this module reads and
+interpolates it (h5py, as ``floewarp.hydrodynamics``).
+
+The table enters as the pair's **interaction**, on top of a lone disk's coefficients at the case's
+own kD, kh and d/D (``floewarp.hydrodynamics``), so that the pair forcing covers the lone table's
+depths and drafts:
+
+- each disk's complex excitation (surge, heave, pitch) is the lone disk's times the table's ratio
+  pair / lone at (kD, s/D), each referred to the incident wave at its own centre;
+- the 6 × 6 added mass and radiation damping (disk 1's surge, heave, pitch, then disk 2's) are the
+  lone disk's on each diagonal block plus the table's change pair − lone (cross-disk terms whole);
+- each disk's mean drift force is the lone disk's plus the table's change (ρ g a² D units).
+
+The interaction is taken from thin lab disks in deep-ish water: a draft or depth far from d/D
+0.0225, h/D 2.08 (at kD below about 1.5, where that depth is not deep) carries the table's
+interaction over unchanged, which ``interaction_note`` states.
+
+Interpolation is bilinear in log kD and log s/D. The gap is clamped into the table's range: below
+its first node (the BEM's closest, s/D 0.02, or a pair in contact or rafted) the first node's
+interaction; beyond its last (s/D 3.2) the last node's (the waves reflected between the disks have
+not faded there; far apart pairs are better run as two lone disks). A kD outside the table's
+nodes, or a cell with an unsolved node, is refused (TableRangeError).
+
+The pair's response ξ = Z⁻¹ F (Z the 6 × 6 impedance −ω²(M + A) − iω(B + B_m) + C + K_m, with each
+disk's mass matrix, hydrostatics and surge mooring as the lone disk's) folds heave and pitch out of
+the surge equations: F*_s = F_s − Z_so ξ_o, so that the 2 × 2 surge system
+(M + A_ss) Ẍ + (B_ss + C) Ẋ + K X = Re[F* a e^{−iωt}] has the pair's surges as its solution (what the
+two-disk kernel integrates under ``forcing="pair"``).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .hydrodynamics import TableRangeError, _attribute, _cases, disk_matrices, shipped_table
+
+#: The shipped pair table, in the package's data folder.
+PAIR_TABLE_FILE = "pair_table.nc"
+#: The table's disks and water: its interaction is carried to other drafts and depths unchanged.
+TABLE_DRAFT_OVER_DIAMETER = 0.0225
+TABLE_DEPTH_OVER_DIAMETER = 2.08
+#: Powers of D past D³ in the dimensionless added mass and damping of each dof pair (surge,
+#: heave: 0; pitch: 1), as the two tables store them (added mass / (ρ D^{3+p_i+p_j})).
+_PITCH_POWER = np.array([0, 0, 1])
+
+
+@dataclass(frozen=True)
+class PairTable:
+    """The pair's interaction on its nodes: ``kd`` and ``gap`` (s/D), increasing; per node
+    ``excitation_ratio`` (kD, gap, disk, dof) complex, the pair's excitation over the lone disk's;
+    ``added_mass_change`` and ``damping_change`` (kD, gap, 6, 6), the pair's less the lone disk's
+    on each diagonal block (dimensionless as the table stores them); ``drift_change`` (kD, gap,
+    disk), each disk's mean drift less the lone disk's [ρ g a² D]; disk 0 is the back (up-wave)
+    one. NaN at unsolved nodes. ``attrs``: the file's metadata."""
+
+    kd: np.ndarray
+    gap: np.ndarray
+    excitation_ratio: np.ndarray
+    added_mass_change: np.ndarray
+    damping_change: np.ndarray
+    drift_change: np.ndarray
+    attrs: dict
+
+    @classmethod
+    def read(cls, path) -> "PairTable":
+        """A table from the NetCDF-4 file ``studies/pair_table.py --assemble`` writes."""
+        with h5py.File(path, "r") as file:
+            kd = np.asarray(file["kD"][...], dtype=np.float64)
+            gap = np.asarray(file["gap_over_diameter"][...], dtype=np.float64)
+
+            def read(name, dims):
+                data = file[name]
+                order = [list(scale.keys())[0] for scale in data.dims]
+                return np.transpose(np.asarray(data[...], dtype=np.float64), [order.index(d) for d in dims])
+
+            pair_dims = ("kD", "gap_over_diameter", "body", "dof")
+            matrix_dims = pair_dims + ("other_body", "other_dof")
+            lone_matrix_dims = ("kD", "gap_over_diameter", "dof", "other_dof")
+            excitation = read("excitation_real", pair_dims) + 1j * read("excitation_imag", pair_dims)
+            lone_excitation = read("lone_excitation_real", pair_dims[:2] + ("dof",)) \
+                + 1j * read("lone_excitation_imag", pair_dims[:2] + ("dof",))
+            shape = (len(kd), len(gap), 6, 6)
+
+            def change(name):
+                pair = read(name, matrix_dims).reshape(shape)
+                lone = read(f"lone_{name}", lone_matrix_dims)
+                return pair - np.einsum("ab,...ij->...aibj", np.eye(2), lone).reshape(shape)
+
+            drift = read("drift_force", ("kD", "gap_over_diameter", "body"))
+            lone_drift = read("lone_drift_force", ("kD", "gap_over_diameter"))
+            added_mass_change, damping_change = change("added_mass"), change("radiation_damping")
+            attrs = {key: _attribute(value) for key, value in file.attrs.items()}
+        with np.errstate(invalid="ignore"):  # unsolved nodes: NaN / NaN
+            ratio = excitation / lone_excitation[:, :, None, :]
+        return cls(kd=kd, gap=gap, excitation_ratio=ratio, added_mass_change=added_mass_change,
+                   damping_change=damping_change, drift_change=drift - lone_drift[..., None], attrs=attrs)
+
+    def solved_nodes(self) -> int:
+        """How many (kD, s/D) nodes the table has solved."""
+        return int(np.isfinite(self.drift_change).all(axis=-1).sum())
+
+    def interpolate(self, kd, gap_over_diameter) -> tuple[dict, np.ndarray]:
+        """The interaction at points (kD, s/D) [-] (arrays broadcast), bilinear in log kD and log
+        s/D, s/D clamped into the table's range (module docstring). Returns (values, inside):
+        NaN and ``inside`` False where kD lies outside its nodes or the cell has an unsolved node."""
+        kd, gap = np.broadcast_arrays(np.asarray(kd, dtype=np.float64), np.asarray(gap_over_diameter, dtype=np.float64))
+        gap = np.clip(np.nan_to_num(gap, nan=self.gap[0]), self.gap[0], self.gap[-1])
+        inside = (kd >= self.kd[0]) & (kd <= self.kd[-1])
+        corners = []
+        for nodes, point in ((self.kd, kd), (self.gap, gap)):
+            log_nodes, log_point = np.log(nodes), np.log(np.clip(point, nodes[0], nodes[-1]))
+            lower = np.clip(np.searchsorted(log_nodes, log_point, side="right") - 1, 0, len(nodes) - 2)
+            weight = (log_point - log_nodes[lower]) / (log_nodes[lower + 1] - log_nodes[lower])
+            # A point on a node up to round-off (s0 / D = 0.02 / 0.4) is on it: the cell's far side
+            # (which may be unsolved) gets no weight.
+            weight = np.where(weight < 1e-9, 0.0, np.where(weight > 1 - 1e-9, 1.0, weight))
+            corners.append((lower, weight))
+        (i, wi), (j, wj) = corners
+        values = {}
+        for name in ("excitation_ratio", "added_mass_change", "damping_change", "drift_change"):
+            table = getattr(self, name)
+            total = np.zeros(kd.shape + table.shape[2:], dtype=table.dtype)
+            for di, fi in ((0, 1 - wi), (1, wi)):
+                for dj, fj in ((0, 1 - wj), (1, wj)):
+                    weight = (fi * fj).reshape(kd.shape + (1,) * (table.ndim - 2))
+                    # A node of zero weight adds nothing, even where it is unsolved (NaN).
+                    total = total + np.where(weight > 0, weight * table[i + di, j + dj], 0)
+            values[name] = total
+        inside &= np.all(np.isfinite(values["added_mass_change"]), axis=(-1, -2)) & \
+            np.all(np.isfinite(values["excitation_ratio"]), axis=(-1, -2)) & np.all(np.isfinite(values["drift_change"]), axis=-1)
+        for name in values:
+            mask = inside.reshape(inside.shape + (1,) * (values[name].ndim - inside.ndim))
+            values[name] = np.where(mask, values[name], np.nan)
+        return values, inside
+
+
+@functools.lru_cache(maxsize=1)
+def shipped_pair_table() -> PairTable:
+    """The pair table shipped in ``floewarp/data`` (read once per process)."""
+    with resources.as_file(resources.files("floewarp") / "data" / PAIR_TABLE_FILE) as path:
+        return PairTable.read(Path(path))
+
+
+def pair_hydrodynamics(wavenumber, omega, depth, diameter, mass, thickness, water_density, gravity,
+                       gap_over_diameter, mooring_stiffness=0.0, mooring_damping=0.0,
+                       table=None, pair_table: PairTable | None = None, labels=None) -> dict:
+    """The pair's potential-flow coefficients and response in regular waves, per case.
+
+    The arguments of ``floewarp.hydrodynamics.disk_hydrodynamics`` (arrays broadcast, SI), and the
+    gap s/D [-] at which the pair's interaction is taken. Returns arrays, disk 1 (back, up-wave)
+    then disk 2 (front) along the last axis: ``folded_surge_excitation`` F*_j [N/m] (complex, per
+    unit amplitude, referred to the wave at each disk's centre), shape (..., 2);
+    ``surge_added_mass`` and ``surge_damping``, the 2 × 2 surge blocks [kg], [N s/m], shape
+    (..., 2, 2); ``drift_coefficient`` [N/m²], each free disk's mean drift per a², shape (..., 2);
+    ``response`` ξ per unit amplitude (surge [m/m], heave [m/m], pitch [rad/m] of disk 1, then of
+    disk 2), shape (..., 6); ``lone``: ``disk_hydrodynamics``'s dict for the same cases.
+    TableRangeError names the cases outside either table."""
+    pair_table = shipped_pair_table() if pair_table is None else pair_table
+    table = shipped_table() if table is None else table
+    lone = disk_matrices(wavenumber, omega, depth, diameter, mass, thickness, water_density, gravity,
+                         mooring_stiffness, mooring_damping, table=table, labels=labels)
+    k, D, rho, g = lone["wavenumber"], lone["diameter"], lone["water_density"], lone["gravity"]
+    omega = lone["omega"]
+    kd = k * D
+    interaction, inside = pair_table.interpolate(kd, np.asarray(gap_over_diameter, dtype=np.float64))
+    if not inside.all():
+        outside = ~inside
+        gap = np.broadcast_to(np.asarray(gap_over_diameter, dtype=np.float64), kd.shape)
+        raise TableRangeError(
+            f"{_cases(labels, outside)} lie outside the pair table of the pair forcing (kD = "
+            f"{np.round(kd[outside][:3], 4).tolist()}, s/D = {np.round(gap[outside][:3], 4).tolist()}): it covers kD "
+            f"in [{pair_table.kd[0]:g}, {pair_table.kd[-1]:g}] and s/D at its nodes {pair_table.gap.tolist()} (clamped "
+            f"beyond them), where solved ({pair_table.solved_nodes()} of {pair_table.kd.size * pair_table.gap.size} "
+            "nodes); use forcing='potential' or 'slope' there, or solve the missing nodes (studies/pair_table.py)")
+    pair_power = np.tile(_PITCH_POWER[:, None] + _PITCH_POWER[None, :], (2, 2))
+    dimension = D[..., None, None] ** (3 + pair_power)
+    two = np.eye(2)
+    added = np.einsum("ab,...ij->...aibj", two, lone["added"]).reshape(k.shape + (6, 6)) \
+        + interaction["added_mass_change"] * rho[..., None, None] * dimension
+    damping = np.einsum("ab,...ij->...aibj", two, lone["damping"]).reshape(k.shape + (6, 6)) \
+        + interaction["damping_change"] * (rho * omega)[..., None, None] * dimension
+    inertia = np.einsum("ab,...ij->...aibj", two, lone["inertia"]).reshape(k.shape + (6, 6))
+    stiffness = np.einsum("ab,...ij->...aibj", two, lone["stiffness"]).reshape(k.shape + (6, 6))
+    mooring = np.einsum("ab,...ij->...aibj", two, lone["mooring_damping"]).reshape(k.shape + (6, 6))
+    excitation = (lone["excitation"][..., None, :] * interaction["excitation_ratio"]).reshape(k.shape + (6,))
+    w2, iw = (omega**2)[..., None, None], (1j * omega)[..., None, None]
+    impedance = -w2 * (inertia + added) - iw * (damping + mooring) + stiffness
+    response = np.linalg.solve(impedance, excitation[..., None])[..., 0]
+    surge, other = [0, 3], [1, 2, 4, 5]
+    folded = excitation[..., surge] - np.einsum("...ij,...j->...i", impedance[..., surge, :][..., other],
+                                                response[..., other])
+    drift = lone["drift_coefficient"][..., None] + interaction["drift_change"] * (rho * g * D)[..., None]
+    return {
+        "folded_surge_excitation": folded,
+        "surge_added_mass": added[..., surge, :][..., surge],
+        "surge_damping": damping[..., surge, :][..., surge],
+        "drift_coefficient": drift,
+        "response": response,
+        "lone": lone["summary"],
+    }

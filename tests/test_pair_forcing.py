@@ -1,0 +1,155 @@
+"""The pair forcing (``forcing = "pair"``, issue 28 §2): each disk's own excitation, the coupled
+radiation (2 × 2 surge added mass and damping) and each disk's drift from the shipped pair table.
+Checked against an independent scipy reference of the coupled equations, against the lone-disk
+potential forcing when the interaction is switched off, and on the table's own arithmetic."""
+
+import dataclasses
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import floewarp
+import floewarp.pair_hydrodynamics as pair_module
+from floewarp.cases import wave_quantities
+from floewarp.hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_hydrodynamics
+from floewarp.pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
+from scipy_reference import LAB, reference_runs
+
+
+def _pair_of(case: pd.DataFrame) -> dict:
+    """The pair's coefficients of one validated case, from the public function."""
+    complete = floewarp.validate_cases(case)
+    waves = wave_quantities(complete)
+    row = complete.iloc[0]
+    pair = pair_hydrodynamics(waves["wavenumber"], waves["omega"], row["depth"], row["diameter"], row["mass"],
+                              row["thickness"], row["water_density"], row["gravity"], row["s0"] / row["diameter"],
+                              row["K"], row["C"])
+    return {name: value[0] for name, value in pair.items() if name != "lone"}
+
+
+@pytest.fixture
+def no_interaction(monkeypatch):
+    """The shipped pair table with its interaction switched off: ratio 1, changes 0."""
+    table = shipped_pair_table()
+    neutral = dataclasses.replace(
+        table, excitation_ratio=np.where(np.isfinite(table.excitation_ratio), 1.0 + 0j, np.nan),
+        added_mass_change=np.where(np.isfinite(table.added_mass_change), 0.0, np.nan),
+        damping_change=np.where(np.isfinite(table.damping_change), 0.0, np.nan),
+        drift_change=np.where(np.isfinite(table.drift_change), 0.0, np.nan))
+    monkeypatch.setattr(pair_module, "shipped_pair_table", lambda: neutral)
+    return neutral
+
+
+def test_pair_runs_match_an_independent_reference_of_the_coupled_equations():
+    """Colliding disks under the pair forcing (Table I waves at the lab's 20 mm gap, a table node;
+    ε = 1 and 0.6): the same collision count as scipy's DOP853 with exact events on
+    (m I + A) Ẍ = Re[F̂_j η̂(X_j)] − B (V − V̄) + drag + mooring + each disk's drift, written with
+    the 2 × 2 matrices (tests/scipy_reference.py), each collision time within 2 ms and V_col within
+    1 %: the kernel's coupling G = (m + A₁₁)(M + A)⁻¹, its cross damping and its per-disk
+    excitation are the equations the table gives."""
+    cases = pd.DataFrame({"frequency": [0.75, 1.0, 1.0, 1.3], "amplitude": [0.02, 0.02, 0.04, 0.02],
+                          "restitution": [1.0, 0.6, 1.0, 1.0], "forcing": "pair", "duration": 30.0},
+                         index=["f0.75", "f1", "f1_a40", "f1.3"])
+    result = floewarp.simulate(cases, rtol=1e-10, atol=1e-12)
+    complete = floewarp.validate_cases(cases)
+    references = []
+    for label, row in complete.iterrows():
+        pair = _pair_of(cases.loc[[label]])
+        references.append({**{k: v for k, v in row.items() if k in LAB and k != "c_m"},
+                           "surge_added_mass": 0.5 * (pair["surge_added_mass"] + pair["surge_added_mass"].T),
+                           "surge_damping": 0.5 * (pair["surge_damping"] + pair["surge_damping"].T),
+                           "surge_excitation": pair["folded_surge_excitation"],
+                           "radiation_memory": RADIATION_MEMORY_PERIODS / row["frequency"]})
+        # The cross terms are there: this checks the coupling, not two lone disks.
+        assert abs(pair["surge_added_mass"][0, 1]) > 1e-3 * pair["surge_added_mass"][0, 0]
+    references = reference_runs(references)
+    assert sum(len(r["events"]) for r in references) >= 10
+    for label, reference in zip(cases.index, references):
+        events = result.events[result.events["case"] == label]
+        assert len(events) == len(reference["events"]), label
+        if reference["events"]:
+            times = np.array([e[0] for e in reference["events"]])
+            v_col = np.array([0.5 * abs(e[1] - e[2]) for e in reference["events"]])
+            np.testing.assert_allclose(events["t"], times, rtol=0, atol=2e-3, err_msg=label)
+            np.testing.assert_allclose(events["v_col"], v_col, rtol=1e-2, err_msg=label)
+
+
+def test_a_pair_without_its_interaction_is_two_lone_disks(no_interaction):
+    """With the table's interaction switched off (excitation ratio 1, no change of added mass,
+    damping or drift), the pair forcing is the potential forcing with M_d = 'auto': the same
+    collisions (count, times within 1 µs, V_col within 1e-6) and drift forces, so every
+    difference the shipped table makes is the pair's interaction."""
+    cases = floewarp.paper_cases().iloc[[9, 10, 16, 19]]
+    pair = floewarp.simulate(cases.assign(forcing="pair"))
+    lone = floewarp.simulate(cases.assign(forcing="potential", M_d="auto"))
+    assert (pair.summary["n_collisions"] == lone.summary["n_collisions"]).all()
+    assert pair.summary["n_collisions"].sum() >= 10
+    np.testing.assert_allclose(pair.events["t"], lone.events["t"], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(pair.events["v_col"], lone.events["v_col"], rtol=1e-6)
+    np.testing.assert_allclose(pair.summary["drift_force_1"], lone.summary["drift_force_1"], rtol=1e-12)
+    np.testing.assert_allclose(pair.summary["drift_force_2"], lone.summary["drift_force_2"], rtol=1e-12)
+
+
+def test_the_pairs_fold_is_the_lone_disks_without_interaction(no_interaction):
+    """The 6 × 6 pair's heave and pitch folded out of its surge equations (F*_s = F_s − Z_so ξ_o)
+    is, with no interaction, each disk's 3 × 3 fold of floewarp.hydrodynamics to 1e-12: the same
+    physics, block by block; the surge added mass is diagonal with A₁₁ on it."""
+    case = pd.DataFrame({"frequency": [1.2]})
+    pair = _pair_of(case)
+    complete = floewarp.validate_cases(case)
+    waves = wave_quantities(complete)
+    row = complete.iloc[0]
+    lone = disk_hydrodynamics(waves["wavenumber"], waves["omega"], row["depth"], row["diameter"], row["mass"],
+                              row["thickness"], row["water_density"], row["gravity"], row["K"], row["C"])
+    np.testing.assert_allclose(pair["folded_surge_excitation"], np.repeat(lone["folded_surge_excitation"], 2),
+                               rtol=1e-12)
+    np.testing.assert_allclose(pair["surge_added_mass"], np.diag(np.repeat(lone["surge_added_mass"], 2)), atol=1e-15)
+    np.testing.assert_allclose(pair["response"][[0, 3]], np.repeat(lone["surge_rao"], 2), rtol=1e-12)
+
+
+def test_the_table_returns_its_nodes_and_clamps_the_gap():
+    """Interpolation returns a solved node's values at the node (to round-off), a gap below the
+    first node or beyond the last takes that node's interaction (the contact clamp), and a kD
+    outside the nodes is refused."""
+    table = shipped_pair_table()
+    solved = np.argwhere(np.isfinite(table.drift_change).all(axis=-1))
+    i, j = solved[len(solved) // 2]
+    values, inside = table.interpolate(table.kd[i], table.gap[j])
+    assert inside
+    np.testing.assert_allclose(values["drift_change"], table.drift_change[i, j], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(values["excitation_ratio"], table.excitation_ratio[i, j], rtol=1e-12)
+    first = solved[solved[:, 1] == 0]
+    if len(first):
+        i0 = first[0, 0]
+        below, _ = table.interpolate(table.kd[i0], 0.2 * table.gap[0])
+        np.testing.assert_array_equal(below["drift_change"], table.drift_change[i0, 0])
+    _, outside = table.interpolate(table.kd[-1] * 1.5, table.gap[j])
+    assert not outside
+
+
+def test_the_drift_forces_are_the_pairs_outputs():
+    """Under the pair forcing Eq. 15's M_d and M_s are the pair's: M_d − M_s and M_d + M_s are the
+    table's per-disk drifts ρ g a² D × coefficient (summary drift_force_1, drift_force_2), and the
+    sheltered pair's drifts differ; a case that gives M_s or M_d itself is refused, naming the
+    column and the row."""
+    case = pd.DataFrame({"frequency": [1.4], "amplitude": [0.03], "forcing": "pair", "duration": 2.0})
+    complete = floewarp.validate_cases(case)
+    pair = _pair_of(case)
+    drifts = pair["drift_coefficient"] * 0.03**2
+    assert complete["M_d"].iloc[0] - complete["M_s"].iloc[0] == pytest.approx(drifts[0], rel=1e-12)
+    assert complete["M_d"].iloc[0] + complete["M_s"].iloc[0] == pytest.approx(drifts[1], rel=1e-12)
+    assert abs(drifts[1] - drifts[0]) > 0.05 * np.abs(drifts).max()
+    summary = floewarp.simulate(case).summary
+    np.testing.assert_allclose(summary[["drift_force_1", "drift_force_2"]].to_numpy()[0], drifts, rtol=1e-12)
+    with pytest.raises(ValueError, match="column 'M_s' is \\[0.01\\] N in row\\(s\\) 0 under forcing='pair'"):
+        floewarp.validate_cases(case.assign(M_s=0.01))
+
+
+def test_a_pair_outside_the_table_is_refused_before_anything_runs():
+    """A pair whose kD lies beyond the pair table but inside the lone disk's (the lab disks in 2 Hz
+    waves, kD 6.5 > 6) is refused by TableRangeError naming the case, its kD and s/D, and the way
+    out."""
+    case = pd.DataFrame({"frequency": [2.0], "forcing": "pair"}, index=["short"])
+    with pytest.raises(TableRangeError, match="case\\(s\\) 'short' lie outside the pair table.*s/D = \\[0.05\\].*or solve the missing"):
+        floewarp.simulate(case)
