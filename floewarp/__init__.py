@@ -33,6 +33,7 @@ PUBLIC = {
     "input_files": ("InputFileError", "read_table_file"),
     "measures": ("regime_of",),
     "options": ("SimulateOptions",),
+    "pair_hydrodynamics": ("PairTable", "pair_hydrodynamics", "shipped_pair_table"),
     "paper": ("drag_catalogue", "extended_cases", "paper_cases"),
     "schema": ("EVENT_COLUMNS", "SUMMARY_OUTPUT_COLUMNS"),
     "sea": ("jonswap_components",),

@@ -44,6 +44,7 @@ from . import figures
 from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
 from .dispersion import wavenumber_from_frequency
 from .engine import simulate
+from .options import CALIBRATION_FORCINGS
 from .paper import F_COL_TOLERANCE, SEPARATION_TOLERANCE, V_COL_TOLERANCE, paper_cases, within_stated_range
 from .tables import write_table
 
@@ -275,6 +276,10 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
     the sampler on problems whose posterior is known. forcing: the surge model of every simulated
     case ("slope", Eq. 5, or "potential", floewarp.hydrodynamics). Returns a CalibrationResult."""
     started = time.perf_counter()
+    if forcing not in CALIBRATION_FORCINGS:
+        raise ValueError(f"calibrate: forcing = {forcing!r} cannot be calibrated yet; allowed: {list(CALIBRATION_FORCINGS)} "
+                         "(the pair forcing takes M_d and M_s from the pair's potential flow, which this calibration fits: "
+                         "its calibration of the floe's parameters alone is issue 28 §3)")
     observed = observations() if observed is None else observed
     fixed = dict(fixed or {})
     free = _check_calibration_options(population, generations, fixed)

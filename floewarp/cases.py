@@ -111,10 +111,13 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
     "overwash_damping": InputColumn(0.0, "-", "share of the wave's surge force an overwashed disk loses while water is "
                                               "over it (0: off, the default; docs/rafting.md)", 0.0, 1.0),
     "forcing": InputColumn("slope", "-", "surge model: 'slope' (Eq. 5, the paper's), 'potential' (linear potential "
-                                        "flow of a lone disk, floewarp.hydrodynamics) or 'pair' (of the pair at its rest "
-                                        "gap: each disk's excitation, the coupled radiation and each disk's drift, "
+                                        "flow of a lone disk, floewarp.hydrodynamics) or 'pair' (of the pair at its "
+                                        "pair_gap: each disk's excitation, the coupled radiation and each disk's drift, "
                                         "floewarp.pair_hydrodynamics; M_s and M_d then come from it)",
                            choices=FORCINGS),
+    "pair_gap": InputColumn(np.nan, "m", "gap between the edges at which forcing='pair' takes the pair's interaction "
+                                         "(excitations, radiation, drifts); default s0, the rest gap; clamped into the "
+                                         "pair table's s/D range (docs/pair.md)", 0.0),
 }
 #: The word of a drift force M_d taken from the hydrodynamic table.
 AUTO = "auto"
@@ -204,6 +207,8 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
             )
     if "t_m" not in cases.columns:
         out["t_m"] = default_t_m(out["t_s"].to_numpy())
+    if "pair_gap" not in cases.columns:
+        out["pair_gap"] = out["s0"].to_numpy()
     _check_floes(cases, out)
     if drift_auto.any():
         out["M_d"] = np.where(drift_auto, table_drift_force(out, drift_auto), out["M_d"].to_numpy())
@@ -342,7 +347,7 @@ def table_drift_force(complete: pd.DataFrame, rows: np.ndarray) -> np.ndarray:
 def pair_drift_forces(cases: pd.DataFrame, out: pd.DataFrame, rows: np.ndarray, drift_auto: np.ndarray):
     """(M_s, M_d) [N] of the completed table ``out`` with those of the ``rows`` (a mask) under the
     pair forcing taken from the pair's potential flow: each disk's mean drift at the case's wave and
-    rest gap, D_j = ρ g a² D × the pair table's coefficient (``floewarp.pair_hydrodynamics``), as
+    ``pair_gap`` (the rest gap s0 unless given), D_j = ρ g a² D × the pair table's coefficient (``floewarp.pair_hydrodynamics``), as
     Eq. 15's M_d = (D₁ + D₂)/2 and M_s = (D₂ − D₁)/2 (disk 1 feels M_d − M_s). ValueError where such
     a row gives M_s or M_d itself (they are the pair's outputs there); TableRangeError outside the
     tables."""
@@ -359,7 +364,7 @@ def pair_drift_forces(cases: pd.DataFrame, out: pd.DataFrame, rows: np.ndarray, 
     waves = wave_quantities(chosen)
     pair = pair_hydrodynamics(waves["wavenumber"], waves["omega"], chosen["depth"], chosen["diameter"], chosen["mass"],
                               chosen["thickness"], chosen["water_density"], chosen["gravity"],
-                              chosen["s0"] / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
+                              chosen["pair_gap"] / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
     drift = mean_drift_force(chosen["amplitude"].to_numpy()[:, None], pair["drift_coefficient"])
     scattering, mean = out["M_s"].to_numpy().copy(), out["M_d"].to_numpy().copy()
     scattering[rows] = 0.5 * (drift[:, 1] - drift[:, 0])

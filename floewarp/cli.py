@@ -24,7 +24,7 @@ from pathlib import Path
 
 from .commands import EXIT_BAD_INPUT, EXIT_INTERRUPTED, say
 from .detection import DetectionOptions
-from .options import FORCINGS, METHODS, SimulateOptions
+from .options import CALIBRATION_FORCINGS, FORCINGS, METHODS, SimulateOptions
 
 LABEL_HELP = ("rows are labelled by a column named 'label' or 'case' (or an unnamed first column, as pandas "
               "writes an index), or by the column given with --index-col; otherwise they are numbered from 0. "
@@ -75,8 +75,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--dt", type=float, default=SIMULATE_DEFAULTS.dt, help="fixed step of rk4 [s] (default: %(default)s)")
     run.add_argument("--event-capacity", type=int, default=SIMULATE_DEFAULTS.event_capacity,
                      help="event rows kept per case (default: %(default)s)")
-    run.add_argument("--forcing", choices=FORCINGS, help="surge model of every case: 'slope' (Eq. 5) or 'potential' "
-                                                         "(linear potential flow; docs/forcing.md: which forcing to use) "
+    run.add_argument("--forcing", choices=FORCINGS, help="surge model of every case: 'slope' (Eq. 5), 'potential' "
+                                                         "(linear potential flow of a lone disk) or 'pair' (of the pair: "
+                                                         "shelter, coupled radiation, each disk's drift; docs/pair.md; "
+                                                         "docs/forcing.md: which forcing to use) "
                                                          "[default: the table's forcing column, else slope]")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -110,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--resume", action="store_true", help="continue the sweep already in --out after a crash (same configuration; a rerun does the same)")
     sweep.add_argument("--rtol", type=float, help=f"relative tolerance of the integrator [default: {SIMULATE_DEFAULTS.rtol:g}]")
     sweep.add_argument("--forcing", choices=FORCINGS, help="surge model of every case (a fixed column): 'slope' "
-                                                           "(Eq. 5) or 'potential' [default: slope]")
+                                                           "(Eq. 5), 'potential' or 'pair' [default: slope]")
     sweep.add_argument("--no-figures", action="store_true", help="write the tables and the NetCDF only, no PNG maps")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -203,7 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("--seed", type=int, default=0)
     calibrate.add_argument("--device", default="cpu")
     calibrate.add_argument("--out", default="floewarp-output/calibration")
-    calibrate.add_argument("--forcing", default=CALIBRATE_DEFAULTS["forcing"], choices=FORCINGS,
+    calibrate.add_argument("--forcing", default=CALIBRATE_DEFAULTS["forcing"], choices=CALIBRATION_FORCINGS,
                            help="surge model of every simulated case [default: %(default)s]")
 
     commands.add_parser("devices", help="list the devices Warp sees")

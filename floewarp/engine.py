@@ -159,13 +159,13 @@ def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
 
 def _pack_pair(complete: pd.DataFrame, waves: dict, rows: np.ndarray, packed: dict, summary: dict) -> None:
     """The pair forcing's kernel fields and summary of the ``rows``, in place: the pair's
-    interaction at the rest gap s0/D (``floewarp.pair_hydrodynamics``); the pose for rafting and
+    interaction at the gap ``pair_gap`` (the rest gap s0 unless given; ``floewarp.pair_hydrodynamics``); the pose for rafting and
     overwash from the lone disk's heave and pitch RAOs."""
     chosen = complete.loc[rows]
     mass = chosen["mass"].to_numpy()
     pair = pair_hydrodynamics(waves["wavenumber"][rows], waves["omega"][rows], chosen["depth"], chosen["diameter"],
                               mass, chosen["thickness"], chosen["water_density"], chosen["gravity"],
-                              chosen["s0"] / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
+                              chosen["pair_gap"] / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
     packed["forcing_model"][rows] = float(FORCING_PAIR)
     excitation = pair["folded_surge_excitation"]
     packed["excitation_sin"][rows], packed["excitation_cos"][rows] = excitation_sin_cos(excitation[:, 0])

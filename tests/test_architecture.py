@@ -21,6 +21,7 @@ LAYERS = [
     ("facts and foundations", {"version", "paper", "schema", "status", "dispersion", "measures", "validity", "options", "hydrodynamics",
                                "device", "kernels", "kernels.waves", "kernels.sliding", "kernels.contact", "kernels.integrators",
                                "kernels.rafting", "kernels.two_disk", "kernels.chain"}),
+    ("physics on physics", {"pair_hydrodynamics"}),
     ("inputs and outputs", {"cases", "sea", "tables", "input_files", "measurement_files", "detection"}),
     ("engines", {"engine", "chains"}),
     ("figures", {"figures"}),
