@@ -116,8 +116,9 @@ INPUT_COLUMNS: dict[str, InputColumn] = {
                                         "floewarp.pair_hydrodynamics; M_s and M_d then come from it)",
                            choices=FORCINGS),
     "pair_gap": InputColumn(np.nan, "m", "gap between the edges at which forcing='pair' takes the pair's interaction "
-                                         "(excitations, radiation, drifts); default s0, the rest gap; clamped into the "
-                                         "pair table's s/D range (docs/pair.md)", 0.0),
+                                         "(excitations, radiation, drifts), held fixed; NaN (the default): the pair's "
+                                         "running-mean gap over 4 wave periods, from s0; clamped into the pair table's "
+                                         "s/D range (docs/pair.md)", 0.0),
 }
 #: The word of a drift force M_d taken from the hydrodynamic table.
 AUTO = "auto"
@@ -181,7 +182,7 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
                 raise ValueError(f"column '{name}' has {given[words].iloc[0]!r} in {_bad_rows(cases, words)}; "
                                  f"allowed: {allowed}")
             values = numbers.to_numpy(dtype=np.float64)
-            bad = ~np.isfinite(values)
+            bad = ~np.isfinite(values) & ~(np.isnan(values) & (name == "pair_gap"))
             if bad.any():
                 default = "" if np.isnan(column.default) else f"; the default is {column.default:g}"
                 raise ValueError(
@@ -207,8 +208,6 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
             )
     if "t_m" not in cases.columns:
         out["t_m"] = default_t_m(out["t_s"].to_numpy())
-    if "pair_gap" not in cases.columns:
-        out["pair_gap"] = out["s0"].to_numpy()
     _check_floes(cases, out)
     if drift_auto.any():
         out["M_d"] = np.where(drift_auto, table_drift_force(out, drift_auto), out["M_d"].to_numpy())
@@ -344,10 +343,17 @@ def table_drift_force(complete: pd.DataFrame, rows: np.ndarray) -> np.ndarray:
     return force
 
 
+def interaction_gap(complete: pd.DataFrame) -> np.ndarray:
+    """The gap [m] the pair forcing takes its interaction at before the run: ``pair_gap`` where
+    given, else the rest gap s0 (from which the kernel follows the pair's running-mean gap)."""
+    gap = complete["pair_gap"].to_numpy(dtype=np.float64)
+    return np.where(np.isnan(gap), complete["s0"].to_numpy(dtype=np.float64), gap)
+
+
 def pair_drift_forces(cases: pd.DataFrame, out: pd.DataFrame, rows: np.ndarray, drift_auto: np.ndarray):
     """(M_s, M_d) [N] of the completed table ``out`` with those of the ``rows`` (a mask) under the
     pair forcing taken from the pair's potential flow: each disk's mean drift at the case's wave and
-    ``pair_gap`` (the rest gap s0 unless given), D_j = ρ g a² D × the pair table's coefficient (``floewarp.pair_hydrodynamics``), as
+    ``interaction_gap`` (``pair_gap``, or the rest gap s0 where the kernel follows the mean gap), D_j = ρ g a² D × the pair table's coefficient (``floewarp.pair_hydrodynamics``), as
     Eq. 15's M_d = (D₁ + D₂)/2 and M_s = (D₂ − D₁)/2 (disk 1 feels M_d − M_s). ValueError where such
     a row gives M_s or M_d itself (they are the pair's outputs there); TableRangeError outside the
     tables."""
@@ -364,7 +370,7 @@ def pair_drift_forces(cases: pd.DataFrame, out: pd.DataFrame, rows: np.ndarray, 
     waves = wave_quantities(chosen)
     pair = pair_hydrodynamics(waves["wavenumber"], waves["omega"], chosen["depth"], chosen["diameter"], chosen["mass"],
                               chosen["thickness"], chosen["water_density"], chosen["gravity"],
-                              chosen["pair_gap"] / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
+                              interaction_gap(chosen) / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
     drift = mean_drift_force(chosen["amplitude"].to_numpy()[:, None], pair["drift_coefficient"])
     scattering, mean = out["M_s"].to_numpy().copy(), out["M_d"].to_numpy().copy()
     scattering[rows] = 0.5 * (drift[:, 1] - drift[:, 0])

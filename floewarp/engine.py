@@ -20,12 +20,12 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from .cases import INPUT_COLUMNS, validate_cases, wave_quantities
+from .cases import INPUT_COLUMNS, interaction_gap, validate_cases, wave_quantities
 from .device import resolve_device, warp
-from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_draft, disk_hydrodynamics, excitation_sin_cos
-from .pair_hydrodynamics import pair_hydrodynamics
+from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_draft, disk_hydrodynamics, excitation_sin_cos, mean_drift_force
+from .pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
 from .kernels import two_disk
-from .kernels.sliding import FORCING_PAIR, FORCING_POTENTIAL
+from .kernels.sliding import FORCING_PAIR, FORCING_POTENTIAL, PAIR_SLOTS_NAMES
 from .measures import collision_frequency, regime_of, relative_surge, surge_rao
 from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
@@ -159,36 +159,70 @@ def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
 
 def _pack_pair(complete: pd.DataFrame, waves: dict, rows: np.ndarray, packed: dict, summary: dict) -> None:
     """The pair forcing's kernel fields and summary of the ``rows``, in place: the pair's
-    interaction at the gap ``pair_gap`` (the rest gap s0 unless given; ``floewarp.pair_hydrodynamics``); the pose for rafting and
-    overwash from the lone disk's heave and pitch RAOs."""
+    interaction (``floewarp.pair_hydrodynamics``) at ``interaction_gap`` to start with, and, where
+    ``pair_gap`` is NaN (the default), a row of ``pair_table`` per case with the coefficients at
+    every gap node of the pair table, through which the kernel follows the running-mean gap. The
+    pose for rafting and overwash comes from the lone disk's heave and pitch RAOs."""
     chosen = complete.loc[rows]
+    start = _pair_coefficients(chosen, waves, rows, interaction_gap(chosen) / chosen["diameter"].to_numpy())
+    packed["forcing_model"][rows] = float(FORCING_PAIR)
+    for name in PAIR_SLOTS_NAMES[:10]:
+        packed[name][rows] = start[name]
+    packed["c_m"][rows] = start["c_m"]
+    lone = start["pair"]["lone"]
+    packed["heave_sin"][rows], packed["heave_cos"][rows] = excitation_sin_cos(lone["heave_rao"])
+    packed["pitch_sin"][rows], packed["pitch_cos"][rows] = excitation_sin_cos(lone["pitch_rao"])
+    follows = np.isnan(chosen["pair_gap"].to_numpy(dtype=np.float64))
+    if follows.any():
+        nodes = shipped_pair_table().gap
+        table = np.zeros((len(complete), nodes.size * (1 + len(PAIR_SLOTS_NAMES))))
+        table[:, :nodes.size] = np.log(nodes)
+        for n, gap in enumerate(nodes):
+            # The same normaliser m + A11 as the start (c_m): the coupling G carries the rest.
+            at = _pair_coefficients(chosen, waves, rows, np.full(len(chosen), gap), c_m=start["c_m"])
+            first = nodes.size + n * len(PAIR_SLOTS_NAMES)
+            for slot, name in enumerate(PAIR_SLOTS_NAMES):
+                table[np.flatnonzero(rows), first + slot] = at[name]
+        table[np.flatnonzero(rows)[~follows], :] = 0.0
+        packed["pair_table"] = table
+        packed["pair_nodes"][np.flatnonzero(rows)[follows]] = float(nodes.size)
+    pair = start["pair"]
+    summary["surge_added_mass"][rows] = pair["surge_added_mass"][:, 0, 0]
+    summary["surge_damping"][rows] = pair["surge_damping"][:, 0, 0]
+    summary["surge_rao_linear"][rows] = surge_rao(np.abs(pair["response"][:, 0]), 1.0, waves["wavenumber"][rows],
+                                                  chosen["depth"].to_numpy())
+
+
+def _pair_coefficients(chosen: pd.DataFrame, waves: dict, rows: np.ndarray, gap_over_diameter: np.ndarray,
+                       c_m: np.ndarray | None = None) -> dict:
+    """The kernel's pair-forcing coefficients (PAIR_SLOTS_NAMES, and c_m) of the cases ``chosen``
+    (the ``rows`` of the table) at the gaps s/D given: each disk's folded excitation, the 2 × 2 surge
+    damping, the coupling G = (m + A₁₁)(M + A)⁻¹ with m + A₁₁ = m (1 + c_m) (the pair's own A₁₁
+    unless ``c_m`` is given), and Eq. 15's M_s, M_d from the two drifts; ``pair`` the full dict of
+    ``pair_hydrodynamics``."""
     mass = chosen["mass"].to_numpy()
     pair = pair_hydrodynamics(waves["wavenumber"][rows], waves["omega"][rows], chosen["depth"], chosen["diameter"],
                               mass, chosen["thickness"], chosen["water_density"], chosen["gravity"],
-                              chosen["pair_gap"] / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
-    packed["forcing_model"][rows] = float(FORCING_PAIR)
+                              gap_over_diameter, chosen["K"], chosen["C"], labels=chosen.index)
+    out = {"pair": pair}
     excitation = pair["folded_surge_excitation"]
-    packed["excitation_sin"][rows], packed["excitation_cos"][rows] = excitation_sin_cos(excitation[:, 0])
-    packed["excitation_sin_2"][rows], packed["excitation_cos_2"][rows] = excitation_sin_cos(excitation[:, 1])
+    out["excitation_sin"], out["excitation_cos"] = excitation_sin_cos(excitation[:, 0])
+    out["excitation_sin_2"], out["excitation_cos_2"] = excitation_sin_cos(excitation[:, 1])
     damping, added = pair["surge_damping"], pair["surge_added_mass"]
-    packed["surge_damping"][rows] = damping[:, 0, 0]
-    packed["surge_damping_2"][rows] = damping[:, 1, 1]
+    out["surge_damping"], out["surge_damping_2"] = damping[:, 0, 0], damping[:, 1, 1]
     # B₁₂ = B₂₁ and A₁₂ = A₂₁ (reciprocity); the BEM's pair differs in round-off: their mean.
-    packed["surge_damping_cross"][rows] = 0.5 * (damping[:, 0, 1] + damping[:, 1, 0])
+    out["surge_damping_cross"] = 0.5 * (damping[:, 0, 1] + damping[:, 1, 0])
     cross = 0.5 * (added[:, 0, 1] + added[:, 1, 0])
+    out["c_m"] = added[:, 0, 0] / mass if c_m is None else c_m
+    normaliser = mass * (1.0 + out["c_m"])
     inertia_1, inertia_2 = mass + added[:, 0, 0], mass + added[:, 1, 1]
     determinant = inertia_1 * inertia_2 - cross**2
-    packed["surge_coupling_11"][rows] = inertia_1 * inertia_2 / determinant
-    packed["surge_coupling_12"][rows] = -inertia_1 * cross / determinant
-    packed["surge_coupling_22"][rows] = inertia_1 * inertia_1 / determinant
-    packed["c_m"][rows] = added[:, 0, 0] / mass
-    lone = pair["lone"]
-    packed["heave_sin"][rows], packed["heave_cos"][rows] = excitation_sin_cos(lone["heave_rao"])
-    packed["pitch_sin"][rows], packed["pitch_cos"][rows] = excitation_sin_cos(lone["pitch_rao"])
-    summary["surge_added_mass"][rows] = added[:, 0, 0]
-    summary["surge_damping"][rows] = damping[:, 0, 0]
-    summary["surge_rao_linear"][rows] = surge_rao(np.abs(pair["response"][:, 0]), 1.0, waves["wavenumber"][rows],
-                                                  chosen["depth"].to_numpy())
+    out["surge_coupling_11"] = normaliser * inertia_2 / determinant
+    out["surge_coupling_12"] = -normaliser * cross / determinant
+    out["surge_coupling_22"] = normaliser * inertia_1 / determinant
+    drift = mean_drift_force(chosen["amplitude"].to_numpy()[:, None], pair["drift_coefficient"])
+    out["M_s"], out["M_d"] = 0.5 * (drift[:, 1] - drift[:, 0]), 0.5 * (drift[:, 0] + drift[:, 1])
+    return out
 
 
 def _pack_lone_disk(complete: pd.DataFrame, waves: dict, rows: np.ndarray, packed: dict, summary: dict) -> None:

@@ -135,6 +135,45 @@ def radiation_damping_force(damping: wp.float64, velocity: wp.float64, mean_velo
     return damping * (velocity - mean_velocity)
 
 
+#: A pair case's row of the pair table: its gap nodes log(s/D) [-], then per node these
+#: coefficients of DiskForcing, in this order (``pair_forcing_at``).
+PAIR_SLOTS_NAMES = ("excitation_sin", "excitation_cos", "excitation_sin_2", "excitation_cos_2", "surge_damping",
+                    "surge_damping_2", "surge_damping_cross", "surge_coupling_11", "surge_coupling_12",
+                    "surge_coupling_22", "M_s", "M_d")
+PAIR_SLOTS = wp.constant(12)
+
+
+@wp.func
+def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=wp.float64), row: int, node_count: int,
+                    log_gap: wp.float64):
+    """``forcing`` with the pair forcing's coefficients at the gap s/D = exp(log_gap) [-]: linear in
+    log s/D between the two nodes of the case's row of the pair table that bracket it (row layout:
+    node_count node positions log s/D, then node_count blocks of PAIR_SLOTS coefficients in the
+    order of PAIR_SLOTS_NAMES), held at the first or last node beyond them (the contact clamp)."""
+    lower = int(0)
+    for k in range(node_count - 2):
+        if log_gap >= table[row, k + 1]:
+            lower = k + 1
+    low = table[row, lower]
+    weight = wp.min(wp.max((log_gap - low) / (table[row, lower + 1] - low), f64(0.0)), f64(1.0))
+    first = node_count + lower * PAIR_SLOTS
+    second = first + PAIR_SLOTS
+    out = forcing
+    out.excitation_sin = table[row, first] + weight * (table[row, second] - table[row, first])
+    out.excitation_cos = table[row, first + 1] + weight * (table[row, second + 1] - table[row, first + 1])
+    out.excitation_sin_2 = table[row, first + 2] + weight * (table[row, second + 2] - table[row, first + 2])
+    out.excitation_cos_2 = table[row, first + 3] + weight * (table[row, second + 3] - table[row, first + 3])
+    out.surge_damping = table[row, first + 4] + weight * (table[row, second + 4] - table[row, first + 4])
+    out.surge_damping_2 = table[row, first + 5] + weight * (table[row, second + 5] - table[row, first + 5])
+    out.surge_damping_cross = table[row, first + 6] + weight * (table[row, second + 6] - table[row, first + 6])
+    out.surge_coupling_11 = table[row, first + 7] + weight * (table[row, second + 7] - table[row, first + 7])
+    out.surge_coupling_12 = table[row, first + 8] + weight * (table[row, second + 8] - table[row, first + 8])
+    out.surge_coupling_22 = table[row, first + 9] + weight * (table[row, second + 9] - table[row, first + 9])
+    out.M_s = table[row, first + 10] + weight * (table[row, second + 10] - table[row, first + 10])
+    out.M_d = table[row, first + 11] + weight * (table[row, second + 11] - table[row, first + 11])
+    return out
+
+
 @wp.func
 def pair_coupling(forcing: DiskForcing, acceleration_1: wp.float64, acceleration_2: wp.float64):
     """The pair's surge accelerations (Ẍ1, Ẍ2) [m/s²] from each disk's force over m + A₁₁

@@ -18,7 +18,7 @@ from .integrators import dense_state, make_steppers, scaled_error_norm, step_siz
 from .rafting import (CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water, floe_corners, floe_pose,
                       raft_friction_force, raft_normal_force)
 from .sliding import (FORCING_PAIR, FORCING_SLOPE, DiskForcing, disk_acceleration, mean_velocity_weight, pair_coupling,
-                      radiation_damping_force)
+                      pair_forcing_at, radiation_damping_force)
 from .waves import sin_cos, wave_envelope, wave_phase
 
 f64 = wp.float64
@@ -97,6 +97,8 @@ class TwoDiskCase:
     heave_cos: wp.float64
     pitch_sin: wp.float64
     pitch_cos: wp.float64
+    pair_nodes: int
+    mean_gap: wp.float64
     raft_state: int
 
 
@@ -156,6 +158,8 @@ class TwoDiskCases:
     heave_cos: wp.array(dtype=wp.float64)
     pitch_sin: wp.array(dtype=wp.float64)
     pitch_cos: wp.array(dtype=wp.float64)
+    pair_nodes: wp.array(dtype=wp.float64)
+    pair_table: wp.array2d(dtype=wp.float64)
 
 
 CASE_COLUMNS = ("amplitude", "phase", "t_s", "beta", "mass", "c_m", "c_d", "water_density", "gravity", "K", "C", "M_s",
@@ -170,10 +174,12 @@ DERIVED_FIELDS = ("wavenumber", "omega", "coth_kh", "wetted_area", "rest_positio
 POTENTIAL_FIELDS = ("forcing_model", "surge_damping", "excitation_sin", "excitation_cos", "radiation_memory",
                     "heave_sin", "heave_cos", "pitch_sin", "pitch_cos", "excitation_sin_2", "excitation_cos_2",
                     "surge_damping_2", "surge_damping_cross", "surge_coupling_11", "surge_coupling_12",
-                    "surge_coupling_22")
+                    "surge_coupling_22", "pair_nodes")
 """Fields of TwoDiskCases of the potential and pair forcings (``floewarp.hydrodynamics``,
-``floewarp.pair_hydrodynamics``; the last seven the pair's alone); c_m carries A₁₁/m there. Zero
-(the slope forcing) unless ``pack_cases`` is given them."""
+``floewarp.pair_hydrodynamics``; the last eight the pair's alone: pair_nodes > 0 where the pair
+forcing follows the running-mean gap through the case's row of ``pair_table``, which
+``pack_cases`` takes beside them); c_m carries A₁₁/m there. Zero (the slope forcing) unless
+``pack_cases`` is given them."""
 
 
 def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step_periods: float,
@@ -211,7 +217,7 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
     )
     count = len(diameter)
     potential = {} if potential is None else potential
-    unknown = set(potential) - set(POTENTIAL_FIELDS) - {"c_m"}
+    unknown = set(potential) - set(POTENTIAL_FIELDS) - {"c_m", "pair_table"}
     if unknown:
         raise ValueError(f"pack_cases: unknown potential-forcing fields {sorted(unknown)}")
     for name in POTENTIAL_FIELDS + ("c_m",):
@@ -219,6 +225,8 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
             packed[name] = np.ascontiguousarray(np.broadcast_to(potential[name], (count,)), dtype=np.float64)
         elif name != "c_m":
             packed[name] = np.zeros(count)
+    # One column of zeros where no case follows its gap: a 2-D array the kernel never reads.
+    packed["pair_table"] = np.ascontiguousarray(potential.get("pair_table", np.zeros((count, 1))), dtype=np.float64)
     return {name: packed[name] for name in TwoDiskCases.vars}
 
 
@@ -230,12 +238,14 @@ def upload_cases(packed: dict, start: int, stop: int, device) -> tuple:
     if set(packed) != set(TwoDiskCases.vars):
         raise AssertionError(f"packed fields {sorted(set(packed) ^ set(TwoDiskCases.vars))} do not match TwoDiskCases")
     cases = TwoDiskCases()
-    names = list(TwoDiskCases.vars)
+    names = [name for name in TwoDiskCases.vars if name != "pair_table"]
     count = stop - start
+    table = np.ascontiguousarray(packed["pair_table"][start:stop])
+    cases.pair_table = wp.array(table, dtype=wp.float64, device=device, copy=not device.is_cpu)
     if device.is_cpu:
         for name in names:
             setattr(cases, name, wp.array(packed[name][start:stop], dtype=wp.float64, device=device, copy=False))
-        return cases, packed
+        return cases, (packed, table)
     staging = wp.empty((len(names), count), dtype=wp.float64, device="cpu", pinned=True)
     host = staging.numpy()
     for row, name in enumerate(names):
@@ -244,7 +254,7 @@ def upload_cases(packed: dict, start: int, stop: int, device) -> tuple:
     wp.copy(block, staging)
     for row, name in enumerate(names):
         setattr(cases, name, block[row])
-    return cases, (staging, block)
+    return cases, (staging, block, cases.pair_table)
 
 
 @wp.struct
@@ -470,6 +480,8 @@ def load_case(cases: TwoDiskCases, i: int):
     case.heave_cos = cases.heave_cos[i]
     case.pitch_sin = cases.pitch_sin[i]
     case.pitch_cos = cases.pitch_cos[i]
+    case.pair_nodes = int(cases.pair_nodes[i])
+    case.mean_gap = case.rest_position_2 - case.rest_position_1 - case.diameter
     case.raft_state = CONTACT_COLLISION
     # A gap below zero at rest (s0 < 0, floes without barriers only) starts the pair rafted,
     # disk 1 on top.
@@ -1247,6 +1259,14 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             case.mean_velocity_1 += weight * ((end_1 - y[0]) / span - case.mean_velocity_1)
             case.mean_velocity_2 += weight * ((end_2 - y[1]) / span - case.mean_velocity_2)
             case.mean_time = t_end
+            if case.pair_nodes > 0:
+                # The pair forcing follows the pair's running-mean gap (the same memory τ, fed the
+                # step's mean gap between its ends): the interaction of the gap the floes hold
+                # over a few periods, not of the gap's oscillation within one.
+                step_gap = f64(0.5) * ((end_2 - end_1) + (y[1] - y[0])) - case.diameter
+                case.mean_gap += weight * (step_gap - case.mean_gap)
+                gap_ratio = wp.max(case.mean_gap / case.diameter, f64(1e-9))
+                case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes, wp.log(gap_ratio))
 
         if collided and kind != CONTACT_COLLISION:
             # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.

@@ -406,11 +406,21 @@ VARIABLE_ATTRIBUTES = {
 }
 
 
-def assemble(folder: Path, out: Path) -> xr.Dataset:
-    """The nodes of ``folder`` merged into one table (NaN where a node is missing), with the checks."""
+def assemble(folder: Path, out: Path, whole_gaps: bool = True) -> xr.Dataset:
+    """The nodes of ``folder`` merged into one table, with the checks. ``whole_gaps``: only the
+    gaps solved at every kD node (the pair forcing follows a pair's gap through all of them, so
+    a gap with a hole would refuse those cases); else every node, NaN where one is missing."""
     nodes = [parts_to_complex(xr.open_dataset(path)) for path in sorted(folder.glob("*.nc"))]
     if not nodes:
         raise SystemExit(f"no nodes in {folder}: run the build first")
+    if whole_gaps:
+        solved = pd.DataFrame([(float(n.kD[0]), float(n.gap_over_diameter[0])) for n in nodes], columns=["kD", "gap"])
+        counts = solved.groupby("gap")["kD"].nunique()
+        whole = set(counts.index[counts == solved["kD"].nunique()])
+        left = sorted(set(counts.index) - whole)
+        if left:
+            print(f"gaps left out of the table (not solved at every kD yet): {left}")
+        nodes = [n for n in nodes if float(n.gap_over_diameter[0]) in whole]
     # Nodes solved before a check was added lack its variables: NaN there, so that every node merges.
     names = set().union(*(node.data_vars for node in nodes))
     for index, node in enumerate(nodes):
@@ -466,6 +476,8 @@ def main(argv=None):
     parser.add_argument("--assemble", action="store_true", help="merge the nodes into --out")
     parser.add_argument("--report", action="store_true", help="print the solved nodes as a table (drifts in rho g a^2 D)")
     parser.add_argument("--out", type=Path, default=ROOT / "floewarp" / "data" / "pair_table.nc")
+    parser.add_argument("--every-node", action="store_true", help="with --assemble: every solved node, NaN for the "
+                                                                   "missing (default: the gaps solved at every kD)")
     parser.add_argument("--workers", type=int, default=1, help="nodes solved side by side, one thread each")
     parser.add_argument("--time-budget", type=float, help="s: start no node that would end later than this")
     args = parser.parse_args(argv)
@@ -479,7 +491,7 @@ def main(argv=None):
         print(report(folder).to_string(float_format="%.4g"))
         return
     if args.assemble:
-        table = assemble(folder, args.out)
+        table = assemble(folder, args.out, whole_gaps=not args.every_node)
         print(table[["drift_force", "pair_far_field_drift", "drift_sum_error", "lone_drift_error"]].to_dataframe()
               .to_string(float_format="%.4g"))
         print(f"wrote {args.out}")

@@ -27,6 +27,27 @@ LAB = dict(
 )
 
 
+class TabulatedPair:
+    """A pair's coefficients on gap nodes, linear in log s/D between them and held beyond them:
+    ``gaps`` s/D (G,), ``excitation`` (G, 2) complex, ``added`` and ``damping`` (G, 2, 2), ``M_s``
+    and ``M_d`` (G,); called with s/D it returns (excitation, A, B, M_s, M_d), the
+    ``pair_coefficients`` of ``reference_run`` (a class, so that it pickles to the workers)."""
+
+    def __init__(self, gaps, excitation, added, damping, M_s, M_d):
+        self.log_gaps = np.log(np.asarray(gaps, dtype=float))
+        self.values = [np.asarray(v) for v in (excitation, added, damping, M_s, M_d)]
+
+    def __call__(self, gap_over_diameter):
+        x = math.log(max(gap_over_diameter, 1e-9))
+
+        def at(table):
+            flat = table.reshape(len(self.log_gaps), -1)
+            out = np.array([np.interp(x, self.log_gaps, flat[:, j].real) + 1j * np.interp(x, self.log_gaps, flat[:, j].imag)
+                            if np.iscomplexobj(flat) else np.interp(x, self.log_gaps, flat[:, j]) for j in range(flat.shape[1])])
+            return out.reshape(table.shape[1:]) if table.ndim > 1 else out[0]
+        return tuple(at(v) for v in self.values)
+
+
 def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_periods=1 / 32, t_eval=None):
     """Integrate one case; returns dict(events=[(t, v1, v2)], t=..., y=...) at ``t_eval``.
 
@@ -41,7 +62,9 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     The pair's potential flow: ``surge_excitation`` a pair of complex forces (disk 1's, disk 2's,
     each referred to the wave at its own centre), ``surge_added_mass`` and ``surge_damping`` 2 × 2
     matrices; then (m I + A) Ẍ = Re[F̂_j η̂(X_j, t)] − B (V − V̄) + ..., solved for Ẍ at each
-    evaluation.
+    evaluation. With ``pair_coefficients``, a function of s/D returning (excitations, A, B, M_s,
+    M_d), they are taken at the pair's running-mean gap ḡ, dḡ/dt = ((X₂ − X₁ − D) − ḡ)/τ from
+    ḡ(0) = s0 (one more state).
     """
     p = {**LAB, **case}
     if p["t_m"] is None:
@@ -54,7 +77,8 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     W = math.pi * D**2 / 4
     X0 = np.array([0.0, D + p["s0"]])
     sign = np.array([-1.0, 1.0])
-    potential = "surge_excitation" in p
+    follows = "pair_coefficients" in p
+    potential = "surge_excitation" in p or follows
 
     def envelope(t):
         if p["t_s"] <= 0 or t >= p["t_s"]:
@@ -68,20 +92,28 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
         slope = a * k * np.cos(arg)
         vhat = omega * a * np.sin(arg) * coth - V
         ramp = 1 / (1 + math.exp(-p["kappa"] * (t - p["t_m"])))
+        scattering, drift = p["M_s"], p["M_d"]
+        if follows:
+            excitation, added, damping, scattering, drift = p["pair_coefficients"](y[6] / D)
+        elif potential:
+            excitation, added, damping = p["surge_excitation"], p["surge_added_mass"], p["surge_damping"]
         if potential:
             mean = y[4:6]
-            damping, added = np.asarray(p["surge_damping"]), np.asarray(p["surge_added_mass"])
+            damping, added = np.asarray(damping), np.asarray(added)
             radiation = damping @ (V - mean) if damping.ndim == 2 else damping * (V - mean)
-            wave = np.real(np.asarray(p["surge_excitation"]) * (-1j * a) * np.exp(1j * arg)) - radiation
+            wave = np.real(np.asarray(excitation) * (-1j * a) * np.exp(1j * arg)) - radiation
             inertia = m * np.eye(2) + added if added.ndim == 2 else m + added
         else:
             wave = -m * g * slope
             inertia = m * (1 + p["c_m"])
         force = (wave + p["water_density"] * p["c_d"] * W * np.abs(vhat) * vhat
-                 - p["K"] * (X - X0) - p["C"] * V + (sign * p["M_s"] + p["M_d"]) * ramp)
+                 - p["K"] * (X - X0) - p["C"] * V + (sign * scattering + drift) * ramp)
         if potential:
             acceleration = np.linalg.solve(inertia, force) if np.ndim(inertia) == 2 else force / inertia
-            return np.concatenate([V, acceleration, (V - mean) / p["radiation_memory"]])
+            states = [V, acceleration, (V - mean) / p["radiation_memory"]]
+            if follows:
+                states.append([((X[1] - X[0] - D) - y[6]) / p["radiation_memory"]])
+            return np.concatenate(states)
         return np.concatenate([V, force / inertia])
 
     def gap(t, y):
@@ -97,7 +129,7 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     T_end = p["duration"]
     breaks = sorted({b for b in (p["t_s"], T_end) if 0 < b <= T_end})
     max_step = max_step_periods / p["frequency"]
-    t, y = 0.0, np.array([X0[0], X0[1], 0.0, 0.0] + ([0.0, 0.0] if potential else []))
+    t, y = 0.0, np.array([X0[0], X0[1], 0.0, 0.0] + ([0.0, 0.0] if potential else []) + ([p["s0"]] if follows else []))
     events = []
     samples_t, samples_y = [], []
     first = True

@@ -14,7 +14,7 @@ import floewarp.pair_hydrodynamics as pair_module
 from floewarp.cases import wave_quantities
 from floewarp.hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_hydrodynamics
 from floewarp.pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
-from scipy_reference import LAB, reference_runs
+from scipy_reference import LAB, TabulatedPair, reference_runs
 
 
 def _pair_of(case: pd.DataFrame) -> dict:
@@ -49,7 +49,7 @@ def test_pair_runs_match_an_independent_reference_of_the_coupled_equations():
     1 %: the kernel's coupling G = (m + A₁₁)(M + A)⁻¹, its cross damping and its per-disk
     excitation are the equations the table gives."""
     cases = pd.DataFrame({"frequency": [0.75, 1.0, 1.0, 1.3], "amplitude": [0.02, 0.02, 0.04, 0.02],
-                          "restitution": [1.0, 0.6, 1.0, 1.0], "forcing": "pair", "duration": 30.0},
+                          "restitution": [1.0, 0.6, 1.0, 1.0], "forcing": "pair", "duration": 30.0, "pair_gap": 0.02},
                          index=["f0.75", "f1", "f1_a40", "f1.3"])
     result = floewarp.simulate(cases, rtol=1e-10, atol=1e-12)
     complete = floewarp.validate_cases(cases)
@@ -153,3 +153,70 @@ def test_a_pair_outside_the_table_is_refused_before_anything_runs():
     case = pd.DataFrame({"frequency": [2.0], "forcing": "pair"}, index=["short"])
     with pytest.raises(TableRangeError, match="case\\(s\\) 'short' lie outside the pair table.*s/D = \\[0.05\\].*or solve the missing"):
         floewarp.simulate(case)
+
+
+def _tabulated(case: pd.DataFrame) -> TabulatedPair:
+    """The pair's coefficients of one case at every gap node of the shipped pair table, from the
+    public function, for the reference."""
+    complete = floewarp.validate_cases(case)
+    waves = wave_quantities(complete)
+    row = complete.iloc[0]
+    gaps = shipped_pair_table().gap
+    pair = pair_hydrodynamics(np.full(gaps.size, waves["wavenumber"][0]), waves["omega"][0], row["depth"],
+                              row["diameter"], row["mass"], row["thickness"], row["water_density"], row["gravity"],
+                              gaps, row["K"], row["C"])
+    drift = pair["drift_coefficient"] * row["amplitude"] ** 2
+
+    def symmetric(matrix):
+        return 0.5 * (matrix + np.swapaxes(matrix, -1, -2))
+    return TabulatedPair(gaps, pair["folded_surge_excitation"], symmetric(pair["surge_added_mass"]),
+                         symmetric(pair["surge_damping"]), 0.5 * (drift[:, 1] - drift[:, 0]),
+                         0.5 * (drift[:, 0] + drift[:, 1]))
+
+
+def test_a_pair_following_its_mean_gap_matches_the_reference():
+    """By default (pair_gap NaN) the pair forcing follows the pair's running-mean gap through the
+    table (linear in log s/D, once per step, the same memory τ = 4 T as the radiation damping's
+    mean velocity). Against scipy's DOP853 on the same equations with the mean gap as a continuous
+    state, dḡ/dt = ((X₂ − X₁ − D) − ḡ)/τ, and the coefficients interpolated from the public
+    pair_hydrodynamics at the table's nodes (tests/scipy_reference.py: TabulatedPair): the same
+    collision count, times within 5 ms and V_col within 2 % (the kernel moves the coefficients at
+    each step's end, the reference continuously); the gap moves through the table in these runs."""
+    cases = pd.DataFrame({"frequency": [1.0, 1.3, 1.4], "amplitude": [0.03, 0.03, 0.03], "forcing": "pair",
+                          "duration": 30.0, "s0": [0.03, 0.03, 0.05]}, index=["f1", "f1.3", "f1.4"])
+    result = floewarp.simulate(cases, rtol=1e-10, atol=1e-12, trajectories=True)
+    complete = floewarp.validate_cases(cases)
+    references = reference_runs([
+        {**{k: v for k, v in row.items() if k in LAB and k not in ("c_m", "M_s", "M_d")},
+         "pair_coefficients": _tabulated(cases.loc[[label]]), "radiation_memory": RADIATION_MEMORY_PERIODS / row["frequency"]}
+        for label, row in complete.iterrows()])
+    assert sum(len(r["events"]) for r in references) >= 8
+    for label, reference in zip(cases.index, references):
+        events = result.events[result.events["case"] == label]
+        assert len(events) == len(reference["events"]), label
+        if reference["events"]:
+            times = np.array([e[0] for e in reference["events"]])
+            v_col = np.array([0.5 * abs(e[1] - e[2]) for e in reference["events"]])
+            np.testing.assert_allclose(events["t"], times, rtol=0, atol=5e-3, err_msg=label)
+            np.testing.assert_allclose(events["v_col"], v_col, rtol=2e-2, err_msg=label)
+
+
+def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(monkeypatch):
+    """With a table whose every gap node holds the same interaction (the rest gap's), following the
+    mean gap gives what the fixed rest gap gives: the same collisions to 1 µs and 1e-9 in V_col.
+    So the only effect of following the gap is the interaction's change with it."""
+    table = shipped_pair_table()
+    node = int(np.argmin(abs(table.gap - 0.05)))
+
+    def flat(values):
+        return np.repeat(values[:, node:node + 1], table.gap.size, axis=1)
+    monkeypatch.setattr(pair_module, "shipped_pair_table", lambda: dataclasses.replace(
+        table, excitation_ratio=flat(table.excitation_ratio), added_mass_change=flat(table.added_mass_change),
+        damping_change=flat(table.damping_change), drift_change=flat(table.drift_change)))
+    cases = floewarp.paper_cases().iloc[[10, 12, 19]].assign(forcing="pair")
+    following = floewarp.simulate(cases)
+    fixed = floewarp.simulate(cases.assign(pair_gap=0.02))
+    assert following.summary["n_collisions"].sum() >= 10
+    assert (following.summary["n_collisions"] == fixed.summary["n_collisions"]).all()
+    np.testing.assert_allclose(following.events["t"], fixed.events["t"], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(following.events["v_col"], fixed.events["v_col"], rtol=1e-9)
