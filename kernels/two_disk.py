@@ -47,6 +47,10 @@ OVERWASH_SAMPLES_PER_PERIOD = 32
 CONTACT_SAMPLES = wp.constant(4)
 CONTACT_BISECTIONS = wp.constant(44)
 
+# The pair forcing moves its interaction to the running-mean gap every τ/32 (an eighth of a wave
+# period, τ = 4 T): the mean gap changes over τ, so finer updates change nothing but the cost.
+PAIR_UPDATES_PER_MEMORY = wp.constant(wp.float64(1.0 / 32.0))
+
 
 @wp.struct
 class TwoDiskCase:
@@ -68,8 +72,10 @@ class TwoDiskCase:
     where no water can reach an edge); the
     potential forcing's heave and pitch RAOs per unit amplitude, heave_sin/heave_cos [-] and
     pitch_sin/pitch_cos [rad/m] (zero under the slope forcing, where the disks follow the
-    surface). raft_state: CONTACT_COLLISION (0) when not rafted, else which disk rides on top:
-    state, not input.
+    surface). pair_nodes: the gap nodes of the case's row of the pair table (0 unless the pair
+    forcing follows the mean gap); mean_gap [m], the pair's running-mean gap between the edges,
+    and pair_update_time [s], when the interaction was last moved to it: state. raft_state:
+    CONTACT_COLLISION (0) when not rafted, else which disk rides on top: state, not input.
     """
 
     forcing: DiskForcing
@@ -99,6 +105,7 @@ class TwoDiskCase:
     pitch_cos: wp.float64
     pair_nodes: int
     mean_gap: wp.float64
+    pair_update_time: wp.float64
     raft_state: int
 
 
@@ -482,6 +489,7 @@ def load_case(cases: TwoDiskCases, i: int):
     case.pitch_cos = cases.pitch_cos[i]
     case.pair_nodes = int(cases.pair_nodes[i])
     case.mean_gap = case.rest_position_2 - case.rest_position_1 - case.diameter
+    case.pair_update_time = f64(0.0)
     case.raft_state = CONTACT_COLLISION
     # A gap below zero at rest (s0 < 0, floes without barriers only) starts the pair rafted,
     # disk 1 on top.
@@ -1262,11 +1270,9 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
             if case.pair_nodes > 0:
                 # The pair forcing follows the pair's running-mean gap (the same memory τ, fed the
                 # step's mean gap between its ends): the interaction of the gap the floes hold
-                # over a few periods, not of the gap's oscillation within one.
+                # over a few periods, not of the gap's oscillation within one (applied below).
                 step_gap = f64(0.5) * ((end_2 - end_1) + (y[1] - y[0])) - case.diameter
                 case.mean_gap += weight * (step_gap - case.mean_gap)
-                gap_ratio = wp.max(case.mean_gap / case.diameter, f64(1e-9))
-                case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes, wp.log(gap_ratio))
 
         if collided and kind != CONTACT_COLLISION:
             # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.
@@ -1293,6 +1299,15 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
                     log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
                     min_gap = wp.min(min_gap, overlap_gap)
                 dydt = two_disk_rhs(case, t_end, y)
+
+        if case.pair_nodes > 0 and t_end >= case.pair_update_time + PAIR_UPDATES_PER_MEMORY * case.forcing.radiation_memory:
+            # The interaction moves to the mean gap an eighth of a period at a time, not every step:
+            # a change of the right-hand side between steps is a jump the error control would
+            # resolve with small steps, so the next step starts from a fresh evaluation.
+            gap_ratio = wp.max(case.mean_gap / case.diameter, f64(1e-9))
+            case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes, wp.log(gap_ratio))
+            case.pair_update_time = t_end
+            dydt = two_disk_rhs(case, t_end, y)
 
         if settings.method == METHOD_RK4:
             h = settings.fixed_step

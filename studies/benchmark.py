@@ -14,8 +14,8 @@ ratios, and writes a JSON record.
     python studies/benchmark.py --device cuda     # GPU sizes 10^3 .. 10^6
     python studies/benchmark.py --quick           # small sizes, a few scipy cases
 
-Last, the potential forcing (issue 20) against the slope forcing on the same cases: the ratio of
-their kernel times and of their kernel cost per disk-step.
+Last, the potential forcing (issue 20) and the pair forcing (issue 28) against the slope forcing
+on the same cases: the ratio of their kernel times and of their kernel cost per disk-step.
 """
 
 from __future__ import annotations
@@ -154,14 +154,18 @@ def main(argv=None):
     size = args.forcing_size or sizes[-1]
     slope = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate)
     potential = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, forcing="potential")
-    slope.pop("summary"), potential.pop("summary")
-    record["forcing"] = dict(cases=size, slope=slope, potential=potential,
-                             kernel_time_ratio=potential["kernel_seconds"] / slope["kernel_seconds"],
-                             per_step_ratio=slope["disk_steps_per_second"] / potential["disk_steps_per_second"],
-                             steps_ratio=potential["steps_per_case"] / slope["steps_per_case"])
-    print(f"forcing, {size} paper cases: potential / slope kernel time {record['forcing']['kernel_time_ratio']:.3f}, "
-          f"per disk-step {record['forcing']['per_step_ratio']:.3f}, steps {record['forcing']['steps_ratio']:.3f} "
-          f"(slope {slope['kernel_seconds']:.3g} s, potential {potential['kernel_seconds']:.3g} s in the kernel)", flush=True)
+    # The pair forcing (issue 28: within 1.5x of slope per case), following each pair's mean gap.
+    pair = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, forcing="pair")
+    slope.pop("summary"), potential.pop("summary"), pair.pop("summary")
+    record["forcing"] = dict(cases=size, slope=slope, potential=potential, pair=pair)
+    for name, timed in (("potential", potential), ("pair", pair)):
+        ratios = dict(kernel_time_ratio=timed["kernel_seconds"] / slope["kernel_seconds"],
+                      per_step_ratio=slope["disk_steps_per_second"] / timed["disk_steps_per_second"],
+                      steps_ratio=timed["steps_per_case"] / slope["steps_per_case"])
+        record["forcing"][f"{name}_over_slope"] = ratios
+        print(f"forcing, {size} paper cases: {name} / slope kernel time {ratios['kernel_time_ratio']:.3f}, "
+              f"per disk-step {ratios['per_step_ratio']:.3f}, steps {ratios['steps_ratio']:.3f} "
+              f"(slope {slope['kernel_seconds']:.3g} s, {name} {timed['kernel_seconds']:.3g} s in the kernel)", flush=True)
     if args.scaling and args.device == "cpu":
         record["scaling"] = []
         for row in record["floewarp"]:

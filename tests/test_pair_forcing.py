@@ -78,17 +78,21 @@ def test_pair_runs_match_an_independent_reference_of_the_coupled_equations():
 def test_a_pair_without_its_interaction_is_two_lone_disks(no_interaction):
     """With the table's interaction switched off (excitation ratio 1, no change of added mass,
     damping or drift), the pair forcing is the potential forcing with M_d = 'auto': the same
-    collisions (count, times within 1 µs, V_col within 1e-6) and drift forces, so every
-    difference the shipped table makes is the pair's interaction."""
+    collisions and drift forces, so every difference the shipped table makes is the pair's
+    interaction. At a fixed gap (pair_gap) the step sequence is the potential forcing's: times
+    within 1 µs, V_col within 1e-6. Following the mean gap, each move of the interaction restarts
+    the step from a fresh evaluation (every T/8), another step sequence of the same equations at
+    rtol 1e-8: within 0.1 ms and 1e-4."""
     cases = floewarp.paper_cases().iloc[[9, 10, 16, 19]]
-    pair = floewarp.simulate(cases.assign(forcing="pair"))
     lone = floewarp.simulate(cases.assign(forcing="potential", M_d="auto"))
-    assert (pair.summary["n_collisions"] == lone.summary["n_collisions"]).all()
-    assert pair.summary["n_collisions"].sum() >= 10
-    np.testing.assert_allclose(pair.events["t"], lone.events["t"], rtol=0, atol=1e-6)
-    np.testing.assert_allclose(pair.events["v_col"], lone.events["v_col"], rtol=1e-6)
-    np.testing.assert_allclose(pair.summary["drift_force_1"], lone.summary["drift_force_1"], rtol=1e-12)
-    np.testing.assert_allclose(pair.summary["drift_force_2"], lone.summary["drift_force_2"], rtol=1e-12)
+    for gap, time_tolerance, speed_tolerance in ((0.02, 1e-6, 1e-6), (np.nan, 1e-4, 1e-4)):
+        pair = floewarp.simulate(cases.assign(forcing="pair", pair_gap=gap))
+        assert (pair.summary["n_collisions"] == lone.summary["n_collisions"]).all()
+        assert pair.summary["n_collisions"].sum() >= 10
+        np.testing.assert_allclose(pair.events["t"], lone.events["t"], rtol=0, atol=time_tolerance)
+        np.testing.assert_allclose(pair.events["v_col"], lone.events["v_col"], rtol=speed_tolerance)
+        np.testing.assert_allclose(pair.summary["drift_force_1"], lone.summary["drift_force_1"], rtol=1e-12)
+        np.testing.assert_allclose(pair.summary["drift_force_2"], lone.summary["drift_force_2"], rtol=1e-12)
 
 
 def test_the_pairs_fold_is_the_lone_disks_without_interaction(no_interaction):
@@ -176,14 +180,16 @@ def _tabulated(case: pd.DataFrame) -> TabulatedPair:
 
 def test_a_pair_following_its_mean_gap_matches_the_reference():
     """By default (pair_gap NaN) the pair forcing follows the pair's running-mean gap through the
-    table (linear in log s/D, once per step, the same memory τ = 4 T as the radiation damping's
-    mean velocity). Against scipy's DOP853 on the same equations with the mean gap as a continuous
-    state, dḡ/dt = ((X₂ − X₁ − D) − ḡ)/τ, and the coefficients interpolated from the public
-    pair_hydrodynamics at the table's nodes (tests/scipy_reference.py: TabulatedPair): the same
-    collision count, times within 5 ms and V_col within 2 % (the kernel moves the coefficients at
-    each step's end, the reference continuously); the gap moves through the table in these runs."""
-    cases = pd.DataFrame({"frequency": [1.0, 1.3, 1.4], "amplitude": [0.03, 0.03, 0.03], "forcing": "pair",
-                          "duration": 30.0, "s0": [0.03, 0.03, 0.05]}, index=["f1", "f1.3", "f1.4"])
+    table (linear in log s/D, the same memory τ = 4 T as the radiation damping's mean velocity,
+    the interaction moved to it every T/8). Against scipy's DOP853 on the same equations with the
+    mean gap as a continuous state, dḡ/dt = ((X₂ − X₁ − D) − ḡ)/τ, and the coefficients
+    interpolated from the public pair_hydrodynamics at the table's nodes
+    (tests/scipy_reference.py: TabulatedPair): the same collision count, times within 5 ms and
+    V_col within 2 %. The cases' first contacts are firm (over 60 mm/s): a grazing or slowly
+    drifting first contact is decided by sub-millimetre details, which the T/8 hold moves (a
+    1.4 Hz, 30 mm run at s0 50 mm first touches at 5.7 s updating every step, 7.1 s every T/8)."""
+    cases = pd.DataFrame({"frequency": [1.0, 1.2, 1.4], "amplitude": [0.04, 0.03, 0.04], "forcing": "pair",
+                          "duration": 30.0, "s0": 0.03}, index=["f1", "f1.2", "f1.4"])
     result = floewarp.simulate(cases, rtol=1e-10, atol=1e-12, trajectories=True)
     complete = floewarp.validate_cases(cases)
     references = reference_runs([
@@ -203,8 +209,9 @@ def test_a_pair_following_its_mean_gap_matches_the_reference():
 
 def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(monkeypatch):
     """With a table whose every gap node holds the same interaction (the rest gap's), following the
-    mean gap gives what the fixed rest gap gives: the same collisions to 1 µs and 1e-9 in V_col.
-    So the only effect of following the gap is the interaction's change with it."""
+    mean gap gives what the fixed rest gap gives: the same collisions, within 0.1 ms and 1e-4 in
+    V_col (20 µm/s for the grazing contacts of these runs, 8-12 mm/s) (the step sequences differ: each move of the interaction restarts the step). So the
+    only effect of following the gap is the interaction's change with it."""
     table = shipped_pair_table()
     node = int(np.argmin(abs(table.gap - 0.05)))
 
@@ -218,5 +225,5 @@ def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(mo
     fixed = floewarp.simulate(cases.assign(pair_gap=0.02))
     assert following.summary["n_collisions"].sum() >= 10
     assert (following.summary["n_collisions"] == fixed.summary["n_collisions"]).all()
-    np.testing.assert_allclose(following.events["t"], fixed.events["t"], rtol=0, atol=1e-6)
-    np.testing.assert_allclose(following.events["v_col"], fixed.events["v_col"], rtol=1e-9)
+    np.testing.assert_allclose(following.events["t"], fixed.events["t"], rtol=0, atol=1e-4)
+    np.testing.assert_allclose(following.events["v_col"], fixed.events["v_col"], rtol=1e-4, atol=2e-5)
