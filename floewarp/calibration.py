@@ -641,7 +641,10 @@ def _calibration_forcing(cases: pd.DataFrame, forcing, posterior) -> str:
         raise ValueError(f"calibrated: forcing = {forcing!r}, but the cases' column 'forcing' is {given[0]!r}")
     chosen = forcing or (given[0] if given else ("slope" if posterior is not None else preferred_forcing()))
     if chosen not in POSTERIOR_FILES:
-        raise ValueError(f"calibrated: forcing = {chosen!r}; allowed: {sorted(POSTERIOR_FILES)}")
+        hint = (" (the pair forcing has no calibration yet: its M_d and M_s are the pair's, and the fit of the "
+                "wave's envelope shared by every forcing is issue 28 §3; calibrate with 'slope' and run those "
+                "inputs under forcing='pair', as studies/pair_validation.py does)") if chosen == "pair" else ""
+        raise ValueError(f"calibrated: forcing = {chosen!r}; allowed: {sorted(POSTERIOR_FILES)}{hint}")
     return chosen
 
 

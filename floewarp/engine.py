@@ -186,6 +186,8 @@ def _pack_pair(complete: pd.DataFrame, waves: dict, rows: np.ndarray, packed: di
         table[np.flatnonzero(rows)[~follows], :] = 0.0
         packed["pair_table"] = table
         packed["pair_nodes"][np.flatnonzero(rows)[follows]] = float(nodes.size)
+    summary["pair_follows"] = np.zeros(len(complete), dtype=bool)
+    summary["pair_follows"][np.flatnonzero(rows)[follows]] = True
     pair = start["pair"]
     summary["surge_added_mass"][rows] = pair["surge_added_mass"][:, 0, 0]
     summary["surge_damping"][rows] = pair["surge_damping"][:, 0, 0]
@@ -223,6 +225,19 @@ def _pair_coefficients(chosen: pd.DataFrame, waves: dict, rows: np.ndarray, gap_
     drift = mean_drift_force(chosen["amplitude"].to_numpy()[:, None], pair["drift_coefficient"])
     out["M_s"], out["M_d"] = 0.5 * (drift[:, 1] - drift[:, 0]), 0.5 * (drift[:, 0] + drift[:, 1])
     return out
+
+
+def _drifts_at_mean_gap(complete: pd.DataFrame, waves: dict, follows: np.ndarray, separation: np.ndarray,
+                        derived: dict) -> None:
+    """drift_force_1, drift_force_2 [N] of the pair cases that followed their mean gap, in place:
+    the pair's drifts at the steady window's mean separation (at the start's gap where there is
+    no window, or the run failed)."""
+    chosen = complete.loc[follows]
+    gap = separation[follows]
+    gap = np.where(np.isfinite(gap), np.maximum(gap, 0.0), interaction_gap(chosen))
+    at = _pair_coefficients(chosen, waves, follows, gap / chosen["diameter"].to_numpy())
+    derived["drift_force_1"][follows] = at["M_d"] - at["M_s"]
+    derived["drift_force_2"][follows] = at["M_d"] + at["M_s"]
 
 
 def _pack_lone_disk(complete: pd.DataFrame, waves: dict, rows: np.ndarray, packed: dict, summary: dict) -> None:
@@ -643,6 +658,9 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
             "steps_rejected": raw["steps_rejected"].astype(np.int64),
             "status": _status_column(raw["status"]),
         }
+    follows = potential.get("pair_follows")
+    if follows is not None and follows.any():
+        _drifts_at_mean_gap(complete, waves, follows, values["separation_mean"], derived)
     # One concatenation, not a column insert per output (each insert re-consolidates the frame).
     columns = {**derived, **values}
     base = complete.copy(deep=False)

@@ -33,7 +33,8 @@ DERIVED_COLUMNS = {
     "surge_rao_linear": ("-", "potential forcing: the moored disk's linear surge RAO |xi1| tanh(kh) / a from the "
                               "three-degree-of-freedom solution (surge, heave, pitch); NaN under slope"),
     "drift_force_1": ("N", "mean drift force on disk 1 (up-wave) once the Eq. 15 ramp is up, M_d - M_s: given under "
-                           "the slope and potential forcings, the pair's potential flow under 'pair'"),
+                           "the slope and potential forcings, the pair's potential flow under 'pair' (at pair_gap, "
+                           "or, following the mean gap, at the steady window's mean separation)"),
     "drift_force_2": ("N", "the same on disk 2 (down-wave), M_d + M_s; drift_force_2 - drift_force_1 > 0 parts the "
                            "disks (Eq. 15's scattering force, 2 M_s)"),
     **DOMAIN_COLUMNS,

@@ -295,7 +295,9 @@ def node_row(node: xr.Dataset) -> dict:
             "drift_lone": float(node["lone_drift_force"]), "far_lone": float(node["lone_far_field_drift"]),
             "far_pair": far, "front-back": drift["front"] - drift["back"],
             "sum_vs_far": (sum(drift.values()) - far) / max(abs(far), 1e-6),
-            "surface_change": max(abs(inner[n] - drift[n]) for n in NAMES) / max(max(abs(v) for v in drift.values()), 1e-6)}
+            "surface_change": max(abs(inner[n] - drift[n]) for n in NAMES) / max(max(abs(v) for v in drift.values()), 1e-6),
+            "haskind": float((abs(node["haskind_diffraction_force"] - node["diffraction_force"]) / abs(node["excitation"])).max())
+            if "haskind_diffraction_force" in node else np.nan}
 
 
 def summary_line(node: xr.Dataset) -> str:
@@ -462,7 +464,7 @@ def report(folder: Path) -> pd.DataFrame:
     rows = [node_row(parts_to_complex(xr.open_dataset(path)).isel(kD=0, gap_over_diameter=0))
             for path in sorted(folder.glob("*.nc"))]
     columns = ["kD", "lambda_over_D", "s_over_D", "F1_back/lone", "F1_front/lone", "drift_back", "drift_front",
-               "drift_lone", "front-back", "sum_vs_far", "surface_change"]
+               "drift_lone", "front-back", "sum_vs_far", "surface_change", "haskind"]
     return pd.DataFrame(rows)[columns].sort_values(["kD", "s_over_D"]).reset_index(drop=True)
 
 

@@ -2,7 +2,7 @@
 
 The seed paper's disks carried edge barriers "to prevent rafting" (Sec. II A). Here the same
 disks (D = 0.4 m, T = 15 mm, 1.2 kg, the lab moorings) go without them, over a/s0 × λ/D at two
-initial separations s0, under both forcings, and the maps are set beside what the seed paper
+initial separations s0, under the three forcings (the pair's where its table reaches, λ/D ≥ 1.05), and the maps are set beside what the seed paper
 cites of Bennetts & Williams (2015): 80 thin disks without barriers, λ from about 2/3 D to 6 D
 and ka ≈ 0.04–0.26; "collisions were most forceful in the mid-wavelength regime and … for tests
 in this regime with large incident steepnesses, the collisions turn into rafting events"
@@ -16,7 +16,7 @@ For each separation and forcing it prints, and writes to --out (Parquet + CSV):
 - the mean V_col of the collisions by band at ka within B&W's range: their first statement is
   that it peaks mid-wavelength.
 
-    python studies/rafting_map.py                      # 24 λ/D × 12 a × 2 s0 × 2 forcings, ~2 min on 2 cores
+    python studies/rafting_map.py                      # 24 λ/D × 12 a × 2 s0 × 3 forcings, ~3 min on 2 cores
     python studies/rafting_map.py --quick              # 8 × 5, one forcing (slope), ~10 s
     python studies/rafting_map.py --figures docs/figures
 """
@@ -35,6 +35,7 @@ from matplotlib.figure import Figure
 
 import floewarp
 from floewarp.figures import plain_log_labels, save_figure
+from floewarp.pair_hydrodynamics import shipped_pair_table
 from floewarp.tables import write_table
 
 SEPARATIONS = (0.02, 0.1)
@@ -49,11 +50,13 @@ def run(quick: bool, device: str) -> pd.DataFrame:
     """The summary of every case: λ/D × amplitude × s0 × forcing, disks without barriers."""
     wavelengths = np.geomspace(0.8, 12.0, 8 if quick else 24)
     amplitudes = np.linspace(0.005, 0.06, 5 if quick else 12)
-    forcings = ("slope",) if quick else ("slope", "potential")
+    forcings = ("slope",) if quick else ("slope", "potential", "pair")
     frames = []
     for forcing in forcings:
+        # The pair table ends at kD 6 (λ/D 1.05): the pair forcing runs the wavelengths inside it.
+        kept = wavelengths[wavelengths >= 2 * np.pi / shipped_pair_table().kd[-1]] if forcing == "pair" else wavelengths
         for s0 in SEPARATIONS:
-            cases = floewarp.grid(amplitude=amplitudes, wavelength_over_D=wavelengths, s0=s0, edge_barrier=False,
+            cases = floewarp.grid(amplitude=amplitudes, wavelength_over_D=kept, s0=s0, edge_barrier=False,
                                   forcing=forcing)
             cases.index = [f"{forcing}_s{s0:g}_{i}" for i in range(len(cases))]
             frames.append(floewarp.simulate(cases, device, progress=False).summary)

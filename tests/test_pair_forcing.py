@@ -22,8 +22,9 @@ def _pair_of(case: pd.DataFrame) -> dict:
     complete = floewarp.validate_cases(case)
     waves = wave_quantities(complete)
     row = complete.iloc[0]
+    gap = row["s0"] if np.isnan(row["pair_gap"]) else row["pair_gap"]
     pair = pair_hydrodynamics(waves["wavenumber"], waves["omega"], row["depth"], row["diameter"], row["mass"],
-                              row["thickness"], row["water_density"], row["gravity"], row["s0"] / row["diameter"],
+                              row["thickness"], row["water_density"], row["gravity"], gap / row["diameter"],
                               row["K"], row["C"])
     return {name: value[0] for name, value in pair.items() if name != "lone"}
 
@@ -134,9 +135,10 @@ def test_the_table_returns_its_nodes_and_clamps_the_gap():
 
 def test_the_drift_forces_are_the_pairs_outputs():
     """Under the pair forcing Eq. 15's M_d and M_s are the pair's: M_d − M_s and M_d + M_s are the
-    table's per-disk drifts ρ g a² D × coefficient (summary drift_force_1, drift_force_2), and the
-    sheltered pair's drifts differ; a case that gives M_s or M_d itself is refused, naming the
-    column and the row."""
+    table's per-disk drifts ρ g a² D × coefficient at the start's gap, and the sheltered pair's
+    drifts differ. The summary's drift_force_1, drift_force_2 are those at pair_gap where it is
+    given, and at the steady window's mean separation where the pair followed its mean gap. A
+    case that gives M_s or M_d itself is refused, naming the column and the row."""
     case = pd.DataFrame({"frequency": [1.4], "amplitude": [0.03], "forcing": "pair", "duration": 2.0})
     complete = floewarp.validate_cases(case)
     pair = _pair_of(case)
@@ -144,8 +146,12 @@ def test_the_drift_forces_are_the_pairs_outputs():
     assert complete["M_d"].iloc[0] - complete["M_s"].iloc[0] == pytest.approx(drifts[0], rel=1e-12)
     assert complete["M_d"].iloc[0] + complete["M_s"].iloc[0] == pytest.approx(drifts[1], rel=1e-12)
     assert abs(drifts[1] - drifts[0]) > 0.05 * np.abs(drifts).max()
-    summary = floewarp.simulate(case).summary
-    np.testing.assert_allclose(summary[["drift_force_1", "drift_force_2"]].to_numpy()[0], drifts, rtol=1e-12)
+    fixed = floewarp.simulate(case.assign(pair_gap=0.02)).summary
+    np.testing.assert_allclose(fixed[["drift_force_1", "drift_force_2"]].to_numpy()[0], drifts, rtol=1e-12)
+    following = floewarp.simulate(case.assign(duration=10.0)).summary
+    at_mean = _pair_of(case.assign(pair_gap=following["separation_mean"].iloc[0]))
+    np.testing.assert_allclose(following[["drift_force_1", "drift_force_2"]].to_numpy()[0],
+                               at_mean["drift_coefficient"] * 0.03**2, rtol=1e-12)
     with pytest.raises(ValueError, match="column 'M_s' is \\[0.01\\] N in row\\(s\\) 0 under forcing='pair'"):
         floewarp.validate_cases(case.assign(M_s=0.01))
 

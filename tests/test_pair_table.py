@@ -92,3 +92,31 @@ def test_the_shelter_weakens_as_the_disks_part(nodes):
         assert ratio[0] < ratio[1], (kd, ratio)
         compared += 1
     assert compared >= 1
+
+
+def test_haskinds_relation_holds_for_each_disk(nodes):
+    """Haskind's relation, per disk of the pair and for the lone disk: each dof's diffraction force
+    from its radiation potential alone, −ρ ∫ φ_j ∂φ_0/∂n dS over both hulls, equals the
+    diffraction problem's within 3 % of that dof's excitation for the pair (the error grows with
+    kD, to 2.8 % at kD 5.4: the thin wall's panels) and 1 % for the lone disk. Two independent
+    boundary-element solutions agree: the per-disk excitations are the pair's, not an artefact of
+    one solve. Nodes solved before the check was added carry NaN and are skipped."""
+    checked = 0
+    for node in nodes:
+        if "haskind_diffraction_force" not in node or not np.isfinite(node["haskind_diffraction_force"].values).all():
+            continue
+        pair = abs(node["haskind_diffraction_force"] - node["diffraction_force"]) / abs(node["excitation"])
+        lone = abs(node["lone_haskind_diffraction_force"] - node["lone_diffraction_force"]) / abs(node["lone_excitation"])
+        assert float(pair.max()) <= 0.03, (float(node.kD), float(node.gap_over_diameter), pair.values)
+        assert float(lone.max()) <= 0.01, (float(node.kD), lone.values)
+        checked += 1
+    assert checked >= 9
+
+
+def test_the_coupled_radiation_is_reciprocal(nodes):
+    """The 6 × 6 added mass and radiation damping are symmetric (A_jk = A_kj, B_jk = B_kj:
+    reciprocity), cross-disk terms included, within 10⁻³ of their largest entry."""
+    for node in nodes:
+        for name in ("added_mass", "radiation_damping"):
+            matrix = node[name].values.reshape(6, 6)
+            assert np.abs(matrix - matrix.T).max() <= 1e-3 * np.abs(matrix).max(), (name, float(node.kD))
