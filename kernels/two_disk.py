@@ -47,9 +47,6 @@ OVERWASH_SAMPLES_PER_PERIOD = 32
 CONTACT_SAMPLES = wp.constant(4)
 CONTACT_BISECTIONS = wp.constant(44)
 
-# The pair forcing moves its interaction to the running-mean gap every τ/32 (an eighth of a wave
-# period, τ = 4 T): the mean gap changes over τ, so finer updates change nothing but the cost.
-PAIR_UPDATES_PER_MEMORY = wp.constant(wp.float64(1.0 / 32.0))
 
 
 @wp.struct
@@ -73,8 +70,8 @@ class TwoDiskCase:
     potential forcing's heave and pitch RAOs per unit amplitude, heave_sin/heave_cos [-] and
     pitch_sin/pitch_cos [rad/m] (zero under the slope forcing, where the disks follow the
     surface). pair_nodes: the gap nodes of the case's row of the pair table (0 unless the pair
-    forcing follows the mean gap); mean_gap [m], the pair's running-mean gap between the edges,
-    and pair_update_time [s], when the interaction was last moved to it: state. raft_state:
+    forcing follows the mean gap); mean_gap [m], the pair's running-mean gap between the edges:
+    state. raft_state:
     CONTACT_COLLISION (0) when not rafted, else which disk rides on top: state, not input.
     """
 
@@ -105,7 +102,6 @@ class TwoDiskCase:
     pitch_cos: wp.float64
     pair_nodes: int
     mean_gap: wp.float64
-    pair_update_time: wp.float64
     raft_state: int
 
 
@@ -489,7 +485,6 @@ def load_case(cases: TwoDiskCases, i: int):
     case.pitch_cos = cases.pitch_cos[i]
     case.pair_nodes = int(cases.pair_nodes[i])
     case.mean_gap = case.rest_position_2 - case.rest_position_1 - case.diameter
-    case.pair_update_time = f64(0.0)
     case.raft_state = CONTACT_COLLISION
     # A gap below zero at rest (s0 < 0, floes without barriers only) starts the pair rafted,
     # disk 1 on top.
@@ -1300,13 +1295,14 @@ def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: T
                     min_gap = wp.min(min_gap, overlap_gap)
                 dydt = two_disk_rhs(case, t_end, y)
 
-        if case.pair_nodes > 0 and t_end >= case.pair_update_time + PAIR_UPDATES_PER_MEMORY * case.forcing.radiation_memory:
-            # The interaction moves to the mean gap an eighth of a period at a time, not every step:
-            # a change of the right-hand side between steps is a jump the error control would
-            # resolve with small steps, so the next step starts from a fresh evaluation.
+        if case.pair_nodes > 0:
+            # The interaction moves to the mean gap after every accepted step, and the next step
+            # starts from a fresh evaluation: reusing the last stage (computed with the old
+            # interaction) is a jump the error control resolves with ever smaller steps (1.7 times
+            # the steps), and holding the interaction for a fraction of a period lags the mean gap
+            # (at T/8, V_col 4 % off the continuous reference) for no saving.
             gap_ratio = wp.max(case.mean_gap / case.diameter, f64(1e-9))
             case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes, wp.log(gap_ratio))
-            case.pair_update_time = t_end
             dydt = two_disk_rhs(case, t_end, y)
 
         if settings.method == METHOD_RK4:

@@ -81,12 +81,12 @@ def test_a_pair_without_its_interaction_is_two_lone_disks(no_interaction):
     damping or drift), the pair forcing is the potential forcing with M_d = 'auto': the same
     collisions and drift forces, so every difference the shipped table makes is the pair's
     interaction. At a fixed gap (pair_gap) the step sequence is the potential forcing's: times
-    within 1 µs, V_col within 1e-6. Following the mean gap, each move of the interaction restarts
-    the step from a fresh evaluation (every T/8), another step sequence of the same equations at
-    rtol 1e-8: within 0.1 ms and 1e-4."""
+    within 1 µs, V_col within 1e-6. Following the mean gap, each step starts from a fresh
+    evaluation (test_following_a_gap_that_does_not_change_the_interaction_changes_nothing says
+    why that is not round-off): within 2 ms and 1e-3."""
     cases = floewarp.paper_cases().iloc[[9, 10, 16, 19]]
     lone = floewarp.simulate(cases.assign(forcing="potential", M_d="auto"))
-    for gap, time_tolerance, speed_tolerance in ((0.02, 1e-6, 1e-6), (np.nan, 1e-4, 1e-4)):
+    for gap, time_tolerance, speed_tolerance in ((0.02, 1e-6, 1e-6), (np.nan, 2e-3, 1e-3)):
         pair = floewarp.simulate(cases.assign(forcing="pair", pair_gap=gap))
         assert (pair.summary["n_collisions"] == lone.summary["n_collisions"]).all()
         assert pair.summary["n_collisions"].sum() >= 10
@@ -187,13 +187,14 @@ def _tabulated(case: pd.DataFrame) -> TabulatedPair:
 def test_a_pair_following_its_mean_gap_matches_the_reference():
     """By default (pair_gap NaN) the pair forcing follows the pair's running-mean gap through the
     table (linear in log s/D, the same memory τ = 4 T as the radiation damping's mean velocity,
-    the interaction moved to it every T/8). Against scipy's DOP853 on the same equations with the
+    the interaction moved to it after every accepted step). Against scipy's DOP853 on the same equations with the
     mean gap as a continuous state, dḡ/dt = ((X₂ − X₁ − D) − ḡ)/τ, and the coefficients
     interpolated from the public pair_hydrodynamics at the table's nodes
     (tests/scipy_reference.py: TabulatedPair): the same collision count, times within 5 ms and
-    V_col within 2 %. The cases' first contacts are firm (over 60 mm/s): a grazing or slowly
-    drifting first contact is decided by sub-millimetre details, which the T/8 hold moves (a
-    1.4 Hz, 30 mm run at s0 50 mm first touches at 5.7 s updating every step, 7.1 s every T/8)."""
+    V_col within 2 % (the kernel moves the interaction at each step's end, the reference
+    continuously). The cases' first contacts are firm (over 60 mm/s): a grazing or slowly drifting
+    first contact is decided by sub-millimetre details (a 1.4 Hz, 30 mm run at s0 50 mm first
+    touches at 5.7 s moving the interaction every step, at 7.1 s moving it every T/8)."""
     cases = pd.DataFrame({"frequency": [1.0, 1.2, 1.4], "amplitude": [0.04, 0.03, 0.04], "forcing": "pair",
                           "duration": 30.0, "s0": 0.03}, index=["f1", "f1.2", "f1.4"])
     result = floewarp.simulate(cases, rtol=1e-10, atol=1e-12, trajectories=True)
@@ -215,9 +216,13 @@ def test_a_pair_following_its_mean_gap_matches_the_reference():
 
 def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(monkeypatch):
     """With a table whose every gap node holds the same interaction (the rest gap's), following the
-    mean gap gives what the fixed rest gap gives: the same collisions, within 0.1 ms and 1e-4 in
-    V_col (20 µm/s for the grazing contacts of these runs, 8-12 mm/s) (the step sequences differ: each move of the interaction restarts the step). So the
-    only effect of following the gap is the interaction's change with it."""
+    mean gap gives what the fixed rest gap gives: the same collisions, within 2 ms and 1e-3 in
+    V_col (0.5 mm/s for the grazing contacts of these runs, 8-36 mm/s after 50 s). Not to
+    round-off: each
+    step that follows the gap starts from a fresh evaluation, which takes the radiation damping's
+    running mean V̄ as updated at the step's end rather than as the last stage's in-step estimate,
+    a difference of O((h/τ)²) per step (0.9 ms after 59 s). So the only effect of following the
+    gap beyond that is the interaction's change with it."""
     table = shipped_pair_table()
     node = int(np.argmin(abs(table.gap - 0.05)))
 
@@ -231,5 +236,5 @@ def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(mo
     fixed = floewarp.simulate(cases.assign(pair_gap=0.02))
     assert following.summary["n_collisions"].sum() >= 10
     assert (following.summary["n_collisions"] == fixed.summary["n_collisions"]).all()
-    np.testing.assert_allclose(following.events["t"], fixed.events["t"], rtol=0, atol=1e-4)
-    np.testing.assert_allclose(following.events["v_col"], fixed.events["v_col"], rtol=1e-4, atol=2e-5)
+    np.testing.assert_allclose(following.events["t"], fixed.events["t"], rtol=0, atol=2e-3)
+    np.testing.assert_allclose(following.events["v_col"], fixed.events["v_col"], rtol=1e-3, atol=5e-4)
