@@ -8,8 +8,9 @@
 2. **The paper's tuned forces** (Sec. V, DESIGN.md): at the three tests with published M_d and
    M_s, the pair's per-disk drifts D₁ = M_d − M_s, D₂ = M_d + M_s beside the tuned ones, and the
    mean separation the pair forcing gives against Fig. 13's 34 mm and 210 mm.
-3. **Where the interaction is taken**: the pair forcing takes it at the rest gap s0 (``pair_gap``);
-   rerun at each case's simulated mean gap (one fixed-point step), how much the tables move.
+3. **Where the interaction is taken**: the pair forcing follows the running-mean gap by default;
+   held instead at the rest gap s0, or at the mean gap the following run kept (``pair_gap``), how
+   much the tables move.
 
     python studies/pair_validation.py            # ~1 min on 2 cores
     python studies/pair_validation.py --quick    # Table I with the paper's inputs only
@@ -75,16 +76,20 @@ def tuned_forces() -> pd.DataFrame:
 
 
 def gap_choice(cases: pd.DataFrame) -> pd.DataFrame:
-    """The pair forcing at the rest gap against the same at each case's simulated mean gap."""
+    """The pair forcing three ways: following the running-mean gap (the default), its interaction
+    held at the rest gap s0 (pair_gap = s0), and held at the gap the following run kept on average
+    (pair_gap = its steady mean separation)."""
     cases = cases.assign(forcing="pair", M_s=0.0, M_d=0.0)
-    rest = floewarp.simulate(cases).summary
-    mean_gap = rest["separation_mean"].clip(lower=0.0).fillna(rest["s0"])
-    moved = floewarp.simulate(cases.assign(pair_gap=mean_gap.to_numpy())).summary
-    return pd.DataFrame({"s0_mm": 1000 * rest["s0"], "mean_gap_mm": 1000 * mean_gap,
-                         "regime_rest": rest["regime"], "regime_mean": moved["regime"],
-                         "n_rest": rest["n_collisions"], "n_mean": moved["n_collisions"],
-                         "f_col_rest": rest["f_col"], "f_col_mean": moved["f_col"],
-                         "v_col_rest": rest["v_col_mean"], "v_col_mean": moved["v_col_mean"]})
+    following = floewarp.simulate(cases).summary
+    rest = floewarp.simulate(cases.assign(pair_gap=following["s0"].to_numpy())).summary
+    mean_gap = following["separation_mean"].clip(lower=0.0).fillna(following["s0"])
+    held = floewarp.simulate(cases.assign(pair_gap=mean_gap.to_numpy())).summary
+    table = pd.DataFrame({"s0_mm": 1000 * following["s0"], "mean_gap_mm": 1000 * mean_gap})
+    for name, summary in (("follow", following), ("rest", rest), ("held", held)):
+        table[f"regime_{name}"] = summary["regime"]
+        table[f"n_{name}"] = summary["n_collisions"]
+        table[f"v_col_{name}"] = summary["v_col_mean"]
+    return table
 
 
 def main(argv=None) -> None:
@@ -106,12 +111,16 @@ def main(argv=None) -> None:
         return
     print("\nSec. V's tuned forces beside the pair's drifts (D1 = M_d - M_s on the up-wave disk, D2 = M_d + M_s)")
     print(tuned_forces().to_string(float_format="%.4g"))
-    print("\nThe pair forcing at the rest gap against at the simulated mean gap (paper inputs)")
+    print("\nThe pair forcing following the mean gap (default), held at the rest gap, held at the mean gap kept")
     choice = gap_choice(floewarp.paper_cases())
     print(choice.to_string(float_format="%.4g"))
-    same = (choice["regime_rest"] == choice["regime_mean"]).sum()
-    print(f"regimes unchanged in {same} of {len(choice)}; collision counts unchanged in "
-          f"{(choice['n_rest'] == choice['n_mean']).sum()}")
+    for name in ("rest", "held"):
+        same = (choice["regime_follow"] == choice[f"regime_{name}"]).sum()
+        counts = (choice["n_follow"] == choice[f"n_{name}"]).sum()
+        both = choice["v_col_follow"].notna() & choice[f"v_col_{name}"].notna()
+        change = (abs(choice[f"v_col_{name}"] - choice["v_col_follow"]) / choice["v_col_follow"])[both]
+        print(f"{name}: regimes as following in {same} of {len(choice)}, collision counts in {counts}, "
+              f"V_col {100 * change.mean():.1f} % from following on average (largest {100 * change.max():.1f} %)")
 
 
 if __name__ == "__main__":
