@@ -23,9 +23,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import warp as wp
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "studies"))
 sys.path.insert(0, str(ROOT / "tests"))
+
+import floewarp  # noqa: E402
+from benchmark_cases import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases  # noqa: E402
+from floewarp.kernels import two_disk  # noqa: E402
 
 
 def jit_symbols(module_exec, lookup) -> list[tuple[int, int, str]]:
@@ -61,12 +67,6 @@ def jit_symbols(module_exec, lookup) -> list[tuple[int, int, str]]:
 
 def run(args) -> None:
     """The child: simulate the cases, then write the perf map of every loaded CPU module."""
-    import warp as wp
-
-    import floewarp
-    from benchmark_cases import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases
-    from floewarp.kernels import two_disk
-
     cases = tiled_paper_cases(args.cases)
     if args.forcing != "slope":
         cases = cases.assign(forcing=args.forcing)

@@ -14,7 +14,8 @@ from floewarp.paper import paper_cases
 def test_packed_fields_are_the_struct_fields_under_the_table_names():
     """pack_cases gives exactly TwoDiskCases' fields; those copied from the table carry the
     table column's name and values (c_d stays c_d, K stays K), and the derived ones are the
-    dispersion relation's and the geometry's (W = πD²/4, X2(0) = D + s0)."""
+    dispersion relation's and the geometry's (W = πD²/4, X2(0) = D + s0); without pair cases the
+    pair forcing's 2-D table is one column of zeros per case (no case reads it)."""
     complete = validate_cases(paper_cases().head(5).assign(c_d=[0.1, 0.2, 0.3, 0.4, 0.5], K=[0.0, 1.0, 2.0, 3.0, 4.0]))
     waves = wave_quantities(complete)
     period = 1.0 / waves["frequency"]
@@ -23,7 +24,8 @@ def test_packed_fields_are_the_struct_fields_under_the_table_names():
     assert list(packed) == list(two_disk.TwoDiskCases.vars)
     assert set(two_disk.CASE_COLUMNS) <= set(INPUT_COLUMNS)
     assert (set(two_disk.CASE_COLUMNS) | set(two_disk.DERIVED_FIELDS) | set(two_disk.POTENTIAL_FIELDS)
-            == set(two_disk.TwoDiskCases.vars))
+            | {"pair_table"} == set(two_disk.TwoDiskCases.vars))
+    np.testing.assert_array_equal(packed["pair_table"], np.zeros((5, 1)))
     for name in two_disk.POTENTIAL_FIELDS:  # the slope forcing, unless the potential one is packed
         np.testing.assert_array_equal(packed[name], 0.0)
     for name in two_disk.CASE_COLUMNS:
