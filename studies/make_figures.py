@@ -52,7 +52,8 @@ COMMANDS = {
     "validate": (_validate, {name: name for name in ("fig10_displacements.png", "fig11_fcol_vcol.png",
                                                      "fig12_agreement.png")}),
     "forcing": (_study("forcing_validation.py"), {"surge_rao_forcing.png": "surge_rao_forcing.png"}),
-    "rafting": (_study("rafting_map.py"), {name: name for name in ("rafting_map_slope.png", "rafting_map_potential.png")}),
+    "rafting": (_study("rafting_map.py"), {name: name for name in ("rafting_map_slope.png", "rafting_map_potential.png",
+                                                                    "rafting_map_pair.png")}),
     "field": (_study("field_scale.py", "--edge-barrier"), {"field_scale.png": "field_scale.png",
                                                            "field_alpha.png": "field_alpha.png"}),
     "calibration": (_study("calibration.py"), {"calibration_marginals.png": "posterior_marginals.png",
@@ -61,7 +62,7 @@ COMMANDS = {
 #: Shipped figures that no command here redraws yet, and why (none today).
 PENDING: dict[str, str] = {}
 #: The commands' quick modes skip figures that only their full runs draw.
-QUICK_SKIPS = {"rafting_map_potential.png"}
+QUICK_SKIPS = {"rafting_map_potential.png", "rafting_map_pair.png"}
 
 
 def main(argv=None):

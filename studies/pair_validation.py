@@ -8,7 +8,9 @@
 2. **The paper's tuned forces** (Sec. V, DESIGN.md): at the three tests with published M_d and
    M_s, the pair's per-disk drifts D₁ = M_d − M_s, D₂ = M_d + M_s beside the tuned ones, and the
    mean separation the pair forcing gives against Fig. 13's 34 mm and 210 mm.
-3. **Where the interaction is taken**: the pair forcing follows the running-mean gap by default;
+3. **Short steep waves without barriers** (the barrier-free campaign's set-up, without its data):
+   contacts and rafting under each forcing.
+4. **Where the interaction is taken**: the pair forcing follows the running-mean gap by default;
    held instead at the rest gap s0, or at the mean gap the following run kept (``pair_gap``), how
    much the tables move.
 
@@ -92,6 +94,25 @@ def gap_choice(cases: pd.DataFrame) -> pd.DataFrame:
     return table
 
 
+def short_steep_waves() -> pd.DataFrame:
+    """The lab disks without barriers in the barrier-free campaign's short, steep waves (its set-up
+    without its data: h 0.5 m, s0 30 mm, λ/D 1.2-1.4, ka 0.2-0.34, 60 s) under the three forcings:
+    contacts, rafting and the pair's mean gap."""
+    rows = [dict(wavelength=0.4 * ratio, amplitude=steepness * 0.4 * ratio / (2 * np.pi), depth=0.5, s0=0.03,
+                 edge_barrier=False, duration=60.0, wavelength_over_D=ratio, ka=steepness)
+            for ratio in (1.2, 1.3, 1.4) for steepness in (0.2, 0.27, 0.34)]
+    base = pd.DataFrame(rows)
+    table = base[["wavelength_over_D", "ka"]].copy()
+    cases = base.drop(columns=["wavelength_over_D", "ka"])
+    for forcing in ("slope", "potential", "pair"):
+        summary = floewarp.simulate(cases.assign(forcing=forcing, M_d="auto" if forcing == "potential" else 0.0)).summary
+        table[f"contacts_{forcing}"] = summary["n_collisions"].to_numpy()
+        table[f"rafting_{forcing}"] = summary["n_rafting"].to_numpy()
+        if forcing == "pair":
+            table["pair_mean_gap_mm"] = 1000 * summary["separation_mean"].to_numpy()
+    return table
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="Table I with the paper's inputs only")
@@ -111,6 +132,8 @@ def main(argv=None) -> None:
         return
     print("\nSec. V's tuned forces beside the pair's drifts (D1 = M_d - M_s on the up-wave disk, D2 = M_d + M_s)")
     print(tuned_forces().to_string(float_format="%.4g"))
+    print("\nShort steep waves without barriers (the barrier-free campaign's set-up): contacts and rafting")
+    print(short_steep_waves().to_string(index=False, float_format="%.3g"))
     print("\nThe pair forcing following the mean gap (default), held at the rest gap, held at the mean gap kept")
     choice = gap_choice(floewarp.paper_cases())
     print(choice.to_string(float_format="%.4g"))
