@@ -16,7 +16,7 @@ import pandas as pd
 from .dispersion import angular_frequency, wavenumber_from_frequency
 from .hydrodynamics import disk_draft, disk_hydrodynamics, mean_drift_force
 from .options import FORCINGS
-from .pair_hydrodynamics import pair_hydrodynamics
+from .pair_hydrodynamics import eq15_forces, pair_hydrodynamics
 
 
 @dataclass(frozen=True)
@@ -371,10 +371,9 @@ def pair_drift_forces(cases: pd.DataFrame, out: pd.DataFrame, rows: np.ndarray, 
     pair = pair_hydrodynamics(waves["wavenumber"], waves["omega"], chosen["depth"], chosen["diameter"], chosen["mass"],
                               chosen["thickness"], chosen["water_density"], chosen["gravity"],
                               interaction_gap(chosen) / chosen["diameter"], chosen["K"], chosen["C"], labels=chosen.index)
-    drift = mean_drift_force(chosen["amplitude"].to_numpy()[:, None], pair["drift_coefficient"])
     scattering, mean = out["M_s"].to_numpy().copy(), out["M_d"].to_numpy().copy()
-    scattering[rows] = 0.5 * (drift[:, 1] - drift[:, 0])
-    mean[rows] = 0.5 * (drift[:, 0] + drift[:, 1])
+    scattering[rows], mean[rows] = eq15_forces(mean_drift_force(chosen["amplitude"].to_numpy()[:, None],
+                                                                pair["drift_coefficient"]))
     return scattering, mean
 
 

@@ -23,7 +23,7 @@ from tqdm import tqdm
 from .cases import INPUT_COLUMNS, interaction_gap, validate_cases, wave_quantities
 from .device import resolve_device, warp
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_draft, disk_hydrodynamics, excitation_sin_cos, mean_drift_force
-from .pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
+from .pair_hydrodynamics import eq15_forces, pair_hydrodynamics, shipped_pair_table
 from .kernels import two_disk
 from .kernels.sliding import FORCING_PAIR, FORCING_POTENTIAL, PAIR_SLOTS_NAMES
 from .measures import collision_frequency, regime_of, relative_surge, surge_rao
@@ -222,8 +222,8 @@ def _pair_coefficients(chosen: pd.DataFrame, waves: dict, rows: np.ndarray, gap_
     out["surge_coupling_11"] = normaliser * inertia_2 / determinant
     out["surge_coupling_12"] = -normaliser * cross / determinant
     out["surge_coupling_22"] = normaliser * inertia_1 / determinant
-    drift = mean_drift_force(chosen["amplitude"].to_numpy()[:, None], pair["drift_coefficient"])
-    out["M_s"], out["M_d"] = 0.5 * (drift[:, 1] - drift[:, 0]), 0.5 * (drift[:, 0] + drift[:, 1])
+    out["M_s"], out["M_d"] = eq15_forces(mean_drift_force(chosen["amplitude"].to_numpy()[:, None],
+                                                          pair["drift_coefficient"]))
     return out
 
 

@@ -146,6 +146,13 @@ class PairTable:
         return values, inside
 
 
+def eq15_forces(drift) -> tuple[np.ndarray, np.ndarray]:
+    """(M_s, M_d) [N] of Eq. 15 that give each disk its own mean drift, ``drift`` [N] shape (..., 2)
+    (disk 1, disk 2): disk j feels (−1)^j M_s + M_d, so M_d = (D₁ + D₂)/2 and M_s = (D₂ − D₁)/2."""
+    drift = np.asarray(drift, dtype=np.float64)
+    return 0.5 * (drift[..., 1] - drift[..., 0]), 0.5 * (drift[..., 0] + drift[..., 1])
+
+
 @functools.lru_cache(maxsize=1)
 def shipped_pair_table() -> PairTable:
     """The pair table shipped in ``floewarp/data`` (read once per process)."""

@@ -48,7 +48,6 @@ CONTACT_SAMPLES = wp.constant(4)
 CONTACT_BISECTIONS = wp.constant(44)
 
 
-
 @wp.struct
 class TwoDiskCase:
     """One experiment: forcing of Eq. 14, geometry, restitution and the time windows.
@@ -71,8 +70,8 @@ class TwoDiskCase:
     pitch_sin/pitch_cos [rad/m] (zero under the slope forcing, where the disks follow the
     surface). pair_nodes: the gap nodes of the case's row of the pair table (0 unless the pair
     forcing follows the mean gap); mean_gap [m], the pair's running-mean gap between the edges:
-    state. raft_state:
-    CONTACT_COLLISION (0) when not rafted, else which disk rides on top: state, not input.
+    state. raft_state: CONTACT_COLLISION (0) when not rafted, else which disk rides on top:
+    state, not input.
     """
 
     forcing: DiskForcing
@@ -237,7 +236,9 @@ def upload_cases(packed: dict, start: int, stop: int, device) -> tuple:
     """TwoDiskCases of rows [start, stop) of ``pack_cases``'s arrays on ``device``, and what must
     stay alive until the upload has finished. On the CPU the struct's arrays alias the packed
     numpy arrays (no copy); on a GPU the rows go through one pinned host buffer in one
-    asynchronous copy, and the fields are rows of one device array."""
+    asynchronous copy, and the fields are rows of one device array. The pair table, 2-D (one
+    column of zeros without pair cases that follow their gap), is aliased on the CPU and copied on
+    its own to a GPU."""
     if set(packed) != set(TwoDiskCases.vars):
         raise AssertionError(f"packed fields {sorted(set(packed) ^ set(TwoDiskCases.vars))} do not match TwoDiskCases")
     cases = TwoDiskCases()
