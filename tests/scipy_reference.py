@@ -172,6 +172,23 @@ def reference_run(case: dict, rtol=1e-11, atol=1e-13, method="DOP853", max_step_
     return out
 
 
+def assert_events_match(events, labels, references, time_tolerance: float, speed_tolerance: float,
+                        least: int) -> None:
+    """floewarp's event table ``events`` against ``reference_run`` results, case by case in the
+    order of ``labels``: the same number of collisions, each time within ``time_tolerance`` [s] and
+    V_col within ``speed_tolerance`` (relative), and at least ``least`` collisions in all (the
+    check compares something)."""
+    assert sum(len(r["events"]) for r in references) >= least
+    for label, reference in zip(labels, references):
+        mine = events[events["case"] == label]
+        assert len(mine) == len(reference["events"]), label
+        if reference["events"]:
+            times = np.array([e[0] for e in reference["events"]])
+            v_col = np.array([0.5 * abs(e[1] - e[2]) for e in reference["events"]])
+            np.testing.assert_allclose(mine["t"], times, rtol=0, atol=time_tolerance, err_msg=str(label))
+            np.testing.assert_allclose(mine["v_col"], v_col, rtol=speed_tolerance, err_msg=str(label))
+
+
 def reference_runs(cases: list[dict], **options) -> list[dict]:
     """``reference_run`` of each case, in order, spread over the machine's cores (the reference is
     plain Python, one core each; the cases are independent). ``options`` as for ``reference_run``."""

@@ -10,7 +10,7 @@ import pytest
 import floewarp
 from floewarp.hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError
 from chain_reference import rk4_step
-from scipy_reference import reference_runs
+from scipy_reference import assert_events_match, reference_runs
 
 FREQUENCIES = np.array([0.5, 0.75, 1.0, 1.2, 1.5])  # λ/D from 12.3 to 1.7 (Table I)
 
@@ -51,15 +51,7 @@ def test_potential_two_disk_runs_match_an_independent_reference():
          "surge_excitation": _folded_excitation(cases.loc[[label]]),
          "radiation_memory": RADIATION_MEMORY_PERIODS / row["frequency"]}
         for label, row in complete.iterrows()])
-    assert sum(len(r["events"]) for r in references) >= 10
-    for label, reference in zip(cases.index, references):
-        events = result.events[result.events["case"] == label]
-        assert len(events) == len(reference["events"]), label
-        if reference["events"]:
-            times = np.array([e[0] for e in reference["events"]])
-            v_col = np.array([0.5 * abs(e[1] - e[2]) for e in reference["events"]])
-            np.testing.assert_allclose(events["t"], times, rtol=0, atol=2e-3, err_msg=label)
-            np.testing.assert_allclose(events["v_col"], v_col, rtol=1e-2, err_msg=label)
+    assert_events_match(result.events, cases.index, references, 2e-3, 1e-2, least=10)
 
 
 def _folded_excitation(case: pd.DataFrame) -> complex:

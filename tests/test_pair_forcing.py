@@ -14,7 +14,7 @@ import floewarp.pair_hydrodynamics as pair_module
 from floewarp.cases import wave_quantities
 from floewarp.hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_hydrodynamics
 from floewarp.pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
-from scipy_reference import LAB, TabulatedPair, reference_runs
+from scipy_reference import LAB, TabulatedPair, assert_events_match, reference_runs
 
 
 def _pair_of(case: pd.DataFrame) -> dict:
@@ -65,15 +65,7 @@ def test_pair_runs_match_an_independent_reference_of_the_coupled_equations():
         # The cross terms are there: this checks the coupling, not two lone disks.
         assert abs(pair["surge_added_mass"][0, 1]) > 1e-3 * pair["surge_added_mass"][0, 0]
     references = reference_runs(references)
-    assert sum(len(r["events"]) for r in references) >= 10
-    for label, reference in zip(cases.index, references):
-        events = result.events[result.events["case"] == label]
-        assert len(events) == len(reference["events"]), label
-        if reference["events"]:
-            times = np.array([e[0] for e in reference["events"]])
-            v_col = np.array([0.5 * abs(e[1] - e[2]) for e in reference["events"]])
-            np.testing.assert_allclose(events["t"], times, rtol=0, atol=2e-3, err_msg=label)
-            np.testing.assert_allclose(events["v_col"], v_col, rtol=1e-2, err_msg=label)
+    assert_events_match(result.events, cases.index, references, 2e-3, 1e-2, least=10)
 
 
 def test_a_pair_without_its_interaction_is_two_lone_disks(no_interaction):
@@ -203,15 +195,7 @@ def test_a_pair_following_its_mean_gap_matches_the_reference():
         {**{k: v for k, v in row.items() if k in LAB and k not in ("c_m", "M_s", "M_d")},
          "pair_coefficients": _tabulated(cases.loc[[label]]), "radiation_memory": RADIATION_MEMORY_PERIODS / row["frequency"]}
         for label, row in complete.iterrows()])
-    assert sum(len(r["events"]) for r in references) >= 8
-    for label, reference in zip(cases.index, references):
-        events = result.events[result.events["case"] == label]
-        assert len(events) == len(reference["events"]), label
-        if reference["events"]:
-            times = np.array([e[0] for e in reference["events"]])
-            v_col = np.array([0.5 * abs(e[1] - e[2]) for e in reference["events"]])
-            np.testing.assert_allclose(events["t"], times, rtol=0, atol=5e-3, err_msg=label)
-            np.testing.assert_allclose(events["v_col"], v_col, rtol=2e-2, err_msg=label)
+    assert_events_match(result.events, cases.index, references, 5e-3, 2e-2, least=8)
 
 
 def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(monkeypatch):
