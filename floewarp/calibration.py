@@ -22,6 +22,13 @@ first population is a scrambled Sobol design over the prior (``scipy.stats.qmc``
 here rather than taken from an ABC package (pyabc, ELFI) because those evaluate one particle at
 a time, and floewarp's point is to run a population as one ensemble on every core or a GPU.
 
+One wave for every forcing (issue 28 §3): the envelope (t_s, β) and the phase φ₀ describe the
+basin's wave, not the floe model, so only the paper's own model (the slope forcing, Eq. 5) fits
+them, jointly with its floe's parameters; every other forcing is calibrated with them held at that
+fit's point estimate (``shared_wave``) and fits its floe's parameters alone. The pair forcing
+takes M_d and M_s from its table (``floewarp.pair_hydrodynamics``), so the drift and scattering
+laws are not its parameters (``UNUSED_PARAMETERS``: held at zero).
+
 Cross-validation reuses the simulations: for each frequency group left out, the particles are
 reweighted by rejection on the discrepancy without that group (importance weights of the prior
 over each particle's proposal), and the held-out conditions are predicted from that posterior.
@@ -84,6 +91,13 @@ PARAMETERS = {
     "scattering_exponent": Parameter(0.0, 6.0, "-", "growth of M_s as λ/D falls below 2"),
 }
 NAMES = tuple(PARAMETERS)
+#: The wave's parameters: fitted once, under the slope forcing, and shared by every other (``shared_wave``).
+WAVE_PARAMETERS = ("t_s", "beta", "phase")
+#: The forcing whose calibration fits the wave: the paper's own model.
+WAVE_FORCING = "slope"
+#: Parameters a forcing does not use, held at these values under it: the pair forcing's drift and
+#: scattering forces are its table's (Eqs. 14-15's M_d, M_s as outputs), so their laws are zero.
+UNUSED_PARAMETERS = {"pair": {"drift": 0.0, "drift_exponent": 0.0, "scattering": 0.0, "scattering_exponent": 0.0}}
 
 # The tolerances of the comparisons (F_COL_TOLERANCE, V_COL_TOLERANCE, SEPARATION_TOLERANCE) are
 # the paper's (floewarp.paper): the model–data differences it states for its own model.
@@ -263,7 +277,7 @@ class CalibrationResult:
 def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFrame | None = None,
               device: str = "cpu", seed: int = 0, quantile: float = 0.5, threads: int | None = None,
               progress=None, fixed: dict | None = None, max_batches: int = 6, simulator=None,
-              forcing: str = "slope") -> CalibrationResult:
+              forcing: str = "slope", wave: dict | str | None = "shared") -> CalibrationResult:
     """Run the ABC-SMC calibration (module docstring): a first population of ``population``
     particles from the prior, then ``generations`` − 1 more, each of proposals in batches of
     ``population`` (at most ``max_batches``) until ``population`` fall below the threshold, the
@@ -274,14 +288,21 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
     taking a parameter table (one row per particle, columns NAMES) and returning (a table with a
     ``particle`` column, the discrepancy matrix of shape (particles, conditions)); for checking
     the sampler on problems whose posterior is known. forcing: the surge model of every simulated
-    case ("slope", Eq. 5, or "potential", floewarp.hydrodynamics). Returns a CalibrationResult."""
+    case ("slope", Eq. 5; "potential", floewarp.hydrodynamics; "pair", floewarp.pair_hydrodynamics).
+    wave: the wave's t_s, beta and phase held at these values, so that only the floe's parameters
+    are fitted; "shared" (the default): ``shared_wave()``, the slope calibration's, under every
+    forcing but slope, which fits them; None: fitted under this forcing too. Under
+    "pair" the drift and scattering laws are held at zero (``UNUSED_PARAMETERS``). Returns a
+    CalibrationResult."""
     started = time.perf_counter()
     if forcing not in CALIBRATION_FORCINGS:
-        raise ValueError(f"calibrate: forcing = {forcing!r} cannot be calibrated yet; allowed: {list(CALIBRATION_FORCINGS)} "
-                         "(the pair forcing takes M_d and M_s from the pair's potential flow, which this calibration fits: "
-                         "its calibration of the floe's parameters alone is issue 28 §3)")
+        raise ValueError(f"calibrate: forcing = {forcing!r} cannot be calibrated; allowed: {list(CALIBRATION_FORCINGS)}")
     observed = observations() if observed is None else observed
-    fixed = dict(fixed or {})
+    if isinstance(wave, str):
+        if wave != "shared":
+            raise ValueError(f"option 'wave' = {wave!r}: give 'shared', None or a dict of {list(WAVE_PARAMETERS)}")
+        wave = None if forcing == WAVE_FORCING else shared_wave()
+    fixed = _held_parameters(forcing, fixed, wave)
     free = _check_calibration_options(population, generations, fixed)
     evaluate = simulator or (lambda batch: _simulate_batch(batch, observed, device, threads, forcing))
     rng = np.random.default_rng(seed)
@@ -304,6 +325,34 @@ def calibrate(population: int = 1000, generations: int = 5, observed: pd.DataFra
                      f"next threshold {threshold:.3g}")
     posterior = accepted.assign(weight=weights, distance=accepted_distance)
     return history.result(posterior, observed, time.perf_counter() - started)
+
+
+def shared_wave(posterior: pd.DataFrame | None = None) -> dict:
+    """The wave every forcing shares: t_s [s], beta and phase [rad] at the point estimate of the
+    slope calibration (``posterior``, by default the shipped one), which fits them with the paper's
+    model (module docstring)."""
+    posterior = shipped_posterior(WAVE_FORCING) if posterior is None else posterior
+    estimate = point_estimate(posterior)
+    return {name: float(estimate[name]) for name in WAVE_PARAMETERS}
+
+
+def _held_parameters(forcing: str, fixed: dict | None, wave: dict | None) -> dict:
+    """Every parameter the calibration holds (name -> value): the user's ``fixed``, the ``wave``'s
+    and those the forcing does not use; ValueError where they disagree."""
+    held = dict(fixed or {})
+    if wave is not None:
+        if sorted(wave) != sorted(WAVE_PARAMETERS):
+            raise ValueError(f"option 'wave' = {wave!r} must give exactly {list(WAVE_PARAMETERS)}")
+        for name, value in wave.items():
+            if name in held and held[name] != value:
+                raise ValueError(f"parameter {name!r} is held at {held[name]!r} by 'fixed' and at {value!r} by 'wave'")
+            held[name] = float(value)
+    for name, value in UNUSED_PARAMETERS.get(forcing, {}).items():
+        if held.get(name, value) != value:
+            raise ValueError(f"parameter {name!r} = {held[name]!r}: under forcing = {forcing!r} it is not calibrated "
+                             f"(the forcing computes that force itself) and stays {value}")
+        held[name] = value
+    return held
 
 
 def _check_calibration_options(population, generations, fixed) -> list[str]:
@@ -516,7 +565,7 @@ def _predict(simulated, label, chosen, ratio, prefix):
 
 POSTERIOR_FILE = "posterior.parquet"
 #: The shipped posterior of the calibration under each forcing (studies/calibration.py --ship).
-POSTERIOR_FILES = {"slope": POSTERIOR_FILE, "potential": "posterior_potential.parquet"}
+POSTERIOR_FILES = {"slope": POSTERIOR_FILE, "potential": "posterior_potential.parquet", "pair": "posterior_pair.parquet"}
 #: The held-out skill of each shipped calibration (``skill`` of its cross-validation), which
 #: ``calibrated`` reads to choose the forcing.
 SKILL_FILE = "calibration_skill.json"
@@ -588,9 +637,9 @@ def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterio
     columns the user gave are kept. Only frequency (or wavelength) and the measured amplitude are
     needed for a lab test of the paper's set-up.
 
-    forcing: whose calibration fills them, "slope" or "potential"; by default the one with the
-    better held-out skill (``preferred_forcing``), or the one the cases' own ``forcing`` column
-    names. The choice is the output's ``forcing`` column. With ``posterior`` given, its forcing
+    forcing: whose calibration fills them, "slope", "potential" or "pair" (its M_d and M_s are
+    zero: the pair forcing computes them); by default the one with the best held-out skill
+    (``preferred_forcing``), or the one the cases' own ``forcing`` column names. The choice is the output's ``forcing`` column. With ``posterior`` given, its forcing
     is ``forcing`` (default "slope").
 
     replicates = 0: one row per case at the posterior's point estimate (``point_estimate``: the
@@ -641,10 +690,7 @@ def _calibration_forcing(cases: pd.DataFrame, forcing, posterior) -> str:
         raise ValueError(f"calibrated: forcing = {forcing!r}, but the cases' column 'forcing' is {given[0]!r}")
     chosen = forcing or (given[0] if given else ("slope" if posterior is not None else preferred_forcing()))
     if chosen not in POSTERIOR_FILES:
-        hint = (" (the pair forcing has no calibration yet: its M_d and M_s are the pair's, and the fit of the "
-                "wave's envelope shared by every forcing is issue 28 §3; calibrate with 'slope' and run those "
-                "inputs under forcing='pair', as studies/pair_validation.py does)") if chosen == "pair" else ""
-        raise ValueError(f"calibrated: forcing = {chosen!r}; allowed: {sorted(POSTERIOR_FILES)}{hint}")
+        raise ValueError(f"calibrated: forcing = {chosen!r}; allowed: {sorted(POSTERIOR_FILES)}")
     return chosen
 
 
@@ -731,12 +777,12 @@ def skill(validation: pd.DataFrame) -> dict:
 
 
 def run_calibration(out, population: int = 1000, generations: int = 5, device="cpu", seed: int = 0, threads=None,
-                    progress=None, forcing: str = "slope") -> tuple:
+                    progress=None, forcing: str = "slope", wave: dict | str | None = "shared") -> tuple:
     """The whole calibration as ``floewarp calibrate`` runs it: ABC-SMC against the paper, the
     leave-one-frequency-out cross-validation, and every table and figure (``write_calibration``)
-    in ``out``. Returns (result, validation, paths)."""
+    in ``out``. wave: as ``calibrate``'s. Returns (result, validation, paths)."""
     result = calibrate(population, generations, device=device, seed=seed, threads=threads, progress=progress,
-                       forcing=forcing)
+                       forcing=forcing, wave=wave)
     validation = cross_validate(result)
     paths = write_calibration(result, validation, out)
     return result, validation, paths

@@ -207,6 +207,9 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("--out", default="floewarp-output/calibration")
     calibrate.add_argument("--forcing", default=CALIBRATE_DEFAULTS["forcing"], choices=CALIBRATION_FORCINGS,
                            help="surge model of every simulated case [default: %(default)s]")
+    calibrate.add_argument("--own-wave", action="store_true",
+                           help="fit the wave's envelope (t_s, beta) and phase under this forcing too, instead of "
+                                "holding them at the slope calibration's (the wave every forcing shares)")
 
     commands.add_parser("devices", help="list the devices Warp sees")
     return parser

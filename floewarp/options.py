@@ -50,8 +50,8 @@ class OptionRange:
 #: The surge models of a case: the paper's slope sliding (Eq. 5), linear potential flow of a lone
 #: disk, or of the pair (each disk sheltered by and radiating to the other: floewarp.pair_hydrodynamics).
 FORCINGS = ("slope", "potential", "pair")
-#: The forcings the calibration can fit (the pair forcing's drift and scattering are not free).
-CALIBRATION_FORCINGS = ("slope", "potential")
+#: The forcings the calibration can fit (under the pair forcing its drift and scattering are the table's, not free).
+CALIBRATION_FORCINGS = ("slope", "potential", "pair")
 #: The surge models of a chain's floes (the pair's interaction is not yet carried along a chain).
 CHAIN_FORCINGS = ("slope", "potential")
 

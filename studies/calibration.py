@@ -11,7 +11,13 @@ the forcing whose calibration predicts the held-out frequencies better.
 
     python studies/calibration.py --quick                # 60 particles x 3 generations, no coverage, about 30 s
     python studies/calibration.py --ship                 # 1000 x 5 (about 2 x 10^5 simulated experiments), 3 coverage truths
-    python studies/calibration.py --ship --forcing potential   # the same under the potential forcing
+    python studies/calibration.py --ship --forcing potential --coverage 0   # the potential forcing's floe, on slope's wave
+    python studies/calibration.py --ship --forcing pair --coverage 0        # the pair forcing's floe, on slope's wave
+
+The wave (t_s, beta, phase) is fitted once, under the slope forcing (the paper's model), and every
+other forcing is calibrated with it held at that fit's point estimate (floewarp.calibration.shared_wave),
+fitting its floe's parameters alone; --own-wave fits the wave under that forcing too. Run the slope
+calibration first: the others read its shipped posterior.
 """
 
 from __future__ import annotations
@@ -44,8 +50,10 @@ def main(argv=None):
     parser.add_argument("--out", default="floewarp-output/calibration")
     parser.add_argument("--ship", action="store_true", help="copy the posterior into floewarp/data/ (posterior.parquet, "
                                                             "or posterior_potential.parquet with --forcing potential)")
-    parser.add_argument("--forcing", default="slope", choices=("slope", "potential"),
+    parser.add_argument("--forcing", default="slope", choices=calibration.CALIBRATION_FORCINGS,
                         help="surge model of every simulated case (default: slope, Eq. 5)")
+    parser.add_argument("--own-wave", action="store_true", help="fit t_s, beta and phase under this forcing too "
+                                                                "(default: the slope calibration's, shared)")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/calibration.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip(), flush=True)
     population = args.population or (64 if args.quick else 1000)
@@ -53,9 +61,15 @@ def main(argv=None):
     truths = args.coverage if args.coverage is not None else (0 if args.quick else 3)
     out = Path(args.out)
     started = time.perf_counter()
+    wave = None if args.own_wave or args.forcing == calibration.WAVE_FORCING else calibration.shared_wave()
+    print(f"the wave: {'fitted here' if wave is None else f'held at the shipped slope calibration: {wave}'}", flush=True)
+    if truths and args.forcing != "slope":
+        # calibration.coverage draws its synthetic truths under the slope forcing.
+        print(f"coverage check skipped: it is written for the slope forcing, not {args.forcing!r}", flush=True)
+        truths = 0
     result, validation, paths = calibration.run_calibration(out, population, generations, args.device, args.seed,
                                                             progress=lambda line: print(line, flush=True),
-                                                            forcing=args.forcing)
+                                                            forcing=args.forcing, wave=wave)
     print(f"\n{result.cases} simulated experiments ({len(result.particles)} particles x 22 conditions) in "
           f"{result.seconds:.0f} s on {args.device}")
     print(result.generations.to_string(float_format="%.3g"))
@@ -107,7 +121,8 @@ def main(argv=None):
         shutil.copyfile(out / "posterior.parquet", target)
         # The held-out skill beside it: floewarp.calibrated chooses the forcing by it.
         skills = calibration.shipped_skill()
-        skills[args.forcing] = {**scores, "command": f"python studies/calibration.py {' '.join(sys.argv[1:] if argv is None else argv)}"}
+        skills[args.forcing] = {**scores, "command": f"python studies/calibration.py {' '.join(sys.argv[1:] if argv is None else argv)}",
+                                "wave": "fitted" if wave is None else {"held_at": wave, "from": "slope"}}
         (data / calibration.SKILL_FILE).write_text(json.dumps(skills, indent=2, sort_keys=True) + "\n")
         paths += [target, data / calibration.SKILL_FILE]
         print(f"shipped; floewarp.calibrated now uses forcing = {calibration.preferred_forcing(skills)!r}")

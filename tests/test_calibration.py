@@ -107,6 +107,49 @@ def test_abc_smc_weights_keep_an_uninformative_posterior_equal_to_the_prior():
     assert abs(np.mean(fractions) - 0.2) < 0.015, fractions
 
 
+def test_every_forcing_but_slope_shares_the_slope_calibrations_wave():
+    """The wave (t_s, beta, phase) is the basin's, not the floe model's: under the potential and
+    pair forcings the calibration holds it at the slope calibration's point estimate and fits the
+    floe alone; under the pair forcing the drift and scattering laws are held at zero (its M_d and
+    M_s are its table's). With a discrepancy that depends on c0 alone (least at c0 = -2), the free
+    c0 is still fitted (weighted median within 0.25 of -2, from a prior of width 3) while every
+    held parameter keeps its value exactly; under slope the wave stays free. Contradictory
+    holds are refused."""
+
+    def c0_only(parameters):
+        d = 100.0 * (parameters["c0"].to_numpy() + 2.0) ** 2
+        return pd.DataFrame({"particle": np.arange(len(parameters))}), d[:, None]
+
+    observed = pd.DataFrame({"group": [0.0]}, index=["none"])
+    wave = calibration.shared_wave()
+    estimate = calibration.point_estimate(calibration.shipped_posterior("slope"))
+    assert wave == {name: float(estimate[name]) for name in ("t_s", "beta", "phase")}
+    for forcing in ("potential", "pair"):
+        posterior = calibration.calibrate(population=300, generations=3, seed=1, simulator=c0_only, observed=observed,
+                                          forcing=forcing).posterior
+        for name, value in wave.items():
+            assert (posterior[name] == value).all(), (forcing, name)
+        summary = calibration.posterior_summary(posterior)
+        assert abs(np.log10(summary.loc["c0", "median"]) + 2.0) < 0.25, forcing
+        assert posterior["K"].std() > 0.01  # the floe's other parameters stay free
+        unused = ("drift", "drift_exponent", "scattering", "scattering_exponent")
+        if forcing == "pair":
+            assert (posterior[list(unused)] == 0.0).all().all()
+        else:
+            assert posterior["drift"].std() > 0.0
+    own = calibration.calibrate(population=100, generations=1, seed=1, simulator=c0_only, observed=observed,
+                                forcing="slope").posterior
+    assert own["t_s"].std() > 0.5
+    with pytest.raises(ValueError, match="'drift'.*pair"):
+        calibration.calibrate(population=8, generations=1, simulator=c0_only, observed=observed, forcing="pair",
+                              fixed={"drift": 0.05})
+    with pytest.raises(ValueError, match="held at 3.0 by 'fixed'"):
+        calibration.calibrate(population=8, generations=1, simulator=c0_only, observed=observed, forcing="potential",
+                              fixed={"t_s": 3.0})
+    with pytest.raises(ValueError, match="option 'wave'"):
+        calibration.calibrate(population=8, generations=1, simulator=c0_only, observed=observed, wave="probes")
+
+
 def test_cross_validation_holds_each_frequency_group_out(synthetic_calibration):
     """Every condition is predicted once with its frequency group left out and once in sample;
     the skill summary reads the table's columns."""

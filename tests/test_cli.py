@@ -274,6 +274,9 @@ def test_command_line_and_python_share_their_defaults():
             assert getattr(args, name) == signature[name].default, (command, name)
     calibrate = parser.parse_args(["calibrate"])
     assert calibrate.forcing == inspect.signature(floewarp.calibration.run_calibration).parameters["forcing"].default
+    # Without --own-wave the command shares the wave, as run_calibration does by default.
+    assert not calibrate.own_wave
+    assert inspect.signature(floewarp.calibration.run_calibration).parameters["wave"].default == "shared"
     with pytest.raises(SystemExit) as stopped:
         parser.parse_args(["attenuate", "--floes", "45"])
     assert stopped.value.code == 2

@@ -11,7 +11,8 @@ def run(args) -> int:
     out = prepare_out(args.out)
     running_on(args.device)
     result, validation, paths = run_calibration(out, args.population, args.generations, args.device, args.seed,
-                                                progress=say, forcing=args.forcing)
+                                                progress=say, forcing=args.forcing,
+                                                wave=None if args.own_wave else "shared")
     print(f"{result.cases} simulated experiments in {result.seconds:.0f} s")
     print(result.generations.to_string(float_format="%.3g"))
     summary = posterior_summary(result.posterior)
