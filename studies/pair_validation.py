@@ -4,7 +4,8 @@
    (``floewarp.paper_cases``) and the shipped calibration's (``floewarp.calibrated_paper_cases``,
    slope), each under "slope", "potential" (M_d = 'auto') and "pair" (M_s, M_d from the pair
    table; the calibration's t_s, β, phase, c_d, ε, K, C shared, its M_d and M_s dropped): regimes
-   right against the paper's observed ones, and f_col and V_col against the measured values.
+   right against the paper's observed ones, and f_col and V_col against the measured values; and
+   each forcing on its own shipped calibration (the wave shared, the floe's parameters its own).
 2. **The paper's tuned forces** (Sec. V, DESIGN.md): at the three tests with published M_d and
    M_s, the pair's per-disk drifts D₁ = M_d − M_s, D₂ = M_d + M_s beside the tuned ones, and the
    mean separation the pair forcing gives against Fig. 13's 34 mm and 210 mm.
@@ -27,15 +28,19 @@ import numpy as np
 import pandas as pd
 
 import floewarp
+from floewarp import calibration
 
 #: Sec. V's tuned tests (DESIGN.md): (frequency [Hz], a/s0, M_d [N], M_s [N], Fig. 13's mean separation [m] or NaN).
 TUNED = {"fig13_1.4Hz": (1.4, 0.5, 0.005, 0.002, 0.034), "fig13_1.5Hz": (1.5, 1.0, 0.085, 0.03, 0.210),
          "fig14_1.4Hz": (1.4, 1.0, 0.055, 0.007, np.nan)}
 
 
-def table_one(cases: pd.DataFrame, forcing: str) -> pd.DataFrame:
-    """The 22 conditions under ``forcing``: the comparison with the paper, one row each."""
-    if forcing == "pair":
+def table_one(cases: pd.DataFrame, forcing: str | None) -> pd.DataFrame:
+    """The 22 conditions under ``forcing`` (None: as the cases give it): the comparison with the
+    paper, one row each."""
+    if forcing is None:
+        pass
+    elif forcing == "pair":
         cases = cases.assign(forcing="pair", M_s=0.0, M_d=0.0)
     elif forcing == "potential":
         cases = cases.assign(forcing="potential", M_d="auto", M_s=0.0)
@@ -126,6 +131,12 @@ def main(argv=None) -> None:
     for name, cases in inputs.items():
         for forcing in ("slope", "potential", "pair"):
             rows.append({"inputs": name, "forcing": forcing, **skill(table_one(cases, forcing))})
+    if not args.quick:
+        # Each forcing on its own calibration: the wave (t_s, beta, phase) is slope's for all,
+        # the floe's parameters each forcing's own (floewarp.calibration, shared_wave).
+        for forcing in calibration.shipped_forcings():
+            own = floewarp.calibrated_paper_cases(forcing=forcing)
+            rows.append({"inputs": "calibrated (its own)", "forcing": forcing, **skill(table_one(own, None))})
     print("\nTable I, 22 conditions: regimes against the observed; f_col, V_col errors over regime II cases both call II")
     print(pd.DataFrame(rows).to_string(index=False))
     if args.quick:
