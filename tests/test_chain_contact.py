@@ -4,7 +4,6 @@ to the hard one as its spring stiffens."""
 
 import numpy as np
 import pandas as pd
-import pytest
 from scipy.optimize import brentq
 
 from floewarp.chains import CHAIN_COLUMNS, simulate_chains

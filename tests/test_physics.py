@@ -90,7 +90,7 @@ def test_phase_sin_cos_matches_libm_to_a_few_ulp():
     on both branches of the small-angle series."""
     import warp as wp
 
-    from floewarp.kernels.chain import sincos_small
+    from floewarp.kernels.chain_sea import sincos_small
     from floewarp.kernels.waves import sin_cos
 
     @wp.kernel
