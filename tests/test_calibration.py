@@ -188,6 +188,26 @@ def test_calibrated_fills_only_what_the_user_did_not_give():
         floewarp.calibrated(cases, replicates=-1)
 
 
+def test_every_shipped_calibration_runs_on_the_same_wave():
+    """The shipped calibrations share one wave: under "potential" and "pair" calibrated() fills the
+    same t_s, beta and phase as under "slope" (the slope calibration's point estimate), each its
+    own floe (drag law, restitution, moorings); under "pair" M_d = M_s = 0, the forcing computing
+    each disk's drift itself, and the filled table runs with finite drifts as outputs."""
+    cases = pd.DataFrame({"frequency": [1.4, 0.8], "amplitude": [0.02, 0.03]}, index=["short", "long"])
+    slope = floewarp.calibrated(cases, forcing="slope")
+    for forcing in ("potential", "pair"):
+        other = floewarp.calibrated(cases, forcing=forcing)
+        for name in calibration.WAVE_PARAMETERS:
+            np.testing.assert_array_equal(other[name], slope[name])
+        assert (other["forcing"] == forcing).all()
+        assert not np.allclose(other["c_d"], slope["c_d"])  # a floe of its own
+    pair = floewarp.calibrated(cases, forcing="pair")
+    assert (pair["M_d"] == 0.0).all() and (pair["M_s"] == 0.0).all()
+    summary = floewarp.simulate(pair.assign(duration=15.0)).summary
+    assert (summary["status"] == "ok").all()
+    assert np.isfinite(summary[["drift_force_1", "drift_force_2"]].to_numpy()).all()
+
+
 def test_point_estimate_is_the_best_fitting_particle():
     """The point estimate is one particle of the posterior, the one closest to the paper, and it
     fits the paper better than the set of marginal medians (which no particle need be near)."""
