@@ -437,7 +437,9 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         if device.is_cuda:
             events = (wp.Event(device, enable_timing=True), wp.Event(device, enable_timing=True))
             wp.record_event(events[0])
-        wp.launch(two_disk.integrate_two_disk, dim=stop - start, inputs=[cases, settings, out], device=device)
+        # The lean build where every case of the shard can take it (same bits, fewer branches).
+        kernel = two_disk.kernel_for(packed, start, stop)
+        wp.launch(kernel, dim=stop - start, inputs=[cases, settings, out], device=device)
         if events is not None:
             wp.record_event(events[1])
         return out, keep, events

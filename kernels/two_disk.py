@@ -1127,191 +1127,247 @@ def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted
     out.collision_work[i] = log.collision_work
 
 
-@wp.kernel
-def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: TwoDiskOutputs):
-    """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count.
+def _integrate_kernel(lean: bool):
+    """The two-disk kernel, built whole or lean (``lean_cases``): the lean build is the whole one
+    without the branches that a case with the slope forcing, edge barriers and no overwash damping
+    never takes (rafting, the rafted and overwash-damped right-hand side, the potential and pair
+    forcings' running means and re-evaluation), chosen at build time with ``wp.static``, so the
+    two give the same bits on such a case."""
 
-    Each accepted step: locate the first contact on the dense output (``locate_contact``); a
-    contact slower than resting_speed is resting, handled at the step's end; accumulate the
-    steady window (``steady_increment``); write trajectory and tracker samples
-    (``write_samples``, ``track_step``); apply the collision (``apply_collision``) or settle a
-    resting contact (``settle_resting_contact``); choose the next step."""
-    i = wp.tid()
-    case = load_case(cases, i)
+    def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: TwoDiskOutputs):
+        """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count.
 
-    t = f64(0.0)
-    y = wp.vec4d(case.rest_position_1, case.rest_position_2, case.initial_velocity_1, case.initial_velocity_2)
-    dydt = two_disk_rhs(case, t, y)
-    h = case.initial_step
-    if settings.method == METHOD_RK4:
-        h = settings.fixed_step
-    last_accepted = bool(True)
+        Each accepted step: locate the first contact on the dense output (``locate_contact``); a
+        contact slower than resting_speed is resting, handled at the step's end; accumulate the
+        steady window (``steady_increment``); write trajectory and tracker samples
+        (``write_samples``, ``track_step``); apply the collision (``apply_collision``) or settle a
+        resting contact (``settle_resting_contact``); choose the next step."""
+        i = wp.tid()
+        case = load_case(cases, i)
 
-    log = start_log()
-    raft = start_raft_log()
-    steps_accepted = int(0)
-    steps_rejected = int(0)
-    min_gap = contact_gap(case, t, y)
-    if case.raft_state != CONTACT_COLLISION:
-        raft.max_overlap = -min_gap
-        min_gap = f64(0.0)
-    steady_duration = f64(0.0)
-    steady_a = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
-    steady_b = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
-
-    slot = out.trajectory_slot[i]
-    sample_index = int(0)
-    if slot >= 0:
-        out.trajectory[slot, 0] = y
-        sample_index = 1
-    tracker = start_tracker(case, settings.tracking_interval, y)
-
-    while t < case.duration:
-        if steps_accepted + steps_rejected >= settings.max_steps:
-            log.status = log.status | STATUS_MAX_STEPS
-            break
-        stop = next_stop(case, t)
-        h_step = wp.min(h, stop - t)
-        lands_on_stop = h >= stop - t
-
-        error_norm = f64(0.0)
-        full = needs_full_rhs(case)
-        if settings.method == METHOD_RK4:
-            if full:
-                y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_rk4_step(case, t, y, dydt, h_step)
-            else:
-                y_new, dydt_new, error, q1, q2, q3, q4 = plain_rk4_step(case, t, y, dydt, h_step)
-        else:
-            if full:
-                y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_dopri5_step(case, t, y, dydt, h_step)
-            else:
-                y_new, dydt_new, error, q1, q2, q3, q4 = plain_dopri5_step(case, t, y, dydt, h_step)
-            error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
-
-        if error_norm > f64(1.0):
-            steps_rejected += 1
-            h = h_step * step_size_factor(error_norm, False)
-            last_accepted = False
-            if h < f64(1.0e-12) * wp.max(f64(1.0), t):
-                log.status = log.status | STATUS_STEP_UNDERFLOW
-                break
-            continue
-        steps_accepted += 1
-        if not wp.isfinite(y_new[0] + y_new[1] + y_new[2] + y_new[3]):
-            log.status = log.status | STATUS_NONFINITE
-            break
-
-        collided = bool(False)
-        raft_ends = bool(False)
-        theta_end = f64(1.0)
-        if case.raft_state == CONTACT_COLLISION:
-            collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
-        else:
-            raft_ends, theta_end, max_overlap = locate_raft_end(case, t, h_step, y, q1, q2, q3, q4, raft.max_overlap)
-            raft.max_overlap = max_overlap
-            if raft.max_overlap >= case.diameter:
-                # The rider has passed wholly over the other disk: beyond this model (two disks in a line).
-                log.status = log.status | STATUS_RAFT_OVERRUN
-                break
-        y_contact = dense_state(y, q1, q2, q3, q4, theta_end)
-        kind = CONTACT_COLLISION
-        if collided:
-            kind = classify_contact(case, t + theta_end * h_step, y_contact)
-        if collided and kind == CONTACT_COLLISION and f64(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
-            # A contact too slow to be a collision: keep the whole step and apply the impulse
-            # at its end, so that sustained contact cannot stall the integration.
-            collided = False
-            theta_end = f64(1.0)
-        if collided:
-            min_gap = wp.min(min_gap, contact_gap(case, t + theta_end * h_step, y_contact))
-        t_end = t + theta_end * h_step
-        if lands_on_stop and not collided and not raft_ends:
-            t_end = stop
-        y_end = y_new
-        if collided or raft_ends:
-            y_end = y_contact
-
-        if case.raft_state != CONTACT_COLLISION:
-            raft.friction_work += raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
-            if t >= case.steady_start:
-                raft.raft_time += t_end - t
-        if t_end >= case.steady_start and case.overwash_interval > f64(0.0):
-            raft = overwash_step(raft, case, t, t_end, h_step, y, q1, q2, q3, q4)
-
-        if t >= case.steady_start:
-            da, db = steady_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
-            steady_a += da
-            steady_b += db
-            steady_duration += t_end - t
-
-        if slot >= 0:
-            sample_index = write_samples(out, slot, sample_index, settings.sample_interval, t, t_end, h_step, y,
-                                         q1, q2, q3, q4)
-        tracker = track_step(tracker, case, settings.tracking_interval, t, t_end, h_step, y, q1, q2, q3, q4)
-        if collided and settings.tracking_interval > f64(0.0) and tracker.held > 0 and tracker.pending == 0:
-            tracker.pending = 1
-            tracker.gap_before = tracker.separation[10] - case.diameter
-
-        if case.forcing.forcing_model != FORCING_SLOPE:
-            # The running means the radiation damping is measured from, once per accepted step, fed
-            # the step's mean velocity (an exponential mean, exact for a velocity constant over the
-            # step); inside the next step two_disk_rhs moves them on from here.
-            end_1 = y_end[0]
-            end_2 = y_end[1]
-            span = t_end - t
-            weight = mean_velocity_weight(span, case.forcing.radiation_memory)
-            case.mean_velocity_1 += weight * ((end_1 - y[0]) / span - case.mean_velocity_1)
-            case.mean_velocity_2 += weight * ((end_2 - y[1]) / span - case.mean_velocity_2)
-            case.mean_time = t_end
-            if case.pair_nodes > 0:
-                # The pair forcing follows the pair's running-mean gap (the same memory τ, fed the
-                # step's mean gap between its ends): the interaction of the gap the floes hold
-                # over a few periods, not of the gap's oscillation within one (applied below).
-                step_gap = f64(0.5) * ((end_2 - end_1) + (y[1] - y[0])) - case.diameter
-                case.mean_gap += weight * (step_gap - case.mean_gap)
-
-        if collided and kind != CONTACT_COLLISION:
-            # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.
-            log = log_contact(settings, out, i, log, t_end, y_contact[2], y_contact[3], kind)
-            case.raft_state = kind
-            y = y_contact
-            dydt = two_disk_rhs(case, t_end, y)
-        elif collided:
-            log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
-            dydt = two_disk_rhs(case, t_end, y)
-        elif raft_ends:
-            case.raft_state = CONTACT_COLLISION
-            y = y_contact
-            dydt = two_disk_rhs(case, t_end, y)
-        else:
-            y = y_new
-            dydt = dydt_new
-            if case.raft_state == CONTACT_COLLISION and is_colliding(case, t_end, y):
-                kind = classify_contact(case, t_end, y)
-                if kind != CONTACT_COLLISION:
-                    log = log_contact(settings, out, i, log, t_end, y[2], y[3], kind)
-                    case.raft_state = kind
-                else:
-                    log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
-                    min_gap = wp.min(min_gap, overlap_gap)
-                dydt = two_disk_rhs(case, t_end, y)
-
-        if case.pair_nodes > 0:
-            # The interaction moves to the mean gap after every accepted step, and the next step
-            # starts from a fresh evaluation: reusing the last stage (computed with the old
-            # interaction) is a jump the error control resolves with ever smaller steps (1.7 times
-            # the steps), and holding the interaction for a fraction of a period lags the mean gap
-            # (at T/8, V_col 4 % off the continuous reference) for no saving.
-            gap_ratio = wp.max(case.mean_gap / case.diameter, f64(1e-9))
-            case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes, wp.log(gap_ratio))
-            dydt = two_disk_rhs(case, t_end, y)
-
+        t = f64(0.0)
+        y = wp.vec4d(case.rest_position_1, case.rest_position_2, case.initial_velocity_1, case.initial_velocity_2)
+        dydt = two_disk_rhs(case, t, y)
+        h = case.initial_step
         if settings.method == METHOD_RK4:
             h = settings.fixed_step
-        else:
-            h = wp.min(case.max_step, h_step * step_size_factor(error_norm, last_accepted))
-        last_accepted = True
-        t = t_end
+        last_accepted = bool(True)
 
-    write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, steady_duration, steady_a, steady_b, tracker,
-                  raft)
+        log = start_log()
+        raft = start_raft_log()
+        steps_accepted = int(0)
+        steps_rejected = int(0)
+        min_gap = contact_gap(case, t, y)
+        if case.raft_state != CONTACT_COLLISION:
+            raft.max_overlap = -min_gap
+            min_gap = f64(0.0)
+        steady_duration = f64(0.0)
+        steady_a = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
+        steady_b = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
+
+        slot = out.trajectory_slot[i]
+        sample_index = int(0)
+        if slot >= 0:
+            out.trajectory[slot, 0] = y
+            sample_index = 1
+        tracker = start_tracker(case, settings.tracking_interval, y)
+
+        while t < case.duration:
+            if steps_accepted + steps_rejected >= settings.max_steps:
+                log.status = log.status | STATUS_MAX_STEPS
+                break
+            stop = next_stop(case, t)
+            h_step = wp.min(h, stop - t)
+            lands_on_stop = h >= stop - t
+
+            error_norm = f64(0.0)
+            if wp.static(lean):
+                if settings.method == METHOD_RK4:
+                    y_new, dydt_new, error, q1, q2, q3, q4 = plain_rk4_step(case, t, y, dydt, h_step)
+                else:
+                    y_new, dydt_new, error, q1, q2, q3, q4 = plain_dopri5_step(case, t, y, dydt, h_step)
+                    error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
+            else:
+                full = needs_full_rhs(case)
+                if settings.method == METHOD_RK4:
+                    if full:
+                        y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_rk4_step(case, t, y, dydt, h_step)
+                    else:
+                        y_new, dydt_new, error, q1, q2, q3, q4 = plain_rk4_step(case, t, y, dydt, h_step)
+                else:
+                    if full:
+                        y_new, dydt_new, error, q1, q2, q3, q4 = two_disk_dopri5_step(case, t, y, dydt, h_step)
+                    else:
+                        y_new, dydt_new, error, q1, q2, q3, q4 = plain_dopri5_step(case, t, y, dydt, h_step)
+                    error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
+
+            if error_norm > f64(1.0):
+                steps_rejected += 1
+                h = h_step * step_size_factor(error_norm, False)
+                last_accepted = False
+                if h < f64(1.0e-12) * wp.max(f64(1.0), t):
+                    log.status = log.status | STATUS_STEP_UNDERFLOW
+                    break
+                continue
+            steps_accepted += 1
+            if not wp.isfinite(y_new[0] + y_new[1] + y_new[2] + y_new[3]):
+                log.status = log.status | STATUS_NONFINITE
+                break
+
+            collided = bool(False)
+            raft_ends = bool(False)
+            theta_end = f64(1.0)
+            if wp.static(lean):
+                collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
+            else:
+                if case.raft_state == CONTACT_COLLISION:
+                    collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
+                else:
+                    raft_ends, theta_end, max_overlap = locate_raft_end(case, t, h_step, y, q1, q2, q3, q4,
+                                                                        raft.max_overlap)
+                    raft.max_overlap = max_overlap
+                    if raft.max_overlap >= case.diameter:
+                        # The rider has passed wholly over the other disk: beyond this model (two disks in a line).
+                        log.status = log.status | STATUS_RAFT_OVERRUN
+                        break
+            y_contact = dense_state(y, q1, q2, q3, q4, theta_end)
+            kind = CONTACT_COLLISION
+            if wp.static(not lean):  # lean cases have edge barriers: every contact is a collision
+                if collided:
+                    kind = classify_contact(case, t + theta_end * h_step, y_contact)
+            if collided and kind == CONTACT_COLLISION and f64(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
+                # A contact too slow to be a collision: keep the whole step and apply the impulse
+                # at its end, so that sustained contact cannot stall the integration.
+                collided = False
+                theta_end = f64(1.0)
+            if collided:
+                min_gap = wp.min(min_gap, contact_gap(case, t + theta_end * h_step, y_contact))
+            t_end = t + theta_end * h_step
+            if lands_on_stop and not collided and not raft_ends:
+                t_end = stop
+            y_end = y_new
+            if collided or raft_ends:
+                y_end = y_contact
+
+            if wp.static(not lean):
+                if case.raft_state != CONTACT_COLLISION:
+                    raft.friction_work += raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
+                    if t >= case.steady_start:
+                        raft.raft_time += t_end - t
+            if t_end >= case.steady_start and case.overwash_interval > f64(0.0):
+                raft = overwash_step(raft, case, t, t_end, h_step, y, q1, q2, q3, q4)
+
+            if t >= case.steady_start:
+                da, db = steady_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
+                steady_a += da
+                steady_b += db
+                steady_duration += t_end - t
+
+            if slot >= 0:
+                sample_index = write_samples(out, slot, sample_index, settings.sample_interval, t, t_end, h_step, y,
+                                             q1, q2, q3, q4)
+            tracker = track_step(tracker, case, settings.tracking_interval, t, t_end, h_step, y, q1, q2, q3, q4)
+            if collided and settings.tracking_interval > f64(0.0) and tracker.held > 0 and tracker.pending == 0:
+                tracker.pending = 1
+                tracker.gap_before = tracker.separation[10] - case.diameter
+
+            if wp.static(not lean):
+                if case.forcing.forcing_model != FORCING_SLOPE:
+                    # The running means the radiation damping is measured from, once per accepted step,
+                    # fed the step's mean velocity (an exponential mean, exact for a velocity constant
+                    # over the step); inside the next step two_disk_rhs moves them on from here.
+                    end_1 = y_end[0]
+                    end_2 = y_end[1]
+                    span = t_end - t
+                    weight = mean_velocity_weight(span, case.forcing.radiation_memory)
+                    case.mean_velocity_1 += weight * ((end_1 - y[0]) / span - case.mean_velocity_1)
+                    case.mean_velocity_2 += weight * ((end_2 - y[1]) / span - case.mean_velocity_2)
+                    case.mean_time = t_end
+                    if case.pair_nodes > 0:
+                        # The pair forcing follows the pair's running-mean gap (the same memory τ, fed
+                        # the step's mean gap between its ends): the interaction of the gap the floes
+                        # hold over a few periods, not of the gap's oscillation within one (applied
+                        # below).
+                        step_gap = f64(0.5) * ((end_2 - end_1) + (y[1] - y[0])) - case.diameter
+                        case.mean_gap += weight * (step_gap - case.mean_gap)
+
+            if wp.static(lean):
+                if collided:
+                    log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
+                    dydt = plain_rhs(case, t_end, y)
+                else:
+                    y = y_new
+                    dydt = dydt_new
+                    if is_colliding(case, t_end, y):
+                        log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
+                        min_gap = wp.min(min_gap, overlap_gap)
+                        dydt = plain_rhs(case, t_end, y)
+            else:
+                if collided and kind != CONTACT_COLLISION:
+                    # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.
+                    log = log_contact(settings, out, i, log, t_end, y_contact[2], y_contact[3], kind)
+                    case.raft_state = kind
+                    y = y_contact
+                    dydt = two_disk_rhs(case, t_end, y)
+                elif collided:
+                    log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
+                    dydt = two_disk_rhs(case, t_end, y)
+                elif raft_ends:
+                    case.raft_state = CONTACT_COLLISION
+                    y = y_contact
+                    dydt = two_disk_rhs(case, t_end, y)
+                else:
+                    y = y_new
+                    dydt = dydt_new
+                    if case.raft_state == CONTACT_COLLISION and is_colliding(case, t_end, y):
+                        kind = classify_contact(case, t_end, y)
+                        if kind != CONTACT_COLLISION:
+                            log = log_contact(settings, out, i, log, t_end, y[2], y[3], kind)
+                            case.raft_state = kind
+                        else:
+                            log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
+                            min_gap = wp.min(min_gap, overlap_gap)
+                        dydt = two_disk_rhs(case, t_end, y)
+
+                if case.pair_nodes > 0:
+                    # The interaction moves to the mean gap after every accepted step, and the next
+                    # step starts from a fresh evaluation: reusing the last stage (computed with the
+                    # old interaction) is a jump the error control resolves with ever smaller steps
+                    # (1.7 times the steps), and holding the interaction for a fraction of a period
+                    # lags the mean gap (at T/8, V_col 4 % off the continuous reference) for no saving.
+                    gap_ratio = wp.max(case.mean_gap / case.diameter, f64(1e-9))
+                    case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes,
+                                                   wp.log(gap_ratio))
+                    dydt = two_disk_rhs(case, t_end, y)
+
+            if settings.method == METHOD_RK4:
+                h = settings.fixed_step
+            else:
+                h = wp.min(case.max_step, h_step * step_size_factor(error_norm, last_accepted))
+            last_accepted = True
+            t = t_end
+
+        write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, steady_duration, steady_a, steady_b,
+                      tracker, raft)
+
+    return wp.kernel(integrate_two_disk, name="integrate_two_disk_lean" if lean else "integrate_two_disk")
+
+
+#: The kernel of every case, and its lean build for cases of the slope forcing with edge barriers
+#: and no overwash damping (``lean_cases``): the same bits on those, without the branches they
+#: never take.
+integrate_two_disk = _integrate_kernel(False)
+integrate_two_disk_lean = _integrate_kernel(True)
+
+
+def lean_cases(packed: dict, start: int, stop: int) -> bool:
+    """Whether every case start..stop of the packed table (``pack_cases``) can run the lean
+    kernel: the slope forcing, edge barriers and no overwash damping (the overwash clock is kept)."""
+    return bool(np.all(packed["forcing_model"][start:stop] == 0.0) and np.all(packed["edge_barrier"][start:stop] != 0.0)
+                and np.all(packed["overwash_damping"][start:stop] == 0.0))
+
+
+def kernel_for(packed: dict, start: int, stop: int):
+    """The kernel to launch on cases start..stop: ``integrate_two_disk_lean`` where ``lean_cases``
+    says every one can take it, else ``integrate_two_disk``."""
+    return integrate_two_disk_lean if lean_cases(packed, start, stop) else integrate_two_disk

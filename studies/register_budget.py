@@ -46,6 +46,9 @@ VARIANTS = (
     ("max 128 + smem spills", {"cuda_max_registers": 128, "enable_cuda_smem_spilling": True}, 256),
     ("max 96 registers", {"cuda_max_registers": 96}, 256),
     ("max 64 registers", {"cuda_max_registers": 64}, 256),
+    # The lean build (slope forcing, barriers, no overwash damping: the paper's cases take it).
+    ("lean", {"lean": True}, 256),
+    ("lean, max 128 registers", {"lean": True, "cuda_max_registers": 128}, 256),
 )
 
 
@@ -59,7 +62,8 @@ def main(argv=None):
     parser.add_argument("--out", default="floewarp-output/register_budget.json")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/register_budget.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
-    count, repeats, variants = (200, 1, VARIANTS[:1] + VARIANTS[3:5]) if args.quick else (args.cases, args.repeats, VARIANTS)
+    count, repeats, variants = ((200, 1, VARIANTS[:1] + VARIANTS[3:5] + VARIANTS[8:9]) if args.quick
+                                else (args.cases, args.repeats, VARIANTS))
     if args.only:
         unknown = set(args.only) - {name for name, _, _ in VARIANTS}
         if unknown:
@@ -83,8 +87,9 @@ def main(argv=None):
     slots = np.full(count, -1, dtype=np.int32)
     reference, rows = None, []
     for name, options, block in variants:
-        kernel = two_disk.integrate_two_disk if not options else wp.kernel(
-            two_disk.integrate_two_disk.func, module="unique", **options)
+        build_options = {key: value for key, value in options.items() if key != "lean"}
+        whole_or_lean = two_disk.integrate_two_disk_lean if options.get("lean") else two_disk.integrate_two_disk
+        kernel = whole_or_lean if not build_options else wp.kernel(whole_or_lean.func, module="unique", **build_options)
         out = two_disk.allocate_outputs(count, event_capacity, slots, 1, device)
         started = time.perf_counter()
         wp.launch(kernel, dim=min(count, 64), inputs=[cases, settings, out], device=device, block_dim=block)  # build, load

@@ -74,3 +74,38 @@ def test_event_log_is_compacted_to_the_logged_events():
         assert row["events_dropped"] == max(row["n_collisions"] - 2, 0)
         first = large.events[large.events["case"] == label].head(2)
         np.testing.assert_array_equal(logged[["k", "t", "v1", "v2"]].to_numpy(), first[["k", "t", "v1", "v2"]].to_numpy())
+
+
+def test_the_lean_kernel_gives_the_whole_kernels_bits_on_the_cases_it_takes():
+    """The lean build of the two-disk kernel (no rafting, no overwash damping, no potential or
+    pair forcing: branches chosen at build time) is the whole kernel on the cases it takes. The
+    paper's 22 conditions (edge barriers, the slope forcing) and two with barriers low enough to
+    be overwashed (the overwash clock on), run alone, take the lean kernel; with one barrier-free case in the same shard, the whole one.
+    Every summary value, event and trajectory sample of the 24 is bit for bit the same both ways,
+    under dopri5 and under RK4."""
+    paper = paper_cases().assign(duration=20.0, edge_barrier=True, barrier_height=0.05)
+    # Low barriers: water over them, so the overwash clock runs (the lean kernel keeps it).
+    low = paper.loc[["a40_f1.3", "a40_f1"]].assign(barrier_height=0.002)
+    low.index = ["low_barrier_1.3", "low_barrier_1"]
+    paper = pd.concat([paper, low])
+    free = paper.iloc[[15]].assign(edge_barrier=False)
+    free.index = ["no_barrier"]
+    mixed = pd.concat([paper, free])
+    for table, lean in ((paper, True), (mixed, False)):
+        complete = validate_cases(table)
+        waves = wave_quantities(complete)
+        packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"],
+                                     np.zeros(len(table)), 1.0 / waves["frequency"], 1 / 16)
+        assert two_disk.lean_cases(packed, 0, len(table)) is lean
+        assert (two_disk.kernel_for(packed, 0, len(table)) is two_disk.integrate_two_disk_lean) is lean
+    wanted = ["a20_f1.5", "a40_f1"]
+    for method in ("dopri5", "rk4"):
+        alone = floewarp.simulate(paper, method=method, trajectories=wanted, threads=1, event_capacity=8)
+        beside = floewarp.simulate(mixed, method=method, trajectories=wanted, threads=1, event_capacity=8)
+        assert (alone.summary["n_collisions"] > 0).any()
+        assert (alone.summary.loc[low.index, "overwash_fraction"] > 0.5).all()
+        pd.testing.assert_frame_equal(beside.summary.loc[paper.index], alone.summary, check_exact=True)
+        pd.testing.assert_frame_equal(beside.events[beside.events["case"] != "no_barrier"].reset_index(drop=True),
+                                      alone.events.reset_index(drop=True), check_exact=True)
+        pd.testing.assert_frame_equal(beside.trajectories.reset_index(drop=True),
+                                      alone.trajectories.reset_index(drop=True), check_exact=True)
