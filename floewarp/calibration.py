@@ -639,8 +639,9 @@ def calibrated(cases: pd.DataFrame, replicates: int = 0, seed: int = 0, posterio
 
     forcing: whose calibration fills them, "slope", "potential" or "pair" (its M_d and M_s are
     zero: the pair forcing computes them); by default the one with the best held-out skill
-    (``preferred_forcing``), or the one the cases' own ``forcing`` column names. The choice is the output's ``forcing`` column. With ``posterior`` given, its forcing
-    is ``forcing`` (default "slope").
+    (``preferred_forcing``), or the one the cases' own ``forcing`` column names. The choice is
+    the output's ``forcing`` column. With ``posterior`` given, its forcing is ``forcing``
+    (default "slope").
 
     replicates = 0: one row per case at the posterior's point estimate (``point_estimate``: the
     particle closest to the paper's results). replicates = N: N posterior draws per case (by
