@@ -14,10 +14,14 @@ One file per physical process, pointwise physics in ``@wp.func`` and thin kernel
 - ``integrators``: Dormand–Prince 5(4) with its dense output and RK4, generated for any
   right-hand side, with the error norm and step control of ode45;
 - ``two_disk``: the ensemble kernel that integrates one whole two-disk experiment per thread
-  (``integrate_two_disk``), with its case and output structs and their packing;
-- ``chain``: the chains' per-floe RK4 kernels (regular and spectral seas), the contact passes
+  (``integrate_two_disk``, and its lean build ``integrate_two_disk_lean`` for the cases of the
+  slope forcing with barriers and no overwash damping), with its case and output structs and
+  their packing;
+- ``chain``: the chains' kernels: per-floe RK4 (regular and spectral seas), the contact passes
   (``detect_contacts``, ``resolve_pairs``), the exact cluster solve (``find_clusters``,
-  ``solve_clusters``) and the clock (``tick``), with the structs they share.
+  ``solve_clusters``), the overwash clock and the clock (``tick``); their functions by process in
+  ``chain_state`` (parameters and state), ``chain_sea``, ``chain_flight``, ``chain_contacts``,
+  ``chain_rafting``, ``chain_clusters`` and ``chain_statistics``.
 
 These modules import only Warp and each other (docs/architecture.md). The host code that packs
 their arrays and launches them is ``floewarp.engine`` and ``floewarp.chains``.
