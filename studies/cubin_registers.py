@@ -23,6 +23,8 @@ import struct
 import sys
 from pathlib import Path
 
+import warp as wp
+
 ROOT = Path(__file__).resolve().parents[1]
 
 #: EIATTR record ids of the cubin's ``.nv.info`` sections (CUDA's ELF attributes).
@@ -103,8 +105,6 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, default=ROOT / "floewarp-output" / "cubin_registers.json")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/cubin_registers.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
-    import warp as wp
-
     wp.config.quiet = True
     wp.init()
     record = {}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..options import FORCINGS
 from ..validation import run_validation
 from .reporting import prepare_out, running_on
 
@@ -19,8 +20,8 @@ def run(args) -> int:
           f"(calibrated_paper_cases(): calibrated_* columns)")
     print(f"observed regimes (Table I): {int(table['observed_regime_ok'].sum())}/{len(table)} tuned, "
           f"{int(table['calibrated_observed_regime_ok'].sum())}/{len(table)} calibrated "
-          f"(forcing {table['calibrated_forcing'].iloc[0]!r}, the better held-out skill)")
-    for forcing in ("slope", "potential"):
+          f"(forcing {table['calibrated_forcing'].iloc[0]!r}, the best held-out skill)")
+    for forcing in FORCINGS:
         if f"{forcing}_calibrated_observed_regime_ok" in table:
             f_checks = table[f"{forcing}_calibrated_f_col_ok"].dropna()
             v_checks = table[f"{forcing}_calibrated_v_col_ok"].dropna()
