@@ -29,6 +29,7 @@ from .cases import INPUT_COLUMNS, InputColumn, boolean_column, check_floating, d
 from .device import resolve_device, warp
 from .dispersion import group_velocity
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_draft, disk_hydrodynamics, shipped_table
+from .pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
 from .measures import MERGE_RADIUS
 from .options import CHAIN_FORCINGS
 from .kernels import chain as kernels
@@ -39,7 +40,7 @@ from .validity import physics_domain, water_can_reach_edge
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
-FORCING_MODELS = {"slope": 0, "potential": 1}
+FORCING_MODELS = {"slope": 0, "potential": 1, "pair": 2}
 
 
 def _shared(name: str, meaning: str | None = None) -> InputColumn:
@@ -108,8 +109,10 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
     "raft_friction": _shared("raft_friction"),
     "forcing": dataclasses.replace(
         INPUT_COLUMNS["forcing"], choices=CHAIN_FORCINGS,
-        meaning="surge model of the floes: 'slope' (Eq. 5) or 'potential' (linear potential flow, each sea "
-                "component's excitation; uniform floes only); the two-disk model's 'pair' is not built for chains yet"),
+        meaning="surge model of the floes: 'slope' (Eq. 5), 'potential' (linear potential flow, each sea "
+                "component's excitation; uniform floes only) or 'pair' (the potential forcing with each floe's "
+                "excitation and mean drift changed by its two neighbours at their running-mean gaps, through the "
+                "pair table; uniform floes, regular seas, no M_d)"),
 }
 #: Chain columns of earlier versions and their names now: ``resting_speed`` (the two-disk model's
 #: option of that name is another threshold, 1 µm/s below which a contact is not counted) and
@@ -187,11 +190,23 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
     if periodic_decay.any():
         raise ValueError(f"column 'attenuation' > 0 with periodic ends in row(s) {_bad(out, periodic_decay.to_numpy())}: "
                          "a decaying sea is not periodic; use 'open' or 'moored' ends")
-    spread = (out["forcing"] == "potential") & (out["diameter_spread"] > 0)
-    if spread.any():
-        raise ValueError(f"forcing 'potential' with diameter_spread > 0 in row(s) {_bad(out, spread.to_numpy())}: the "
-                         "potential forcing packs one floe's coefficients per sea component, so its floes must be "
-                         "alike (diameter_spread = 0)")
+    for forcing in ("potential", "pair"):
+        spread = (out["forcing"] == forcing) & (out["diameter_spread"] > 0)
+        if spread.any():
+            raise ValueError(f"forcing '{forcing}' with diameter_spread > 0 in row(s) {_bad(out, spread.to_numpy())}: the "
+                             f"{forcing} forcing packs one floe's coefficients per sea component, so its floes must be "
+                             "alike (diameter_spread = 0)")
+    pair_spectral = (out["forcing"] == "pair") & (out["sea"] == "jonswap")
+    if pair_spectral.any():
+        raise ValueError(f"forcing 'pair' with sea 'jonswap' in row(s) {_bad(out, pair_spectral.to_numpy())}: the pair "
+                         "forcing is built for regular seas (each component's interaction at every RK4 stage would "
+                         "read the pair table once per component and stage, docs/pair.md); use sea 'regular', or "
+                         "forcing 'potential' for a JONSWAP sea")
+    pair_drift = (out["forcing"] == "pair") & (out["M_d"] != 0)
+    if pair_drift.any():
+        raise ValueError(f"column 'M_d' nonzero with forcing 'pair' in row(s) {_bad(out, pair_drift.to_numpy())}: under "
+                         "the pair forcing each floe's drift comes from the pair table (floe table column "
+                         "'drift_force'); leave M_d at 0")
     soft_rafting = ~out["edge_barrier"].astype(bool) & (out["contact"] == "soft")
     if soft_rafting.any():
         raise ValueError(f"column 'edge_barrier' False with contact 'soft' in row(s) {_bad(out, soft_rafting.to_numpy())}: "
@@ -328,12 +343,16 @@ def setup_chains(chains: pd.DataFrame, floes: pd.DataFrame | None, dt: float, pr
                 raise ValueError(f"chain {label!r}: the profile needs ({len(components[c][0])} components, >= 2 nodes) "
                                  f"amplitudes and a positive step, got {np.shape(amplitudes)} and {step}")
     if floes is not None:
-        given = complete.index[(complete["forcing"] == "potential") & complete.index.isin(set(floes["chain"]))]
+        given = complete.index[complete["forcing"].isin(["potential", "pair"]) & complete.index.isin(set(floes["chain"]))]
         if len(given):
-            raise ValueError(f"chain(s) {list(given)[:10]}: the potential forcing needs alike floes, so their layout "
-                             "cannot come from a floes table (run them with forcing 'slope', or without the table)")
-    potential = {label: potential_coefficients(row, per_chain[c], components[c], label)
-                 for c, (label, row) in enumerate(complete.iterrows()) if row["forcing"] == "potential"}
+            raise ValueError(f"chain(s) {list(given)[:10]}: the potential and pair forcings need alike floes, so their "
+                             "layout cannot come from a floes table (run them with forcing 'slope', or without the table)")
+    potential = {}
+    for c, (label, row) in enumerate(complete.iterrows()):
+        if row["forcing"] == "potential":
+            potential[label] = potential_coefficients(row, per_chain[c], components[c], label)
+        elif row["forcing"] == "pair":
+            potential[label] = pair_coefficients(row, per_chain[c], components[c], label)
     return ChainProblem(complete=complete, per_chain=per_chain, components=components,
                         steps=int(round(durations[0] / dt)), dt=dt, profiles=profiles or None, potential=potential)
 
@@ -378,6 +397,50 @@ def potential_coefficients(row, floes, components: SeaComponents, label) -> dict
             "surge_damping": float(hydro["surge_damping"][at_peak]),
             "radiation_share": power / power.sum() if power.sum() > 0 else np.full(count, 1.0 / count),
             "components_beyond_table": int(beyond.sum())}
+
+
+def pair_coefficients(row, floes, components: SeaComponents, label) -> dict:
+    """The pair forcing of one chain of alike floes under a regular wave: the potential forcing of a
+    lone floe (``potential_coefficients``), and the pair's interaction at every gap node of the pair
+    table (``floewarp.pair_hydrodynamics``, free disks): the ratio of the back (up-wave) and of the
+    front disk's folded surge excitation to the lone floe's (complex), and each one's mean drift
+    coefficient less the lone floe's [N/m²]. ``kernels.chain_pair`` composes a floe's forcing from
+    the two pairs it belongs to. Returns the potential forcing's dict with ``pair_nodes`` (log s/D)
+    and ``pair_row`` (the kernel's row of the chain's pair table) and ``drift_coefficient`` (the
+    lone floe's); TableRangeError names the chain past either table."""
+    coefficients = potential_coefficients(row, floes, components, label)
+    diameter, mass = float(floes[0][0]), float(floes[1][0])
+    _amplitude, wavenumber, omega, _phase = components
+    lone = disk_hydrodynamics(wavenumber[:1], omega[:1], row["depth"], diameter, mass, row["thickness"],
+                              row["water_density"], row["gravity"])
+    nodes = shipped_pair_table().gap
+    try:
+        pair = pair_hydrodynamics(np.full(nodes.size, wavenumber[0]), np.full(nodes.size, omega[0]), row["depth"], diameter,
+                                  mass, row["thickness"], row["water_density"], row["gravity"], nodes,
+                                  labels=[f"{label}, s/D {gap:g}" for gap in nodes])
+    except TableRangeError as error:
+        raise TableRangeError(f"chain {label!r} (forcing 'pair'): {error}") from None
+    ratio = pair["folded_surge_excitation"] / lone["folded_surge_excitation"][0]
+    drift_change = pair["drift_coefficient"] - lone["drift_coefficient"][0]
+    slots = np.stack([ratio[:, 0].real, ratio[:, 0].imag, ratio[:, 1].real, ratio[:, 1].imag,
+                      drift_change[:, 0], drift_change[:, 1]], axis=1)
+    return {**coefficients, "pair_nodes": np.log(nodes), "pair_row": np.concatenate([np.log(nodes), slots.ravel()]),
+            "drift_coefficient": float(lone["drift_coefficient"][0])}
+
+
+def initial_mean_gaps(problem: ChainProblem) -> np.ndarray:
+    """The running-mean gap [m] each pair forcing starts from, per floe (the pair whose back floe it
+    is): its centre gap at rest, the distance less the two radii (0 under other forcings, and for
+    a floe with no down-wave neighbour)."""
+    gaps = []
+    for (label, row), (diameter, _mass, position, _velocity, length) in zip(problem.complete.iterrows(), problem.per_chain):
+        gap = np.zeros(len(position))
+        if label in problem.potential and "pair_row" in problem.potential[label] and len(position) >= 2:
+            gap[:-1] = np.diff(position) - 0.5 * (diameter[1:] + diameter[:-1])
+            if row["boundary"] == "periodic":
+                gap[-1] = position[0] + length - position[-1] - 0.5 * (diameter[0] + diameter[-1])
+        gaps.append(gap)
+    return np.concatenate(gaps)
 
 
 def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, resolve_components: bool = False):
@@ -429,6 +492,18 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
     peak_periods = np.array([2 * np.pi / c[2][np.argmax(c[0])] for c in components])
     sea.radiation_memory = f64(RADIATION_MEMORY_PERIODS * peak_periods)
     sea.forcing_model = i32([FORCING_MODELS[f] for f in complete["forcing"]])
+    # The pair forcing's rows of the pair table (kernels.chain_pair); one column of zeros without.
+    rows = {label: coefficients["pair_row"] for label, coefficients in problem.potential.items() if "pair_row" in coefficients}
+    pair_table = np.zeros((len(per_chain), max([len(r) for r in rows.values()], default=1)))
+    pair_nodes = np.zeros(len(per_chain), dtype=np.int32)
+    drift_coefficient = np.zeros(len(per_chain))
+    for label, row in rows.items():
+        c = complete.index.get_loc(label)
+        pair_table[c, :len(row)] = row
+        pair_nodes[c] = len(problem.potential[label]["pair_nodes"])
+        drift_coefficient[c] = problem.potential[label]["drift_coefficient"]
+    sea.pair_table = wp.array(pair_table, dtype=wp.float64, device=device)
+    sea.pair_nodes, sea.drift_coefficient = i32(pair_nodes), f64(drift_coefficient)
     sea.origin = f64(position[offsets])
     nodes = np.zeros(len(per_chain), dtype=np.int32)
     profile_start = np.zeros(len(per_chain))
@@ -464,12 +539,14 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
     state.position = f64(np.stack([position, position]))
     state.velocity = f64(np.stack([velocity, velocity]))
     state.half_extent = f64(np.stack([diameter / 2, diameter / 2]))
+    mean_gap = initial_mean_gaps(problem)
+    state.mean_gap = f64(np.stack([mean_gap, mean_gap]))
     regions = -(-total // int(kernels.REGION_FLOES))
     for name, size in (("touched", total), ("active_region", regions), ("contact_stamp", total),
                        ("cluster_start", total), ("cluster_end", total), ("cluster_region", regions),
                        ("block_previous", total)):
         setattr(state, name, wp.zeros(size, dtype=wp.int32, device=device))
-    for name in ("block_mass", "block_momentum", "velocity_before", "free_force", "mean_velocity"):
+    for name in ("block_mass", "block_momentum", "velocity_before", "free_force", "mean_velocity", "drift_force"):
         setattr(state, name, wp.zeros(total, dtype=wp.float64, device=device))
     state.raft_state = wp.zeros(total, dtype=wp.int32, device=device)
     stats = kernels.PairStatistics()
@@ -775,6 +852,14 @@ def _final_state(problem: ChainProblem, state, stats, final_row: int) -> _FinalS
         "floe_contact_steps", "wave_power", "drag_loss", "mooring_loss", "start_energy", "v_col_histogram", "event_count",
         "unresolved", "rafting_events", "raft_steps", "raft_stops", "overwash_samples")}
     arrays["wave_power"] = arrays["wave_power"] + arrays["drag_loss"] + last_work
+    pair_floes = np.repeat((complete["forcing"] == "pair").to_numpy(), counts)
+    arrays["drift_force"] = np.where(pair_floes, state.drift_force.numpy(), np.nan)
+    # A floe with no down-wave neighbour (an open chain's last, a lone floe) has no pair of its own.
+    has_pair = np.ones(len(pair_floes), dtype=bool)
+    for c, (start, n) in enumerate(zip(offsets, counts)):
+        if complete["boundary"].iloc[c] != "periodic" or n < 2:
+            has_pair[start + n - 1] = False
+    arrays["mean_gap"] = np.where(pair_floes & has_pair, state.mean_gap.numpy()[final_row], np.nan)
     moored_end = np.zeros(len(diameter), dtype=bool)
     for c, (start, n) in enumerate(zip(offsets, counts)):
         if complete["boundary"].iloc[c] == "moored":
@@ -962,7 +1047,8 @@ def _floe_table(problem: ChainProblem, final: _FinalState, duration: float) -> p
         "contact_force_mean": arrays["contact_impulse"] / window,
         "wave_power": arrays["wave_power"] / window, "drag_loss": arrays["drag_loss"] / window,
         "mooring_loss": arrays["mooring_loss"] / window, "dissipation": arrays["dissipated"] / window,
-        "energy_gain": (final.end_energy - arrays["start_energy"]) / window})
+        "energy_gain": (final.end_energy - arrays["start_energy"]) / window,
+        "drift_force": arrays["drift_force"], "mean_gap": arrays["mean_gap"]})
 
 
 def _event_table(problem: ChainProblem, stats, final: _FinalState, event_capacity: int) -> pd.DataFrame:

@@ -52,8 +52,8 @@ class OptionRange:
 FORCINGS = ("slope", "potential", "pair")
 #: The forcings the calibration can fit (under the pair forcing its drift and scattering are the table's, not free).
 CALIBRATION_FORCINGS = ("slope", "potential", "pair")
-#: The surge models of a chain's floes (the pair's interaction is not yet carried along a chain).
-CHAIN_FORCINGS = ("slope", "potential")
+#: The surge models of a chain's floes ('pair': each floe's interaction with its two neighbours, regular seas).
+CHAIN_FORCINGS = ("slope", "potential", "pair")
 
 #: The allowed values of each numeric option of ``SimulateOptions``.
 SIMULATE_RANGES = {

@@ -168,6 +168,10 @@ CHAIN_FLOE_COLUMNS = {
     "mooring_loss": ("W", "mean power dissipated by this floe's mooring dashpot"),
     "dissipation": ("W", "mean power dissipated by the pair's contacts"),
     "energy_gain": ("W", "the floe's gain of mechanical energy, ½ m (1 + c_m) V² + ½ K δ², over the window, per second"),
+    "drift_force": ("N", "pair forcing: the floe's own mean drift force in the last step, among its neighbours "
+                         "(Eq. 15's M_d as an output); NaN under the other forcings"),
+    "mean_gap": ("m", "pair forcing: the running-mean centre gap (distance less the radii) of the pair (this floe, "
+                      "its down-wave neighbour) at the end, the gap its interaction was taken at; NaN otherwise"),
 }
 
 CHAIN_EVENT_COLUMNS = {

@@ -20,7 +20,8 @@ One file per physical process, pointwise physics in ``@wp.func`` and thin kernel
 - ``chain``: the chains' kernels: per-floe RK4 (regular and spectral seas), the contact passes
   (``detect_contacts``, ``resolve_pairs``), the exact cluster solve (``find_clusters``,
   ``solve_clusters``), the overwash clock and the clock (``tick``); their functions by process in
-  ``chain_state`` (parameters and state), ``chain_sea``, ``chain_flight``, ``chain_contacts``,
+  ``chain_state`` (parameters and state), ``chain_sea``, ``chain_pair`` (a floe among its
+  neighbours under the pair forcing), ``chain_flight``, ``chain_contacts``,
   ``chain_rafting``, ``chain_clusters`` and ``chain_statistics``.
 
 These modules import only Warp and each other (docs/architecture.md). The host code that packs

@@ -4,7 +4,8 @@ Each floe obeys Eq. 5 at its own position (slope sliding, drag, optional mooring
 sigmoid drift force of Eq. 15, under a sea that is a sum of components (one for a regular
 wave, many for a JONSWAP sea), optionally attenuated along x. This module holds the step's
 kernels; each process has its file: the chains' parameters and state (``chain_state``), the sea
-(``chain_sea``), the free flight (``chain_flight``), contacts (``chain_contacts``), rafting
+(``chain_sea``), a floe among its neighbours under the pair forcing (``chain_pair``), the free
+flight (``chain_flight``), contacts (``chain_contacts``), rafting
 (``chain_rafting``), clusters (``chain_clusters``) and what a chain records (``chain_statistics``).
 A step is:
 
@@ -47,8 +48,10 @@ import warp as wp
 from .chain_clusters import find_cluster, solve_cluster
 from .chain_contacts import classify_pair, detect_pair, resolve_pair, unresolved_pair
 from .chain_flight import free_flight_potential, free_flight_regular, free_flight_spectral
+from .chain_pair import follow_mean_gap, pair_floe_forcing
 from .chain_sea import floe_draft, surface_at
-from .chain_state import ChainLayout, ChainSea, FORCING_POTENTIAL, Floes, REGION_FLOES, floe_forcing, pair_of
+from .chain_state import (ChainLayout, ChainSea, FORCING_PAIR, FORCING_POTENTIAL, FORCING_SLOPE, Floes, REGION_FLOES,
+                          floe_forcing, pair_of)
 from .chain_statistics import PairStatistics, accumulate_power
 from .rafting import edge_water
 
@@ -87,6 +90,9 @@ def _advance_floes_kernel(many_components: bool):
             v = floes.velocity[start, f]
             forcing = floe_forcing(layout, floes, sea, chain, f)
             forcing.mean_time = t
+            if wp.static(not many_components):
+                if forcing.forcing_model == FORCING_PAIR:
+                    forcing = pair_floe_forcing(sea, layout, floes, forcing, chain, f, start, x, t)
             x_new = f64(0.0)
             v_new = f64(0.0)
             half_extent = f64(0.0)
@@ -104,10 +110,13 @@ def _advance_floes_kernel(many_components: bool):
             if layout.held[chain] != 0:
                 x_new = x
                 v_new = f64(0.0)
-            if forcing.forcing_model == FORCING_POTENTIAL:
+            if forcing.forcing_model != FORCING_SLOPE:
                 # The running mean the radiation damping is measured from, fed the step's mean velocity.
                 weight = f64(1.0) - wp.exp(-dt / forcing.radiation_memory)
                 floes.mean_velocity[f] = forcing.mean_velocity + weight * ((x_new - x) / dt - forcing.mean_velocity)
+                if forcing.forcing_model == FORCING_PAIR:
+                    follow_mean_gap(layout, floes, f, start, end, weight)
+                    floes.drift_force[f] = forcing.pair_drift
             if energy_flows != 0 and t >= layout.average_start[chain]:
                 booked = int(1)
                 if t - dt < layout.average_start[chain]:

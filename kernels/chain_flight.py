@@ -9,7 +9,7 @@ import warp as wp
 from .chain_sea import (MOMENT_SHIFT_LIMIT, acceleration_in_sea, add_angle, component_amplitude, potential_acceleration,
                         potential_sea_at, potential_stage, regular_acceleration, rotate, sea_at, sea_moments, sea_scale,
                         shifted_acceleration, shifted_slope, sincos_small)
-from .chain_state import ChainSea, FORCING_POTENTIAL, FloeForcing, Floes
+from .chain_state import ChainSea, FORCING_SLOPE, FloeForcing, Floes
 from .contact import half_chord
 from .waves import sin_cos
 
@@ -69,7 +69,7 @@ def free_flight_regular(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain
     slope = scaled * k * c0
     water = w * scaled * s0 * coth_kh
     a1 = f64(0.0)
-    if forcing.forcing_model == FORCING_POTENTIAL:
+    if forcing.forcing_model != FORCING_SLOPE:
         excitation = scaled * (forcing.excitation_sin * s0 + forcing.excitation_cos * c0)
         a1 = potential_acceleration(forcing, t, x, v, excitation, water)
         # The energy books charge −m g × slope to the sea: the slope of the potential wave force.

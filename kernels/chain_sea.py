@@ -5,7 +5,7 @@ of a regular sea, and a spectral sea's moments about a floe (the shifted stages 
 
 import warp as wp
 
-from .chain_state import ChainSea, FORCING_POTENTIAL, FloeForcing, Floes, QUARTER_PI
+from .chain_state import ChainSea, FORCING_SLOPE, FloeForcing, Floes, QUARTER_PI
 from .sliding import sigmoid_ramp, sliding_force
 from .waves import C10, C12, C14, C2, C4, C6, C8, S11, S13, S3, S5, S7, S9, sin_cos, wave_envelope
 
@@ -114,13 +114,15 @@ def running_mean_velocity(forcing: FloeForcing, t: wp.float64, v: wp.float64):
 def potential_acceleration(forcing: FloeForcing, t: wp.float64, x: wp.float64, v: wp.float64,
                            excitation: wp.float64, water_velocity: wp.float64):
     """Ẍ [m/s²] of a floe under the potential forcing: (m + A₁₁) Ẍ = excitation − B₁₁ (V − V̄) + drag
-    + mooring + drift (Eq. 15), with A₁₁ in inverse_inertia and V̄ the floe's running mean velocity,
+    + mooring + drift (Eq. 15; under the pair forcing the floe's own, ``chain_pair``), with A₁₁ in inverse_inertia and V̄ the floe's running mean velocity,
     which follows dV̄/dt = (V − V̄)/τ from the step's start."""
     force = sliding_force(forcing.mass, forcing.gravity, f64(0.0), forcing.water_density, forcing.c_d,
                           forcing.wetted_area, water_velocity, v, x - forcing.rest_position, forcing.K, forcing.C)
     force += excitation - forcing.radiation_damping * (v - running_mean_velocity(forcing, t, v))
     if forcing.M_d != f64(0.0):
         force += forcing.M_d * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
+    if forcing.pair_drift != f64(0.0):
+        force += forcing.pair_drift
     return force * forcing.inverse_inertia
 
 
@@ -131,7 +133,7 @@ def regular_acceleration(forcing: FloeForcing, amplitude: wp.float64, wavenumber
     """Ẍ [m/s²] of a floe under one regular component (a_m [m], k [1/m], ω [rad/s], coth kh) whose
     phase sin/cos at (x, t) are given: ``floe_acceleration`` without the trigonometry."""
     scaled = sea_scale(forcing, x, t) * amplitude
-    if forcing.forcing_model == FORCING_POTENTIAL:
+    if forcing.forcing_model != FORCING_SLOPE:
         return potential_acceleration(forcing, t, x, v,
                                       scaled * (forcing.excitation_sin * sin_phase + forcing.excitation_cos * cos_phase),
                                       omega * scaled * sin_phase * coth_kh)

@@ -40,6 +40,11 @@ class ChainSea:
     radiated power B₁₁ (V − V̄) V in the per-component energy books (zero under the slope forcing);
     radiation_memory τ [s] per chain, over which a floe's running mean velocity V̄ is taken (the
     damping acts on V − V̄: a drifting body does not radiate).
+    The pair forcing (FORCING_PAIR, regular seas; ``kernels.chain_pair``): the potential forcing's
+    constants, and per chain pair_nodes (the gap nodes of its row of pair_table, 0 otherwise),
+    pair_table (chain_count, nodes × (1 + PAIR_SLOTS)): the nodes' log(s/D), then per node the
+    interaction a floe takes from a neighbour at that gap (``chain_pair``), and drift_coefficient
+    [N/m²], a lone floe's mean drift per a².
     """
 
     component_offset: wp.array(dtype=wp.int32)
@@ -70,11 +75,15 @@ class ChainSea:
     excitation_cos: wp.array(dtype=wp.float64)
     radiation_share: wp.array(dtype=wp.float64)
     radiation_memory: wp.array(dtype=wp.float64)
+    pair_nodes: wp.array(dtype=wp.int32)
+    pair_table: wp.array2d(dtype=wp.float64)
+    drift_coefficient: wp.array(dtype=wp.float64)
 
 
 # The forcing models of a chain (floewarp.chains.FORCING_MODELS).
 FORCING_SLOPE = wp.constant(0)
 FORCING_POTENTIAL = wp.constant(1)
+FORCING_PAIR = wp.constant(2)
 
 
 @wp.struct
@@ -130,7 +139,11 @@ class Floes:
     velocity_before [m/s]: scratch of the plastic cluster solve, written only by a cluster's thread.
     free_force [N]: m (1 + c_m) times the floe's mean acceleration over the free flight of the step,
     every force but the contacts (written with the energy flows). mean_velocity [m/s]: the floe's
-    running mean velocity over the chain's radiation_memory (potential forcing only). raft_state:
+    running mean velocity over the chain's radiation_memory (potential and pair forcings). mean_gap
+    [m], shape (2, floe_count), double-buffered as the state: the running mean over the same memory
+    of the centre gap (distance less the two radii) of the pair whose back floe is f (pair forcing
+    only: the gap its interaction is taken at); drift_force [N], the floe's own mean drift force in
+    its last step (pair forcing only, ``chain_pair``). raft_state:
     state of the pair whose back floe is f, CONTACT_COLLISION (0) or which floe rides on top
     (``kernels.rafting``)."""
 
@@ -152,6 +165,8 @@ class Floes:
     velocity_before: wp.array(dtype=wp.float64)
     free_force: wp.array(dtype=wp.float64)
     mean_velocity: wp.array(dtype=wp.float64)
+    mean_gap: wp.array2d(dtype=wp.float64)
+    drift_force: wp.array(dtype=wp.float64)
     raft_state: wp.array(dtype=wp.int32)
 
 
@@ -164,7 +179,9 @@ class FloeForcing:
     forcing model (FORCING_SLOPE or FORCING_POTENTIAL), radiation damping B₁₁ [N s/m] and the
     excitation coefficients [N/m] of its sea's first component (a regular sea's only one), its
     running mean velocity V̄ [m/s] at mean_time [s] (the step's start, set by the RK4 kernel) and
-    the memory τ [s] of that mean."""
+    the memory τ [s] of that mean; under the pair forcing, the excitation coefficients are the
+    floe's own among its neighbours and pair_drift [N] its own mean drift force (``chain_pair``;
+    zero otherwise)."""
 
     mass: wp.float64
     wetted_area: wp.float64
@@ -189,6 +206,7 @@ class FloeForcing:
     mean_velocity: wp.float64
     mean_time: wp.float64
     radiation_memory: wp.float64
+    pair_drift: wp.float64
 
 
 @wp.func
@@ -227,6 +245,7 @@ def floe_forcing(layout: ChainLayout, floes: Floes, sea: ChainSea, chain: int, f
     forcing.mean_velocity = floes.mean_velocity[f]
     forcing.mean_time = f64(0.0)
     forcing.radiation_memory = sea.radiation_memory[chain]
+    forcing.pair_drift = f64(0.0)
     return forcing
 
 

@@ -5,7 +5,7 @@ record of one contact (counts, V_col histogram, event log)."""
 import warp as wp
 
 from .chain_sea import component_amplitude, sea_scale
-from .chain_state import ChainLayout, ChainSea, FORCING_POTENTIAL, FloeForcing
+from .chain_state import ChainLayout, ChainSea, FORCING_PAIR, FORCING_SLOPE, FloeForcing
 from .sliding import sigmoid_ramp
 from .waves import sin_cos
 
@@ -80,7 +80,7 @@ def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics,
                      displacement: wp.float64, booked: int):
     """The energy flows of floe f over the step starting at t, at (x [m], v [m/s], slope ∂η/∂x,
     water velocity V_w [m/s]). The sea loses the work of its forces on the floe, F = F_slope + F_drag
-    + F_drift (F_slope = −m g ∂η/∂x of Eq. 5, the drift force of Eq. 15), and what the drag dissipates
+    + F_drift (F_slope = −m g ∂η/∂x of Eq. 5, the drift force of Eq. 15 or the pair forcing's), and what the drag dissipates
     in the water, F_drag (V_w − V) [J]; the mooring dashpot dissipates C V². The force is kept in
     wave_force, and the work of the last step (booked = 1) is the mean of its force and this one over
     the floe's actual ``displacement`` [m] in it, collisions and all (the velocity at a step's start
@@ -93,6 +93,8 @@ def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics,
     drift = f64(0.0)
     if forcing.M_d != f64(0.0):
         drift = forcing.M_d * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
+    if forcing.pair_drift != f64(0.0):
+        drift += forcing.pair_drift
     force = -forcing.mass * forcing.gravity * slope + drag + drift
     if booked != 0:
         # Trapezoidal: the mean of the last step's force and this one over the last step's displacement.
@@ -109,9 +111,15 @@ def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics,
             amplitude = scale * component_amplitude(sea, chain, m, x)
             sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
             water_m = sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
-            if forcing.forcing_model == FORCING_POTENTIAL:
+            if forcing.forcing_model != FORCING_SLOPE:
+                excitation_sin = sea.excitation_sin[m]
+                excitation_cos = sea.excitation_cos[m]
+                if forcing.forcing_model == FORCING_PAIR:
+                    # A regular sea's one component, with the floe's own excitation among its neighbours.
+                    excitation_sin = forcing.excitation_sin
+                    excitation_cos = forcing.excitation_cos
                 # The component's excitation, less its share of the power radiated back.
-                wave_m = amplitude * (sea.excitation_sin[m] * sin_theta + sea.excitation_cos[m] * cos_theta) \
+                wave_m = amplitude * (excitation_sin * sin_theta + excitation_cos * cos_theta) \
                     - sea.radiation_share[m] * forcing.radiation_damping * (v - forcing.mean_velocity)
                 stats.component_power[f, m - start] = stats.component_power[f, m - start] + (
                     wave_m * v + drag * water_m) * dt

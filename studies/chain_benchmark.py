@@ -13,7 +13,7 @@ then even/odd restitution passes of whole arrays, no time-of-impact correction),
     python studies/chain_benchmark.py --device cuda    # GPU
     python studies/chain_benchmark.py --quick          # a tenth of the steps
     python studies/chain_benchmark.py --device cuda --profile
-    python studies/chain_benchmark.py --forcing-ratio  # slope against potential forcing, side by side
+    python studies/chain_benchmark.py --forcing-ratio  # slope against potential (and pair) forcing, side by side
 """
 
 import argparse
@@ -131,8 +131,8 @@ def main():
     parser.add_argument("--floes-per-thread", type=int, default=None,
                         help="floes per kernel thread (default: 1 on a GPU, 256 on a CPU)")
     parser.add_argument("--forcing-ratio", action="store_true",
-                        help="time the regular and the JONSWAP chains under the slope and the potential forcing, "
-                             "side by side, and print the ratios (issue 20)")
+                        help="time the regular and the JONSWAP chains under the slope and the potential forcing (and "
+                             "the regular ones under the pair forcing), side by side, and print the ratios (issues 20, 28)")
     parser.add_argument("--out", default="floewarp-output/chain_benchmark.json")
     args = parser.parse_args()
     print(f"reproduce: python studies/chain_benchmark.py {' '.join(sys.argv[1:])}".strip())
@@ -144,13 +144,16 @@ def main():
         size = floes // max(2, os.cpu_count() or 1) if args.device == "cpu" else 100_000
         records = []
         for sea, steps in (("regular", 2_000 // scale), ("jonswap", 500 // scale)):
-            pair = {forcing: run(floes, size, steps, args.device, sea, args.floes_per_thread, True, forcing)
-                    for forcing in ("slope", "potential")}
-            ratio = pair["potential"]["seconds"] / pair["slope"]["seconds"]
-            records += [pair["slope"], pair["potential"], {"sea": sea, "potential_over_slope": ratio}]
-            print(f"{floes} floes x {steps} steps, {sea}, {args.device}: slope {pair['slope']['floe_steps_per_second']:.3g}, "
-                  f"potential {pair['potential']['floe_steps_per_second']:.3g} floe-steps/s: potential / slope kernel "
-                  f"time {ratio:.2f}", flush=True)
+            # The pair forcing is built for regular seas only (floewarp.chains.validate_chains).
+            forcings = ("slope", "potential", "pair") if sea == "regular" else ("slope", "potential")
+            timed = {forcing: run(floes, size, steps, args.device, sea, args.floes_per_thread, True, forcing)
+                     for forcing in forcings}
+            ratios = {f"{forcing}_over_slope": timed[forcing]["seconds"] / timed["slope"]["seconds"] for forcing in forcings[1:]}
+            records += [*timed.values(), {"sea": sea, **ratios}]
+            rates = ", ".join(f"{forcing} {timed[forcing]['floe_steps_per_second']:.3g}" for forcing in forcings)
+            shown = ", ".join(f"{name.replace('_over_', ' / ')} {ratio:.2f}" for name, ratio in ratios.items())
+            print(f"{floes} floes x {steps} steps, {sea}, {args.device}: {rates} floe-steps/s; kernel time {shown}",
+                  flush=True)
     elif args.profile:
         print(f"10000000 floes x {200 // scale} steps, per kernel on {args.device}:")
         records = [{"profile": profile(10_000_000, 100_000, 200 // scale, args.device, args.floes_per_thread)}]

@@ -1,0 +1,143 @@
+"""The pair forcing along a chain (``forcing="pair"`` in ``simulate_chains``, issue 28 §4): each floe
+takes the lone floe's potential forcing changed by its up-wave and its down-wave neighbour, each
+through the pair table at that pair's running-mean gap. Checked against a plain numpy RK4 of the
+composition written from the docstrings, against the two-disk engine's pair at a held gap, and
+for the inputs it refuses."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import floewarp
+from chain_reference import rk4_step
+from floewarp.hydrodynamics import RADIATION_MEMORY_PERIODS, disk_hydrodynamics
+from floewarp.pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
+from floewarp.sea import sea_components
+
+
+def _pair_chain(**columns):
+    base = {"floe_count": 3, "boundary": "open", "frequency": 1.3, "amplitude": 0.006, "t_s": 2.0, "c_d": 0.05,
+            "concentration": 0.8, "forcing": "pair", "duration": 8.0}
+    return pd.DataFrame([{**base, **columns}], index=["pair"])
+
+
+def test_a_pair_chain_follows_a_numpy_rk4_of_each_floe_among_its_neighbours():
+    """Three free floes at λ/D 2.3, gaps s/D 0.25 at rest, in a wave too weak for contact: each
+    floe i obeys (m + A₁₁) Ẍ_i = a Re-part of F̂ r_i e^{iθ} − B₁₁ (V_i − V̄_i) + drag + D_i a(t)², with
+    F̂ the lone floe's folded excitation, r_i the pair table's front-disk ratio at the mean gap of
+    (i − 1, i) times its back-disk ratio at the mean gap of (i, i + 1) (linear in log s/D between
+    the nodes, np.interp), D_i the lone drift coefficient plus the two pairs' changes, a(t) the
+    enveloped amplitude at the step's start, and each pair's mean gap following
+    ds̄/dt = (s − s̄)/τ by the same exponential weight as V̄, fed the gap at each step's start.
+    The reference integrates that in plain numpy float64 (direct sin/cos at every stage): the
+    kernel's positions within 1e-11 m and velocities within 1e-10 m/s after 8 s; the three floes'
+    excitations differ (the middle floe is sheltered on one side, reflected on the other) and the
+    energy books close within 0.2 %."""
+    chain = _pair_chain()
+    dt = 1e-3
+    result = floewarp.simulate_chains(chain, dt=dt, keep_floes=True)
+    summary = result.summary.iloc[0]
+    assert summary["status"] == "ok" and summary["collisions"] == 0
+    assert abs(summary["energy_residual"]) < 2e-3
+    row = floewarp.validate_chains(chain).iloc[0]
+    diameter, depth = row["diameter"], row["depth"]
+    area = np.pi * diameter**2 / 4
+    mass = row["ice_density"] * area * row["thickness"]
+    _amplitude, wavenumber, omega, phase = (float(np.ravel(value)[0]) for value in sea_components(row))
+    lone = disk_hydrodynamics(wavenumber, omega, depth, diameter, mass, row["thickness"], row["water_density"],
+                              row["gravity"])
+    nodes = shipped_pair_table().gap
+    pair = pair_hydrodynamics(np.full(nodes.size, wavenumber), np.full(nodes.size, omega), depth, diameter, mass,
+                              row["thickness"], row["water_density"], row["gravity"], nodes)
+    excitation = complex(np.ravel(lone["folded_surge_excitation"])[0])
+    lone_drift = float(np.ravel(lone["drift_coefficient"])[0])
+    back_ratio = pair["folded_surge_excitation"][:, 0] / excitation
+    front_ratio = pair["folded_surge_excitation"][:, 1] / excitation
+    back_drift = pair["drift_coefficient"][:, 0] - lone_drift
+    front_drift = pair["drift_coefficient"][:, 1] - lone_drift
+    inertia = mass + float(np.ravel(lone["surge_added_mass"])[0])
+    damping = float(np.ravel(lone["surge_damping"])[0])
+    coth = 1 / np.tanh(wavenumber * depth)
+    memory = RADIATION_MEMORY_PERIODS * 2 * np.pi / omega
+    weight = 1 - np.exp(-dt / memory)
+
+    def at(values, gap):
+        log_gap = np.log(max(gap / diameter, 1e-9))
+        return np.interp(log_gap, np.log(nodes), values.real) + 1j * np.interp(log_gap, np.log(nodes), values.imag)
+
+    n = 3
+    gap_at_rest = diameter * (1 / row["concentration"] - 1)
+    x = np.arange(n) * (diameter + gap_at_rest)
+    v = np.zeros(n)
+    mean_v = np.zeros(n)
+    mean_gap = np.full(n - 1, gap_at_rest)
+    seen_ratios = []
+    for step in range(int(round(row["duration"] / dt))):
+        t = step * dt
+        envelope = 1.0 if t >= row["t_s"] else (t / row["t_s"]) ** row["beta"]
+        x_new, v_new = np.empty(n), np.empty(n)
+        for i in range(n):
+            ratio, drift = 1.0 + 0j, lone_drift
+            if i > 0:
+                ratio, drift = ratio * at(front_ratio, mean_gap[i - 1]), drift + at(front_drift, mean_gap[i - 1]).real
+            if i < n - 1:
+                ratio, drift = ratio * at(back_ratio, mean_gap[i]), drift + at(back_drift, mean_gap[i]).real
+            force_drift = drift * (envelope * row["amplitude"]) ** 2
+            if step == 0:
+                seen_ratios.append(ratio)
+
+            def acceleration(s, position, velocity, ratio=ratio, force_drift=force_drift, i=i, start=t):
+                grown = 1.0 if s >= row["t_s"] else (s / row["t_s"]) ** row["beta"]
+                theta = wavenumber * position - omega * s + phase
+                wave = grown * row["amplitude"]
+                force = np.real(excitation * ratio * (-1j * wave) * np.exp(1j * theta))
+                relative = wave * omega * coth * np.sin(theta) - velocity
+                running = mean_v[i] + (s - start) / memory * (velocity - mean_v[i])
+                force += -damping * (velocity - running) + row["water_density"] * row["c_d"] * area * abs(relative) * relative
+                return (force + force_drift) / inertia
+
+            x_new[i], v_new[i] = rk4_step(acceleration, t, x[i], v[i], dt)
+        mean_gap += weight * ((x[1:] - x[:-1] - diameter) - mean_gap)
+        mean_v += weight * ((x_new - x) / dt - mean_v)
+        x, v = x_new, v_new
+    floes = result.floes.sort_values("index")
+    assert np.ptp(x) > 2 * diameter and np.abs(x - np.arange(n) * (diameter + gap_at_rest)).max() > 1e-3
+    assert abs(seen_ratios[0] - seen_ratios[1]) > 0.05 and abs(seen_ratios[1] - seen_ratios[2]) > 0.05
+    np.testing.assert_allclose(floes["position"], x, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(floes["velocity"], v, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(floes["mean_gap"].iloc[:-1], mean_gap, rtol=0, atol=1e-11)
+    assert np.isnan(floes["mean_gap"].iloc[-1])
+
+
+def test_a_held_two_floe_chain_feels_the_two_disk_pairs_drifts():
+    """Two floes held at a gap (their mean gap stays the rest gap) feel, once the wave is up, the
+    drift forces the two-disk engine's pair forcing reports for the same disks at the same gap
+    (drift_force_1, drift_force_2 of ``simulate`` with pair_gap given): an end floe has one
+    neighbour, so its drift is that pair's, within 1e-9 relative; under the other forcings the
+    column is NaN."""
+    chain = _pair_chain(floe_count=2, held=True, frequency=1.5, amplitude=0.02, concentration=0.4 / 0.45,
+                        duration=4.0, c_d=0.0)
+    floes = floewarp.simulate_chains(chain, keep_floes=True).floes.sort_values("index")
+    row = floewarp.validate_chains(chain).iloc[0]
+    gap = row["diameter"] * (1 / row["concentration"] - 1)
+    case = pd.DataFrame({"frequency": [1.5], "amplitude": [0.02], "forcing": ["pair"], "pair_gap": [gap], "s0": [gap],
+                         "duration": [2.0], "diameter": [row["diameter"]], "thickness": [row["thickness"]],
+                         "ice_density": [row["ice_density"]], "K": [0.0], "C": [0.0]})
+    disks = floewarp.simulate(case).summary.iloc[0]
+    assert abs(disks["drift_force_2"] - disks["drift_force_1"]) > 1e-4  # the pair's split is not nothing
+    np.testing.assert_allclose(floes["drift_force"], [disks["drift_force_1"], disks["drift_force_2"]], rtol=1e-9)
+    slope = floewarp.simulate_chains(chain.assign(forcing="slope"), keep_floes=True).floes
+    assert slope["drift_force"].isna().all() and slope["mean_gap"].isna().all()
+
+
+@pytest.mark.parametrize("columns, message", [
+    ({"sea": "jonswap", "hs": 0.02, "tp": 1.0}, r"forcing 'pair' with sea 'jonswap'.*regular"),
+    ({"M_d": 0.01}, r"column 'M_d' nonzero with forcing 'pair'.*drift_force"),
+    ({"diameter_spread": 0.1}, r"forcing 'pair' with diameter_spread > 0"),
+])
+def test_pair_chains_refuse_what_the_forcing_does_not_model(columns, message):
+    """A JONSWAP sea (the interaction is carried for one component), a drift force given (it is the
+    table's) and unlike floes (one floe's coefficients per chain) are refused before anything runs,
+    naming the column and the row."""
+    with pytest.raises(ValueError, match=message):
+        floewarp.simulate_chains(_pair_chain(**columns))
