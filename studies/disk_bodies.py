@@ -41,6 +41,24 @@ def disk_body(draft_over_diameter: float, mesh: dict, density_ratio: float):
     return body.with_only_dofs(list(DOFS)), inertia, stiffness, hull.nb_faces, lid.nb_faces
 
 
+def mirrored_body(body):
+    """``body`` (a disk of ``disk_body``) with its hull and lid as capytaine ReflectionSymmetricMesh
+    across the x-z plane (y = 0): the half y > 0 of the same panels (the rotation's panels have
+    edges on y = 0 when ``around`` is even), mirrored. A pair of such disks translated along x keeps
+    the symmetry when joined, and the BEM then solves two half-size systems instead of one."""
+    import capytaine as cpt  # the optional extra [hydro]: this study only
+
+    def half_of(mesh):
+        full = mesh.merged()
+        upper = np.flatnonzero(full.faces_centers[:, 1] > 1e-12)
+        if 2 * upper.size != full.nb_faces:
+            raise ValueError(f"mesh of {full.nb_faces} faces is not split in two by y = 0 (an odd 'around'?)")
+        return cpt.ReflectionSymmetricMesh(half=full.extract_faces(upper), plane="xOz")
+
+    return cpt.FloatingBody(mesh=half_of(body.mesh), lid_mesh=half_of(body.lid_mesh), dofs=body.dofs,
+                            mass=body.mass, center_of_mass=body.center_of_mass, name=body.name)
+
+
 def disk_mass_properties(draft_over_diameter: float, density_ratio: float):
     """Mass [kg], the 3×3 inertia matrix about the waterplane's centre (surge, heave, pitch), the
     hydrostatic stiffness, and the thickness [m] of a uniform free-floating disk of unit diameter

@@ -25,7 +25,10 @@ The checks recorded per node: the two disks' drifts summed against the pair's fa
 the lone disk's control-surface drift against its far-field drift, and each disk's drift through
 a second cylinder a quarter of the gap from its edge (the drift does not depend on where the
 surface runs, so the change measures how well the field in the gap is resolved):
-``drift_sum_error``, ``lone_drift_error``, ``control_surface_change``. Each node is written to its own NetCDF file in ``--nodes`` as it is
+``drift_sum_error``, ``lone_drift_error``, ``control_surface_change``. The pair is solved with its mirror symmetry across y = 0
+(``disk_bodies.mirrored_body``: the same panels, two half-size BEM systems; the node's
+``symmetry`` attribute says so; the nodes of s/D ≤ 0.8 were solved without it, and
+``--mirror-check`` measures the saving and the agreement). Each node is written to its own NetCDF file in ``--nodes`` as it is
 solved; a rerun skips the nodes already there (same mesh and capytaine version), so the table
 can be built over several runs, on any number of machines; ``--assemble`` merges them into the
 table (CF-style NetCDF).
@@ -37,6 +40,7 @@ table (CF-style NetCDF).
     python studies/pair_table.py --kd 4.0 --gap 0.05       # one node
     python studies/pair_table.py --report                  # the solved nodes as a table
     python studies/pair_table.py --workers 16 --time-budget 540   # a 16-core host, whole nodes by 9 min
+    python studies/pair_table.py --mirror-check --kd 4.2 --gap 0.2 --quick   # the y-mirror's saving and agreement
 
 Conventions as studies/hydrodynamic_table.py: complex amplitudes q(t) = Re[q e^{-iωt}], incident
 elevation Re[a e^{i(kx - ωt)}]; dimensionless forms likewise (excitation / (ρ g a D²), drift /
@@ -58,7 +62,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import xarray as xr
-from disk_bodies import DOFS, GRAVITY, MESH, THETA, WATER_DENSITY, disk_body
+from disk_bodies import DOFS, GRAVITY, MESH, THETA, WATER_DENSITY, disk_body, mirrored_body
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The table's axes: kD over the lab's and the barrier-free campaign's waves (λ/D 12.6-1.05), the
@@ -77,14 +81,17 @@ NAMES = ("back", "front")
 CONTROL_POINTS = {"around": 96, "down": 48}
 
 
-def pair_bodies(gap: float, mesh: dict, draft: float = DRAFT):
+def pair_bodies(gap: float, mesh: dict, draft: float = DRAFT, mirror: bool = True):
     """The two disks (back at x = 0, front at x = 1 + gap) as one capytaine Multibody, the lone disk,
-    and one disk's inertia and hydrostatic stiffness (3 × 3: surge, heave, pitch)."""
+    and one disk's inertia and hydrostatic stiffness (3 × 3: surge, heave, pitch). ``mirror``: the
+    pair's meshes keep its mirror symmetry across y = 0 (``disk_bodies.mirrored_body``; the lone
+    disk keeps its rotation symmetry either way)."""
     import capytaine as cpt  # the [hydro] extra: this study only
 
     lone, inertia, stiffness, _, _ = disk_body(draft, mesh, DENSITY_RATIO)
-    back = lone.copy(name=NAMES[0])
-    front = lone.translated_x(1.0 + gap, name=NAMES[1])
+    one = mirrored_body(lone) if mirror else lone
+    back = one.copy(name=NAMES[0])
+    front = one.translated_x(1.0 + gap, name=NAMES[1])
     return cpt.FloatingBody.join_bodies(back, front, name="pair"), lone, inertia, stiffness
 
 
@@ -199,13 +206,14 @@ def control_surface_drift(results, motion, centre_x: float, radius: float, chunk
     return 2.0 * (-flux + line)  # both halves of the cylinder
 
 
-def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT) -> xr.Dataset:
-    """One node: the pair and the lone disk at kD, s/D, kh = DEPTH_OVER_DIAMETER kD, d/D; dimensionless."""
+def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT, mirror: bool = True) -> xr.Dataset:
+    """One node: the pair and the lone disk at kD, s/D, kh = DEPTH_OVER_DIAMETER kD, d/D; dimensionless.
+    ``mirror``: solve the pair with its y-mirror symmetry (``pair_bodies``)."""
     started = time.perf_counter()
     wavenumber = kd
     depth = DEPTH_OVER_DIAMETER
     omega = float(np.sqrt(GRAVITY * wavenumber * np.tanh(wavenumber * depth)))
-    pair, lone, inertia, stiffness = pair_bodies(gap, mesh, draft)
+    pair, lone, inertia, stiffness = pair_bodies(gap, mesh, draft, mirror)
     results, dofs, added, damping, excitation, motion = solve(pair, inertia, stiffness, omega, depth)
     lone_results, lone_dofs, lone_added, lone_damping, lone_excitation, lone_motion = solve(
         lone, inertia, stiffness, omega, depth)
@@ -249,7 +257,8 @@ def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT) -> xr.Da
         coords={"body": list(NAMES), "dof": list(DOFS), "other_body": list(NAMES), "other_dof": list(DOFS)},
     ).expand_dims(kD=[kd], gap_over_diameter=[gap])
     node.attrs.update(omega=omega, depth_over_diameter=depth, draft_over_diameter=draft,
-                      mesh=repr(mesh), elapsed_s=round(time.perf_counter() - started, 1))
+                      mesh=repr(mesh), symmetry="y-mirror" if mirror else "none",
+                      elapsed_s=round(time.perf_counter() - started, 1))
     return node
 
 
@@ -468,6 +477,21 @@ def report(folder: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)[columns].sort_values(["kD", "s_over_D"]).reset_index(drop=True)
 
 
+def mirror_check(kd: float, gap: float, mesh: dict) -> dict:
+    """One node solved without and with the pair's y-mirror symmetry: each one's time [s] and the
+    largest difference of each kept quantity over its largest magnitude."""
+    times, nodes = {}, {}
+    for mirror in (False, True):
+        started = time.perf_counter()
+        nodes[mirror] = solve_node(kd, gap, mesh, mirror=mirror)
+        times[mirror] = time.perf_counter() - started
+    differences = {}
+    for name in ("excitation", "added_mass", "radiation_damping", "drift_force", "pair_far_field_drift"):
+        plain, mirrored = np.asarray(nodes[False][name].values), np.asarray(nodes[True][name].values)
+        differences[name] = float(np.max(np.abs(plain - mirrored)) / max(np.max(np.abs(plain)), 1e-300))
+    return {"plain_s": times[False], "mirrored_s": times[True], "differences": differences}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="2 kD x 2 s/D nodes on a coarse mesh")
@@ -482,6 +506,9 @@ def main(argv=None):
                                                                    "missing (default: the gaps solved at every kD)")
     parser.add_argument("--workers", type=int, default=1, help="nodes solved side by side, one thread each")
     parser.add_argument("--time-budget", type=float, help="s: start no node that would end later than this")
+    parser.add_argument("--mirror-check", action="store_true", help="solve the first --kd, --gap node without and "
+                                                                     "with the y-mirror symmetry; print both times and "
+                                                                     "the differences (nothing is written)")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/pair_table.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
     import capytaine as cpt  # the [hydro] extra: this study only
@@ -500,6 +527,12 @@ def main(argv=None):
         return
     kd = np.array(args.kd) if args.kd else (QUICK["kd"] if args.quick else KD_NODES)
     gap = np.array(args.gap) if args.gap else (QUICK["gap"] if args.quick else GAP_NODES)
+    if args.mirror_check:
+        check = mirror_check(float(kd[0]), float(gap[0]), mesh)
+        print(f"kD {kd[0]:g}, s/D {gap[0]:g}: {check['plain_s']:.0f} s without the mirror, {check['mirrored_s']:.0f} s "
+              f"with it ({check['plain_s'] / check['mirrored_s']:.2f} x); largest relative differences: "
+              + ", ".join(f"{name} {value:.1e}" for name, value in check["differences"].items()))
+        return
     build(kd, gap, mesh, folder, workers=args.workers, time_budget=args.time_budget)
 
 

@@ -120,3 +120,25 @@ def test_the_coupled_radiation_is_reciprocal(nodes):
         for name in ("added_mass", "radiation_damping"):
             matrix = node[name].values.reshape(6, 6)
             assert np.abs(matrix - matrix.T).max() <= 1e-3 * np.abs(matrix).max(), (name, float(node.kD))
+
+
+def test_the_mirrored_pair_has_the_rotation_meshs_panels_and_keeps_its_symmetry():
+    """The y-mirror build (studies/disk_bodies.mirrored_body) solves the same panels as the disk's
+    rotation mesh: the half y > 0 and its mirror image hold every face centre, area and normal of
+    the full mesh (to 1e-12), and the two disks joined along x stay one ReflectionSymmetricMesh, so
+    the BEM solves two half-size systems (capytaine builds no BEM matrix here)."""
+    import capytaine as cpt
+
+    import disk_bodies
+
+    lone, *_ = disk_bodies.disk_body(pair_table.DRAFT, pair_table.QUICK["mesh"], pair_table.DENSITY_RATIO)
+    mirrored = disk_bodies.mirrored_body(lone)
+    for full, half in ((lone.mesh.merged(), mirrored.mesh.merged()), (lone.lid_mesh.merged(), mirrored.lid_mesh.merged())):
+        assert half.nb_faces == full.nb_faces
+        key = np.lexsort(np.round(full.faces_centers, 9).T)
+        other = np.lexsort(np.round(half.faces_centers, 9).T)
+        np.testing.assert_allclose(half.faces_centers[other], full.faces_centers[key], atol=1e-12)
+        np.testing.assert_allclose(half.faces_areas[other], full.faces_areas[key], rtol=1e-12)
+        np.testing.assert_allclose(half.faces_normals[other], full.faces_normals[key], atol=1e-12)
+    pair, *_ = pair_table.pair_bodies(0.2, pair_table.QUICK["mesh"])
+    assert isinstance(pair.mesh, cpt.ReflectionSymmetricMesh) and pair.mesh.plane == "xOz"
