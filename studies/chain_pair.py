@@ -9,7 +9,7 @@ rafting events, and how far the chain spread (its length at the end over its len
 one), with the floes' own drift forces under the pair forcing (up-wave end, middle, down-wave end).
 Written to --out (Parquet + CSV, one row per chain).
 
-    python studies/chain_pair.py            # 5 λ/D × 3 ka × 2 gaps × 2 forcings, 30 s each (~1 min on 2 cores)
+    python studies/chain_pair.py            # 4 λ/D × 3 ka × 2 gaps × 2 forcings, 30 s each (~1 min on 2 cores)
     python studies/chain_pair.py --quick    # 2 λ/D × 2 ka, 15 s
 """
 
@@ -33,7 +33,9 @@ FLOES = 6
 
 def conditions(quick: bool) -> pd.DataFrame:
     """The chains: λ/D × ka × rest gap s/D × forcing, lab floes without barriers, open ends."""
-    wavelengths = (1.3, 2.3) if quick else (1.3, 1.7, 2.3, 3.5, 6.0)
+    # Not the long waves: there free floes leave the chain at the speeds the wave's start gave
+    # them (no mooring, little drag), under either forcing, and the pair's interaction is small.
+    wavelengths = (1.3, 2.3) if quick else (1.3, 1.7, 2.3, 3.5)
     steepness = (0.1, 0.3) if quick else (0.1, 0.2, 0.3)
     rows = []
     for gap in (0.05, 0.25):

@@ -21,7 +21,7 @@ LAYERS = [
     ("facts and foundations", {"version", "paper", "schema", "status", "dispersion", "measures", "validity", "options", "hydrodynamics",
                                "device", "kernels", "kernels.waves", "kernels.sliding", "kernels.contact", "kernels.integrators",
                                "kernels.rafting", "kernels.two_disk", "kernels.chain", "kernels.chain_state",
-                               "kernels.chain_sea", "kernels.chain_flight", "kernels.chain_contacts",
+                               "kernels.chain_sea", "kernels.chain_pair", "kernels.chain_flight", "kernels.chain_contacts",
                                "kernels.chain_rafting", "kernels.chain_clusters", "kernels.chain_statistics"}),
     ("physics on physics", {"pair_hydrodynamics"}),
     ("inputs and outputs", {"cases", "sea", "tables", "input_files", "measurement_files", "detection"}),
