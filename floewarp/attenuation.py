@@ -200,7 +200,7 @@ def attenuate(chains: pd.DataFrame, floes: pd.DataFrame | None = None, device: s
 def _check_attenuation(complete: pd.DataFrame, floes, *, periods, average_periods, tolerance, relaxation,
                        response_exponent, floes_per_bin, max_iterations, replicates, burn_in) -> float:
     """The checks of an attenuate call before anything runs: open or moored chains without an
-    imposed decay or a drift force, one peak period for all, the options in range and a floes
+    imposed decay or a drift force (M_d, or the pair forcing's), one peak period for all, the options in range and a floes
     table of the replicate chains. Returns the peak period [s]; ValueError names what is wrong."""
     bad = complete["boundary"] == "periodic"
     if bad.any():
@@ -209,6 +209,11 @@ def _check_attenuation(complete: pd.DataFrame, floes, *, periods, average_period
         raise ValueError("column 'attenuation' is the imposed exponential decay; the coupled solve computes it: leave it 0")
     if (complete["M_d"] != 0).any():
         raise ValueError("column 'M_d' (a drift force) is not a loss of any sea component: leave it 0 for the coupled solve")
+    pair = complete["forcing"] == "pair"
+    if pair.any():
+        raise ValueError(f"chain(s) {list(complete.index[pair])[:10]}: forcing 'pair' gives each floe a mean drift force "
+                         "from its neighbours, which is not a loss of any sea component (as 'M_d'): use forcing "
+                         "'slope' or 'potential' for the coupled solve")
     period = np.where(complete["sea"] == "jonswap", complete["tp"], 1.0 / complete["frequency"])
     if not np.allclose(period, period[0]):
         raise ValueError("the chains of one attenuate call must share their peak period (run each period separately)")

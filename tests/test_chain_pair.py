@@ -141,3 +141,11 @@ def test_pair_chains_refuse_what_the_forcing_does_not_model(columns, message):
     naming the column and the row."""
     with pytest.raises(ValueError, match=message):
         floewarp.simulate_chains(_pair_chain(**columns))
+
+
+def test_the_coupled_attenuation_refuses_the_pair_forcing():
+    """The coupled attenuation balances each sea component's energy against what the floes take
+    from it; the pair forcing's drift forces are not booked per component (as a given M_d is not),
+    so ``attenuate`` refuses it before anything runs, naming the chain."""
+    with pytest.raises(ValueError, match=r"chain\(s\) \['pair'\]: forcing 'pair'.*coupled solve"):
+        floewarp.attenuate(_pair_chain(floe_count=12))
