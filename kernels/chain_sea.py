@@ -114,8 +114,9 @@ def running_mean_velocity(forcing: FloeForcing, t: wp.float64, v: wp.float64):
 def potential_acceleration(forcing: FloeForcing, t: wp.float64, x: wp.float64, v: wp.float64,
                            excitation: wp.float64, water_velocity: wp.float64):
     """Ẍ [m/s²] of a floe under the potential forcing: (m + A₁₁) Ẍ = excitation − B₁₁ (V − V̄) + drag
-    + mooring + drift (Eq. 15; under the pair forcing the floe's own, ``chain_pair``), with A₁₁ in inverse_inertia and V̄ the floe's running mean velocity,
-    which follows dV̄/dt = (V − V̄)/τ from the step's start."""
+    + mooring + drift (Eq. 15; under the pair forcing the floe's own, ``chain_pair``), with A₁₁ in
+    inverse_inertia and V̄ the floe's running mean velocity, which follows dV̄/dt = (V − V̄)/τ from
+    the step's start."""
     force = sliding_force(forcing.mass, forcing.gravity, f64(0.0), forcing.water_density, forcing.c_d,
                           forcing.wetted_area, water_velocity, v, x - forcing.rest_position, forcing.K, forcing.C)
     force += excitation - forcing.radiation_damping * (v - running_mean_velocity(forcing, t, v))

@@ -80,8 +80,8 @@ def accumulate_power(sea: ChainSea, forcing: FloeForcing, stats: PairStatistics,
                      displacement: wp.float64, booked: int):
     """The energy flows of floe f over the step starting at t, at (x [m], v [m/s], slope ∂η/∂x,
     water velocity V_w [m/s]). The sea loses the work of its forces on the floe, F = F_slope + F_drag
-    + F_drift (F_slope = −m g ∂η/∂x of Eq. 5, the drift force of Eq. 15 or the pair forcing's), and what the drag dissipates
-    in the water, F_drag (V_w − V) [J]; the mooring dashpot dissipates C V². The force is kept in
+    + F_drift (F_slope = −m g ∂η/∂x of Eq. 5, the drift force of Eq. 15 or the pair forcing's), and
+    what the drag dissipates in the water, F_drag (V_w − V) [J]; the mooring dashpot dissipates C V². The force is kept in
     wave_force, and the work of the last step (booked = 1) is the mean of its force and this one over
     the floe's actual ``displacement`` [m] in it, collisions and all (the velocity at a step's start
     would miss them, and a one-sided rule would add ½ m' a² dt² a step). With the
