@@ -141,19 +141,29 @@ def test_cli_validate_quick(tmp_path):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
 
 
-@pytest.mark.parametrize("module_name", ["floewarp.kernels.two_disk", "floewarp.kernels.chain"])
-def test_kernel_modules_compile_for_a_gpu_without_one(module_name):
+# Each module in the mode NVRTC builds it fastest on 2 cores: the two-disk module's one large
+# kernel body takes the optimiser 110 s (15 s in debug mode); the chain's many small kernels take
+# 16 s in release mode, 40 s in debug mode (bounds checks on every array access).
+@pytest.mark.parametrize("module_name, mode", [("floewarp.kernels.two_disk", "debug"), ("floewarp.kernels.chain", "release")])
+def test_kernel_modules_compile_for_a_gpu_without_one(module_name, mode):
     """CI has no GPU, yet the GPU runs the same kernels: each kernel module is compiled here for an
     H100 (sm_90, PTX through Warp's bundled NVRTC), so a construct that only the CUDA code path
-    rejects fails in CI instead of on the lent machine."""
+    rejects fails in CI instead of on the lent machine.
+
+    A debug build puts the same source through the same NVRTC front end, which is where such a
+    construct is refused, without the optimiser. The module's own mode is restored afterwards, so
+    the rest of the session runs its release build."""
     module = importlib.import_module(module_name)
+    own_mode = wp.get_module(module.__name__).options.get("mode")
+    wp.set_module_options({"mode": mode}, module=module)
     try:
-        # Into Warp's kernel cache, as every build: the PTX of this source is compiled once per machine.
         paths = wp.compile_aot_module(module, arch=90, use_ptx=True)
     except RuntimeError as error:  # a Warp build without NVRTC; a compile error raises Exception
         if "nvrtc" in str(error).lower():
             pytest.skip(f"no CUDA compiler in this Warp build: {error}")
         raise
+    finally:
+        wp.set_module_options({"mode": own_mode}, module=module)
     ptx = paths[0].read_text()
     kernels = [name for name, value in vars(module).items() if isinstance(value, wp.Kernel)]
     assert kernels
