@@ -688,7 +688,13 @@ def needs_full_rhs(case: TwoDiskCase):
 @wp.func
 def is_colliding(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
     """True where the edges touch or overlap and disk 1 moves toward disk 2 (V1 > V2)."""
-    return contact_gap(case, t, y) <= f64(0.0) and y[2] > y[3]
+    # Called at the end of every accepted step. The pitched gap is never below the in-plane one
+    # (half chords are at most D/2), so a pair that is parting, or whose in-plane gap is open,
+    # cannot be colliding: the pitched gap's two cosines and square roots are skipped there,
+    # without changing the answer.
+    if y[2] <= y[3] or y[1] - y[0] - case.diameter > f64(0.0):
+        return False
+    return contact_gap(case, t, y) <= f64(0.0)
 
 
 @wp.func

@@ -62,7 +62,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import xarray as xr
-from disk_bodies import DOFS, GRAVITY, MESH, THETA, WATER_DENSITY, disk_body, mirrored_body
+from disk_bodies import DOFS, GRAVITY, MESH, REFINED_MESH, THETA, WATER_DENSITY, disk_body, mirrored_body
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The table's axes: kD over the lab's and the barrier-free campaign's waves (λ/D 12.6-1.05), the
@@ -206,12 +206,12 @@ def control_surface_drift(results, motion, centre_x: float, radius: float, chunk
     return 2.0 * (-flux + line)  # both halves of the cylinder
 
 
-def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT, mirror: bool = True) -> xr.Dataset:
-    """One node: the pair and the lone disk at kD, s/D, kh = DEPTH_OVER_DIAMETER kD, d/D; dimensionless.
-    ``mirror``: solve the pair with its y-mirror symmetry (``pair_bodies``)."""
+def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT, mirror: bool = True,
+               depth: float = DEPTH_OVER_DIAMETER) -> xr.Dataset:
+    """One node: the pair and the lone disk at kD, s/D, kh = depth kD (depth h/D), d/D = draft;
+    dimensionless. ``mirror``: solve the pair with its y-mirror symmetry (``pair_bodies``)."""
     started = time.perf_counter()
     wavenumber = kd
-    depth = DEPTH_OVER_DIAMETER
     omega = float(np.sqrt(GRAVITY * wavenumber * np.tanh(wavenumber * depth)))
     pair, lone, inertia, stiffness = pair_bodies(gap, mesh, draft, mirror)
     results, dofs, added, damping, excitation, motion = solve(pair, inertia, stiffness, omega, depth)
@@ -332,7 +332,8 @@ def write_node(node: xr.Dataset, folder: Path) -> Path:
 _longest_node_s = 0.0
 
 
-def solve_and_write(kd: float, gap: float, mesh: dict, folder: Path, finish_by: float) -> str | None:
+def solve_and_write(kd: float, gap: float, mesh: dict, folder: Path, finish_by: float, draft: float = DRAFT,
+                    depth: float = DEPTH_OVER_DIAMETER) -> str | None:
     """Solve and write one node, unless it would end after ``finish_by`` (time.time(), s); the log line."""
     global _longest_node_s
     import capytaine as cpt  # the [hydro] extra: this study only
@@ -340,7 +341,7 @@ def solve_and_write(kd: float, gap: float, mesh: dict, folder: Path, finish_by: 
     cpt.set_logging("ERROR")
     if time.time() + _longest_node_s > finish_by:
         return None
-    node = solve_node(kd, gap, mesh)
+    node = solve_node(kd, gap, mesh, draft=draft, depth=depth)
     node.attrs["capytaine_version"] = cpt.__version__
     write_node(node, folder)
     _longest_node_s = max(_longest_node_s, node.attrs["elapsed_s"])
@@ -348,8 +349,10 @@ def solve_and_write(kd: float, gap: float, mesh: dict, folder: Path, finish_by: 
             f"{node.attrs['elapsed_s']:.0f} s")
 
 
-def build(kd_nodes, gap_nodes, mesh, folder: Path, workers: int = 1, time_budget: float | None = None) -> None:
-    """Solve every node not already in ``folder`` (matching mesh), writing each as it is done.
+def build(kd_nodes, gap_nodes, mesh, folder: Path, workers: int = 1, time_budget: float | None = None,
+          draft: float = DRAFT, depth: float = DEPTH_OVER_DIAMETER) -> None:
+    """Solve every node not already in ``folder`` (matching mesh), writing each as it is done, for
+    disks of draft d/D ``draft`` in water of depth h/D ``depth`` (the table's by default).
 
     ``workers`` processes solve nodes side by side, one thread each (a GPU host's 16 cores: 16
     workers); with ``time_budget`` (s) no worker starts a node it expects to finish later than
@@ -366,14 +369,14 @@ def build(kd_nodes, gap_nodes, mesh, folder: Path, workers: int = 1, time_budget
     started = time.time()
     finish_by = started + time_budget if time_budget else float("inf")
     if workers == 1:
-        lines = (solve_and_write(kd, gap, mesh, folder, finish_by) for kd, gap in todo)
+        lines = (solve_and_write(kd, gap, mesh, folder, finish_by, draft, depth) for kd, gap in todo)
         pool = None
     else:
         # One BLAS/OpenMP thread per worker: spawned workers read these when they load numpy.
         for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
             os.environ[name] = "1"
         pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
-        futures = [pool.submit(solve_and_write, kd, gap, mesh, folder, finish_by) for kd, gap in todo]
+        futures = [pool.submit(solve_and_write, kd, gap, mesh, folder, finish_by, draft, depth) for kd, gap in todo]
         lines = (future.result() for future in concurrent.futures.as_completed(futures))
     solved = 0
     for line in lines:
@@ -477,6 +480,48 @@ def report(folder: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)[columns].sort_values(["kD", "s_over_D"]).reset_index(drop=True)
 
 
+def interaction(node: xr.Dataset) -> dict:
+    """What the pair forcing takes from a node (``floewarp.pair_hydrodynamics``): each disk's complex
+    excitation over the lone disk's (surge, heave, pitch), each disk's drift less the lone disk's
+    [ρ g a² D], and the cross-disk surge added mass and damping over the lone disk's surge ones."""
+    lone = node["lone_excitation"].values
+    excitation = node["excitation"].values / lone[None, :]
+    drift = node["drift_force"].values - float(node["lone_drift_force"])
+    added, damping = node["added_mass"].values, node["radiation_damping"].values
+    return {"excitation_ratio": excitation, "drift_change": drift,
+            "cross_added_mass": added[0, 0, 1, 0] / float(node["lone_added_mass"].values[0, 0]),
+            "cross_damping": damping[0, 0, 1, 0] / float(node["lone_radiation_damping"].values[0, 0])}
+
+
+def compare_with_table(folder: Path, table_folder: Path) -> pd.DataFrame:
+    """Each node of ``folder`` (other disks, water or mesh) beside the table's node at the same kD and
+    s/D: the surge excitation ratios, the drifts' changes, the cross surge added mass and damping,
+    and the largest change of any excitation ratio (|Δ(pair/lone)|). This measures what carrying the
+    table's interaction over to other drafts and depths, or the table's mesh, leaves out."""
+    rows = []
+    for path in sorted(folder.glob("*.nc")):
+        node = parts_to_complex(xr.open_dataset(path)).isel(kD=0, gap_over_diameter=0)
+        kd, gap = float(node.kD), float(node.gap_over_diameter)
+        reference_path = node_path(table_folder, kd, gap)
+        if not reference_path.exists():
+            continue
+        reference = parts_to_complex(xr.open_dataset(reference_path)).isel(kD=0, gap_over_diameter=0)
+        new, old = interaction(node), interaction(reference)
+        row = {"kD": kd, "s_over_D": gap, "d_over_D": node.attrs["draft_over_diameter"],
+               "h_over_D": node.attrs["depth_over_diameter"]}
+        for index, name in enumerate(NAMES):
+            row[f"F1_{name}/lone"] = abs(new["excitation_ratio"][index, 0])
+            row[f"table F1_{name}/lone"] = abs(old["excitation_ratio"][index, 0])
+        for index, name in enumerate(NAMES):
+            row[f"drift_change_{name}"] = new["drift_change"][index]
+            row[f"table drift_change_{name}"] = old["drift_change"][index]
+        row["A12/A11"], row["table A12/A11"] = new["cross_added_mass"], old["cross_added_mass"]
+        row["B12/B11"], row["table B12/B11"] = new["cross_damping"], old["cross_damping"]
+        row["max |d ratio|"] = float(np.max(np.abs(new["excitation_ratio"] - old["excitation_ratio"])))
+        rows.append(row)
+    return pd.DataFrame(rows).sort_values(["d_over_D", "h_over_D", "kD", "s_over_D"]).reset_index(drop=True)
+
+
 def mirror_check(kd: float, gap: float, mesh: dict) -> dict:
     """One node solved without and with the pair's y-mirror symmetry: each one's time [s] and the
     largest difference of each kept quantity over its largest magnitude."""
@@ -509,13 +554,27 @@ def main(argv=None):
     parser.add_argument("--mirror-check", action="store_true", help="solve the first --kd, --gap node without and "
                                                                      "with the y-mirror symmetry; print both times and "
                                                                      "the differences (nothing is written)")
+    parser.add_argument("--draft", type=float, default=DRAFT, help=f"d/D of the disks (default: the table's {DRAFT})")
+    parser.add_argument("--depth", type=float, default=DEPTH_OVER_DIAMETER,
+                        help=f"h/D of the water (default: the table's {DEPTH_OVER_DIAMETER})")
+    parser.add_argument("--refined", action="store_true", help="solve on the refined mesh (disk_bodies.REFINED_MESH)")
+    parser.add_argument("--compare", action="store_true", help="print the nodes of --nodes (or of the --draft, "
+                                                                "--depth, --refined folder) beside the table's")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/pair_table.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
     import capytaine as cpt  # the [hydro] extra: this study only
 
     cpt.set_logging("ERROR")
-    mesh = QUICK["mesh"] if args.quick else MESH
-    folder = args.nodes or (ROOT / "floewarp-output" / "pair_table_quick" if args.quick else ROOT / "studies" / "pair_table_nodes")
+    mesh = QUICK["mesh"] if args.quick else (REFINED_MESH if args.refined else MESH)
+    table_folder = ROOT / "studies" / "pair_table_nodes"
+    variant = "" if (args.draft, args.depth, args.refined) == (DRAFT, DEPTH_OVER_DIAMETER, False) else (
+        f"d{args.draft:g}_h{args.depth:g}{'_refined' if args.refined else ''}")
+    # Nodes of other disks, water or mesh go to a folder of their own beside the table's: never into the table.
+    folder = args.nodes or (ROOT / "floewarp-output" / "pair_table_quick" if args.quick else
+                            table_folder / variant if variant else table_folder)
+    if args.compare:
+        print(compare_with_table(folder, table_folder).to_string(float_format="%.4g"))
+        return
     if args.report:
         print(report(folder).to_string(float_format="%.4g"))
         return
@@ -533,7 +592,8 @@ def main(argv=None):
               f"with it ({check['plain_s'] / check['mirrored_s']:.2f} x); largest relative differences: "
               + ", ".join(f"{name} {value:.1e}" for name, value in check["differences"].items()))
         return
-    build(kd, gap, mesh, folder, workers=args.workers, time_budget=args.time_budget)
+    build(kd, gap, mesh, folder, workers=args.workers, time_budget=args.time_budget, draft=args.draft,
+          depth=args.depth)
 
 
 if __name__ == "__main__":
