@@ -36,7 +36,7 @@ from .kernels import chain as kernels
 from .schema import CHAIN_EVENT_COLUMNS, CHAIN_FLOE_COLUMNS, CHAIN_SUMMARY_COLUMNS, DOMAIN_COLUMNS
 from .sea import SeaComponents, sea_components
 from .status import failed, join_words
-from .validity import physics_domain, water_can_reach_edge
+from .validity import pair_interaction_carried, physics_domain, water_can_reach_edge
 
 BOUNDARIES = {"open": 0, "periodic": 1, "moored": 2}
 CONTACTS = {"hard": 0, "soft": 1}
@@ -953,8 +953,13 @@ def sea_domain(row, components: SeaComponents, beyond_table: int = 0) -> dict:
         amplitude, height = 0.5 * row["hs"], row["hs"]
     else:
         amplitude, height = row["amplitude"], None
+    forcing = row.get("forcing", "slope")
+    # The pair forcing along a chain takes equal floes (a floes table is refused): one draft ρ_i T / ρ_w.
+    carried = forcing == "pair" and bool(pair_interaction_carried(
+        components.wavenumber[peak], row["depth"], row["diameter"],
+        row["ice_density"] / row["water_density"] * row["thickness"]))
     domain = physics_domain(amplitude, components.wavenumber[peak], row["depth"], row["diameter"], height,
-                            slope_forcing=row.get("forcing", "slope") == "slope")
+                            slope_forcing=forcing == "slope", pair_carried=carried)
     words = [word for word in str(domain["domain"]).split("|") if word] + (["table_edge"] if beyond_table else [])
     return {"steepness": float(domain["steepness"]), "breaking": bool(domain["breaking"]),
             "d_over_lambda": float(domain["d_over_lambda"]), "domain": join_words(words) if words else ""}

@@ -31,7 +31,7 @@ from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
 from .status import FAILED_WORDS, join_words
 from .tables import write_table
-from .validity import physics_domain, water_can_reach_edge
+from .validity import pair_interaction_carried, physics_domain, water_can_reach_edge
 
 #: The kernel's status bits (``floewarp.kernels.two_disk``) and the status word of each.
 STATUS_BITS = {
@@ -600,7 +600,11 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
         "a_over_s0": complete["amplitude"].to_numpy() / complete["s0"].to_numpy(),
         "wavelength_over_D": np.asarray(waves["wavelength"]) / complete["diameter"].to_numpy(),
         **physics_domain(complete["amplitude"].to_numpy(), waves["wavenumber"], complete["depth"].to_numpy(),
-                         complete["diameter"].to_numpy(), slope_forcing=~potential["rows"]),
+                         complete["diameter"].to_numpy(), slope_forcing=~potential["rows"],
+                         pair_carried=(complete["forcing"] == "pair").to_numpy() & pair_interaction_carried(
+                             waves["wavenumber"], complete["depth"].to_numpy(), complete["diameter"].to_numpy(),
+                             disk_draft(complete["mass"].to_numpy(), complete["diameter"].to_numpy(),
+                                        complete["water_density"].to_numpy()))),
         "surge_added_mass": potential["surge_added_mass"],
         "surge_damping": potential["surge_damping"],
         "surge_rao_linear": potential["surge_rao_linear"],

@@ -19,7 +19,8 @@ depths and drafts:
 
 The interaction is taken from thin lab disks in deep-ish water: a draft or depth far from d/D
 0.0225, h/D 2.08 (at kD below about 1.5, where that depth is not deep) carries the table's
-interaction over unchanged, which ``interaction_note`` states.
+interaction over unchanged: such a case's ``domain`` says ``pair_interaction_carried``
+(``floewarp.validity.pair_interaction_carried``; docs/pair.md measures how far off it is).
 
 Interpolation is bilinear in log kD and log s/D. The gap is clamped into the table's range: below
 its first node (the BEM's closest, s/D 0.02, or a pair in contact or rafted) the first node's

@@ -17,7 +17,9 @@ DOMAIN_COLUMNS = {
     "breaking": ("-", "the wave is beyond Miche's breaking limit, H / λ > 0.142 tanh(kh) (H = 2a, or H_s)"),
     "d_over_lambda": ("-", "floe diameter over wavelength D / λ (a JONSWAP sea: over the peak wavelength)"),
     "domain": ("-", "the assumptions the case violates, joined by '|', empty when none: breaking, slope_short_wave "
-                    "(λ < 3 D under the slope forcing of Eq. 5), table_edge (sea components past the potential forcing's table)"),
+                    "(λ < 3 D under the slope forcing of Eq. 5), table_edge (sea components past the potential forcing's "
+                    "table), pair_interaction_carried (the pair forcing on floes or water the pair table was not solved "
+                    "for: floewarp.validity)"),
 }
 
 #: Derived inputs added to the two-disk summary: unit, meaning.
@@ -198,6 +200,8 @@ CELL_COLUMNS = {
     "cases_breaking": ("-", "replicates beyond Miche's breaking limit (domain 'breaking')"),
     "cases_slope_short_wave": ("-", "replicates with λ < 3 D under the slope forcing (domain 'slope_short_wave')"),
     "cases_table_edge": ("-", "replicates outside the potential forcing's table (domain 'table_edge')"),
+    "cases_pair_interaction_carried": ("-", "replicates under the pair forcing whose floes or water the pair table was "
+                                            "not solved for (domain 'pair_interaction_carried')"),
     "cases_outside_domain": ("-", "replicates that violate any assumption of their model (a non-empty domain)"),
     "surge_predictor": ("-", "ΔSurge/s0 (Eq. 4) from the model's solitary-disk RAO; ≥ 1 predicts surge-driven collisions"),
 }

@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .pair_hydrodynamics import TABLE_DEPTH_OVER_DIAMETER, TABLE_DRAFT_OVER_DIAMETER
+
 #: Miche's limit of a wave's steepness: a wave of height H breaks once H / λ > 0.142 tanh(kh)
 #: (Miche 1944; 1/7 in deep water).
 MICHE_STEEPNESS = 0.142
@@ -28,16 +30,41 @@ VIOLATIONS = {
                         "floes this long against the wave",
     "table_edge": "sea components past the potential forcing's hydrodynamic table (kD above its last node): a chain "
                   "gives them no excitation, the short-wave limit (cases outside the table otherwise are refused)",
+    "pair_interaction_carried": "forcing 'pair' for floes or water the pair table was not solved for (its disks' "
+                                "d/D 0.0225 within 25 %; its h/D 2.08 within 10 %, where the water is not deep for "
+                                "the wave, kh < pi): the pair's interaction is the table's, carried over unchanged "
+                                "(at d/D 0.06, kD 4.8, s/D 0.05 a solve gives the front floe 0.41 of a lone floe's "
+                                "surge excitation where the table gives 0.27: docs/pair.md)",
 }
+#: How far from the pair table's disks and water (``floewarp.pair_hydrodynamics``) a case's floes and
+#: water still count as the table's: draft within 25 %, depth within 10 % where it matters.
+PAIR_DRAFT_TOLERANCE = 0.25
+PAIR_DEPTH_TOLERANCE = 0.10
 
 
-def physics_domain(amplitude, wavenumber, depth, diameter, height=None, slope_forcing=True) -> dict:
+def pair_interaction_carried(wavenumber, depth, diameter, draft) -> np.ndarray:
+    """True where floes of draft d [m] and diameter D [m] on depth h [m], in a wave of wavenumber
+    k [1/m], lie outside what the pair table was solved for: d/D off 0.0225 by more than 25 %, or
+    h/D off 2.08 by more than 10 % where the water is not deep for the wave (kh < π, for the case's
+    depth or the table's), so that the pair forcing carries the table's interaction over."""
+    diameter = np.asarray(diameter, dtype=float)
+    draft_off = np.abs(np.asarray(draft, dtype=float) / diameter / TABLE_DRAFT_OVER_DIAMETER - 1) > PAIR_DRAFT_TOLERANCE
+    depth_over_diameter = np.asarray(depth, dtype=float) / diameter
+    shallow = np.minimum(depth_over_diameter, TABLE_DEPTH_OVER_DIAMETER) * np.asarray(wavenumber, dtype=float) \
+        * diameter < np.pi
+    depth_off = np.abs(depth_over_diameter / TABLE_DEPTH_OVER_DIAMETER - 1) > PAIR_DEPTH_TOLERANCE
+    return draft_off | (shallow & depth_off)
+
+
+def physics_domain(amplitude, wavenumber, depth, diameter, height=None, slope_forcing=True, pair_carried=False) -> dict:
     """Where a case's physics holds, for waves of amplitude a [m] (or height H [m], default 2a:
     a JONSWAP sea's significant height), wavenumber k [1/m] on depth h [m], and floes of diameter
     D [m]; ``slope_forcing`` (bool, broadcast) is True where the case's surge model is slope
-    sliding (Eq. 5), whose λ > 3 D limit does not bind the potential forcing. Returns arrays:
-    ``steepness`` ka [-], ``breaking`` (H / λ > 0.142 tanh kh), ``d_over_lambda`` D / λ [-] and
-    ``domain``, the violations joined by "|" ("" when none)."""
+    sliding (Eq. 5), whose λ > 3 D limit does not bind the potential forcing; ``pair_carried``
+    (bool, broadcast): the pair forcing on floes or water the pair table was not solved for
+    (``pair_interaction_carried``). Returns arrays: ``steepness`` ka [-], ``breaking``
+    (H / λ > 0.142 tanh kh), ``d_over_lambda`` D / λ [-] and ``domain``, the violations joined
+    by "|" ("" when none)."""
     amplitude = np.asarray(amplitude, dtype=float)
     wavenumber = np.asarray(wavenumber, dtype=float)
     height = 2 * amplitude if height is None else np.asarray(height, dtype=float)
@@ -45,10 +72,12 @@ def physics_domain(amplitude, wavenumber, depth, diameter, height=None, slope_fo
     breaking = height / wavelength > MICHE_STEEPNESS * np.tanh(wavenumber * np.asarray(depth, dtype=float))
     d_over_lambda = np.asarray(diameter, dtype=float) / wavelength
     short = (d_over_lambda > 1 / SLOPE_SHORTEST_WAVELENGTH) & np.asarray(slope_forcing, dtype=bool)
-    breaking, short = np.broadcast_arrays(breaking, short)
-    # Two flags make four words: each case's is picked from them, not joined row by row (10⁶ cases a run).
-    domain = np.array(["", "slope_short_wave", "breaking", "breaking|slope_short_wave"], dtype=object)[
-        2 * breaking.astype(int) + short.astype(int)]
+    breaking, short, carried = np.broadcast_arrays(breaking, short, np.asarray(pair_carried, dtype=bool))
+    # Three flags make eight words: each case's is picked from them, not joined row by row (10⁶ cases a run).
+    words = np.array(["|".join(word for word, on in zip(("breaking", "pair_interaction_carried", "slope_short_wave"),
+                                                       (code & 4, code & 2, code & 1)) if on) for code in range(8)],
+                     dtype=object)
+    domain = words[4 * breaking.astype(int) + 2 * carried.astype(int) + short.astype(int)]
     return {"steepness": amplitude * wavenumber, "breaking": breaking, "d_over_lambda": d_over_lambda, "domain": domain}
 
 

@@ -14,6 +14,9 @@ sys.path.insert(0, str(ROOT / "studies"))
 import pair_table  # noqa: E402  (its readers and the node layout)
 
 NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*.nc"))
+#: Nodes of other drafts and depths, or of the refined mesh, each set in a folder of its own
+#: (``pair_table.py --draft/--depth/--refined``): not in the table, checked beside it.
+VARIANT_NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*/*.nc"))
 #: What the issue measured with capytaine 3.0 on the same disks (d/D 0.0225, h/D 2.08, s/D 0.05):
 #: kD (from its λ/D) -> (front's surge excitation over a lone disk's, back's).
 ISSUE_SHELTER = {3.63: (0.34, 1.08), 2.32: (0.55, 0.96), 1.615: (0.68, 0.83), 0.942: (0.83, 0.84)}
@@ -30,28 +33,38 @@ def nodes():
     return [_node(path) for path in NODES]
 
 
-def test_the_two_drifts_add_up_to_the_pairs_far_field_drift(nodes):
+@pytest.fixture(scope="module", params=["table", "other drafts, depths and meshes"])
+def solved(request, nodes):
+    """The table's nodes, then the nodes beside it: the identities below hold for every solve."""
+    if request.param == "table":
+        return nodes
+    if not VARIANT_NODES:
+        pytest.fail("no nodes beside the table in studies/pair_table_nodes/*/: run pair_table.py --draft ...")
+    return [_node(path) for path in VARIANT_NODES]
+
+
+def test_the_two_drifts_add_up_to_the_pairs_far_field_drift(solved):
     """Each disk's mean drift (momentum flux through a cylinder around it alone) summed over the
     pair equals the far-field (Maruo) drift of the pair, within 5 % (the issue's bound) or 2 × 10⁻⁵
     ρ g a² D where the drift itself is that small (long waves)."""
-    for node in nodes:
+    for node in solved:
         total, far = float(node["drift_force"].sum()), float(node["pair_far_field_drift"])
         assert abs(total - far) <= max(0.05 * abs(far), 2e-5), (float(node.kD), float(node.gap_over_diameter), total, far)
 
 
-def test_a_lone_disks_control_surface_drift_is_its_far_field_drift(nodes):
+def test_a_lone_disks_control_surface_drift_is_its_far_field_drift(solved):
     """The same momentum-flux integral around a lone disk gives capytaine's far-field drift within
     5 % over kD: the control surface is a faithful near-body measure of drift."""
-    for node in nodes:
+    for node in solved:
         near, far = float(node["lone_drift_force"]), float(node["lone_far_field_drift"])
         assert abs(near - far) <= max(0.05 * abs(far), 2e-5), (float(node.kD), near, far)
 
 
-def test_each_drift_does_not_depend_on_where_its_surface_runs(nodes):
+def test_each_drift_does_not_depend_on_where_its_surface_runs(solved):
     """A disk's drift through a cylinder midway through the gap and through one a quarter of the
     gap from its edge agree (theory: exactly) within 10 % of the larger drift, or 2 × 10⁻⁵: the
     field in the gap is resolved well enough to split the pair's drift between its disks."""
-    for node in nodes:
+    for node in solved:
         mid, inner = node["drift_force"].values, node["drift_force_inner_surface"].values
         scale = max(np.abs(mid).max(), 2e-4)
         assert np.abs(mid - inner).max() <= 0.10 * scale, (float(node.kD), float(node.gap_over_diameter), mid, inner)
@@ -94,7 +107,7 @@ def test_the_shelter_weakens_as_the_disks_part(nodes):
     assert compared >= 1
 
 
-def test_haskinds_relation_holds_for_each_disk(nodes):
+def test_haskinds_relation_holds_for_each_disk(solved):
     """Haskind's relation, per disk of the pair and for the lone disk: each dof's diffraction force
     from its radiation potential alone, −ρ ∫ φ_j ∂φ_0/∂n dS over both hulls, equals the
     diffraction problem's within 3 % of that dof's excitation for the pair (the error grows with
@@ -102,7 +115,7 @@ def test_haskinds_relation_holds_for_each_disk(nodes):
     boundary-element solutions agree: the per-disk excitations are the pair's, not an artefact of
     one solve. Nodes solved before the check was added carry NaN and are skipped."""
     checked = 0
-    for node in nodes:
+    for node in solved:
         if "haskind_diffraction_force" not in node or not np.isfinite(node["haskind_diffraction_force"].values).all():
             continue
         pair = abs(node["haskind_diffraction_force"] - node["diffraction_force"]) / abs(node["excitation"])
@@ -110,13 +123,13 @@ def test_haskinds_relation_holds_for_each_disk(nodes):
         assert float(pair.max()) <= 0.03, (float(node.kD), float(node.gap_over_diameter), pair.values)
         assert float(lone.max()) <= 0.01, (float(node.kD), lone.values)
         checked += 1
-    assert checked >= 9
+    assert checked >= min(9, len(solved))
 
 
-def test_the_coupled_radiation_is_reciprocal(nodes):
+def test_the_coupled_radiation_is_reciprocal(solved):
     """The 6 × 6 added mass and radiation damping are symmetric (A_jk = A_kj, B_jk = B_kj:
     reciprocity), cross-disk terms included, within 10⁻³ of their largest entry."""
-    for node in nodes:
+    for node in solved:
         for name in ("added_mass", "radiation_damping"):
             matrix = node[name].values.reshape(6, 6)
             assert np.abs(matrix - matrix.T).max() <= 1e-3 * np.abs(matrix).max(), (name, float(node.kD))

@@ -48,6 +48,36 @@ def test_every_two_disk_summary_says_where_its_physics_holds():
     assert failed["status"] == "max_steps" and failed["domain"] == "breaking|slope_short_wave"
 
 
+def test_a_pair_on_floes_or_water_the_pair_table_was_not_solved_for_says_so():
+    """The pair forcing carries the pair table's interaction (thin lab disks, d/D 0.0225 on h/D
+    2.08) to other floes and water unchanged, which a solve shows is far off for thicker floes in
+    short waves (docs/pair.md): such a case's domain names 'pair_interaction_carried'. The lab's
+    disks (d/D 0.024) on the lab's water do not, nor do thick floes under the slope forcing; a
+    depth off the table's counts only where the water is not deep for the wave (kh < π): 1.4 Hz
+    on 2 m (kh 15) passes, 0.6 Hz on 2 m (kh 2.9, the table's 1.2) does not. The bounds: d/D
+    within 25 % of 0.0225, h/D within 10 % of 2.08."""
+    from floewarp.validity import pair_interaction_carried
+
+    lab = {"mass": 1.2, "thickness": 0.015, "depth": 0.83}  # the defaults: d/D 0.024 on h/D 2.08
+    thick = {**lab, "mass": 3.0, "thickness": 0.04}  # d = m / (ρ π R²) = 23.9 mm, d/D 0.060
+    cases = pd.DataFrame([
+        {"frequency": 1.4, "forcing": "pair", **lab},
+        {"frequency": 1.4, "forcing": "pair", **thick},
+        {"frequency": 1.4, "forcing": "slope", **thick},
+        {"frequency": 1.4, "forcing": "pair", **lab, "depth": 2.0},
+        {"frequency": 0.6, "forcing": "pair", **lab, "depth": 2.0},
+    ], index=["lab", "thick", "thick slope", "deep", "long on deeper water"]).assign(duration=2.0)
+    summary = floewarp.simulate(cases, event_capacity=0).summary
+    carried = summary["domain"].str.split("|").map(lambda words: "pair_interaction_carried" in words)
+    assert list(carried) == [False, True, False, False, True], summary["domain"].to_dict()
+    diameter, k_deep = 1.0, 5.0  # kh = 5 × 2.08 > π: the depth does not count
+    drafts = 0.0225 * np.array([0.76, 0.74, 1.24, 1.26])
+    assert list(pair_interaction_carried(k_deep, 2.08, diameter, drafts)) == [False, True, False, True]
+    k_long = 1.0  # kh = 2.08 < π: it does
+    depths = 2.08 * np.array([0.89, 0.91, 1.09, 1.11])
+    assert list(pair_interaction_carried(k_long, depths, diameter, 0.0225)) == [True, False, False, True]
+
+
 def test_chains_and_the_attenuation_say_where_their_sea_holds():
     """A regular chain's domain is its wave's; a JONSWAP chain's is H_s at the peak wavenumber (Miche
     with H = H_s), against the mean diameter: 30 m floes under a 6 s sea (λ_p ≈ 56 m, D/λ ≈ 0.53,
