@@ -20,10 +20,16 @@ timeout 200 python3 studies/benchmark.py --device cuda --sizes 100000 1000000 --
 tail -22 "$OUT/benchmark_cuda.txt"
 if [ -n "$NCU" ]; then
   log "ncu: registers, occupancy and local memory of the whole and the lean kernel (32768 paper cases, one launch each)"
-  timeout 150 "$NCU" --clock-control none --section LaunchStats --section Occupancy --section MemoryWorkloadAnalysis \
+  if ! timeout 150 "$NCU" --clock-control none --section LaunchStats --section Occupancy --section MemoryWorkloadAnalysis \
     --section MemoryWorkloadAnalysis_Tables -k regex:integrate_two_disk \
     python3 studies/register_budget.py --device cuda --cases 32768 --repeats 1 --only lean \
-    --out "$OUT/ncu_variants.json" > "$OUT/ncu_variants.txt" 2>&1
+    --out "$OUT/ncu_variants.json" > "$OUT/ncu_variants.txt" 2>&1; then
+    # An ncu without one of those sections: registers and occupancy alone.
+    tail -3 "$OUT/ncu_variants.txt"
+    timeout 100 "$NCU" --clock-control none --section LaunchStats --section Occupancy -k regex:integrate_two_disk \
+      python3 studies/register_budget.py --device cuda --cases 32768 --repeats 1 --only lean \
+      --out "$OUT/ncu_variants.json" > "$OUT/ncu_variants.txt" 2>&1
+  fi
   grep -E "integrate_two_disk|Registers Per Thread|Theoretical Occupancy|Achieved Occupancy|Block Size|Local|spill|Spill" \
     "$OUT/ncu_variants.txt" | head -60
 else
