@@ -38,6 +38,7 @@ def test_a_pair_chain_follows_a_numpy_rk4_of_each_floe_among_its_neighbours():
     result = floewarp.simulate_chains(chain, dt=dt, keep_floes=True)
     summary = result.summary.iloc[0]
     assert summary["status"] == "ok" and summary["collisions"] == 0
+    assert summary["domain"] == ""  # the lab's floes (d/D 0.024) on the lab's water: the table's own
     assert abs(summary["energy_residual"]) < 2e-3
     row = floewarp.validate_chains(chain).iloc[0]
     diameter, depth = row["diameter"], row["depth"]
@@ -141,6 +142,14 @@ def test_pair_chains_refuse_what_the_forcing_does_not_model(columns, message):
     naming the column and the row."""
     with pytest.raises(ValueError, match=message):
         floewarp.simulate_chains(_pair_chain(**columns))
+
+
+def test_a_pair_chain_of_floes_the_pair_table_was_not_solved_for_says_so():
+    """Floes 2.7 times as thick as the table's (d/D 0.061: thickness 38 mm at density 636 kg/m³)
+    carry the pair table's interaction over unchanged, which their summary's domain names
+    (floewarp.validity.pair_interaction_carried), as a two-disk case's does."""
+    summary = floewarp.simulate_chains(_pair_chain(thickness=0.038, duration=0.5)).summary.iloc[0]
+    assert summary["status"] == "ok" and "pair_interaction_carried" in summary["domain"].split("|"), summary["domain"]
 
 
 def test_the_coupled_attenuation_refuses_the_pair_forcing():
