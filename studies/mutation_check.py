@@ -266,6 +266,12 @@ MUTATIONS = [
     Mutation("slope-domain-under-potential", "floewarp/validity.py",
              "& np.asarray(slope_forcing, dtype=bool)", "| np.zeros(1, dtype=bool)", ("tests/test_forcing.py",),
              "the λ > 3 D limit of Eq. 5 charged to the potential forcing too"),
+    Mutation("pair-carried-draft-ignored", "floewarp/validity.py", "    return draft_off | (shallow & depth_off)",
+             "    return shallow & depth_off", ("tests/test_validity.py", "tests/test_chain_pair.py"),
+             "a pair of floes thicker than the pair table's is not told its interaction is carried over"),
+    Mutation("pair-carried-depth-everywhere", "floewarp/validity.py", "    return draft_off | (shallow & depth_off)",
+             "    return draft_off | depth_off", ("tests/test_validity.py",),
+             "a depth off the table's is charged even where the water is deep for the wave"),
     # --- readers and detection -------------------------------------------------------------------
     Mutation("tracker-direction-ignored", "floewarp/experiments.py",
              "x1 = direction * (position_1 - position_1[0])", "x1 = (position_1 - position_1[0])",
