@@ -14,9 +14,12 @@ sys.path.insert(0, str(ROOT / "studies"))
 import pair_table  # noqa: E402  (its readers and the node layout)
 
 NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*.nc"))
-#: Nodes of other drafts and depths, or of the refined mesh, each set in a folder of its own
-#: (``pair_table.py --draft/--depth/--refined``): not in the table, checked beside it.
-VARIANT_NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*/*.nc"))
+#: Nodes of other drafts and depths, each set in a folder of its own (``pair_table.py --draft
+#: --depth``): not in the table, checked beside it. The nodes of the refined mesh (``--refined``)
+#: are the table's nodes solved again, checked against them (the last test).
+VARIANT_NODES = sorted(path for path in (ROOT / "studies" / "pair_table_nodes").glob("*/*.nc")
+                       if not path.parent.name.endswith("_refined"))
+REFINED_NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*_refined/*.nc"))
 #: What the issue measured with capytaine 3.0 on the same disks (d/D 0.0225, h/D 2.08, s/D 0.05):
 #: kD (from its λ/D) -> (front's surge excitation over a lone disk's, back's).
 ISSUE_SHELTER = {3.63: (0.34, 1.08), 2.32: (0.55, 0.96), 1.615: (0.68, 0.83), 0.942: (0.83, 0.84)}
@@ -185,3 +188,26 @@ def test_the_interaction_moves_with_the_draft_and_with_the_depth_where_the_water
     spread = thick.loc[4.8, "drift_change_front"] - thick.loc[4.8, "drift_change_back"]
     table_spread = thick.loc[4.8, "table drift_change_front"] - thick.loc[4.8, "table drift_change_back"]
     assert spread > 2 * table_spread > 0, (spread, table_spread)
+
+
+def test_the_tables_mesh_is_converged_where_the_shelter_is_strongest():
+    """The table's node at kD 4.8, s/D 0.05 (the barrier-free campaign's short waves, the paper's
+    gap: the strongest shelter) solved again on the refined mesh (disk_bodies.REFINED_MESH, 24 ×
+    96 panels and 4 wall panels a disk against 16 × 64 and 2; 1 519 s on one core against the
+    table's 171 s): each disk's excitation, the 6 × 6 added mass and damping change by under
+    0.5 % of their largest entry, each disk's drift and the pair's far-field drift by under 2 %.
+    (Haskind's residual there grows on the refined mesh, to 6.6 % in the front disk's surge and
+    1.3 % in a lone disk's, while the forces it checks converge: at this node the residual
+    measures the check's own discretisation; docs/pair.md.)"""
+    if not REFINED_NODES:
+        pytest.fail("no refined nodes in studies/pair_table_nodes/*_refined/: run pair_table.py --refined --kd 4.8 --gap 0.05")
+    table_folder = ROOT / "studies" / "pair_table_nodes"
+    for path in REFINED_NODES:
+        fine = _node(path)
+        coarse = _node(table_folder / path.name)
+        for name, bound in (("excitation", 0.005), ("added_mass", 0.005), ("radiation_damping", 0.005),
+                            ("lone_excitation", 0.005), ("drift_force", 0.02), ("pair_far_field_drift", 0.02),
+                            ("lone_drift_force", 0.02)):
+            a, b = np.asarray(fine[name].values), np.asarray(coarse[name].values)
+            change = np.max(np.abs(a - b)) / np.max(np.abs(a))
+            assert change <= bound, (path.name, name, change)
