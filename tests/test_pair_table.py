@@ -197,8 +197,8 @@ def test_the_tables_mesh_is_converged_where_the_shelter_is_strongest():
     table's 171 s): each disk's excitation, the 6 × 6 added mass and damping change by under
     0.5 % of their largest entry, each disk's drift and the pair's far-field drift by under 2 %.
     (Haskind's residual there grows on the refined mesh, to 6.6 % in the front disk's surge and
-    1.3 % in a lone disk's, while the forces it checks converge: at this node the residual
-    measures the check's own discretisation; docs/pair.md.)"""
+    1.3 % in a lone disk's, while the forces it checks converge: it grows with the thin wall
+    panels at the bottom corner, on which the check itself loses accuracy; docs/pair.md.)"""
     if not REFINED_NODES:
         pytest.fail("no refined nodes in studies/pair_table_nodes/*_refined/: run pair_table.py --refined --kd 4.8 --gap 0.05")
     table_folder = ROOT / "studies" / "pair_table_nodes"
