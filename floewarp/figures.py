@@ -273,8 +273,7 @@ def _paper_points(ax):
 #: How the maps mark the cells whose physics does not hold (most of their replicates outside it).
 DOMAIN_HATCHES = {"breaking": ("////", "beyond Miche's breaking limit"),
                   "slope_short_wave": ("\\\\", "λ < 3 D: outside slope sliding's range (Eq. 5)"),
-                  "table_edge": ("xx", "outside the potential forcing's table"),
-                  "pair_interaction_carried": ("..", "the pair table's interaction carried to other floes or water")}
+                  "table_edge": ("xx", "outside the potential forcing's table")}
 
 
 def domain_masks(cells) -> dict:

@@ -49,9 +49,6 @@ from .hydrodynamics import TableRangeError, _attribute, _cases, disk_matrices, s
 
 #: The shipped pair table, in the package's data folder.
 PAIR_TABLE_FILE = "pair_table.nc"
-#: The table's disks and water: its interaction is carried to other drafts and depths unchanged.
-TABLE_DRAFT_OVER_DIAMETER = 0.0225
-TABLE_DEPTH_OVER_DIAMETER = 2.08
 #: Powers of D past D³ in the dimensionless added mass and damping of each dof pair (surge,
 #: heave: 0; pitch: 1), as the two tables store them (added mass / (ρ D^{3+p_i+p_j})).
 _PITCH_POWER = np.array([0, 0, 1])

@@ -15,8 +15,6 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .pair_hydrodynamics import TABLE_DEPTH_OVER_DIAMETER, TABLE_DRAFT_OVER_DIAMETER
-
 #: Miche's limit of a wave's steepness: a wave of height H breaks once H / λ > 0.142 tanh(kh)
 #: (Miche 1944; 1/7 in deep water).
 MICHE_STEEPNESS = 0.142
@@ -36,8 +34,11 @@ VIOLATIONS = {
                                 "(at d/D 0.06, kD 4.8, s/D 0.05 a solve gives the front floe 0.41 of a lone floe's "
                                 "surge excitation where the table gives 0.27: docs/pair.md)",
 }
-#: How far from the pair table's disks and water (``floewarp.pair_hydrodynamics``) a case's floes and
-#: water still count as the table's: draft within 25 %, depth within 10 % where it matters.
+#: The pair table's disks and water (studies/pair_table.py; ``floewarp.pair_hydrodynamics`` reads
+#: them from here), and how far from them a case's floes and water still count as the table's:
+#: draft within 25 %, depth within 10 % where it matters.
+TABLE_DRAFT_OVER_DIAMETER = 0.0225
+TABLE_DEPTH_OVER_DIAMETER = 2.08
 PAIR_DRAFT_TOLERANCE = 0.25
 PAIR_DEPTH_TOLERANCE = 0.10
 

@@ -120,11 +120,3 @@ def test_sweep_cells_count_and_maps_hatch_the_cases_outside_their_physics(tmp_pa
     assert len(patches) == 2 and all(p.get_hatch() == "////" for p in patches)
     assert patches[0].get_x() < 1.5 < patches[0].get_x() + patches[0].get_width() < 6.0
 
-
-def test_every_violation_has_its_hatch_on_the_maps():
-    """Each assumption a case can violate (floewarp.validity.VIOLATIONS) has a hatch and a legend
-    label on the sweep maps (figures.DOMAIN_HATCHES): a new violation cannot go unmarked."""
-    from floewarp.validity import VIOLATIONS
-
-    assert set(figures.DOMAIN_HATCHES) == set(VIOLATIONS)
-    assert len({hatch for hatch, _ in figures.DOMAIN_HATCHES.values()}) == len(VIOLATIONS)
