@@ -570,8 +570,7 @@ def main(argv=None):
     variant = "" if (args.draft, args.depth, args.refined) == (DRAFT, DEPTH_OVER_DIAMETER, False) else (
         f"d{args.draft:g}_h{args.depth:g}{'_refined' if args.refined else ''}")
     # Nodes of other disks, water or mesh go to a folder of their own beside the table's: never into the table.
-    folder = args.nodes or (ROOT / "floewarp-output" / "pair_table_quick" if args.quick else
-                            table_folder / variant if variant else table_folder)
+    folder = args.nodes or ((ROOT / "floewarp-output" / "pair_table_quick" if args.quick else table_folder) / variant)
     if args.compare:
         print(compare_with_table(folder, table_folder).to_string(float_format="%.4g"))
         return
