@@ -34,8 +34,9 @@ VIOLATIONS = {
                                 "(at d/D 0.06, kD 4.8, s/D 0.05 a solve gives the front floe 0.41 of a lone floe's "
                                 "surge excitation where the table gives 0.27: docs/pair.md)",
 }
-#: The pair table's disks and water (studies/pair_table.py; ``floewarp.pair_hydrodynamics`` reads
-#: them from here), and how far from them a case's floes and water still count as the table's:
+#: The pair table's disks and water (studies/pair_table.py: DRAFT, DEPTH_OVER_DIAMETER; the shipped
+#: table records them as its draft_over_diameter and depth_over_diameter, which tests/test_validity.py
+#: holds these to), and how far from them a case's floes and water still count as the table's:
 #: draft within 25 %, depth within 10 % where it matters.
 TABLE_DRAFT_OVER_DIAMETER = 0.0225
 TABLE_DEPTH_OVER_DIAMETER = 2.08

@@ -76,6 +76,13 @@ def test_a_pair_on_floes_or_water_the_pair_table_was_not_solved_for_says_so():
     k_long = 1.0  # kh = 2.08 < π: it does
     depths = 2.08 * np.array([0.89, 0.91, 1.09, 1.11])
     assert list(pair_interaction_carried(k_long, depths, diameter, 0.0225)) == [True, False, False, True]
+    # The bounds are measured from the disks and water the shipped table records it was solved for.
+    from floewarp import validity
+    from floewarp.pair_hydrodynamics import shipped_pair_table
+
+    attrs = shipped_pair_table().attrs
+    assert (validity.TABLE_DRAFT_OVER_DIAMETER, validity.TABLE_DEPTH_OVER_DIAMETER) == (
+        float(attrs["draft_over_diameter"]), float(attrs["depth_over_diameter"]))
 
 
 def test_chains_and_the_attenuation_say_where_their_sea_holds():
