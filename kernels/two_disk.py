@@ -778,9 +778,11 @@ def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: wp.floa
     sample is whichever of this sample and the one before has the smaller in-plane gap, and the
     disks' velocities are the slopes of the TRACK_WINDOW samples before it: V_col = ½|V1 − V2|,
     the slope of the separation."""
-    for k in range(10):
-        tracker.separation[k] = tracker.separation[k + 1]
-    tracker.separation[10] = x2 - x1
+    # One new vector rather than ten component assignments: Warp writes each assignment to a
+    # vector component as a copy of the whole vector (0.16 of a CPU kernel's time went here).
+    ring = tracker.separation
+    tracker.separation = vec11d(ring[1], ring[2], ring[3], ring[4], ring[5], ring[6], ring[7], ring[8], ring[9],
+                                ring[10], x2 - x1)
     tracker.held = wp.min(tracker.held + 1, TRACK_RING)
     tracker.next_index += 1
     if tracker.pending != 0:
