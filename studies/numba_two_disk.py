@@ -17,7 +17,9 @@ steps. Returns per case: the collision count, the mean V_col = ½|V1 − V2| at 
 and the steps taken.
 
     python studies/numba_two_disk.py            # 22 paper cases: numba against floewarp, agreement and speed
-    python studies/numba_two_disk.py --accuracy # speed and accuracy of 16-128 steps/period on 10^4 tiled cases
+    python studies/numba_two_disk.py --accuracy # work and precision: numba at 16-128 steps/period and floewarp at
+                                                # rtol 1e-6 to 1e-8 on 10^4 tiled cases, and their speed ratio at
+                                                # equal accuracy (--quick: 2 200 cases, one run each)
 """
 
 from __future__ import annotations
@@ -193,33 +195,68 @@ def agreement(table: pd.DataFrame, reference: pd.DataFrame) -> dict:
                 v_col_error_max=float(np.max(error)) if both.any() else None)
 
 
-def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 32, 64, 128)) -> pd.DataFrame:
-    """Speed and accuracy of the numba code at several fixed steps, and of floewarp at its default
-    tolerance, against floewarp at rtol = 1e-11 on the first ``reference_count`` of ``count``
-    tiled paper cases (studies/benchmark_cases.py): cases/s, the fraction of cases with the same
-    collision count, and the median and largest relative V_col difference."""
+#: floewarp's tolerances in the work-precision comparison (the default, 1e-8, among them).
+ACCURACY_RTOLS = (1e-6, 3e-7, 1e-7, 3e-8, RTOL)
+
+
+def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 32, 64, 128),
+                   rtols=ACCURACY_RTOLS, repeats: int = 2) -> pd.DataFrame:
+    """Speed and accuracy of the numba code at several fixed steps, and of floewarp at several
+    tolerances (atol = rtol / 100, as the default pair 1e-8, 1e-10), against floewarp at rtol =
+    1e-11 on the first ``reference_count`` of ``count`` tiled paper cases
+    (studies/benchmark_cases.py): cases/s (best of ``repeats``), the fraction of cases with the
+    same collision count, and the median and largest relative V_col difference."""
     cases = floewarp.validate_cases(tiled_paper_cases(count))
     tight = floewarp.simulate(cases.iloc[:reference_count], rtol=1e-11, atol=1e-13, max_step_periods=MAX_STEP_PERIODS,
                               event_capacity=0, progress=False).summary
-
-    started = time.perf_counter()
-    ours = floewarp.simulate(cases, rtol=RTOL, atol=ATOL, max_step_periods=MAX_STEP_PERIODS, event_capacity=0,
-                             progress=False).summary
-    rows = [dict(code=f"floewarp dopri5, rtol {RTOL:g}", cases_per_second=count / (time.perf_counter() - started),
-                 **agreement(ours.iloc[:reference_count], tight))]
+    rows = []
+    for rtol in rtols:
+        seconds = []
+        for _ in range(repeats):
+            started = time.perf_counter()
+            ours = floewarp.simulate(cases, rtol=rtol, atol=rtol * (ATOL / RTOL), max_step_periods=MAX_STEP_PERIODS,
+                                     event_capacity=0, progress=False).summary
+            seconds.append(time.perf_counter() - started)
+        rows.append(dict(code=f"floewarp dopri5, rtol {rtol:g}", rtol=rtol, cases_per_second=count / min(seconds),
+                         **agreement(ours.iloc[:reference_count], tight)))
     compile_numba()
     for steps_per_period in steps:
-        started = time.perf_counter()
-        table = simulate_numba(cases, steps_per_period=steps_per_period)
-        rows.append(dict(code=f"numba rk4, {steps_per_period} steps/period", cases_per_second=count / (time.perf_counter() - started),
-                         **agreement(table.iloc[:reference_count], tight)))
+        seconds = []
+        for _ in range(repeats):
+            started = time.perf_counter()
+            table = simulate_numba(cases, steps_per_period=steps_per_period)
+            seconds.append(time.perf_counter() - started)
+        rows.append(dict(code=f"numba rk4, {steps_per_period} steps/period", rtol=np.nan,
+                         cases_per_second=count / min(seconds), **agreement(table.iloc[:reference_count], tight)))
     return pd.DataFrame(rows).set_index("code")
+
+
+def at_equal_accuracy(table: pd.DataFrame) -> pd.DataFrame:
+    """For each numba row of ``accuracy_table``: the loosest floewarp tolerance at least as
+    accurate on both counts (the same collision count on as many cases or more, a median V_col
+    error as small or smaller), and floewarp's speed there over numba's. NaN where no floewarp
+    tolerance of the table is that accurate."""
+    ours = table[table["rtol"].notna()].sort_values("rtol", ascending=False)
+    rows = []
+    for code, alt in table[table["rtol"].isna()].iterrows():
+        good = ours[(ours["same_collision_count"] >= alt["same_collision_count"])
+                    & (ours["v_col_error_median"] <= alt["v_col_error_median"])]
+        match = good.iloc[0] if len(good) else None
+        rows.append(dict(alternative=code, floewarp_rtol=np.nan if match is None else match["rtol"],
+                         floewarp_over_alternative=np.nan if match is None
+                         else match["cases_per_second"] / alt["cases_per_second"]))
+    return pd.DataFrame(rows).set_index("alternative")
 
 
 def main():
     print(f"reproduce: python studies/numba_two_disk.py {' '.join(sys.argv[1:])}".strip())
     if "--accuracy" in sys.argv[1:]:
-        print(accuracy_table().to_string(float_format="%.3g"))
+        quick = "--quick" in sys.argv[1:]
+        table = accuracy_table(count=2200 if quick else 10000, reference_count=440 if quick else 2200,
+                               repeats=1 if quick else 2)
+        print(table.to_string(float_format="%.3g"))
+        print("\nat equal accuracy (the loosest floewarp tolerance as accurate on both counts):")
+        print(at_equal_accuracy(table).to_string(float_format="%.3g"))
         return 0
     cases = floewarp.validate_cases(paper_cases()[["frequency", "amplitude", "c_d"]])
     compile_numba()
