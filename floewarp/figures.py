@@ -273,7 +273,8 @@ def _paper_points(ax):
 #: How the maps mark the cells whose physics does not hold (most of their replicates outside it).
 DOMAIN_HATCHES = {"breaking": ("////", "beyond Miche's breaking limit"),
                   "slope_short_wave": ("\\\\", "λ < 3 D: outside slope sliding's range (Eq. 5)"),
-                  "table_edge": ("xx", "outside the potential forcing's table")}
+                  "table_edge": ("xx", "outside the potential forcing's table"),
+                  "pair_interaction_carried": ("..", "forcing 'pair' on floes or water the pair table was not solved for")}
 
 
 def domain_masks(cells) -> dict:
@@ -338,8 +339,8 @@ def write_sweep_figures(out: Path, cells, config) -> list[Path]:
     """Regime-probability maps (Fig. 5 style, the paper's tests overlaid, and the ΔSurge/s0 = 1
     contour of Eq. 4 from the model's solitary-disk RAO, the cells where most replicates rafted or
     were overwashed marked, ``raft_overwash_overlay``), and f_col / V_col maps. Cells whose
-    physics does not hold (``domain_masks``: beyond breaking, outside the forcing's range) are
-    hatched on every map."""
+    physics does not hold (``domain_masks``: beyond breaking, outside the forcing's range, the pair
+    table's interaction carried to other floes or water) are hatched on every map."""
     paths = []
     x, y, predictor = _cell_grid(cells, "surge_predictor")
     masks = domain_masks(cells)

@@ -127,3 +127,21 @@ def test_sweep_cells_count_and_maps_hatch_the_cases_outside_their_physics(tmp_pa
     assert len(patches) == 2 and all(p.get_hatch() == "////" for p in patches)
     assert patches[0].get_x() < 1.5 < patches[0].get_x() + patches[0].get_width() < 6.0
 
+
+
+def test_a_pair_sweep_of_thick_floes_counts_and_hatches_the_carried_interaction(tmp_path):
+    """A sweep under the pair forcing of floes 2.5 times the pair table's draft (d/D 0.060) counts
+    every replicate in 'cases_pair_interaction_carried' and its maps hatch every cell for it; the
+    lab's own disks count none and hatch none."""
+    def cells_of(name, mass, thickness):
+        config = SweepConfig(axes={"a_over_s0": {"values": [0.5]}, "wavelength_over_D": {"values": [2.0, 4.0]}},
+                             fixed={"forcing": "pair", "mass": mass, "thickness": thickness, "duration": 4.0},
+                             uncertain={}, replicates=2, chunk_cells=2, out=str(tmp_path / name), figures=False)
+        return run_sweep(config, progress=False, log=lambda *_: None)["cells"]
+
+    thick = cells_of("thick", 3.0, 0.04)
+    assert list(thick["cases_pair_interaction_carried"]) == [2, 2]
+    np.testing.assert_array_equal(figures.domain_masks(thick)["pair_interaction_carried"], [[True, True]])
+    lab = cells_of("lab", 1.2, 0.015)
+    assert list(lab["cases_pair_interaction_carried"]) == [0, 0]
+    assert "pair_interaction_carried" not in figures.domain_masks(lab)

@@ -146,8 +146,7 @@ def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, 
         log(f"  {outside} of {config.case_count} cases are outside their physics (beyond breaking: "
             f"{int(cells['cases_breaking'].sum())}, λ < 3 D under slope sliding: {int(cells['cases_slope_short_wave'].sum())}"
             + (f", the pair table's interaction carried to other floes or water: {carried}" if carried else "")
-            + "); the cell table counts them and the maps hatch their cells"
-            + (" (all but the pair's)" if carried else ""))
+            + "); the cell table counts them and the maps hatch their cells")
     for name in ("cases/", "cells.parquet", "cells.csv", "cells.nc", "regime_probability.png", "collision_maps.png"):
         if (out / name).exists():
             log(f"  {out / name}")
