@@ -18,7 +18,7 @@ from .integrators import dense_state, make_steppers, scaled_error_norm, step_siz
 from .rafting import (CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water, floe_corners, floe_pose,
                       raft_friction_force, raft_normal_force)
 from .sliding import (FORCING_PAIR, FORCING_SLOPE, DiskForcing, disk_acceleration, mean_velocity_weight, pair_coupling,
-                      pair_forcing_at, radiation_damping_force)
+                      pair_forcing_at, radiation_damping_force, slope_disk_acceleration)
 from .waves import sin_cos, wave_envelope, wave_phase
 
 f64 = wp.float64
@@ -679,6 +679,18 @@ plain_dopri5_step, plain_rk4_step = make_steppers(plain_rhs, TwoDiskCase, wp.vec
 
 
 @wp.func
+def slope_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+    """``plain_rhs`` of a case under the slope forcing (the lean build's, ``lean_cases``): the same
+    arithmetic without the running means and the potential and pair forcings' terms."""
+    f = case.forcing
+    return wp.vec4d(y[2], y[3], slope_disk_acceleration(f, t, y[0], y[2], case.rest_position_1, f64(-1.0)),
+                    slope_disk_acceleration(f, t, y[1], y[3], case.rest_position_2, f64(1.0)))
+
+
+slope_dopri5_step, slope_rk4_step = make_steppers(slope_rhs, TwoDiskCase, wp.vec4d)
+
+
+@wp.func
 def needs_full_rhs(case: TwoDiskCase):
     """Whether a step must take ``two_disk_rhs`` (rafted, or overwash damping on) rather than
     ``plain_rhs``."""
@@ -1191,9 +1203,9 @@ def _integrate_kernel(lean: bool):
             error_norm = f64(0.0)
             if wp.static(lean):
                 if settings.method == METHOD_RK4:
-                    y_new, dydt_new, error, q1, q2, q3, q4 = plain_rk4_step(case, t, y, dydt, h_step)
+                    y_new, dydt_new, error, q1, q2, q3, q4 = slope_rk4_step(case, t, y, dydt, h_step)
                 else:
-                    y_new, dydt_new, error, q1, q2, q3, q4 = plain_dopri5_step(case, t, y, dydt, h_step)
+                    y_new, dydt_new, error, q1, q2, q3, q4 = slope_dopri5_step(case, t, y, dydt, h_step)
                     error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
             else:
                 full = needs_full_rhs(case)
@@ -1302,14 +1314,14 @@ def _integrate_kernel(lean: bool):
             if wp.static(lean):
                 if collided:
                     log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
-                    dydt = plain_rhs(case, t_end, y)
+                    dydt = slope_rhs(case, t_end, y)
                 else:
                     y = y_new
                     dydt = dydt_new
                     if is_colliding(case, t_end, y):
                         log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
                         min_gap = wp.min(min_gap, overlap_gap)
-                        dydt = plain_rhs(case, t_end, y)
+                        dydt = slope_rhs(case, t_end, y)
             else:
                 if collided and kind != CONTACT_COLLISION:
                     # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.
