@@ -790,8 +790,9 @@ def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: wp.floa
     sample is whichever of this sample and the one before has the smaller in-plane gap, and the
     disks' velocities are the slopes of the TRACK_WINDOW samples before it: V_col = ½|V1 − V2|,
     the slope of the separation."""
-    # One new vector rather than ten component assignments: Warp writes each assignment to a
-    # vector component as a copy of the whole vector (0.16 of a CPU kernel's time went here).
+    # One new vector rather than ten component assignments: Warp's generated code writes each
+    # assignment to a vector component as a copy of the whole vector (the GPU's registers, and the
+    # CPU's, hold one vector; on the CPU the saving is within noise, docs/speed.md).
     ring = tracker.separation
     tracker.separation = vec11d(ring[1], ring[2], ring[3], ring[4], ring[5], ring[6], ring[7], ring[8], ring[9],
                                 ring[10], x2 - x1)
@@ -1151,8 +1152,9 @@ def _integrate_kernel(lean: bool):
     """The two-disk kernel, built whole or lean (``lean_cases``): the lean build is the whole one
     without the branches that a case with the slope forcing, edge barriers and no overwash damping
     never takes (rafting, the rafted and overwash-damped right-hand side, the potential and pair
-    forcings' running means and re-evaluation), chosen at build time with ``wp.static``, so the
-    two give the same bits on such a case."""
+    forcings' running means and re-evaluation), chosen at build time with ``wp.static``, and it
+    steps ``slope_rhs``, the slope forcing's right-hand side without the other forcings' terms;
+    the two give the same bits on such a case."""
 
     def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: TwoDiskOutputs):
         """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count.

@@ -128,7 +128,6 @@ def test_sweep_cells_count_and_maps_hatch_the_cases_outside_their_physics(tmp_pa
     assert patches[0].get_x() < 1.5 < patches[0].get_x() + patches[0].get_width() < 6.0
 
 
-
 def test_a_pair_sweep_of_thick_floes_counts_and_hatches_the_carried_interaction(tmp_path):
     """A sweep under the pair forcing of floes 2.5 times the pair table's draft (d/D 0.060) counts
     every replicate in 'cases_pair_interaction_carried' and its maps hatch every cell for it; the
