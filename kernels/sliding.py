@@ -191,23 +191,6 @@ def mean_velocity_weight(step: wp.float64, memory: wp.float64):
 
 
 @wp.func
-def slope_disk_acceleration(forcing: DiskForcing, t: wp.float64, position: wp.float64, velocity: wp.float64,
-                            rest_position: wp.float64, scattering_sign: wp.float64):
-    """``disk_acceleration`` [m/s²] of a disk under the slope forcing at full wave force (the lean
-    two-disk build's): Eq. 14 alone, the same arithmetic without the potential and pair forcings'
-    terms, which such a disk skips."""
-    envelope = wave_envelope(t, forcing.amplitude, forcing.t_s, forcing.beta)
-    sin_theta, cos_theta = sin_cos(wave_phase(position, t, forcing.wavenumber, forcing.omega, forcing.phase))
-    force = sliding_force(forcing.mass, forcing.gravity, surface_slope(envelope, forcing.wavenumber, cos_theta),
-                          forcing.water_density, forcing.c_d, forcing.wetted_area,
-                          surface_particle_velocity(envelope, forcing.omega, forcing.coth_kh, sin_theta), velocity,
-                          position - rest_position, forcing.K, forcing.C)
-    if forcing.M_s != f64(0.0) or forcing.M_d != f64(0.0):
-        force += (scattering_sign * forcing.M_s + forcing.M_d) * sigmoid_ramp(t, forcing.kappa, forcing.t_m)
-    return force / (forcing.mass * (f64(1.0) + forcing.c_m))
-
-
-@wp.func
 def disk_acceleration(
     forcing: DiskForcing,
     t: wp.float64,

@@ -18,7 +18,7 @@ from .integrators import dense_state, make_steppers, scaled_error_norm, step_siz
 from .rafting import (CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water, floe_corners, floe_pose,
                       raft_friction_force, raft_normal_force)
 from .sliding import (FORCING_PAIR, FORCING_SLOPE, DiskForcing, disk_acceleration, mean_velocity_weight, pair_coupling,
-                      pair_forcing_at, radiation_damping_force, slope_disk_acceleration)
+                      pair_forcing_at, radiation_damping_force)
 from .waves import sin_cos, wave_envelope, wave_phase
 
 f64 = wp.float64
@@ -681,10 +681,13 @@ plain_dopri5_step, plain_rk4_step = make_steppers(plain_rhs, TwoDiskCase, wp.vec
 @wp.func
 def slope_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
     """``plain_rhs`` of a case under the slope forcing (the lean build's, ``lean_cases``): the same
-    arithmetic without the running means and the potential and pair forcings' terms."""
+    arithmetic without the running means and the potential and pair forcings' terms (each disk's
+    ``disk_acceleration`` at full wave force with no excitation or radiation)."""
     f = case.forcing
-    return wp.vec4d(y[2], y[3], slope_disk_acceleration(f, t, y[0], y[2], case.rest_position_1, f64(-1.0)),
-                    slope_disk_acceleration(f, t, y[1], y[3], case.rest_position_2, f64(1.0)))
+    zero = f64(0.0)
+    return wp.vec4d(y[2], y[3], disk_acceleration(f, t, y[0], y[2], case.rest_position_1, f64(-1.0), zero, zero, zero,
+                                                  f64(1.0)),
+                    disk_acceleration(f, t, y[1], y[3], case.rest_position_2, f64(1.0), zero, zero, zero, f64(1.0)))
 
 
 slope_dopri5_step, slope_rk4_step = make_steppers(slope_rhs, TwoDiskCase, wp.vec4d)
