@@ -209,25 +209,27 @@ def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 3
     cases = floewarp.validate_cases(tiled_paper_cases(count))
     tight = floewarp.simulate(cases.iloc[:reference_count], rtol=1e-11, atol=1e-13, max_step_periods=MAX_STEP_PERIODS,
                               event_capacity=0, progress=False).summary
-    rows = []
-    for rtol in rtols:
+    def best_of(run):
+        """(the last run's table, the shortest of ``repeats`` runs' wall times [s])."""
         seconds = []
         for _ in range(repeats):
             started = time.perf_counter()
-            ours = floewarp.simulate(cases, rtol=rtol, atol=rtol * (ATOL / RTOL), max_step_periods=MAX_STEP_PERIODS,
-                                     event_capacity=0, progress=False).summary
+            table = run()
             seconds.append(time.perf_counter() - started)
-        rows.append(dict(code=f"floewarp dopri5, rtol {rtol:g}", rtol=rtol, cases_per_second=count / min(seconds),
+        return table, min(seconds)
+
+    rows = []
+    for rtol in rtols:
+        ours, seconds = best_of(lambda rtol=rtol: floewarp.simulate(
+            cases, rtol=rtol, atol=rtol * (ATOL / RTOL), max_step_periods=MAX_STEP_PERIODS, event_capacity=0,
+            progress=False).summary)
+        rows.append(dict(code=f"floewarp dopri5, rtol {rtol:g}", rtol=rtol, cases_per_second=count / seconds,
                          **agreement(ours.iloc[:reference_count], tight)))
     compile_numba()
     for steps_per_period in steps:
-        seconds = []
-        for _ in range(repeats):
-            started = time.perf_counter()
-            table = simulate_numba(cases, steps_per_period=steps_per_period)
-            seconds.append(time.perf_counter() - started)
+        table, seconds = best_of(lambda per_period=steps_per_period: simulate_numba(cases, steps_per_period=per_period))
         rows.append(dict(code=f"numba rk4, {steps_per_period} steps/period", rtol=np.nan,
-                         cases_per_second=count / min(seconds), **agreement(table.iloc[:reference_count], tight)))
+                         cases_per_second=count / seconds, **agreement(table.iloc[:reference_count], tight)))
     return pd.DataFrame(rows).set_index("code")
 
 
