@@ -323,8 +323,12 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     progress: show a progress bar (tqdm, on stderr) counting finished cases; None (default) shows
     one when the run is estimated to take more than PROGRESS_AFTER_SECONDS (10 s).
 
-    Float64 throughout: a 60 s record spans ~600 rad of wave phase and the accuracy contract
-    (0.1 mm, 2 ms against a float64 reference) sits below float32 round-off of the time loop.
+    Float64 by default: the accuracy contract (0.1 mm, 2 ms against a float64 reference) sits
+    below float32's round-off. ``precision="float32"`` (with rtol ≥ 1e-6 and atol ≥ 1e-8, or
+    ``options=SimulateOptions.float32()``) runs the float32 build of the same kernel
+    (``floewarp.kernels.float32``), time and the wave's phase still float64; it agrees with float64
+    in distribution (regimes, collision counts, f_col and V_col: docs/speed.md, "float32"), not
+    case by case. The tables are float64 either way.
     """
     started = time.perf_counter()
     options = resolve_options(options, changes)
@@ -352,7 +356,7 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
                     dt=options.dt if options.method == "rk4" else None, max_step_periods=options.max_step_periods,
                     max_steps=options.max_steps, event_capacity=options.event_capacity,
                     resting_speed=options.resting_speed, steady_window=options.steady_window, device=str(device),
-                    sample_rate=options.sample_rate if slot_of else None)
+                    sample_rate=options.sample_rate if slot_of else None, precision=options.precision)
     result = _tables(complete, waves, potential, steady_start, raw, options.event_capacity, slot_of, 1.0 / options.sample_rate,
                      settings)
     timings["tables"] += time.perf_counter() - tables_started
@@ -413,6 +417,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     integration kernels' own time, from CUDA events; on the CPU the wall time of the shard loop),
     download (event compaction and copies back) and run (the wall time of the whole loop)."""
     wp = warp()
+    kernels = kernel_module(options.precision)
     case_count = len(slots)
     event_capacity = options.event_capacity
     settings = integrator_settings(options)
@@ -430,15 +435,15 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
 
     def enqueue(start, stop):
         begun = time.perf_counter()
-        cases, keep = two_disk.upload_cases(packed, start, stop, device)
-        out = two_disk.allocate_outputs(stop - start, event_capacity, shard_slots(start, stop), sample_count, device)
+        cases, keep = kernels.upload_cases(packed, start, stop, device)
+        out = kernels.allocate_outputs(stop - start, event_capacity, shard_slots(start, stop), sample_count, device)
         stage["upload"] += time.perf_counter() - begun
         events = None
         if device.is_cuda:
             events = (wp.Event(device, enable_timing=True), wp.Event(device, enable_timing=True))
             wp.record_event(events[0])
         # The lean build where every case of the shard can take it (same bits, fewer branches).
-        kernel = two_disk.kernel_for(packed, start, stop)
+        kernel = kernels.kernel_for(packed, start, stop)
         wp.launch(kernel, dim=stop - start, inputs=[cases, settings, out], device=device)
         if events is not None:
             wp.record_event(events[1])
@@ -446,7 +451,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
 
     def collect(start, stop, out, events):
         begun = time.perf_counter()
-        raw = two_disk.download_outputs(out, stop - start, event_capacity, device)
+        raw = kernels.download_outputs(out, stop - start, event_capacity, device)
         if events is not None:
             stage["kernel"] += wp.get_event_elapsed_time(events[0], events[1]) / 1000.0
         stage["download"] += time.perf_counter() - begun
@@ -497,12 +502,22 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     return raw
 
 
+def kernel_module(precision: str):
+    """The two-disk kernel's module of a working precision (``SimulateOptions.precision``):
+    ``floewarp.kernels.two_disk``, or for "float32" the same source built in float32
+    (``floewarp.kernels.float32.two_disk``, imported, and so compiled, only when asked for)."""
+    if precision == "float32":
+        from .kernels.float32 import two_disk as float32_two_disk
+        return float32_two_disk
+    return two_disk
+
+
 def integrator_settings(options: SimulateOptions):
     """The kernel's ``IntegratorSettings`` struct from the options: the integrator by its number,
     the tolerances, the step, the step budget, the event log's rows, the resting speed, and the
     sampling and tracking intervals [s] (0: no tracker)."""
     tracking_interval = 1.0 / options.tracking_rate if options.tracking_rate > 0 else 0.0
-    return two_disk.integrator_settings(options.method_code, options.rtol, options.atol, options.dt, options.max_steps,
+    return kernel_module(options.precision).integrator_settings(options.method_code, options.rtol, options.atol, options.dt, options.max_steps,
                                         options.event_capacity, options.resting_speed, 1.0 / options.sample_rate,
                                         tracking_interval)
 

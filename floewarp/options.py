@@ -20,6 +20,15 @@ import numpy as np
 #: Integrators of the two-disk kernel, by name, and the number the kernel knows each by.
 METHODS = {"dopri5": 0, "rk4": 1}
 
+#: Working precisions of the two-disk kernel: float64 (the default, the paper's accuracy) or float32
+#: (opt in: half the registers and memory traffic on a GPU; time and the wave's phase stay float64).
+PRECISIONS = ("float64", "float32")
+
+#: The tightest tolerances float32 can hold: its round-off (about 6e-8 of a value) must stay well
+#: below what the error control asks for, or the steps shrink to nothing. Also the tolerances
+#: ``SimulateOptions.float32()`` sets.
+FLOAT32_TOLERANCES = {"rtol": 1e-6, "atol": 1e-8}
+
 
 @dataclass(frozen=True)
 class OptionRange:
@@ -91,6 +100,10 @@ class SimulateOptions:
     sample_rate [Hz]: rate of the sampled trajectories (200 Hz, the paper's tracking rate).
     tracking_rate [Hz]: rate of the simulated tracker that measures V_col as the experiments do
     (``v_col_tracked_*``: 10-sample fits before the contact, Sec. II C); 0 turns it off.
+    precision: "float64" (default) or "float32", the kernel's working precision for positions,
+    velocities, forces and the integrator's stages; time and the wave's phase are float64 in both.
+    float32 needs rtol ≥ 1e-6 and atol ≥ 1e-8 (``FLOAT32_TOLERANCES``; ``SimulateOptions.float32()``
+    sets them) and agrees with float64 in distribution, not case by case (docs/speed.md, "float32").
 
     Every value is checked when the record is made: ValueError names the option and its range.
     """
@@ -106,12 +119,28 @@ class SimulateOptions:
     steady_window: float = 30.0
     sample_rate: float = 200.0
     tracking_rate: float = 200.0
+    precision: str = "float64"
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"option 'method' = {self.method!r} unknown; allowed {sorted(METHODS)}")
+        if self.precision not in PRECISIONS:
+            raise ValueError(f"option 'precision' = {self.precision!r} unknown; allowed {list(PRECISIONS)}")
         for name, allowed in SIMULATE_RANGES.items():
             allowed.check(name, getattr(self, name))
+        if self.precision == "float32":
+            for name, smallest in FLOAT32_TOLERANCES.items():
+                if getattr(self, name) < smallest:
+                    raise ValueError(f"option '{name}' = {getattr(self, name)!r} is below what precision='float32' "
+                                     f"resolves; allowed [{smallest:g}, {SIMULATE_RANGES[name].high:g}] with float32 "
+                                     f"(SimulateOptions.float32() sets rtol={FLOAT32_TOLERANCES['rtol']:g}, "
+                                     f"atol={FLOAT32_TOLERANCES['atol']:g})")
+
+    @classmethod
+    def float32(cls, **changes) -> SimulateOptions:
+        """The defaults in float32 with the tightest tolerances it holds (``FLOAT32_TOLERANCES``),
+        and ``changes``: ``simulate(cases, options=SimulateOptions.float32())``."""
+        return cls.from_mapping({"precision": "float32", **FLOAT32_TOLERANCES, **changes})
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

@@ -9,21 +9,23 @@ import warp as wp
 
 from .waves import surface_slope, wave_envelope, wave_phase
 
+from .precision import real, vec4r
+
 f64 = wp.float64
 
 
 @wp.func
-def half_chord(diameter: wp.float64, slope: wp.float64):
+def half_chord(diameter: real, slope: real):
     """Horizontal half-extent (D/2) cos Θ = D / (2 sqrt(1 + tan² Θ)) [m] of a disk pitched to slope tan Θ (Eqs. 9–10)."""
-    return f64(0.5) * diameter / wp.sqrt(f64(1.0) + slope * slope)
+    return real(0.5) * diameter / wp.sqrt(real(1.0) + slope * slope)
 
 
 @wp.func
 def pitched_half_chord(
-    diameter: wp.float64,
-    x: wp.float64,
+    diameter: real,
+    x: real,
     t: wp.float64,
-    amplitude: wp.float64,
+    amplitude: real,
     t_s: wp.float64,
     beta: wp.float64,
     wavenumber: wp.float64,
@@ -32,17 +34,17 @@ def pitched_half_chord(
 ):
     """Half chord [m] of a disk at centre x [m] and time t [s], pitched to the wave slope there (Eq. 10)."""
     envelope = wave_envelope(t, amplitude, t_s, beta)
-    slope = surface_slope(envelope, wavenumber, wp.cos(wave_phase(x, t, wavenumber, omega, phase)))
+    slope = surface_slope(envelope, wavenumber, real(wp.cos(wave_phase(x, t, wavenumber, omega, phase))))
     return half_chord(diameter, slope)
 
 
 @wp.func
 def collision_velocities(
-    velocity_back: wp.float64,
-    velocity_front: wp.float64,
-    mass_back: wp.float64,
-    mass_front: wp.float64,
-    restitution: wp.float64,
+    velocity_back: real,
+    velocity_front: real,
+    mass_back: real,
+    mass_front: real,
+    restitution: real,
 ):
     """Post-collision velocities [m/s] of a back (up-wave) and front (down-wave) body.
 

@@ -22,6 +22,8 @@ All quantities float64 SI (m, s, kg, N).
 
 import warp as wp
 
+from .precision import real, vec2r, vec4r
+
 f64 = wp.float64
 
 # The kind of a contact and, once rafted, which floe rides on top.
@@ -33,13 +35,13 @@ RAFT_FRONT_ON_TOP = wp.constant(2)
 # is whatever keeps the pair moving together, up to μN; outside it slides at μN. A band instead
 # of a sign function keeps the equations non-stiff, and a rafted pair that sticks keeps its
 # relative velocity below it.
-RAFT_STICK_SPEED = wp.constant(f64(1.0e-3))
+RAFT_STICK_SPEED = wp.constant(real(1.0e-3))
 
 
 @wp.func
-def floe_pose(envelope: wp.float64, wavenumber: wp.float64, sin_phase: wp.float64, cos_phase: wp.float64,
-              follows_surface: bool, heave_sin: wp.float64, heave_cos: wp.float64, pitch_sin: wp.float64,
-              pitch_cos: wp.float64):
+def floe_pose(envelope: real, wavenumber: wp.float64, sin_phase: real, cos_phase: real,
+              follows_surface: bool, heave_sin: real, heave_cos: real, pitch_sin: real,
+              pitch_cos: real):
     """(heave ζ [m], slope tan Θ [-]) of a floe's waterline centre in the wave η = â sin θ.
 
     follows_surface (the slope forcing, the authors' variant): ζ = η = â sin θ and tan Θ = ∂η/∂x
@@ -50,32 +52,32 @@ def floe_pose(envelope: wp.float64, wavenumber: wp.float64, sin_phase: wp.float6
     down-wave (+x) side: tan Θ = −tan ψ.
     """
     if follows_surface:
-        return envelope * sin_phase, envelope * wavenumber * cos_phase
+        return envelope * sin_phase, envelope * real(wavenumber) * cos_phase
     pitch = envelope * (pitch_sin * sin_phase + pitch_cos * cos_phase)
     return envelope * (heave_sin * sin_phase + heave_cos * cos_phase), -wp.tan(pitch)
 
 
 @wp.func
-def floe_corners(x_centre: wp.float64, heave: wp.float64, slope: wp.float64, diameter: wp.float64,
-                 thickness: wp.float64, draft: wp.float64):
+def floe_corners(x_centre: real, heave: real, slope: real, diameter: real,
+                 thickness: real, draft: real):
     """The four corners (x, z) [m] of a floe's cross-section: a rectangle of length D and thickness
     T whose waterline centre is at (x_centre, heave), tilted to tan Θ = slope and rotated rigidly
     about that point; its bottom lies a draft d below the waterline, its top T − d (the freeboard)
     above. Returns (back_bottom, back_top, front_bottom, front_top), back the up-wave (−x) end."""
-    cos_tilt = f64(1.0) / wp.sqrt(f64(1.0) + slope * slope)
+    cos_tilt = real(1.0) / wp.sqrt(real(1.0) + slope * slope)
     sin_tilt = slope * cos_tilt
-    along = wp.vec2d(cos_tilt, sin_tilt)
-    normal = wp.vec2d(-sin_tilt, cos_tilt)
-    bottom_centre = wp.vec2d(x_centre, heave) - draft * normal
-    half = f64(0.5) * diameter
+    along = vec2r(cos_tilt, sin_tilt)
+    normal = vec2r(-sin_tilt, cos_tilt)
+    bottom_centre = vec2r(x_centre, heave) - draft * normal
+    half = real(0.5) * diameter
     back_bottom = bottom_centre - half * along
     front_bottom = bottom_centre + half * along
     return back_bottom, back_bottom + thickness * normal, front_bottom, front_bottom + thickness * normal
 
 
 @wp.func
-def contact_kind(back_edge_bottom: wp.vec2d, back_edge_top: wp.vec2d, front_edge_bottom: wp.vec2d,
-                 front_edge_top: wp.vec2d):
+def contact_kind(back_edge_bottom: vec2r, back_edge_top: vec2r, front_edge_bottom: vec2r,
+                 front_edge_top: vec2r):
     """The kind of a contact from the two touching edge faces: the back (up-wave) floe's front
     face, from its bottom corner to its top one, and the front floe's back face.
 
@@ -95,18 +97,18 @@ def contact_kind(back_edge_bottom: wp.vec2d, back_edge_top: wp.vec2d, front_edge
 
 
 @wp.func
-def raft_normal_force(rider_mass: wp.float64, gravity: wp.float64, overlap: wp.float64, diameter: wp.float64):
+def raft_normal_force(rider_mass: real, gravity: real, overlap: real, diameter: real):
     """Weight [N] a rider of mass m puts on the floe beneath: m g L / D for an overlap L [m] of a
     floe of length D (the share of its footprint that rests on the other floe rather than the
     water, which loses its buoyancy there), clamped to [0, m g]."""
-    share = wp.min(wp.max(overlap / diameter, f64(0.0)), f64(1.0))
+    share = wp.min(wp.max(overlap / diameter, real(0.0)), real(1.0))
     return rider_mass * gravity * share
 
 
 @wp.func
-def raft_friction_force(free_acceleration_back: wp.float64, free_acceleration_front: wp.float64,
-                        velocity_back: wp.float64, velocity_front: wp.float64, inertia_back: wp.float64,
-                        inertia_front: wp.float64, normal_force: wp.float64, friction: wp.float64):
+def raft_friction_force(free_acceleration_back: real, free_acceleration_front: real,
+                        velocity_back: real, velocity_front: real, inertia_back: real,
+                        inertia_front: real, normal_force: real, friction: real):
     """Coulomb friction [N] on the back floe of a rafted pair (the front floe feels its opposite).
 
     Sliding (|V_b − V_f| ≥ RAFT_STICK_SPEED): −μ N sign(V_b − V_f). Inside the stick band
@@ -116,7 +118,7 @@ def raft_friction_force(free_acceleration_back: wp.float64, free_acceleration_fr
     limit = friction * normal_force
     slip = velocity_back - velocity_front
     if wp.abs(slip) >= RAFT_STICK_SPEED:
-        if slip > f64(0.0):
+        if slip > real(0.0):
             return -limit
         return limit
     needed = inertia_back * inertia_front * (free_acceleration_front - free_acceleration_back) / (
@@ -125,7 +127,7 @@ def raft_friction_force(free_acceleration_back: wp.float64, free_acceleration_fr
 
 
 @wp.func
-def edge_water_height(surface: wp.float64, heave: wp.float64, slope: wp.float64, edge_offset: wp.float64):
+def edge_water_height(surface: real, heave: real, slope: real, edge_offset: real):
     """Water surface η [m] at a floe's edge over the floe's waterline there, ζ + tan Θ × offset, for
     the edge at ``edge_offset`` [m] (horizontal, signed) from the floe's centre. Water washes over
     the edge where this exceeds the freeboard (plus any barrier): the relative-elevation test of
@@ -134,8 +136,8 @@ def edge_water_height(surface: wp.float64, heave: wp.float64, slope: wp.float64,
 
 
 @wp.func
-def edge_water(back_surface: wp.float64, front_surface: wp.float64, heave: wp.float64, slope: wp.float64,
-               half_extent: wp.float64):
+def edge_water(back_surface: real, front_surface: real, heave: real, slope: real,
+               half_extent: real):
     """The higher of ``edge_water_height`` at a floe's two edges [m]: the back one at −half_extent
     with the surface η there back_surface, the front one at +half_extent with front_surface."""
     return wp.max(edge_water_height(back_surface, heave, slope, -half_extent),

@@ -24,6 +24,8 @@ import warp as wp
 
 from .waves import sin_cos, surface_particle_velocity, surface_slope, wave_envelope, wave_phase
 
+from .precision import real, vec4r
+
 f64 = wp.float64
 
 
@@ -48,62 +50,62 @@ class DiskForcing:
 
     wavenumber: wp.float64
     omega: wp.float64
-    amplitude: wp.float64
+    amplitude: real
     phase: wp.float64
     t_s: wp.float64
     beta: wp.float64
-    coth_kh: wp.float64
-    mass: wp.float64
-    c_m: wp.float64
-    c_d: wp.float64
-    wetted_area: wp.float64
-    water_density: wp.float64
-    gravity: wp.float64
-    K: wp.float64
-    C: wp.float64
-    M_s: wp.float64
-    M_d: wp.float64
+    coth_kh: real
+    mass: real
+    c_m: real
+    c_d: real
+    wetted_area: real
+    water_density: real
+    gravity: real
+    K: real
+    C: real
+    M_s: real
+    M_d: real
     kappa: wp.float64
     t_m: wp.float64
-    forcing_model: wp.float64
-    surge_damping: wp.float64
-    excitation_sin: wp.float64
-    excitation_cos: wp.float64
+    forcing_model: real
+    surge_damping: real
+    excitation_sin: real
+    excitation_cos: real
     radiation_memory: wp.float64
-    excitation_sin_2: wp.float64
-    excitation_cos_2: wp.float64
-    surge_damping_2: wp.float64
-    surge_damping_cross: wp.float64
-    surge_coupling_11: wp.float64
-    surge_coupling_12: wp.float64
-    surge_coupling_22: wp.float64
+    excitation_sin_2: real
+    excitation_cos_2: real
+    surge_damping_2: real
+    surge_damping_cross: real
+    surge_coupling_11: real
+    surge_coupling_12: real
+    surge_coupling_22: real
 
 
 # The forcing models of a case (a float field, as every packed field is float64).
-FORCING_SLOPE = wp.constant(f64(0.0))
-FORCING_POTENTIAL = wp.constant(f64(1.0))
-FORCING_PAIR = wp.constant(f64(2.0))
+FORCING_SLOPE = wp.constant(real(0.0))
+FORCING_POTENTIAL = wp.constant(real(1.0))
+FORCING_PAIR = wp.constant(real(2.0))
 
 
 @wp.func
 def sigmoid_ramp(t: wp.float64, rate: wp.float64, midpoint: wp.float64):
-    """σ(t) = 1 / (1 + exp(−κ (t − t_m))) [-] of Eq. 15."""
-    return f64(1.0) / (f64(1.0) + wp.exp(-rate * (t - midpoint)))
+    """σ(t) = 1 / (1 + exp(−κ (t − t_m))) [-] of Eq. 15 (a function of time: float64, returned as ``real``)."""
+    return real(f64(1.0) / (f64(1.0) + wp.exp(-rate * (t - midpoint))))
 
 
 @wp.func
 def sliding_force(
-    mass: wp.float64,
-    gravity: wp.float64,
-    slope: wp.float64,
-    water_density: wp.float64,
-    drag: wp.float64,
-    wetted_area: wp.float64,
-    water_velocity: wp.float64,
-    velocity: wp.float64,
-    displacement: wp.float64,
-    mooring_stiffness: wp.float64,
-    mooring_damping: wp.float64,
+    mass: real,
+    gravity: real,
+    slope: real,
+    water_density: real,
+    drag: real,
+    wetted_area: real,
+    water_velocity: real,
+    velocity: real,
+    displacement: real,
+    mooring_stiffness: real,
+    mooring_damping: real,
 ):
     """Right-hand side of Eq. 5 [N]: −m g ∂η/∂x + ρ c_d W |V̂| V̂ − K X̃ − C V, with V̂ = V_w − V.
 
@@ -118,8 +120,8 @@ def sliding_force(
 
 
 @wp.func
-def potential_wave_force(envelope: wp.float64, sin_phase: wp.float64, cos_phase: wp.float64,
-                         excitation_sin: wp.float64, excitation_cos: wp.float64, radiation_force: wp.float64):
+def potential_wave_force(envelope: real, sin_phase: real, cos_phase: real,
+                         excitation_sin: real, excitation_cos: real, radiation_force: real):
     """Linear potential-flow wave force on a disk [N]: the excitation â (F_s sin θ + F_c cos θ),
     with F_s, F_c [N/m] the real and imaginary parts of the complex excitation per unit amplitude
     (``floewarp.hydrodynamics.excitation_sin_cos``), less the radiation damping force [N],
@@ -128,7 +130,7 @@ def potential_wave_force(envelope: wp.float64, sin_phase: wp.float64, cos_phase:
 
 
 @wp.func
-def radiation_damping_force(damping: wp.float64, velocity: wp.float64, mean_velocity: wp.float64):
+def radiation_damping_force(damping: real, velocity: real, mean_velocity: real):
     """B (V − V̄) [N]: a body radiates waves at the wave frequency, not while it drifts
     (B(ω→0) = 0), so the damping B [N s/m] acts on the velocity V less its running mean V̄ over a
     few periods [m/s]."""
@@ -144,8 +146,8 @@ PAIR_SLOTS = wp.constant(12)
 
 
 @wp.func
-def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=wp.float64), row: int, node_count: int,
-                    log_gap: wp.float64):
+def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=real), row: int, node_count: int,
+                    log_gap: real):
     """``forcing`` with the pair forcing's coefficients at the gap s/D = exp(log_gap) [-]: linear in
     log s/D between the two nodes of the case's row of the pair table that bracket it (row layout:
     node_count node positions log s/D, then node_count blocks of PAIR_SLOTS coefficients in the
@@ -155,7 +157,7 @@ def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=wp.float64), r
         if log_gap >= table[row, k + 1]:
             lower = k + 1
     low = table[row, lower]
-    weight = wp.min(wp.max((log_gap - low) / (table[row, lower + 1] - low), f64(0.0)), f64(1.0))
+    weight = wp.min(wp.max((log_gap - low) / (table[row, lower + 1] - low), real(0.0)), real(1.0))
     first = node_count + lower * PAIR_SLOTS
     second = first + PAIR_SLOTS
     out = forcing
@@ -175,7 +177,7 @@ def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=wp.float64), r
 
 
 @wp.func
-def pair_coupling(forcing: DiskForcing, acceleration_1: wp.float64, acceleration_2: wp.float64):
+def pair_coupling(forcing: DiskForcing, acceleration_1: real, acceleration_2: real):
     """The pair's surge accelerations (Ẍ1, Ẍ2) [m/s²] from each disk's force over m + A₁₁
     (``disk_acceleration`` under the pair forcing): G (F1, F2) / (m + A₁₁), the cross added mass
     A₁₂ coupling the two (G = (m + A₁₁)(M + A)⁻¹)."""
@@ -187,21 +189,21 @@ def pair_coupling(forcing: DiskForcing, acceleration_1: wp.float64, acceleration
 def mean_velocity_weight(step: wp.float64, memory: wp.float64):
     """Weight 1 − exp(−h/τ) [-] of a step of h [s] in a running mean over τ [s] (an exponential
     low-pass, V̄ += w (V − V̄), exact for a velocity constant over the step)."""
-    return f64(1.0) - wp.exp(-step / memory)
+    return real(f64(1.0) - wp.exp(-step / memory))
 
 
 @wp.func
 def disk_acceleration(
     forcing: DiskForcing,
     t: wp.float64,
-    position: wp.float64,
-    velocity: wp.float64,
-    rest_position: wp.float64,
-    scattering_sign: wp.float64,
-    excitation_sin: wp.float64,
-    excitation_cos: wp.float64,
-    radiation_force: wp.float64,
-    wave_factor: wp.float64,
+    position: real,
+    velocity: real,
+    rest_position: real,
+    scattering_sign: real,
+    excitation_sin: real,
+    excitation_cos: real,
+    radiation_force: real,
+    wave_factor: real,
 ):
     """Acceleration Ẍ_j [m/s²] of disk j from Eq. 14 (Eq. 5 when M_s = M_d = 0).
 
@@ -223,7 +225,7 @@ def disk_acceleration(
     slope = surface_slope(envelope, forcing.wavenumber, cos_theta) * wave_factor
     if forcing.forcing_model != FORCING_SLOPE:
         # No slope: the excitation and the radiation damping take the place of −m g ∂η/∂x.
-        slope = f64(0.0)
+        slope = real(0.0)
     force = sliding_force(
         forcing.mass,
         forcing.gravity,
@@ -241,7 +243,7 @@ def disk_acceleration(
         force += potential_wave_force(envelope * wave_factor, sin_theta, cos_theta, excitation_sin, excitation_cos,
                                       radiation_force)
     # Most cases have no Eq. 15 forces; the exp of the ramp is then skipped (adding 0 changes nothing).
-    if forcing.M_s != f64(0.0) or forcing.M_d != f64(0.0):
+    if forcing.M_s != real(0.0) or forcing.M_d != real(0.0):
         ramp = sigmoid_ramp(t, forcing.kappa, forcing.t_m)
         force += (scattering_sign * forcing.M_s + forcing.M_d) * ramp
-    return force / (forcing.mass * (f64(1.0) + forcing.c_m))
+    return force / (forcing.mass * (real(1.0) + forcing.c_m))

@@ -21,6 +21,8 @@ from .sliding import (FORCING_PAIR, FORCING_SLOPE, DiskForcing, disk_acceleratio
                       pair_forcing_at, radiation_damping_force)
 from .waves import sin_cos, wave_envelope, wave_phase
 
+from .precision import real, vec4r
+
 f64 = wp.float64
 
 # Forward integration only: no adjoint code, which halves the compile time.
@@ -75,32 +77,32 @@ class TwoDiskCase:
     """
 
     forcing: DiskForcing
-    diameter: wp.float64
-    restitution: wp.float64
-    rest_position_1: wp.float64
-    rest_position_2: wp.float64
+    diameter: real
+    restitution: real
+    rest_position_1: real
+    rest_position_2: real
     duration: wp.float64
     steady_start: wp.float64
     max_step: wp.float64
     initial_step: wp.float64
-    initial_velocity_1: wp.float64
-    initial_velocity_2: wp.float64
-    mean_velocity_1: wp.float64
-    mean_velocity_2: wp.float64
+    initial_velocity_1: real
+    initial_velocity_2: real
+    mean_velocity_1: real
+    mean_velocity_2: real
     mean_time: wp.float64
-    thickness: wp.float64
-    draft: wp.float64
-    edge_barrier: wp.float64
-    barrier_height: wp.float64
-    raft_friction: wp.float64
-    overwash_damping: wp.float64
+    thickness: real
+    draft: real
+    edge_barrier: real
+    barrier_height: real
+    raft_friction: real
+    overwash_damping: real
     overwash_interval: wp.float64
-    heave_sin: wp.float64
-    heave_cos: wp.float64
-    pitch_sin: wp.float64
-    pitch_cos: wp.float64
+    heave_sin: real
+    heave_cos: real
+    pitch_sin: real
+    pitch_cos: real
     pair_nodes: int
-    mean_gap: wp.float64
+    mean_gap: real
     raft_state: int
 
 
@@ -110,58 +112,58 @@ class TwoDiskCases:
 
     wavenumber: wp.array(dtype=wp.float64)
     omega: wp.array(dtype=wp.float64)
-    amplitude: wp.array(dtype=wp.float64)
+    amplitude: wp.array(dtype=real)
     phase: wp.array(dtype=wp.float64)
     t_s: wp.array(dtype=wp.float64)
     beta: wp.array(dtype=wp.float64)
-    coth_kh: wp.array(dtype=wp.float64)
-    mass: wp.array(dtype=wp.float64)
-    c_m: wp.array(dtype=wp.float64)
-    c_d: wp.array(dtype=wp.float64)
-    wetted_area: wp.array(dtype=wp.float64)
-    water_density: wp.array(dtype=wp.float64)
-    gravity: wp.array(dtype=wp.float64)
-    K: wp.array(dtype=wp.float64)
-    C: wp.array(dtype=wp.float64)
-    M_s: wp.array(dtype=wp.float64)
-    M_d: wp.array(dtype=wp.float64)
+    coth_kh: wp.array(dtype=real)
+    mass: wp.array(dtype=real)
+    c_m: wp.array(dtype=real)
+    c_d: wp.array(dtype=real)
+    wetted_area: wp.array(dtype=real)
+    water_density: wp.array(dtype=real)
+    gravity: wp.array(dtype=real)
+    K: wp.array(dtype=real)
+    C: wp.array(dtype=real)
+    M_s: wp.array(dtype=real)
+    M_d: wp.array(dtype=real)
     kappa: wp.array(dtype=wp.float64)
     t_m: wp.array(dtype=wp.float64)
-    diameter: wp.array(dtype=wp.float64)
-    restitution: wp.array(dtype=wp.float64)
-    rest_position_1: wp.array(dtype=wp.float64)
-    rest_position_2: wp.array(dtype=wp.float64)
+    diameter: wp.array(dtype=real)
+    restitution: wp.array(dtype=real)
+    rest_position_1: wp.array(dtype=real)
+    rest_position_2: wp.array(dtype=real)
     duration: wp.array(dtype=wp.float64)
     steady_start: wp.array(dtype=wp.float64)
     max_step: wp.array(dtype=wp.float64)
     initial_step: wp.array(dtype=wp.float64)
-    initial_velocity_1: wp.array(dtype=wp.float64)
-    initial_velocity_2: wp.array(dtype=wp.float64)
-    forcing_model: wp.array(dtype=wp.float64)
-    surge_damping: wp.array(dtype=wp.float64)
-    excitation_sin: wp.array(dtype=wp.float64)
-    excitation_cos: wp.array(dtype=wp.float64)
+    initial_velocity_1: wp.array(dtype=real)
+    initial_velocity_2: wp.array(dtype=real)
+    forcing_model: wp.array(dtype=real)
+    surge_damping: wp.array(dtype=real)
+    excitation_sin: wp.array(dtype=real)
+    excitation_cos: wp.array(dtype=real)
     radiation_memory: wp.array(dtype=wp.float64)
-    excitation_sin_2: wp.array(dtype=wp.float64)
-    excitation_cos_2: wp.array(dtype=wp.float64)
-    surge_damping_2: wp.array(dtype=wp.float64)
-    surge_damping_cross: wp.array(dtype=wp.float64)
-    surge_coupling_11: wp.array(dtype=wp.float64)
-    surge_coupling_12: wp.array(dtype=wp.float64)
-    surge_coupling_22: wp.array(dtype=wp.float64)
-    thickness: wp.array(dtype=wp.float64)
-    draft: wp.array(dtype=wp.float64)
-    edge_barrier: wp.array(dtype=wp.float64)
-    barrier_height: wp.array(dtype=wp.float64)
-    raft_friction: wp.array(dtype=wp.float64)
-    overwash_damping: wp.array(dtype=wp.float64)
+    excitation_sin_2: wp.array(dtype=real)
+    excitation_cos_2: wp.array(dtype=real)
+    surge_damping_2: wp.array(dtype=real)
+    surge_damping_cross: wp.array(dtype=real)
+    surge_coupling_11: wp.array(dtype=real)
+    surge_coupling_12: wp.array(dtype=real)
+    surge_coupling_22: wp.array(dtype=real)
+    thickness: wp.array(dtype=real)
+    draft: wp.array(dtype=real)
+    edge_barrier: wp.array(dtype=real)
+    barrier_height: wp.array(dtype=real)
+    raft_friction: wp.array(dtype=real)
+    overwash_damping: wp.array(dtype=real)
     overwash_interval: wp.array(dtype=wp.float64)
-    heave_sin: wp.array(dtype=wp.float64)
-    heave_cos: wp.array(dtype=wp.float64)
-    pitch_sin: wp.array(dtype=wp.float64)
-    pitch_cos: wp.array(dtype=wp.float64)
-    pair_nodes: wp.array(dtype=wp.float64)
-    pair_table: wp.array2d(dtype=wp.float64)
+    heave_sin: wp.array(dtype=real)
+    heave_cos: wp.array(dtype=real)
+    pitch_sin: wp.array(dtype=real)
+    pitch_cos: wp.array(dtype=real)
+    pair_nodes: wp.array(dtype=real)
+    pair_table: wp.array2d(dtype=real)
 
 
 CASE_COLUMNS = ("amplitude", "phase", "t_s", "beta", "mass", "c_m", "c_d", "water_density", "gravity", "K", "C", "M_s",
@@ -234,31 +236,41 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
 
 def upload_cases(packed: dict, start: int, stop: int, device) -> tuple:
     """TwoDiskCases of rows [start, stop) of ``pack_cases``'s arrays on ``device``, and what must
-    stay alive until the upload has finished. On the CPU the struct's arrays alias the packed
-    numpy arrays (no copy); on a GPU the rows go through one pinned host buffer in one
-    asynchronous copy, and the fields are rows of one device array. The pair table, 2-D (one
-    column of zeros without pair cases that follow their gap), is aliased on the CPU and copied on
-    its own to a GPU."""
+    stay alive until the upload has finished. Each field takes its struct field's type: float64
+    for time, frequency, wavenumber and phase, ``real`` for the rest (the same in the float64
+    build). On the CPU the struct's arrays alias the packed numpy arrays where the types agree (no
+    copy); on a GPU the rows go through one pinned host buffer per type in one asynchronous copy
+    each, and the fields are rows of those device arrays. The pair table, 2-D (one column of zeros
+    without pair cases that follow their gap), is aliased on the CPU and copied on its own to a GPU."""
     if set(packed) != set(TwoDiskCases.vars):
         raise AssertionError(f"packed fields {sorted(set(packed) ^ set(TwoDiskCases.vars))} do not match TwoDiskCases")
     cases = TwoDiskCases()
-    names = [name for name in TwoDiskCases.vars if name != "pair_table"]
     count = stop - start
-    table = np.ascontiguousarray(packed["pair_table"][start:stop])
-    cases.pair_table = wp.array(table, dtype=wp.float64, device=device, copy=not device.is_cpu)
+    groups = {}
+    for name, var in TwoDiskCases.vars.items():
+        if name != "pair_table":
+            groups.setdefault(var.type.dtype, []).append(name)
+    table = np.ascontiguousarray(packed["pair_table"][start:stop], dtype=wp.dtype_to_numpy(real))
+    cases.pair_table = wp.array(table, dtype=real, device=device, copy=not device.is_cpu)
     if device.is_cpu:
-        for name in names:
-            setattr(cases, name, wp.array(packed[name][start:stop], dtype=wp.float64, device=device, copy=False))
-        return cases, (packed, table)
-    staging = wp.empty((len(names), count), dtype=wp.float64, device="cpu", pinned=True)
-    host = staging.numpy()
-    for row, name in enumerate(names):
-        host[row] = packed[name][start:stop]
-    block = wp.empty((len(names), count), dtype=wp.float64, device=device)
-    wp.copy(block, staging)
-    for row, name in enumerate(names):
-        setattr(cases, name, block[row])
-    return cases, (staging, block, cases.pair_table)
+        rows = {}
+        for dtype, names in groups.items():
+            for name in names:
+                rows[name] = np.ascontiguousarray(packed[name][start:stop], dtype=wp.dtype_to_numpy(dtype))
+                setattr(cases, name, wp.array(rows[name], dtype=dtype, device=device, copy=False))
+        return cases, (packed, table, rows)
+    keep = [cases.pair_table]
+    for dtype, names in groups.items():
+        staging = wp.empty((len(names), count), dtype=dtype, device="cpu", pinned=True)
+        host = staging.numpy()
+        for row, name in enumerate(names):
+            host[row] = packed[name][start:stop]
+        block = wp.empty((len(names), count), dtype=dtype, device=device)
+        wp.copy(block, staging)
+        for row, name in enumerate(names):
+            setattr(cases, name, block[row])
+        keep += [staging, block]
+    return cases, tuple(keep)
 
 
 @wp.struct
@@ -273,12 +285,12 @@ class IntegratorSettings:
     """
 
     method: int
-    rtol: wp.float64
-    atol: wp.float64
+    rtol: real
+    atol: real
     fixed_step: wp.float64
     max_steps: int
     event_capacity: int
-    resting_speed: wp.float64
+    resting_speed: real
     sample_interval: wp.float64
     tracking_interval: wp.float64
 
@@ -333,36 +345,36 @@ class TwoDiskOutputs:
     steps_rejected: wp.array(dtype=wp.int32)
     t_first: wp.array(dtype=wp.float64)
     t_last: wp.array(dtype=wp.float64)
-    v_col_sum: wp.array(dtype=wp.float64)
-    v_col_max: wp.array(dtype=wp.float64)
-    min_gap: wp.array(dtype=wp.float64)
+    v_col_sum: wp.array(dtype=real)
+    v_col_max: wp.array(dtype=real)
+    min_gap: wp.array(dtype=real)
     steady_duration: wp.array(dtype=wp.float64)
-    gap_integral: wp.array(dtype=wp.float64)
-    midpoint_integral: wp.array(dtype=wp.float64)
-    surge_cos_1: wp.array(dtype=wp.float64)
-    surge_sin_1: wp.array(dtype=wp.float64)
-    surge_cos_2: wp.array(dtype=wp.float64)
-    surge_sin_2: wp.array(dtype=wp.float64)
-    surge_trend_1: wp.array(dtype=wp.float64)
-    surge_trend_2: wp.array(dtype=wp.float64)
+    gap_integral: wp.array(dtype=real)
+    midpoint_integral: wp.array(dtype=real)
+    surge_cos_1: wp.array(dtype=real)
+    surge_sin_1: wp.array(dtype=real)
+    surge_cos_2: wp.array(dtype=real)
+    surge_sin_2: wp.array(dtype=real)
+    surge_trend_1: wp.array(dtype=real)
+    surge_trend_2: wp.array(dtype=real)
     tracked_count: wp.array(dtype=wp.int32)
-    v_col_tracked_sum: wp.array(dtype=wp.float64)
-    v_col_tracked_max: wp.array(dtype=wp.float64)
+    v_col_tracked_sum: wp.array(dtype=real)
+    v_col_tracked_max: wp.array(dtype=real)
     raft_count: wp.array(dtype=wp.int32)
-    raft_time: wp.array(dtype=wp.float64)
-    max_overlap: wp.array(dtype=wp.float64)
+    raft_time: wp.array(dtype=real)
+    max_overlap: wp.array(dtype=real)
     overwash_samples: wp.array(dtype=wp.int32)
     overwash_samples_1: wp.array(dtype=wp.int32)
     overwash_samples_2: wp.array(dtype=wp.int32)
     clock_samples: wp.array(dtype=wp.int32)
-    friction_work: wp.array(dtype=wp.float64)
-    collision_work: wp.array(dtype=wp.float64)
+    friction_work: wp.array(dtype=real)
+    collision_work: wp.array(dtype=real)
     event_time: wp.array2d(dtype=wp.float64)
-    event_velocity_1: wp.array2d(dtype=wp.float64)
-    event_velocity_2: wp.array2d(dtype=wp.float64)
-    event_kind: wp.array2d(dtype=wp.float64)
+    event_velocity_1: wp.array2d(dtype=real)
+    event_velocity_2: wp.array2d(dtype=real)
+    event_kind: wp.array2d(dtype=real)
     trajectory_slot: wp.array(dtype=wp.int32)
-    trajectory: wp.array2d(dtype=wp.vec4d)
+    trajectory: wp.array2d(dtype=vec4r)
 
 
 EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2", "event_kind")
@@ -377,11 +389,11 @@ def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_co
     traced = int(np.count_nonzero(np.asarray(trajectory_slot) >= 0))
     for name, var in TwoDiskOutputs.vars.items():
         if name in EVENT_FIELDS:
-            setattr(out, name, wp.empty((count, max(event_capacity, 1)), dtype=wp.float64, device=device))
+            setattr(out, name, wp.empty((count, max(event_capacity, 1)), dtype=var.type.dtype, device=device))
         elif name == "trajectory_slot":
             out.trajectory_slot = wp.array(np.asarray(trajectory_slot, dtype=np.int32), dtype=wp.int32, device=device)
         elif name == "trajectory":
-            out.trajectory = wp.zeros((max(traced, 1), sample_count), dtype=wp.vec4d, device=device)
+            out.trajectory = wp.zeros((max(traced, 1), sample_count), dtype=vec4r, device=device)
         else:
             setattr(out, name, wp.empty(count, dtype=var.type.dtype, device=device))
     return out
@@ -389,8 +401,8 @@ def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_co
 
 @wp.kernel
 def compact_events(out: TwoDiskOutputs, event_capacity: int, offsets: wp.array(dtype=wp.int64),
-                   event_time: wp.array(dtype=wp.float64), event_velocity_1: wp.array(dtype=wp.float64),
-                   event_velocity_2: wp.array(dtype=wp.float64), event_kind: wp.array(dtype=wp.float64)):
+                   event_time: wp.array(dtype=wp.float64), event_velocity_1: wp.array(dtype=real),
+                   event_velocity_2: wp.array(dtype=real), event_kind: wp.array(dtype=real)):
     """Gather each case's logged events (min(collision_count, event_capacity) rows of the event
     log) into flat arrays at the case's offset, so that only logged events leave the device."""
     i = wp.tid()
@@ -406,23 +418,30 @@ def compact_events(out: TwoDiskOutputs, event_capacity: int, offsets: wp.array(d
 def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, device) -> dict:
     """The per-case outputs of one launch as numpy arrays, shape (count,), and its logged events
     compacted on the device (``compact_events``): event_time, event_velocity_1/2, event_kind flat in case
-    order, event_offset (int64, shape (count + 1,)) the first row of each case's events."""
-    raw = {name: getattr(out, name).numpy() for name in TwoDiskOutputs.vars
+    order, event_offset (int64, shape (count + 1,)) the first row of each case's events. Every
+    floating-point output arrives as float64 whatever the kernel's precision (the tables' schema)."""
+    raw = {name: _float64(getattr(out, name).numpy()) for name in TwoDiskOutputs.vars
            if name not in EVENT_FIELDS and name not in ("trajectory", "trajectory_slot")}
     logged = np.minimum(raw["collision_count"].astype(np.int64), event_capacity)
     offsets = np.zeros(count + 1, dtype=np.int64)
     np.cumsum(logged, out=offsets[1:])
     total = int(offsets[-1])
-    flat = {name: wp.empty(max(total, 1), dtype=wp.float64, device=device) for name in EVENT_FIELDS}
+    flat = {name: wp.empty(max(total, 1), dtype=TwoDiskOutputs.vars[name].type.dtype, device=device)
+            for name in EVENT_FIELDS}
     if total:
         wp.launch(compact_events, dim=count, device=device,
                   inputs=[out, int(event_capacity), wp.array(offsets[:-1], dtype=wp.int64, device=device),
                           flat["event_time"], flat["event_velocity_1"], flat["event_velocity_2"], flat["event_kind"]])
     for name in EVENT_FIELDS:
-        raw[name] = flat[name].numpy()[:total]
+        raw[name] = _float64(flat[name].numpy()[:total])
     raw["event_offset"] = offsets
-    raw["trajectory"] = out.trajectory.numpy()
+    raw["trajectory"] = _float64(out.trajectory.numpy())
     return raw
+
+
+def _float64(values: np.ndarray) -> np.ndarray:
+    """``values`` as float64 where it is float32 (the float32 build's outputs), else unchanged."""
+    return values.astype(np.float64) if values.dtype == np.float32 else values
 
 
 @wp.func
@@ -460,8 +479,8 @@ def load_case(cases: TwoDiskCases, i: int):
     case.forcing.surge_coupling_11 = cases.surge_coupling_11[i]
     case.forcing.surge_coupling_12 = cases.surge_coupling_12[i]
     case.forcing.surge_coupling_22 = cases.surge_coupling_22[i]
-    case.mean_velocity_1 = f64(0.0)
-    case.mean_velocity_2 = f64(0.0)
+    case.mean_velocity_1 = real(0.0)
+    case.mean_velocity_2 = real(0.0)
     case.mean_time = f64(0.0)
     case.diameter = cases.diameter[i]
     case.restitution = cases.restitution[i]
@@ -489,13 +508,13 @@ def load_case(cases: TwoDiskCases, i: int):
     case.raft_state = CONTACT_COLLISION
     # A gap below zero at rest (s0 < 0, floes without barriers only) starts the pair rafted,
     # disk 1 on top.
-    if case.edge_barrier == f64(0.0) and case.rest_position_2 - case.rest_position_1 < case.diameter:
+    if case.edge_barrier == real(0.0) and case.rest_position_2 - case.rest_position_1 < case.diameter:
         case.raft_state = RAFT_BACK_ON_TOP
     return case
 
 
 @wp.func
-def contact_gap(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def contact_gap(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """Gap X_2f − X_1r [m] between the pitch-corrected closest edges (Eqs. 2, 9, 10); ≤ 0 is contact
     (and, for a rafted pair, minus its overlap)."""
     f = case.forcing
@@ -509,7 +528,7 @@ def contact_gap(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 
 
 @wp.func
-def disk_pose(case: TwoDiskCase, t: wp.float64, x: wp.float64):
+def disk_pose(case: TwoDiskCase, t: wp.float64, x: real):
     """(envelope â [m], heave ζ [m], slope tan Θ [-]) of a disk centred at x [m] at time t [s]:
     following the surface under the slope forcing, from the RAOs under the potential forcing
     (``rafting.floe_pose``)."""
@@ -522,11 +541,11 @@ def disk_pose(case: TwoDiskCase, t: wp.float64, x: wp.float64):
 
 
 @wp.func
-def classify_contact(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def classify_contact(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """The kind of the contact of state y at time t (``rafting.contact_kind``): disk 1's front
     face against disk 2's back face, each disk posed by ``disk_pose``. Disks with edge barriers
     always collide."""
-    if case.edge_barrier != f64(0.0):
+    if case.edge_barrier != real(0.0):
         return CONTACT_COLLISION
     _envelope_1, heave_1, slope_1 = disk_pose(case, t, y[0])
     _envelope_2, heave_2, slope_2 = disk_pose(case, t, y[1])
@@ -538,13 +557,13 @@ def classify_contact(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 
 
 @wp.func
-def disk_freeboards(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def disk_freeboards(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """Freeboards [m] of disks 1 and 2: T − d, less (for the floe beneath) or plus (for the
     rider) d L / D while rafted with overlap L, the rider's weight shifted onto the lower floe."""
     freeboard_1 = case.thickness - case.draft
     freeboard_2 = freeboard_1
     if case.raft_state != CONTACT_COLLISION:
-        shift = case.draft * wp.min(wp.max(-contact_gap(case, t, y) / case.diameter, f64(0.0)), f64(1.0))
+        shift = case.draft * wp.min(wp.max(-contact_gap(case, t, y) / case.diameter, real(0.0)), real(1.0))
         if case.raft_state == RAFT_BACK_ON_TOP:
             freeboard_1 += shift
             freeboard_2 -= shift
@@ -555,7 +574,7 @@ def disk_freeboards(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 
 
 @wp.func
-def edge_excess(case: TwoDiskCase, t: wp.float64, x: wp.float64, freeboard: wp.float64):
+def edge_excess(case: TwoDiskCase, t: wp.float64, x: real, freeboard: real):
     """How far [m] the water at the wetter edge of a disk centred at x rises above its freeboard
     (plus the barrier's height, with barriers): > 0 is overwash (Skene et al. 2015)."""
     f = case.forcing
@@ -567,40 +586,40 @@ def edge_excess(case: TwoDiskCase, t: wp.float64, x: wp.float64, freeboard: wp.f
 
 
 @wp.func
-def overwash_excess(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def overwash_excess(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """(``edge_excess`` of disk 1, of disk 2) [m] at state y and time t."""
     freeboard_1, freeboard_2 = disk_freeboards(case, t, y)
     return edge_excess(case, t, y[0], freeboard_1), edge_excess(case, t, y[1], freeboard_2)
 
 
 @wp.func
-def raft_friction(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, acceleration_1: wp.float64,
-                  acceleration_2: wp.float64):
+def raft_friction(case: TwoDiskCase, t: wp.float64, y: vec4r, acceleration_1: real,
+                  acceleration_2: real):
     """Friction [N] on disk 1 of the rafted pair at state y (disk 2 feels its opposite): Coulomb
     with μ = raft_friction and the rider's weight on the overlap as the normal force
     (``rafting.raft_normal_force``, ``rafting.raft_friction_force``)."""
-    inertia = case.forcing.mass * (f64(1.0) + case.forcing.c_m)
+    inertia = case.forcing.mass * (real(1.0) + case.forcing.c_m)
     normal = raft_normal_force(case.forcing.mass, case.forcing.gravity, -contact_gap(case, t, y), case.diameter)
     return raft_friction_force(acceleration_1, acceleration_2, y[2], y[3], inertia, inertia, normal,
                                case.raft_friction)
 
 
 @wp.func
-def running_means(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def running_means(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """The disks' running mean velocities V̄ [m/s] at time t inside a step: from their last update,
     dV̄/dt = (V − V̄)/τ (the potential forcing's radiation damping acts on V − V̄)."""
     mean_1 = case.mean_velocity_1
     mean_2 = case.mean_velocity_2
     if case.forcing.forcing_model != FORCING_SLOPE:
-        lag = (t - case.mean_time) / case.forcing.radiation_memory
+        lag = real((t - case.mean_time) / case.forcing.radiation_memory)
         mean_1 += lag * (y[2] - mean_1)
         mean_2 += lag * (y[3] - mean_2)
     return mean_1, mean_2
 
 
 @wp.func
-def disk_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, wave_factor_1: wp.float64,
-                       wave_factor_2: wp.float64):
+def disk_accelerations(case: TwoDiskCase, t: wp.float64, y: vec4r, wave_factor_1: real,
+                       wave_factor_2: real):
     """(Ẍ1, Ẍ2) [m/s²] of Eq. 14 for y = (X1, X2, V1, V2), each disk's wave force scaled by its
     wave factor (1, or 1 − overwash_damping while overwashed)."""
     f = case.forcing
@@ -616,9 +635,9 @@ def disk_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, wave_facto
             f.surge_damping_cross, y[2], mean_1)
         excitation_sin_2 = f.excitation_sin_2
         excitation_cos_2 = f.excitation_cos_2
-    acceleration_1 = disk_acceleration(f, t, y[0], y[2], case.rest_position_1, f64(-1.0), f.excitation_sin,
+    acceleration_1 = disk_acceleration(f, t, y[0], y[2], case.rest_position_1, real(-1.0), f.excitation_sin,
                                        f.excitation_cos, radiation_1, wave_factor_1)
-    acceleration_2 = disk_acceleration(f, t, y[1], y[3], case.rest_position_2, f64(1.0), excitation_sin_2,
+    acceleration_2 = disk_acceleration(f, t, y[1], y[3], case.rest_position_2, real(1.0), excitation_sin_2,
                                        excitation_cos_2, radiation_2, wave_factor_2)
     if f.forcing_model == FORCING_PAIR:
         acceleration_1, acceleration_2 = pair_coupling(f, acceleration_1, acceleration_2)
@@ -626,39 +645,39 @@ def disk_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d, wave_facto
 
 
 @wp.func
-def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def two_disk_rhs(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """dy/dt = (V1, V2, Ẍ1, Ẍ2) of Eq. 14 for y = (X1, X2, V1, V2), with the Coulomb friction
     between the disks while they are rafted (``raft_friction``). The running mean velocities V̄ of
     the potential forcing follow dV̄/dt = (V − V̄)/τ from their last update, inside a step; with
     ``overwash_damping`` an overwashed disk's wave force is cut by it."""
-    factor_1 = f64(1.0)
-    factor_2 = f64(1.0)
-    if case.overwash_damping > f64(0.0):
+    factor_1 = real(1.0)
+    factor_2 = real(1.0)
+    if case.overwash_damping > real(0.0):
         excess_1, excess_2 = overwash_excess(case, t, y)
-        if excess_1 > f64(0.0):
-            factor_1 = f64(1.0) - case.overwash_damping
-        if excess_2 > f64(0.0):
-            factor_2 = f64(1.0) - case.overwash_damping
+        if excess_1 > real(0.0):
+            factor_1 = real(1.0) - case.overwash_damping
+        if excess_2 > real(0.0):
+            factor_2 = real(1.0) - case.overwash_damping
     acceleration_1, acceleration_2 = disk_accelerations(case, t, y, factor_1, factor_2)
     if case.raft_state != CONTACT_COLLISION:
         force = raft_friction(case, t, y, acceleration_1, acceleration_2)
-        inertia = case.forcing.mass * (f64(1.0) + case.forcing.c_m)
+        inertia = case.forcing.mass * (real(1.0) + case.forcing.c_m)
         acceleration_1 += force / inertia
         acceleration_2 -= force / inertia
-    return wp.vec4d(y[2], y[3], acceleration_1, acceleration_2)
+    return vec4r(y[2], y[3], acceleration_1, acceleration_2)
 
 
 @wp.func
-def plain_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def plain_rhs(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """``two_disk_rhs`` of a case that is not rafted and has no overwash damping (every case with
     barriers, and most without): the same arithmetic without those two branches, so that the
     hot path of Eq. 14 stays the size it was before rafting (the CPU compiler keeps it inline)."""
-    acceleration_1, acceleration_2 = disk_accelerations(case, t, y, f64(1.0), f64(1.0))
-    return wp.vec4d(y[2], y[3], acceleration_1, acceleration_2)
+    acceleration_1, acceleration_2 = disk_accelerations(case, t, y, real(1.0), real(1.0))
+    return vec4r(y[2], y[3], acceleration_1, acceleration_2)
 
 
 @wp.func
-def free_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def free_accelerations(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """(Ẍ1, Ẍ2) [m/s²] of Eq. 14 without the rafted pair's friction: ``two_disk_rhs`` of the
     case as if not rafted."""
     free = case
@@ -668,48 +687,48 @@ def free_accelerations(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 
 
 @wp.func
-def friction_power(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def friction_power(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """Power [W] the rafted pair's friction dissipates at state y: −F (V1 − V2) ≥ 0."""
     acceleration_1, acceleration_2 = free_accelerations(case, t, y)
     return -raft_friction(case, t, y, acceleration_1, acceleration_2) * (y[2] - y[3])
 
 
-two_disk_dopri5_step, two_disk_rk4_step = make_steppers(two_disk_rhs, TwoDiskCase, wp.vec4d)
-plain_dopri5_step, plain_rk4_step = make_steppers(plain_rhs, TwoDiskCase, wp.vec4d)
+two_disk_dopri5_step, two_disk_rk4_step = make_steppers(two_disk_rhs, TwoDiskCase, vec4r)
+plain_dopri5_step, plain_rk4_step = make_steppers(plain_rhs, TwoDiskCase, vec4r)
 
 
 @wp.func
-def slope_rhs(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def slope_rhs(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """``plain_rhs`` of a case under the slope forcing (the lean build's, ``lean_cases``): the same
     arithmetic without the running means and the potential and pair forcings' terms (each disk's
     ``disk_acceleration`` at full wave force with no excitation or radiation)."""
     f = case.forcing
-    zero = f64(0.0)
-    return wp.vec4d(y[2], y[3], disk_acceleration(f, t, y[0], y[2], case.rest_position_1, f64(-1.0), zero, zero, zero,
-                                                  f64(1.0)),
-                    disk_acceleration(f, t, y[1], y[3], case.rest_position_2, f64(1.0), zero, zero, zero, f64(1.0)))
+    zero = real(0.0)
+    return vec4r(y[2], y[3], disk_acceleration(f, t, y[0], y[2], case.rest_position_1, real(-1.0), zero, zero, zero,
+                                                  real(1.0)),
+                    disk_acceleration(f, t, y[1], y[3], case.rest_position_2, real(1.0), zero, zero, zero, real(1.0)))
 
 
-slope_dopri5_step, slope_rk4_step = make_steppers(slope_rhs, TwoDiskCase, wp.vec4d)
+slope_dopri5_step, slope_rk4_step = make_steppers(slope_rhs, TwoDiskCase, vec4r)
 
 
 @wp.func
 def needs_full_rhs(case: TwoDiskCase):
     """Whether a step must take ``two_disk_rhs`` (rafted, or overwash damping on) rather than
     ``plain_rhs``."""
-    return case.raft_state != CONTACT_COLLISION or case.overwash_damping > f64(0.0)
+    return case.raft_state != CONTACT_COLLISION or case.overwash_damping > real(0.0)
 
 
 @wp.func
-def is_colliding(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def is_colliding(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """True where the edges touch or overlap and disk 1 moves toward disk 2 (V1 > V2)."""
     # Called at the end of every accepted step. The pitched gap is never below the in-plane one
     # (half chords are at most D/2), so a pair that is parting, or whose in-plane gap is open,
     # cannot be colliding: the pitched gap's two cosines and square roots are skipped there,
     # without changing the answer.
-    if y[2] <= y[3] or y[1] - y[0] - case.diameter > f64(0.0):
+    if y[2] <= y[3] or y[1] - y[0] - case.diameter > real(0.0):
         return False
-    return contact_gap(case, t, y) <= f64(0.0)
+    return contact_gap(case, t, y) <= real(0.0)
 
 
 @wp.func
@@ -725,19 +744,19 @@ def next_stop(case: TwoDiskCase, t: wp.float64):
 
 
 @wp.func
-def steady_integrand(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
+def steady_integrand(case: TwoDiskCase, t: wp.float64, y: vec4r):
     """Integrands over the steady window at one instant, with d_j = X_j − X_j(0) and
     τ = t − (window centre): (in-plane gap X2 − X1 − D [m], midpoint displacement [m],
     d1 cos ωt, d1 sin ωt [m]) and (d2 cos ωt, d2 sin ωt [m], d1 τ, d2 τ [m s]). They give the
     least-squares fit d_j ≈ c0 + c1 τ + A cos ωt + B sin ωt, i.e. surge free of slow drift."""
     displacement_1 = y[0] - case.rest_position_1
     displacement_2 = y[1] - case.rest_position_2
-    c = wp.cos(case.forcing.omega * t)
-    s = wp.sin(case.forcing.omega * t)
+    c = real(wp.cos(case.forcing.omega * t))
+    s = real(wp.sin(case.forcing.omega * t))
     gap = y[1] - y[0] - case.diameter
-    midpoint = f64(0.5) * (displacement_1 + displacement_2)
-    tau = t - f64(0.5) * (case.steady_start + case.duration)
-    return wp.vec4d(gap, midpoint, displacement_1 * c, displacement_1 * s), wp.vec4d(
+    midpoint = real(0.5) * (displacement_1 + displacement_2)
+    tau = real(t - f64(0.5) * (case.steady_start + case.duration))
+    return vec4r(gap, midpoint, displacement_1 * c, displacement_1 * s), vec4r(
         displacement_2 * c, displacement_2 * s, displacement_1 * tau, displacement_2 * tau
     )
 
@@ -750,7 +769,7 @@ def steady_integrand(case: TwoDiskCase, t: wp.float64, y: wp.vec4d):
 # local memory on a GPU.
 TRACK_WINDOW = wp.constant(10)
 TRACK_RING = wp.constant(11)
-vec11d = wp.types.vector(length=11, dtype=wp.float64)
+vec11r = wp.types.vector(length=11, dtype=real)
 
 
 @wp.struct
@@ -761,34 +780,34 @@ class Tracker:
     in-plane gap X2 − X1 − D [m] of the sample before it), and the tracked V_col sum and largest
     [m/s] and count."""
 
-    separation: vec11d
+    separation: vec11r
     held: int
     next_index: int
     pending: int
-    gap_before: wp.float64
-    v_col_sum: wp.float64
-    v_col_max: wp.float64
+    gap_before: real
+    v_col_sum: real
+    v_col_max: real
     count: int
 
 
 @wp.func
-def tracked_slope(ring: vec11d, end: int, samples: int, interval: wp.float64):
+def tracked_slope(ring: vec11r, end: int, samples: int, interval: wp.float64):
     """Slope [m/s] of the least-squares line through the ``samples`` evenly spaced samples of the
     shift register that end at index ``end``."""
     first = end - samples + 1
-    centre = f64(samples - 1) * f64(0.5)
-    numerator = f64(0.0)
-    denominator = f64(0.0)
+    centre = real(samples - 1) * real(0.5)
+    numerator = real(0.0)
+    denominator = real(0.0)
     for j in range(11):
         if j >= first and j <= end:
-            weight = f64(j - first) - centre
+            weight = real(j - first) - centre
             numerator += weight * ring[j]
             denominator += weight * weight
-    return numerator / (denominator * interval)
+    return numerator / (denominator * real(interval))
 
 
 @wp.func
-def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: wp.float64, x2: wp.float64):
+def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: real, x2: real):
     """Take one tracker sample at positions x1, x2 [m]. If a collision waits for it, the contact
     sample is whichever of this sample and the one before has the smaller in-plane gap, and the
     disks' velocities are the slopes of the TRACK_WINDOW samples before it: V_col = ½|V1 − V2|,
@@ -797,7 +816,7 @@ def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: wp.floa
     # assignment to a vector component as a copy of the whole vector (the GPU's registers, and the
     # CPU's, hold one vector; on the CPU the saving is within noise, docs/speed.md).
     ring = tracker.separation
-    tracker.separation = vec11d(ring[1], ring[2], ring[3], ring[4], ring[5], ring[6], ring[7], ring[8], ring[9],
+    tracker.separation = vec11r(ring[1], ring[2], ring[3], ring[4], ring[5], ring[6], ring[7], ring[8], ring[9],
                                 ring[10], x2 - x1)
     tracker.held = wp.min(tracker.held + 1, TRACK_RING)
     tracker.next_index += 1
@@ -810,7 +829,7 @@ def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: wp.floa
             available = tracker.held - 2
         samples = wp.min(TRACK_WINDOW, available)
         if samples >= 2:
-            v_col = f64(0.5) * wp.abs(tracked_slope(tracker.separation, end, samples, interval))
+            v_col = real(0.5) * wp.abs(tracked_slope(tracker.separation, end, samples, interval))
             tracker.v_col_sum = tracker.v_col_sum + v_col
             tracker.v_col_max = wp.max(tracker.v_col_max, v_col)
             tracker.count = tracker.count + 1
@@ -820,12 +839,12 @@ def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: wp.floa
 
 @wp.func
 def track_step(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, t: wp.float64, t_end: wp.float64,
-               h_step: wp.float64, y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d, q4: wp.vec4d):
+               h_step: wp.float64, y: vec4r, q1: vec4r, q2: vec4r, q3: vec4r, q4: vec4r):
     """Take the tracker samples that fall in the accepted part [t, t_end] of a step, on its dense output."""
     if interval <= f64(0.0):
         return tracker
     while f64(tracker.next_index) * interval <= t_end:
-        theta = (f64(tracker.next_index) * interval - t) / h_step
+        theta = real((f64(tracker.next_index) * interval - t) / h_step)
         state = dense_state(y, q1, q2, q3, q4, theta)
         tracker = track(tracker, case, interval, state[0], state[1])
     return tracker
@@ -844,10 +863,10 @@ class CollisionLog:
     resting_contacts: int
     t_first: wp.float64
     t_last: wp.float64
-    v_col_sum: wp.float64
-    v_col_max: wp.float64
+    v_col_sum: real
+    v_col_max: real
     raft_count: int
-    collision_work: wp.float64
+    collision_work: real
 
 
 @wp.struct
@@ -857,9 +876,9 @@ class RaftLog:
     next sample, the samples taken and those with water over an edge of either disk, of disk 1 and
     of disk 2."""
 
-    raft_time: wp.float64
-    max_overlap: wp.float64
-    friction_work: wp.float64
+    raft_time: real
+    max_overlap: real
+    friction_work: real
     clock_index: int
     clock_samples: int
     overwash_samples: int
@@ -871,9 +890,9 @@ class RaftLog:
 def start_raft_log():
     """A RaftLog with nothing logged yet."""
     raft = RaftLog()
-    raft.raft_time = f64(0.0)
-    raft.max_overlap = f64(0.0)
-    raft.friction_work = f64(0.0)
+    raft.raft_time = real(0.0)
+    raft.max_overlap = real(0.0)
+    raft.friction_work = real(0.0)
     raft.clock_index = int(0)
     raft.clock_samples = int(0)
     raft.overwash_samples = int(0)
@@ -883,25 +902,25 @@ def start_raft_log():
 
 
 @wp.func
-def locate_raft_end(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d,
-                    q3: wp.vec4d, q4: wp.vec4d, max_overlap: wp.float64):
+def locate_raft_end(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: vec4r, q1: vec4r, q2: vec4r,
+                    q3: vec4r, q4: vec4r, max_overlap: real):
     """Phase 1 of a rafted step: where the overlap returns to zero inside [t, t + h_step] (the
     relative surge has separated the pair), on CONTACT_SAMPLES points of the dense output then
     CONTACT_BISECTIONS bisections, as ``locate_contact``. Returns (ends, theta_end, max_overlap):
     theta_end ∈ (0, 1] the step fraction of the end (1 without one), max_overlap [m] updated with
     the overlaps seen before it."""
-    theta_end = f64(1.0)
+    theta_end = real(1.0)
     ends = bool(False)
-    theta_before = f64(0.0)
+    theta_before = real(0.0)
     for sample in range(1, CONTACT_SAMPLES + 1):
-        theta = f64(sample) / f64(CONTACT_SAMPLES)
-        gap = contact_gap(case, t + theta * h_step, dense_state(y, q1, q2, q3, q4, theta))
-        if gap > f64(0.0):
+        theta = real(sample) / real(CONTACT_SAMPLES)
+        gap = contact_gap(case, t + f64(theta) * h_step, dense_state(y, q1, q2, q3, q4, theta))
+        if gap > real(0.0):
             low = theta_before
             high = theta
             for _bisection in range(CONTACT_BISECTIONS):
-                middle = f64(0.5) * (low + high)
-                if contact_gap(case, t + middle * h_step, dense_state(y, q1, q2, q3, q4, middle)) > f64(0.0):
+                middle = real(0.5) * (low + high)
+                if contact_gap(case, t + f64(middle) * h_step, dense_state(y, q1, q2, q3, q4, middle)) > real(0.0):
                     high = middle
                 else:
                     low = middle
@@ -914,18 +933,18 @@ def locate_raft_end(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: wp.
 
 
 @wp.func
-def raft_increment(case: TwoDiskCase, t: wp.float64, t_end: wp.float64, theta_end: wp.float64, y: wp.vec4d,
-                   y_end: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d, q4: wp.vec4d):
+def raft_increment(case: TwoDiskCase, t: wp.float64, t_end: wp.float64, theta_end: real, y: vec4r,
+                   y_end: vec4r, q1: vec4r, q2: vec4r, q3: vec4r, q4: vec4r):
     """Work [J] of the rafted pair's friction over the accepted part [t, t_end] of a step, by
     Simpson's rule on the dense output (``friction_power``)."""
-    middle = dense_state(y, q1, q2, q3, q4, f64(0.5) * theta_end)
-    return (t_end - t) / f64(6.0) * (friction_power(case, t, y) + f64(4.0) * friction_power(
+    middle = dense_state(y, q1, q2, q3, q4, real(0.5) * theta_end)
+    return real((t_end - t) / f64(6.0)) * (friction_power(case, t, y) + real(4.0) * friction_power(
         case, f64(0.5) * (t + t_end), middle) + friction_power(case, t_end, y_end))
 
 
 @wp.func
 def overwash_step(raft: RaftLog, case: TwoDiskCase, t: wp.float64, t_end: wp.float64, h_step: wp.float64,
-                  y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d, q4: wp.vec4d):
+                  y: vec4r, q1: vec4r, q2: vec4r, q3: vec4r, q4: vec4r):
     """The overwash clock's samples steady_start + n × overwash_interval (n from 0, the last half
     an interval before the end) that fall in [t, t_end] of a step: each counts, and counts as
     overwashed when water rises over an edge of either disk (``overwash_excess``)."""
@@ -934,48 +953,48 @@ def overwash_step(raft: RaftLog, case: TwoDiskCase, t: wp.float64, t_end: wp.flo
         if t_sample > t_end or t_sample > case.duration - f64(0.5) * case.overwash_interval:
             break
         if t_sample >= t:
-            excess_1, excess_2 = overwash_excess(case, t_sample, dense_state(y, q1, q2, q3, q4, (t_sample - t) / h_step))
+            excess_1, excess_2 = overwash_excess(case, t_sample, dense_state(y, q1, q2, q3, q4, real((t_sample - t) / h_step)))
             raft.clock_samples += 1
-            if excess_1 > f64(0.0) or excess_2 > f64(0.0):
+            if excess_1 > real(0.0) or excess_2 > real(0.0):
                 raft.overwash_samples += 1
-            if excess_1 > f64(0.0):
+            if excess_1 > real(0.0):
                 raft.overwash_samples_1 += 1
-            if excess_2 > f64(0.0):
+            if excess_2 > real(0.0):
                 raft.overwash_samples_2 += 1
         raft.clock_index += 1
     return raft
 
 
 @wp.func
-def locate_contact(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d,
-                   q3: wp.vec4d, q4: wp.vec4d, min_gap: wp.float64):
+def locate_contact(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: vec4r, q1: vec4r, q2: vec4r,
+                   q3: vec4r, q4: vec4r, min_gap: real):
     """Phase 1 of a step: the first contact inside the accepted step [t, t + h_step] (Sec. III B).
 
     Tests the closing predicate (Eq. 9's gap ≤ 0 while approaching) at CONTACT_SAMPLES points of
     the dense output, then bisects the first bracket CONTACT_BISECTIONS times. Returns (collided,
     theta_end, min_gap): theta_end ∈ (0, 1] the step fraction of the contact (1 without one),
     min_gap [m] updated with the gaps seen before it."""
-    theta_end = f64(1.0)
+    theta_end = real(1.0)
     collided = bool(False)
-    theta_before = f64(0.0)
+    theta_before = real(0.0)
     for sample in range(1, CONTACT_SAMPLES + 1):
-        theta = f64(sample) / f64(CONTACT_SAMPLES)
+        theta = real(sample) / real(CONTACT_SAMPLES)
         y_sample = dense_state(y, q1, q2, q3, q4, theta)
-        t_sample = t + theta * h_step
+        t_sample = t + f64(theta) * h_step
         # The pitched gap is never below the in-plane one (half chords are at most D/2): a sample
         # whose in-plane gap is positive and not below min_gap can neither touch nor lower min_gap,
         # so its two cosines and square roots are skipped, without changing any result.
         in_plane_gap = y_sample[1] - y_sample[0] - case.diameter
-        if in_plane_gap > f64(0.0) and in_plane_gap >= min_gap:
+        if in_plane_gap > real(0.0) and in_plane_gap >= min_gap:
             theta_before = theta
             continue
         gap = contact_gap(case, t_sample, y_sample)
-        if gap <= f64(0.0) and y_sample[2] > y_sample[3]:
+        if gap <= real(0.0) and y_sample[2] > y_sample[3]:
             low = theta_before
             high = theta
             for _bisection in range(CONTACT_BISECTIONS):
-                middle = f64(0.5) * (low + high)
-                if is_colliding(case, t + middle * h_step, dense_state(y, q1, q2, q3, q4, middle)):
+                middle = real(0.5) * (low + high)
+                if is_colliding(case, t + f64(middle) * h_step, dense_state(y, q1, q2, q3, q4, middle)):
                     high = middle
                 else:
                     low = middle
@@ -988,22 +1007,23 @@ def locate_contact(case: TwoDiskCase, t: wp.float64, h_step: wp.float64, y: wp.v
 
 
 @wp.func
-def steady_increment(case: TwoDiskCase, t: wp.float64, t_end: wp.float64, theta_end: wp.float64, y: wp.vec4d,
-                     y_end: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d, q4: wp.vec4d):
+def steady_increment(case: TwoDiskCase, t: wp.float64, t_end: wp.float64, theta_end: real, y: vec4r,
+                     y_end: vec4r, q1: vec4r, q2: vec4r, q3: vec4r, q4: vec4r):
     """Phase 2: the steady-window integrals (``steady_integrand``) over the accepted part [t, t_end]
     of a step, by Simpson's rule on the dense output; y_end is the state at t_end (before any
     impulse). Returns their increments (a, b) [m s, m s²]."""
     span = t_end - t
     a0, b0 = steady_integrand(case, t, y)
-    a1, b1 = steady_integrand(case, t + f64(0.5) * span, dense_state(y, q1, q2, q3, q4, f64(0.5) * theta_end))
+    a1, b1 = steady_integrand(case, t + f64(0.5) * span, dense_state(y, q1, q2, q3, q4, real(0.5) * theta_end))
     a2, b2 = steady_integrand(case, t_end, y_end)
-    return (span / f64(6.0)) * (a0 + f64(4.0) * a1 + a2), (span / f64(6.0)) * (b0 + f64(4.0) * b1 + b2)
+    weight = real(span / f64(6.0))
+    return weight * (a0 + real(4.0) * a1 + a2), weight * (b0 + real(4.0) * b1 + b2)
 
 
 @wp.func
 def write_samples(out: TwoDiskOutputs, slot: int, sample_index: int, interval: wp.float64, t: wp.float64,
-                  t_end: wp.float64, h_step: wp.float64, y: wp.vec4d, q1: wp.vec4d, q2: wp.vec4d, q3: wp.vec4d,
-                  q4: wp.vec4d):
+                  t_end: wp.float64, h_step: wp.float64, y: vec4r, q1: vec4r, q2: vec4r, q3: vec4r,
+                  q4: vec4r):
     """Phase 3: the trajectory samples n × interval that fall in [t, t_end], from the dense output,
     into row ``slot`` of out.trajectory. Returns the index of the next sample."""
     sample_count = out.trajectory.shape[1]
@@ -1011,23 +1031,23 @@ def write_samples(out: TwoDiskOutputs, slot: int, sample_index: int, interval: w
         t_sample = f64(sample_index) * interval
         if t_sample > t_end:
             break
-        out.trajectory[slot, sample_index] = dense_state(y, q1, q2, q3, q4, (t_sample - t) / h_step)
+        out.trajectory[slot, sample_index] = dense_state(y, q1, q2, q3, q4, real((t_sample - t) / h_step))
         sample_index += 1
     return sample_index
 
 
 @wp.func
 def log_contact(settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: CollisionLog, t_end: wp.float64,
-                v1: wp.float64, v2: wp.float64, kind: int):
+                v1: real, v2: real, kind: int):
     """Log a contact at t_end [s] with velocities v1, v2 [m/s] going in: Eq. 13's V_col into the
     statistics, the event into the event log while it has room, and a rafting one (kind not
     CONTACT_COLLISION) into raft_count. Returns the log."""
-    v_col = f64(0.5) * wp.abs(v1 - v2)
+    v_col = real(0.5) * wp.abs(v1 - v2)
     if log.collision_count < settings.event_capacity:
         out.event_time[i, log.collision_count] = t_end
         out.event_velocity_1[i, log.collision_count] = v1
         out.event_velocity_2[i, log.collision_count] = v2
-        out.event_kind[i, log.collision_count] = f64(kind)
+        out.event_kind[i, log.collision_count] = real(kind)
     elif settings.event_capacity > 0:
         # Capacity 0 asks for no event log at all, so nothing overflows.
         log.events_dropped += 1
@@ -1044,16 +1064,16 @@ def log_contact(settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: 
 
 
 @wp.func
-def impulse_work(mass: wp.float64, restitution: wp.float64, v1: wp.float64, v2: wp.float64):
+def impulse_work(mass: real, restitution: real, v1: real, v2: real):
     """Kinetic energy [J] the impulse of Eq. 12 takes from two disks of mass m going in at v1, v2:
     ¼ m (1 − ε²) (v1 − v2)² (half the reduced mass times the approach speed squared, less ε²)."""
     approach = v1 - v2
-    return f64(0.25) * mass * (f64(1.0) - restitution * restitution) * approach * approach
+    return real(0.25) * mass * (real(1.0) - restitution * restitution) * approach * approach
 
 
 @wp.func
 def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: CollisionLog,
-                    t_end: wp.float64, y_contact: wp.vec4d):
+                    t_end: wp.float64, y_contact: vec4r):
     """Phase 4: the restitution impulse of Eq. 12 at a located collision, logged (``log_contact``)
     and its dissipation booked. Returns the log and the state just after the impulse."""
     v1 = y_contact[2]
@@ -1061,11 +1081,11 @@ def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDis
     v1_after, v2_after = collision_velocities(v1, v2, case.forcing.mass, case.forcing.mass, case.restitution)
     log = log_contact(settings, out, i, log, t_end, v1, v2, CONTACT_COLLISION)
     log.collision_work += impulse_work(case.forcing.mass, case.restitution, v1, v2)
-    return log, wp.vec4d(y_contact[0], y_contact[1], v1_after, v2_after)
+    return log, vec4r(y_contact[0], y_contact[1], v1_after, v2_after)
 
 
 @wp.func
-def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float64, y: wp.vec4d):
+def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float64, y: vec4r):
     """Phase 5, after a step without a collision that ends in contact (resting: the free flight
     let the pressed disks overlap). The impulse stops the approach, and each disk moves back by
     half the overlap (equal masses: the centre of mass stays), so that the overlap of one step
@@ -1076,7 +1096,7 @@ def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float
     log.resting_contacts += 1
     log.status = log.status | STATUS_RESTING_CONTACT
     log.collision_work += impulse_work(case.forcing.mass, case.restitution, y[2], y[3])
-    return log, wp.vec4d(y[0] + f64(0.5) * overlap_gap, y[1] - f64(0.5) * overlap_gap, v1_after, v2_after), overlap_gap
+    return log, vec4r(y[0] + real(0.5) * overlap_gap, y[1] - real(0.5) * overlap_gap, v1_after, v2_after), overlap_gap
 
 
 @wp.func
@@ -1089,24 +1109,24 @@ def start_log():
     log.resting_contacts = int(0)
     log.t_first = f64(0.0)
     log.t_last = f64(0.0)
-    log.v_col_sum = f64(0.0)
-    log.v_col_max = f64(0.0)
+    log.v_col_sum = real(0.0)
+    log.v_col_max = real(0.0)
     log.raft_count = int(0)
-    log.collision_work = f64(0.0)
+    log.collision_work = real(0.0)
     return log
 
 
 @wp.func
-def start_tracker(case: TwoDiskCase, interval: wp.float64, y: wp.vec4d):
+def start_tracker(case: TwoDiskCase, interval: wp.float64, y: vec4r):
     """A Tracker with no samples yet, given its first sample at t = 0 when tracking is on."""
     tracker = Tracker()
     tracker.held = int(0)
     tracker.next_index = int(0)
     tracker.pending = int(0)
     tracker.count = int(0)
-    tracker.gap_before = f64(0.0)
-    tracker.v_col_sum = f64(0.0)
-    tracker.v_col_max = f64(0.0)
+    tracker.gap_before = real(0.0)
+    tracker.v_col_sum = real(0.0)
+    tracker.v_col_max = real(0.0)
     if interval > f64(0.0):
         tracker = track(tracker, case, interval, y[0], y[1])
     return tracker
@@ -1114,7 +1134,7 @@ def start_tracker(case: TwoDiskCase, interval: wp.float64, y: wp.vec4d):
 
 @wp.func
 def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted: int, steps_rejected: int,
-                  min_gap: wp.float64, steady_duration: wp.float64, steady_a: wp.vec4d, steady_b: wp.vec4d,
+                  min_gap: real, steady_duration: wp.float64, steady_a: vec4r, steady_b: vec4r,
                   tracker: Tracker, raft: RaftLog):
     """Write case i's results, once, at the end of its integration."""
     out.collision_count[i] = log.collision_count
@@ -1171,7 +1191,7 @@ def _integrate_kernel(lean: bool):
         case = load_case(cases, i)
 
         t = f64(0.0)
-        y = wp.vec4d(case.rest_position_1, case.rest_position_2, case.initial_velocity_1, case.initial_velocity_2)
+        y = vec4r(case.rest_position_1, case.rest_position_2, case.initial_velocity_1, case.initial_velocity_2)
         dydt = two_disk_rhs(case, t, y)
         h = case.initial_step
         if settings.method == METHOD_RK4:
@@ -1185,10 +1205,10 @@ def _integrate_kernel(lean: bool):
         min_gap = contact_gap(case, t, y)
         if case.raft_state != CONTACT_COLLISION:
             raft.max_overlap = -min_gap
-            min_gap = f64(0.0)
+            min_gap = real(0.0)
         steady_duration = f64(0.0)
-        steady_a = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
-        steady_b = wp.vec4d(f64(0.0), f64(0.0), f64(0.0), f64(0.0))
+        steady_a = vec4r(real(0.0), real(0.0), real(0.0), real(0.0))
+        steady_b = vec4r(real(0.0), real(0.0), real(0.0), real(0.0))
 
         slot = out.trajectory_slot[i]
         sample_index = int(0)
@@ -1205,7 +1225,7 @@ def _integrate_kernel(lean: bool):
             h_step = wp.min(h, stop - t)
             lands_on_stop = h >= stop - t
 
-            error_norm = f64(0.0)
+            error_norm = real(0.0)
             if wp.static(lean):
                 if settings.method == METHOD_RK4:
                     y_new, dydt_new, error, q1, q2, q3, q4 = slope_rk4_step(case, t, y, dydt, h_step)
@@ -1226,7 +1246,7 @@ def _integrate_kernel(lean: bool):
                         y_new, dydt_new, error, q1, q2, q3, q4 = plain_dopri5_step(case, t, y, dydt, h_step)
                     error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
 
-            if error_norm > f64(1.0):
+            if error_norm > real(1.0):
                 steps_rejected += 1
                 h = h_step * step_size_factor(error_norm, False)
                 last_accepted = False
@@ -1241,7 +1261,7 @@ def _integrate_kernel(lean: bool):
 
             collided = bool(False)
             raft_ends = bool(False)
-            theta_end = f64(1.0)
+            theta_end = real(1.0)
             if wp.static(lean):
                 collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
             else:
@@ -1259,15 +1279,15 @@ def _integrate_kernel(lean: bool):
             kind = CONTACT_COLLISION
             if wp.static(not lean):  # lean cases have edge barriers: every contact is a collision
                 if collided:
-                    kind = classify_contact(case, t + theta_end * h_step, y_contact)
-            if collided and kind == CONTACT_COLLISION and f64(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
+                    kind = classify_contact(case, t + f64(theta_end) * h_step, y_contact)
+            if collided and kind == CONTACT_COLLISION and real(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
                 # A contact too slow to be a collision: keep the whole step and apply the impulse
                 # at its end, so that sustained contact cannot stall the integration.
                 collided = False
-                theta_end = f64(1.0)
+                theta_end = real(1.0)
             if collided:
-                min_gap = wp.min(min_gap, contact_gap(case, t + theta_end * h_step, y_contact))
-            t_end = t + theta_end * h_step
+                min_gap = wp.min(min_gap, contact_gap(case, t + f64(theta_end) * h_step, y_contact))
+            t_end = t + f64(theta_end) * h_step
             if lands_on_stop and not collided and not raft_ends:
                 t_end = stop
             y_end = y_new
@@ -1278,7 +1298,7 @@ def _integrate_kernel(lean: bool):
                 if case.raft_state != CONTACT_COLLISION:
                     raft.friction_work += raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
                     if t >= case.steady_start:
-                        raft.raft_time += t_end - t
+                        raft.raft_time += real(t_end - t)
             if t_end >= case.steady_start and case.overwash_interval > f64(0.0):
                 raft = overwash_step(raft, case, t, t_end, h_step, y, q1, q2, q3, q4)
 
@@ -1305,15 +1325,15 @@ def _integrate_kernel(lean: bool):
                     end_2 = y_end[1]
                     span = t_end - t
                     weight = mean_velocity_weight(span, case.forcing.radiation_memory)
-                    case.mean_velocity_1 += weight * ((end_1 - y[0]) / span - case.mean_velocity_1)
-                    case.mean_velocity_2 += weight * ((end_2 - y[1]) / span - case.mean_velocity_2)
+                    case.mean_velocity_1 += weight * ((end_1 - y[0]) / real(span) - case.mean_velocity_1)
+                    case.mean_velocity_2 += weight * ((end_2 - y[1]) / real(span) - case.mean_velocity_2)
                     case.mean_time = t_end
                     if case.pair_nodes > 0:
                         # The pair forcing follows the pair's running-mean gap (the same memory τ, fed
                         # the step's mean gap between its ends): the interaction of the gap the floes
                         # hold over a few periods, not of the gap's oscillation within one (applied
                         # below).
-                        step_gap = f64(0.5) * ((end_2 - end_1) + (y[1] - y[0])) - case.diameter
+                        step_gap = real(0.5) * ((end_2 - end_1) + (y[1] - y[0])) - case.diameter
                         case.mean_gap += weight * (step_gap - case.mean_gap)
 
             if wp.static(lean):
@@ -1360,7 +1380,7 @@ def _integrate_kernel(lean: bool):
                     # old interaction) is a jump the error control resolves with ever smaller steps
                     # (1.7 times the steps), and holding the interaction for a fraction of a period
                     # lags the mean gap (at T/8, V_col 4 % off the continuous reference) for no saving.
-                    gap_ratio = wp.max(case.mean_gap / case.diameter, f64(1e-9))
+                    gap_ratio = wp.max(case.mean_gap / case.diameter, real(1e-9))
                     case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes,
                                                    wp.log(gap_ratio))
                     dydt = two_disk_rhs(case, t_end, y)
