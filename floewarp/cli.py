@@ -24,7 +24,7 @@ from pathlib import Path
 
 from .commands import EXIT_BAD_INPUT, EXIT_INTERRUPTED, say
 from .detection import DetectionOptions
-from .options import CALIBRATION_FORCINGS, FORCINGS, METHODS, SimulateOptions
+from .options import CALIBRATION_FORCINGS, FLOAT32_TOLERANCES, FORCINGS, METHODS, PRECISIONS, SimulateOptions
 
 LABEL_HELP = ("rows are labelled by a column named 'label' or 'case' (or an unnamed first column, as pandas "
               "writes an index), or by the column given with --index-col; otherwise they are numbered from 0. "
@@ -68,6 +68,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--device", default="cpu", help="'cpu', 'cuda' or 'cuda:N' (default: %(default)s)")
     run.add_argument("--method", default=SIMULATE_DEFAULTS.method, choices=sorted(METHODS),
                      help="integrator (default: %(default)s)")
+    run.add_argument("--precision", default=SIMULATE_DEFAULTS.precision, choices=PRECISIONS,
+                     help="the kernel's working precision; time and the wave's phase stay float64 (default: "
+                          "%(default)s). float32 agrees in distribution, not case by case (docs/speed.md), and needs "
+                          f"--rtol {FLOAT32_TOLERANCES['rtol']:g} --atol {FLOAT32_TOLERANCES['atol']:g} or looser")
     run.add_argument("--rtol", type=float, default=SIMULATE_DEFAULTS.rtol,
                      help="relative tolerance of dopri5 (default: %(default)s)")
     run.add_argument("--atol", type=float, default=SIMULATE_DEFAULTS.atol,

@@ -25,6 +25,7 @@ from .device import resolve_device, warp
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_draft, disk_hydrodynamics, excitation_sin_cos, mean_drift_force
 from .pair_hydrodynamics import eq15_forces, pair_hydrodynamics, shipped_pair_table
 from .kernels import two_disk
+from .kernels.float32 import two_disk as float32_two_disk
 from .kernels.sliding import FORCING_PAIR, FORCING_POTENTIAL, PAIR_SLOTS_NAMES
 from .measures import collision_frequency, regime_of, relative_surge, surge_rao
 from .options import OptionRange, SimulateOptions
@@ -505,11 +506,8 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
 def kernel_module(precision: str):
     """The two-disk kernel's module of a working precision (``SimulateOptions.precision``):
     ``floewarp.kernels.two_disk``, or for "float32" the same source built in float32
-    (``floewarp.kernels.float32.two_disk``, imported, and so compiled, only when asked for)."""
-    if precision == "float32":
-        from .kernels.float32 import two_disk as float32_two_disk
-        return float32_two_disk
-    return two_disk
+    (``floewarp.kernels.float32.two_disk``, compiled on its first launch)."""
+    return float32_two_disk if precision == "float32" else two_disk
 
 
 def integrator_settings(options: SimulateOptions):

@@ -261,7 +261,7 @@ def test_command_line_and_python_share_their_defaults():
     parser = build_parser()
     simulate = parser.parse_args(["simulate", "cases.csv"])
     defaults = floewarp.SimulateOptions()
-    for name in ("method", "rtol", "atol", "dt", "event_capacity"):
+    for name in ("method", "rtol", "atol", "dt", "event_capacity", "precision"):
         assert getattr(simulate, name) == getattr(defaults, name), name
     for command, function, names in (
             (["chain"], floewarp.simulate_chains, ("dt", "contact_rounds", "event_capacity")),

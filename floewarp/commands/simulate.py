@@ -19,7 +19,7 @@ def run(args) -> int:
             say(f"floewarp simulate: --forcing {args.forcing} replaces the table's forcing column")
         cases = cases.assign(forcing=args.forcing)
     options = SimulateOptions(method=args.method, rtol=args.rtol, atol=args.atol, dt=args.dt,
-                              event_capacity=args.event_capacity)
+                              event_capacity=args.event_capacity, precision=args.precision)
     check_simulation(cases, args.device, options)
     out = prepare_out(args.out)
     running_on(args.device)
