@@ -13,8 +13,9 @@ n_collisions, f_col and V_col (per-case mean and largest) distributions, and the
     python studies/float32_agreement.py --quick                 # 2 000 cases
     python studies/float32_agreement.py --device cuda --benchmark 1000000   # and 10^6 tiled paper cases
 
-``--benchmark N`` also times N tiled paper cases (``benchmark_cases.tiled_paper_cases``) in each
-precision, kernel and end to end, after a warm-up launch that builds the modules.
+``--benchmark N`` also times N tiled paper cases (``benchmark_cases.tiled_paper_cases``) in each of
+the three runs, kernel and end to end. Every build is warmed up on 64 cases before it is timed, so
+the kernel times leave out the modules' build.
 ``tests/test_float32.py`` holds the same ensemble to the issue's thresholds.
 """
 
@@ -85,25 +86,31 @@ def agreement(reference: pd.DataFrame, candidate: pd.DataFrame) -> dict:
     return report
 
 
+def compared_options(**changes) -> dict:
+    """The three runs compared: float64 at the defaults (the reference), float32 at its tolerances,
+    and float64 at float32's tolerances (what the tolerances alone change)."""
+    return {"float64": floewarp.SimulateOptions(**changes),
+            "float32": floewarp.SimulateOptions.float32(**changes),
+            "float64_at_float32_tolerances": floewarp.SimulateOptions.float32(**changes).replace(precision="float64")}
+
+
 def run_ensemble(cases: pd.DataFrame, device: str, steady_window: float) -> dict:
-    """The three runs of the ensemble: name → (summary, timings)."""
-    runs = {"float64": floewarp.SimulateOptions(steady_window=steady_window),
-            "float32": floewarp.SimulateOptions.float32(steady_window=steady_window),
-            "float64_at_float32_tolerances": floewarp.SimulateOptions.float32(steady_window=steady_window)
-            .replace(precision="float64")}
+    """The three runs of the ensemble, each build warmed up on 64 cases first so that its kernel
+    time leaves out the module's build: name → (summary, timings)."""
     results = {}
-    for name, options in runs.items():
+    for name, options in compared_options(steady_window=steady_window).items():
+        floewarp.simulate(cases.head(64), device, options, progress=False)
         result = floewarp.simulate(cases, device, options, progress=False)
         results[name] = (result.summary, result.timings)
     return results
 
 
 def benchmark(count: int, device: str) -> dict:
-    """Kernel and end-to-end cases/s of ``count`` tiled paper cases in each precision (each build
-    warmed up first on 64 cases)."""
+    """Kernel and end-to-end cases/s of ``count`` tiled paper cases in each of the three runs
+    (each build warmed up first on 64 cases)."""
     cases = tiled_paper_cases(count)
     rates = {}
-    for name, options in (("float64", floewarp.SimulateOptions()), ("float32", floewarp.SimulateOptions.float32())):
+    for name, options in compared_options().items():
         floewarp.simulate(cases.head(64), device, options, progress=False)
         started = time.perf_counter()
         result = floewarp.simulate(cases, device, options, progress=False)
@@ -112,6 +119,8 @@ def benchmark(count: int, device: str) -> dict:
                        "kernel_cases_per_s": count / result.timings["kernel"], "cases_per_s": count / wall,
                        "collisions": int(result.summary["n_collisions"].sum())}
     rates["float32_over_float64_kernel"] = rates["float64"]["kernel_s"] / rates["float32"]["kernel_s"]
+    rates["float32_over_float64_same_tolerances_kernel"] = (rates["float64_at_float32_tolerances"]["kernel_s"]
+                                                            / rates["float32"]["kernel_s"])
     return rates
 
 
@@ -147,11 +156,12 @@ def main(argv=None) -> int:
     print("\nkernel time [s]: " + ", ".join(f"{name} {seconds:.3f}" for name, seconds in report["kernel_s"].items()))
     if args.benchmark:
         report["benchmark"] = benchmark(args.benchmark, args.device)
-        for name in ("float64", "float32"):
+        for name in compared_options():
             b = report["benchmark"][name]
             print(f"{args.benchmark} tiled paper cases, {name}: {b['kernel_cases_per_s']:.4g} cases/s in the kernel, "
                   f"{b['cases_per_s']:.4g} end to end")
-        print(f"float32 / float64 kernel speed: {report['benchmark']['float32_over_float64_kernel']:.3f}")
+        print(f"float32 / float64 kernel speed: {report['benchmark']['float32_over_float64_kernel']:.3f} at each "
+              f"one's tolerances, {report['benchmark']['float32_over_float64_same_tolerances_kernel']:.3f} at the same")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(report, indent=2))
     print(f"wrote {args.out}")
