@@ -368,11 +368,11 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
 def _trajectory_slots(complete: pd.DataFrame, trajectories, sample_rate: float):
     """Which cases are sampled: ({label: slot}, the slot of every case (−1 untraced), shape
     (cases,), and the samples per trace); ValueError for a label that is not a case."""
-    labels = list(complete.index)
+    labels = complete.index
     if trajectories is None or trajectories is False:
         selected = []
     elif trajectories is True:
-        selected = labels
+        selected = list(labels)
     else:
         selected = list(trajectories)
         missing = [label for label in selected if label not in complete.index]
@@ -680,12 +680,13 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
     follows = potential.get("pair_follows")
     if follows is not None and follows.any():
         _drifts_at_mean_gap(complete, waves, follows, values["separation_mean"], derived)
-    # One concatenation, not a column insert per output (each insert re-consolidates the frame).
+    # One frame built from its columns without copying them (copy=False keeps a block per column:
+    # consolidating 90 columns of 10⁶ cases into blocks, and concatenating the outputs to the inputs,
+    # took most of the tables' time); an input the dispersion relation completes (frequency) takes
+    # its output's values in its place.
     columns = {**derived, **values}
-    base = complete.copy(deep=False)
-    for name in [name for name in columns if name in complete]:
-        base[name] = columns.pop(name)  # an input the dispersion relation completes (frequency)
-    summary = pd.concat([base, pd.DataFrame(columns, index=labels)], axis=1)
+    inputs = {name: columns.pop(name) if name in columns else complete[name] for name in complete.columns}
+    summary = pd.DataFrame({**inputs, **columns}, index=labels, copy=False)
     numeric = [name for name in SUMMARY_OUTPUT_COLUMNS
                if name not in ("status", "regime", "steps_accepted", "steps_rejected", "rafted", "overwash")]
     if failed.any():
@@ -704,7 +705,7 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
     rows, k = rows[kept], k[kept]
     v1 = raw["event_velocity_1"][kept]
     v2 = raw["event_velocity_2"][kept]
-    events = pd.DataFrame({
+    events = pd.DataFrame(copy=False, data={
         "case": labels.take(rows),
         "k": k.astype(np.int64),
         "t": raw["event_time"][kept],
