@@ -4,6 +4,7 @@ reason. Read from the source (``ast``), so these checks run nothing of floewarp.
 
 import ast
 import collections
+import sys
 from pathlib import Path
 
 import pytest
@@ -167,3 +168,19 @@ def test_every_subpackage_is_installed():
              for path in (ROOT / "floewarp").rglob("__init__.py")}
     found = {name.rstrip(".") for name in found}
     assert found <= listed, sorted(found - listed)
+
+
+def test_every_mutation_still_finds_its_line():
+    """studies/mutation_check.py applies each mutation by replacing a line that must occur exactly
+    once in its file: a change to that line (a rename, a split module) leaves the mutation unable
+    to run, so the check it stands for would quietly stop. Each one still finds its line, and
+    names tests that exist."""
+    sys.path.insert(0, str(ROOT / "studies"))
+    from mutation_check import MUTATIONS
+
+    stale = [(m.name, m.path) for m in MUTATIONS if (ROOT / m.path).read_text().count(m.old) != 1]
+    assert not stale, stale
+    missing = sorted({test.split("::")[0] for m in MUTATIONS for test in m.tests
+                      if not (ROOT / test.split("::")[0]).exists()})
+    assert not missing, missing
+    assert len({m.name for m in MUTATIONS}) == len(MUTATIONS)
