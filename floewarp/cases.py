@@ -211,7 +211,7 @@ def validate_cases(cases: pd.DataFrame) -> pd.DataFrame:
     _check_floes(cases, out)
     if drift_auto.any():
         out["M_d"] = np.where(drift_auto, table_drift_force(out, drift_auto), out["M_d"].to_numpy())
-    pair = (out["forcing"] == "pair").to_numpy()
+    (pair,) = forcing_rows(out, "pair")
     if pair.any():
         out["M_s"], out["M_d"] = pair_drift_forces(cases, out, pair, drift_auto)
     for name in cases.columns:
@@ -375,6 +375,14 @@ def pair_drift_forces(cases: pd.DataFrame, out: pd.DataFrame, rows: np.ndarray, 
     scattering[rows], mean[rows] = eq15_forces(mean_drift_force(chosen["amplitude"].to_numpy()[:, None],
                                                                 pair["drift_coefficient"]))
     return scattering, mean
+
+
+def forcing_rows(table: pd.DataFrame, *forcings: str) -> tuple[np.ndarray, ...]:
+    """Boolean masks, shape (cases,), of the rows of ``table`` whose ``forcing`` is each of
+    ``forcings``, from one factorization of the column (string comparisons one by one took a tenth
+    of a second per forcing for 10⁶ cases)."""
+    codes, names = pd.factorize(table["forcing"])
+    return tuple(codes == (names.get_loc(name) if name in names else -2) for name in forcings)
 
 
 def wave_quantities(complete: pd.DataFrame) -> dict[str, np.ndarray]:

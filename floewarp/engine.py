@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from .cases import INPUT_COLUMNS, interaction_gap, validate_cases, wave_quantities
+from .cases import INPUT_COLUMNS, forcing_rows, interaction_gap, validate_cases, wave_quantities
 from .device import resolve_device, warp
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_draft, disk_hydrodynamics, excitation_sin_cos, mean_drift_force
 from .pair_hydrodynamics import eq15_forces, pair_hydrodynamics, shipped_pair_table
@@ -142,12 +142,11 @@ def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
     disk; six of the moored pair), NaN under the slope forcing. TableRangeError names cases
     outside the tables."""
     count = len(complete)
-    lone_rows = (complete["forcing"] == "potential").to_numpy()
-    pair_rows = (complete["forcing"] == "pair").to_numpy()
+    lone_rows, pair_rows = forcing_rows(complete, "potential", "pair")
     rows = lone_rows | pair_rows
     summary = {name: np.full(count, np.nan) for name in ("surge_added_mass", "surge_damping", "surge_rao_linear")}
     if not rows.any():
-        return {"rows": rows, "packed": None, **summary}
+        return {"rows": rows, "pair_rows": pair_rows, "packed": None, **summary}
     packed = {name: np.zeros(count) for name in two_disk.POTENTIAL_FIELDS}
     packed["c_m"] = complete["c_m"].to_numpy(dtype=np.float64).copy()
     if lone_rows.any():
@@ -155,7 +154,7 @@ def potential_forcing(complete: pd.DataFrame, waves: dict) -> dict:
     if pair_rows.any():
         _pack_pair(complete, waves, pair_rows, packed, summary)
     packed["radiation_memory"][rows] = RADIATION_MEMORY_PERIODS * 2 * np.pi / waves["omega"][rows]
-    return {"rows": rows, "packed": packed, **summary}
+    return {"rows": rows, "pair_rows": pair_rows, "packed": packed, **summary}
 
 
 def _pack_pair(complete: pd.DataFrame, waves: dict, rows: np.ndarray, packed: dict, summary: dict) -> None:
@@ -614,7 +613,7 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
         "wavelength_over_D": np.asarray(waves["wavelength"]) / complete["diameter"].to_numpy(),
         **physics_domain(complete["amplitude"].to_numpy(), waves["wavenumber"], complete["depth"].to_numpy(),
                          complete["diameter"].to_numpy(), slope_forcing=~potential["rows"],
-                         pair_carried=(complete["forcing"] == "pair").to_numpy() & pair_interaction_carried(
+                         pair_carried=potential["pair_rows"] & pair_interaction_carried(
                              waves["wavenumber"], complete["depth"].to_numpy(), complete["diameter"].to_numpy(),
                              disk_draft(complete["mass"].to_numpy(), complete["diameter"].to_numpy(),
                                         complete["water_density"].to_numpy()))),

@@ -117,7 +117,8 @@ def benchmark(count: int, device: str) -> dict:
         wall = time.perf_counter() - started
         rates[name] = {"cases": count, "kernel_s": result.timings["kernel"], "wall_s": wall,
                        "kernel_cases_per_s": count / result.timings["kernel"], "cases_per_s": count / wall,
-                       "collisions": int(result.summary["n_collisions"].sum())}
+                       "collisions": int(result.summary["n_collisions"].sum()),
+                       "stages_s": {stage: seconds for stage, seconds in result.timings.items() if stage != "threads"}}
     rates["float32_over_float64_kernel"] = rates["float64"]["kernel_s"] / rates["float32"]["kernel_s"]
     rates["float32_over_float64_same_tolerances_kernel"] = (rates["float64_at_float32_tolerances"]["kernel_s"]
                                                             / rates["float32"]["kernel_s"])
