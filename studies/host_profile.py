@@ -1,6 +1,8 @@
 """Where the time of one floewarp.simulate call goes, on the host and in the kernel.
 
     python studies/host_profile.py 1000000          # cProfile of simulate on 10^6 short (0.3 s) paper cases
+    python studies/host_profile.py 1000000 --device cuda --duration 60 --precision float32
+                                                    # the same on full records (5.7 collisions each), on a GPU
     python studies/host_profile.py 4000 --kernel    # kernel time, best of 3, of 4 000 full (60 s) paper cases
 
 The second is the A/B measure used for kernel changes: run it at two commits and compare.
@@ -27,6 +29,9 @@ def main(argv=None):
     parser.add_argument("cases", type=int)
     parser.add_argument("--kernel", action="store_true", help="time the kernel on full 60 s cases instead")
     parser.add_argument("--device", default="cpu")
+    parser.add_argument("--duration", type=float, default=0.3, help="record of each profiled case [s] (default: %(default)s)")
+    parser.add_argument("--precision", default="float64", choices=("float64", "float32"))
+    parser.add_argument("--sort", default="cumulative", choices=("cumulative", "tottime"))
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/host_profile.py {' '.join(sys.argv[1:] if argv is None else argv)}")
     if args.kernel:
@@ -41,16 +46,17 @@ def main(argv=None):
         print(f"kernel {best:.3f} s (best of 3); collisions {int(summary['n_collisions'].sum())}, "
               f"steps {int(summary['steps_accepted'].sum())}")
         return
-    cases = tiled_paper_cases(args.cases).assign(duration=0.3)
-    floewarp.simulate(cases.iloc[:10], device=args.device, progress=False)
+    cases = tiled_paper_cases(args.cases).assign(duration=args.duration)
+    options = floewarp.SimulateOptions.float32() if args.precision == "float32" else floewarp.SimulateOptions()
+    floewarp.simulate(cases.iloc[:10], device=args.device, options=options, progress=False)
     started = time.perf_counter()
     profile = cProfile.Profile()
     profile.enable()
-    result = floewarp.simulate(cases, device=args.device, progress=False)
+    result = floewarp.simulate(cases, device=args.device, options=options, progress=False)
     profile.disable()
     print(f"total {time.perf_counter() - started:.2f} s; stages: "
           + ", ".join(f"{k} {v:.3g}" for k, v in result.timings.items() if isinstance(v, float)))
-    pstats.Stats(profile).sort_stats("cumulative").print_stats(25)
+    pstats.Stats(profile).sort_stats(args.sort).print_stats(25)
 
 
 if __name__ == "__main__":
