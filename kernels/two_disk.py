@@ -335,6 +335,10 @@ class TwoDiskOutputs:
     rafted state it began, ``kernels.rafting``).
     Trajectories, shape (trajectory_count, sample_count) of vec4d (X1, X2, V1, V2), written for
     cases whose trajectory_slot is not −1.
+
+    Every floating-point output is float64 in both working precisions: the float32 build widens
+    its values as it writes them, once per case (or per event or sample), so that they leave the
+    device as the tables' float64 with no conversion on the host.
     """
 
     collision_count: wp.array(dtype=wp.int32)
@@ -345,36 +349,36 @@ class TwoDiskOutputs:
     steps_rejected: wp.array(dtype=wp.int32)
     t_first: wp.array(dtype=wp.float64)
     t_last: wp.array(dtype=wp.float64)
-    v_col_sum: wp.array(dtype=real)
-    v_col_max: wp.array(dtype=real)
-    min_gap: wp.array(dtype=real)
+    v_col_sum: wp.array(dtype=wp.float64)
+    v_col_max: wp.array(dtype=wp.float64)
+    min_gap: wp.array(dtype=wp.float64)
     steady_duration: wp.array(dtype=wp.float64)
-    gap_integral: wp.array(dtype=real)
-    midpoint_integral: wp.array(dtype=real)
-    surge_cos_1: wp.array(dtype=real)
-    surge_sin_1: wp.array(dtype=real)
-    surge_cos_2: wp.array(dtype=real)
-    surge_sin_2: wp.array(dtype=real)
-    surge_trend_1: wp.array(dtype=real)
-    surge_trend_2: wp.array(dtype=real)
+    gap_integral: wp.array(dtype=wp.float64)
+    midpoint_integral: wp.array(dtype=wp.float64)
+    surge_cos_1: wp.array(dtype=wp.float64)
+    surge_sin_1: wp.array(dtype=wp.float64)
+    surge_cos_2: wp.array(dtype=wp.float64)
+    surge_sin_2: wp.array(dtype=wp.float64)
+    surge_trend_1: wp.array(dtype=wp.float64)
+    surge_trend_2: wp.array(dtype=wp.float64)
     tracked_count: wp.array(dtype=wp.int32)
-    v_col_tracked_sum: wp.array(dtype=real)
-    v_col_tracked_max: wp.array(dtype=real)
+    v_col_tracked_sum: wp.array(dtype=wp.float64)
+    v_col_tracked_max: wp.array(dtype=wp.float64)
     raft_count: wp.array(dtype=wp.int32)
-    raft_time: wp.array(dtype=real)
-    max_overlap: wp.array(dtype=real)
+    raft_time: wp.array(dtype=wp.float64)
+    max_overlap: wp.array(dtype=wp.float64)
     overwash_samples: wp.array(dtype=wp.int32)
     overwash_samples_1: wp.array(dtype=wp.int32)
     overwash_samples_2: wp.array(dtype=wp.int32)
     clock_samples: wp.array(dtype=wp.int32)
-    friction_work: wp.array(dtype=real)
-    collision_work: wp.array(dtype=real)
+    friction_work: wp.array(dtype=wp.float64)
+    collision_work: wp.array(dtype=wp.float64)
     event_time: wp.array2d(dtype=wp.float64)
-    event_velocity_1: wp.array2d(dtype=real)
-    event_velocity_2: wp.array2d(dtype=real)
-    event_kind: wp.array2d(dtype=real)
+    event_velocity_1: wp.array2d(dtype=wp.float64)
+    event_velocity_2: wp.array2d(dtype=wp.float64)
+    event_kind: wp.array2d(dtype=wp.float64)
     trajectory_slot: wp.array(dtype=wp.int32)
-    trajectory: wp.array2d(dtype=vec4r)
+    trajectory: wp.array2d(dtype=wp.vec4d)
 
 
 EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2", "event_kind")
@@ -393,7 +397,7 @@ def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_co
         elif name == "trajectory_slot":
             out.trajectory_slot = wp.array(np.asarray(trajectory_slot, dtype=np.int32), dtype=wp.int32, device=device)
         elif name == "trajectory":
-            out.trajectory = wp.zeros((max(traced, 1), sample_count), dtype=vec4r, device=device)
+            out.trajectory = wp.zeros((max(traced, 1), sample_count), dtype=wp.vec4d, device=device)
         else:
             setattr(out, name, wp.empty(count, dtype=var.type.dtype, device=device))
     return out
@@ -401,8 +405,8 @@ def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_co
 
 @wp.kernel
 def compact_events(out: TwoDiskOutputs, event_capacity: int, offsets: wp.array(dtype=wp.int64),
-                   event_time: wp.array(dtype=wp.float64), event_velocity_1: wp.array(dtype=real),
-                   event_velocity_2: wp.array(dtype=real), event_kind: wp.array(dtype=real)):
+                   event_time: wp.array(dtype=wp.float64), event_velocity_1: wp.array(dtype=wp.float64),
+                   event_velocity_2: wp.array(dtype=wp.float64), event_kind: wp.array(dtype=wp.float64)):
     """Gather each case's logged events (min(collision_count, event_capacity) rows of the event
     log) into flat arrays at the case's offset, so that only logged events leave the device."""
     i = wp.tid()
@@ -418,9 +422,8 @@ def compact_events(out: TwoDiskOutputs, event_capacity: int, offsets: wp.array(d
 def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, device) -> dict:
     """The per-case outputs of one launch as numpy arrays, shape (count,), and its logged events
     compacted on the device (``compact_events``): event_time, event_velocity_1/2, event_kind flat in case
-    order, event_offset (int64, shape (count + 1,)) the first row of each case's events. Every
-    floating-point output arrives as float64 whatever the kernel's precision (the tables' schema)."""
-    raw = {name: _float64(getattr(out, name).numpy()) for name in TwoDiskOutputs.vars
+    order, event_offset (int64, shape (count + 1,)) the first row of each case's events."""
+    raw = {name: getattr(out, name).numpy() for name in TwoDiskOutputs.vars
            if name not in EVENT_FIELDS and name not in ("trajectory", "trajectory_slot")}
     logged = np.minimum(raw["collision_count"].astype(np.int64), event_capacity)
     offsets = np.zeros(count + 1, dtype=np.int64)
@@ -433,15 +436,10 @@ def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, devic
                   inputs=[out, int(event_capacity), wp.array(offsets[:-1], dtype=wp.int64, device=device),
                           flat["event_time"], flat["event_velocity_1"], flat["event_velocity_2"], flat["event_kind"]])
     for name in EVENT_FIELDS:
-        raw[name] = _float64(flat[name].numpy()[:total])
+        raw[name] = flat[name].numpy()[:total]
     raw["event_offset"] = offsets
-    raw["trajectory"] = _float64(out.trajectory.numpy())
+    raw["trajectory"] = out.trajectory.numpy()
     return raw
-
-
-def _float64(values: np.ndarray) -> np.ndarray:
-    """``values`` as float64 where it is float32 (the float32 build's outputs), else unchanged."""
-    return values.astype(np.float64) if values.dtype == np.float32 else values
 
 
 @wp.func
@@ -1031,7 +1029,7 @@ def write_samples(out: TwoDiskOutputs, slot: int, sample_index: int, interval: w
         t_sample = f64(sample_index) * interval
         if t_sample > t_end:
             break
-        out.trajectory[slot, sample_index] = dense_state(y, q1, q2, q3, q4, real((t_sample - t) / h_step))
+        out.trajectory[slot, sample_index] = wp.vec4d(dense_state(y, q1, q2, q3, q4, real((t_sample - t) / h_step)))
         sample_index += 1
     return sample_index
 
@@ -1045,9 +1043,9 @@ def log_contact(settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: 
     v_col = real(0.5) * wp.abs(v1 - v2)
     if log.collision_count < settings.event_capacity:
         out.event_time[i, log.collision_count] = t_end
-        out.event_velocity_1[i, log.collision_count] = v1
-        out.event_velocity_2[i, log.collision_count] = v2
-        out.event_kind[i, log.collision_count] = real(kind)
+        out.event_velocity_1[i, log.collision_count] = f64(v1)
+        out.event_velocity_2[i, log.collision_count] = f64(v2)
+        out.event_kind[i, log.collision_count] = f64(kind)
     elif settings.event_capacity > 0:
         # Capacity 0 asks for no event log at all, so nothing overflows.
         log.events_dropped += 1
@@ -1143,32 +1141,32 @@ def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted
     out.status[i] = log.status
     out.steps_accepted[i] = steps_accepted
     out.steps_rejected[i] = steps_rejected
-    out.t_first[i] = log.t_first
-    out.t_last[i] = log.t_last
-    out.v_col_sum[i] = log.v_col_sum
-    out.v_col_max[i] = log.v_col_max
-    out.min_gap[i] = min_gap
+    out.t_first[i] = f64(log.t_first)
+    out.t_last[i] = f64(log.t_last)
+    out.v_col_sum[i] = f64(log.v_col_sum)
+    out.v_col_max[i] = f64(log.v_col_max)
+    out.min_gap[i] = f64(min_gap)
     out.steady_duration[i] = steady_duration
-    out.gap_integral[i] = steady_a[0]
-    out.midpoint_integral[i] = steady_a[1]
-    out.surge_cos_1[i] = steady_a[2]
-    out.surge_sin_1[i] = steady_a[3]
-    out.surge_cos_2[i] = steady_b[0]
-    out.surge_sin_2[i] = steady_b[1]
-    out.surge_trend_1[i] = steady_b[2]
-    out.surge_trend_2[i] = steady_b[3]
+    out.gap_integral[i] = f64(steady_a[0])
+    out.midpoint_integral[i] = f64(steady_a[1])
+    out.surge_cos_1[i] = f64(steady_a[2])
+    out.surge_sin_1[i] = f64(steady_a[3])
+    out.surge_cos_2[i] = f64(steady_b[0])
+    out.surge_sin_2[i] = f64(steady_b[1])
+    out.surge_trend_1[i] = f64(steady_b[2])
+    out.surge_trend_2[i] = f64(steady_b[3])
     out.tracked_count[i] = tracker.count
-    out.v_col_tracked_sum[i] = tracker.v_col_sum
-    out.v_col_tracked_max[i] = tracker.v_col_max
+    out.v_col_tracked_sum[i] = f64(tracker.v_col_sum)
+    out.v_col_tracked_max[i] = f64(tracker.v_col_max)
     out.raft_count[i] = log.raft_count
-    out.raft_time[i] = raft.raft_time
-    out.max_overlap[i] = raft.max_overlap
+    out.raft_time[i] = f64(raft.raft_time)
+    out.max_overlap[i] = f64(raft.max_overlap)
     out.overwash_samples[i] = raft.overwash_samples
     out.overwash_samples_1[i] = raft.overwash_samples_1
     out.overwash_samples_2[i] = raft.overwash_samples_2
     out.clock_samples[i] = raft.clock_samples
-    out.friction_work[i] = raft.friction_work
-    out.collision_work[i] = log.collision_work
+    out.friction_work[i] = f64(raft.friction_work)
+    out.collision_work[i] = f64(log.collision_work)
 
 
 def _integrate_kernel(lean: bool):
@@ -1213,7 +1211,7 @@ def _integrate_kernel(lean: bool):
         slot = out.trajectory_slot[i]
         sample_index = int(0)
         if slot >= 0:
-            out.trajectory[slot, 0] = y
+            out.trajectory[slot, 0] = wp.vec4d(y)
             sample_index = 1
         tracker = start_tracker(case, settings.tracking_interval, y)
 

@@ -35,7 +35,7 @@ def ensemble():
 def test_float32_is_the_float64_source_built_again():
     """One code path: the float32 kernel module is the float64 module's own file, imported under
     floewarp.kernels.float32, with float32 for positions, velocities and forces and float64 for
-    time and the wave's phase inputs."""
+    time, the wave's phase inputs and the outputs."""
     from floewarp.kernels.float32 import precision, two_disk as float32_two_disk
 
     assert Path(float32_two_disk.__file__) == Path(two_disk.__file__)
@@ -47,6 +47,9 @@ def test_float32_is_the_float64_source_built_again():
     forcing = float32_two_disk.DiskForcing.vars
     assert forcing["omega"].type is wp.float64 and forcing["mass"].type is wp.float32
     assert two_disk.TwoDiskCase.vars["diameter"].type is wp.float64
+    # The outputs leave the device as float64 in both builds (no conversion on the host).
+    outputs = float32_two_disk.TwoDiskOutputs.vars
+    assert outputs["v_col_sum"].type.dtype is wp.float64 and outputs["trajectory"].type.dtype is wp.vec4d
 
 
 def test_float32_agrees_with_float64_in_distribution(ensemble):
