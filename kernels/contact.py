@@ -9,7 +9,7 @@ import warp as wp
 
 from .waves import surface_slope, wave_envelope, wave_phase
 
-from .precision import real, vec4r
+from .precision import real
 
 f64 = wp.float64
 

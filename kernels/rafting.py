@@ -22,7 +22,7 @@ All quantities float64 SI (m, s, kg, N).
 
 import warp as wp
 
-from .precision import real, vec2r, vec4r
+from .precision import real, vec2r
 
 f64 = wp.float64
 

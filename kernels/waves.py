@@ -6,7 +6,7 @@ All quantities are float64 SI: metres, seconds, radians.
 
 import warp as wp
 
-from .precision import real, vec4r
+from .precision import real
 
 f64 = wp.float64
 

@@ -12,6 +12,7 @@ with the default build's (a register cap changes the schedule, not the arithmeti
     python studies/register_budget.py --device cuda                 # 2^18 paper cases of 60 s
     python studies/register_budget.py --device cuda --cases 1000000
     python studies/register_budget.py --quick                       # CPU: the variants build and agree
+    python studies/register_budget.py --device cuda --precision float32 --only lean "lean, max 128 registers"
 
 On the CPU the caps do not apply (they are CUDA attributes): there the study only checks that
 the variants run and agree.
@@ -34,8 +35,8 @@ import warp as wp  # noqa: E402
 from benchmark_cases import DEFAULTS, MAX_STEP_PERIODS, tiled_paper_cases  # noqa: E402
 from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
 from floewarp.device import resolve_device  # noqa: E402
-from floewarp.engine import integrator_settings, overwash_possible, potential_forcing, steady_window_start  # noqa: E402
-from floewarp.kernels import two_disk  # noqa: E402
+from floewarp.engine import integrator_settings, kernel_module, overwash_possible, potential_forcing, steady_window_start  # noqa: E402,E501
+from floewarp.options import SimulateOptions  # noqa: E402
 
 VARIANTS = (
     ("default", {}, 256),
@@ -48,7 +49,9 @@ VARIANTS = (
     ("max 64 registers", {"cuda_max_registers": 64}, 256),
     # The lean build (slope forcing, barriers, no overwash damping: the paper's cases take it).
     ("lean", {"lean": True}, 256),
+    ("lean, max 168 registers", {"lean": True, "cuda_max_registers": 168}, 256),
     ("lean, max 128 registers", {"lean": True, "cuda_max_registers": 128}, 256),
+    ("lean, max 96 registers", {"lean": True, "cuda_max_registers": 96}, 256),
 )
 
 
@@ -59,8 +62,12 @@ def main(argv=None):
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="200 cases, one repeat, three variants")
     parser.add_argument("--only", nargs="*", help="names of the variants to run (the default build always runs first)")
+    parser.add_argument("--precision", default="float64", choices=("float64", "float32"),
+                        help="the build to vary (float32 at SimulateOptions.float32()'s tolerances)")
     parser.add_argument("--out", default="floewarp-output/register_budget.json")
     args = parser.parse_args(argv)
+    simulate_options = (SimulateOptions.float32() if args.precision == "float32" else DEFAULTS).replace(event_capacity=32)
+    kernels = kernel_module(args.precision)
     print(f"reproduce: python studies/register_budget.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
     count, repeats, variants = ((200, 1, VARIANTS[:1] + VARIANTS[3:5] + VARIANTS[8:9]) if args.quick
                                 else (args.cases, args.repeats, VARIANTS))
@@ -77,20 +84,20 @@ def main(argv=None):
                                        DEFAULTS.steady_window)
     # As simulate() packs them: the overwash clock only where water can reach an edge.
     potential = potential_forcing(complete, waves)
-    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
+    packed = kernels.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
                                  MAX_STEP_PERIODS, potential["packed"],
                                  overwash_clock=overwash_possible(complete, waves, potential))
-    event_capacity = 32
-    # simulate()'s defaults (SimulateOptions), with a smaller event log.
-    settings = integrator_settings(DEFAULTS.replace(event_capacity=event_capacity))
-    cases, keep = two_disk.upload_cases(packed, 0, count, device)
+    event_capacity = simulate_options.event_capacity
+    # simulate()'s defaults (SimulateOptions, or its float32 ones), with a smaller event log.
+    settings = integrator_settings(simulate_options)
+    cases, keep = kernels.upload_cases(packed, 0, count, device)
     slots = np.full(count, -1, dtype=np.int32)
     reference, rows = None, []
     for name, options, block in variants:
         build_options = {key: value for key, value in options.items() if key != "lean"}
-        whole_or_lean = two_disk.integrate_two_disk_lean if options.get("lean") else two_disk.integrate_two_disk
+        whole_or_lean = kernels.integrate_two_disk_lean if options.get("lean") else kernels.integrate_two_disk
         kernel = whole_or_lean if not build_options else wp.kernel(whole_or_lean.func, module="unique", **build_options)
-        out = two_disk.allocate_outputs(count, event_capacity, slots, 1, device)
+        out = kernels.allocate_outputs(count, event_capacity, slots, 1, device)
         started = time.perf_counter()
         wp.launch(kernel, dim=min(count, 64), inputs=[cases, settings, out], device=device, block_dim=block)  # build, load
         wp.synchronize_device(device)
@@ -108,7 +115,7 @@ def main(argv=None):
             wp.synchronize_device(device)
             seconds = wp.get_event_elapsed_time(begin, end) / 1000.0 if device.is_cuda else time.perf_counter() - started
             best = seconds if best is None else min(best, seconds)
-        raw = two_disk.download_outputs(out, count, event_capacity, device)
+        raw = kernels.download_outputs(out, count, event_capacity, device)
         if reference is None:
             reference = raw
         same = all(np.array_equal(raw[key], reference[key], equal_nan=True) for key in reference if key != "trajectory")
@@ -120,7 +127,8 @@ def main(argv=None):
     base = rows[0]["kernel_seconds"]
     for row in rows:
         row["speedup"] = base / row["kernel_seconds"]
-    record = dict(device=str(device), name=wp.get_device(device).name, cases=count, variants=rows)
+    record = dict(device=str(device), name=wp.get_device(device).name, cases=count, precision=args.precision,
+                  variants=rows)
     out_path = Path(args.out)
     out_path.parent.mkdir(parents=True, exist_ok=True)
     out_path.write_text(json.dumps(record, indent=1))
