@@ -34,6 +34,10 @@ from .status import FAILED_WORDS, join_words
 from .tables import write_table
 from .validity import pair_interaction_carried, physics_domain, water_can_reach_edge
 
+#: The events table's ``kind`` of an event the kernel logs as 0 (a collision) and as anything else
+#: (the rafted state it began).
+EVENT_KINDS = np.array(["collision", "rafting"], dtype=object)
+
 #: The kernel's status bits (``floewarp.kernels.two_disk``) and the status word of each.
 STATUS_BITS = {
     int(two_disk.STATUS_NONFINITE): "nonfinite",
@@ -711,7 +715,9 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
         "v1": v1,
         "v2": v2,
         "v_col": 0.5 * np.abs(v1 - v2),
-        "kind": np.where(raw["event_kind"][kept] == 0, "collision", "rafting").astype(object),
+        # Picked from an object array of the two words (references, no new strings): np.where's
+        # fixed-width strings turned into 10⁶ Python strings cost a third of a second per 10⁶ events.
+        "kind": EVENT_KINDS[(raw["event_kind"][kept] != 0).astype(np.intp)],
     })
 
     frames = []
