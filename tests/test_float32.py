@@ -58,7 +58,7 @@ def test_float32_agrees_with_float64_in_distribution(ensemble):
     in at least 99 % of the cases (the issue's bound), no more cases fail, and the distributions of
     n_collisions, f_col and the mean and largest V_col lie within a Kolmogorov–Smirnov distance of
     0.01 of float64's, with medians within 0.5 % and means within 1 %. Measured on the day it was
-    written: 99.85 %, KS ≤ 0.002 (float64 at float32's tolerances does as well against the
+    written: 99.84 %, KS ≤ 0.002 (float64 at float32's tolerances does as well against the
     defaults: the tolerance, not the precision, sets the difference)."""
     reference, candidate = ensemble
     report = agreement(reference, candidate)
@@ -110,3 +110,25 @@ def test_float32_refuses_tolerances_below_its_resolution():
                                                                FLOAT32_TOLERANCES["atol"])
     with pytest.raises(ValueError, match="option 'rtol'"):
         floewarp.simulate(floewarp.paper_cases().head(1), precision="float32")
+
+
+@pytest.mark.parametrize("forcing", ["potential", "pair"])
+def test_float32_follows_float64_under_the_potential_forcings(forcing):
+    """The potential and pair forcings (radiation damping on running means, the pair table followed
+    along the mean gap) in float32 against float64 at the same tolerances, on the paper's 22
+    conditions: the same regimes and collision counts, mean V_col within 1 %, the mean separation
+    within 1 mm and disk 1's surge RAO within 1 % (measured: 0.4 %, 0.4 mm, 0.2 %). Against float64
+    at its default tolerances the difference is the tolerances' (up to 14 % in V_col here, as much
+    in float64 at float32's tolerances)."""
+    cases = floewarp.paper_cases().assign(forcing=forcing)
+    options = SimulateOptions.float32()
+    single = floewarp.simulate(cases, options=options).summary
+    double = floewarp.simulate(cases, options=options.replace(precision="float64")).summary
+    assert (single["status"] == "ok").all()
+    assert (single["regime"] == double["regime"]).all()
+    assert (single["n_collisions"] == double["n_collisions"]).all()
+    colliding = double["n_collisions"] > 0
+    assert colliding.sum() >= 10
+    np.testing.assert_allclose(single["v_col_mean"][colliding], double["v_col_mean"][colliding], rtol=0.01)
+    np.testing.assert_allclose(single["separation_mean"], double["separation_mean"], atol=1e-3)
+    np.testing.assert_allclose(single["surge_rao_1"], double["surge_rao_1"], rtol=0.01)
