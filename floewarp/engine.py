@@ -74,13 +74,15 @@ class SimulationResult:
 
     def to_files(self, directory, formats=("parquet", "csv")) -> list[Path]:
         """Write summary, events and (if any) trajectories to ``directory`` as Parquet (units and
-        descriptions in the schema) and CSV; returns the paths."""
+        descriptions in the schema, the run's ``settings`` as JSON under ``floewarp_settings``:
+        method, tolerances, precision, device, ...) and CSV; returns the paths."""
         schemas = (SUMMARY_OUTPUT_COLUMNS, DERIVED_COLUMNS, INPUT_COLUMNS)
-        written = write_table(self.summary, directory, "summary", "summary", schemas, formats)
-        written += write_table(self.events, directory, "events", "events", (EVENT_COLUMNS,), formats, index=False)
+        written = write_table(self.summary, directory, "summary", "summary", schemas, formats, settings=self.settings)
+        written += write_table(self.events, directory, "events", "events", (EVENT_COLUMNS,), formats, index=False,
+                               settings=self.settings)
         if len(self.trajectories):
             written += write_table(self.trajectories, directory, "trajectories", "trajectories", (TRAJECTORY_COLUMNS,),
-                                   formats, index=False)
+                                   formats, index=False, settings=self.settings)
         return written
 
 

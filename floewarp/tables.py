@@ -16,6 +16,7 @@ table ``floewarp_table`` (its kind) and ``floewarp_version``::
 from __future__ import annotations
 
 import io
+import json
 import os
 from pathlib import Path
 
@@ -49,9 +50,10 @@ def atomic_write_bytes(path: Path, data: bytes) -> Path:
     return path
 
 
-def parquet_bytes(table: pd.DataFrame, kind: str, schemas=(), index: bool = True) -> bytes:
+def parquet_bytes(table: pd.DataFrame, kind: str, schemas=(), index: bool = True, settings: dict | None = None) -> bytes:
     """``table`` as Parquet bytes, each field's unit and description (from ``schemas``, see
-    ``floewarp.schema.describe``) in its metadata, the table's ``kind`` in the schema's."""
+    ``floewarp.schema.describe``) in its metadata, the table's ``kind`` in the schema's, and the
+    run's ``settings`` (JSON under ``floewarp_settings``) where given."""
     arrow = pa.Table.from_pandas(table, preserve_index=index)
     fields = []
     for field in arrow.schema:
@@ -61,6 +63,8 @@ def parquet_bytes(table: pd.DataFrame, kind: str, schemas=(), index: bool = True
         fields.append(field.with_metadata(metadata))
     metadata = dict(arrow.schema.metadata or {})
     metadata.update({b"floewarp_table": kind.encode(), b"floewarp_version": __version__.encode()})
+    if settings is not None:
+        metadata[b"floewarp_settings"] = json.dumps(settings, sort_keys=True, default=str).encode()
     arrow = arrow.cast(pa.schema(fields, metadata=metadata))
     buffer = io.BytesIO()
     pq.write_table(arrow, buffer)
@@ -68,11 +72,12 @@ def parquet_bytes(table: pd.DataFrame, kind: str, schemas=(), index: bool = True
 
 
 def write_table(table: pd.DataFrame, directory, name: str, kind: str, schemas=(), formats=FORMATS,
-                index: bool = True) -> list[Path]:
+                index: bool = True, settings: dict | None = None) -> list[Path]:
     """Write ``table`` as ``directory/name.parquet`` and/or ``.csv``; returns the paths written.
 
     kind: what the table is ("summary", "events", "chains", "cells", ...), stored in the Parquet
-    metadata; schemas: column descriptions, first match wins (``floewarp.schema``).
+    metadata; schemas: column descriptions, first match wins (``floewarp.schema``); settings: the
+    options of the run that made it, stored in the Parquet metadata as JSON (``floewarp_settings``).
     """
     directory = Path(directory)
     unknown = [fmt for fmt in formats if fmt not in FORMATS]
@@ -86,7 +91,7 @@ def write_table(table: pd.DataFrame, directory, name: str, kind: str, schemas=()
     for fmt in formats:
         path = directory / f"{name}.{fmt}"
         if fmt == "parquet":
-            data = parquet_bytes(table, kind, schemas, index)
+            data = parquet_bytes(table, kind, schemas, index, settings)
         else:
             data = table.to_csv(index=index).encode()
         written.append(atomic_write_bytes(path, data))

@@ -2,10 +2,12 @@
 float64 build, agreeing with float64 in distribution over a random ensemble, with the wave's phase
 kept in float64, and refusing tolerances float32 cannot hold."""
 
+import json
 import sys
 from pathlib import Path
 
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 
 import floewarp
@@ -132,3 +134,13 @@ def test_float32_follows_float64_under_the_potential_forcings(forcing):
     np.testing.assert_allclose(single["v_col_mean"][colliding], double["v_col_mean"][colliding], rtol=0.01)
     np.testing.assert_allclose(single["separation_mean"], double["separation_mean"], atol=1e-3)
     np.testing.assert_allclose(single["surge_rao_1"], double["surge_rao_1"], rtol=0.01)
+
+
+def test_the_written_tables_say_which_precision_made_them(tmp_path):
+    """A run's files record its settings (``floewarp_settings`` in the Parquet metadata): a float32
+    table is never mistaken for a float64 one, nor one tolerance for another."""
+    result = floewarp.simulate(floewarp.paper_cases().head(2), options=SimulateOptions.float32())
+    paths = result.to_files(tmp_path)
+    for path in [p for p in paths if p.suffix == ".parquet"]:
+        settings = json.loads(pq.read_schema(path).metadata[b"floewarp_settings"])
+        assert (settings["precision"], settings["rtol"], settings["atol"]) == ("float32", 1e-6, 1e-8), path
