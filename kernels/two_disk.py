@@ -1169,13 +1169,14 @@ def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted
     out.collision_work[i] = f64(log.collision_work)
 
 
-def _integrate_kernel(lean: bool):
-    """The two-disk kernel, built whole or lean (``lean_cases``): the lean build is the whole one
-    without the branches that a case with the slope forcing, edge barriers and no overwash damping
-    never takes (rafting, the rafted and overwash-damped right-hand side, the potential and pair
-    forcings' running means and re-evaluation), chosen at build time with ``wp.static``, and it
-    steps ``slope_rhs``, the slope forcing's right-hand side without the other forcings' terms;
-    the two give the same bits on such a case."""
+def _integrate_kernel(barriers: bool, slope: bool, name: str):
+    """The two-disk kernel, built for what its cases can take, chosen at build time with
+    ``wp.static``. ``barriers``: every case has edge barriers and no overwash damping, so the build
+    leaves out rafting (its contact search, kind, friction and books) and the overwash-damped
+    right-hand side, and steps ``plain_rhs``. ``slope``: every case is also under the slope forcing,
+    so it leaves out the potential and pair forcings' running means and re-evaluation too, and steps
+    ``slope_rhs``. Each build gives the same bits as the whole one on the cases it is for
+    (``kernel_for`` picks it)."""
 
     def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: TwoDiskOutputs):
         """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count.
@@ -1224,11 +1225,17 @@ def _integrate_kernel(lean: bool):
             lands_on_stop = h >= stop - t
 
             error_norm = real(0.0)
-            if wp.static(lean):
+            if wp.static(slope):
                 if settings.method == METHOD_RK4:
                     y_new, dydt_new, error, q1, q2, q3, q4 = slope_rk4_step(case, t, y, dydt, h_step)
                 else:
                     y_new, dydt_new, error, q1, q2, q3, q4 = slope_dopri5_step(case, t, y, dydt, h_step)
+                    error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
+            elif wp.static(barriers):
+                if settings.method == METHOD_RK4:
+                    y_new, dydt_new, error, q1, q2, q3, q4 = plain_rk4_step(case, t, y, dydt, h_step)
+                else:
+                    y_new, dydt_new, error, q1, q2, q3, q4 = plain_dopri5_step(case, t, y, dydt, h_step)
                     error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
             else:
                 full = needs_full_rhs(case)
@@ -1260,7 +1267,7 @@ def _integrate_kernel(lean: bool):
             collided = bool(False)
             raft_ends = bool(False)
             theta_end = real(1.0)
-            if wp.static(lean):
+            if wp.static(barriers):
                 collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
             else:
                 if case.raft_state == CONTACT_COLLISION:
@@ -1275,7 +1282,7 @@ def _integrate_kernel(lean: bool):
                         break
             y_contact = dense_state(y, q1, q2, q3, q4, theta_end)
             kind = CONTACT_COLLISION
-            if wp.static(not lean):  # lean cases have edge barriers: every contact is a collision
+            if wp.static(not barriers):  # with edge barriers every contact is a collision
                 if collided:
                     kind = classify_contact(case, t + f64(theta_end) * h_step, y_contact)
             if collided and kind == CONTACT_COLLISION and real(0.5) * (y_contact[2] - y_contact[3]) < settings.resting_speed:
@@ -1292,7 +1299,7 @@ def _integrate_kernel(lean: bool):
             if collided or raft_ends:
                 y_end = y_contact
 
-            if wp.static(not lean):
+            if wp.static(not barriers):
                 if case.raft_state != CONTACT_COLLISION:
                     raft.friction_work += raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
                     if t >= case.steady_start:
@@ -1314,7 +1321,7 @@ def _integrate_kernel(lean: bool):
                 tracker.pending = 1
                 tracker.gap_before = tracker.separation[10] - case.diameter
 
-            if wp.static(not lean):
+            if wp.static(not slope):
                 if case.forcing.forcing_model != FORCING_SLOPE:
                     # The running means the radiation damping is measured from, once per accepted step,
                     # fed the step's mean velocity (an exponential mean, exact for a velocity constant
@@ -1334,17 +1341,30 @@ def _integrate_kernel(lean: bool):
                         step_gap = real(0.5) * ((end_2 - end_1) + (y[1] - y[0])) - case.diameter
                         case.mean_gap += weight * (step_gap - case.mean_gap)
 
-            if wp.static(lean):
+            if wp.static(barriers):
+                restart = bool(False)
                 if collided:
                     log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
-                    dydt = slope_rhs(case, t_end, y)
+                    restart = True
                 else:
                     y = y_new
                     dydt = dydt_new
                     if is_colliding(case, t_end, y):
                         log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
                         min_gap = wp.min(min_gap, overlap_gap)
+                        restart = True
+                if wp.static(not slope):
+                    # The pair forcing moves its interaction after every accepted step (below).
+                    restart = restart or case.pair_nodes > 0
+                    if case.pair_nodes > 0:
+                        gap_ratio = wp.max(case.mean_gap / case.diameter, real(1e-9))
+                        case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes,
+                                                       wp.log(gap_ratio))
+                if restart:
+                    if wp.static(slope):
                         dydt = slope_rhs(case, t_end, y)
+                    else:
+                        dydt = plain_rhs(case, t_end, y)
             else:
                 if collided and kind != CONTACT_COLLISION:
                     # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.
@@ -1393,24 +1413,34 @@ def _integrate_kernel(lean: bool):
         write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, steady_duration, steady_a, steady_b,
                       tracker, raft)
 
-    return wp.kernel(integrate_two_disk, name="integrate_two_disk_lean" if lean else "integrate_two_disk")
+    return wp.kernel(integrate_two_disk, name=name)
 
 
-#: The kernel of every case, and its lean build for cases of the slope forcing with edge barriers
-#: and no overwash damping (``lean_cases``): the same bits on those, without the branches they
-#: never take.
-integrate_two_disk = _integrate_kernel(False)
-integrate_two_disk_lean = _integrate_kernel(True)
+#: The kernel of every case; its build for cases with edge barriers and no overwash damping under
+#: any forcing (``barrier_cases``: no rafting); and its lean build for those under the slope forcing
+#: (``lean_cases``: no other forcing's terms either). Each gives the same bits on its cases, without
+#: the branches they never take.
+integrate_two_disk = _integrate_kernel(barriers=False, slope=False, name="integrate_two_disk")
+integrate_two_disk_barriers = _integrate_kernel(barriers=True, slope=False, name="integrate_two_disk_barriers")
+integrate_two_disk_lean = _integrate_kernel(barriers=True, slope=True, name="integrate_two_disk_lean")
+
+
+def barrier_cases(packed: dict, start: int, stop: int) -> bool:
+    """Whether every case start..stop of the packed table (``pack_cases``) has edge barriers and no
+    overwash damping (the overwash clock is kept): no contact can raft, no wave force is cut."""
+    return bool(np.all(packed["edge_barrier"][start:stop] != 0.0) and np.all(packed["overwash_damping"][start:stop] == 0.0))
 
 
 def lean_cases(packed: dict, start: int, stop: int) -> bool:
-    """Whether every case start..stop of the packed table (``pack_cases``) can run the lean
-    kernel: the slope forcing, edge barriers and no overwash damping (the overwash clock is kept)."""
-    return bool(np.all(packed["forcing_model"][start:stop] == 0.0) and np.all(packed["edge_barrier"][start:stop] != 0.0)
-                and np.all(packed["overwash_damping"][start:stop] == 0.0))
+    """Whether every case start..stop of the packed table can run the lean kernel: ``barrier_cases``
+    under the slope forcing."""
+    return bool(np.all(packed["forcing_model"][start:stop] == 0.0)) and barrier_cases(packed, start, stop)
 
 
 def kernel_for(packed: dict, start: int, stop: int):
     """The kernel to launch on cases start..stop: ``integrate_two_disk_lean`` where ``lean_cases``
-    says every one can take it, else ``integrate_two_disk``."""
-    return integrate_two_disk_lean if lean_cases(packed, start, stop) else integrate_two_disk
+    says every one can take it, else ``integrate_two_disk_barriers`` where ``barrier_cases`` does,
+    else ``integrate_two_disk``."""
+    if lean_cases(packed, start, stop):
+        return integrate_two_disk_lean
+    return integrate_two_disk_barriers if barrier_cases(packed, start, stop) else integrate_two_disk

@@ -7,6 +7,7 @@ import pandas as pd
 
 import floewarp
 from floewarp.cases import INPUT_COLUMNS, validate_cases, wave_quantities
+from floewarp.engine import potential_forcing
 from floewarp.kernels import two_disk
 from floewarp.paper import paper_cases
 
@@ -107,5 +108,38 @@ def test_the_lean_kernel_gives_the_whole_kernels_bits_on_the_cases_it_takes():
         pd.testing.assert_frame_equal(beside.summary.loc[paper.index], alone.summary, check_exact=True)
         pd.testing.assert_frame_equal(beside.events[beside.events["case"] != "no_barrier"].reset_index(drop=True),
                                       alone.events.reset_index(drop=True), check_exact=True)
+        pd.testing.assert_frame_equal(beside.trajectories.reset_index(drop=True),
+                                      alone.trajectories.reset_index(drop=True), check_exact=True)
+
+
+def test_the_barrier_kernel_gives_the_whole_kernels_bits_under_the_potential_forcings():
+    """The barrier build (no rafting and no overwash damping, but the potential and pair forcings'
+    running means and the pair table followed along the mean gap) is the whole kernel on the cases
+    it takes: the paper's 22 conditions under the potential and the pair forcing, run alone, take it
+    (and not the lean one); beside one barrier-free case in the same shard they take the whole
+    kernel. Every summary value, event and trajectory sample is bit for bit the same both ways,
+    under dopri5 and RK4."""
+    potential = paper_cases().assign(duration=20.0, forcing="potential")
+    pair = paper_cases().assign(duration=20.0, forcing="pair")
+    pair.index = [f"pair_{label}" for label in pair.index]
+    cases = pd.concat([potential, pair]).assign(edge_barrier=True)
+    # One barrier-free case at each end: the CPU's two shards of the 46 both hold one.
+    free = cases.iloc[[5, 30]].assign(edge_barrier=False)
+    free.index = ["no_barrier", "no_barrier_2"]
+    mixed = pd.concat([free.iloc[:1], cases, free.iloc[1:]])
+    complete = validate_cases(cases)
+    waves = wave_quantities(complete)
+    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], np.zeros(len(cases)),
+                                 1.0 / waves["frequency"], 1 / 16, potential_forcing(complete, waves)["packed"])
+    assert two_disk.barrier_cases(packed, 0, len(cases)) and not two_disk.lean_cases(packed, 0, len(cases))
+    wanted = ["a20_f1.5", "pair_a40_f1"]
+    for method in ("dopri5", "rk4"):
+        alone = floewarp.simulate(cases, method=method, trajectories=wanted, threads=1, event_capacity=8)
+        beside = floewarp.simulate(mixed, method=method, trajectories=wanted, threads=1, event_capacity=8)
+        assert (alone.summary["n_collisions"] > 0).sum() >= 10
+        pd.testing.assert_frame_equal(beside.summary.loc[cases.index], alone.summary, check_exact=True)
+        kept = ~beside.events["case"].isin(free.index)
+        pd.testing.assert_frame_equal(beside.events[kept].reset_index(drop=True), alone.events.reset_index(drop=True),
+                                      check_exact=True)
         pd.testing.assert_frame_equal(beside.trajectories.reset_index(drop=True),
                                       alone.trajectories.reset_index(drop=True), check_exact=True)
