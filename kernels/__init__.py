@@ -14,9 +14,11 @@ One file per physical process, pointwise physics in ``@wp.func`` and thin kernel
 - ``integrators``: Dormand–Prince 5(4) with its dense output and RK4, generated for any
   right-hand side, with the error norm and step control of ode45;
 - ``two_disk``: the ensemble kernel that integrates one whole two-disk experiment per thread
-  (``integrate_two_disk``, and its lean build ``integrate_two_disk_lean`` for the cases of the
-  slope forcing with barriers and no overwash damping), with its case and output structs and
-  their packing;
+  (``integrate_two_disk``; its build ``integrate_two_disk_barriers`` for cases with edge barriers
+  and no overwash damping under any forcing; and its lean build ``integrate_two_disk_lean`` for
+  those under the slope forcing), with its case and output structs and their packing; the working
+  precision ``real`` comes from ``precision`` (``floewarp.kernels.float32`` builds the same files in
+  float32);
 - ``chain``: the chains' kernels: per-floe RK4 (regular and spectral seas), the contact passes
   (``detect_contacts``, ``resolve_pairs``), the exact cluster solve (``find_clusters``,
   ``solve_clusters``), the overwash clock and the clock (``tick``); their functions by process in
