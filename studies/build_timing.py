@@ -1,0 +1,77 @@
+"""The two-disk kernel's builds timed against each other on the same packed cases, in one process.
+
+``two_disk.kernel_for`` launches the lean build on slope-forced cases with barriers, the barrier
+build on other cases with barriers, and the whole build on the rest; each gives the whole build's
+bits on the cases it takes. This study launches the whole build and the build ``kernel_for`` picks
+for tiled paper cases under one forcing, alternating, best of ``--rounds`` launches each on one CPU
+thread (or one GPU), and checks that every output agrees bit for bit.
+
+    python studies/build_timing.py --forcing pair --cases 300 --rounds 6
+    python studies/build_timing.py --forcing potential
+    python studies/build_timing.py --forcing slope --device cuda --cases 100000
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import warp as wp
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from benchmark_cases import tiled_paper_cases  # noqa: E402
+
+from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
+from floewarp.device import resolve_device  # noqa: E402
+from floewarp.engine import integrator_settings, overwash_possible, potential_forcing, steady_window_start  # noqa: E402
+from floewarp.kernels import two_disk  # noqa: E402
+from floewarp.options import FORCINGS, SimulateOptions  # noqa: E402
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--forcing", choices=FORCINGS, default="pair")
+    parser.add_argument("--cases", type=int, default=300)
+    parser.add_argument("--rounds", type=int, default=6)
+    parser.add_argument("--device", default="cpu")
+    args = parser.parse_args(argv)
+    print(f"reproduce: python studies/build_timing.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
+    device = resolve_device(args.device)
+    complete = validate_cases(tiled_paper_cases(args.cases).assign(forcing=args.forcing))
+    waves = wave_quantities(complete)
+    period = 1.0 / waves["frequency"]
+    options = SimulateOptions(event_capacity=32)
+    steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
+                                       options.steady_window)
+    potential = potential_forcing(complete, waves)
+    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
+                                 options.max_step_periods, potential["packed"],
+                                 overwash_clock=overwash_possible(complete, waves, potential))
+    cases, _keep = two_disk.upload_cases(packed, 0, args.cases, device)
+    settings = integrator_settings(options)
+    slots = np.full(args.cases, -1, dtype=np.int32)
+    builds = {"whole": two_disk.integrate_two_disk, "picked": two_disk.kernel_for(packed, 0, args.cases)}
+    best, outputs = {name: np.inf for name in builds}, {}
+    for _round in range(args.rounds + 1):  # the first round builds and loads the module
+        for name, kernel in builds.items():
+            out = two_disk.allocate_outputs(args.cases, options.event_capacity, slots, 1, device)
+            started = time.perf_counter()
+            wp.launch(kernel, dim=args.cases, inputs=[cases, settings, out], device=device)
+            wp.synchronize_device(device)
+            if _round:
+                best[name] = min(best[name], time.perf_counter() - started)
+            outputs[name] = two_disk.download_outputs(out, args.cases, options.event_capacity, device)
+    same = all(np.array_equal(outputs["whole"][key], outputs["picked"][key], equal_nan=True)
+               for key in outputs["whole"] if key != "trajectory")
+    picked = builds["picked"].key
+    print(f"{args.forcing}, {args.cases} cases on {device}: whole {best['whole']:.3f} s, {picked} "
+          f"{best['picked']:.3f} s (best of {args.rounds}): {best['picked'] / best['whole']:.3f} of the whole "
+          f"build's time; bit-identical {same}")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
