@@ -448,7 +448,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         if device.is_cuda:
             events = (wp.Event(device, enable_timing=True), wp.Event(device, enable_timing=True))
             wp.record_event(events[0])
-        # The lean build where every case of the shard can take it (same bits, fewer branches).
+        # The leanest build every case of the shard can take (same bits, fewer branches: kernel_for).
         kernel = kernels.kernel_for(packed, start, stop)
         wp.launch(kernel, dim=stop - start, inputs=[cases, settings, out], device=device)
         if events is not None:
