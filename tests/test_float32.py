@@ -10,8 +10,13 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+import warp as wp
+
 import floewarp
+from floewarp.kernels import precision as float64_precision
 from floewarp.kernels import two_disk
+from floewarp.kernels.float32 import precision as float32_precision
+from floewarp.kernels.float32 import two_disk as float32_two_disk
 from floewarp.options import FLOAT32_TOLERANCES, SimulateOptions
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "studies"))
@@ -38,12 +43,8 @@ def test_float32_is_the_float64_source_built_again():
     """One code path: the float32 kernel module is the float64 module's own file, imported under
     floewarp.kernels.float32, with float32 for positions, velocities and forces and float64 for
     time, the wave's phase inputs and the outputs."""
-    from floewarp.kernels.float32 import precision, two_disk as float32_two_disk
-
     assert Path(float32_two_disk.__file__) == Path(two_disk.__file__)
-    assert precision.real is floewarp.kernels.float32.precision.real
-    import warp as wp
-
+    assert float32_precision.real is wp.float32 and float64_precision.real is wp.float64
     fields = float32_two_disk.TwoDiskCase.vars
     assert fields["diameter"].type is wp.float32 and fields["duration"].type is wp.float64
     forcing = float32_two_disk.DiskForcing.vars
