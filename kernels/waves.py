@@ -1,7 +1,9 @@
 """Incident regular wave: transient envelope, surface slope and surface particle velocity.
 
 Pointwise ``@wp.func`` physics of the paper's Eqs. 6 and 7b (Yiew et al. 2017, Sec. III A).
-All quantities are float64 SI: metres, seconds, radians.
+SI units: metres, seconds, radians. Time, wavenumber, frequency and phase are float64; amplitudes,
+slopes and velocities are the working precision ``real`` (``precision``: float64, or float32 in
+``floewarp.kernels.float32``).
 """
 
 import warp as wp
