@@ -304,6 +304,21 @@ def _warn_long_run(steps, device, threads) -> float:
     return seconds
 
 
+def pack_for_kernel(complete: pd.DataFrame, waves: dict, potential: dict, options: SimulateOptions):
+    """The kernel's packed cases (``two_disk.pack_cases``) of a completed cases table, as ``simulate``
+    launches them: each case's steady window (``steady_window_start``), the step cap, the potential
+    and pair forcings' fields (``potential_forcing``) and the overwash clock only where water can
+    reach an edge (``overwash_possible``). Returns (packed, steady_start [s], shape (cases,)); the
+    studies that launch the kernel themselves pack through it too."""
+    period = 1.0 / waves["frequency"]
+    steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
+                                       options.steady_window)
+    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
+                                 options.max_step_periods, potential["packed"],
+                                 overwash_clock=overwash_possible(complete, waves, potential))
+    return packed, steady_start
+
+
 def steady_window_start(duration, t_s, period, steady_window):
     """Start [s] of a window of whole wave periods ending at ``duration``, after the transient,
     at most ``steady_window`` long; ``duration`` (an empty window) where not one period fits."""
@@ -341,18 +356,13 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     complete, waves, estimated_steps = check_cases(cases, options)
     _check_threads(threads)
     potential = potential_forcing(complete, waves)
-    period = 1.0 / waves["frequency"]
     device = resolve_device(device)
     if threads is None:
         threads = os.cpu_count() or 1
     estimated_seconds = _warn_long_run(estimated_steps, device, threads)
     slot_of, slots, sample_count = _trajectory_slots(complete, trajectories, options.sample_rate)
 
-    steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
-                                       options.steady_window)
-    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
-                                 options.max_step_periods, potential["packed"],
-                                 overwash_clock=overwash_possible(complete, waves, potential))
+    packed, steady_start = pack_for_kernel(complete, waves, potential, options)
     timings = {}
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
@@ -520,9 +530,9 @@ def integrator_settings(options: SimulateOptions):
     the tolerances, the step, the step budget, the event log's rows, the resting speed, and the
     sampling and tracking intervals [s] (0: no tracker)."""
     tracking_interval = 1.0 / options.tracking_rate if options.tracking_rate > 0 else 0.0
-    return kernel_module(options.precision).integrator_settings(options.method_code, options.rtol, options.atol, options.dt, options.max_steps,
-                                        options.event_capacity, options.resting_speed, 1.0 / options.sample_rate,
-                                        tracking_interval)
+    return kernel_module(options.precision).integrator_settings(
+        options.method_code, options.rtol, options.atol, options.dt, options.max_steps, options.event_capacity,
+        options.resting_speed, 1.0 / options.sample_rate, tracking_interval)
 
 
 def _shard_bounds(case_count, device, threads, progress):

@@ -26,7 +26,7 @@ from benchmark_cases import tiled_paper_cases  # noqa: E402
 
 from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
 from floewarp.device import resolve_device  # noqa: E402
-from floewarp.engine import integrator_settings, overwash_possible, potential_forcing, steady_window_start  # noqa: E402
+from floewarp.engine import integrator_settings, pack_for_kernel, potential_forcing  # noqa: E402
 from floewarp.kernels import two_disk  # noqa: E402
 from floewarp.options import FORCINGS, SimulateOptions  # noqa: E402
 
@@ -42,14 +42,8 @@ def main(argv=None) -> int:
     device = resolve_device(args.device)
     complete = validate_cases(tiled_paper_cases(args.cases).assign(forcing=args.forcing))
     waves = wave_quantities(complete)
-    period = 1.0 / waves["frequency"]
     options = SimulateOptions(event_capacity=32)
-    steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), period,
-                                       options.steady_window)
-    potential = potential_forcing(complete, waves)
-    packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
-                                 options.max_step_periods, potential["packed"],
-                                 overwash_clock=overwash_possible(complete, waves, potential))
+    packed, _steady_start = pack_for_kernel(complete, waves, potential_forcing(complete, waves), options)
     cases, _keep = two_disk.upload_cases(packed, 0, args.cases, device)
     settings = integrator_settings(options)
     slots = np.full(args.cases, -1, dtype=np.int32)

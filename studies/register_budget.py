@@ -32,10 +32,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # benchmark, also unde
 
 import warp as wp  # noqa: E402
 
-from benchmark_cases import DEFAULTS, MAX_STEP_PERIODS, tiled_paper_cases  # noqa: E402
+from benchmark_cases import DEFAULTS, tiled_paper_cases  # noqa: E402
 from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
 from floewarp.device import resolve_device  # noqa: E402
-from floewarp.engine import integrator_settings, kernel_module, overwash_possible, potential_forcing, steady_window_start  # noqa: E402,E501
+from floewarp.engine import integrator_settings, kernel_module, pack_for_kernel, potential_forcing  # noqa: E402
 from floewarp.options import SimulateOptions  # noqa: E402
 
 VARIANTS = (
@@ -79,14 +79,8 @@ def main(argv=None):
     device = resolve_device(args.device)
     complete = validate_cases(tiled_paper_cases(count))
     waves = wave_quantities(complete)
-    period = 1.0 / waves["frequency"]
-    steady_start = steady_window_start(complete["duration"].to_numpy(), complete["t_s"].to_numpy(), np.asarray(period),
-                                       DEFAULTS.steady_window)
-    # As simulate() packs them: the overwash clock only where water can reach an edge.
-    potential = potential_forcing(complete, waves)
-    packed = kernels.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], steady_start, period,
-                                 MAX_STEP_PERIODS, potential["packed"],
-                                 overwash_clock=overwash_possible(complete, waves, potential))
+    # As simulate() packs them (the same steady window and step cap as the defaults).
+    packed, _steady_start = pack_for_kernel(complete, waves, potential_forcing(complete, waves), simulate_options)
     event_capacity = simulate_options.event_capacity
     # simulate()'s defaults (SimulateOptions, or its float32 ones), with a smaller event log.
     settings = integrator_settings(simulate_options)
