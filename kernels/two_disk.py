@@ -1098,6 +1098,18 @@ def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float
 
 
 @wp.func
+def forcing_at_mean_gap(case: TwoDiskCase, table: wp.array2d(dtype=real), i: int):
+    """``case.forcing`` with the pair forcing's coefficients at the pair's running-mean gap (row i of
+    the pair table, ``pair_forcing_at``). The kernel moves the interaction there after every accepted
+    step, and the next step starts from a fresh evaluation: reusing the last stage (computed with the
+    old interaction) is a jump the error control resolves with ever smaller steps (1.7 times the
+    steps), and holding the interaction for a fraction of a period lags the mean gap (at T/8, V_col
+    4 % off the continuous reference) for no saving."""
+    gap_ratio = wp.max(case.mean_gap / case.diameter, real(1e-9))
+    return pair_forcing_at(case.forcing, table, i, case.pair_nodes, wp.log(gap_ratio))
+
+
+@wp.func
 def start_log():
     """A CollisionLog with nothing logged yet."""
     log = CollisionLog()
@@ -1354,12 +1366,9 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                         min_gap = wp.min(min_gap, overlap_gap)
                         restart = True
                 if wp.static(not slope):
-                    # The pair forcing moves its interaction after every accepted step (below).
                     restart = restart or case.pair_nodes > 0
                     if case.pair_nodes > 0:
-                        gap_ratio = wp.max(case.mean_gap / case.diameter, real(1e-9))
-                        case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes,
-                                                       wp.log(gap_ratio))
+                        case.forcing = forcing_at_mean_gap(case, cases.pair_table, i)
                 if restart:
                     if wp.static(slope):
                         dydt = slope_rhs(case, t_end, y)
@@ -1393,14 +1402,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                         dydt = two_disk_rhs(case, t_end, y)
 
                 if case.pair_nodes > 0:
-                    # The interaction moves to the mean gap after every accepted step, and the next
-                    # step starts from a fresh evaluation: reusing the last stage (computed with the
-                    # old interaction) is a jump the error control resolves with ever smaller steps
-                    # (1.7 times the steps), and holding the interaction for a fraction of a period
-                    # lags the mean gap (at T/8, V_col 4 % off the continuous reference) for no saving.
-                    gap_ratio = wp.max(case.mean_gap / case.diameter, real(1e-9))
-                    case.forcing = pair_forcing_at(case.forcing, cases.pair_table, i, case.pair_nodes,
-                                                   wp.log(gap_ratio))
+                    case.forcing = forcing_at_mean_gap(case, cases.pair_table, i)
                     dydt = two_disk_rhs(case, t_end, y)
 
             if settings.method == METHOD_RK4:
