@@ -6,11 +6,7 @@
 #   source .gpu2/install.sh && bash studies/device_float32.sh
 # Without a GPU, the registers and stack frames of both builds come from the cubins:
 #   python studies/cubin_registers.py --module two_disk float32.two_disk
-set -u
-OUT=${OUT:-floewarp-output/device}
-mkdir -p "$OUT"
-log() { echo "== $(date +%T) $*"; }
-NCU=$(command -v ncu || ls /usr/local/cuda*/bin/ncu /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
+source "$(dirname "$0")/device_common.sh"
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee "$OUT/gpu.txt"
 log "float32 against float64: 10^5 random lab cases, and 10^6 tiled paper cases timed (the first launches build both modules)"
 timeout 330 python3 studies/float32_agreement.py --device cuda --cases 100000 --benchmark 1000000 \

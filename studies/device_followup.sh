@@ -4,11 +4,7 @@
 # spills for the new kernel, the 16-core CPU beside the numba alternative, and the chain agreement
 # tables (CPU against CUDA), all under $OUT.
 #   source .gpu2/install.sh && bash studies/device_followup.sh
-set -u
-OUT=${OUT:-floewarp-output/device}
-mkdir -p "$OUT"
-log() { echo "== $(date +%T) $*"; }
-NCU=$(command -v ncu || ls /usr/local/cuda*/bin/ncu 2>/dev/null | head -1)
+source "$(dirname "$0")/device_common.sh"
 log "two-disk benchmark, cuda, tracker on"
 timeout 150 python3 studies/benchmark.py --device cuda --sizes 100000 1000000 --scipy-cases 8 --repeats 2 --out "$OUT/benchmark_cuda.json" 2>&1 | grep -v "%|"
 log "two-disk benchmark, cuda, tracker off"

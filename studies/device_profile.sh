@@ -4,14 +4,10 @@
 # times, and Nsight Compute reports of the hot kernels.
 #   source .gpu2/install.sh && bash studies/device_profile.sh [two_disk|chains|all]
 # Each step has its own time limit so that one slow step does not lose the others' results.
-set -u
-OUT=${OUT:-floewarp-output/device}
-mkdir -p "$OUT"
+source "$(dirname "$0")/device_common.sh"
 what=${1:-all}
-log() { echo "== $(date +%T) $*"; }
 nvidia-smi --query-gpu=name,clocks.max.sm,clocks.max.mem,memory.total,driver_version --format=csv > "$OUT/gpu.csv" 2>&1
 cat "$OUT/gpu.csv"
-NCU=$(command -v ncu || ls /usr/local/cuda*/bin/ncu /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
 echo "ncu: ${NCU:-not found}"
 if [ "$what" = two_disk ] || [ "$what" = all ]; then
   log "two-disk benchmark, cuda"

@@ -8,11 +8,7 @@
 #   source .gpu2/install.sh && bash studies/device_registers.sh
 # The registers and stack frame per thread of each build also come from the cubins without a GPU:
 #   python studies/cubin_registers.py
-set -u
-OUT=${OUT:-floewarp-output/device}
-mkdir -p "$OUT"
-log() { echo "== $(date +%T) $*"; }
-NCU=$(command -v ncu || ls /usr/local/cuda*/bin/ncu /opt/nvidia/nsight-compute/*/ncu 2>/dev/null | head -1)
+source "$(dirname "$0")/device_common.sh"
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee "$OUT/gpu.txt"
 log "benchmark: 10^5 and 10^6 paper cases on the GPU (the first launch builds the module)"
 timeout 200 python3 studies/benchmark.py --device cuda --sizes 100000 1000000 --scipy-cases 4 --repeats 3 \
