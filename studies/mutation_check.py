@@ -416,6 +416,13 @@ MUTATIONS = [
     Mutation("float32-tolerance-unchecked", "floewarp/options.py", "                if getattr(self, name) < smallest:",
              "                if getattr(self, name) < 0.0:", ("tests/test_float32.py",),
              "float32 accepts tolerances below its round-off"),
+    # --- the barrier build and the events table (this session's host changes) ---------------------
+    Mutation("barrier-build-stale-pair-stage", "kernels/two_disk.py", "                    restart = restart or case.pair_nodes > 0",
+             "                    restart = restart", ("tests/test_kernel_boundary.py",),
+             "the barrier build keeps the last stage after the pair's interaction moved"),
+    Mutation("event-kinds-swapped", "floewarp/engine.py", 'EVENT_KINDS = np.array(["collision", "rafting"], dtype=object)',
+             'EVENT_KINDS = np.array(["rafting", "collision"], dtype=object)', ("tests/test_rafting.py",),
+             "every collision in the events table called rafting"),
 ]
 
 
