@@ -11,6 +11,36 @@ from floewarp.engine import potential_forcing
 from floewarp.kernels import two_disk
 from floewarp.paper import paper_cases
 
+#: How far two builds of the two-disk kernel may part on the same case. The CPU builds contract
+#: multiply-adds (``two_disk.CPU_COMPILER_FLAGS``), and the compiler fuses the same source
+#: differently where it is inlined into different builds, so the builds differ in the last bits.
+#: Under the slope forcing that stays rounding (below 1e-12 relative, measured); the potential and
+#: pair forcings' running means and resting contacts carry it further (3e-5 relative under the
+#: potential, 5e-3 in event velocities and a few step counts under the pair forcing, measured), so
+#: those are held to issue 29's agreement instead: counts equal, event times within 1 ms, the rest
+#: within 0.5 %.
+ROUNDING = dict(rtol=1e-9, atol=1e-12, time_atol=1e-12, steps=True)
+AGREEMENT = dict(rtol=5e-3, atol=1e-6, time_atol=1e-3, steps=False)
+
+
+def assert_builds_agree(got: pd.DataFrame, expected: pd.DataFrame, rtol: float, atol: float, time_atol: float,
+                        steps: bool) -> None:
+    """Same columns and rows; every non-float value (collision counts, kinds, statuses, flags, and
+    the step counts where ``steps``) exactly; event times ``t`` within time_atol [s]; every other
+    float within rtol relative or atol absolute (NaN where NaN)."""
+    got = got.reset_index(drop=True)
+    expected = expected.reset_index(drop=True)
+    assert list(got.columns) == list(expected.columns) and len(got) == len(expected)
+    for column in expected.columns:
+        if column.startswith("steps_") and not steps:
+            continue
+        if pd.api.types.is_float_dtype(expected[column]):
+            tolerance = dict(rtol=0.0, atol=time_atol) if column == "t" else dict(rtol=rtol, atol=atol)
+            np.testing.assert_allclose(got[column].to_numpy(), expected[column].to_numpy(), err_msg=column,
+                                       **tolerance)
+        else:
+            pd.testing.assert_series_equal(got[column], expected[column], check_exact=True)
+
 
 def test_packed_fields_are_the_struct_fields_under_the_table_names():
     """pack_cases gives exactly TwoDiskCases' fields; those copied from the table carry the
@@ -77,13 +107,14 @@ def test_event_log_is_compacted_to_the_logged_events():
         np.testing.assert_array_equal(logged[["k", "t", "v1", "v2"]].to_numpy(), first[["k", "t", "v1", "v2"]].to_numpy())
 
 
-def test_the_lean_kernel_gives_the_whole_kernels_bits_on_the_cases_it_takes():
+def test_the_lean_kernel_gives_the_whole_kernels_results_on_the_cases_it_takes():
     """The lean build of the two-disk kernel (no rafting, no overwash damping, no potential or
     pair forcing: branches chosen at build time) is the whole kernel on the cases it takes. The
     paper's 22 conditions (edge barriers, the slope forcing) and two with barriers low enough to
     be overwashed (the overwash clock on), run alone, take the lean kernel; with one barrier-free case in the same shard, the whole one.
-    Every summary value, event and trajectory sample of the 24 is bit for bit the same both ways,
-    under dopri5 and under RK4."""
+    Every collision and step count, event kind and status of the 24 is the same both ways, under
+    dopri5 and under RK4, and every float (statistics, event times and velocities, trajectory
+    samples) the same but for rounding (``ROUNDING``): no physics differs."""
     paper = paper_cases().assign(duration=20.0, edge_barrier=True, barrier_height=0.05)
     # Low barriers: water over them, so the overwash clock runs (the lean kernel keeps it).
     low = paper.loc[["a40_f1.3", "a40_f1"]].assign(barrier_height=0.002)
@@ -105,20 +136,20 @@ def test_the_lean_kernel_gives_the_whole_kernels_bits_on_the_cases_it_takes():
         beside = floewarp.simulate(mixed, method=method, trajectories=wanted, threads=1, event_capacity=8)
         assert (alone.summary["n_collisions"] > 0).any()
         assert (alone.summary.loc[low.index, "overwash_fraction"] > 0.5).all()
-        pd.testing.assert_frame_equal(beside.summary.loc[paper.index], alone.summary, check_exact=True)
-        pd.testing.assert_frame_equal(beside.events[beside.events["case"] != "no_barrier"].reset_index(drop=True),
-                                      alone.events.reset_index(drop=True), check_exact=True)
-        pd.testing.assert_frame_equal(beside.trajectories.reset_index(drop=True),
-                                      alone.trajectories.reset_index(drop=True), check_exact=True)
+        assert_builds_agree(beside.summary.loc[paper.index], alone.summary, **ROUNDING)
+        assert_builds_agree(beside.events[beside.events["case"] != "no_barrier"], alone.events, **ROUNDING)
+        assert_builds_agree(beside.trajectories, alone.trajectories, **ROUNDING)
 
 
-def test_the_barrier_kernel_gives_the_whole_kernels_bits_under_the_potential_forcings():
+def test_the_barrier_kernel_gives_the_whole_kernels_results_under_the_potential_forcings():
     """The barrier build (no rafting and no overwash damping, but the potential and pair forcings'
     running means and the pair table followed along the mean gap) is the whole kernel on the cases
     it takes: the paper's 22 conditions under the potential and the pair forcing, run alone, take it
     (and not the lean one); beside one barrier-free case in the same shard they take the whole
-    kernel. Every summary value, event and trajectory sample is bit for bit the same both ways,
-    under dopri5 and RK4."""
+    kernel. Every collision count, kind and status is the same both ways, under dopri5 and RK4; event
+    times agree within 1 ms and every other float within 0.5 % (``AGREEMENT``: the forcings carry
+    the builds' different roundings further than the slope forcing does), and the potential cases,
+    which carry it least, to 1e-4 relative (3e-5 measured, in min_gap)."""
     potential = paper_cases().assign(duration=20.0, forcing="potential")
     pair = paper_cases().assign(duration=20.0, forcing="pair")
     pair.index = [f"pair_{label}" for label in pair.index]
@@ -137,9 +168,8 @@ def test_the_barrier_kernel_gives_the_whole_kernels_bits_under_the_potential_for
         alone = floewarp.simulate(cases, method=method, trajectories=wanted, threads=1, event_capacity=8)
         beside = floewarp.simulate(mixed, method=method, trajectories=wanted, threads=1, event_capacity=8)
         assert (alone.summary["n_collisions"] > 0).sum() >= 10
-        pd.testing.assert_frame_equal(beside.summary.loc[cases.index], alone.summary, check_exact=True)
-        kept = ~beside.events["case"].isin(free.index)
-        pd.testing.assert_frame_equal(beside.events[kept].reset_index(drop=True), alone.events.reset_index(drop=True),
-                                      check_exact=True)
-        pd.testing.assert_frame_equal(beside.trajectories.reset_index(drop=True),
-                                      alone.trajectories.reset_index(drop=True), check_exact=True)
+        assert_builds_agree(beside.summary.loc[cases.index], alone.summary, **AGREEMENT)
+        assert_builds_agree(beside.events[~beside.events["case"].isin(free.index)], alone.events, **AGREEMENT)
+        assert_builds_agree(beside.trajectories, alone.trajectories, **AGREEMENT)
+        assert_builds_agree(beside.summary.loc[potential.index], alone.summary.loc[potential.index],
+                            **dict(AGREEMENT, rtol=1e-4, atol=1e-9))

@@ -80,18 +80,30 @@ def test_corners_and_contact_kind_of_two_tilted_rectangles_by_hand():
         assert abs(np.dot(fb - bb, bt - bb)) < 1e-15
 
 
-def test_paper_cases_are_bit_identical_to_before_rafting(paper_result):
-    """The paper's 22 conditions (disks with barriers) give the very bits they gave before rafting
-    and overwash existed (tests/data/paper_bits.json, captured at commit 56f8a53): every
-    statistic, step count and event."""
+def test_paper_cases_agree_with_the_bits_before_rafting(paper_result):
+    """The paper's 22 conditions (disks with barriers) give what they gave before rafting and
+    overwash existed (tests/data/paper_bits.json, captured at commit 56f8a53), but for rounding:
+    the same collision counts and the same accepted and rejected steps, case for case, and every
+    statistic and event within 1e-9 relative (event times within 1e-9 s, gaps within 1e-12 m). They
+    were bit-identical until the CPU build contracted multiply-adds (``two_disk.CPU_COMPILER_FLAGS``;
+    measured since: 3e-12 relative at most in the statistics, 1.5e-12 s in the event times)."""
     bits = json.loads((DATA / "paper_bits.json").read_text())
     summary = paper_result.summary
     assert [str(label) for label in summary.index] == bits["labels"]
     for column, values in bits["summary"].items():
-        now = [float(v).hex() for v in summary[column].to_numpy(dtype=float)]
-        assert now == values, column
+        before = np.array([float.fromhex(v) for v in values])
+        now = summary[column].to_numpy(dtype=float)
+        if column in ("n_collisions", "steps_accepted", "steps_rejected"):
+            np.testing.assert_array_equal(now, before, err_msg=column)
+        else:
+            np.testing.assert_allclose(now, before, rtol=1e-9, atol=1e-12, err_msg=column)
     for column, values in bits["events"].items():
-        assert [float(v).hex() for v in paper_result.events[column].to_numpy(dtype=float)] == values, column
+        before = np.array([float.fromhex(v) for v in values])
+        now = paper_result.events[column].to_numpy(dtype=float)
+        if column == "t":
+            np.testing.assert_allclose(now, before, rtol=0.0, atol=1e-9, err_msg=column)
+        else:
+            np.testing.assert_allclose(now, before, rtol=1e-9, atol=1e-12, err_msg=column)
     assert (summary["n_rafting"] == 0).all() and not summary["rafted"].any()
     assert (paper_result.events["kind"] == "collision").all()
 
@@ -178,14 +190,18 @@ def test_overwash_fraction_matches_the_criterion_on_the_trajectory(free_grid):
 def test_overwash_damping_cuts_the_surge_of_overwashed_disks_only():
     """The option overwash_damping (off by default) removes that share of the wave's surge force
     while water is over a disk: the surge of an overwashed disk (λ/D = 2.7, a = 20 mm, no
-    barriers) falls, while a long wave that never overwashes gives the same bits with it on."""
+    barriers) falls, while a long wave that never overwashes gives the same results with it on (the
+    same steps, values equal but for rounding)."""
     base = floewarp.grid(amplitude=0.02, wavelength_over_D=[2.7, 12], edge_barrier=False, s0=0.2)
     off = floewarp.simulate(base).summary
     on = floewarp.simulate(base.assign(overwash_damping=0.5)).summary
     assert off.loc[0, "overwash_fraction"] > 0.2 and off.loc[1, "overwash_fraction"] == 0
     assert on.loc[0, "surge_amplitude_1"] < 0.9 * off.loc[0, "surge_amplitude_1"]
-    for column in ("surge_amplitude_1", "relative_surge", "steps_accepted", "min_gap"):
-        assert on.loc[1, column] == off.loc[1, column], column
+    # Switched on, the damping takes another right-hand side (two_disk_rhs, not plain_rhs), which
+    # the CPU build contracts differently: the same steps, and the same values but for rounding.
+    assert on.loc[1, "steps_accepted"] == off.loc[1, "steps_accepted"]
+    for column in ("surge_amplitude_1", "relative_surge", "min_gap"):
+        assert math.isclose(on.loc[1, column], off.loc[1, column], rel_tol=1e-9, abs_tol=1e-12), column
 
 
 def _rafted_case(**changes):
