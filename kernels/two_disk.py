@@ -753,20 +753,18 @@ def next_stop(case: TwoDiskCase, t: wp.float64):
 
 
 @wp.func
-def steady_integrand(case: TwoDiskCase, t: wp.float64, y: vec4r):
-    """Integrands over the steady window at one instant, with d_j = X_j − X_j(0) and
-    τ = t − (window centre): (in-plane gap X2 − X1 − D [m], midpoint displacement [m],
-    d1 cos ωt, d1 sin ωt [m]) and (d2 cos ωt, d2 sin ωt [m], d1 τ, d2 τ [m s]). They give the
-    least-squares fit d_j ≈ c0 + c1 τ + A cos ωt + B sin ωt, i.e. surge free of slow drift."""
+def steady_integrand(case: TwoDiskCase, t: wp.float64, y: vec4r, cos_wt: real, sin_wt: real):
+    """Integrands over the steady window at one instant t [s], with d_j = X_j − X_j(0), τ = t −
+    (window centre) and cos_wt, sin_wt = cos ωt, sin ωt: (in-plane gap X2 − X1 − D [m], midpoint
+    displacement [m], d1 cos ωt, d1 sin ωt [m]) and (d2 cos ωt, d2 sin ωt [m], d1 τ, d2 τ [m s]). They
+    give the least-squares fit d_j ≈ c0 + c1 τ + A cos ωt + B sin ωt, i.e. surge free of slow drift."""
     displacement_1 = y[0] - case.rest_position_1
     displacement_2 = y[1] - case.rest_position_2
-    c = real(wp.cos(case.forcing.omega * t))
-    s = real(wp.sin(case.forcing.omega * t))
     gap = y[1] - y[0] - case.diameter
     midpoint = real(0.5) * (displacement_1 + displacement_2)
     tau = real(t - f64(0.5) * (case.steady_start + case.duration))
-    return vec4r(gap, midpoint, displacement_1 * c, displacement_1 * s), vec4r(
-        displacement_2 * c, displacement_2 * s, displacement_1 * tau, displacement_2 * tau
+    return vec4r(gap, midpoint, displacement_1 * cos_wt, displacement_1 * sin_wt), vec4r(
+        displacement_2 * cos_wt, displacement_2 * sin_wt, displacement_1 * tau, displacement_2 * tau
     )
 
 
@@ -1022,9 +1020,18 @@ def steady_increment(case: TwoDiskCase, t: wp.float64, t_end: wp.float64, theta_
     of a step, by Simpson's rule on the dense output; y_end is the state at t_end (before any
     impulse). Returns their increments (a, b) [m s, m s²]."""
     span = t_end - t
-    a0, b0 = steady_integrand(case, t, y)
-    a1, b1 = steady_integrand(case, t + f64(0.5) * span, dense_state(y, q1, q2, q3, q4, real(0.5) * theta_end))
-    a2, b2 = steady_integrand(case, t_end, y_end)
+    # cos ωt and sin ωt at the three Simpson points: one sin_cos at t and one of the half step's
+    # angle ω span / 2, the other two by rotation, rather than a libm cos and sin at each point.
+    sin_0, cos_0 = sin_cos(case.forcing.omega * t)
+    sin_half, cos_half = sin_cos(case.forcing.omega * (f64(0.5) * span))
+    cos_1 = cos_0 * cos_half - sin_0 * sin_half
+    sin_1 = sin_0 * cos_half + cos_0 * sin_half
+    cos_2 = cos_1 * cos_half - sin_1 * sin_half
+    sin_2 = sin_1 * cos_half + cos_1 * sin_half
+    a0, b0 = steady_integrand(case, t, y, cos_0, sin_0)
+    a1, b1 = steady_integrand(case, t + f64(0.5) * span, dense_state(y, q1, q2, q3, q4, real(0.5) * theta_end),
+                              cos_1, sin_1)
+    a2, b2 = steady_integrand(case, t_end, y_end, cos_2, sin_2)
     weight = real(span / f64(6.0))
     return weight * (a0 + real(4.0) * a1 + a2), weight * (b0 + real(4.0) * b1 + b2)
 

@@ -99,6 +99,9 @@ MUTATIONS = [
              "the contact search skips samples that would lower min_gap (closest approach wrong)"),
     Mutation("simpson-weight", "kernels/two_disk.py", "(a0 + real(4.0) * a1 + a2)", "(a0 + real(2.0) * a1 + a2)",
              (TB,), "steady-window integrals with a wrong quadrature weight"),
+    Mutation("steady-rotation-sign", "kernels/two_disk.py", "sin_1 = sin_0 * cos_half + cos_0 * sin_half",
+             "sin_1 = sin_0 * cos_half - cos_0 * sin_half", (TB,),
+             "sin ωt at the window's Simpson midpoint rotated the wrong way (the surge fit's phase)"),
     # --- the chain kernels and their host code ---------------------------------------------------
     Mutation("chain-dissipation-epsilon", "kernels/chain_statistics.py",
              "(f64(1.0) - restitution * restitution) * approach * approach",
