@@ -45,6 +45,8 @@ contiguous run of floes. Units SI; positions of floe centres [m], velocities [m/
 
 import warp as wp
 
+from .build_options import MODULE_OPTIONS
+
 from .chain_clusters import find_cluster, solve_cluster
 from .chain_contacts import classify_pair, detect_pair, resolve_pair, unresolved_pair
 from .chain_flight import free_flight_potential, free_flight_regular, free_flight_spectral
@@ -57,7 +59,7 @@ from .rafting import edge_water
 
 f64 = wp.float64
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options(MODULE_OPTIONS)
 
 
 def _advance_floes_kernel(many_components: bool):

@@ -5,6 +5,8 @@ no pair approaches."""
 
 import warp as wp
 
+from .build_options import MODULE_OPTIONS
+
 from .chain_contacts import overlapping, plastic_below, separate
 from .chain_state import ChainLayout, Floes, REGION_FLOES, inertia, pair_of, previous_floe
 from .chain_statistics import PairStatistics, record_contact
@@ -12,7 +14,7 @@ from .contact import collision_velocities
 
 f64 = wp.float64
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options(MODULE_OPTIONS)
 
 
 # Restitution sweeps over a cluster before its exact plastic solve; position sweeps that remove its

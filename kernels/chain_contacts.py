@@ -6,6 +6,8 @@ overlap the free flight left removed. A new hard contact of floes without barrie
 
 import warp as wp
 
+from .build_options import MODULE_OPTIONS
+
 from .chain_rafting import classify_chain_contact, raft_pair
 from .chain_state import (CONTACT_HARD, CONTACT_SOFT, ChainLayout, ChainSea, Floes, inertia, mark_region, pair_gap, pair_of,
                           previous_floe)
@@ -15,7 +17,7 @@ from .rafting import CONTACT_COLLISION
 
 f64 = wp.float64
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options(MODULE_OPTIONS)
 
 
 # Sub-steps of the soft contact: SOFT_STEPS_PER_RADIAN per radian of the contact's own oscillation

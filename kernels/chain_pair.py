@@ -20,12 +20,14 @@ pitched edges'), and is clamped into the table's nodes, as the two-disk kernel's
 
 import warp as wp
 
+from .build_options import MODULE_OPTIONS
+
 from .chain_sea import component_amplitude, sea_scale
 from .chain_state import ChainLayout, ChainSea, FloeForcing, Floes, pair_of, previous_floe
 
 f64 = wp.float64
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options(MODULE_OPTIONS)
 
 PAIR_INTERACTION_SLOTS = wp.constant(6)
 

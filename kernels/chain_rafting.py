@@ -5,6 +5,8 @@ overlap returns to zero (``raft_pair``)."""
 
 import warp as wp
 
+from .build_options import MODULE_OPTIONS
+
 from .chain_sea import floe_draft, surface_at
 from .chain_state import ChainLayout, ChainSea, Floes, inertia, mark_region, pair_gap, previous_floe
 from .chain_statistics import PairStatistics
@@ -12,7 +14,7 @@ from .rafting import CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, floe_cor
 
 f64 = wp.float64
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options(MODULE_OPTIONS)
 
 
 @wp.func

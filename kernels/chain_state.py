@@ -6,10 +6,12 @@ contact regions' marks."""
 
 import warp as wp
 
+from .build_options import MODULE_OPTIONS
+
 
 f64 = wp.float64
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options(MODULE_OPTIONS)
 
 
 BOUNDARY_OPEN = wp.constant(0)

@@ -4,6 +4,8 @@ record of one contact (counts, V_col histogram, event log)."""
 
 import warp as wp
 
+from .build_options import MODULE_OPTIONS
+
 from .chain_sea import component_amplitude, sea_scale
 from .chain_state import ChainLayout, ChainSea, FORCING_PAIR, FORCING_SLOPE, FloeForcing
 from .sliding import sigmoid_ramp
@@ -11,7 +13,7 @@ from .waves import sin_cos
 
 f64 = wp.float64
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options(MODULE_OPTIONS)
 
 
 HISTOGRAM_BINS = wp.constant(64)

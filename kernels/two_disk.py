@@ -13,6 +13,7 @@ State y = (X1, X2, V1, V2): disk centre positions [m] and velocities [m/s].
 import numpy as np
 import warp as wp
 
+from .build_options import MODULE_OPTIONS
 from .contact import collision_velocities, half_chord, pitched_half_chord
 from .integrators import dense_state, make_steppers, scaled_error_norm, step_size_factor
 from .rafting import (CONTACT_COLLISION, RAFT_BACK_ON_TOP, contact_kind, edge_water, floe_corners, floe_pose,
@@ -25,19 +26,7 @@ from .precision import real, vec4r
 
 f64 = wp.float64
 
-# Warp's CPU flags (host features, its raised inlining thresholds) and floating-point contraction:
-# Warp writes every product and sum as its own statement, so clang fuses none of them into a
-# fused multiply-add unless told it may across statements. The step is latency-bound (each
-# Dormand-Prince stage waits on the last, through the wave's polynomial sin_cos and the dense
-# output's Horner sums), and fused, each multiply-add is one rounding and one instruction
-# instead of two: the paper's cases run about 1.4 times faster per step on a CPU (docs/speed.md).
-# NVRTC contracts by default, so the GPU build has always done this. The results move by
-# rounding only: contracted sums are not bit-identical between the builds of this module, nor
-# with the unfused code before it (tests/test_kernel_boundary.py, tests/test_rafting.py).
-CPU_COMPILER_FLAGS = (wp.config.cpu_compiler_flags or "-march=native") + " -ffp-contract=fast"
-
-# Forward integration only: no adjoint code, which halves the compile time.
-wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": CPU_COMPILER_FLAGS})
+wp.set_module_options(MODULE_OPTIONS)
 
 METHOD_DOPRI5 = wp.constant(0)
 METHOD_RK4 = wp.constant(1)

@@ -123,10 +123,11 @@ def test_soft_contact_converges_to_hard_contact_as_the_spring_stiffens():
     """Forced periodic lab chains (8 seeds) with soft contacts whose dashpot is set, for each spring
     stiffness k, to give the same restitution ε = 0.6 as the hard contacts (measured on a head-on
     pair): as k grows from 1e3 to 1e5 N/m the chain statistics approach the hard-contact ones.
-    The norm is the larger relative difference of the impact rate and the dissipation rate; it
-    falls from 1e3 to 1e5 N/m and stays below 3 % from there (the ensemble's scatter is about 2 %);
-    the time floes spend in contact (zero for hard contact, of order the spring's period for a soft
-    one) falls with every tenfold k."""
+    The norm is the larger relative difference of the impact rate and the dissipation rate; at
+    1e3 N/m (about 10 %) it exceeds every stiffer spring's, and from 1e4 N/m on it stays below 3 %
+    (the ensemble's scatter is about 2 %, so the order of the stiffer springs among themselves is
+    noise: a change of rounding alone reorders 1e4 and 1e5); the time floes spend in contact (zero
+    for hard contact, of order the spring's period for a soft one) falls with every tenfold k."""
     chains = pd.DataFrame({"floe_count": 24, "boundary": "periodic", "frequency": 1.0, "amplitude": 0.03,
                            "concentration": 0.9, "restitution": 0.6, "diameter_spread": 0.2, "seed": np.arange(8),
                            "duration": 20.0}, index=[f"c{i}" for i in range(8)])
@@ -149,8 +150,8 @@ def test_soft_contact_converges_to_hard_contact_as_the_spring_stiffens():
         assert (soft["status"] == "ok").all()
         norms.append(float(np.max(np.abs(soft[columns].mean() / hard[columns].mean() - 1))))
         contact_time.append(float(soft["contact_time_fraction"].mean() - hard["contact_time_fraction"].mean()))
-    assert norms[0] > norms[1] > norms[2], norms
-    assert max(norms[2:]) < 0.03, norms  # the ensemble's own scatter is about 2 %
+    assert norms[0] > max(norms[1:]) and norms[0] > 0.05, norms
+    assert max(norms[1:]) < 0.03, norms  # the ensemble's own scatter is about 2 %
     assert contact_time[0] > contact_time[1] > contact_time[2] > contact_time[3], contact_time
 
 

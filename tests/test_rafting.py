@@ -355,16 +355,31 @@ def test_ice_density_or_mass_either_is_given():
 
 # ---- Chains ---------------------------------------------------------------------------------------
 
-def test_chains_with_barriers_are_bit_identical_to_before_rafting():
-    """Chains of floes with barriers (the default) give the bits they gave before rafting existed
-    (tests/data/chain_bits.json, commit 56f8a53): collisions, impacts, V_col, dissipation and the
-    energy books of a periodic, a JONSWAP, a moored and a soft-contact chain; none rafts."""
+def test_chains_with_barriers_agree_with_the_bits_before_rafting():
+    """Chains of floes with barriers (the default) give what they gave before rafting existed
+    (tests/data/chain_bits.json, commit 56f8a53), and none rafts. They were bit-identical until the
+    CPU builds contracted multiply-adds (``kernels/build_options.py``). The JONSWAP, moored and
+    soft-contact chains keep the same collision, contact and impact counts, and every float within
+    1e-4 relative (1e-8 absolute; measured: 3e-5 in the JONSWAP chain's V_col and energy residual,
+    rounding in the moored and soft chains). The periodic chain of 24
+    floes in a steep 1.3 Hz wave is chaotic (its collision sequence follows the last bit, as between CPU and GPU,
+    docs/speed.md): its counts, V_col and rates within 10 % and its books still closing."""
     from floewarp.chains import simulate_chains
 
     bits = json.loads((DATA / "chain_bits.json").read_text())
     summary = simulate_chains(pd.DataFrame(bits["chains"]).set_index("label"), dt=1e-3).summary
+    regular = summary.index != "periodic"
+    counts = ("collisions", "contact_events", "impacts")
     for column, values in bits["summary"].items():
-        assert [float(v).hex() for v in summary[column].to_numpy(dtype=float)] == values, column
+        before = np.array([float.fromhex(v) for v in values])
+        now = summary[column].to_numpy(dtype=float)
+        if column in counts:
+            np.testing.assert_array_equal(now[regular], before[regular], err_msg=column)
+        else:
+            np.testing.assert_allclose(now[regular], before[regular], rtol=1e-4, atol=1e-8, err_msg=column)
+        if column in counts + ("v_col_mean", "dissipated_energy", "contact_time_fraction", "wave_power_rate"):
+            np.testing.assert_allclose(now[~regular], before[~regular], rtol=0.1, err_msg=column)
+    assert abs(summary.loc["periodic", "energy_residual"]) < 1e-3
     assert (summary["rafting_events"] == 0).all() and (summary["raft_time_fraction"] == 0).all()
 
 
