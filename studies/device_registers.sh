@@ -1,10 +1,10 @@
 #!/bin/bash
 # Issue 29's one device call, in the order of what matters most (each step under its own time
-# limit, so that a slow step does not lose the others' results; all under $OUT, at most 580 s, inside one 10-minute call):
+# limit, so that a slow step does not lose the others' results; all under $OUT, at most 500 s, inside one 10-minute call):
 # the 10^5- and 10^6-case benchmark (kernel and end-to-end cases/s, the potential and pair forcings'
 # cost against slope), Nsight Compute's registers, occupancy and local-memory traffic of the whole
 # and the lean two-disk kernels, the chains, then the kernel under register caps and block sizes
-# (timings and bit-for-bit agreement, studies/register_budget.py; the caps on the float32 build).
+# (timings and bit-for-bit agreement, studies/register_budget.py: each capped build about 70 s).
 #   source .gpu2/install.sh && bash studies/device_registers.sh
 # The registers and stack frame per thread of each build also come from the cubins without a GPU:
 #   python studies/cubin_registers.py
@@ -35,14 +35,8 @@ log "chains on the GPU"
 timeout 70 python3 studies/chain_benchmark.py --device cuda --quick --out "$OUT/chain_benchmark_cuda.json" \
   > "$OUT/chain_benchmark_cuda.txt" 2>&1
 tail -12 "$OUT/chain_benchmark_cuda.txt"
-# Register caps: in float64 NVRTC did not finish one capped build of the module (its three kernels
-# under cuda_max_registers=168) in 470 s on an H200 (2026-12-21), so the caps run on the float32
-# build, which builds in about a minute each; the float64 default against blocks of 128 stays.
-log "register budgets of the two-disk kernel, 2^18 paper cases of 60 s: float64 blocks, float32 lean caps"
-timeout 80 python3 studies/register_budget.py --device cuda --only "block 128" lean \
-  --out "$OUT/register_budget.json" > "$OUT/register_budget.txt" 2>&1
-tail -4 "$OUT/register_budget.txt"
-timeout 130 python3 studies/register_budget.py --device cuda --precision float32 --only lean "lean, max 128 registers" \
-  --out "$OUT/register_budget_float32.json" > "$OUT/register_budget_float32.txt" 2>&1
-tail -4 "$OUT/register_budget_float32.txt"
+log "register budgets and block sizes of the two-disk kernel, 2^18 paper cases of 60 s"
+timeout 130 python3 studies/register_budget.py --device cuda --only "block 128" lean "max 128 registers" \
+  "lean, max 128 registers" --out "$OUT/register_budget.json" > "$OUT/register_budget.txt" 2>&1
+tail -6 "$OUT/register_budget.txt"
 log done

@@ -7,7 +7,8 @@ latency-bound, with the SMs 25 % busy. This study compiles the same kernel funct
 optionally with spills to shared memory (``enable_cuda_smem_spilling``), and launches it with
 several block sizes, on the same packed paper cases. For each variant it prints the kernel time
 (CUDA events, best of ``--repeats``), cases/s, and whether every output array is bit-identical
-with the default build's (a register cap changes the schedule, not the arithmetic).
+with the uncapped build of its kind, whole or lean (a register cap changes the schedule, not the
+arithmetic; the lean and the whole builds differ by rounding, so each is its own reference).
 
     python studies/register_budget.py --device cuda                 # 2^18 paper cases of 60 s
     python studies/register_budget.py --device cuda --cases 1000000
@@ -36,6 +37,7 @@ from benchmark_cases import DEFAULTS, tiled_paper_cases  # noqa: E402
 from floewarp.cases import validate_cases, wave_quantities  # noqa: E402
 from floewarp.device import resolve_device  # noqa: E402
 from floewarp.engine import integrator_settings, kernel_module, pack_for_kernel, potential_forcing  # noqa: E402
+from floewarp.kernels.build_options import MODULE_OPTIONS  # noqa: E402
 from floewarp.options import SimulateOptions  # noqa: E402
 
 VARIANTS = (
@@ -86,11 +88,13 @@ def main(argv=None):
     settings = integrator_settings(simulate_options)
     cases, keep = kernels.upload_cases(packed, 0, count, device)
     slots = np.full(count, -1, dtype=np.int32)
-    reference, rows = None, []
+    references, rows = {}, []
     for name, options, block in variants:
         build_options = {key: value for key, value in options.items() if key != "lean"}
         whole_or_lean = kernels.integrate_two_disk_lean if options.get("lean") else kernels.integrate_two_disk
-        kernel = whole_or_lean if not build_options else wp.kernel(whole_or_lean.func, module="unique", **build_options)
+        # A capped build is a module of its own, with the package's module options beside the cap.
+        kernel = whole_or_lean if not build_options else wp.kernel(whole_or_lean.func, module="unique",
+                                                                   module_options=MODULE_OPTIONS, **build_options)
         out = kernels.allocate_outputs(count, event_capacity, slots, 1, device)
         started = time.perf_counter()
         wp.launch(kernel, dim=min(count, 64), inputs=[cases, settings, out], device=device, block_dim=block)  # build, load
@@ -110,11 +114,17 @@ def main(argv=None):
             seconds = wp.get_event_elapsed_time(begin, end) / 1000.0 if device.is_cuda else time.perf_counter() - started
             best = seconds if best is None else min(best, seconds)
         raw = kernels.download_outputs(out, count, event_capacity, device)
-        if reference is None:
-            reference = raw
-        same = all(np.array_equal(raw[key], reference[key], equal_nan=True) for key in reference if key != "trajectory")
+        # Each build against the uncapped one of its own kind (whole or lean): a register cap or a
+        # block size moves no bit, but the lean and the whole builds contract multiply-adds
+        # differently (kernels/build_options.py; NVRTC does too), so they agree only to rounding.
+        kind = bool(options.get("lean"))
+        if not build_options:
+            references.setdefault(kind, raw)
+        reference = references.get(kind)
+        same = None if reference is None else all(np.array_equal(raw[key], reference[key], equal_nan=True)
+                                                  for key in reference if key != "trajectory")
         rows.append(dict(variant=name, block_dim=block, **options, kernel_seconds=best, cases_per_second=count / best,
-                         build_seconds=build, bit_identical=bool(same),
+                         build_seconds=build, bit_identical=same,
                          collisions=int(raw["collision_count"].sum()), steps=int(raw["steps_accepted"].sum())))
         print(f"{name:24s} block {block:4d}: kernel {best:8.3f} s  {count / best:10.4g} cases/s  "
               f"bit-identical {same}  (build {build:.0f} s)", flush=True)
