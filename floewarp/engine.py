@@ -32,7 +32,7 @@ from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
 from .status import FAILED_WORDS, join_words
 from .tables import write_table
-from .validity import pair_interaction_carried, physics_domain, water_can_reach_edge
+from .validity import pair_interaction_carried, physics_domain, surface_follower_edge_water, water_can_reach_edge
 
 #: The events table's ``kind`` of an event the kernel logs as 0 (a collision) and as anything else
 #: (the rafted state it began).
@@ -272,8 +272,9 @@ def overwash_possible(complete: pd.DataFrame, waves: dict, potential: dict) -> n
     water at an edge over the disk's plane there is at most â (1 + |H|) + tan Θ_max D/2, with the
     heave |ζ| ≤ â |H| and tilt tan Θ_max of the disk's pose (slope forcing: H = 1, tan Θ_max = â k;
     potential: its RAOs, tan(min(â |P|, 1.5))), against the lowest freeboard a disk can have, T − 2d
-    (beneath a rider), plus the barrier's height. False where the bound stays below it: the
-    kernel then skips the overwash clock, whose fraction is 0 without sampling."""
+    (beneath a rider), plus the barrier's height; under the slope forcing, whose pose follows the
+    surface, also at most â k² D²/8 (``validity.surface_follower_edge_water``). False where a bound
+    stays below it: the kernel then skips the overwash clock, whose fraction is 0 without sampling."""
     amplitude = complete["amplitude"].to_numpy(dtype=np.float64)
     diameter = complete["diameter"].to_numpy(dtype=np.float64)
     heave = np.ones(len(complete))  # |ζ| per unit amplitude
@@ -286,7 +287,13 @@ def overwash_possible(complete: pd.DataFrame, waves: dict, potential: dict) -> n
     draft = disk_draft(complete["mass"].to_numpy(), diameter, complete["water_density"].to_numpy())
     lowest = complete["thickness"].to_numpy() - 2 * draft + np.where(
         complete["edge_barrier"].to_numpy(dtype=bool), complete["barrier_height"].to_numpy(), 0.0)
-    return water_can_reach_edge(amplitude, amplitude * heave, tilt, diameter, lowest)
+    possible = water_can_reach_edge(amplitude, amplitude * heave, tilt, diameter, lowest)
+    # Under the slope forcing the disk's pose follows the surface: only the surface's curvature over
+    # a half diameter lifts water over an edge (validity.surface_follower_edge_water).
+    follows_surface = ~np.asarray(potential["rows"], dtype=bool)
+    possible[follows_surface] &= (surface_follower_edge_water(amplitude, waves["wavenumber"], diameter)
+                                  > lowest)[follows_surface]
+    return possible
 
 
 def _check_threads(threads) -> None:

@@ -100,3 +100,14 @@ def water_can_reach_edge(surface, heave, tilt, diameter, lowest_freeboard) -> np
     surface |η| ≤ surface [m], a heave |ζ| ≤ heave [m] and a tilt |tan Θ| ≤ tilt [-]. Where False,
     no overwash is possible and its sampling can be skipped (``kernels.rafting``)."""
     return np.asarray(surface) + np.asarray(heave) + 0.5 * np.asarray(diameter) * np.asarray(tilt) > lowest_freeboard
+
+
+def surface_follower_edge_water(amplitude, wavenumber, diameter) -> np.ndarray:
+    """The most water [m] that can stand over an edge of a floe whose pose follows the surface (the
+    slope forcing: heave ζ = η(x) and tilt tan Θ = ∂η/∂x at its centre x, ``kernels.rafting``): the
+    water over an edge at offset o, |o| ≤ D/2, is η(x + o) − η(x) − η'(x) o, the surface's departure
+    from its tangent, at most max|η''| o²/2 = â k² D²/8 (Taylor's remainder) for η = â sin(kx − ωt + φ).
+    Far below ``water_can_reach_edge``'s general bound in long waves (the paper's 1 Hz, 40 mm
+    condition, D = 0.4 m: 11 mm against 97 mm, where the lowest freeboard with the 50 mm barrier is
+    46 mm)."""
+    return np.asarray(amplitude) * np.asarray(wavenumber) ** 2 * np.asarray(diameter) ** 2 / 8.0

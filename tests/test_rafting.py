@@ -527,10 +527,14 @@ def test_regime_map_marks_rafted_and_overwashed_cells():
 
 
 def test_overwash_clock_is_skipped_only_where_no_water_can_reach_an_edge(free_grid):
-    """The kernel skips the overwash clock where ``overwash_possible``'s bound on the water over an
-    edge, â (1 + |H|) + tan Θ_max D/2, stays below the lowest freeboard: the bound holds on every
-    200 Hz sample of the lab grid's trajectories (slope forcing, the water height over each edge
-    evaluated independently), and skipped cases report an overwash fraction of exactly 0."""
+    """The kernel skips the overwash clock where ``overwash_possible``'s bounds on the water over an
+    edge stay below the lowest freeboard: the general one, â (1 + |H|) + tan Θ_max D/2, and, for a
+    pose that follows the surface (the slope forcing), the surface's curvature over a half
+    diameter, â k² D²/8. Both hold on every 200 Hz sample of the lab grid's trajectories (slope
+    forcing, the water height over each edge evaluated independently, the curvature bound reached
+    within a factor of two); with the paper's 50 mm barriers only the steep short wave the paper
+    left out (1.5 Hz, 40 mm) keeps its clock, and skipped cases report an overwash fraction of
+    exactly 0."""
     from floewarp.engine import overwash_possible, potential_forcing
     from floewarp.cases import validate_cases, wave_quantities
 
@@ -538,21 +542,28 @@ def test_overwash_clock_is_skipped_only_where_no_water_can_reach_an_edge(free_gr
     traces = free_grid.trajectories
     complete = validate_cases(s[[c for c in floewarp.INPUT_COLUMNS if c in s.columns and c != "frequency"]])
     waves = wave_quantities(complete)
-    bound = complete["amplitude"].to_numpy() * (2 + waves["wavenumber"] * complete["diameter"].to_numpy() / 2)
-    for (label, row), limit in zip(s.iterrows(), bound):
+    amplitude, diameter, k = complete["amplitude"].to_numpy(), complete["diameter"].to_numpy(), waves["wavenumber"]
+    general = amplitude * (2 + k * diameter / 2)
+    curvature = amplitude * k ** 2 * diameter ** 2 / 8
+    highest = []
+    for (label, row), limit in zip(s.iterrows(), np.minimum(general, curvature)):
         trace = traces[traces["case"] == label]
         omega = 2 * math.pi * row["frequency"]
         for x in ("X1", "X2"):
             water = _edge_excess(trace[x].to_numpy(), trace["t"].to_numpy(), row["amplitude"], row["wavenumber"],
                                  omega, row["diameter"], 0.0)
             assert water.max() <= limit + 1e-12
+            highest.append(water.max() / limit)
+    assert max(highest) > 0.5  # the curvature bound is close, not merely safe
+    def clock_runs(cases):
+        complete = validate_cases(cases)
+        waves = wave_quantities(complete)
+        return overwash_possible(complete, waves, potential_forcing(complete, waves))
+
     barrier = paper_cases()
-    complete = validate_cases(barrier)
-    waves = wave_quantities(complete)
-    possible = overwash_possible(complete, waves, potential_forcing(complete, waves))
-    assert 0 < possible.sum() < len(barrier)
-    result = floewarp.simulate(barrier.loc[~possible]).summary
-    assert (result["overwash_fraction"] == 0).all()
+    assert not clock_runs(barrier).any()
+    assert clock_runs(floewarp.grid(frequency=[1.5], amplitude=0.04)).all()
+    assert (floewarp.simulate(barrier).summary["overwash_fraction"] == 0).all()
 
 
 def test_with_barriers_only_the_test_the_paper_left_out_is_overwashed(paper_result):
