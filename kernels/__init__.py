@@ -26,6 +26,8 @@ One file per physical process, pointwise physics in ``@wp.func`` and thin kernel
   neighbours under the pair forcing), ``chain_flight``, ``chain_contacts``,
   ``chain_rafting``, ``chain_clusters`` and ``chain_statistics``.
 
-These modules import only Warp and each other (docs/architecture.md). The host code that packs
+Every module that defines kernels sets ``build_options.MODULE_OPTIONS`` (no adjoint code; Warp's CPU
+flags with contracted multiply-adds). These modules import only Warp and each other
+(docs/architecture.md). The host code that packs
 their arrays and launches them is ``floewarp.engine`` and ``floewarp.chains``.
 """

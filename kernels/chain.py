@@ -46,7 +46,6 @@ contiguous run of floes. Units SI; positions of floe centres [m], velocities [m/
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-
 from .chain_clusters import find_cluster, solve_cluster
 from .chain_contacts import classify_pair, detect_pair, resolve_pair, unresolved_pair
 from .chain_flight import free_flight_potential, free_flight_regular, free_flight_spectral

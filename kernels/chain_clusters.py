@@ -6,7 +6,6 @@ no pair approaches."""
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-
 from .chain_contacts import overlapping, plastic_below, separate
 from .chain_state import ChainLayout, Floes, REGION_FLOES, inertia, pair_of, previous_floe
 from .chain_statistics import PairStatistics, record_contact

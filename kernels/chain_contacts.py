@@ -7,7 +7,6 @@ overlap the free flight left removed. A new hard contact of floes without barrie
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-
 from .chain_rafting import classify_chain_contact, raft_pair
 from .chain_state import (CONTACT_HARD, CONTACT_SOFT, ChainLayout, ChainSea, Floes, inertia, mark_region, pair_gap, pair_of,
                           previous_floe)

@@ -7,7 +7,6 @@ slope and water velocity at the step's start (for the energy books)."""
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-
 from .chain_sea import (MOMENT_SHIFT_LIMIT, acceleration_in_sea, add_angle, component_amplitude, potential_acceleration,
                         potential_sea_at, potential_stage, regular_acceleration, rotate, sea_at, sea_moments, sea_scale,
                         shifted_acceleration, shifted_slope, sincos_small)

@@ -21,7 +21,6 @@ pitched edges'), and is clamped into the table's nodes, as the two-disk kernel's
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-
 from .chain_sea import component_amplitude, sea_scale
 from .chain_state import ChainLayout, ChainSea, FloeForcing, Floes, pair_of, previous_floe
 

@@ -6,7 +6,6 @@ overlap returns to zero (``raft_pair``)."""
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-
 from .chain_sea import floe_draft, surface_at
 from .chain_state import ChainLayout, ChainSea, Floes, inertia, mark_region, pair_gap, previous_floe
 from .chain_statistics import PairStatistics

@@ -6,7 +6,6 @@ of a regular sea, and a spectral sea's moments about a floe (the shifted stages 
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-
 from .chain_state import ChainSea, FORCING_SLOPE, FloeForcing, Floes, QUARTER_PI
 from .sliding import sigmoid_ramp, sliding_force
 from .waves import C10, C12, C14, C2, C4, C6, C8, S11, S13, S3, S5, S7, S9, sin_cos, wave_envelope

@@ -5,7 +5,6 @@ record of one contact (counts, V_col histogram, event log)."""
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-
 from .chain_sea import component_amplitude, sea_scale
 from .chain_state import ChainLayout, ChainSea, FORCING_PAIR, FORCING_SLOPE, FloeForcing
 from .sliding import sigmoid_ramp

@@ -12,7 +12,7 @@ from floewarp.kernels import two_disk
 from floewarp.paper import paper_cases
 
 #: How far two builds of the two-disk kernel may part on the same case. The CPU builds contract
-#: multiply-adds (``two_disk.CPU_COMPILER_FLAGS``), and the compiler fuses the same source
+#: multiply-adds (``kernels/build_options.py``), and the compiler fuses the same source
 #: differently where it is inlined into different builds, so the builds differ in the last bits.
 #: Under the slope forcing that stays rounding (below 1e-12 relative, measured); the potential and
 #: pair forcings' running means and resting contacts carry it further (3e-5 relative under the
