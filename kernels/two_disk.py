@@ -1196,6 +1196,11 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
     so it leaves out the potential and pair forcings' running means and re-evaluation too, and steps
     ``slope_rhs``. Each build gives the same bits as the whole one on the cases it is for
     (``kernel_for`` picks it)."""
+    # The right-hand side a barrier build steps and its steppers, fixed at build time (the whole
+    # build picks two_disk_rhs or plain_rhs per case at run time).
+    barrier_rhs = slope_rhs if slope else plain_rhs
+    barrier_dopri5_step, barrier_rk4_step = ((slope_dopri5_step, slope_rk4_step) if slope
+                                             else (plain_dopri5_step, plain_rk4_step))
 
     def integrate_two_disk(cases: TwoDiskCases, settings: IntegratorSettings, out: TwoDiskOutputs):
         """Integrate every case of ``cases`` over [0, duration]; launch with dim = case_count.
@@ -1244,17 +1249,11 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             lands_on_stop = h >= stop - t
 
             error_norm = real(0.0)
-            if wp.static(slope):
+            if wp.static(barriers):
                 if settings.method == METHOD_RK4:
-                    y_new, dydt_new, error, q1, q2, q3, q4 = slope_rk4_step(case, t, y, dydt, h_step)
+                    y_new, dydt_new, error, q1, q2, q3, q4 = wp.static(barrier_rk4_step)(case, t, y, dydt, h_step)
                 else:
-                    y_new, dydt_new, error, q1, q2, q3, q4 = slope_dopri5_step(case, t, y, dydt, h_step)
-                    error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
-            elif wp.static(barriers):
-                if settings.method == METHOD_RK4:
-                    y_new, dydt_new, error, q1, q2, q3, q4 = plain_rk4_step(case, t, y, dydt, h_step)
-                else:
-                    y_new, dydt_new, error, q1, q2, q3, q4 = plain_dopri5_step(case, t, y, dydt, h_step)
+                    y_new, dydt_new, error, q1, q2, q3, q4 = wp.static(barrier_dopri5_step)(case, t, y, dydt, h_step)
                     error_norm = scaled_error_norm(error, y, y_new, settings.atol, settings.rtol)
             else:
                 full = needs_full_rhs(case)
@@ -1377,10 +1376,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                     if case.pair_nodes > 0:
                         case.forcing = forcing_at_mean_gap(case, cases.pair_table, i)
                 if restart:
-                    if wp.static(slope):
-                        dydt = slope_rhs(case, t_end, y)
-                    else:
-                        dydt = plain_rhs(case, t_end, y)
+                    dydt = wp.static(barrier_rhs)(case, t_end, y)
             else:
                 if collided and kind != CONTACT_COLLISION:
                     # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.
