@@ -1430,22 +1430,36 @@ integrate_two_disk_barriers = _integrate_kernel(barriers=True, slope=False, name
 integrate_two_disk_lean = _integrate_kernel(barriers=True, slope=True, name="integrate_two_disk_lean")
 
 
+#: The builds of the two-disk kernel by number (``case_builds``), the most general first.
+BUILD_WHOLE, BUILD_BARRIERS, BUILD_LEAN = 0, 1, 2
+
+
+def case_builds(packed: dict) -> np.ndarray:
+    """The leanest build each case of the packed table (``pack_cases``) can run, shape (cases,):
+    BUILD_LEAN under the slope forcing with edge barriers and no overwash damping, BUILD_BARRIERS
+    with edge barriers and no overwash damping under another forcing (no contact can raft, no wave
+    force is cut; the overwash clock is kept), else BUILD_WHOLE."""
+    barriers = (packed["edge_barrier"] != 0.0) & (packed["overwash_damping"] == 0.0)
+    return np.where(barriers, np.where(packed["forcing_model"] == 0.0, BUILD_LEAN, BUILD_BARRIERS), BUILD_WHOLE)
+
+
+def _shard_builds(packed: dict, start: int, stop: int) -> np.ndarray:
+    return case_builds({name: packed[name][start:stop] for name in ("edge_barrier", "overwash_damping", "forcing_model")})
+
+
 def barrier_cases(packed: dict, start: int, stop: int) -> bool:
-    """Whether every case start..stop of the packed table (``pack_cases``) has edge barriers and no
-    overwash damping (the overwash clock is kept): no contact can raft, no wave force is cut."""
-    return bool(np.all(packed["edge_barrier"][start:stop] != 0.0) and np.all(packed["overwash_damping"][start:stop] == 0.0))
+    """Whether every case start..stop of the packed table can run the barrier build (``case_builds``)."""
+    return bool(np.all(_shard_builds(packed, start, stop) >= BUILD_BARRIERS))
 
 
 def lean_cases(packed: dict, start: int, stop: int) -> bool:
-    """Whether every case start..stop of the packed table can run the lean kernel: ``barrier_cases``
-    under the slope forcing."""
-    return bool(np.all(packed["forcing_model"][start:stop] == 0.0)) and barrier_cases(packed, start, stop)
+    """Whether every case start..stop of the packed table can run the lean build (``case_builds``)."""
+    return bool(np.all(_shard_builds(packed, start, stop) == BUILD_LEAN))
 
 
 def kernel_for(packed: dict, start: int, stop: int):
-    """The kernel to launch on cases start..stop: ``integrate_two_disk_lean`` where ``lean_cases``
-    says every one can take it, else ``integrate_two_disk_barriers`` where ``barrier_cases`` does,
-    else ``integrate_two_disk``."""
-    if lean_cases(packed, start, stop):
-        return integrate_two_disk_lean
-    return integrate_two_disk_barriers if barrier_cases(packed, start, stop) else integrate_two_disk
+    """The kernel to launch on cases start..stop, the leanest every one of them can take
+    (``case_builds``): ``integrate_two_disk_lean``, ``integrate_two_disk_barriers`` or
+    ``integrate_two_disk``."""
+    build = int(_shard_builds(packed, start, stop).min(initial=BUILD_LEAN))
+    return {BUILD_LEAN: integrate_two_disk_lean, BUILD_BARRIERS: integrate_two_disk_barriers}.get(build, integrate_two_disk)

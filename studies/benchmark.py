@@ -14,8 +14,11 @@ ratios, and writes a JSON record.
     python studies/benchmark.py --device cuda     # GPU sizes 10^3 .. 10^6
     python studies/benchmark.py --quick           # small sizes, a few scipy cases
 
-Last, the potential forcing (issue 20) and the pair forcing (issue 28) against the slope forcing
-on the same cases: the ratio of their kernel times and of their kernel cost per disk-step.
+Then the launch order: the same cases launched in the table's order (``simulate(...,
+launch_order="table")``) against the default cost order (grouped by build, costliest first, so
+that a GPU warp's cases take as many steps as each other). Last, the potential forcing (issue 20)
+and the pair forcing (issue 28) against the slope forcing on the same cases: the ratio of their
+kernel times and of their kernel cost per disk-step.
 """
 
 from __future__ import annotations
@@ -39,7 +42,7 @@ from benchmark_cases import ATOL, MAX_STEP_PERIODS, RTOL, tiled_paper_cases  # n
 from numba_two_disk import agreement, compile_numba, simulate_numba  # noqa: E402
 
 def time_floewarp(count: int, device: str, repeats: int, threads: int | None, tracking_rate: float = 200.0,
-                  forcing: str = "slope"):
+                  forcing: str = "slope", launch_order: str = "cost"):
     cases = tiled_paper_cases(count)
     if forcing != "slope":
         cases = cases.assign(forcing=forcing)
@@ -47,7 +50,8 @@ def time_floewarp(count: int, device: str, repeats: int, threads: int | None, tr
     for _ in range(repeats):
         started = time.perf_counter()
         result = floewarp.simulate(cases, device=device, rtol=RTOL, atol=ATOL, max_step_periods=MAX_STEP_PERIODS,
-                                   event_capacity=32, threads=threads, tracking_rate=tracking_rate)
+                                   event_capacity=32, threads=threads, tracking_rate=tracking_rate,
+                                   launch_order=launch_order)
         elapsed = time.perf_counter() - started
         if best is None or elapsed < best[0]:
             best = (elapsed, result)
@@ -147,10 +151,21 @@ def main(argv=None):
                       f"cases/s, {alt['disk_steps_per_second']:.3g} disk-steps/s; floewarp is {alt['floewarp_over_numba']:.1f}x "
                       f"faster; equal collision counts in {alt['equal_collision_counts']:.1%} of cases, median |V_col| "
                       f"difference {alt['v_col_relative_difference_median']:.2g}", flush=True)
+    # The launch order: the tiled conditions in the table's order put cases of 1 000 and 4 000
+    # steps side by side in a warp; the cost order (the default) groups like with like.
+    size = args.forcing_size or sizes[-1]
+    ordered = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate)
+    plain = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, launch_order="table")
+    ordered.pop("summary"), plain.pop("summary")
+    record["launch_order"] = dict(cases=size, cost=ordered, table=plain,
+                                  kernel_time_ratio=plain["kernel_seconds"] / ordered["kernel_seconds"],
+                                  end_to_end_ratio=plain["seconds"] / ordered["seconds"])
+    print(f"launch order, {size} paper cases: table order / cost order kernel time "
+          f"{record['launch_order']['kernel_time_ratio']:.3f}, end to end {record['launch_order']['end_to_end_ratio']:.3f} "
+          f"(cost {ordered['kernel_seconds']:.3g} s, table {plain['kernel_seconds']:.3g} s in the kernel)", flush=True)
     # The potential forcing's kernel cost against the slope forcing's, on the same cases (issue 20:
     # within 1.2x). Adaptive steps differ between the two models, so the cost per disk-step is the
     # kernel's own figure; the kernel time is what a user waits.
-    size = args.forcing_size or sizes[-1]
     slope = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate)
     potential = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, forcing="potential")
     # The pair forcing (issue 28: within 1.5x of slope per case), following each pair's mean gap.

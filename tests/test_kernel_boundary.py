@@ -4,10 +4,11 @@ device."""
 
 import numpy as np
 import pandas as pd
+import pytest
 
 import floewarp
 from floewarp.cases import INPUT_COLUMNS, validate_cases, wave_quantities
-from floewarp.engine import potential_forcing
+from floewarp.engine import cost_order, pack_for_kernel, potential_forcing
 from floewarp.kernels import two_disk
 from floewarp.paper import paper_cases
 
@@ -69,17 +70,21 @@ def test_packed_fields_are_the_struct_fields_under_the_table_names():
         assert name in two_disk.DiskForcing.vars
 
 
-def test_shards_reassemble_in_case_order_with_trajectories_in_list_order():
-    """64 cases in 8 CPU shards on 2 threads against each case run alone: every summary value,
+@pytest.mark.parametrize("launch_order", ["cost", "table"])
+def test_shards_reassemble_in_case_order_with_trajectories_in_list_order(launch_order):
+    """64 cases in 4 CPU shards on 2 threads against each case run alone: every summary value,
     event and trajectory sample is bit for bit the same, including trajectories asked for in an
-    order that is not the table's (each shard numbers its own rows)."""
+    order that is not the table's (each shard numbers its own rows), whether the cases are launched
+    in the table's order or the cost order (``floewarp.engine.cost_order``, which takes them apart
+    and puts them back)."""
     base = paper_cases()
     cases = base.iloc[np.arange(64) % len(base)].reset_index(drop=True)
     cases["phase"] = np.linspace(0, 6, 64)
     cases.index = [f"c{i:02d}" for i in range(64)]
     cases["duration"] = 8.0
     wanted = ["c05", "c50", "c02", "c33"]  # c05 and c02 share a shard, slots 0 and 2
-    together = floewarp.simulate(cases, trajectories=wanted, threads=2, event_capacity=3)
+    together = floewarp.simulate(cases, trajectories=wanted, threads=2, event_capacity=3, launch_order=launch_order)
+    assert list(together.summary.index) == list(cases.index)
     for label in ["c02", "c05", "c33", "c50", "c63"]:
         alone = floewarp.simulate(cases.loc[[label]], trajectories=[label] if label in wanted else None, threads=1,
                                   event_capacity=3)
@@ -133,7 +138,8 @@ def test_the_lean_kernel_gives_the_whole_kernels_results_on_the_cases_it_takes()
     wanted = ["a20_f1.5", "a40_f1"]
     for method in ("dopri5", "rk4"):
         alone = floewarp.simulate(paper, method=method, trajectories=wanted, threads=1, event_capacity=8)
-        beside = floewarp.simulate(mixed, method=method, trajectories=wanted, threads=1, event_capacity=8)
+        beside = floewarp.simulate(mixed, method=method, trajectories=wanted, threads=1, event_capacity=8,
+                                   launch_order="table")
         assert (alone.summary["n_collisions"] > 0).any()
         assert (alone.summary.loc[low.index, "overwash_fraction"] > 0.5).all()
         assert_builds_agree(beside.summary.loc[paper.index], alone.summary, **ROUNDING)
@@ -166,10 +172,87 @@ def test_the_barrier_kernel_gives_the_whole_kernels_results_under_the_potential_
     wanted = ["a20_f1.5", "pair_a40_f1"]
     for method in ("dopri5", "rk4"):
         alone = floewarp.simulate(cases, method=method, trajectories=wanted, threads=1, event_capacity=8)
-        beside = floewarp.simulate(mixed, method=method, trajectories=wanted, threads=1, event_capacity=8)
+        # In the table's order each of the shards holds a barrier-free case (in the cost order
+        # they would share the first shard and leave the others to the barrier build).
+        beside = floewarp.simulate(mixed, method=method, trajectories=wanted, threads=1, event_capacity=8,
+                                   launch_order="table")
         assert (alone.summary["n_collisions"] > 0).sum() >= 10
         assert_builds_agree(beside.summary.loc[cases.index], alone.summary, **AGREEMENT)
         assert_builds_agree(beside.events[~beside.events["case"].isin(free.index)], alone.events, **AGREEMENT)
         assert_builds_agree(beside.trajectories, alone.trajectories, **AGREEMENT)
         assert_builds_agree(beside.summary.loc[potential.index], alone.summary.loc[potential.index],
                             **dict(AGREEMENT, rtol=1e-4, atol=1e-9))
+
+
+def test_the_cost_order_groups_the_builds_and_puts_the_costly_cases_first():
+    """``cost_order`` launches the whole build's cases first, then the barrier build's, then the
+    lean build's, each group in decreasing fewest steps (duration over the step cap) and, among
+    equals, decreasing steepness a k; a table already in that order is launched as it is (None)."""
+    paper = paper_cases().assign(duration=20.0, edge_barrier=True, forcing="slope")
+    free = paper.iloc[[3, 17]].assign(edge_barrier=False)
+    free.index = ["free_3", "free_17"]
+    potential = paper.iloc[[2, 9, 20]].assign(forcing="potential")
+    potential.index = ["potential_2", "potential_9", "potential_20"]
+    long = paper.iloc[[0]].assign(duration=100.0)  # 50 periods at 0.5 Hz; the others at most 30
+    long.index = ["long_0"]
+    table = pd.concat([paper, free, potential, long])
+    complete = validate_cases(table)
+    waves = wave_quantities(complete)
+    packed, _ = pack_for_kernel(complete, waves, potential_forcing(complete, waves), floewarp.SimulateOptions())
+    order = cost_order(packed)
+    builds = two_disk.case_builds(packed)[order]
+    assert list(builds) == sorted(builds)  # whole, then barrier, then lean
+    assert set(complete.index[order[:2]]) == {"free_3", "free_17"}
+    assert set(complete.index[order[2:5]]) == set(potential.index)
+    assert complete.index[order[5]] == "long_0"  # the most steps of the lean cases
+    fewest = (packed["duration"] / packed["max_step"])[order]
+    steep = (packed["amplitude"] * packed["wavenumber"])[order]
+    for group in (builds == two_disk.BUILD_LEAN, builds == two_disk.BUILD_BARRIERS):
+        assert np.all(np.diff(fewest[group]) <= 0)
+        ties = np.diff(fewest[group]) == 0
+        assert np.all(np.diff(steep[group])[ties] <= 0)
+    assert cost_order({name: values[order] for name, values in packed.items()}) is None
+
+
+def test_the_launch_order_changes_no_case():
+    """A table of every kind of case (the paper's, barrier-free ones that raft, the potential and
+    pair forcings, overwash damping, a few traced), shuffled, run in the table's order and in the
+    cost order on 2 CPU threads: the same collision counts, kinds, steps and statuses, and every
+    float the same to rounding (``ROUNDING``) under the slope forcing and within ``AGREEMENT``
+    under the others: in the cost order a case may run a leaner build of the same kernel than the
+    shard of the table's order gave it, no other physics. The tables keep the table's order."""
+    paper = paper_cases().assign(duration=15.0, edge_barrier=True, forcing="slope", overwash_damping=0.0, phase=0.0)
+    free = paper.iloc[[4, 12, 19]].assign(edge_barrier=False)
+    free.index = [f"free_{label}" for label in free.index]
+    damped = paper.iloc[[15, 21]].assign(edge_barrier=False, overwash_damping=0.5)
+    damped.index = [f"damped_{label}" for label in damped.index]
+    potential = paper.iloc[[10, 14]].assign(forcing="potential")
+    potential.index = [f"potential_{label}" for label in potential.index]
+    pair = paper.iloc[[11, 18]].assign(forcing="pair")
+    pair.index = [f"pair_{label}" for label in pair.index]
+    shifted = paper.assign(phase=1.0)
+    shifted.index = [f"shifted_{label}" for label in shifted.index]
+    table = pd.concat([paper, shifted, free, damped, potential, pair])
+    table = table.iloc[np.random.default_rng(7).permutation(len(table))]
+    wanted = ["pair_a40_f1", "a40_f1.3", "free_a40_f1.1"]
+    runs = {order: floewarp.simulate(table, trajectories=wanted, threads=2, event_capacity=16, launch_order=order)
+            for order in ("table", "cost")}
+    cost, plain = runs["cost"], runs["table"]
+    assert list(cost.summary.index) == list(table.index)
+    # Three shards: in the table's order each holds a barrier-free case and runs the whole build;
+    # in the cost order those share the first, and the other two run the lean build.
+    complete = validate_cases(table)
+    waves = wave_quantities(complete)
+    packed, _ = pack_for_kernel(complete, waves, potential_forcing(complete, waves), floewarp.SimulateOptions())
+    bounds = np.linspace(0, len(table), 4).astype(int)
+    launched = {name: values[cost_order(packed)] for name, values in packed.items()}
+    assert [two_disk.kernel_for(packed, a, b) for a, b in zip(bounds[:-1], bounds[1:])] == [two_disk.integrate_two_disk] * 3
+    assert [two_disk.kernel_for(launched, a, b) for a, b in zip(bounds[:-1], bounds[1:])] == [
+        two_disk.integrate_two_disk, two_disk.integrate_two_disk_lean, two_disk.integrate_two_disk_lean]
+    assert (plain.summary["n_rafting"] > 0).any() and (plain.summary["n_collisions"] > 0).sum() >= 10
+    slope = ~table.index.str.startswith(("potential_", "pair_"))
+    assert not cost.summary[slope].equals(plain.summary[slope])  # other builds: not the same bits
+    assert_builds_agree(cost.summary[slope], plain.summary[slope], **ROUNDING)
+    assert_builds_agree(cost.summary, plain.summary, **AGREEMENT)
+    assert_builds_agree(cost.events, plain.events, **AGREEMENT)
+    assert_builds_agree(cost.trajectories, plain.trajectories, **AGREEMENT)
