@@ -326,31 +326,6 @@ def cost_order(packed: dict) -> np.ndarray | None:
     return None if np.array_equal(order, np.arange(len(order))) else order
 
 
-def _in_table_order(raw: dict, order: np.ndarray) -> dict:
-    """A raw download (``_gather``) of cases launched in ``order`` (``cost_order``), put back in
-    the table's order: the per-case arrays, and the events (each case's rows kept together, in
-    time order, with their offsets)."""
-    count = len(order)
-    position = np.empty(count, dtype=np.int64)
-    position[order] = np.arange(count)
-    offsets = raw["event_offset"]
-    counts = np.diff(offsets)[position]
-    restored = np.zeros(count + 1, dtype=np.int64)
-    np.cumsum(counts, out=restored[1:])
-    rows = np.repeat(offsets[:-1][position] - restored[:-1], counts) + np.arange(int(restored[-1]))
-    table = {}
-    for name, values in raw.items():
-        if name == "event_offset":
-            table[name] = restored
-        elif name in two_disk.EVENT_FIELDS:
-            table[name] = values[rows]
-        elif name == "trajectory":
-            table[name] = values  # by trace slot, which travelled with its case
-        else:
-            table[name] = values[position]
-    return table
-
-
 def _warn_long_run(steps, device, threads) -> float:
     """Warn (LongRunWarning) when the estimated kernel time passes LONG_RUN_SECONDS; returns it [s]."""
     rate = STEP_RATE_GPU if device.is_cuda else STEP_RATE_CPU_THREAD * min(threads, max(len(steps), 1))
@@ -429,12 +404,7 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
     order = cost_order(packed) if launch_order == "cost" else None
-    if order is None:
-        raw = _launch(packed, device, options, slots, sample_count, timings, started, threads, progress)
-    else:
-        launched = {name: values[order] for name, values in packed.items()}
-        raw = _in_table_order(_launch(launched, device, options, slots[order], sample_count, timings, started, threads,
-                                      progress), order)
+    raw = _launch(packed, device, options, slots, sample_count, timings, started, threads, progress, order)
     tables_started = time.perf_counter()
     settings = dict(method=options.method, rtol=options.rtol, atol=options.atol,
                     dt=options.dt if options.method == "rk4" else None, max_step_periods=options.max_step_periods,
@@ -491,8 +461,11 @@ CUDA_CHUNK = 1 << 18
 and bound the device memory of the event logs (event_capacity rows per case)."""
 
 
-def _launch(packed, device, options: SimulateOptions, slots, sample_count, timings, started, threads, progress=False):
-    """Upload, launch, compact the event logs and copy back, shard by shard (``_shard_bounds``).
+def _launch(packed, device, options: SimulateOptions, slots, sample_count, timings, started, threads, progress=False,
+            order=None):
+    """Upload, launch, compact the event logs and copy back, shard by shard (``_shard_bounds``),
+    the cases in ``order`` (``cost_order``; None: the table's), each shard's rows gathered as it is
+    uploaded and its outputs put back in the table's order as they are gathered (``_gather``).
     On the CPU the shards run concurrently in ``threads`` threads (a Warp CPU launch runs on one
     core and releases the GIL); on a GPU they are enqueued back to back, each chunk's upload (one
     pinned buffer, asynchronous) queued behind the previous chunk's kernel, and copied back in
@@ -511,25 +484,26 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     bar = _progress_bar(case_count, "cases", progress)
     stage = {"upload": 0.0, "kernel": 0.0, "download": 0.0}
 
-    def shard_slots(start, stop):
-        # Rows of the shard's own trajectory array, in case order (the global slots follow the
+    def shard_slots(rows):
+        # Rows of the shard's own trajectory array, in launch order (the global slots follow the
         # order of the ``trajectories`` list, which need not be the table's).
-        local = np.full(stop - start, -1, dtype=np.int32)
-        selected = slots[start:stop] >= 0
+        local = np.full(len(slots[rows]), -1, dtype=np.int32)
+        selected = slots[rows] >= 0
         local[selected] = np.arange(int(selected.sum()), dtype=np.int32)
         return local
 
     def enqueue(start, stop):
         begun = time.perf_counter()
-        cases, keep = kernels.upload_cases(packed, start, stop, device)
-        out = kernels.allocate_outputs(stop - start, event_capacity, shard_slots(start, stop), sample_count, device)
+        rows = _shard_rows(start, stop, order)
+        cases, keep = kernels.upload_cases(packed, rows, device)
+        out = kernels.allocate_outputs(stop - start, event_capacity, shard_slots(rows), sample_count, device)
         stage["upload"] += time.perf_counter() - begun
         events = None
         if device.is_cuda:
             events = (wp.Event(device, enable_timing=True), wp.Event(device, enable_timing=True))
             wp.record_event(events[0])
         # The leanest build every case of the shard can take (same bits, fewer branches: kernel_for).
-        kernel = kernels.kernel_for(packed, start, stop)
+        kernel = kernels.kernel_for(packed, rows)
         wp.launch(kernel, dim=stop - start, inputs=[cases, settings, out], device=device)
         if events is not None:
             wp.record_event(events[1])
@@ -582,7 +556,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     timings["run"] = finished - launched
     timings.update({name: seconds for name, seconds in stage.items() if name != "kernel"})
     timings["kernel"] = stage["kernel"] if device.is_cuda else timings["run"]
-    raw = _gather(parts, slots, sample_count, packed)
+    raw = _gather(parts, slots, sample_count, packed, order)
     timings["tables"] = time.perf_counter() - finished
     timings["threads"] = min(threads, len(pairs)) if device.is_cpu else 1
     return raw
@@ -616,23 +590,45 @@ def _shard_bounds(case_count, device, threads, progress):
     return [int(b) for b in np.linspace(0, case_count, shard_count + 1)]
 
 
-def _gather(parts, slots, sample_count, packed):
-    """One raw dict from the shards' (start, stop, raw) downloads, in case order: events offset by
-    shard, trajectories placed at their global slots, shape (slots, sample_count, 4)."""
-    raws = [raw for _, _, raw in parts]
+def _shard_rows(start, stop, order):
+    """The table rows of the shard that launches cases start..stop of ``order`` (a slice where
+    the order is the table's)."""
+    return slice(start, stop) if order is None else order[start:stop]
+
+
+def _gather(parts, slots, sample_count, packed, order=None):
+    """One raw dict from the shards' (start, stop, raw) downloads, in the table's order (each
+    shard's cases are rows ``_shard_rows(start, stop, order)`` of it): per-case arrays put at
+    their rows, each case's events kept together in time order at its offset (event_offset, shape
+    (cases + 1,)), trajectories placed at their global slots, shape (slots, sample_count, 4)."""
+    count = len(slots)
+    first = parts[0][2]
+    shards = [(_shard_rows(start, stop, order), part) for start, stop, part in parts]
     raw = {}
-    for name in raws[0]:
-        if name == "event_offset":
-            offsets, base = [np.zeros(1, dtype=np.int64)], 0
-            for part in raws:
-                offsets.append(part["event_offset"][1:] + base)
-                base += int(part["event_offset"][-1])
-            raw[name] = np.concatenate(offsets)
-        elif name != "trajectory":
-            raw[name] = np.concatenate([part[name] for part in raws]) if len(raws) > 1 else raws[0][name]
+    logged = np.zeros(count, dtype=np.int64)
+    for rows, part in shards:
+        logged[rows] = np.diff(part["event_offset"])
+    offsets = np.zeros(count + 1, dtype=np.int64)
+    np.cumsum(logged, out=offsets[1:])
+    raw["event_offset"] = offsets
+    for name in two_disk.EVENT_FIELDS:
+        raw[name] = np.empty(int(offsets[-1]), dtype=first[name].dtype)
+    for name, values in first.items():
+        if name not in two_disk.EVENT_FIELDS and name not in ("event_offset", "trajectory"):
+            raw[name] = np.empty(count, dtype=values.dtype)
+    for rows, part in shards:
+        local = part["event_offset"]
+        counts = np.diff(local)
+        # Row k of a case's events goes to its table offset + k.
+        destination = np.repeat(offsets[:-1][rows] - local[:-1], counts) + np.arange(int(local[-1]))
+        for name, values in part.items():
+            if name in two_disk.EVENT_FIELDS:
+                raw[name][destination] = values
+            elif name not in ("event_offset", "trajectory"):
+                raw[name][rows] = values
     trajectory = np.zeros((max(int(slots.max()) + 1, 1) if len(slots) else 1, sample_count, 4))
-    for start, stop, part in parts:
-        local = slots[start:stop]
+    for rows, part in shards:
+        local = slots[rows]
         traced = local[local >= 0]
         if len(traced):
             trajectory[traced] = part["trajectory"][: len(traced)]

@@ -234,37 +234,38 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
     return {name: packed[name] for name in TwoDiskCases.vars}
 
 
-def upload_cases(packed: dict, start: int, stop: int, device) -> tuple:
-    """TwoDiskCases of rows [start, stop) of ``pack_cases``'s arrays on ``device``, and what must
-    stay alive until the upload has finished. Each field takes its struct field's type: float64
-    for time, frequency, wavenumber and phase, ``real`` for the rest (the same in the float64
-    build). On the CPU the struct's arrays alias the packed numpy arrays where the types agree (no
-    copy); on a GPU the rows go through one pinned host buffer per type in one asynchronous copy
+def upload_cases(packed: dict, rows, device) -> tuple:
+    """TwoDiskCases of the cases ``rows`` (a slice, or an integer array in the order they are to
+    run) of ``pack_cases``'s arrays on ``device``, and what must stay alive until the upload has
+    finished. Each field takes its struct field's type: float64 for time, frequency, wavenumber and
+    phase, ``real`` for the rest (the same in the float64 build). On the CPU the struct's arrays
+    alias the packed numpy arrays where the types agree and ``rows`` is a slice (no copy); on a
+    GPU the rows are gathered into one pinned host buffer per type and go in one asynchronous copy
     each, and the fields are rows of those device arrays. The pair table, 2-D (one column of zeros
     without pair cases that follow their gap), is aliased on the CPU and copied on its own to a GPU."""
     if set(packed) != set(TwoDiskCases.vars):
         raise AssertionError(f"packed fields {sorted(set(packed) ^ set(TwoDiskCases.vars))} do not match TwoDiskCases")
     cases = TwoDiskCases()
-    count = stop - start
+    count = len(packed["diameter"][rows])
     groups = {}
     for name, var in TwoDiskCases.vars.items():
         if name != "pair_table":
             groups.setdefault(var.type.dtype, []).append(name)
-    table = np.ascontiguousarray(packed["pair_table"][start:stop], dtype=wp.dtype_to_numpy(real))
+    table = np.ascontiguousarray(packed["pair_table"][rows], dtype=wp.dtype_to_numpy(real))
     cases.pair_table = wp.array(table, dtype=real, device=device, copy=not device.is_cpu)
     if device.is_cpu:
-        rows = {}
+        kept = {}
         for dtype, names in groups.items():
             for name in names:
-                rows[name] = np.ascontiguousarray(packed[name][start:stop], dtype=wp.dtype_to_numpy(dtype))
-                setattr(cases, name, wp.array(rows[name], dtype=dtype, device=device, copy=False))
-        return cases, (packed, table, rows)
+                kept[name] = np.ascontiguousarray(packed[name][rows], dtype=wp.dtype_to_numpy(dtype))
+                setattr(cases, name, wp.array(kept[name], dtype=dtype, device=device, copy=False))
+        return cases, (packed, table, kept)
     keep = [cases.pair_table]
     for dtype, names in groups.items():
         staging = wp.empty((len(names), count), dtype=dtype, device="cpu", pinned=True)
         host = staging.numpy()
         for row, name in enumerate(names):
-            host[row] = packed[name][start:stop]
+            host[row] = packed[name][rows]
         block = wp.empty((len(names), count), dtype=dtype, device=device)
         wp.copy(block, staging)
         for row, name in enumerate(names):
@@ -1443,23 +1444,25 @@ def case_builds(packed: dict) -> np.ndarray:
     return np.where(barriers, np.where(packed["forcing_model"] == 0.0, BUILD_LEAN, BUILD_BARRIERS), BUILD_WHOLE)
 
 
-def _shard_builds(packed: dict, start: int, stop: int) -> np.ndarray:
-    return case_builds({name: packed[name][start:stop] for name in ("edge_barrier", "overwash_damping", "forcing_model")})
+def _shard_builds(packed: dict, rows) -> np.ndarray:
+    return case_builds({name: packed[name][rows] for name in ("edge_barrier", "overwash_damping", "forcing_model")})
 
 
-def barrier_cases(packed: dict, start: int, stop: int) -> bool:
-    """Whether every case start..stop of the packed table can run the barrier build (``case_builds``)."""
-    return bool(np.all(_shard_builds(packed, start, stop) >= BUILD_BARRIERS))
+def barrier_cases(packed: dict, rows) -> bool:
+    """Whether every case ``rows`` (a slice or an integer array) of the packed table can run the
+    barrier build (``case_builds``)."""
+    return bool(np.all(_shard_builds(packed, rows) >= BUILD_BARRIERS))
 
 
-def lean_cases(packed: dict, start: int, stop: int) -> bool:
-    """Whether every case start..stop of the packed table can run the lean build (``case_builds``)."""
-    return bool(np.all(_shard_builds(packed, start, stop) == BUILD_LEAN))
+def lean_cases(packed: dict, rows) -> bool:
+    """Whether every case ``rows`` (a slice or an integer array) of the packed table can run the
+    lean build (``case_builds``)."""
+    return bool(np.all(_shard_builds(packed, rows) == BUILD_LEAN))
 
 
-def kernel_for(packed: dict, start: int, stop: int):
-    """The kernel to launch on cases start..stop, the leanest every one of them can take
-    (``case_builds``): ``integrate_two_disk_lean``, ``integrate_two_disk_barriers`` or
-    ``integrate_two_disk``."""
-    build = int(_shard_builds(packed, start, stop).min(initial=BUILD_LEAN))
+def kernel_for(packed: dict, rows):
+    """The kernel to launch on the cases ``rows`` (a slice or an integer array) of the packed
+    table, the leanest every one of them can take (``case_builds``): ``integrate_two_disk_lean``,
+    ``integrate_two_disk_barriers`` or ``integrate_two_disk``."""
+    build = int(_shard_builds(packed, rows).min(initial=BUILD_LEAN))
     return {BUILD_LEAN: integrate_two_disk_lean, BUILD_BARRIERS: integrate_two_disk_barriers}.get(build, integrate_two_disk)

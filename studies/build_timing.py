@@ -44,10 +44,10 @@ def main(argv=None) -> int:
     waves = wave_quantities(complete)
     options = SimulateOptions(event_capacity=32)
     packed, _steady_start = pack_for_kernel(complete, waves, potential_forcing(complete, waves), options)
-    cases, _keep = two_disk.upload_cases(packed, 0, args.cases, device)
+    cases, _keep = two_disk.upload_cases(packed, slice(0, args.cases), device)
     settings = integrator_settings(options)
     slots = np.full(args.cases, -1, dtype=np.int32)
-    builds = {"whole": two_disk.integrate_two_disk, "picked": two_disk.kernel_for(packed, 0, args.cases)}
+    builds = {"whole": two_disk.integrate_two_disk, "picked": two_disk.kernel_for(packed, slice(0, args.cases))}
     best, outputs = {name: np.inf for name in builds}, {}
     for _round in range(args.rounds + 1):  # the first round builds and loads the module
         for name, kernel in builds.items():

@@ -86,7 +86,7 @@ def main(argv=None):
     event_capacity = simulate_options.event_capacity
     # simulate()'s defaults (SimulateOptions, or its float32 ones), with a smaller event log.
     settings = integrator_settings(simulate_options)
-    cases, keep = kernels.upload_cases(packed, 0, count, device)
+    cases, keep = kernels.upload_cases(packed, slice(0, count), device)
     slots = np.full(count, -1, dtype=np.int32)
     references, rows = {}, []
     for name, options, block in variants:

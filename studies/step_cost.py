@@ -62,10 +62,10 @@ def main(argv=None) -> int:
     complete = validate_cases(tiled_paper_cases(count))
     waves = wave_quantities(complete)
     packed, _steady_start = pack_for_kernel(complete, waves, potential_forcing(complete, waves), options)
-    if two_disk.kernel_for(packed, 0, count) is not two_disk.integrate_two_disk_lean:
+    if two_disk.kernel_for(packed, slice(0, count)) is not two_disk.integrate_two_disk_lean:
         raise AssertionError("the tiled paper cases should take the lean kernel")
     slots = np.full(count, -1, dtype=np.int32)
-    launches = {name: (two_disk.upload_cases(cases, 0, count, device), settings)
+    launches = {name: (two_disk.upload_cases(cases, slice(0, count), device), settings)
                 for name, (cases, settings) in variants(packed, options).items()}
     best = dict.fromkeys(launches, np.inf)
     steps = {}

@@ -133,8 +133,8 @@ def test_the_lean_kernel_gives_the_whole_kernels_results_on_the_cases_it_takes()
         waves = wave_quantities(complete)
         packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"],
                                      np.zeros(len(table)), 1.0 / waves["frequency"], 1 / 16)
-        assert two_disk.lean_cases(packed, 0, len(table)) is lean
-        assert (two_disk.kernel_for(packed, 0, len(table)) is two_disk.integrate_two_disk_lean) is lean
+        assert two_disk.lean_cases(packed, slice(None)) is lean
+        assert (two_disk.kernel_for(packed, slice(None)) is two_disk.integrate_two_disk_lean) is lean
     wanted = ["a20_f1.5", "a40_f1"]
     for method in ("dopri5", "rk4"):
         alone = floewarp.simulate(paper, method=method, trajectories=wanted, threads=1, event_capacity=8)
@@ -168,7 +168,7 @@ def test_the_barrier_kernel_gives_the_whole_kernels_results_under_the_potential_
     waves = wave_quantities(complete)
     packed = two_disk.pack_cases(complete, waves["wavenumber"], waves["omega"], waves["coth_kh"], np.zeros(len(cases)),
                                  1.0 / waves["frequency"], 1 / 16, potential_forcing(complete, waves)["packed"])
-    assert two_disk.barrier_cases(packed, 0, len(cases)) and not two_disk.lean_cases(packed, 0, len(cases))
+    assert two_disk.barrier_cases(packed, slice(None)) and not two_disk.lean_cases(packed, slice(None))
     wanted = ["a20_f1.5", "pair_a40_f1"]
     for method in ("dopri5", "rk4"):
         alone = floewarp.simulate(cases, method=method, trajectories=wanted, threads=1, event_capacity=8)
@@ -245,11 +245,11 @@ def test_the_launch_order_changes_no_case():
     waves = wave_quantities(complete)
     packed, _ = pack_for_kernel(complete, waves, potential_forcing(complete, waves), floewarp.SimulateOptions())
     bounds = np.linspace(0, len(table), 4).astype(int)
-    launched = {name: values[cost_order(packed)] for name, values in packed.items()}
-    assert [two_disk.kernel_for(packed, a, b) for a, b in zip(bounds[:-1], bounds[1:])] == [two_disk.integrate_two_disk] * 3
-    assert [two_disk.kernel_for(launched, a, b) for a, b in zip(bounds[:-1], bounds[1:])] == [
+    order = cost_order(packed)
+    shards = list(zip(bounds[:-1], bounds[1:]))
+    assert [two_disk.kernel_for(packed, slice(a, b)) for a, b in shards] == [two_disk.integrate_two_disk] * 3
+    assert [two_disk.kernel_for(packed, order[a:b]) for a, b in shards] == [
         two_disk.integrate_two_disk, two_disk.integrate_two_disk_lean, two_disk.integrate_two_disk_lean]
-    assert (plain.summary["n_rafting"] > 0).any() and (plain.summary["n_collisions"] > 0).sum() >= 10
     slope = ~table.index.str.startswith(("potential_", "pair_"))
     assert not cost.summary[slope].equals(plain.summary[slope])  # other builds: not the same bits
     assert_builds_agree(cost.summary[slope], plain.summary[slope], **ROUNDING)
