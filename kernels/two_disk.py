@@ -336,6 +336,8 @@ class TwoDiskOutputs:
     rafted state it began, ``kernels.rafting``).
     Trajectories, shape (trajectory_count, sample_count) of vec4d (X1, X2, V1, V2), written for
     cases whose trajectory_slot is not −1.
+    Scratch, never downloaded (SCRATCH_FIELDS): tracker_ring, shape (TRACK_RING, case_count), the
+    tracker's last separations [m] (``Tracker``).
 
     Every floating-point output is float64 in both working precisions: the float32 build widens
     its values as it writes them, once per case (or per event or sample), so that they leave the
@@ -380,9 +382,11 @@ class TwoDiskOutputs:
     event_kind: wp.array2d(dtype=wp.float64)
     trajectory_slot: wp.array(dtype=wp.int32)
     trajectory: wp.array2d(dtype=wp.vec4d)
+    tracker_ring: wp.array2d(dtype=real)
 
 
 EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2", "event_kind")
+SCRATCH_FIELDS = ("tracker_ring",)
 
 
 def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_count: int, device) -> TwoDiskOutputs:
@@ -399,6 +403,8 @@ def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_co
             out.trajectory_slot = wp.array(np.asarray(trajectory_slot, dtype=np.int32), dtype=wp.int32, device=device)
         elif name == "trajectory":
             out.trajectory = wp.zeros((max(traced, 1), sample_count), dtype=wp.vec4d, device=device)
+        elif name == "tracker_ring":
+            out.tracker_ring = wp.empty((TRACK_RING, max(count, 1)), dtype=real, device=device)
         else:
             setattr(out, name, wp.empty(count, dtype=var.type.dtype, device=device))
     return out
@@ -425,7 +431,7 @@ def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, devic
     compacted on the device (``compact_events``): event_time, event_velocity_1/2, event_kind flat in case
     order, event_offset (int64, shape (count + 1,)) the first row of each case's events."""
     raw = {name: getattr(out, name).numpy() for name in TwoDiskOutputs.vars
-           if name not in EVENT_FIELDS and name not in ("trajectory", "trajectory_slot")}
+           if name not in EVENT_FIELDS + SCRATCH_FIELDS and name not in ("trajectory", "trajectory_slot")}
     logged = np.minimum(raw["collision_count"].astype(np.int64), event_capacity)
     offsets = np.zeros(count + 1, dtype=np.int64)
     np.cumsum(logged, out=offsets[1:])
@@ -761,23 +767,23 @@ def steady_integrand(case: TwoDiskCase, t: wp.float64, y: vec4r, cos_wt: real, s
 # The simulated tracker: the paper's V_col comes from linear fits of the TRACK_WINDOW (10) samples
 # of 200 Hz tracks before the contact sample, the sample of smallest gap (Sec. II C). V_col =
 # ½|V1 − V2| needs only the slope of the separation X2 − X1 (a least-squares slope is linear in the
-# data), so the tracker keeps one shift register of the last TRACK_RING separations, newest last.
-# It is shifted with constant indices (unrolled loops): a ring indexed at run time would sit in
-# local memory on a GPU.
+# data), so the tracker keeps the last TRACK_RING separations in a ring. The ring is the case's
+# column of a device array (TwoDiskOutputs.tracker_ring), written once per sample, not a vector the
+# thread carries: held across every step, eleven values the GPU's registers had no room for went to
+# local memory and were moved there at each sample (a shift register), and a ring indexed at run time
+# would sit in local memory too. Column-major, so that a warp's threads write one row together.
 TRACK_WINDOW = wp.constant(10)
 TRACK_RING = wp.constant(11)
-vec11r = wp.types.vector(length=11, dtype=real)
 
 
 @wp.struct
 class Tracker:
-    """A simulated 200 Hz tracker of one case: the last TRACK_RING samples of the separation
-    X2 − X1 [m] (index TRACK_RING − 1 the newest), how many it holds, the index n of the next
-    sample time n × interval, a collision waiting for the sample after it (``pending``, with the
-    in-plane gap X2 − X1 − D [m] of the sample before it), and the tracked V_col sum and largest
-    [m/s] and count."""
+    """A simulated 200 Hz tracker of one case: how many of the last TRACK_RING samples of the
+    separation X2 − X1 [m] it holds (sample n in row n mod TRACK_RING of the case's column of
+    TwoDiskOutputs.tracker_ring), the index n of the next sample time n × interval, a collision
+    waiting for the sample after it (``pending``, with the in-plane gap X2 − X1 − D [m] of the
+    sample before it), and the tracked V_col sum and largest [m/s] and count."""
 
-    separation: vec11r
     held: int
     next_index: int
     pending: int
@@ -788,9 +794,11 @@ class Tracker:
 
 
 @wp.func
-def tracked_slope(ring: vec11r, end: int, samples: int, interval: wp.float64):
-    """Slope [m/s] of the least-squares line through the ``samples`` evenly spaced samples of the
-    shift register that end at index ``end``."""
+def tracked_slope(ring: wp.array2d(dtype=real), i: int, newest: int, end: int, samples: int, interval: wp.float64):
+    """Slope [m/s] of the least-squares line through the ``samples`` evenly spaced samples of case
+    i's ring that end ``TRACK_RING − 1 − end`` samples before sample ``newest`` (end = TRACK_RING − 1:
+    the newest): position j = 0 … TRACK_RING − 1 of the last TRACK_RING samples, oldest first, is
+    sample newest − (TRACK_RING − 1) + j, in row (newest + 1 + j) mod TRACK_RING."""
     first = end - samples + 1
     centre = real(samples - 1) * real(0.5)
     numerator = real(0.0)
@@ -798,23 +806,20 @@ def tracked_slope(ring: vec11r, end: int, samples: int, interval: wp.float64):
     for j in range(11):
         if j >= first and j <= end:
             weight = real(j - first) - centre
-            numerator += weight * ring[j]
+            numerator += weight * ring[(newest + 1 + j) % TRACK_RING, i]
             denominator += weight * weight
     return numerator / (denominator * real(interval))
 
 
 @wp.func
-def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: real, x2: real):
-    """Take one tracker sample at positions x1, x2 [m]. If a collision waits for it, the contact
-    sample is whichever of this sample and the one before has the smaller in-plane gap, and the
-    disks' velocities are the slopes of the TRACK_WINDOW samples before it: V_col = ½|V1 − V2|,
-    the slope of the separation."""
-    # One new vector rather than ten component assignments: Warp's generated code writes each
-    # assignment to a vector component as a copy of the whole vector (the GPU's registers, and the
-    # CPU's, hold one vector; on the CPU the saving is within noise, docs/speed.md).
-    ring = tracker.separation
-    tracker.separation = vec11r(ring[1], ring[2], ring[3], ring[4], ring[5], ring[6], ring[7], ring[8], ring[9],
-                                ring[10], x2 - x1)
+def track(tracker: Tracker, ring: wp.array2d(dtype=real), i: int, case: TwoDiskCase, interval: wp.float64,
+          x1: real, x2: real):
+    """Take one tracker sample at positions x1, x2 [m] into case i's ring. If a collision waits for
+    it, the contact sample is whichever of this sample and the one before has the smaller in-plane
+    gap, and the disks' velocities are the slopes of the TRACK_WINDOW samples before it:
+    V_col = ½|V1 − V2|, the slope of the separation."""
+    newest = tracker.next_index
+    ring[newest % TRACK_RING, i] = x2 - x1
     tracker.held = wp.min(tracker.held + 1, TRACK_RING)
     tracker.next_index += 1
     if tracker.pending != 0:
@@ -826,7 +831,7 @@ def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: real, x
             available = tracker.held - 2
         samples = wp.min(TRACK_WINDOW, available)
         if samples >= 2:
-            v_col = real(0.5) * wp.abs(tracked_slope(tracker.separation, end, samples, interval))
+            v_col = real(0.5) * wp.abs(tracked_slope(ring, i, newest, end, samples, interval))
             tracker.v_col_sum = tracker.v_col_sum + v_col
             tracker.v_col_max = wp.max(tracker.v_col_max, v_col)
             tracker.count = tracker.count + 1
@@ -835,15 +840,17 @@ def track(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, x1: real, x
 
 
 @wp.func
-def track_step(tracker: Tracker, case: TwoDiskCase, interval: wp.float64, t: wp.float64, t_end: wp.float64,
-               h_step: wp.float64, y: vec4r, q1: vec4r, q2: vec4r, q3: vec4r, q4: vec4r):
-    """Take the tracker samples that fall in the accepted part [t, t_end] of a step, on its dense output."""
+def track_step(tracker: Tracker, ring: wp.array2d(dtype=real), i: int, case: TwoDiskCase, interval: wp.float64,
+               t: wp.float64, t_end: wp.float64, h_step: wp.float64, y: vec4r, q1: vec4r, q2: vec4r, q3: vec4r,
+               q4: vec4r):
+    """Take the tracker samples that fall in the accepted part [t, t_end] of a step, on its dense
+    output, into case i's ring."""
     if interval <= f64(0.0):
         return tracker
     while f64(tracker.next_index) * interval <= t_end:
         theta = real((f64(tracker.next_index) * interval - t) / h_step)
         state = dense_state(y, q1, q2, q3, q4, theta)
-        tracker = track(tracker, case, interval, state[0], state[1])
+        tracker = track(tracker, ring, i, case, interval, state[0], state[1])
     return tracker
 
 
@@ -1135,8 +1142,9 @@ def start_log():
 
 
 @wp.func
-def start_tracker(case: TwoDiskCase, interval: wp.float64, y: vec4r):
-    """A Tracker with no samples yet, given its first sample at t = 0 when tracking is on."""
+def start_tracker(ring: wp.array2d(dtype=real), i: int, case: TwoDiskCase, interval: wp.float64, y: vec4r):
+    """A Tracker with no samples yet, given its first sample at t = 0 (into case i's ring) when
+    tracking is on."""
     tracker = Tracker()
     tracker.held = int(0)
     tracker.next_index = int(0)
@@ -1146,7 +1154,7 @@ def start_tracker(case: TwoDiskCase, interval: wp.float64, y: vec4r):
     tracker.v_col_sum = real(0.0)
     tracker.v_col_max = real(0.0)
     if interval > f64(0.0):
-        tracker = track(tracker, case, interval, y[0], y[1])
+        tracker = track(tracker, ring, i, case, interval, y[0], y[1])
     return tracker
 
 
@@ -1239,7 +1247,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
         if slot >= 0:
             out.trajectory[slot, 0] = wp.vec4d(y)
             sample_index = 1
-        tracker = start_tracker(case, settings.tracking_interval, y)
+        tracker = start_tracker(out.tracker_ring, i, case, settings.tracking_interval, y)
 
         while t < case.duration:
             if steps_accepted + steps_rejected >= settings.max_steps:
@@ -1335,10 +1343,11 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             if slot >= 0:
                 sample_index = write_samples(out, slot, sample_index, settings.sample_interval, t, t_end, h_step, y,
                                              q1, q2, q3, q4)
-            tracker = track_step(tracker, case, settings.tracking_interval, t, t_end, h_step, y, q1, q2, q3, q4)
+            tracker = track_step(tracker, out.tracker_ring, i, case, settings.tracking_interval, t, t_end, h_step, y, q1,
+                                 q2, q3, q4)
             if collided and settings.tracking_interval > f64(0.0) and tracker.held > 0 and tracker.pending == 0:
                 tracker.pending = 1
-                tracker.gap_before = tracker.separation[10] - case.diameter
+                tracker.gap_before = out.tracker_ring[(tracker.next_index - 1) % TRACK_RING, i] - case.diameter
 
             if wp.static(not slope):
                 if case.forcing.forcing_model != FORCING_SLOPE:
