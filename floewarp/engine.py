@@ -598,44 +598,55 @@ def _shard_rows(start, stop, order):
 
 def _gather(parts, slots, sample_count, packed, order=None):
     """One raw dict from the shards' (start, stop, raw) downloads, in the table's order (each
-    shard's cases are rows ``_shard_rows(start, stop, order)`` of it): per-case arrays put at
-    their rows, each case's events kept together in time order at its offset (event_offset, shape
-    (cases + 1,)), trajectories placed at their global slots, shape (slots, sample_count, 4)."""
-    count = len(slots)
-    first = parts[0][2]
-    shards = [(_shard_rows(start, stop, order), part) for start, stop, part in parts]
+    shard's cases are rows ``_shard_rows(start, stop, order)`` of it): per-case arrays in table
+    order, each case's events kept together in time order at its offset (event_offset, shape
+    (cases + 1,)), trajectories placed at their global slots, shape (slots, sample_count, 4). In
+    the cost order the shards are joined as launched and then taken in table order (one gather per
+    array, faster in numpy than a scatter per shard)."""
+    raws = [raw for _, _, raw in parts]
     raw = {}
-    logged = np.zeros(count, dtype=np.int64)
-    for rows, part in shards:
-        logged[rows] = np.diff(part["event_offset"])
-    offsets = np.zeros(count + 1, dtype=np.int64)
-    np.cumsum(logged, out=offsets[1:])
-    raw["event_offset"] = offsets
-    for name in two_disk.EVENT_FIELDS:
-        raw[name] = np.empty(int(offsets[-1]), dtype=first[name].dtype)
-    for name, values in first.items():
-        if name not in two_disk.EVENT_FIELDS and name not in ("event_offset", "trajectory"):
-            raw[name] = np.empty(count, dtype=values.dtype)
-    for rows, part in shards:
-        local = part["event_offset"]
-        counts = np.diff(local)
-        # Row k of a case's events goes to its table offset + k.
-        destination = np.repeat(offsets[:-1][rows] - local[:-1], counts) + np.arange(int(local[-1]))
-        for name, values in part.items():
-            if name in two_disk.EVENT_FIELDS:
-                raw[name][destination] = values
-            elif name not in ("event_offset", "trajectory"):
-                raw[name][rows] = values
+    for name in raws[0]:
+        if name == "event_offset":
+            offsets, base = [np.zeros(1, dtype=np.int64)], 0
+            for part in raws:
+                offsets.append(part["event_offset"][1:] + base)
+                base += int(part["event_offset"][-1])
+            raw[name] = np.concatenate(offsets)
+        elif name != "trajectory":
+            raw[name] = np.concatenate([part[name] for part in raws]) if len(raws) > 1 else raws[0][name]
     trajectory = np.zeros((max(int(slots.max()) + 1, 1) if len(slots) else 1, sample_count, 4))
-    for rows, part in shards:
-        local = slots[rows]
+    for start, stop, part in parts:
+        local = slots[_shard_rows(start, stop, order)]
         traced = local[local >= 0]
         if len(traced):
             trajectory[traced] = part["trajectory"][: len(traced)]
+    if order is not None:
+        raw = _in_table_order(raw, order)
     raw["trajectory"] = trajectory
     raw["trajectory_slot"] = slots
     raw["_s0"] = packed["rest_position_2"] - packed["rest_position_1"] - packed["diameter"]
     return raw
+
+
+def _in_table_order(raw: dict, order: np.ndarray) -> dict:
+    """Per-case arrays and events (with event_offset) of cases joined in launch ``order``, taken
+    in the table's order: each case's events stay together, in time order."""
+    count = len(order)
+    position = np.empty(count, dtype=np.int64)
+    position[order] = np.arange(count)
+    offsets = raw["event_offset"]
+    counts = np.take(np.diff(offsets), position)
+    restored = np.zeros(count + 1, dtype=np.int64)
+    np.cumsum(counts, out=restored[1:])
+    # Row k of a case's events, at restored offset + k, comes from its launched offset + k.
+    rows = np.repeat(np.take(offsets[:-1], position) - restored[:-1], counts) + np.arange(int(restored[-1]))
+    table = {"event_offset": restored}
+    for name, values in raw.items():
+        if name in two_disk.EVENT_FIELDS:
+            table[name] = np.take(values, rows)
+        elif name != "event_offset":
+            table[name] = np.take(values, position)
+    return table
 
 
 def _progress_bar(total, unit, enabled):
