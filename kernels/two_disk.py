@@ -1159,10 +1159,42 @@ def start_tracker(ring: wp.array2d(dtype=real), i: int, case: TwoDiskCase, inter
 
 
 @wp.func
+def start_steady_sums(out: TwoDiskOutputs, i: int):
+    """Zero case i's steady-window sums (``add_steady_increment``)."""
+    out.steady_duration[i] = f64(0.0)
+    out.gap_integral[i] = f64(0.0)
+    out.midpoint_integral[i] = f64(0.0)
+    out.surge_cos_1[i] = f64(0.0)
+    out.surge_sin_1[i] = f64(0.0)
+    out.surge_cos_2[i] = f64(0.0)
+    out.surge_sin_2[i] = f64(0.0)
+    out.surge_trend_1[i] = f64(0.0)
+    out.surge_trend_2[i] = f64(0.0)
+
+
+@wp.func
+def add_steady_increment(out: TwoDiskOutputs, i: int, span: wp.float64, a: vec4r, b: vec4r):
+    """Add one step's steady-window increments (``steady_increment``: a = gap, midpoint, surge
+    cos and sin of disk 1 [m s]; b = surge cos and sin of disk 2 [m s], surge trends [m s²]) and
+    its span [s] to case i's sums. The sums live in the outputs, not in the thread: nine values
+    held across every step were nine values the GPU's registers had no room for. Each is added in
+    the working precision (``real``), as a sum the thread held would be."""
+    out.steady_duration[i] = out.steady_duration[i] + span
+    out.gap_integral[i] = f64(real(out.gap_integral[i]) + a[0])
+    out.midpoint_integral[i] = f64(real(out.midpoint_integral[i]) + a[1])
+    out.surge_cos_1[i] = f64(real(out.surge_cos_1[i]) + a[2])
+    out.surge_sin_1[i] = f64(real(out.surge_sin_1[i]) + a[3])
+    out.surge_cos_2[i] = f64(real(out.surge_cos_2[i]) + b[0])
+    out.surge_sin_2[i] = f64(real(out.surge_sin_2[i]) + b[1])
+    out.surge_trend_1[i] = f64(real(out.surge_trend_1[i]) + b[2])
+    out.surge_trend_2[i] = f64(real(out.surge_trend_2[i]) + b[3])
+
+
+@wp.func
 def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted: int, steps_rejected: int,
-                  min_gap: real, steady_duration: wp.float64, steady_a: vec4r, steady_b: vec4r,
-                  tracker: Tracker, raft: RaftLog):
-    """Write case i's results, once, at the end of its integration."""
+                  min_gap: real, tracker: Tracker, raft: RaftLog):
+    """Write case i's results, once, at the end of its integration (the steady-window sums are
+    there already: ``add_steady_increment``)."""
     out.collision_count[i] = log.collision_count
     out.events_dropped[i] = log.events_dropped
     out.resting_contacts[i] = log.resting_contacts
@@ -1174,15 +1206,6 @@ def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted
     out.v_col_sum[i] = f64(log.v_col_sum)
     out.v_col_max[i] = f64(log.v_col_max)
     out.min_gap[i] = f64(min_gap)
-    out.steady_duration[i] = steady_duration
-    out.gap_integral[i] = f64(steady_a[0])
-    out.midpoint_integral[i] = f64(steady_a[1])
-    out.surge_cos_1[i] = f64(steady_a[2])
-    out.surge_sin_1[i] = f64(steady_a[3])
-    out.surge_cos_2[i] = f64(steady_b[0])
-    out.surge_sin_2[i] = f64(steady_b[1])
-    out.surge_trend_1[i] = f64(steady_b[2])
-    out.surge_trend_2[i] = f64(steady_b[3])
     out.tracked_count[i] = tracker.count
     out.v_col_tracked_sum[i] = f64(tracker.v_col_sum)
     out.v_col_tracked_max[i] = f64(tracker.v_col_max)
@@ -1238,9 +1261,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
         if case.raft_state != CONTACT_COLLISION:
             raft.max_overlap = -min_gap
             min_gap = real(0.0)
-        steady_duration = f64(0.0)
-        steady_a = vec4r(real(0.0), real(0.0), real(0.0), real(0.0))
-        steady_b = vec4r(real(0.0), real(0.0), real(0.0), real(0.0))
+        start_steady_sums(out, i)
 
         slot = out.trajectory_slot[i]
         sample_index = int(0)
@@ -1336,9 +1357,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
 
             if t >= case.steady_start:
                 da, db = steady_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
-                steady_a += da
-                steady_b += db
-                steady_duration += t_end - t
+                add_steady_increment(out, i, t_end - t, da, db)
 
             if slot >= 0:
                 sample_index = write_samples(out, slot, sample_index, settings.sample_interval, t, t_end, h_step, y,
@@ -1425,8 +1444,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             last_accepted = True
             t = t_end
 
-        write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, steady_duration, steady_a, steady_b,
-                      tracker, raft)
+        write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, tracker, raft)
 
     return wp.kernel(integrate_two_disk, name=name)
 
