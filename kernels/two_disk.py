@@ -873,36 +873,20 @@ class CollisionLog:
     collision_work: real
 
 
-@wp.struct
-class RaftLog:
-    """Rafting and overwash as the integration goes: the steady window's rafted time [s], the
-    largest rafted overlap [m], the friction's work [J], and the overwash clock: the index of its
-    next sample, the samples taken and those with water over an edge of either disk, of disk 1 and
-    of disk 2."""
-
-    raft_time: real
-    max_overlap: real
-    friction_work: real
-    clock_index: int
-    clock_samples: int
-    overwash_samples: int
-    overwash_samples_1: int
-    overwash_samples_2: int
-
-
 @wp.func
-def start_raft_log():
-    """A RaftLog with nothing logged yet."""
-    raft = RaftLog()
-    raft.raft_time = real(0.0)
-    raft.max_overlap = real(0.0)
-    raft.friction_work = real(0.0)
-    raft.clock_index = int(0)
-    raft.clock_samples = int(0)
-    raft.overwash_samples = int(0)
-    raft.overwash_samples_1 = int(0)
-    raft.overwash_samples_2 = int(0)
-    return raft
+def start_raft_outputs(out: TwoDiskOutputs, i: int):
+    """Zero case i's rafting and overwash outputs: the steady window's rafted time [s], the largest
+    rafted overlap [m], the friction's work [J], and the overwash clock's samples, those with water
+    over an edge of either disk, of disk 1 and of disk 2. They are kept in the outputs as the
+    integration goes, not in the thread: touched only while rafted or on the clock's ticks, they
+    were values held across every step (on a GPU, registers spilled to local memory)."""
+    out.raft_time[i] = f64(0.0)
+    out.max_overlap[i] = f64(0.0)
+    out.friction_work[i] = f64(0.0)
+    out.clock_samples[i] = 0
+    out.overwash_samples[i] = 0
+    out.overwash_samples_1[i] = 0
+    out.overwash_samples_2[i] = 0
 
 
 @wp.func
@@ -947,26 +931,27 @@ def raft_increment(case: TwoDiskCase, t: wp.float64, t_end: wp.float64, theta_en
 
 
 @wp.func
-def overwash_step(raft: RaftLog, case: TwoDiskCase, t: wp.float64, t_end: wp.float64, h_step: wp.float64,
-                  y: vec4r, q1: vec4r, q2: vec4r, q3: vec4r, q4: vec4r):
-    """The overwash clock's samples steady_start + n × overwash_interval (n from 0, the last half
-    an interval before the end) that fall in [t, t_end] of a step: each counts, and counts as
-    overwashed when water rises over an edge of either disk (``overwash_excess``)."""
+def overwash_step(out: TwoDiskOutputs, i: int, clock_index: int, case: TwoDiskCase, t: wp.float64,
+                  t_end: wp.float64, h_step: wp.float64, y: vec4r, q1: vec4r, q2: vec4r, q3: vec4r, q4: vec4r):
+    """The overwash clock's samples steady_start + n × overwash_interval (n from ``clock_index``,
+    the last half an interval before the end) that fall in [t, t_end] of a step: each counts in case
+    i's outputs, and counts as overwashed when water rises over an edge of either disk
+    (``overwash_excess``). Returns the index of the clock's next sample."""
     while True:
-        t_sample = case.steady_start + f64(raft.clock_index) * case.overwash_interval
+        t_sample = case.steady_start + f64(clock_index) * case.overwash_interval
         if t_sample > t_end or t_sample > case.duration - f64(0.5) * case.overwash_interval:
             break
         if t_sample >= t:
             excess_1, excess_2 = overwash_excess(case, t_sample, dense_state(y, q1, q2, q3, q4, real((t_sample - t) / h_step)))
-            raft.clock_samples += 1
+            out.clock_samples[i] = out.clock_samples[i] + 1
             if excess_1 > real(0.0) or excess_2 > real(0.0):
-                raft.overwash_samples += 1
+                out.overwash_samples[i] = out.overwash_samples[i] + 1
             if excess_1 > real(0.0):
-                raft.overwash_samples_1 += 1
+                out.overwash_samples_1[i] = out.overwash_samples_1[i] + 1
             if excess_2 > real(0.0):
-                raft.overwash_samples_2 += 1
-        raft.clock_index += 1
-    return raft
+                out.overwash_samples_2[i] = out.overwash_samples_2[i] + 1
+        clock_index += 1
+    return clock_index
 
 
 @wp.func
@@ -1192,9 +1177,9 @@ def add_steady_increment(out: TwoDiskOutputs, i: int, span: wp.float64, a: vec4r
 
 @wp.func
 def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted: int, steps_rejected: int,
-                  min_gap: real, tracker: Tracker, raft: RaftLog):
-    """Write case i's results, once, at the end of its integration (the steady-window sums are
-    there already: ``add_steady_increment``)."""
+                  min_gap: real, tracker: Tracker):
+    """Write case i's results, once, at the end of its integration (the steady-window sums and the
+    rafting and overwash outputs are there already: ``add_steady_increment``, ``start_raft_outputs``)."""
     out.collision_count[i] = log.collision_count
     out.events_dropped[i] = log.events_dropped
     out.resting_contacts[i] = log.resting_contacts
@@ -1210,13 +1195,6 @@ def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted
     out.v_col_tracked_sum[i] = f64(tracker.v_col_sum)
     out.v_col_tracked_max[i] = f64(tracker.v_col_max)
     out.raft_count[i] = log.raft_count
-    out.raft_time[i] = f64(raft.raft_time)
-    out.max_overlap[i] = f64(raft.max_overlap)
-    out.overwash_samples[i] = raft.overwash_samples
-    out.overwash_samples_1[i] = raft.overwash_samples_1
-    out.overwash_samples_2[i] = raft.overwash_samples_2
-    out.clock_samples[i] = raft.clock_samples
-    out.friction_work[i] = f64(raft.friction_work)
     out.collision_work[i] = f64(log.collision_work)
 
 
@@ -1254,12 +1232,13 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
         last_accepted = bool(True)
 
         log = start_log()
-        raft = start_raft_log()
+        start_raft_outputs(out, i)
+        clock_index = int(0)
         steps_accepted = int(0)
         steps_rejected = int(0)
         min_gap = contact_gap(case, t, y)
         if case.raft_state != CONTACT_COLLISION:
-            raft.max_overlap = -min_gap
+            out.max_overlap[i] = f64(-min_gap)
             min_gap = real(0.0)
         start_steady_sums(out, i)
 
@@ -1322,9 +1301,9 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                     collided, theta_end, min_gap = locate_contact(case, t, h_step, y, q1, q2, q3, q4, min_gap)
                 else:
                     raft_ends, theta_end, max_overlap = locate_raft_end(case, t, h_step, y, q1, q2, q3, q4,
-                                                                        raft.max_overlap)
-                    raft.max_overlap = max_overlap
-                    if raft.max_overlap >= case.diameter:
+                                                                        real(out.max_overlap[i]))
+                    out.max_overlap[i] = f64(max_overlap)
+                    if max_overlap >= case.diameter:
                         # The rider has passed wholly over the other disk: beyond this model (two disks in a line).
                         log.status = log.status | STATUS_RAFT_OVERRUN
                         break
@@ -1349,11 +1328,12 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
 
             if wp.static(not barriers):
                 if case.raft_state != CONTACT_COLLISION:
-                    raft.friction_work += raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
+                    out.friction_work[i] = f64(real(out.friction_work[i]) +
+                                               raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4))
                     if t >= case.steady_start:
-                        raft.raft_time += real(t_end - t)
+                        out.raft_time[i] = f64(real(out.raft_time[i]) + real(t_end - t))
             if t_end >= case.steady_start and case.overwash_interval > f64(0.0):
-                raft = overwash_step(raft, case, t, t_end, h_step, y, q1, q2, q3, q4)
+                clock_index = overwash_step(out, i, clock_index, case, t, t_end, h_step, y, q1, q2, q3, q4)
 
             if t >= case.steady_start:
                 da, db = steady_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4)
@@ -1444,7 +1424,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             last_accepted = True
             t = t_end
 
-        write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, tracker, raft)
+        write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, tracker)
 
     return wp.kernel(integrate_two_disk, name=name)
 
