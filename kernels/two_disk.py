@@ -854,25 +854,6 @@ def track_step(tracker: Tracker, ring: wp.array2d(dtype=real), i: int, case: Two
     return tracker
 
 
-@wp.struct
-class CollisionLog:
-    """One case's collision statistics as its integration goes: status bits (STATUS_*),
-    collision_count, events_dropped past the event log's capacity, resting_contacts, the times of
-    the first and last collision [s], and the sum and largest V_col [m/s] (Eq. 13); raft_count of
-    the contacts that began rafting, and collision_work [J], the kinetic energy the impulses took."""
-
-    status: int
-    collision_count: int
-    events_dropped: int
-    resting_contacts: int
-    t_first: wp.float64
-    t_last: wp.float64
-    v_col_sum: real
-    v_col_max: real
-    raft_count: int
-    collision_work: real
-
-
 @wp.func
 def start_raft_outputs(out: TwoDiskOutputs, i: int):
     """Zero case i's rafting and overwash outputs: the steady window's rafted time [s], the largest
@@ -1035,30 +1016,42 @@ def write_samples(out: TwoDiskOutputs, slot: int, sample_index: int, interval: w
 
 
 @wp.func
-def log_contact(settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: CollisionLog, t_end: wp.float64,
-                v1: real, v2: real, kind: int):
-    """Log a contact at t_end [s] with velocities v1, v2 [m/s] going in: Eq. 13's V_col into the
-    statistics, the event into the event log while it has room, and a rafting one (kind not
-    CONTACT_COLLISION) into raft_count. Returns the log."""
+def flag_status(out: TwoDiskOutputs, i: int, bit: int):
+    """Set a STATUS_* bit of case i."""
+    out.status[i] = out.status[i] | bit
+
+
+@wp.func
+def book_collision_work(out: TwoDiskOutputs, i: int, work: real):
+    """Add the kinetic energy [J] an impulse took to case i's collision_work."""
+    out.collision_work[i] = f64(real(out.collision_work[i]) + work)
+
+
+@wp.func
+def log_contact(settings: IntegratorSettings, out: TwoDiskOutputs, i: int, t_end: wp.float64, v1: real, v2: real,
+                kind: int):
+    """Log a contact at t_end [s] with velocities v1, v2 [m/s] going in, in case i's outputs
+    (``start_log``): Eq. 13's V_col into the statistics, the event into the event log while it has
+    room, and a rafting one (kind not CONTACT_COLLISION) into raft_count."""
     v_col = real(0.5) * wp.abs(v1 - v2)
-    if log.collision_count < settings.event_capacity:
-        out.event_time[i, log.collision_count] = t_end
-        out.event_velocity_1[i, log.collision_count] = f64(v1)
-        out.event_velocity_2[i, log.collision_count] = f64(v2)
-        out.event_kind[i, log.collision_count] = f64(kind)
+    count = out.collision_count[i]
+    if count < settings.event_capacity:
+        out.event_time[i, count] = t_end
+        out.event_velocity_1[i, count] = f64(v1)
+        out.event_velocity_2[i, count] = f64(v2)
+        out.event_kind[i, count] = f64(kind)
     elif settings.event_capacity > 0:
         # Capacity 0 asks for no event log at all, so nothing overflows.
-        log.events_dropped += 1
-        log.status = log.status | STATUS_EVENT_OVERFLOW
-    log.collision_count += 1
-    if log.collision_count == 1:
-        log.t_first = t_end
-    log.t_last = t_end
-    log.v_col_sum += v_col
-    log.v_col_max = wp.max(log.v_col_max, v_col)
+        out.events_dropped[i] = out.events_dropped[i] + 1
+        flag_status(out, i, STATUS_EVENT_OVERFLOW)
+    out.collision_count[i] = count + 1
+    if count == 0:
+        out.t_first[i] = t_end
+    out.t_last[i] = t_end
+    out.v_col_sum[i] = f64(real(out.v_col_sum[i]) + v_col)
+    out.v_col_max[i] = f64(wp.max(real(out.v_col_max[i]), v_col))
     if kind != CONTACT_COLLISION:
-        log.raft_count += 1
-    return log
+        out.raft_count[i] = out.raft_count[i] + 1
 
 
 @wp.func
@@ -1070,31 +1063,31 @@ def impulse_work(mass: real, restitution: real, v1: real, v2: real):
 
 
 @wp.func
-def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDiskOutputs, i: int, log: CollisionLog,
-                    t_end: wp.float64, y_contact: vec4r):
+def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDiskOutputs, i: int, t_end: wp.float64,
+                    y_contact: vec4r):
     """Phase 4: the restitution impulse of Eq. 12 at a located collision, logged (``log_contact``)
-    and its dissipation booked. Returns the log and the state just after the impulse."""
+    and its dissipation booked. Returns the state just after the impulse."""
     v1 = y_contact[2]
     v2 = y_contact[3]
     v1_after, v2_after = collision_velocities(v1, v2, case.forcing.mass, case.forcing.mass, case.restitution)
-    log = log_contact(settings, out, i, log, t_end, v1, v2, CONTACT_COLLISION)
-    log.collision_work += impulse_work(case.forcing.mass, case.restitution, v1, v2)
-    return log, vec4r(y_contact[0], y_contact[1], v1_after, v2_after)
+    log_contact(settings, out, i, t_end, v1, v2, CONTACT_COLLISION)
+    book_collision_work(out, i, impulse_work(case.forcing.mass, case.restitution, v1, v2))
+    return vec4r(y_contact[0], y_contact[1], v1_after, v2_after)
 
 
 @wp.func
-def settle_resting_contact(case: TwoDiskCase, log: CollisionLog, t_end: wp.float64, y: vec4r):
+def settle_resting_contact(case: TwoDiskCase, out: TwoDiskOutputs, i: int, t_end: wp.float64, y: vec4r):
     """Phase 5, after a step without a collision that ends in contact (resting: the free flight
     let the pressed disks overlap). The impulse stops the approach, and each disk moves back by
     half the overlap (equal masses: the centre of mass stays), so that the overlap of one step
-    (½ |ΔẌ| h²) never builds up over the steps of a sustained contact. Returns the log, the
-    state and the overlap gap [m] (negative)."""
+    (½ |ΔẌ| h²) never builds up over the steps of a sustained contact, booked in case i's outputs.
+    Returns the state and the overlap gap [m] (negative)."""
     overlap_gap = contact_gap(case, t_end, y)
     v1_after, v2_after = collision_velocities(y[2], y[3], case.forcing.mass, case.forcing.mass, case.restitution)
-    log.resting_contacts += 1
-    log.status = log.status | STATUS_RESTING_CONTACT
-    log.collision_work += impulse_work(case.forcing.mass, case.restitution, y[2], y[3])
-    return log, vec4r(y[0] + real(0.5) * overlap_gap, y[1] - real(0.5) * overlap_gap, v1_after, v2_after), overlap_gap
+    out.resting_contacts[i] = out.resting_contacts[i] + 1
+    flag_status(out, i, STATUS_RESTING_CONTACT)
+    book_collision_work(out, i, impulse_work(case.forcing.mass, case.restitution, y[2], y[3]))
+    return vec4r(y[0] + real(0.5) * overlap_gap, y[1] - real(0.5) * overlap_gap, v1_after, v2_after), overlap_gap
 
 
 @wp.func
@@ -1110,20 +1103,23 @@ def forcing_at_mean_gap(case: TwoDiskCase, table: wp.array2d(dtype=real), i: int
 
 
 @wp.func
-def start_log():
-    """A CollisionLog with nothing logged yet."""
-    log = CollisionLog()
-    log.status = int(0)
-    log.collision_count = int(0)
-    log.events_dropped = int(0)
-    log.resting_contacts = int(0)
-    log.t_first = f64(0.0)
-    log.t_last = f64(0.0)
-    log.v_col_sum = real(0.0)
-    log.v_col_max = real(0.0)
-    log.raft_count = int(0)
-    log.collision_work = real(0.0)
-    return log
+def start_log(out: TwoDiskOutputs, i: int):
+    """Zero case i's collision statistics as its integration goes: status bits (STATUS_*),
+    collision_count, events_dropped past the event log's capacity, resting_contacts, the times of
+    the first and last collision [s], and the sum and largest V_col [m/s] (Eq. 13); raft_count of
+    the contacts that began rafting, and collision_work [J], the kinetic energy the impulses took.
+    They are kept in the outputs, not in the thread: touched at contacts only, they were values held
+    across every step (on a GPU, registers spilled to local memory)."""
+    out.status[i] = 0
+    out.collision_count[i] = 0
+    out.events_dropped[i] = 0
+    out.resting_contacts[i] = 0
+    out.t_first[i] = f64(0.0)
+    out.t_last[i] = f64(0.0)
+    out.v_col_sum[i] = f64(0.0)
+    out.v_col_max[i] = f64(0.0)
+    out.raft_count[i] = 0
+    out.collision_work[i] = f64(0.0)
 
 
 @wp.func
@@ -1176,26 +1172,17 @@ def add_steady_increment(out: TwoDiskOutputs, i: int, span: wp.float64, a: vec4r
 
 
 @wp.func
-def write_outputs(out: TwoDiskOutputs, i: int, log: CollisionLog, steps_accepted: int, steps_rejected: int,
-                  min_gap: real, tracker: Tracker):
-    """Write case i's results, once, at the end of its integration (the steady-window sums and the
-    rafting and overwash outputs are there already: ``add_steady_increment``, ``start_raft_outputs``)."""
-    out.collision_count[i] = log.collision_count
-    out.events_dropped[i] = log.events_dropped
-    out.resting_contacts[i] = log.resting_contacts
-    out.status[i] = log.status
+def write_outputs(out: TwoDiskOutputs, i: int, steps_accepted: int, steps_rejected: int, min_gap: real,
+                  tracker: Tracker):
+    """Write case i's results that the thread held, once, at the end of its integration (the
+    collision statistics, the steady-window sums and the rafting and overwash outputs are there
+    already: ``start_log``, ``add_steady_increment``, ``start_raft_outputs``)."""
     out.steps_accepted[i] = steps_accepted
     out.steps_rejected[i] = steps_rejected
-    out.t_first[i] = f64(log.t_first)
-    out.t_last[i] = f64(log.t_last)
-    out.v_col_sum[i] = f64(log.v_col_sum)
-    out.v_col_max[i] = f64(log.v_col_max)
     out.min_gap[i] = f64(min_gap)
     out.tracked_count[i] = tracker.count
     out.v_col_tracked_sum[i] = f64(tracker.v_col_sum)
     out.v_col_tracked_max[i] = f64(tracker.v_col_max)
-    out.raft_count[i] = log.raft_count
-    out.collision_work[i] = f64(log.collision_work)
 
 
 def _integrate_kernel(barriers: bool, slope: bool, name: str):
@@ -1231,7 +1218,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             h = settings.fixed_step
         last_accepted = bool(True)
 
-        log = start_log()
+        start_log(out, i)
         start_raft_outputs(out, i)
         clock_index = int(0)
         steps_accepted = int(0)
@@ -1251,7 +1238,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
 
         while t < case.duration:
             if steps_accepted + steps_rejected >= settings.max_steps:
-                log.status = log.status | STATUS_MAX_STEPS
+                flag_status(out, i, STATUS_MAX_STEPS)
                 break
             stop = next_stop(case, t)
             h_step = wp.min(h, stop - t)
@@ -1283,12 +1270,12 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                 h = h_step * step_size_factor(error_norm, False)
                 last_accepted = False
                 if h < f64(1.0e-12) * wp.max(f64(1.0), t):
-                    log.status = log.status | STATUS_STEP_UNDERFLOW
+                    flag_status(out, i, STATUS_STEP_UNDERFLOW)
                     break
                 continue
             steps_accepted += 1
             if not wp.isfinite(y_new[0] + y_new[1] + y_new[2] + y_new[3]):
-                log.status = log.status | STATUS_NONFINITE
+                flag_status(out, i, STATUS_NONFINITE)
                 break
 
             collided = bool(False)
@@ -1305,7 +1292,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                     out.max_overlap[i] = f64(max_overlap)
                     if max_overlap >= case.diameter:
                         # The rider has passed wholly over the other disk: beyond this model (two disks in a line).
-                        log.status = log.status | STATUS_RAFT_OVERRUN
+                        flag_status(out, i, STATUS_RAFT_OVERRUN)
                         break
             y_contact = dense_state(y, q1, q2, q3, q4, theta_end)
             kind = CONTACT_COLLISION
@@ -1371,13 +1358,13 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             if wp.static(barriers):
                 restart = bool(False)
                 if collided:
-                    log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
+                    y = apply_collision(case, settings, out, i, t_end, y_contact)
                     restart = True
                 else:
                     y = y_new
                     dydt = dydt_new
                     if is_colliding(case, t_end, y):
-                        log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
+                        y, overlap_gap = settle_resting_contact(case, out, i, t_end, y)
                         min_gap = wp.min(min_gap, overlap_gap)
                         restart = True
                 if wp.static(not slope):
@@ -1389,12 +1376,12 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             else:
                 if collided and kind != CONTACT_COLLISION:
                     # Rafting: the edges pass one above the other, no impulse; the pair is rafted from here.
-                    log = log_contact(settings, out, i, log, t_end, y_contact[2], y_contact[3], kind)
+                    log_contact(settings, out, i, t_end, y_contact[2], y_contact[3], kind)
                     case.raft_state = kind
                     y = y_contact
                     dydt = two_disk_rhs(case, t_end, y)
                 elif collided:
-                    log, y = apply_collision(case, settings, out, i, log, t_end, y_contact)
+                    y = apply_collision(case, settings, out, i, t_end, y_contact)
                     dydt = two_disk_rhs(case, t_end, y)
                 elif raft_ends:
                     case.raft_state = CONTACT_COLLISION
@@ -1406,10 +1393,10 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                     if case.raft_state == CONTACT_COLLISION and is_colliding(case, t_end, y):
                         kind = classify_contact(case, t_end, y)
                         if kind != CONTACT_COLLISION:
-                            log = log_contact(settings, out, i, log, t_end, y[2], y[3], kind)
+                            log_contact(settings, out, i, t_end, y[2], y[3], kind)
                             case.raft_state = kind
                         else:
-                            log, y, overlap_gap = settle_resting_contact(case, log, t_end, y)
+                            y, overlap_gap = settle_resting_contact(case, out, i, t_end, y)
                             min_gap = wp.min(min_gap, overlap_gap)
                         dydt = two_disk_rhs(case, t_end, y)
 
@@ -1424,7 +1411,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             last_accepted = True
             t = t_end
 
-        write_outputs(out, i, log, steps_accepted, steps_rejected, min_gap, tracker)
+        write_outputs(out, i, steps_accepted, steps_rejected, min_gap, tracker)
 
     return wp.kernel(integrate_two_disk, name=name)
 

@@ -27,15 +27,22 @@ AGREEMENT = dict(rtol=5e-3, atol=1e-6, time_atol=1e-3, steps=False)
 def assert_builds_agree(got: pd.DataFrame, expected: pd.DataFrame, rtol: float, atol: float, time_atol: float,
                         steps: bool) -> None:
     """Same columns and rows; every non-float value (collision counts, kinds, statuses, flags, and
-    the step counts where ``steps``) exactly; event times ``t`` within time_atol [s]; every other
-    float within rtol relative or atol absolute (NaN where NaN)."""
+    the step counts where ``steps``) exactly; event times ``t`` within time_atol [s]; an event's
+    velocities going in, v1 and v2, within rtol of the larger of their own size and the contact's
+    approach speed 2 V_col (one disk can meet the other almost at rest: its velocity's own size
+    is no scale for it); every other float within rtol relative or atol absolute (NaN where NaN)."""
     got = got.reset_index(drop=True)
     expected = expected.reset_index(drop=True)
     assert list(got.columns) == list(expected.columns) and len(got) == len(expected)
     for column in expected.columns:
         if column.startswith("steps_") and not steps:
             continue
-        if pd.api.types.is_float_dtype(expected[column]):
+        if column in ("v1", "v2") and "v_col" in expected.columns:
+            wanted = expected[column].to_numpy()
+            scale = np.maximum(np.abs(wanted), 2.0 * expected["v_col"].to_numpy())
+            off = np.abs(got[column].to_numpy() - wanted) > atol + rtol * scale
+            assert not off.any(), f"{column}: {off.sum()} of {len(off)} events off by more than {rtol:g} of the approach speed"
+        elif pd.api.types.is_float_dtype(expected[column]):
             tolerance = dict(rtol=0.0, atol=time_atol) if column == "t" else dict(rtol=rtol, atol=atol)
             np.testing.assert_allclose(got[column].to_numpy(), expected[column].to_numpy(), err_msg=column,
                                        **tolerance)
