@@ -780,17 +780,13 @@ TRACK_RING = wp.constant(11)
 class Tracker:
     """A simulated 200 Hz tracker of one case: how many of the last TRACK_RING samples of the
     separation X2 − X1 [m] it holds (sample n in row n mod TRACK_RING of the case's column of
-    TwoDiskOutputs.tracker_ring), the index n of the next sample time n × interval, a collision
-    waiting for the sample after it (``pending``, with the in-plane gap X2 − X1 − D [m] of the
-    sample before it), and the tracked V_col sum and largest [m/s] and count."""
+    TwoDiskOutputs.tracker_ring), the index n of the next sample time n × interval, and a collision
+    waiting for the sample after it (``pending``). The tracked V_col's sum, largest [m/s] and count
+    go to the case's outputs as they come (v_col_tracked_sum, v_col_tracked_max, tracked_count)."""
 
     held: int
     next_index: int
     pending: int
-    gap_before: real
-    v_col_sum: real
-    v_col_max: real
-    count: int
 
 
 @wp.func
@@ -812,35 +808,37 @@ def tracked_slope(ring: wp.array2d(dtype=real), i: int, newest: int, end: int, s
 
 
 @wp.func
-def track(tracker: Tracker, ring: wp.array2d(dtype=real), i: int, case: TwoDiskCase, interval: wp.float64,
-          x1: real, x2: real):
+def track(tracker: Tracker, out: TwoDiskOutputs, i: int, case: TwoDiskCase, interval: wp.float64, x1: real, x2: real):
     """Take one tracker sample at positions x1, x2 [m] into case i's ring. If a collision waits for
-    it, the contact sample is whichever of this sample and the one before has the smaller in-plane
-    gap, and the disks' velocities are the slopes of the TRACK_WINDOW samples before it:
-    V_col = ½|V1 − V2|, the slope of the separation."""
+    it (it came after the sample before this one), the contact sample is whichever of this sample
+    and the one before has the smaller in-plane gap, and the disks' velocities are the slopes of the
+    TRACK_WINDOW samples before it: V_col = ½|V1 − V2|, the slope of the separation, into case i's
+    outputs."""
+    ring = out.tracker_ring
     newest = tracker.next_index
     ring[newest % TRACK_RING, i] = x2 - x1
     tracker.held = wp.min(tracker.held + 1, TRACK_RING)
     tracker.next_index += 1
     if tracker.pending != 0:
         gap_after = x2 - x1 - case.diameter
+        gap_before = ring[(newest + TRACK_RING - 1) % TRACK_RING, i] - case.diameter
         end = int(9)
         available = tracker.held - 1
-        if gap_after >= tracker.gap_before:
+        if gap_after >= gap_before:
             end = int(8)
             available = tracker.held - 2
         samples = wp.min(TRACK_WINDOW, available)
         if samples >= 2:
             v_col = real(0.5) * wp.abs(tracked_slope(ring, i, newest, end, samples, interval))
-            tracker.v_col_sum = tracker.v_col_sum + v_col
-            tracker.v_col_max = wp.max(tracker.v_col_max, v_col)
-            tracker.count = tracker.count + 1
+            out.v_col_tracked_sum[i] = f64(real(out.v_col_tracked_sum[i]) + v_col)
+            out.v_col_tracked_max[i] = f64(wp.max(real(out.v_col_tracked_max[i]), v_col))
+            out.tracked_count[i] = out.tracked_count[i] + 1
         tracker.pending = 0
     return tracker
 
 
 @wp.func
-def track_step(tracker: Tracker, ring: wp.array2d(dtype=real), i: int, case: TwoDiskCase, interval: wp.float64,
+def track_step(tracker: Tracker, out: TwoDiskOutputs, i: int, case: TwoDiskCase, interval: wp.float64,
                t: wp.float64, t_end: wp.float64, h_step: wp.float64, y: vec4r, q1: vec4r, q2: vec4r, q3: vec4r,
                q4: vec4r):
     """Take the tracker samples that fall in the accepted part [t, t_end] of a step, on its dense
@@ -850,7 +848,7 @@ def track_step(tracker: Tracker, ring: wp.array2d(dtype=real), i: int, case: Two
     while f64(tracker.next_index) * interval <= t_end:
         theta = real((f64(tracker.next_index) * interval - t) / h_step)
         state = dense_state(y, q1, q2, q3, q4, theta)
-        tracker = track(tracker, ring, i, case, interval, state[0], state[1])
+        tracker = track(tracker, out, i, case, interval, state[0], state[1])
     return tracker
 
 
@@ -1123,19 +1121,18 @@ def start_log(out: TwoDiskOutputs, i: int):
 
 
 @wp.func
-def start_tracker(ring: wp.array2d(dtype=real), i: int, case: TwoDiskCase, interval: wp.float64, y: vec4r):
-    """A Tracker with no samples yet, given its first sample at t = 0 (into case i's ring) when
-    tracking is on."""
+def start_tracker(out: TwoDiskOutputs, i: int, case: TwoDiskCase, interval: wp.float64, y: vec4r):
+    """A Tracker with no samples yet and case i's tracked V_col outputs zeroed, given its first
+    sample at t = 0 when tracking is on."""
     tracker = Tracker()
     tracker.held = int(0)
     tracker.next_index = int(0)
     tracker.pending = int(0)
-    tracker.count = int(0)
-    tracker.gap_before = real(0.0)
-    tracker.v_col_sum = real(0.0)
-    tracker.v_col_max = real(0.0)
+    out.tracked_count[i] = 0
+    out.v_col_tracked_sum[i] = f64(0.0)
+    out.v_col_tracked_max[i] = f64(0.0)
     if interval > f64(0.0):
-        tracker = track(tracker, ring, i, case, interval, y[0], y[1])
+        tracker = track(tracker, out, i, case, interval, y[0], y[1])
     return tracker
 
 
@@ -1172,17 +1169,14 @@ def add_steady_increment(out: TwoDiskOutputs, i: int, span: wp.float64, a: vec4r
 
 
 @wp.func
-def write_outputs(out: TwoDiskOutputs, i: int, steps_accepted: int, steps_rejected: int, min_gap: real,
-                  tracker: Tracker):
+def write_outputs(out: TwoDiskOutputs, i: int, steps_accepted: int, steps_rejected: int, min_gap: real):
     """Write case i's results that the thread held, once, at the end of its integration (the
-    collision statistics, the steady-window sums and the rafting and overwash outputs are there
-    already: ``start_log``, ``add_steady_increment``, ``start_raft_outputs``)."""
+    collision statistics, the steady-window sums, the tracked V_col and the rafting and overwash
+    outputs are there already: ``start_log``, ``add_steady_increment``, ``start_tracker``,
+    ``start_raft_outputs``)."""
     out.steps_accepted[i] = steps_accepted
     out.steps_rejected[i] = steps_rejected
     out.min_gap[i] = f64(min_gap)
-    out.tracked_count[i] = tracker.count
-    out.v_col_tracked_sum[i] = f64(tracker.v_col_sum)
-    out.v_col_tracked_max[i] = f64(tracker.v_col_max)
 
 
 def _integrate_kernel(barriers: bool, slope: bool, name: str):
@@ -1234,7 +1228,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
         if slot >= 0:
             out.trajectory[slot, 0] = wp.vec4d(y)
             sample_index = 1
-        tracker = start_tracker(out.tracker_ring, i, case, settings.tracking_interval, y)
+        tracker = start_tracker(out, i, case, settings.tracking_interval, y)
 
         while t < case.duration:
             if steps_accepted + steps_rejected >= settings.max_steps:
@@ -1329,11 +1323,9 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             if slot >= 0:
                 sample_index = write_samples(out, slot, sample_index, settings.sample_interval, t, t_end, h_step, y,
                                              q1, q2, q3, q4)
-            tracker = track_step(tracker, out.tracker_ring, i, case, settings.tracking_interval, t, t_end, h_step, y, q1,
-                                 q2, q3, q4)
+            tracker = track_step(tracker, out, i, case, settings.tracking_interval, t, t_end, h_step, y, q1, q2, q3, q4)
             if collided and settings.tracking_interval > f64(0.0) and tracker.held > 0 and tracker.pending == 0:
                 tracker.pending = 1
-                tracker.gap_before = out.tracker_ring[(tracker.next_index - 1) % TRACK_RING, i] - case.diameter
 
             if wp.static(not slope):
                 if case.forcing.forcing_model != FORCING_SLOPE:
@@ -1411,7 +1403,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
             last_accepted = True
             t = t_end
 
-        write_outputs(out, i, steps_accepted, steps_rejected, min_gap, tracker)
+        write_outputs(out, i, steps_accepted, steps_rejected, min_gap)
 
     return wp.kernel(integrate_two_disk, name=name)
 
