@@ -9,9 +9,20 @@ memory; the occupancy they allow follows from the H100's 65 536 registers per SM
 
     python studies/cubin_registers.py                      # both kernel modules, this checkout
     python studies/cubin_registers.py --module two_disk    # one module
+    python studies/cubin_registers.py --module two_disk --ptxas PATH/TO/ptxas   # and the spill bytes
 
 Needs no GPU and no CUDA toolkit: only warp-lang's NVRTC (``wp.compile_aot_module``). A Warp build
 without NVRTC stops with its error.
+
+With ``--ptxas``, the module is also compiled to PTX and assembled by that ptxas with ``-v``, which
+reports per kernel the bytes of spill stores and spill loads in its code (how many spill
+instructions the register allocator wrote, each counted once, not how often they run: a figure to
+compare two versions of a kernel by, which Nsight Compute's dynamic spill requests then confirm on
+a GPU). pip's ``nvidia-cuda-nvcc-cu12`` wheel carries a ptxas (``nvidia/cuda_nvcc/bin/ptxas``
+inside it; ``pip download --no-deps nvidia-cuda-nvcc-cu12`` and unzip). A ptxas older than the PTX
+NVRTC writes (warp-lang 1.20 writes PTX ISA 9.4, CUDA 12.9's ptxas reads 8.8) is given the PTX with
+its version line lowered to the ptxas's own: the kernels use nothing newer, and ptxas refuses the
+file if they do.
 """
 
 from __future__ import annotations
@@ -19,8 +30,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import re
 import struct
+import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import warp as wp
@@ -98,11 +112,48 @@ def occupancy(registers: int, block: int = 256) -> float:
     return min(blocks * block, MAX_THREADS_PER_SM) / MAX_THREADS_PER_SM
 
 
+def ptxas_spills(module, arch: int, ptxas: Path) -> dict:
+    """{kernel name: {"spill_store_bytes", "spill_load_bytes", "ptxas_registers", "ptxas_frame_bytes"}}
+    from ``ptxas -v`` on the module's PTX (NVRTC's, with its .version line lowered to what this
+    ptxas reads where it is older)."""
+    folder = Path(tempfile.mkdtemp(prefix="floewarp-ptx-"))
+    (ptx,) = wp.compile_aot_module(module, arch=arch, use_ptx=True, module_dir=folder)
+    text = Path(ptx).read_text()
+    source = folder / "module.ptx"
+
+    def assemble(ptx_text):
+        source.write_text(ptx_text)
+        return subprocess.run([str(ptxas), f"-arch=sm_{arch}", "-v", "-o", str(folder / "module.cubin"), str(source)],
+                              capture_output=True, text=True)
+
+    done = assemble(text)
+    # An older ptxas names the newest PTX ISA it reads: "Unsupported .version 9.4; current version is '8.8'".
+    older = re.search(r"Unsupported \.version [\d.]+; current version is '([\d.]+)'", done.stderr)
+    if done.returncode != 0 and older:
+        done = assemble(re.sub(r"^\.version [\d.]+", f".version {older.group(1)}", text, count=1, flags=re.MULTILINE))
+    if done.returncode != 0:
+        raise SystemExit(f"ptxas failed: {done.stderr.strip()[-2000:]}")
+    found, current = {}, None
+    for line in done.stderr.splitlines():
+        name = re.search(r"Function properties for (\S+)", line)
+        if name:
+            current = found.setdefault(name.group(1), {})
+        spills = re.search(r"(\d+) bytes stack frame, (\d+) bytes spill stores, (\d+) bytes spill loads", line)
+        if spills and current is not None:
+            current.update(ptxas_frame_bytes=int(spills.group(1)), spill_store_bytes=int(spills.group(2)),
+                           spill_load_bytes=int(spills.group(3)))
+        registers = re.search(r"Used (\d+) registers", line)
+        if registers and current is not None:
+            current["ptxas_registers"] = int(registers.group(1))
+    return found
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--module", nargs="*", default=["two_disk", "chain"], help="kernel modules (default: both)")
     parser.add_argument("--arch", type=int, default=90, help="SM architecture (default: 90, the H100)")
     parser.add_argument("--out", type=Path, default=ROOT / "floewarp-output" / "cubin_registers.json")
+    parser.add_argument("--ptxas", type=Path, help="a ptxas to count each kernel's spill stores and loads with")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/cubin_registers.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
     wp.config.quiet = True
@@ -111,13 +162,17 @@ def main(argv=None):
     for name in args.module:
         module = importlib.import_module(f"floewarp.kernels.{name}")
         (cubin,) = wp.compile_aot_module(module, arch=args.arch, use_ptx=False)
+        spills = ptxas_spills(module, args.arch, args.ptxas) if args.ptxas else {}
         for kernel, resources in sorted(kernel_resources(Path(cubin)).items()):
             short = kernel.split("_cuda_kernel")[0].rsplit("_", 1)[0]
             resources["occupancy_256"] = occupancy(resources.get("registers", 0))
+            resources.update(spills.get(kernel, {}))
             record[f"{name}.{short}"] = resources
+            spilled = (f", spill stores {resources['spill_store_bytes']} B, loads {resources['spill_load_bytes']} B"
+                       if "spill_store_bytes" in resources else "")
             print(f"{name}.{short:28s} {resources.get('registers', '?'):>4} registers, stack frame "
                   f"{resources.get('frame_bytes', 0):>6} B per thread, theoretical occupancy "
-                  f"{resources['occupancy_256']:.1%} (blocks of 256)")
+                  f"{resources['occupancy_256']:.1%} (blocks of 256){spilled}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(record, indent=2) + "\n")
     print(f"wrote {args.out}")
