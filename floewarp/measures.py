@@ -39,6 +39,7 @@ def surge_rao(surge_amplitude, wave_amplitude, wavenumber, depth):
 
 def relative_surge(amplitude_1, phase_1, amplitude_2, phase_2):
     """ΔSurge = |ā (e^{iφ1} − e^{iφ2})| [m] (Eq. 4), ā the mean of the two surge amplitudes [m],
-    φ the surge phases [rad]."""
+    φ the surge phases [rad]; evaluated as ā · 2 |sin((φ1 − φ2)/2)|, the same modulus without the
+    two complex exponentials (and without their cancellation when the phases are close)."""
     mean = 0.5 * (np.asarray(amplitude_1) + np.asarray(amplitude_2))
-    return mean * np.abs(np.exp(1j * np.asarray(phase_1)) - np.exp(1j * np.asarray(phase_2)))
+    return mean * 2.0 * np.abs(np.sin(0.5 * (np.asarray(phase_1) - np.asarray(phase_2))))
