@@ -307,7 +307,7 @@ LAUNCH_ORDERS = ("cost", "table")
 
 def _check_launch_order(launch_order) -> None:
     if launch_order not in LAUNCH_ORDERS:
-        raise ValueError(f"launch_order = {launch_order!r} unknown; allowed {list(LAUNCH_ORDERS)}")
+        raise ValueError(f"option 'launch_order' = {launch_order!r} unknown; allowed {list(LAUNCH_ORDERS)}")
 
 
 def cost_order(packed: dict) -> np.ndarray | None:
@@ -377,8 +377,9 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     one when the run is estimated to take more than PROGRESS_AFTER_SECONDS (10 s).
     launch_order: "cost" (default) launches the cases grouped by kernel build and in order of
     their expected cost (``cost_order``), so that a GPU warp's threads take as many steps as each
-    other and the CPU's threads end together; "table" launches them in the table's order. Each
-    case gives the same bits either way and the tables come back in the table's order.
+    other and the CPU's threads end together; "table" launches them in the table's order. The
+    tables come back in the table's order either way; a case gives the same bits where it runs the
+    same build, and agrees to rounding where the cost order gives it a leaner one (docs/speed.md).
 
     Float64 by default: the accuracy contract (0.1 mm, 2 ms against a float64 reference) sits
     below float32's round-off. ``precision="float32"`` (with rtol ≥ 1e-6 and atol ≥ 1e-8, or
@@ -502,7 +503,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         if device.is_cuda:
             events = (wp.Event(device, enable_timing=True), wp.Event(device, enable_timing=True))
             wp.record_event(events[0])
-        # The leanest build every case of the shard can take (same bits, fewer branches: kernel_for).
+        # The leanest build every case of the shard can take (fewer branches, the same physics: kernel_for).
         kernel = kernels.kernel_for(packed, rows)
         wp.launch(kernel, dim=stop - start, inputs=[cases, settings, out], device=device)
         if events is not None:
