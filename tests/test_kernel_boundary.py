@@ -263,3 +263,12 @@ def test_the_launch_order_changes_no_case():
     assert_builds_agree(cost.summary, plain.summary, **AGREEMENT)
     assert_builds_agree(cost.events, plain.events, **AGREEMENT)
     assert_builds_agree(cost.trajectories, plain.trajectories, **AGREEMENT)
+
+
+def test_an_unknown_launch_order_is_refused_before_anything_runs():
+    """simulate and check_simulation refuse a launch order they do not know, naming the option and
+    the allowed orders."""
+    cases = paper_cases().head(2)
+    for call in (floewarp.simulate, floewarp.check_simulation):
+        with pytest.raises(ValueError, match=r"option 'launch_order' = 'fastest' unknown; allowed \['cost', 'table'\]"):
+            call(cases, launch_order="fastest")
