@@ -497,7 +497,8 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         begun = time.perf_counter()
         rows = _shard_rows(start, stop, order)
         cases, keep = kernels.upload_cases(packed, rows, device)
-        out = kernels.allocate_outputs(stop - start, event_capacity, shard_slots(rows), sample_count, device)
+        out = kernels.allocate_outputs(stop - start, event_capacity, shard_slots(rows), sample_count, device,
+                                       tracking=options.tracking_rate > 0)
         stage["upload"] += time.perf_counter() - begun
         events = None
         if device.is_cuda:

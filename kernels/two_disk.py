@@ -389,11 +389,14 @@ EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2", "event_kin
 SCRATCH_FIELDS = ("tracker_ring",)
 
 
-def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_count: int, device) -> TwoDiskOutputs:
+def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_count: int, device,
+                     tracking: bool = True) -> TwoDiskOutputs:
     """TwoDiskOutputs for ``count`` cases on ``device``. The kernel writes every per-case output,
     so those start uninitialised (zeroing them costs as much as a short run on a CPU); only the
     trajectories, of which failed cases leave a tail, start at zero. trajectory_slot: int32
-    array, shape (count,), row of each case in the trajectory array or −1."""
+    array, shape (count,), row of each case in the trajectory array or −1. ``tracking``: whether
+    the simulated tracker runs (a tracking interval above 0); without it the tracker's ring, which
+    the kernel then never touches, is one column instead of one per case."""
     out = TwoDiskOutputs()
     traced = int(np.count_nonzero(np.asarray(trajectory_slot) >= 0))
     for name, var in TwoDiskOutputs.vars.items():
@@ -404,7 +407,7 @@ def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_co
         elif name == "trajectory":
             out.trajectory = wp.zeros((max(traced, 1), sample_count), dtype=wp.vec4d, device=device)
         elif name == "tracker_ring":
-            out.tracker_ring = wp.empty((TRACK_RING, max(count, 1)), dtype=real, device=device)
+            out.tracker_ring = wp.empty((TRACK_RING, max(count, 1) if tracking else 1), dtype=real, device=device)
         else:
             setattr(out, name, wp.empty(count, dtype=var.type.dtype, device=device))
     return out

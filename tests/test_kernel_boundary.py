@@ -272,3 +272,18 @@ def test_an_unknown_launch_order_is_refused_before_anything_runs():
     for call in (floewarp.simulate, floewarp.check_simulation):
         with pytest.raises(ValueError, match=r"option 'launch_order' = 'fastest' unknown; allowed \['cost', 'table'\]"):
             call(cases, launch_order="fastest")
+
+
+def test_the_tracker_only_observes():
+    """The simulated tracker measures and never steers: with it off (tracking_rate 0, its ring one
+    column instead of one per case) the paper's cases give the same bits in every other output and
+    event, and no tracked V_col (NaN); with it on, each case with collisions has one."""
+    cases = paper_cases().assign(duration=20.0)
+    on = floewarp.simulate(cases, threads=2, event_capacity=8)
+    off = floewarp.simulate(cases, threads=2, event_capacity=8, tracking_rate=0.0)
+    tracked = ["v_col_tracked_mean", "v_col_tracked_max"]
+    pd.testing.assert_frame_equal(off.summary.drop(columns=tracked), on.summary.drop(columns=tracked), check_exact=True)
+    pd.testing.assert_frame_equal(off.events, on.events, check_exact=True)
+    assert off.summary[tracked].isna().all().all()
+    collided = on.summary["n_collisions"] > 0
+    assert collided.sum() >= 10 and on.summary.loc[collided, tracked].notna().all().all()
