@@ -166,11 +166,11 @@ def main(argv=None):
     # The potential forcing's kernel cost against the slope forcing's, on the same cases (issue 20:
     # within 1.2x). Adaptive steps differ between the two models, so the cost per disk-step is the
     # kernel's own figure; the kernel time is what a user waits.
-    slope = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate)
+    slope = ordered  # the slope forcing in the cost order, timed just above
     potential = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, forcing="potential")
     # The pair forcing (issue 28: within 1.5x of slope per case), following each pair's mean gap.
     pair = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, forcing="pair")
-    slope.pop("summary"), potential.pop("summary"), pair.pop("summary")
+    potential.pop("summary"), pair.pop("summary")
     record["forcing"] = dict(cases=size, slope=slope, potential=potential, pair=pair)
     for name, timed in (("potential", potential), ("pair", pair)):
         ratios = dict(kernel_time_ratio=timed["kernel_seconds"] / slope["kernel_seconds"],
