@@ -488,8 +488,8 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     def shard_slots(rows):
         # Rows of the shard's own trajectory array, in launch order (the global slots follow the
         # order of the ``trajectories`` list, which need not be the table's).
-        local = np.full(len(slots[rows]), -1, dtype=np.int32)
         selected = slots[rows] >= 0
+        local = np.full(len(selected), -1, dtype=np.int32)
         local[selected] = np.arange(int(selected.sum()), dtype=np.int32)
         return local
 

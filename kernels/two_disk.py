@@ -767,6 +767,20 @@ def steady_integrand(case: TwoDiskCase, t: wp.float64, y: vec4r, cos_wt: real, s
     )
 
 
+@wp.func
+def add_to_output(values: wp.array(dtype=wp.float64), i: int, increment: real):
+    """values[i] += increment for a sum the kernel keeps in its float64 outputs as it goes, summed in
+    the working precision (``real``), as a sum the thread held would be (the float32 build rounds
+    it to float32 at each addition)."""
+    values[i] = f64(real(values[i]) + increment)
+
+
+@wp.func
+def raise_output(values: wp.array(dtype=wp.float64), i: int, value: real):
+    """values[i] = max(values[i], value) for a largest value the kernel keeps in its outputs."""
+    values[i] = f64(wp.max(real(values[i]), value))
+
+
 # The simulated tracker: the paper's V_col comes from linear fits of the TRACK_WINDOW (10) samples
 # of 200 Hz tracks before the contact sample, the sample of smallest gap (Sec. II C). V_col =
 # ½|V1 − V2| needs only the slope of the separation X2 − X1 (a least-squares slope is linear in the
@@ -833,8 +847,8 @@ def track(tracker: Tracker, out: TwoDiskOutputs, i: int, case: TwoDiskCase, inte
         samples = wp.min(TRACK_WINDOW, available)
         if samples >= 2:
             v_col = real(0.5) * wp.abs(tracked_slope(ring, i, newest, end, samples, interval))
-            out.v_col_tracked_sum[i] = f64(real(out.v_col_tracked_sum[i]) + v_col)
-            out.v_col_tracked_max[i] = f64(wp.max(real(out.v_col_tracked_max[i]), v_col))
+            add_to_output(out.v_col_tracked_sum, i, v_col)
+            raise_output(out.v_col_tracked_max, i, v_col)
             out.tracked_count[i] = out.tracked_count[i] + 1
         tracker.pending = 0
     return tracker
@@ -1023,12 +1037,6 @@ def flag_status(out: TwoDiskOutputs, i: int, bit: int):
 
 
 @wp.func
-def book_collision_work(out: TwoDiskOutputs, i: int, work: real):
-    """Add the kinetic energy [J] an impulse took to case i's collision_work."""
-    out.collision_work[i] = f64(real(out.collision_work[i]) + work)
-
-
-@wp.func
 def log_contact(settings: IntegratorSettings, out: TwoDiskOutputs, i: int, t_end: wp.float64, v1: real, v2: real,
                 kind: int):
     """Log a contact at t_end [s] with velocities v1, v2 [m/s] going in, in case i's outputs
@@ -1049,8 +1057,8 @@ def log_contact(settings: IntegratorSettings, out: TwoDiskOutputs, i: int, t_end
     if count == 0:
         out.t_first[i] = t_end
     out.t_last[i] = t_end
-    out.v_col_sum[i] = f64(real(out.v_col_sum[i]) + v_col)
-    out.v_col_max[i] = f64(wp.max(real(out.v_col_max[i]), v_col))
+    add_to_output(out.v_col_sum, i, v_col)
+    raise_output(out.v_col_max, i, v_col)
     if kind != CONTACT_COLLISION:
         out.raft_count[i] = out.raft_count[i] + 1
 
@@ -1072,7 +1080,7 @@ def apply_collision(case: TwoDiskCase, settings: IntegratorSettings, out: TwoDis
     v2 = y_contact[3]
     v1_after, v2_after = collision_velocities(v1, v2, case.forcing.mass, case.forcing.mass, case.restitution)
     log_contact(settings, out, i, t_end, v1, v2, CONTACT_COLLISION)
-    book_collision_work(out, i, impulse_work(case.forcing.mass, case.restitution, v1, v2))
+    add_to_output(out.collision_work, i, impulse_work(case.forcing.mass, case.restitution, v1, v2))
     return vec4r(y_contact[0], y_contact[1], v1_after, v2_after)
 
 
@@ -1087,7 +1095,7 @@ def settle_resting_contact(case: TwoDiskCase, out: TwoDiskOutputs, i: int, t_end
     v1_after, v2_after = collision_velocities(y[2], y[3], case.forcing.mass, case.forcing.mass, case.restitution)
     out.resting_contacts[i] = out.resting_contacts[i] + 1
     flag_status(out, i, STATUS_RESTING_CONTACT)
-    book_collision_work(out, i, impulse_work(case.forcing.mass, case.restitution, y[2], y[3]))
+    add_to_output(out.collision_work, i, impulse_work(case.forcing.mass, case.restitution, y[2], y[3]))
     return vec4r(y[0] + real(0.5) * overlap_gap, y[1] - real(0.5) * overlap_gap, v1_after, v2_after), overlap_gap
 
 
@@ -1159,16 +1167,16 @@ def add_steady_increment(out: TwoDiskOutputs, i: int, span: wp.float64, a: vec4r
     cos and sin of disk 1 [m s]; b = surge cos and sin of disk 2 [m s], surge trends [m s²]) and
     its span [s] to case i's sums. The sums live in the outputs, not in the thread: nine values
     held across every step were nine values the GPU's registers had no room for. Each is added in
-    the working precision (``real``), as a sum the thread held would be."""
+    the working precision (``add_to_output``)."""
     out.steady_duration[i] = out.steady_duration[i] + span
-    out.gap_integral[i] = f64(real(out.gap_integral[i]) + a[0])
-    out.midpoint_integral[i] = f64(real(out.midpoint_integral[i]) + a[1])
-    out.surge_cos_1[i] = f64(real(out.surge_cos_1[i]) + a[2])
-    out.surge_sin_1[i] = f64(real(out.surge_sin_1[i]) + a[3])
-    out.surge_cos_2[i] = f64(real(out.surge_cos_2[i]) + b[0])
-    out.surge_sin_2[i] = f64(real(out.surge_sin_2[i]) + b[1])
-    out.surge_trend_1[i] = f64(real(out.surge_trend_1[i]) + b[2])
-    out.surge_trend_2[i] = f64(real(out.surge_trend_2[i]) + b[3])
+    add_to_output(out.gap_integral, i, a[0])
+    add_to_output(out.midpoint_integral, i, a[1])
+    add_to_output(out.surge_cos_1, i, a[2])
+    add_to_output(out.surge_sin_1, i, a[3])
+    add_to_output(out.surge_cos_2, i, b[0])
+    add_to_output(out.surge_sin_2, i, b[1])
+    add_to_output(out.surge_trend_1, i, b[2])
+    add_to_output(out.surge_trend_2, i, b[3])
 
 
 @wp.func
@@ -1188,8 +1196,9 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
     leaves out rafting (its contact search, kind, friction and books) and the overwash-damped
     right-hand side, and steps ``plain_rhs``. ``slope``: every case is also under the slope forcing,
     so it leaves out the potential and pair forcings' running means and re-evaluation too, and steps
-    ``slope_rhs``. Each build gives the same bits as the whole one on the cases it is for
-    (``kernel_for`` picks it)."""
+    ``slope_rhs``. Each build has the whole one's physics on the cases it is for (``kernel_for``
+    picks it); on a CPU, which fuses multiply-adds differently in each build, the results agree
+    to rounding, not bit for bit (tests/test_kernel_boundary.py)."""
     # The right-hand side a barrier build steps and its steppers, fixed at build time (the whole
     # build picks two_disk_rhs or plain_rhs per case at run time).
     barrier_rhs = slope_rhs if slope else plain_rhs
@@ -1312,10 +1321,9 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
 
             if wp.static(not barriers):
                 if case.raft_state != CONTACT_COLLISION:
-                    out.friction_work[i] = f64(real(out.friction_work[i]) +
-                                               raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4))
+                    add_to_output(out.friction_work, i, raft_increment(case, t, t_end, theta_end, y, y_end, q1, q2, q3, q4))
                     if t >= case.steady_start:
-                        out.raft_time[i] = f64(real(out.raft_time[i]) + real(t_end - t))
+                        add_to_output(out.raft_time, i, real(t_end - t))
             if t_end >= case.steady_start and case.overwash_interval > f64(0.0):
                 clock_index = overwash_step(out, i, clock_index, case, t, t_end, h_step, y, q1, q2, q3, q4)
 
@@ -1413,8 +1421,8 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
 
 #: The kernel of every case; its build for cases with edge barriers and no overwash damping under
 #: any forcing (``barrier_cases``: no rafting); and its lean build for those under the slope forcing
-#: (``lean_cases``: no other forcing's terms either). Each gives the same bits on its cases, without
-#: the branches they never take.
+#: (``lean_cases``: no other forcing's terms either). Each has the whole kernel's physics on its
+#: cases, without the branches they never take (on a CPU the same results to rounding).
 integrate_two_disk = _integrate_kernel(barriers=False, slope=False, name="integrate_two_disk")
 integrate_two_disk_barriers = _integrate_kernel(barriers=True, slope=False, name="integrate_two_disk_barriers")
 integrate_two_disk_lean = _integrate_kernel(barriers=True, slope=True, name="integrate_two_disk_lean")
