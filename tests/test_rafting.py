@@ -85,7 +85,7 @@ def test_paper_cases_agree_with_the_bits_before_rafting(paper_result):
     overwash existed (tests/data/paper_bits.json, captured at commit 56f8a53), but for rounding:
     the same collision counts and the same accepted and rejected steps, case for case, and every
     statistic and event within 1e-9 relative (event times within 1e-9 s, gaps within 1e-12 m). They
-    were bit-identical until the CPU build contracted multiply-adds (``two_disk.CPU_COMPILER_FLAGS``;
+    were bit-identical until the CPU build contracted multiply-adds (``kernels/build_options.py``;
     measured since: 3e-12 relative at most in the statistics, 1.5e-12 s in the event times)."""
     bits = json.loads((DATA / "paper_bits.json").read_text())
     summary = paper_result.summary
