@@ -140,10 +140,18 @@ def scaled_error_norm(error: vec4r, y: vec4r, y_new: vec4r, atol: real, rtol: re
 @wp.func
 def step_size_factor(error_norm: real, accepted: bool):
     """Step-size multiplier 0.9 err^(−1/5), clamped to [0.2, 10] (no growth right after a rejection),
-    float64 (it scales the step, a time)."""
+    float64 (it scales the step, a time).
+
+    The power is taken in float32, in either working precision: a float64 ``pow`` was the kernel's
+    costliest library call on a CPU (about 9 % of the lean kernel's time in a ``perf`` profile of
+    the paper's cases, against about 4 % for float32's), and on a GPU it is a long double-precision
+    routine. The factor is a heuristic (its 0.9 is a safety margin); its float32 rounding, 6e-8,
+    moves the steps by that fraction, and the results by that fraction of their local errors
+    (2e-10 relative in the paper's event velocities, docs/speed.md). Out of float32's range the
+    clamp still holds: an underflowed norm gives the largest factor, an overflowed one the smallest."""
     largest = f64(10.0)
     if not accepted:
         largest = f64(1.0)
     if error_norm <= real(0.0):
         return largest
-    return wp.clamp(f64(0.9) * wp.pow(f64(error_norm), f64(-0.2)), f64(0.2), largest)
+    return wp.clamp(f64(0.9) * f64(wp.pow(wp.float32(error_norm), wp.float32(-0.2))), f64(0.2), largest)

@@ -75,8 +75,8 @@ MUTATIONS = [
     # --- integrators ----------------------------------------------------------------------------
     Mutation("dopri-error-weight", "kernels/integrators.py", "E5 = wp.constant(real(-17253.0 / 339200.0))",
              "E5 = wp.constant(real(-17253.0 / 339100.0))", (K,), "a typo in one error weight: converges, 458x the steps"),
-    Mutation("step-control-exponent", "kernels/integrators.py", "wp.pow(f64(error_norm), f64(-0.2))",
-             "wp.pow(f64(error_norm), f64(-0.5))", (K,), "step-size controller of the wrong order"),
+    Mutation("step-control-exponent", "kernels/integrators.py", "wp.pow(wp.float32(error_norm), wp.float32(-0.2))",
+             "wp.pow(wp.float32(error_norm), wp.float32(-0.5))", (K,), "step-size controller of the wrong order"),
     Mutation("dense-output-coefficient", "kernels/integrators.py",
              "P42 = wp.constant(real(-1754552775.0 / 470086768.0))",
              "P42 = wp.constant(real(-1754552775.0 / 47008676.0))", (K,), "a dropped digit in the continuous extension"),

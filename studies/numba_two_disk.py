@@ -18,7 +18,7 @@ and the steps taken.
 
     python studies/numba_two_disk.py            # 22 paper cases: numba against floewarp, agreement and speed
     python studies/numba_two_disk.py --accuracy # work and precision: numba at 16-128 steps/period and floewarp at
-                                                # rtol 1e-6 to 1e-8 on 10^4 tiled cases, and their speed ratio at
+                                                # rtol 1e-4 to 1e-8 on 10^4 tiled cases, and their speed ratio at
                                                 # equal accuracy (--quick: 2 200 cases, one run each)
 """
 
@@ -195,8 +195,11 @@ def agreement(table: pd.DataFrame, reference: pd.DataFrame) -> dict:
                 v_col_error_max=float(np.max(error)) if both.any() else None)
 
 
-#: floewarp's tolerances in the work-precision comparison (the default, 1e-8, among them).
-ACCURACY_RTOLS = (1e-6, 3e-7, 1e-7, 3e-8, RTOL)
+#: floewarp's tolerances in the work-precision comparison (the default, 1e-8, among them). They
+#: reach down to numba's coarsest accuracy (16 steps per period: about 95 % of the cases with the
+#: reference's collision count), so that each numba row meets a floewarp tolerance about as
+#: accurate as it, not one far more accurate and slower.
+ACCURACY_RTOLS = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, RTOL)
 
 
 def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 32, 64, 128),

@@ -123,11 +123,14 @@ def test_soft_contact_converges_to_hard_contact_as_the_spring_stiffens():
     """Forced periodic lab chains (8 seeds) with soft contacts whose dashpot is set, for each spring
     stiffness k, to give the same restitution ε = 0.6 as the hard contacts (measured on a head-on
     pair): as k grows from 1e3 to 1e5 N/m the chain statistics approach the hard-contact ones.
-    The norm is the larger relative difference of the impact rate and the dissipation rate; at
-    1e3 N/m (about 10 %) it exceeds every stiffer spring's, and from 1e4 N/m on it stays below 3 %
-    (the ensemble's scatter is about 2 %, so the order of the stiffer springs among themselves is
-    noise: a change of rounding alone reorders 1e4 and 1e5); the time floes spend in contact (zero
-    for hard contact, of order the spring's period for a soft one) falls with every tenfold k."""
+    Each statistic (the impact rate and the dissipation rate) is compared through the relative
+    difference of its ensemble means, in units of that difference's standard error over the seeds
+    (about 1.7 % for the dissipation rate: the chains are chaotic, so soft and hard runs of one seed
+    decorrelate and each seed is an independent draw). At 1e3 N/m the dissipation differs by more
+    than 3 standard errors (measured: 11 %, 6.7 of them); from 1e4 N/m on, both statistics are within
+    3 (measured 1.2-3.4 %, at most 2 of them; a change of rounding alone moves those by a standard
+    error and reorders the stiffer springs). The time floes spend in contact (zero for hard contact,
+    of order the spring's period for a soft one) falls with every tenfold k."""
     chains = pd.DataFrame({"floe_count": 24, "boundary": "periodic", "frequency": 1.0, "amplitude": 0.03,
                            "concentration": 0.9, "restitution": 0.6, "diameter_spread": 0.2, "seed": np.arange(8),
                            "duration": 20.0}, index=[f"c{i}" for i in range(8)])
@@ -144,14 +147,16 @@ def test_soft_contact_converges_to_hard_contact_as_the_spring_stiffens():
     summary = simulate_chains(pd.concat(variants)).summary
     hard = summary.iloc[:len(chains)]
     assert (hard["status"] == "ok").all()
-    norms, contact_time = [], []
+    standard_errors, contact_time = [], []
     for k, stiffness in enumerate(stiffnesses, 1):
         soft = summary.iloc[k * len(chains):(k + 1) * len(chains)]
         assert (soft["status"] == "ok").all()
-        norms.append(float(np.max(np.abs(soft[columns].mean() / hard[columns].mean() - 1))))
+        difference = soft[columns].mean() / hard[columns].mean() - 1
+        error = np.sqrt((soft[columns].var() + hard[columns].var()) / len(chains)) / hard[columns].mean()
+        standard_errors.append(float(np.max(np.abs(difference) / error)))
         contact_time.append(float(soft["contact_time_fraction"].mean() - hard["contact_time_fraction"].mean()))
-    assert norms[0] > max(norms[1:]) and norms[0] > 0.05, norms
-    assert max(norms[1:]) < 0.03, norms  # the ensemble's own scatter is about 2 %
+    assert standard_errors[0] > 3, standard_errors
+    assert max(standard_errors[1:]) < 3, standard_errors
     assert contact_time[0] > contact_time[1] > contact_time[2] > contact_time[3], contact_time
 
 

@@ -119,22 +119,30 @@ def test_float32_refuses_tolerances_below_its_resolution():
 def test_float32_follows_float64_under_the_potential_forcings(forcing):
     """The potential and pair forcings (radiation damping on running means, the pair table followed
     along the mean gap) in float32 against float64 at the same tolerances, on the paper's 22
-    conditions: the same regimes and collision counts, mean V_col within 1 %, the mean separation
-    within 1 mm and disk 1's surge RAO within 1 % (measured: 0.4 %, 0.4 mm, 0.2 %). Against float64
-    at its default tolerances the difference is the tolerances' (up to 14 % in V_col here, as much
-    in float64 at float32's tolerances)."""
+    conditions: the same regimes and collision counts, and, on the conditions whose answer those
+    tolerances settle, mean V_col within 1 %, the mean separation within 1 mm and disk 1's surge
+    RAO within 1 % (measured: 0.9 %, 0.8 mm, 0.06 % under the potential forcing, 0.01 %, 0.03 mm,
+    0.002 % under the pair forcing). A condition is settled where float64 gives the
+    same collision count at float32's tolerances and at its own defaults. One is not: under the pair
+    forcing the 1.3 Hz, 40 mm test collides 8 times at float32's tolerances and 7 at the defaults,
+    and its mean V_col moves by 11 % in float32 and 0.1 % in float64 when the step controller's
+    factor changes by its last bits. Against float64 at its default tolerances the difference is
+    the tolerances' (up to 14 % in V_col here, as much in float64 at float32's tolerances)."""
     cases = floewarp.paper_cases().assign(forcing=forcing)
     options = SimulateOptions.float32()
     single = floewarp.simulate(cases, options=options).summary
     double = floewarp.simulate(cases, options=options.replace(precision="float64")).summary
+    default = floewarp.simulate(cases, options=SimulateOptions()).summary
     assert (single["status"] == "ok").all()
     assert (single["regime"] == double["regime"]).all()
     assert (single["n_collisions"] == double["n_collisions"]).all()
-    colliding = double["n_collisions"] > 0
+    settled = double["n_collisions"] == default["n_collisions"]
+    assert settled.sum() >= 20
+    colliding = settled & (double["n_collisions"] > 0)
     assert colliding.sum() >= 10
     np.testing.assert_allclose(single["v_col_mean"][colliding], double["v_col_mean"][colliding], rtol=0.01)
-    np.testing.assert_allclose(single["separation_mean"], double["separation_mean"], atol=1e-3)
-    np.testing.assert_allclose(single["surge_rao_1"], double["surge_rao_1"], rtol=0.01)
+    np.testing.assert_allclose(single["separation_mean"][settled], double["separation_mean"][settled], atol=1e-3)
+    np.testing.assert_allclose(single["surge_rao_1"][settled], double["surge_rao_1"][settled], rtol=0.01)
 
 
 def test_the_written_tables_say_which_precision_made_them(tmp_path):

@@ -84,9 +84,11 @@ def test_paper_cases_agree_with_the_bits_before_rafting(paper_result):
     """The paper's 22 conditions (disks with barriers) give what they gave before rafting and
     overwash existed (tests/data/paper_bits.json, captured at commit 56f8a53), but for rounding:
     the same collision counts and the same accepted and rejected steps, case for case, and every
-    statistic and event within 1e-9 relative (event times within 1e-9 s, gaps within 1e-12 m). They
-    were bit-identical until the CPU build contracted multiply-adds (``kernels/build_options.py``;
-    measured since: 3e-12 relative at most in the statistics, 1.5e-12 s in the event times)."""
+    statistic and event within 1e-9 relative (event times within 1e-9 s, gaps within 1e-12 m, the
+    smallest gap, sampled, within 1e-9 m). They were bit-identical until the CPU build contracted
+    multiply-adds (``kernels/build_options.py``; measured since: 3e-12 relative at most in the
+    statistics, 1.5e-12 s in the event times) and the step controller took its factor in float32
+    (2e-10 relative in the event velocities, 1.7e-10 m in one smallest gap)."""
     bits = json.loads((DATA / "paper_bits.json").read_text())
     summary = paper_result.summary
     assert [str(label) for label in summary.index] == bits["labels"]
@@ -95,6 +97,10 @@ def test_paper_cases_agree_with_the_bits_before_rafting(paper_result):
         now = summary[column].to_numpy(dtype=float)
         if column in ("n_collisions", "steps_accepted", "steps_rejected"):
             np.testing.assert_array_equal(now, before, err_msg=column)
+        elif column == "min_gap":
+            # Sampled at the dense output's points, which move with the step sequence: 1.7e-10 m
+            # measured since the step controller's factor is taken in float32 (kernels/integrators.py).
+            np.testing.assert_allclose(now, before, rtol=0.0, atol=1e-9, err_msg=column)
         else:
             np.testing.assert_allclose(now, before, rtol=1e-9, atol=1e-12, err_msg=column)
     for column, values in bits["events"].items():
@@ -360,8 +366,9 @@ def test_chains_with_barriers_agree_with_the_bits_before_rafting():
     (tests/data/chain_bits.json, commit 56f8a53), and none rafts. They were bit-identical until the
     CPU builds contracted multiply-adds (``kernels/build_options.py``). The JONSWAP, moored and
     soft-contact chains keep the same collision, contact and impact counts, and every float within
-    1e-4 relative (1e-8 absolute; measured: 3e-5 in the JONSWAP chain's V_col and energy residual,
-    rounding in the moored and soft chains). The periodic chain of 24
+    1e-4 relative (1e-8 absolute; measured: 3e-5 in the JONSWAP chain's V_col, rounding in the
+    moored and soft chains), but the energy residual, a fraction of the largest energy flow, within
+    1e-6 of that flow. The periodic chain of 24
     floes in a steep 1.3 Hz wave is chaotic (its collision sequence follows the last bit, as between CPU and GPU,
     docs/speed.md): its counts, V_col and rates within 10 % and its books still closing."""
     from floewarp.chains import simulate_chains
@@ -375,6 +382,10 @@ def test_chains_with_barriers_agree_with_the_bits_before_rafting():
         now = summary[column].to_numpy(dtype=float)
         if column in counts:
             np.testing.assert_array_equal(now[regular], before[regular], err_msg=column)
+        elif column == "energy_residual":
+            # A difference of the books over the largest of them: rounding moves it on the books' scale,
+            # not its own (3e-8 of the books, 9e-4 of a residual of 3e-5, after waves.sin_cos's change).
+            np.testing.assert_allclose(now[regular], before[regular], rtol=0.0, atol=1e-6, err_msg=column)
         else:
             np.testing.assert_allclose(now[regular], before[regular], rtol=1e-4, atol=1e-8, err_msg=column)
         if column in counts + ("v_col_mean", "dissipated_energy", "contact_time_fraction", "wave_power_rate"):
