@@ -18,7 +18,7 @@ and the steps taken.
 
     python studies/numba_two_disk.py            # 22 paper cases: numba against floewarp, agreement and speed
     python studies/numba_two_disk.py --accuracy # work and precision: numba at 16-128 steps/period and floewarp at
-                                                # rtol 1e-4 to 1e-8 on 10^4 tiled cases, and their speed ratio at
+                                                # rtol 1e-4 to 1e-8 and step caps T/16 to T/4 on 10^4 tiled cases; their speed ratio at
                                                 # equal accuracy (--quick: 2 200 cases, one run each)
 """
 
@@ -195,20 +195,24 @@ def agreement(table: pd.DataFrame, reference: pd.DataFrame) -> dict:
                 v_col_error_max=float(np.max(error)) if both.any() else None)
 
 
-#: floewarp's tolerances in the work-precision comparison (the default, 1e-8, among them). They
-#: reach down to numba's coarsest accuracy (16 steps per period: about 95 % of the cases with the
-#: reference's collision count), so that each numba row meets a floewarp tolerance about as
-#: accurate as it, not one far more accurate and slower.
-ACCURACY_RTOLS = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, RTOL)
+#: floewarp's settings in the work-precision comparison, (rtol, max_step_periods): the default
+#: step cap (T/16) at tolerances from 1e-4 to the default 1e-8, and looser caps at loose
+#: tolerances. Below rtol 1e-6 the cap, not the tolerance, sets floewarp's steps (16 per period
+#: at least, each of six right-hand sides), so a comparison at numba's coarsest accuracy (16 RK4
+#: steps per period, about 95 % of the cases with the reference's collision count) needs the looser
+#: caps to meet floewarp about as accurate as it, not far more accurate and slower.
+ACCURACY_SETTINGS = tuple((rtol, MAX_STEP_PERIODS) for rtol in (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, RTOL)) + (
+    (1e-4, 1 / 8), (1e-4, 1 / 4), (1e-5, 1 / 8), (1e-5, 1 / 4), (1e-6, 1 / 8))
 
 
 def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 32, 64, 128),
-                   rtols=ACCURACY_RTOLS, repeats: int = 2) -> pd.DataFrame:
+                   settings=ACCURACY_SETTINGS, repeats: int = 2) -> pd.DataFrame:
     """Speed and accuracy of the numba code at several fixed steps, and of floewarp at several
-    tolerances (atol = rtol / 100, as the default pair 1e-8, 1e-10), against floewarp at rtol =
-    1e-11 on the first ``reference_count`` of ``count`` tiled paper cases
-    (studies/benchmark_cases.py): cases/s (best of ``repeats``), the fraction of cases with the
-    same collision count, and the median and largest relative V_col difference."""
+    tolerances and step caps (``settings``: (rtol, max_step_periods); atol = rtol / 100, as the
+    default pair 1e-8, 1e-10), against floewarp at rtol = 1e-11 on the first ``reference_count``
+    of ``count`` tiled paper cases (studies/benchmark_cases.py): cases/s (best of ``repeats``), the
+    fraction of cases with the same collision count, and the median and largest relative V_col
+    difference."""
     cases = floewarp.validate_cases(tiled_paper_cases(count))
     tight = floewarp.simulate(cases.iloc[:reference_count], rtol=1e-11, atol=1e-13, max_step_periods=MAX_STEP_PERIODS,
                               event_capacity=0, progress=False).summary
@@ -222,32 +226,33 @@ def accuracy_table(count: int = 10000, reference_count: int = 2200, steps=(16, 3
         return table, min(seconds)
 
     rows = []
-    for rtol in rtols:
-        ours, seconds = best_of(lambda rtol=rtol: floewarp.simulate(
-            cases, rtol=rtol, atol=rtol * (ATOL / RTOL), max_step_periods=MAX_STEP_PERIODS, event_capacity=0,
+    for rtol, cap in settings:
+        ours, seconds = best_of(lambda rtol=rtol, cap=cap: floewarp.simulate(
+            cases, rtol=rtol, atol=rtol * (ATOL / RTOL), max_step_periods=cap, event_capacity=0,
             progress=False).summary)
-        rows.append(dict(code=f"floewarp dopri5, rtol {rtol:g}", rtol=rtol, cases_per_second=count / seconds,
+        label = f"floewarp dopri5, rtol {rtol:g}" + ("" if cap == MAX_STEP_PERIODS else f", step <= T/{1 / cap:g}")
+        rows.append(dict(code=label, rtol=rtol, max_step_periods=cap, cases_per_second=count / seconds,
                          **agreement(ours.iloc[:reference_count], tight)))
     compile_numba()
     for steps_per_period in steps:
         table, seconds = best_of(lambda per_period=steps_per_period: simulate_numba(cases, steps_per_period=per_period))
-        rows.append(dict(code=f"numba rk4, {steps_per_period} steps/period", rtol=np.nan,
+        rows.append(dict(code=f"numba rk4, {steps_per_period} steps/period", rtol=np.nan, max_step_periods=1 / steps_per_period,
                          cases_per_second=count / seconds, **agreement(table.iloc[:reference_count], tight)))
     return pd.DataFrame(rows).set_index("code")
 
 
 def at_equal_accuracy(table: pd.DataFrame) -> pd.DataFrame:
-    """For each numba row of ``accuracy_table``: the loosest floewarp tolerance at least as
-    accurate on both counts (the same collision count on as many cases or more, a median V_col
-    error as small or smaller), and floewarp's speed there over numba's. NaN where no floewarp
-    tolerance of the table is that accurate."""
-    ours = table[table["rtol"].notna()].sort_values("rtol", ascending=False)
+    """For each numba row of ``accuracy_table``: the fastest floewarp setting at least as accurate
+    on both counts (the same collision count on as many cases or more, a median V_col error as
+    small or smaller), and floewarp's speed there over numba's. NaN where no floewarp setting of
+    the table is that accurate."""
+    ours = table[table["rtol"].notna()].sort_values("cases_per_second", ascending=False)
     rows = []
     for code, alt in table[table["rtol"].isna()].iterrows():
         good = ours[(ours["same_collision_count"] >= alt["same_collision_count"])
                     & (ours["v_col_error_median"] <= alt["v_col_error_median"])]
         match = good.iloc[0] if len(good) else None
-        rows.append(dict(alternative=code, floewarp_rtol=np.nan if match is None else match["rtol"],
+        rows.append(dict(alternative=code, floewarp=None if match is None else match.name,
                          floewarp_over_alternative=np.nan if match is None
                          else match["cases_per_second"] / alt["cases_per_second"]))
     return pd.DataFrame(rows).set_index("alternative")
@@ -260,7 +265,7 @@ def main():
         table = accuracy_table(count=2200 if quick else 10000, reference_count=440 if quick else 2200,
                                repeats=1 if quick else 2)
         print(table.to_string(float_format="%.3g"))
-        print("\nat equal accuracy (the loosest floewarp tolerance as accurate on both counts):")
+        print("\nat equal accuracy (the fastest floewarp setting as accurate on both counts):")
         print(at_equal_accuracy(table).to_string(float_format="%.3g"))
         return 0
     cases = floewarp.validate_cases(paper_cases()[["frequency", "amplitude", "c_d"]])
