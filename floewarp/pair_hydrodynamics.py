@@ -24,7 +24,7 @@ interaction over unchanged: such a case's ``domain`` says ``pair_interaction_car
 
 Interpolation is bilinear in log kD and log s/D. The gap is clamped into the table's range: below
 its first node (the BEM's closest, s/D 0.02, or a pair in contact or rafted) the first node's
-interaction; beyond its last (s/D 3.2 at this writing) the last node's (the waves reflected between the disks have
+interaction; beyond its last (s/D 6.4 at this writing) the last node's (the waves reflected between the disks have
 not faded there; far apart pairs are better run as two lone disks). A kD outside the table's
 nodes, or a cell with an unsolved node, is refused (TableRangeError).
 
