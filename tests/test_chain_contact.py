@@ -127,10 +127,10 @@ def test_soft_contact_converges_to_hard_contact_as_the_spring_stiffens():
     difference of its ensemble means, in units of that difference's standard error over the seeds
     (about 1.7 % for the dissipation rate: the chains are chaotic, so soft and hard runs of one seed
     decorrelate and each seed is an independent draw). At 1e3 N/m the dissipation differs by more
-    than 3 standard errors (measured: 11 %, 6.7 of them); from 1e4 N/m on, both statistics are within
-    3 (measured 1.2-3.4 %, at most 2 of them; a change of rounding alone moves those by a standard
-    error and reorders the stiffer springs). The time floes spend in contact (zero for hard contact,
-    of order the spring's period for a soft one) falls with every tenfold k."""
+    than 3 standard errors (measured: 10 %, 7.3 of them); from 1e4 N/m on, both statistics are within
+    3 (measured: at most 2.0 %, 1.3 of them; a trial change of rounding alone moved those to 3.4 %,
+    2.0 of them, and reordered the stiffer springs). The time floes spend in contact (zero for hard
+    contact, of order the spring's period for a soft one) falls with every tenfold k."""
     chains = pd.DataFrame({"floe_count": 24, "boundary": "periodic", "frequency": 1.0, "amplitude": 0.03,
                            "concentration": 0.9, "restitution": 0.6, "diameter_spread": 0.2, "seed": np.arange(8),
                            "duration": 20.0}, index=[f"c{i}" for i in range(8)])

@@ -79,7 +79,8 @@ def test_each_drift_does_not_depend_on_where_its_surface_runs(solved):
     is resolved well enough to split the pair's drift between its disks. The floor grows with the
     cylinders, whose radius is R + s/2: the drift is a small remainder of the momentum flux through
     the whole surface, and its absolute error grows with the surface (measured: 3.7 × 10⁻⁵ at kD 2.3,
-    s/D 6.4, where the drifts are 1-4 × 10⁻⁵; below 2 × 10⁻⁵ at every s/D ≤ 3.2)."""
+    s/D 6.4, where the drifts are 1-4 × 10⁻⁵; at most 7.4 × 10⁻⁶ where the drift is that small at
+    s/D ≤ 3.2)."""
     for node in solved[0]:
         mid, inner = node["drift_force"].values, node["drift_force_inner_surface"].values
         floor = 2e-5 * (1 + float(node.gap_over_diameter))

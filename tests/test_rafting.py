@@ -384,7 +384,7 @@ def test_chains_with_barriers_agree_with_the_bits_before_rafting():
             np.testing.assert_array_equal(now[regular], before[regular], err_msg=column)
         elif column == "energy_residual":
             # A difference of the books over the largest of them: rounding moves it on the books' scale,
-            # not its own (3e-8 of the books, 9e-4 of a residual of 3e-5, after waves.sin_cos's change).
+            # not its own (3e-8 of the books, 9e-4 of a residual of 3e-5, on a trial change of waves.sin_cos, not kept).
             np.testing.assert_allclose(now[regular], before[regular], rtol=0.0, atol=1e-6, err_msg=column)
         else:
             np.testing.assert_allclose(now[regular], before[regular], rtol=1e-4, atol=1e-8, err_msg=column)
