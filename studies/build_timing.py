@@ -4,11 +4,15 @@
 build on other cases with barriers, and the whole build on the rest; each gives the whole build's
 bits on the cases it takes. This study launches the whole build and the build ``kernel_for`` picks
 for tiled paper cases under one forcing, alternating, best of ``--rounds`` launches each on one CPU
-thread (or one GPU), and checks that every output agrees bit for bit.
+thread (or one GPU), and checks that every output agrees bit for bit. ``--only picked`` launches
+the picked build alone (``studies/device_tree_ab.sh`` times source trees that way), with no check.
+Each build's steps and collisions are printed beside its time, so that two trees' runs can be
+seen to do the same work.
 
     python studies/build_timing.py --forcing pair --cases 300 --rounds 6
     python studies/build_timing.py --forcing potential
     python studies/build_timing.py --forcing slope --device cuda --cases 100000
+    python studies/build_timing.py --forcing slope --device cuda --cases 262144 --rounds 3 --only picked
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ def main(argv=None) -> int:
     parser.add_argument("--cases", type=int, default=300)
     parser.add_argument("--rounds", type=int, default=6)
     parser.add_argument("--device", default="cpu")
+    parser.add_argument("--only", choices=("whole", "picked"), help="launch one build alone (no bit check)")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/build_timing.py {' '.join(sys.argv[1:] if argv is None else argv)}".strip())
     device = resolve_device(args.device)
@@ -48,6 +53,8 @@ def main(argv=None) -> int:
     settings = integrator_settings(options)
     slots = np.full(args.cases, -1, dtype=np.int32)
     builds = {"whole": two_disk.integrate_two_disk, "picked": two_disk.kernel_for(packed, slice(0, args.cases))}
+    if args.only:
+        builds = {args.only: builds[args.only]}
     best, outputs = {name: np.inf for name in builds}, {}
     for _round in range(args.rounds + 1):  # the first round builds and loads the module
         for name, kernel in builds.items():
@@ -58,6 +65,12 @@ def main(argv=None) -> int:
             if _round:
                 best[name] = min(best[name], time.perf_counter() - started)
             outputs[name] = two_disk.download_outputs(out, args.cases, options.event_capacity, device)
+    for name, raw in outputs.items():
+        steps = int(raw["steps_accepted"].sum() + raw["steps_rejected"].sum())
+        print(f"{name} ({builds[name].key}): best {best[name]:.4f} s of {args.rounds}, {steps} steps, "
+              f"{int(raw['collision_count'].sum())} collisions")
+    if args.only:
+        return 0
     same = all(np.array_equal(outputs["whole"][key], outputs["picked"][key], equal_nan=True)
                for key in outputs["whole"] if key != "trajectory")
     picked = builds["picked"].key

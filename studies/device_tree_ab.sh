@@ -1,5 +1,5 @@
 #!/bin/bash
-# Source trees side by side on one GPU: the lean kernel alone (studies/lean_kernel_time.py) under
+# Source trees side by side on one GPU: the lean kernel alone (studies/build_timing.py --only picked) under
 # the working tree's floewarp and under each earlier tree, alternating, two rounds.
 # Here, first (each REV's floewarp/ and kernels/ Python files, into an ignored folder):
 #   bash studies/device_tree_ab.sh --pack b4fbf08 d7156c5
@@ -9,6 +9,7 @@
 # stay the working tree's), so it runs that tree's kernels and host code.
 set -u
 TREES=floewarp-output/tree_ab
+TIMING="--forcing slope --device cuda --cases 262144 --rounds 3 --only picked"
 if [ "${1:-}" = "--pack" ]; then
   shift; rm -rf "$TREES" && mkdir -p "$TREES"
   for rev in "$@"; do
@@ -28,10 +29,10 @@ done
 for round in 1 2; do
   for archive in "$TREES"/*.tgz; do
     rev=$(basename "$archive" .tgz); log "round $round: $rev"
-    PYTHONPATH=${HEAD_PATH/\/tmp\/project-site//tmp/site-$rev} timeout 240 python3 studies/lean_kernel_time.py \
-      --device cuda --cases 262144 --launches 3 2>&1 | grep -E "^launch|^best" | tee -a "$OUT/tree_ab_$rev.txt"
+    PYTHONPATH=${HEAD_PATH/\/tmp\/project-site//tmp/site-$rev} timeout 240 python3 studies/build_timing.py $TIMING \
+      2>&1 | grep -E "^picked" | tee -a "$OUT/tree_ab_$rev.txt"
   done
   log "round $round: working tree"
-  PYTHONPATH=$HEAD_PATH timeout 240 python3 studies/lean_kernel_time.py --device cuda --cases 262144 --launches 3 2>&1 \
-    | grep -E "^launch|^best" | tee -a "$OUT/tree_ab_head.txt"
+  PYTHONPATH=$HEAD_PATH timeout 240 python3 studies/build_timing.py $TIMING 2>&1 | grep -E "^picked" \
+    | tee -a "$OUT/tree_ab_head.txt"
 done
