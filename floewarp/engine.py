@@ -2,8 +2,8 @@
 
 ``simulate`` reads as its phases: check the cases and options (``check_cases``), choose the
 traced cases (``_trajectory_slots``), pack the cases into the kernel's arrays
-(``two_disk.pack_cases``), launch the kernel shard by shard (``_launch``), and build the tables
-(``_tables``). The options are one ``SimulateOptions`` record (``floewarp.options``).
+(``two_disk.pack_cases``), launch the kernel shard by shard (``_launch``), and build the tables,
+each shard's as it comes back (``_ResultAssembly``). The options are one ``SimulateOptions`` record (``floewarp.options``).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import math
 import os
 import time
 import warnings
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -405,16 +405,17 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
     order = cost_order(packed) if launch_order == "cost" else None
-    raw = _launch(packed, device, options, slots, sample_count, timings, started, threads, progress, order)
+    assembly = _ResultAssembly(complete, waves, potential, steady_start, options.event_capacity, slots, sample_count,
+                               order)
+    _launch(packed, device, options, slots, sample_count, timings, started, threads, assembly, progress, order)
     tables_started = time.perf_counter()
     settings = dict(method=options.method, rtol=options.rtol, atol=options.atol,
                     dt=options.dt if options.method == "rk4" else None, max_step_periods=options.max_step_periods,
                     max_steps=options.max_steps, event_capacity=options.event_capacity,
                     resting_speed=options.resting_speed, steady_window=options.steady_window, device=str(device),
                     sample_rate=options.sample_rate if slot_of else None, precision=options.precision)
-    result = _tables(complete, waves, potential, steady_start, raw, options.event_capacity, slot_of, 1.0 / options.sample_rate,
-                     settings)
-    timings["tables"] += time.perf_counter() - tables_started
+    result = assembly.finish(1.0 / options.sample_rate, slot_of, settings)
+    timings["tables"] = time.perf_counter() - tables_started
     result.timings = timings
     return result
 
@@ -462,20 +463,26 @@ CUDA_CHUNK = 1 << 18
 and bound the device memory of the event logs (event_capacity rows per case)."""
 
 
-def _launch(packed, device, options: SimulateOptions, slots, sample_count, timings, started, threads, progress=False,
-            order=None):
+def _launch(packed, device, options: SimulateOptions, slots, sample_count, timings, started, threads, assembly,
+            progress=False, order=None):
     """Upload, launch, compact the event logs and copy back, shard by shard (``_shard_bounds``),
     the cases in ``order`` (``cost_order``; None: the table's), each shard's rows gathered as it is
-    uploaded and its outputs put back in the table's order as they are gathered (``_gather``).
+    uploaded, and hand each shard's outputs to ``assembly`` (``_ResultAssembly.add``) as they come
+    back, on the calling thread.
+
     On the CPU the shards run concurrently in ``threads`` threads (a Warp CPU launch runs on one
-    core and releases the GIL); on a GPU they are enqueued back to back, each chunk's upload (one
-    pinned buffer, asynchronous) queued behind the previous chunk's kernel, and copied back in
-    order. Cases are independent, so the shards give the same bits as one launch. With
-    ``progress`` a progress bar counts the cases as their shards finish.
+    core and releases the GIL), and the calling thread builds each shard's tables while the others
+    run. On a GPU the chunks run one after another: while chunk k's kernel runs, chunk k + 1 is
+    gathered into its pinned upload buffer; chunk k's outputs are copied back as soon as its kernel
+    ends, chunk k + 1 is launched at once, and the host builds chunk k's tables while it runs.
+    Cases are independent, so the shards give the same bits as one launch. With ``progress`` a
+    progress bar counts the cases as their shards finish.
 
     Stage times go to ``timings``: prepare (checks and packing), upload, kernel (on a GPU the
-    integration kernels' own time, from CUDA events; on the CPU the wall time of the shard loop),
-    download (event compaction and copies back) and run (the wall time of the whole loop)."""
+    integration kernels' own time, from CUDA events; on the CPU the wall time until the last
+    shard's kernel ended), download (event compaction and copies back), run (the wall time of the
+    whole loop, the tables built during it included) and shard_tables (the host's time building the
+    shards' tables, most of it during the run)."""
     wp = warp()
     kernels = kernel_module(options.precision)
     case_count = len(slots)
@@ -483,7 +490,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     settings = integrator_settings(options)
     bounds = _shard_bounds(case_count, device, threads, progress)
     bar = _progress_bar(case_count, "cases", progress)
-    stage = {"upload": 0.0, "kernel": 0.0, "download": 0.0}
+    stage = {"upload": 0.0, "kernel": 0.0, "download": 0.0, "shard_tables": 0.0, "kernel_end": 0.0}
 
     def shard_slots(rows):
         # Rows of the shard's own trajectory array, in launch order (the global slots follow the
@@ -493,13 +500,21 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         local[selected] = np.arange(int(selected.sum()), dtype=np.int32)
         return local
 
-    def enqueue(start, stop):
+    def upload(start, stop):
         begun = time.perf_counter()
         rows = _shard_rows(start, stop, order)
         cases, keep = kernels.upload_cases(packed, rows, device)
-        out = kernels.allocate_outputs(stop - start, event_capacity, shard_slots(rows), sample_count, device,
-                                       tracking=options.tracking_rate > 0)
+        local_slots = shard_slots(rows)
+        slot_array, staged_slots = kernels.stage_to_device(local_slots, wp.int32, device)
+        out = kernels.allocate_outputs(stop - start, event_capacity, slot_array, sample_count, device,
+                                       tracking=options.tracking_rate > 0,
+                                       traced=int(np.count_nonzero(local_slots >= 0)))
+        keep = (keep, staged_slots)
         stage["upload"] += time.perf_counter() - begun
+        return start, stop, rows, cases, keep, out
+
+    def launch(uploaded):
+        start, stop, rows, cases, keep, out = uploaded
         events = None
         if device.is_cuda:
             events = (wp.Event(device, enable_timing=True), wp.Event(device, enable_timing=True))
@@ -509,21 +524,28 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         wp.launch(kernel, dim=stop - start, inputs=[cases, settings, out], device=device)
         if events is not None:
             wp.record_event(events[1])
-        return out, keep, events
+        return start, stop, out, keep, events
 
-    def collect(start, stop, out, events):
+    def collect(launched):
+        start, stop, out, _keep, events = launched
         begun = time.perf_counter()
         raw = kernels.download_outputs(out, stop - start, event_capacity, device)
         if events is not None:
             stage["kernel"] += wp.get_event_elapsed_time(events[0], events[1]) / 1000.0
         stage["download"] += time.perf_counter() - begun
-        if bar is not None:
-            bar.update(stop - start)
         return start, stop, raw
 
     def run_shard(start, stop):
-        out, keep, events = enqueue(start, stop)
-        return collect(start, stop, out, events)
+        return *collect(launch(upload(start, stop))), time.perf_counter()
+
+    def add(part, ended=None):
+        begun = time.perf_counter()
+        if ended is not None:
+            stage["kernel_end"] = max(stage["kernel_end"], ended)
+        assembly.add(*part)
+        stage["shard_tables"] += time.perf_counter() - begun
+        if bar is not None:
+            bar.update(part[1] - part[0])
 
     wp.synchronize_device(device)
     launched = time.perf_counter()
@@ -531,21 +553,24 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     pairs = list(zip(bounds[:-1], bounds[1:]))
     try:
         if device.is_cuda:
-            # Enqueue the next chunk before copying the previous one back, so that its upload
-            # and launch are queued while that kernel runs.
-            parts, pending = [], None
-            for start, stop in pairs:
-                queued = (start, stop, *enqueue(start, stop))
-                if pending is not None:
-                    parts.append(collect(pending[0], pending[1], pending[2], pending[4]))
-                pending = queued
-            parts.append(collect(pending[0], pending[1], pending[2], pending[4]))
+            running = launch(upload(*pairs[0]))
+            assembly.derive()
+            for pair in pairs[1:]:
+                uploaded = upload(*pair)  # queued behind the running kernel
+                part = collect(running)
+                running = launch(uploaded)
+                add(part)
+            add(collect(running))
         elif len(pairs) == 1:
-            parts = [run_shard(*pairs[0])]
+            *part, ended = run_shard(*pairs[0])
+            add(part, ended)
         else:
             pool = ThreadPoolExecutor(min(threads, len(pairs)))
             try:
-                parts = [future.result() for future in [pool.submit(run_shard, *pair) for pair in pairs]]
+                # In the order they finish: the tables of one shard are built while others run.
+                for future in as_completed([pool.submit(run_shard, *pair) for pair in pairs]):
+                    *part, ended = future.result()
+                    add(part, ended)
             except BaseException:
                 pool.shutdown(wait=True, cancel_futures=True)  # Ctrl-C: finish the shards in flight only
                 raise
@@ -556,12 +581,9 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
             bar.close()
     finished = time.perf_counter()
     timings["run"] = finished - launched
-    timings.update({name: seconds for name, seconds in stage.items() if name != "kernel"})
-    timings["kernel"] = stage["kernel"] if device.is_cuda else timings["run"]
-    raw = _gather(parts, slots, sample_count, packed, order)
-    timings["tables"] = time.perf_counter() - finished
+    timings.update({name: seconds for name, seconds in stage.items() if name not in ("kernel", "kernel_end")})
+    timings["kernel"] = stage["kernel"] if device.is_cuda else stage["kernel_end"] - launched
     timings["threads"] = min(threads, len(pairs)) if device.is_cpu else 1
-    return raw
 
 
 def kernel_module(precision: str):
@@ -596,59 +618,6 @@ def _shard_rows(start, stop, order):
     """The table rows of the shard that launches cases start..stop of ``order`` (a slice where
     the order is the table's)."""
     return slice(start, stop) if order is None else order[start:stop]
-
-
-def _gather(parts, slots, sample_count, packed, order=None):
-    """One raw dict from the shards' (start, stop, raw) downloads, in the table's order (each
-    shard's cases are rows ``_shard_rows(start, stop, order)`` of it): per-case arrays in table
-    order, each case's events kept together in time order at its offset (event_offset, shape
-    (cases + 1,)), trajectories placed at their global slots, shape (slots, sample_count, 4). In
-    the cost order the shards are joined as launched and then taken in table order (one gather per
-    array, faster in numpy than a scatter per shard)."""
-    raws = [raw for _, _, raw in parts]
-    raw = {}
-    for name in raws[0]:
-        if name == "event_offset":
-            offsets, base = [np.zeros(1, dtype=np.int64)], 0
-            for part in raws:
-                offsets.append(part["event_offset"][1:] + base)
-                base += int(part["event_offset"][-1])
-            raw[name] = np.concatenate(offsets)
-        elif name != "trajectory":
-            raw[name] = np.concatenate([part[name] for part in raws]) if len(raws) > 1 else raws[0][name]
-    trajectory = np.zeros((max(int(slots.max()) + 1, 1) if len(slots) else 1, sample_count, 4))
-    for start, stop, part in parts:
-        local = slots[_shard_rows(start, stop, order)]
-        traced = local[local >= 0]
-        if len(traced):
-            trajectory[traced] = part["trajectory"][: len(traced)]
-    if order is not None:
-        raw = _in_table_order(raw, order)
-    raw["trajectory"] = trajectory
-    raw["trajectory_slot"] = slots
-    raw["_s0"] = packed["rest_position_2"] - packed["rest_position_1"] - packed["diameter"]
-    return raw
-
-
-def _in_table_order(raw: dict, order: np.ndarray) -> dict:
-    """Per-case arrays and events (with event_offset) of cases joined in launch ``order``, taken
-    in the table's order: each case's events stay together, in time order."""
-    count = len(order)
-    position = np.empty(count, dtype=np.int64)
-    position[order] = np.arange(count)
-    offsets = raw["event_offset"]
-    counts = np.take(np.diff(offsets), position)
-    restored = np.zeros(count + 1, dtype=np.int64)
-    np.cumsum(counts, out=restored[1:])
-    # Row k of a case's events, at restored offset + k, comes from its launched offset + k.
-    rows = np.repeat(np.take(offsets[:-1], position) - restored[:-1], counts) + np.arange(int(restored[-1]))
-    table = {"event_offset": restored}
-    for name, values in raw.items():
-        if name in two_disk.EVENT_FIELDS:
-            table[name] = np.take(values, rows)
-        elif name != "event_offset":
-            table[name] = np.take(values, position)
-    return table
 
 
 def _progress_bar(total, unit, enabled):
@@ -698,43 +667,28 @@ def _status_words(bits):
     return join_words(word for bit, word in STATUS_BITS.items() if bits & bit)
 
 
-def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_of, sample_interval, settings):
-    labels = complete.index
-    derived = {
-        "wavenumber": waves["wavenumber"],
-        "frequency": waves["frequency"],
-        "wavelength": waves["wavelength"],
-        "a_over_s0": complete["amplitude"].to_numpy() / complete["s0"].to_numpy(),
-        "wavelength_over_D": np.asarray(waves["wavelength"]) / complete["diameter"].to_numpy(),
-        **physics_domain(complete["amplitude"].to_numpy(), waves["wavenumber"], complete["depth"].to_numpy(),
-                         complete["diameter"].to_numpy(), slope_forcing=~potential["rows"],
-                         pair_carried=potential["pair_rows"] & pair_interaction_carried(
-                             waves["wavenumber"], complete["depth"].to_numpy(), complete["diameter"].to_numpy(),
-                             disk_draft(complete["mass"].to_numpy(), complete["diameter"].to_numpy(),
-                                        complete["water_density"].to_numpy()))),
-        "surge_added_mass": potential["surge_added_mass"],
-        "surge_damping": potential["surge_damping"],
-        "surge_rao_linear": potential["surge_rao_linear"],
-        "drift_force_1": complete["M_d"].to_numpy() - complete["M_s"].to_numpy(),
-        "drift_force_2": complete["M_d"].to_numpy() + complete["M_s"].to_numpy(),
-    }
 
+
+def _case_outputs(raw: dict, inputs: dict, event_capacity: int) -> dict:
+    """The summary's output columns (``SUMMARY_OUTPUT_COLUMNS``) of the cases of one shard, from
+    the kernel's per-case outputs ``raw`` (``two_disk.download_outputs``) and the cases' own
+    ``inputs`` (omega [rad/s], wavenumber [1/m], depth, amplitude, s0 [m], steady_start [s], each
+    shape (shard cases,)). A failed case's numbers are still here; ``_ResultAssembly.finish``
+    masks them."""
     count = raw["collision_count"].astype(np.int64)
-    failed = (raw["status"] & FAILED_BITS) != 0
     with np.errstate(invalid="ignore", divide="ignore"):
         f_col = collision_frequency(count, raw["t_first"], raw["t_last"])
         has = count > 0
         window = raw["steady_duration"]
         in_window = window > 0
-        depth = complete["depth"].to_numpy()
-        amplitude = complete["amplitude"].to_numpy()
-        surge = _surge_fit(raw, waves["omega"], steady_start, in_window)
+        depth, amplitude, wavenumber = inputs["depth"], inputs["amplitude"], inputs["wavenumber"]
+        surge = _surge_fit(raw, inputs["omega"], inputs["steady_start"], in_window)
 
         def clock_share(samples):
             # No samples in a steady window: the clock was off, no water could reach an edge.
             return np.where(raw["clock_samples"] > 0, samples / np.maximum(raw["clock_samples"], 1),
                             np.where(in_window, 0.0, np.nan))
-        values = {
+        return {
             "n_collisions": count,
             "f_col": f_col,
             "v_col_mean": np.where(has, raw["v_col_sum"] / np.maximum(count, 1), np.nan),
@@ -745,16 +699,17 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
             "midpoint_drift": np.where(in_window, raw["midpoint_integral"] / window, np.nan),
             "surge_amplitude_1": surge[1][0],
             "surge_phase_1": surge[1][1],
-            "surge_rao_1": surge_rao(surge[1][0], amplitude, waves["wavenumber"], depth),
+            "surge_rao_1": surge_rao(surge[1][0], amplitude, wavenumber, depth),
             "surge_amplitude_2": surge[2][0],
             "surge_phase_2": surge[2][1],
-            "surge_rao_2": surge_rao(surge[2][0], amplitude, waves["wavenumber"], depth),
+            "surge_rao_2": surge_rao(surge[2][0], amplitude, wavenumber, depth),
             "relative_surge": relative_surge(surge[1][0], surge[1][1], surge[2][0], surge[2][1]),
             "min_gap": raw["min_gap"],
-            "v_col_tracked_mean": np.where(raw["tracked_count"] > 0, raw["v_col_tracked_sum"] / np.maximum(raw["tracked_count"], 1), np.nan),
+            "v_col_tracked_mean": np.where(raw["tracked_count"] > 0,
+                                           raw["v_col_tracked_sum"] / np.maximum(raw["tracked_count"], 1), np.nan),
             "v_col_tracked_max": np.where(raw["tracked_count"] > 0, raw["v_col_tracked_max"], np.nan),
             "n_rafting": raw["raft_count"].astype(np.int64),
-            "rafted": (raw["raft_count"] > 0) | (complete["s0"].to_numpy() < 0),
+            "rafted": (raw["raft_count"] > 0) | (inputs["s0"] < 0),
             "raft_time_fraction": np.where(in_window, raw["raft_time"] / window, np.nan),
             "max_overlap": raw["max_overlap"],
             "overwash_fraction": clock_share(raw["overwash_samples"]),
@@ -763,7 +718,7 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
             "overwash_fraction_2": clock_share(raw["overwash_samples_2"]),
             "collision_dissipation": raw["collision_work"],
             "friction_dissipation": raw["friction_work"],
-            "steady_start": np.where(in_window, steady_start, np.nan),
+            "steady_start": np.where(in_window, inputs["steady_start"], np.nan),
             "events_logged": np.minimum(count, event_capacity),
             "events_dropped": raw["events_dropped"].astype(np.int64),
             "resting_contacts": raw["resting_contacts"].astype(np.int64),
@@ -771,58 +726,163 @@ def _tables(complete, waves, potential, steady_start, raw, event_capacity, slot_
             "steps_rejected": raw["steps_rejected"].astype(np.int64),
             "status": _status_column(raw["status"]),
         }
-    follows = potential.get("pair_follows")
-    if follows is not None and follows.any():
-        _drifts_at_mean_gap(complete, waves, follows, values["separation_mean"], derived)
-    # One frame built from its columns without copying them (copy=False keeps a block per column:
-    # consolidating 90 columns of 10⁶ cases into blocks, and concatenating the outputs to the inputs,
-    # took most of the tables' time); an input the dispersion relation completes (frequency) takes
-    # its output's values in its place.
-    columns = {**derived, **values}
-    inputs = {name: columns.pop(name) if name in columns else complete[name] for name in complete.columns}
-    summary = pd.DataFrame({**inputs, **columns}, index=labels, copy=False)
-    numeric = [name for name in SUMMARY_OUTPUT_COLUMNS
-               if name not in ("status", "regime", "steps_accepted", "steps_rejected", "rafted", "overwash")]
-    if failed.any():
-        for name in numeric:
-            summary[name] = summary[name].astype(np.float64)
-        summary.loc[failed, numeric] = np.nan
-        summary.loc[failed, "regime"] = None
 
-    # The kernel's event log arrives compacted (two_disk.download_outputs): case i's events are
-    # rows event_offset[i] to event_offset[i + 1]; a failed case's are dropped.
+
+def _shard_events(raw: dict, rows: np.ndarray, failed: np.ndarray) -> dict:
+    """One shard's logged events as the events table's columns, in the shard's order: "row", the
+    table row of each event's case; "k", its place in that case's log; t, v1, v2, v_col and
+    "kind_code" (0 a collision, 1 rafting: ``EVENT_KINDS``); and "logged", the events kept per
+    case, shape (shard cases,). A failed case's events are dropped (``raw``:
+    ``two_disk.download_outputs``'s compacted log, case i's events at rows event_offset[i] to
+    event_offset[i + 1])."""
     offsets = raw["event_offset"]
     logged = np.diff(offsets)
-    rows = np.repeat(np.arange(len(labels)), logged)
     k = np.arange(int(offsets[-1]), dtype=np.int64) - np.repeat(offsets[:-1], logged)
-    kept = ~failed[rows]
-    rows, k = rows[kept], k[kept]
-    v1 = raw["event_velocity_1"][kept]
-    v2 = raw["event_velocity_2"][kept]
-    events = pd.DataFrame(copy=False, data={
-        "case": labels.take(rows),
-        "k": k.astype(np.int64),
-        "t": raw["event_time"][kept],
-        "v1": v1,
-        "v2": v2,
-        "v_col": 0.5 * np.abs(v1 - v2),
-        # Picked from an object array of the two words (references, no new strings): np.where's
-        # fixed-width strings turned into 10⁶ Python strings cost a third of a second per 10⁶ events.
-        "kind": EVENT_KINDS[(raw["event_kind"][kept] != 0).astype(np.intp)],
-    })
+    case = np.repeat(np.arange(len(logged)), logged)
+    t, v1, v2, kind = raw["event_time"], raw["event_velocity_1"], raw["event_velocity_2"], raw["event_kind"]
+    if failed.any():
+        kept = ~failed[case]
+        case, k, t, v1, v2, kind = case[kept], k[kept], t[kept], v1[kept], v2[kept], kind[kept]
+        logged = np.where(failed, 0, logged)
+    return {"row": rows[case], "k": k, "t": t, "v1": v1, "v2": v2, "v_col": 0.5 * np.abs(v1 - v2),
+            "kind_code": (kind != 0).astype(np.int8), "logged": logged}
 
-    frames = []
-    for label, slot in slot_of.items():
-        position = labels.get_loc(label)
-        if failed[position]:
-            continue
-        n = int(math.floor(float(complete["duration"].iloc[position]) / sample_interval * (1 + 1e-12))) + 1
-        samples = raw["trajectory"][slot, :n]
-        frames.append(pd.DataFrame({
-            "case": [label] * n,
-            "t": np.arange(n) * sample_interval,
-            "X1": samples[:, 0], "X2": samples[:, 1], "V1": samples[:, 2], "V2": samples[:, 3],
-        }))
-    columns = ["case", "t", "X1", "X2", "V1", "V2"]
-    trajectories = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
-    return SimulationResult(summary=summary, events=events, trajectories=trajectories, settings=settings)
+
+class _ResultAssembly:
+    """The tables of one ``simulate`` call, built shard by shard as the kernel's outputs come back
+    (``add``), so that on a GPU the host builds one chunk's tables while the next chunk's kernel
+    runs, and then joined (``finish``): every per-case column is written at its cases' table rows,
+    so the tables come back in the table's order whatever order the cases were launched in."""
+
+    def __init__(self, complete: pd.DataFrame, waves: dict, potential: dict, steady_start: np.ndarray,
+                 event_capacity: int, slots: np.ndarray, sample_count: int, order: np.ndarray | None):
+        self.complete, self.waves, self.potential = complete, waves, potential
+        self.event_capacity, self.slots, self.order = event_capacity, slots, order
+        self.inputs = {"omega": np.asarray(waves["omega"]), "wavenumber": np.asarray(waves["wavenumber"]),
+                       "depth": complete["depth"].to_numpy(), "amplitude": complete["amplitude"].to_numpy(),
+                       "s0": complete["s0"].to_numpy(), "steady_start": steady_start}
+        count = len(complete)
+        self.columns = None
+        self.failed = np.zeros(count, dtype=bool)
+        self.logged = np.zeros(count, dtype=np.int64)
+        self.events = []
+        self.trajectory = np.zeros((max(int(slots.max()) + 1, 1) if count else 1, sample_count, 4))
+        self.derived = None
+
+    def derive(self) -> None:
+        """The summary's derived columns (``DERIVED_COLUMNS``): the cases' own, known before the
+        kernel ends (a GPU run computes them while its first chunk runs)."""
+        if self.derived is not None:
+            return
+        complete, waves, potential = self.complete, self.waves, self.potential
+        diameter = complete["diameter"].to_numpy()
+        self.derived = {
+            "wavenumber": waves["wavenumber"],
+            "frequency": waves["frequency"],
+            "wavelength": waves["wavelength"],
+            "a_over_s0": complete["amplitude"].to_numpy() / complete["s0"].to_numpy(),
+            "wavelength_over_D": np.asarray(waves["wavelength"]) / diameter,
+            **physics_domain(complete["amplitude"].to_numpy(), waves["wavenumber"], complete["depth"].to_numpy(),
+                             diameter, slope_forcing=~potential["rows"],
+                             pair_carried=potential["pair_rows"] & pair_interaction_carried(
+                                 waves["wavenumber"], complete["depth"].to_numpy(), diameter,
+                                 disk_draft(complete["mass"].to_numpy(), diameter,
+                                            complete["water_density"].to_numpy()))),
+            "surge_added_mass": potential["surge_added_mass"],
+            "surge_damping": potential["surge_damping"],
+            "surge_rao_linear": potential["surge_rao_linear"],
+            "drift_force_1": complete["M_d"].to_numpy() - complete["M_s"].to_numpy(),
+            "drift_force_2": complete["M_d"].to_numpy() + complete["M_s"].to_numpy(),
+        }
+
+    def add(self, start: int, stop: int, raw: dict) -> None:
+        """The outputs ``raw`` (``two_disk.download_outputs``) of the shard that launched cases
+        start..stop of the launch order: its summary columns, events and traces, at its cases' rows."""
+        rows = _shard_rows(start, stop, self.order)
+        row_numbers = np.arange(start, stop) if isinstance(rows, slice) else rows
+        outputs = _case_outputs(raw, {name: values[rows] for name, values in self.inputs.items()},
+                                self.event_capacity)
+        if self.columns is None:
+            count = len(self.complete)
+            self.columns = {name: np.empty(count, dtype=values.dtype) for name, values in outputs.items()}
+        for name, values in outputs.items():
+            self.columns[name][rows] = values
+        failed = (raw["status"] & FAILED_BITS) != 0
+        self.failed[rows] = failed
+        events = _shard_events(raw, row_numbers, failed)
+        self.logged[rows] = events.pop("logged")
+        self.events.append(events)
+        local = self.slots[rows]
+        traced = local[local >= 0]
+        if len(traced):
+            self.trajectory[traced] = raw["trajectory"][: len(traced)]
+
+    def finish(self, sample_interval: float, slot_of: dict, settings: dict) -> SimulationResult:
+        """The summary, events and trajectories tables, in the table's order."""
+        self.derive()
+        return SimulationResult(summary=self._summary(), events=self._events(),
+                                trajectories=self._trajectories(sample_interval, slot_of), settings=settings)
+
+    def _summary(self) -> pd.DataFrame:
+        complete, derived, failed = self.complete, self.derived, self.failed
+        follows = self.potential.get("pair_follows")
+        if follows is not None and follows.any():
+            _drifts_at_mean_gap(complete, self.waves, follows, self.columns["separation_mean"], derived)
+        # One frame built from its columns without copying them (copy=False keeps a block per column:
+        # consolidating 90 columns of 10⁶ cases into blocks, and concatenating the outputs to the inputs,
+        # took most of the tables' time); an input the dispersion relation completes (frequency) takes
+        # its output's values in its place.
+        columns = {**derived, **self.columns}
+        inputs = {name: columns.pop(name) if name in columns else complete[name] for name in complete.columns}
+        summary = pd.DataFrame({**inputs, **columns}, index=complete.index, copy=False)
+        if failed.any():
+            numeric = [name for name in SUMMARY_OUTPUT_COLUMNS
+                       if name not in ("status", "regime", "steps_accepted", "steps_rejected", "rafted", "overwash")]
+            for name in numeric:
+                summary[name] = summary[name].astype(np.float64)
+            summary.loc[failed, numeric] = np.nan
+            summary.loc[failed, "regime"] = None
+        return summary
+
+    def _events(self) -> pd.DataFrame:
+        # Case r's events go to rows offsets[r] + k of the table: the shards' events, each in its
+        # launch order, are put in the table's order by one scatter per column.
+        offsets = np.zeros(len(self.logged) + 1, dtype=np.int64)
+        np.cumsum(self.logged, out=offsets[1:])
+        names = ("row", "k", "t", "v1", "v2", "v_col", "kind_code")
+        if len(self.events) == 1 and self.order is None:
+            table = self.events[0]
+        else:
+            table = {name: np.empty(int(offsets[-1]), dtype=self.events[0][name].dtype) for name in names}
+            for part in self.events:
+                destination = offsets[part["row"]] + part["k"]
+                for name in names:
+                    table[name][destination] = part[name]
+        return pd.DataFrame(copy=False, data={
+            "case": self.complete.index.take(table["row"]),
+            "k": table["k"],
+            "t": table["t"],
+            "v1": table["v1"],
+            "v2": table["v2"],
+            "v_col": table["v_col"],
+            # Picked from an object array of the two words (references, no new strings): np.where's
+            # fixed-width strings turned into 10⁶ Python strings cost a third of a second per 10⁶ events.
+            "kind": EVENT_KINDS[table["kind_code"]],
+        })
+
+    def _trajectories(self, sample_interval: float, slot_of: dict) -> pd.DataFrame:
+        frames = []
+        labels = self.complete.index
+        for label, slot in slot_of.items():
+            position = labels.get_loc(label)
+            if self.failed[position]:
+                continue
+            n = int(math.floor(float(self.complete["duration"].iloc[position]) / sample_interval * (1 + 1e-12))) + 1
+            samples = self.trajectory[slot, :n]
+            frames.append(pd.DataFrame({
+                "case": [label] * n,
+                "t": np.arange(n) * sample_interval,
+                "X1": samples[:, 0], "X2": samples[:, 1], "V1": samples[:, 2], "V2": samples[:, 3],
+            }))
+        columns = ["case", "t", "X1", "X2", "V1", "V2"]
+        return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)

@@ -252,7 +252,7 @@ def upload_cases(packed: dict, rows, device) -> tuple:
         if name != "pair_table":
             groups.setdefault(var.type.dtype, []).append(name)
     table = np.ascontiguousarray(packed["pair_table"][rows], dtype=wp.dtype_to_numpy(real))
-    cases.pair_table = wp.array(table, dtype=real, device=device, copy=not device.is_cpu)
+    cases.pair_table, staged_table = stage_to_device(table, real, device)
     if device.is_cpu:
         kept = {}
         for dtype, names in groups.items():
@@ -260,7 +260,7 @@ def upload_cases(packed: dict, rows, device) -> tuple:
                 kept[name] = np.ascontiguousarray(packed[name][rows], dtype=wp.dtype_to_numpy(dtype))
                 setattr(cases, name, wp.array(kept[name], dtype=dtype, device=device, copy=False))
         return cases, (packed, table, kept)
-    keep = [cases.pair_table]
+    keep = [cases.pair_table, staged_table]
     for dtype, names in groups.items():
         staging = wp.empty((len(names), count), dtype=dtype, device="cpu", pinned=True)
         host = staging.numpy()
@@ -389,21 +389,38 @@ EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2", "event_kin
 SCRATCH_FIELDS = ("tracker_ring",)
 
 
+def stage_to_device(values: np.ndarray, dtype, device) -> tuple:
+    """``values`` as a Warp array of ``dtype`` on ``device``, and what must stay alive until the copy
+    has finished. On the CPU the array aliases ``values`` (nothing to keep); on a GPU ``values``
+    goes through a pinned host buffer in one asynchronous copy, because a copy from pageable memory
+    may wait for the kernels already queued (the next chunk is uploaded while one runs)."""
+    if device.is_cpu:
+        return wp.array(values, dtype=dtype, device=device, copy=False), None
+    staging = wp.empty(values.shape, dtype=dtype, device="cpu", pinned=True)
+    staging.numpy()[...] = values
+    array = wp.empty(values.shape, dtype=dtype, device=device)
+    wp.copy(array, staging)
+    return array, staging
+
+
 def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_count: int, device,
-                     tracking: bool = True) -> TwoDiskOutputs:
+                     tracking: bool = True, traced: int | None = None) -> TwoDiskOutputs:
     """TwoDiskOutputs for ``count`` cases on ``device``. The kernel writes every per-case output,
     so those start uninitialised (zeroing them costs as much as a short run on a CPU); only the
     trajectories, of which failed cases leave a tail, start at zero. trajectory_slot: int32
     array, shape (count,), row of each case in the trajectory array or −1. ``tracking``: whether
     the simulated tracker runs (a tracking interval above 0); without it the tracker's ring, which
-    the kernel then never touches, is one column instead of one per case."""
+    the kernel then never touches, is one column instead of one per case. ``trajectory_slot`` may
+    be a Warp array on ``device`` already (``stage_to_device``) with ``traced`` its rows >= 0."""
     out = TwoDiskOutputs()
-    traced = int(np.count_nonzero(np.asarray(trajectory_slot) >= 0))
+    if traced is None:
+        traced = int(np.count_nonzero(np.asarray(trajectory_slot) >= 0))
     for name, var in TwoDiskOutputs.vars.items():
         if name in EVENT_FIELDS:
             setattr(out, name, wp.empty((count, max(event_capacity, 1)), dtype=var.type.dtype, device=device))
         elif name == "trajectory_slot":
-            out.trajectory_slot = wp.array(np.asarray(trajectory_slot, dtype=np.int32), dtype=wp.int32, device=device)
+            out.trajectory_slot = (trajectory_slot if isinstance(trajectory_slot, wp.array) else
+                                   wp.array(np.asarray(trajectory_slot, dtype=np.int32), dtype=wp.int32, device=device))
         elif name == "trajectory":
             out.trajectory = wp.zeros((max(traced, 1), sample_count), dtype=wp.vec4d, device=device)
         elif name == "tracker_ring":
