@@ -500,12 +500,13 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         local[selected] = np.arange(int(selected.sum()), dtype=np.int32)
         return local
 
-    def upload(start, stop):
+    def upload(start, stop, staging=None):
         begun = time.perf_counter()
         rows = _shard_rows(start, stop, order)
-        cases, keep = kernels.upload_cases(packed, rows, device)
+        cases, keep = kernels.upload_cases(packed, rows, device, staging)
         local_slots = shard_slots(rows)
-        slot_array, staged_slots = kernels.stage_to_device(local_slots, wp.int32, device)
+        slot_array, staged_slots = kernels.stage_to_device(local_slots, wp.int32, device,
+                                                           staging.trajectory_slot if staging else None)
         out = kernels.allocate_outputs(stop - start, event_capacity, slot_array, sample_count, device,
                                        tracking=options.tracking_rate > 0,
                                        traced=int(np.count_nonzero(local_slots >= 0)))
@@ -553,10 +554,14 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     pairs = list(zip(bounds[:-1], bounds[1:]))
     try:
         if device.is_cuda:
-            running = launch(upload(*pairs[0]))
+            # Two sets of pinned upload buffers, alternating: nothing pinned is allocated or freed
+            # inside the loop (either would wait for the running kernel).
+            capacity = max(stop - start for start, stop in pairs)
+            staging = [kernels.PinnedStaging(packed, capacity) for _ in range(min(2, len(pairs)))]
+            running = launch(upload(*pairs[0], staging[0]))
             assembly.derive()
-            for pair in pairs[1:]:
-                uploaded = upload(*pair)  # queued behind the running kernel
+            for index, pair in enumerate(pairs[1:], start=1):
+                uploaded = upload(*pair, staging[index % len(staging)])  # queued behind the running kernel
                 part = collect(running)
                 running = launch(uploaded)
                 add(part)

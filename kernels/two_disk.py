@@ -234,44 +234,93 @@ def pack_cases(table, wavenumber, omega, coth_kh, steady_start, period, max_step
     return {name: packed[name] for name in TwoDiskCases.vars}
 
 
-def upload_cases(packed: dict, rows, device) -> tuple:
+def _field_groups() -> dict:
+    """TwoDiskCases' fields but the pair table, by their Warp type: {dtype: [names]}."""
+    groups = {}
+    for name, var in TwoDiskCases.vars.items():
+        if name != "pair_table":
+            groups.setdefault(var.type.dtype, []).append(name)
+    return groups
+
+
+class PinnedStaging:
+    """Pinned host buffers through which chunks of up to ``capacity`` cases of ``packed``
+    (``pack_cases``) go to a GPU: one per field type, one for the pair table and one for the trace
+    slots, reused chunk after chunk. Allocating or freeing pinned memory waits for the device, so
+    a buffer allocated and dropped per chunk would stall the next chunk's kernel; ``simulate``
+    keeps two and alternates (a chunk's copies have ended before its kernel ran, and so before
+    the chunk two later is uploaded)."""
+
+    def __init__(self, packed: dict, capacity: int):
+        self.capacity = capacity
+        self.groups = _field_groups()
+        self.fields = {dtype: wp.empty(len(names) * capacity, dtype=dtype, device="cpu", pinned=True)
+                       for dtype, names in self.groups.items()}
+        self.pair_table = wp.empty(capacity * packed["pair_table"].shape[1], dtype=real, device="cpu", pinned=True)
+        self.trajectory_slot = wp.empty(capacity, dtype=wp.int32, device="cpu", pinned=True)
+
+    @staticmethod
+    def view(buffer, shape: tuple):
+        """The first prod(shape) values of the flat pinned ``buffer``, shaped ``shape`` (contiguous)."""
+        return buffer[: int(np.prod(shape))].reshape(shape)
+
+
+def upload_cases(packed: dict, rows, device, staging: PinnedStaging | None = None) -> tuple:
     """TwoDiskCases of the cases ``rows`` (a slice, or an integer array in the order they are to
     run) of ``pack_cases``'s arrays on ``device``, and what must stay alive until the upload has
     finished. Each field takes its struct field's type: float64 for time, frequency, wavenumber and
     phase, ``real`` for the rest (the same in the float64 build). On the CPU the struct's arrays
     alias the packed numpy arrays where the types agree and ``rows`` is a slice (no copy); on a
-    GPU the rows are gathered into one pinned host buffer per type and go in one asynchronous copy
-    each, and the fields are rows of those device arrays. The pair table, 2-D (one column of zeros
-    without pair cases that follow their gap), is aliased on the CPU and copied on its own to a GPU."""
+    GPU the rows are gathered into one pinned host buffer per type (``staging``'s, or new ones)
+    and go in one asynchronous copy each, and the fields are rows of those device arrays. The pair
+    table, 2-D (one column of zeros without pair cases that follow their gap), is aliased on the
+    CPU and copied on its own to a GPU."""
     if set(packed) != set(TwoDiskCases.vars):
         raise AssertionError(f"packed fields {sorted(set(packed) ^ set(TwoDiskCases.vars))} do not match TwoDiskCases")
     cases = TwoDiskCases()
     count = len(packed["diameter"][rows])
-    groups = {}
-    for name, var in TwoDiskCases.vars.items():
-        if name != "pair_table":
-            groups.setdefault(var.type.dtype, []).append(name)
+    groups = _field_groups()
     table = np.ascontiguousarray(packed["pair_table"][rows], dtype=wp.dtype_to_numpy(real))
-    cases.pair_table, staged_table = stage_to_device(table, real, device)
     if device.is_cpu:
+        cases.pair_table, _ = stage_to_device(table, real, device)
         kept = {}
         for dtype, names in groups.items():
             for name in names:
                 kept[name] = np.ascontiguousarray(packed[name][rows], dtype=wp.dtype_to_numpy(dtype))
                 setattr(cases, name, wp.array(kept[name], dtype=dtype, device=device, copy=False))
         return cases, (packed, table, kept)
-    keep = [cases.pair_table, staged_table]
+    if staging is None:
+        staging = PinnedStaging(packed, count)
+    cases.pair_table, _ = stage_to_device(table, real, device, staging.pair_table)
+    keep = [staging, cases.pair_table]
     for dtype, names in groups.items():
-        staging = wp.empty((len(names), count), dtype=dtype, device="cpu", pinned=True)
-        host = staging.numpy()
+        pinned = PinnedStaging.view(staging.fields[dtype], (len(names), count))
+        host = pinned.numpy()
         for row, name in enumerate(names):
             host[row] = packed[name][rows]
         block = wp.empty((len(names), count), dtype=dtype, device=device)
-        wp.copy(block, staging)
+        wp.copy(block, pinned)
         for row, name in enumerate(names):
             setattr(cases, name, block[row])
-        keep += [staging, block]
+        keep.append(block)
     return cases, tuple(keep)
+
+
+def stage_to_device(values: np.ndarray, dtype, device, pinned=None) -> tuple:
+    """``values`` as a Warp array of ``dtype`` on ``device``, and what must stay alive until the copy
+    has finished. On the CPU the array aliases ``values`` (nothing to keep); on a GPU ``values``
+    goes through a pinned host buffer (``pinned``, flat and at least as large, e.g. a
+    ``PinnedStaging`` buffer; else a new one) in one asynchronous copy: a copy from pageable
+    memory may wait for the kernels already queued (the next chunk is uploaded while one runs)."""
+    if device.is_cpu:
+        return wp.array(values, dtype=dtype, device=device, copy=False), None
+    if pinned is None:
+        pinned = wp.empty(values.size, dtype=dtype, device="cpu", pinned=True)
+    staging = PinnedStaging.view(pinned, values.shape)
+    staging.numpy()[...] = values
+    array = wp.empty(values.shape, dtype=dtype, device=device)
+    wp.copy(array, staging)
+    return array, pinned
 
 
 @wp.struct
@@ -387,20 +436,6 @@ class TwoDiskOutputs:
 
 EVENT_FIELDS = ("event_time", "event_velocity_1", "event_velocity_2", "event_kind")
 SCRATCH_FIELDS = ("tracker_ring",)
-
-
-def stage_to_device(values: np.ndarray, dtype, device) -> tuple:
-    """``values`` as a Warp array of ``dtype`` on ``device``, and what must stay alive until the copy
-    has finished. On the CPU the array aliases ``values`` (nothing to keep); on a GPU ``values``
-    goes through a pinned host buffer in one asynchronous copy, because a copy from pageable memory
-    may wait for the kernels already queued (the next chunk is uploaded while one runs)."""
-    if device.is_cpu:
-        return wp.array(values, dtype=dtype, device=device, copy=False), None
-    staging = wp.empty(values.shape, dtype=dtype, device="cpu", pinned=True)
-    staging.numpy()[...] = values
-    array = wp.empty(values.shape, dtype=dtype, device=device)
-    wp.copy(array, staging)
-    return array, staging
 
 
 def allocate_outputs(count: int, event_capacity: int, trajectory_slot, sample_count: int, device,

@@ -104,6 +104,34 @@ def test_shards_reassemble_in_case_order_with_trajectories_in_list_order(launch_
                 alone.trajectories.reset_index(drop=True), check_exact=True)
 
 
+def _cuda_available() -> bool:
+    from floewarp.device import warp
+    return warp().is_cuda_available()
+
+
+@pytest.mark.skipif(not _cuda_available(), reason="needs a CUDA device (CI has none; run it on the GPU machine)")
+@pytest.mark.parametrize("launch_order", ["table", "cost"])
+def test_gpu_chunks_give_the_tables_of_one_launch(launch_order):
+    """On a GPU, 64 cases in 16 chunks (a progress bar splits a run so) against one launch of all
+    64: the summary, the events and the traces are bit for bit the same. Each chunk is uploaded
+    through pinned buffers reused two chunks later, behind the running kernel, and its tables are
+    built while the next chunk runs (``engine._launch``); none of that may change a value."""
+    base = paper_cases()
+    cases = base.iloc[np.arange(64) % len(base)].reset_index(drop=True)
+    cases["phase"] = np.linspace(0, 6, 64)
+    cases.index = [f"c{i:02d}" for i in range(64)]
+    cases["duration"] = 8.0
+    wanted = ["c05", "c50", "c02", "c33"]
+    chunked = floewarp.simulate(cases, device="cuda", trajectories=wanted, progress=True, event_capacity=3,
+                                launch_order=launch_order)
+    whole = floewarp.simulate(cases, device="cuda", trajectories=wanted, progress=False, event_capacity=3,
+                              launch_order=launch_order)
+    assert chunked.summary["n_collisions"].sum() > 0
+    pd.testing.assert_frame_equal(chunked.summary, whole.summary, check_exact=True)
+    pd.testing.assert_frame_equal(chunked.events, whole.events, check_exact=True)
+    pd.testing.assert_frame_equal(chunked.trajectories, whole.trajectories, check_exact=True)
+
+
 def test_event_log_is_compacted_to_the_logged_events():
     """With room for 2 events per case, each case's table rows are its first min(n_collisions, 2)
     collisions in time order (k = 0, 1), the rest counted as dropped, and a larger log gives the
