@@ -405,9 +405,14 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
     order = cost_order(packed) if launch_order == "cost" else None
+    # On a GPU the host's cores build the tables; on the CPU they run the kernel.
     assembly = _ResultAssembly(complete, waves, potential, steady_start, options.event_capacity, slots, sample_count,
-                               order)
-    _launch(packed, device, options, slots, sample_count, timings, started, threads, assembly, progress, order)
+                               order, threads=os.cpu_count() or 1 if device.is_cuda else 1)
+    try:
+        _launch(packed, device, options, slots, sample_count, timings, started, threads, assembly, progress, order)
+    except BaseException:
+        assembly.close()
+        raise
     tables_started = time.perf_counter()
     settings = dict(method=options.method, rtol=options.rtol, atol=options.atol,
                     dt=options.dt if options.method == "rk4" else None, max_step_periods=options.max_step_periods,
@@ -733,6 +738,29 @@ def _case_outputs(raw: dict, inputs: dict, event_capacity: int) -> dict:
         }
 
 
+#: Cases per block of ``_ResultAssembly.add`` (at least; blocks go to the host threads): its
+#: arrays of 16 384 doubles stay in a core's cache and below the allocator's mmap threshold, where
+#: whole-shard arrays were fresh pages on every numpy call (a shard of 2.6 × 10⁵ cases took twice
+#: as long in one block).
+BLOCK_CASES = 16384
+
+
+def _raw_block(raw: dict, start: int, stop: int) -> dict:
+    """Cases start..stop of one shard's outputs ``raw`` (``two_disk.download_outputs``), as views:
+    the per-case arrays sliced, the events of those cases and their offsets from the block's first."""
+    offsets = raw["event_offset"]
+    first, last = int(offsets[start]), int(offsets[stop])
+    block = {}
+    for name, values in raw.items():
+        if name == "event_offset":
+            block[name] = offsets[start:stop + 1] - first
+        elif name in two_disk.EVENT_FIELDS:
+            block[name] = values[first:last]
+        elif name != "trajectory":
+            block[name] = values[start:stop]
+    return block
+
+
 def _shard_events(raw: dict, rows: np.ndarray, failed: np.ndarray) -> dict:
     """One shard's logged events as the events table's columns, in the shard's order: "row", the
     table row of each event's case; "k", its place in that case's log; t, v1, v2, v_col and
@@ -760,8 +788,14 @@ class _ResultAssembly:
     so the tables come back in the table's order whatever order the cases were launched in."""
 
     def __init__(self, complete: pd.DataFrame, waves: dict, potential: dict, steady_start: np.ndarray,
-                 event_capacity: int, slots: np.ndarray, sample_count: int, order: np.ndarray | None):
+                 event_capacity: int, slots: np.ndarray, sample_count: int, order: np.ndarray | None,
+                 threads: int = 1, block_cases: int | None = None):
         self.complete, self.waves, self.potential = complete, waves, potential
+        # Host threads for the tables (numpy releases the GIL in its array loops): on a GPU run the
+        # host's cores are otherwise idle, and its tables, not the kernel, set the pace.
+        self.pool = ThreadPoolExecutor(threads) if threads > 1 else None
+        self.threads = threads
+        self.block_cases = BLOCK_CASES if block_cases is None else block_cases
         self.event_capacity, self.slots, self.order = event_capacity, slots, order
         self.inputs = {"omega": np.asarray(waves["omega"]), "wavenumber": np.asarray(waves["wavenumber"]),
                        "depth": complete["depth"].to_numpy(), "amplitude": complete["amplitude"].to_numpy(),
@@ -802,31 +836,56 @@ class _ResultAssembly:
 
     def add(self, start: int, stop: int, raw: dict) -> None:
         """The outputs ``raw`` (``two_disk.download_outputs``) of the shard that launched cases
-        start..stop of the launch order: its summary columns, events and traces, at its cases' rows."""
+        start..stop of the launch order: its summary columns, events and traces, at its cases' rows
+        (in blocks of at least ``block_cases``, shared among the host threads where there are)."""
         rows = _shard_rows(start, stop, self.order)
         row_numbers = np.arange(start, stop) if isinstance(rows, slice) else rows
-        outputs = _case_outputs(raw, {name: values[rows] for name, values in self.inputs.items()},
-                                self.event_capacity)
+        count = stop - start
         if self.columns is None:
-            count = len(self.complete)
-            self.columns = {name: np.empty(count, dtype=values.dtype) for name, values in outputs.items()}
-        for name, values in outputs.items():
-            self.columns[name][rows] = values
-        failed = (raw["status"] & FAILED_BITS) != 0
-        self.failed[rows] = failed
-        events = _shard_events(raw, row_numbers, failed)
-        self.logged[rows] = events.pop("logged")
-        self.events.append(events)
+            outputs = self._add_block(row_numbers[:1], _raw_block(raw, 0, 1))  # the columns' types
+            self.columns = {name: np.empty(len(self.complete), dtype=values.dtype) for name, values in outputs.items()}
+        blocks = max(1, count // self.block_cases)
+        bounds = [int(bound) for bound in np.linspace(0, count, blocks + 1)]
+        work = [(row_numbers[a:b], _raw_block(raw, a, b)) for a, b in zip(bounds[:-1], bounds[1:])]
+        if self.pool is None or len(work) == 1:
+            for block_rows, block_raw in work:
+                self._add_block(block_rows, block_raw, write=True)
+        else:
+            list(self.pool.map(lambda item: self._add_block(*item, write=True), work))
         local = self.slots[rows]
         traced = local[local >= 0]
         if len(traced):
             self.trajectory[traced] = raw["trajectory"][: len(traced)]
 
+    def _add_block(self, rows: np.ndarray, raw: dict, write: bool = False) -> dict:
+        """The summary columns and events of the cases ``rows`` (table rows) from their outputs ``raw``."""
+        outputs = _case_outputs(raw, {name: values[rows] for name, values in self.inputs.items()},
+                                self.event_capacity)
+        if not write:
+            return outputs
+        for name, values in outputs.items():
+            self.columns[name][rows] = values
+        failed = (raw["status"] & FAILED_BITS) != 0
+        self.failed[rows] = failed
+        events = _shard_events(raw, rows, failed)
+        self.logged[rows] = events.pop("logged")
+        self.events.append(events)  # list.append is atomic: blocks in threads may add at once
+        return outputs
+
     def finish(self, sample_interval: float, slot_of: dict, settings: dict) -> SimulationResult:
         """The summary, events and trajectories tables, in the table's order."""
-        self.derive()
-        return SimulationResult(summary=self._summary(), events=self._events(),
-                                trajectories=self._trajectories(sample_interval, slot_of), settings=settings)
+        try:
+            self.derive()
+            return SimulationResult(summary=self._summary(), events=self._events(),
+                                    trajectories=self._trajectories(sample_interval, slot_of), settings=settings)
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        """Stop the host threads (``finish`` does; a run that fails before it calls this)."""
+        if self.pool is not None:
+            self.pool.shutdown(wait=True)
+            self.pool = None
 
     def _summary(self) -> pd.DataFrame:
         complete, derived, failed = self.complete, self.derived, self.failed
@@ -859,10 +918,16 @@ class _ResultAssembly:
             table = self.events[0]
         else:
             table = {name: np.empty(int(offsets[-1]), dtype=self.events[0][name].dtype) for name in names}
-            for part in self.events:
-                destination = offsets[part["row"]] + part["k"]
-                for name in names:
+            destinations = [offsets[part["row"]] + part["k"] for part in self.events]
+
+            def scatter(name):
+                for part, destination in zip(self.events, destinations):
                     table[name][destination] = part[name]
+            if self.pool is None:
+                for name in names:
+                    scatter(name)
+            else:
+                list(self.pool.map(scatter, names))
         return pd.DataFrame(copy=False, data={
             "case": self.complete.index.take(table["row"]),
             "k": table["k"],

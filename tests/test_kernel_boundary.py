@@ -132,6 +132,56 @@ def test_gpu_chunks_give_the_tables_of_one_launch(launch_order):
     pd.testing.assert_frame_equal(chunked.trajectories, whole.trajectories, check_exact=True)
 
 
+class _Recorder:
+    """Stands in for ``engine._ResultAssembly`` in ``engine._launch``: keeps each shard's outputs."""
+
+    def __init__(self):
+        self.parts = []
+
+    def derive(self):
+        pass
+
+    def add(self, start, stop, raw):
+        self.parts.append((start, stop, raw))
+
+
+def test_the_tables_do_not_depend_on_how_the_host_splits_its_work():
+    """The host's tables from the same shard outputs, built in one block on one thread, and in
+    blocks of 5 cases shared among 3 threads (as a GPU run builds them, ``engine.BLOCK_CASES``
+    at a time on the host's cores), are bit for bit the same, and are ``simulate``'s: the cases
+    written at their table rows in the cost order, the events scattered into the table's order."""
+    from floewarp import engine
+    base = paper_cases()
+    cases = base.iloc[np.arange(300) % len(base)].reset_index(drop=True)
+    cases["phase"] = np.linspace(0, 6, 300)
+    cases.index = [f"c{i:03d}" for i in range(300)]
+    cases["duration"] = 10.0
+    options = engine.resolve_options(None, {"event_capacity": 4})
+    complete, waves, _ = engine.check_cases(cases, options)
+    potential = engine.potential_forcing(complete, waves)
+    slot_of, slots, sample_count = engine._trajectory_slots(complete, ["c007", "c290"], options.sample_rate)
+    packed, steady_start = engine.pack_for_kernel(complete, waves, potential, options)
+    order = engine.cost_order(packed)
+    assert order is not None
+    recorder = _Recorder()
+    engine._launch(packed, engine.resolve_device("cpu"), options, slots, sample_count, {}, 0.0, 2, recorder,
+                   order=order)
+    assert len(recorder.parts) > 1
+    results = []
+    for threads, block_cases in [(1, 10**9), (3, 5)]:
+        assembly = engine._ResultAssembly(complete, waves, potential, steady_start, options.event_capacity, slots,
+                                          sample_count, order, threads=threads, block_cases=block_cases)
+        for part in recorder.parts[::-1]:  # in any order the shards come back
+            assembly.add(*part)
+        results.append(assembly.finish(1.0 / options.sample_rate, slot_of, {}))
+    direct = floewarp.simulate(cases, trajectories=["c007", "c290"], event_capacity=4)
+    assert direct.summary["n_collisions"].sum() > 100
+    for result in results:
+        pd.testing.assert_frame_equal(result.summary, direct.summary, check_exact=True)
+        pd.testing.assert_frame_equal(result.events, direct.events, check_exact=True)
+        pd.testing.assert_frame_equal(result.trajectories, direct.trajectories, check_exact=True)
+
+
 def test_event_log_is_compacted_to_the_logged_events():
     """With room for 2 events per case, each case's table rows are its first min(n_collisions, 2)
     collisions in time order (k = 0, 1), the rest counted as dropped, and a larger log gives the
