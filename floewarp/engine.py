@@ -27,7 +27,7 @@ from .pair_hydrodynamics import eq15_forces, pair_hydrodynamics, shipped_pair_ta
 from .kernels import two_disk
 from .kernels.float32 import two_disk as float32_two_disk
 from .kernels.sliding import FORCING_PAIR, FORCING_POTENTIAL, PAIR_SLOTS_NAMES
-from .measures import collision_frequency, regime_of, relative_surge, surge_rao
+from .measures import REGIME_NAMES, collision_frequency, regime_code, relative_surge, surge_rao
 from .options import OptionRange, SimulateOptions
 from .schema import DERIVED_COLUMNS, EVENT_COLUMNS, SUMMARY_OUTPUT_COLUMNS, TRAJECTORY_COLUMNS
 from .status import FAILED_WORDS, join_words
@@ -35,8 +35,12 @@ from .tables import write_table
 from .validity import pair_interaction_carried, physics_domain, surface_follower_edge_water, water_can_reach_edge
 
 #: The events table's ``kind`` of an event the kernel logs as 0 (a collision) and as anything else
-#: (the rafted state it began).
-EVENT_KINDS = np.array(["collision", "rafting"], dtype=object)
+#: (the rafted state it began). The tables' words are taken from small pandas indexes by their
+#: codes: pandas' own string type either way (object in pandas 2, Arrow-backed ``str`` in pandas 3),
+#: without a Python string per row for pandas to convert (in pandas 3 that took 0.4 s of the
+#: tables of 10⁶ cases on the H100's host).
+EVENT_KINDS = pd.Index(["collision", "rafting"])
+REGIMES = pd.Index(REGIME_NAMES)
 
 #: The kernel's status bits (``floewarp.kernels.two_disk``) and the status word of each.
 STATUS_BITS = {
@@ -667,10 +671,10 @@ def _surge_fit(raw, omega, steady_start, in_window):
     return surge
 
 
-def _status_column(bits: np.ndarray) -> np.ndarray:
-    """Status words of every case, one dictionary lookup per distinct bit pattern."""
+def _status_column(bits: np.ndarray) -> pd.Index:
+    """Status words of every case from its status bits, one lookup per distinct bit pattern."""
     patterns, inverse = np.unique(bits, return_inverse=True)
-    return np.array([_status_words(int(p)) for p in patterns], dtype=object)[inverse.ravel()]
+    return pd.Index([_status_words(int(p)) for p in patterns]).take(inverse.ravel())
 
 
 def _status_words(bits):
@@ -704,7 +708,7 @@ def _case_outputs(raw: dict, inputs: dict, event_capacity: int) -> dict:
             "v_col_mean": np.where(has, raw["v_col_sum"] / np.maximum(count, 1), np.nan),
             "v_col_max": np.where(has, raw["v_col_max"], np.nan),
             "t_first": np.where(has, raw["t_first"], np.nan),
-            "regime": regime_of(count),
+            "regime": regime_code(count),  # codes until _ResultAssembly._summary: REGIMES
             "separation_mean": np.where(in_window, raw["gap_integral"] / window, np.nan),
             "midpoint_drift": np.where(in_window, raw["midpoint_integral"] / window, np.nan),
             "surge_amplitude_1": surge[1][0],
@@ -734,7 +738,7 @@ def _case_outputs(raw: dict, inputs: dict, event_capacity: int) -> dict:
             "resting_contacts": raw["resting_contacts"].astype(np.int64),
             "steps_accepted": raw["steps_accepted"].astype(np.int64),
             "steps_rejected": raw["steps_rejected"].astype(np.int64),
-            "status": _status_column(raw["status"]),
+            "status": raw["status"],  # bits until _ResultAssembly._summary: _status_column
         }
 
 
@@ -896,7 +900,8 @@ class _ResultAssembly:
         # consolidating 90 columns of 10⁶ cases into blocks, and concatenating the outputs to the inputs,
         # took most of the tables' time); an input the dispersion relation completes (frequency) takes
         # its output's values in its place.
-        columns = {**derived, **self.columns}
+        columns = {**derived, **self.columns, "regime": REGIMES.take(self.columns["regime"]),
+                   "status": _status_column(self.columns["status"])}
         inputs = {name: columns.pop(name) if name in columns else complete[name] for name in complete.columns}
         summary = pd.DataFrame({**inputs, **columns}, index=complete.index, copy=False)
         if failed.any():
@@ -935,9 +940,7 @@ class _ResultAssembly:
             "v1": table["v1"],
             "v2": table["v2"],
             "v_col": table["v_col"],
-            # Picked from an object array of the two words (references, no new strings): np.where's
-            # fixed-width strings turned into 10⁶ Python strings cost a third of a second per 10⁶ events.
-            "kind": EVENT_KINDS[table["kind_code"]],
+            "kind": EVENT_KINDS.take(table["kind_code"]),
         })
 
     def _trajectories(self, sample_interval: float, slot_of: dict) -> pd.DataFrame:

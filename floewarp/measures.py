@@ -22,10 +22,20 @@ def collision_frequency(n_collisions, t_first, t_last):
         return np.where(n >= 2, 1.0 / interval, 0.0)
 
 
+#: The regimes of Sec. II D by their number (``regime_code``).
+REGIME_NAMES = ("I", "III", "II")
+
+
+def regime_code(n_collisions):
+    """The number in REGIME_NAMES of each collision count's regime (Sec. II D): 0 for 'I' (no
+    collision), 1 for 'III' (1–3), 2 for 'II' (> 3); int8."""
+    n = np.asarray(n_collisions)
+    return np.where(n == 0, 0, np.where(n <= 3, 1, 2)).astype(np.int8)
+
+
 def regime_of(n_collisions):
     """Collision regime of Sec. II D from collision counts: 'I' (0), 'III' (1–3), 'II' (> 3)."""
-    n = np.asarray(n_collisions)
-    return np.where(n == 0, "I", np.where(n <= 3, "III", "II"))
+    return np.asarray(REGIME_NAMES)[regime_code(n_collisions)]
 
 
 def surge_rao(surge_amplitude, wave_amplitude, wavenumber, depth):

@@ -441,8 +441,8 @@ MUTATIONS = [
     Mutation("barrier-build-stale-pair-stage", "kernels/two_disk.py", "                    restart = restart or case.pair_nodes > 0",
              "                    restart = restart", ("tests/test_kernel_boundary.py",),
              "the barrier build keeps the last stage after the pair's interaction moved"),
-    Mutation("event-kinds-swapped", "floewarp/engine.py", 'EVENT_KINDS = np.array(["collision", "rafting"], dtype=object)',
-             'EVENT_KINDS = np.array(["rafting", "collision"], dtype=object)', ("tests/test_rafting.py",),
+    Mutation("event-kinds-swapped", "floewarp/engine.py", 'EVENT_KINDS = pd.Index(["collision", "rafting"])',
+             'EVENT_KINDS = pd.Index(["rafting", "collision"])', ("tests/test_rafting.py",),
              "every collision in the events table called rafting"),
 ]
 
