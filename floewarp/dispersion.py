@@ -2,16 +2,47 @@
 one place floewarp turns frequencies into wavenumbers and back."""
 
 import numpy as np
+import pandas as pd
+
+
+#: Above this many values, ``wavenumber_from_frequency`` solves each distinct (f, h, g) once.
+DISTINCT_FROM = 4096
 
 
 def wavenumber_from_frequency(frequency, depth, gravity=9.81):
     """Wavenumber k [1/m] of waves of frequency f [Hz] on depth h [m] (ω² = g k tanh kh).
 
-    Newton iteration from the deep-water guess, in float64; arrays broadcast.
+    Newton iteration from the deep-water guess, in float64; arrays broadcast. A large table
+    (a grid, a tiled ensemble) holds few distinct (f, h, g): each is solved once, which gives the
+    same bits (the iteration stops when its slowest value has converged, and that value is among
+    the distinct ones).
     """
-    omega = 2.0 * np.pi * np.asarray(frequency, dtype=np.float64)
-    depth = np.asarray(depth, dtype=np.float64)
-    gravity = np.asarray(gravity, dtype=np.float64)
+    frequency, depth, gravity = np.broadcast_arrays(np.asarray(frequency, dtype=np.float64),
+                                                    np.asarray(depth, dtype=np.float64),
+                                                    np.asarray(gravity, dtype=np.float64))
+    if frequency.size > DISTINCT_FROM:
+        first, inverse = _distinct_rows(frequency.ravel(), depth.ravel(), gravity.ravel())
+        if len(first) < frequency.size // 2:
+            distinct = _newton_wavenumber(frequency.ravel()[first], depth.ravel()[first], gravity.ravel()[first])
+            return distinct[inverse].reshape(frequency.shape)
+    return _newton_wavenumber(frequency, depth, gravity)
+
+
+def _distinct_rows(*columns):
+    """(the first row of each distinct row of ``columns``, each row's number among them), by hashing
+    (pandas.factorize, NaN a value of its own), without a sort."""
+    key = np.zeros(len(columns[0]), dtype=np.int64)
+    for column in columns:
+        codes, uniques = pd.factorize(column, use_na_sentinel=False)
+        key, _ = pd.factorize(key * len(uniques) + codes)  # renumbered each time: below rows², no overflow
+    inverse, distinct = np.asarray(key), np.arange(int(key.max()) + 1 if len(key) else 0)
+    first = np.empty(len(distinct), dtype=np.int64)
+    first[inverse[::-1]] = np.arange(len(key) - 1, -1, -1)
+    return first, inverse
+
+
+def _newton_wavenumber(frequency, depth, gravity):
+    omega = 2.0 * np.pi * frequency
     k = np.maximum(omega**2 / gravity, np.sqrt(omega**2 / (gravity * depth)))
     for _ in range(60):
         tanh_kh = np.tanh(k * depth)

@@ -117,3 +117,21 @@ def test_extended_model_fig13b_drift_and_regime(extended_result):
 def test_extended_model_fig13a_no_collision(extended_result):
     """Fig. 13a: with weak drift and scattering the disks never collide (regime I), as in the test."""
     assert extended_result.summary.loc["fig13a_extended", "regime"] == "I"
+
+
+def test_the_dispersion_relation_of_a_large_table_is_solved_once_per_distinct_row():
+    """ω² = g k tanh kh for 10⁴ rows of a few distinct (f, h, g): solving each distinct row once
+    (as the solver does for a large table) gives the bits of the Newton iteration over every row,
+    holds to 1e-13, and goes to the deep-water limit k = ω²/g where kh is large."""
+    from floewarp import dispersion
+    rng = np.random.default_rng(7)
+    frequency = rng.choice([0.5, 0.75, 1.0, 1.3, 2.0], 10_000)
+    depth = rng.choice([0.5, 0.83, 40.0], 10_000)
+    gravity = np.full(10_000, 9.81)
+    k = floewarp.wavenumber_from_frequency(frequency, depth, gravity)
+    np.testing.assert_array_equal(k, dispersion._newton_wavenumber(frequency, depth, gravity))
+    omega = 2 * np.pi * frequency
+    np.testing.assert_allclose(gravity * k * np.tanh(k * depth), omega**2, rtol=1e-13)
+    deep = depth * k > 20
+    assert deep.any()
+    np.testing.assert_allclose(k[deep], omega[deep] ** 2 / gravity[deep], rtol=1e-12)
