@@ -132,7 +132,7 @@ MUTATIONS = [
     Mutation("domain-count-any-violation", "floewarp/sweep/statistics.py", '"cases_outside_domain": outside_domain(cases["domain"])',
              '"cases_outside_domain": outside_domain(cases["domain"], "breaking")', ("tests/test_validity.py",),
              "a cell counts only its breaking cases as outside their physics"),
-    Mutation("regime-boundary", "floewarp/measures.py", 'np.where(n <= 3, "III", "II")', 'np.where(n < 3, "III", "II")',
+    Mutation("regime-boundary", "floewarp/measures.py", "np.where(n <= 3, 1, 2)", "np.where(n < 3, 1, 2)",
              ("tests/test_api.py",), "three collisions counted as regime II (Sec. II D)"),
     Mutation("f-col-intervals", "floewarp/measures.py", "/ np.maximum(n - 1, 1)", "/ np.maximum(n, 1)",
              (TB,), "f_col from n instead of n − 1 intervals"),
