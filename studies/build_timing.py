@@ -11,7 +11,8 @@ multiply-adds differently, so they are not bit for bit the same (on the paper's 
 tests hold the slope forcing's builds to rounding; a tiled case can part by 1e-8). It compares the
 raw outputs, not the tables: under the potential and pair forcings a few tiled cases, whose running
 means carry the last bits' difference along, part by more than that in the raw sums (100 pair
-cases: 8 of them, by up to 0.56 of a surge moment), as the chaotic scenarios of
+cases on the CPU, 2026-12-22: 7 of them, by up to 0.56 of a surge moment, and 24 took a few
+other steps), as the chaotic scenarios of
 ``studies/bit_identity.py`` do; the exit status is 1 only where the slope forcing's builds part. ``--only picked`` launches
 the picked build alone (``studies/device_tree_ab.sh`` times source trees that way), with no check.
 Each build's steps and collisions are printed beside its time, so that two trees' runs can be
