@@ -66,8 +66,11 @@ class SimulationResult:
     trajectories: one row per sample of the selected cases: case, t [s], X1, X2 [m],
     V1, V2 [m/s]; empty unless requested.
     settings: the integrator options used.
-    timings: wall-clock seconds of the stages: "prepare" (checks and packing), "kernel" (the
-    launch, synchronised), "tables" (copy back and pandas).
+    timings: wall-clock seconds of the stages: "prepare" (checks and packing), "upload",
+    "kernel" (on a GPU the kernels' own time; on the CPU until the last shard's kernel ended),
+    "download" (copies back), "shard_tables" (the host building each shard's tables, on a GPU
+    while the next chunk's kernel runs), "run" (the launch loop, those tables included) and
+    "tables" (joining the shards' tables after the loop); "threads", the CPU threads used.
     """
 
     summary: pd.DataFrame
