@@ -412,21 +412,25 @@ def simulate(cases: pd.DataFrame, device: str = "cpu", options: SimulateOptions 
     if progress is None:
         progress = estimated_seconds > PROGRESS_AFTER_SECONDS
     order = cost_order(packed) if launch_order == "cost" else None
-    # On a GPU the host's cores build the tables; on the CPU they run the kernel.
-    assembly = _ResultAssembly(complete, waves, potential, steady_start, options.event_capacity, slots, sample_count,
-                               order, threads=os.cpu_count() or 1 if device.is_cuda else 1)
+    # On a GPU run the host's cores gather the uploads and build the tables (numpy releases the
+    # GIL in its loops); on the CPU they run the kernel, and one thread builds the tables.
+    host_cores = os.cpu_count() or 1
+    host_pool = ThreadPoolExecutor(host_cores) if device.is_cuda and host_cores > 1 else None
     try:
-        _launch(packed, device, options, slots, sample_count, timings, started, threads, assembly, progress, order)
-    except BaseException:
-        assembly.close()
-        raise
-    tables_started = time.perf_counter()
-    settings = dict(method=options.method, rtol=options.rtol, atol=options.atol,
-                    dt=options.dt if options.method == "rk4" else None, max_step_periods=options.max_step_periods,
-                    max_steps=options.max_steps, event_capacity=options.event_capacity,
-                    resting_speed=options.resting_speed, steady_window=options.steady_window, device=str(device),
-                    sample_rate=options.sample_rate if slot_of else None, precision=options.precision)
-    result = assembly.finish(1.0 / options.sample_rate, slot_of, settings)
+        assembly = _ResultAssembly(complete, waves, potential, steady_start, options.event_capacity, slots,
+                                   sample_count, order, pool=host_pool)
+        _launch(packed, device, options, slots, sample_count, timings, started, threads, assembly, progress, order,
+                host_pool)
+        tables_started = time.perf_counter()
+        settings = dict(method=options.method, rtol=options.rtol, atol=options.atol,
+                        dt=options.dt if options.method == "rk4" else None, max_step_periods=options.max_step_periods,
+                        max_steps=options.max_steps, event_capacity=options.event_capacity,
+                        resting_speed=options.resting_speed, steady_window=options.steady_window, device=str(device),
+                        sample_rate=options.sample_rate if slot_of else None, precision=options.precision)
+        result = assembly.finish(1.0 / options.sample_rate, slot_of, settings)
+    finally:
+        if host_pool is not None:
+            host_pool.shutdown(wait=True)
     timings["tables"] = time.perf_counter() - tables_started
     result.timings = timings
     return result
@@ -476,11 +480,12 @@ and bound the device memory of the event logs (event_capacity rows per case)."""
 
 
 def _launch(packed, device, options: SimulateOptions, slots, sample_count, timings, started, threads, assembly,
-            progress=False, order=None):
+            progress=False, order=None, host_pool=None):
     """Upload, launch, compact the event logs and copy back, shard by shard (``_shard_bounds``),
     the cases in ``order`` (``cost_order``; None: the table's), each shard's rows gathered as it is
     uploaded, and hand each shard's outputs to ``assembly`` (``_ResultAssembly.add``) as they come
-    back, on the calling thread.
+    back, on the calling thread. ``host_pool`` (a GPU run's: the host's cores) gathers each chunk's
+    upload (``two_disk.upload_cases``).
 
     On the CPU the shards run concurrently in ``threads`` threads (a Warp CPU launch runs on one
     core and releases the GIL), and the calling thread builds each shard's tables while the others
@@ -515,7 +520,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     def upload(start, stop, staging=None):
         begun = time.perf_counter()
         rows = _shard_rows(start, stop, order)
-        cases, keep = kernels.upload_cases(packed, rows, device, staging)
+        cases, keep = kernels.upload_cases(packed, rows, device, staging, pool=host_pool)
         local_slots = shard_slots(rows)
         slot_array, staged_slots = kernels.stage_to_device(local_slots, wp.int32, device,
                                                            staging.trajectory_slot if staging else None)
@@ -796,12 +801,11 @@ class _ResultAssembly:
 
     def __init__(self, complete: pd.DataFrame, waves: dict, potential: dict, steady_start: np.ndarray,
                  event_capacity: int, slots: np.ndarray, sample_count: int, order: np.ndarray | None,
-                 threads: int = 1, block_cases: int | None = None):
+                 pool: ThreadPoolExecutor | None = None, block_cases: int | None = None):
         self.complete, self.waves, self.potential = complete, waves, potential
         # Host threads for the tables (numpy releases the GIL in its array loops): on a GPU run the
-        # host's cores are otherwise idle, and its tables, not the kernel, set the pace.
-        self.pool = ThreadPoolExecutor(threads) if threads > 1 else None
-        self.threads = threads
+        # host's cores are otherwise idle, and its tables, not the kernel, would set the pace.
+        self.pool = pool
         self.block_cases = BLOCK_CASES if block_cases is None else block_cases
         self.event_capacity, self.slots, self.order = event_capacity, slots, order
         self.inputs = {"omega": np.asarray(waves["omega"]), "wavenumber": np.asarray(waves["wavenumber"]),
@@ -881,18 +885,9 @@ class _ResultAssembly:
 
     def finish(self, sample_interval: float, slot_of: dict, settings: dict) -> SimulationResult:
         """The summary, events and trajectories tables, in the table's order."""
-        try:
-            self.derive()
-            return SimulationResult(summary=self._summary(), events=self._events(),
-                                    trajectories=self._trajectories(sample_interval, slot_of), settings=settings)
-        finally:
-            self.close()
-
-    def close(self) -> None:
-        """Stop the host threads (``finish`` does; a run that fails before it calls this)."""
-        if self.pool is not None:
-            self.pool.shutdown(wait=True)
-            self.pool = None
+        self.derive()
+        return SimulationResult(summary=self._summary(), events=self._events(),
+                                trajectories=self._trajectories(sample_interval, slot_of), settings=settings)
 
     def _summary(self) -> pd.DataFrame:
         complete, derived, failed = self.complete, self.derived, self.failed

@@ -265,14 +265,15 @@ class PinnedStaging:
         return buffer[: int(np.prod(shape))].reshape(shape)
 
 
-def upload_cases(packed: dict, rows, device, staging: PinnedStaging | None = None) -> tuple:
+def upload_cases(packed: dict, rows, device, staging: PinnedStaging | None = None, pool=None) -> tuple:
     """TwoDiskCases of the cases ``rows`` (a slice, or an integer array in the order they are to
     run) of ``pack_cases``'s arrays on ``device``, and what must stay alive until the upload has
     finished. Each field takes its struct field's type: float64 for time, frequency, wavenumber and
     phase, ``real`` for the rest (the same in the float64 build). On the CPU the struct's arrays
     alias the packed numpy arrays where the types agree and ``rows`` is a slice (no copy); on a
     GPU the rows are gathered into one pinned host buffer per type (``staging``'s, or new ones)
-    and go in one asynchronous copy each, and the fields are rows of those device arrays. The pair
+    and go in one asynchronous copy each, and the fields are rows of those device arrays (gathered
+    by ``pool``'s threads where given, a ``concurrent.futures`` executor). The pair
     table, 2-D (one column of zeros without pair cases that follow their gap), is aliased on the
     CPU and copied on its own to a GPU."""
     if set(packed) != set(TwoDiskCases.vars):
@@ -296,8 +297,10 @@ def upload_cases(packed: dict, rows, device, staging: PinnedStaging | None = Non
     for dtype, names in groups.items():
         pinned = PinnedStaging.view(staging.fields[dtype], (len(names), count))
         host = pinned.numpy()
-        for row, name in enumerate(names):
-            host[row] = packed[name][rows]
+
+        def gather(row, host=host, names=names):
+            host[row] = packed[names[row]][rows]
+        list((pool.map if pool is not None else map)(gather, range(len(names))))
         block = wp.empty((len(names), count), dtype=dtype, device=device)
         wp.copy(block, pinned)
         for row, name in enumerate(names):

@@ -2,6 +2,8 @@
 the table to the kernel, shards that reassemble exactly, and the event log compacted on the
 device."""
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -169,11 +171,13 @@ def test_the_tables_do_not_depend_on_how_the_host_splits_its_work():
     assert len(recorder.parts) > 1
     results = []
     for threads, block_cases in [(1, 10**9), (3, 5)]:
-        assembly = engine._ResultAssembly(complete, waves, potential, steady_start, options.event_capacity, slots,
-                                          sample_count, order, threads=threads, block_cases=block_cases)
-        for part in recorder.parts[::-1]:  # in any order the shards come back
-            assembly.add(*part)
-        results.append(assembly.finish(1.0 / options.sample_rate, slot_of, {}))
+        with ThreadPoolExecutor(threads) as pool:
+            assembly = engine._ResultAssembly(complete, waves, potential, steady_start, options.event_capacity, slots,
+                                              sample_count, order, pool=pool if threads > 1 else None,
+                                              block_cases=block_cases)
+            for part in recorder.parts[::-1]:  # in any order the shards come back
+                assembly.add(*part)
+            results.append(assembly.finish(1.0 / options.sample_rate, slot_of, {}))
     direct = floewarp.simulate(cases, trajectories=["c007", "c290"], event_capacity=4)
     assert direct.summary["n_collisions"].sum() > 100
     for result in results:
