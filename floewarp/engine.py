@@ -689,8 +689,6 @@ def _status_words(bits):
     return join_words(word for bit, word in STATUS_BITS.items() if bits & bit)
 
 
-
-
 def _case_outputs(raw: dict, inputs: dict, event_capacity: int) -> dict:
     """The summary's output columns (``SUMMARY_OUTPUT_COLUMNS``) of the cases of one shard, from
     the kernel's per-case outputs ``raw`` (``two_disk.download_outputs``) and the cases' own
