@@ -490,8 +490,9 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     On the CPU the shards run concurrently in ``threads`` threads (a Warp CPU launch runs on one
     core and releases the GIL), and the calling thread builds each shard's tables while the others
     run. On a GPU the chunks run one after another: while chunk k's kernel runs, chunk k + 1 is
-    gathered into its pinned upload buffer; chunk k's outputs are copied back as soon as its kernel
-    ends, chunk k + 1 is launched at once, and the host builds chunk k's tables while it runs.
+    gathered into its pinned upload buffer; when chunk k's kernel ends its per-case outputs are
+    copied back, its event log compacted and queued to come back (``two_disk.start_download``),
+    chunk k + 1 is launched behind those copies, and the host builds chunk k's tables while it runs.
     Cases are independent, so the shards give the same bits as one launch. With ``progress`` a
     progress bar counts the cases as their shards finish.
 
@@ -524,12 +525,12 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         local_slots = shard_slots(rows)
         slot_array, staged_slots = kernels.stage_to_device(local_slots, wp.int32, device,
                                                            staging.trajectory_slot if staging else None)
+        traced = int(np.count_nonzero(local_slots >= 0))
         out = kernels.allocate_outputs(stop - start, event_capacity, slot_array, sample_count, device,
-                                       tracking=options.tracking_rate > 0,
-                                       traced=int(np.count_nonzero(local_slots >= 0)))
+                                       tracking=options.tracking_rate > 0, traced=traced)
         keep = (keep, staged_slots)
         stage["upload"] += time.perf_counter() - begun
-        return start, stop, rows, cases, keep, out
+        return start, stop, rows, cases, (keep, traced), out
 
     def launch(uploaded):
         start, stop, rows, cases, keep, out = uploaded
@@ -545,11 +546,27 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         return start, stop, out, keep, events
 
     def collect(launched):
-        start, stop, out, _keep, events = launched
+        start, stop, out, _keep, events = launched  # on the CPU: copied back at once
         begun = time.perf_counter()
         raw = kernels.download_outputs(out, stop - start, event_capacity, device)
         if events is not None:
             stage["kernel"] += wp.get_event_elapsed_time(events[0], events[1]) / 1000.0
+        stage["download"] += time.perf_counter() - begun
+        return start, stop, raw
+
+    def collect_start(launched):
+        # A GPU chunk's outputs queued to come back through pinned buffers; collect_finish reads them.
+        start, stop, out, (_keep, traced), events = launched
+        begun = time.perf_counter()
+        pending = kernels.start_download(out, stop - start, event_capacity, device, pinned_outputs, traced)
+        stage["kernel"] += wp.get_event_elapsed_time(events[0], events[1]) / 1000.0
+        stage["download"] += time.perf_counter() - begun
+        return start, stop, pending
+
+    def collect_finish(started):
+        start, stop, pending = started
+        begun = time.perf_counter()
+        raw = kernels.finish_download(pending)
         stage["download"] += time.perf_counter() - begun
         return start, stop, raw
 
@@ -573,16 +590,19 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         if device.is_cuda:
             # Two sets of pinned upload buffers, alternating: nothing pinned is allocated or freed
             # inside the loop (either would wait for the running kernel).
+            # Chunk k's outputs are queued to come back (pinned buffers, asynchronous copies) before
+            # chunk k + 1 is launched, and read while it runs: the GPU waits only for the copies.
             capacity = max(stop - start for start, stop in pairs)
             staging = [kernels.PinnedStaging(packed, capacity) for _ in range(min(2, len(pairs)))]
+            pinned_outputs = kernels.PinnedOutputs(capacity)
             running = launch(upload(*pairs[0], staging[0]))
             assembly.derive()
             for index, pair in enumerate(pairs[1:], start=1):
                 uploaded = upload(*pair, staging[index % len(staging)])  # queued behind the running kernel
-                part = collect(running)
+                pending = collect_start(running)
                 running = launch(uploaded)
-                add(part)
-            add(collect(running))
+                add(collect_finish(pending))
+            add(collect_finish(collect_start(running)))
         elif len(pairs) == 1:
             *part, ended = run_shard(*pairs[0])
             add(part, ended)

@@ -507,6 +507,74 @@ def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, devic
     return raw
 
 
+def _per_case_fields() -> list:
+    """The outputs ``download_outputs`` returns a value of per case."""
+    return [name for name in TwoDiskOutputs.vars
+            if name not in EVENT_FIELDS + SCRATCH_FIELDS and name not in ("trajectory", "trajectory_slot")]
+
+
+class PinnedOutputs:
+    """Pinned host buffers that chunks of up to ``capacity`` cases come back to the host through
+    (``start_download``), reused chunk after chunk, with the event log's grown as a chunk needs.
+    Copies into pinned memory are asynchronous, so a chunk's outputs can be queued to come back
+    ahead of the next chunk's kernel, and read while that kernel runs."""
+
+    def __init__(self, capacity: int):
+        self.fields = {name: wp.empty(capacity, dtype=TwoDiskOutputs.vars[name].type.dtype, device="cpu", pinned=True)
+                       for name in _per_case_fields()}
+        self.offsets = wp.empty(capacity, dtype=wp.int64, device="cpu", pinned=True)
+        self.events, self.event_rows = {}, 0
+
+    def event_buffers(self, total: int) -> dict:
+        """The pinned event-log buffers, at least ``total`` rows each (grown, doubling, where not)."""
+        if total > self.event_rows:
+            self.event_rows = max(total, 2 * self.event_rows)
+            self.events = {name: wp.empty(self.event_rows, dtype=TwoDiskOutputs.vars[name].type.dtype, device="cpu",
+                                          pinned=True) for name in EVENT_FIELDS}
+        return self.events
+
+
+def start_download(out: TwoDiskOutputs, count: int, event_capacity: int, device, pinned: PinnedOutputs,
+                   traced: int):
+    """``download_outputs`` on a GPU through ``pinned``, in two halves around the next launch: the
+    per-case outputs are copied back at once (waiting for the kernel), the event log is compacted
+    and its copy queued, and a ``finish_download`` of the returned pending download gives the raw
+    dict, after the next chunk's kernel has been queued behind those copies. ``traced``: the
+    chunk's traced cases (their samples come back at once; none, and none are copied)."""
+    for name, buffer in pinned.fields.items():
+        wp.copy(buffer[:count], getattr(out, name))
+    wp.synchronize_stream(wp.get_stream(device))
+    raw = {name: buffer.numpy()[:count].copy() for name, buffer in pinned.fields.items()}
+    logged = np.minimum(raw["collision_count"].astype(np.int64), event_capacity)
+    offsets = np.zeros(count + 1, dtype=np.int64)
+    np.cumsum(logged, out=offsets[1:])
+    total = int(offsets[-1])
+    copies = {}
+    if total:
+        device_offsets, _ = stage_to_device(offsets[:-1], wp.int64, device, pinned.offsets)
+        flat = {name: wp.empty(total, dtype=TwoDiskOutputs.vars[name].type.dtype, device=device) for name in EVENT_FIELDS}
+        wp.launch(compact_events, dim=count, device=device,
+                  inputs=[out, int(event_capacity), device_offsets, flat["event_time"], flat["event_velocity_1"],
+                          flat["event_velocity_2"], flat["event_kind"]])
+        buffers = pinned.event_buffers(total)
+        for name in EVENT_FIELDS:
+            wp.copy(buffers[name][:total], flat[name])
+            copies[name] = buffers[name]
+        copies["_keep"] = (out, flat, device_offsets)
+    raw["event_offset"] = offsets
+    raw["trajectory"] = out.trajectory.numpy() if traced else np.zeros((0,) + tuple(out.trajectory.shape[1:]) + (4,))
+    return raw, copies, total, wp.record_event()
+
+
+def finish_download(pending) -> dict:
+    """The raw dict of a ``start_download``, once its queued copies have ended."""
+    raw, copies, total, done = pending
+    wp.synchronize_event(done)
+    for name in EVENT_FIELDS:
+        raw[name] = copies[name].numpy()[:total].copy() if total else np.zeros(0, dtype=np.float64)
+    return raw
+
+
 @wp.func
 def load_case(cases: TwoDiskCases, i: int):
     """Gather case i of the struct of arrays into one TwoDiskCase value."""
