@@ -544,7 +544,9 @@ def start_download(out: TwoDiskOutputs, count: int, event_capacity: int, device,
     for name, buffer in pinned.fields.items():
         wp.copy(buffer[:count], getattr(out, name))
     wp.synchronize_stream(wp.get_stream(device))
-    raw = {name: buffer.numpy()[:count].copy() for name, buffer in pinned.fields.items()}
+    # Only the collision counts are read before the next launch (they place the events); the rest
+    # is copied out of the pinned buffers by finish_download, while that kernel runs.
+    raw = {"collision_count": pinned.fields["collision_count"].numpy()[:count].copy()}
     logged = np.minimum(raw["collision_count"].astype(np.int64), event_capacity)
     offsets = np.zeros(count + 1, dtype=np.int64)
     np.cumsum(logged, out=offsets[1:])
@@ -563,12 +565,15 @@ def start_download(out: TwoDiskOutputs, count: int, event_capacity: int, device,
         copies["_keep"] = (out, flat, device_offsets)
     raw["event_offset"] = offsets
     raw["trajectory"] = out.trajectory.numpy() if traced else np.zeros((0,) + tuple(out.trajectory.shape[1:]) + (4,))
-    return raw, copies, total, wp.record_event()
+    return raw, pinned, count, copies, total, wp.record_event()
 
 
 def finish_download(pending) -> dict:
     """The raw dict of a ``start_download``, once its queued copies have ended."""
-    raw, copies, total, done = pending
+    raw, pinned, count, copies, total, done = pending
+    for name, buffer in pinned.fields.items():
+        if name not in raw:
+            raw[name] = buffer.numpy()[:count].copy()
     wp.synchronize_event(done)
     for name in EVENT_FIELDS:
         raw[name] = copies[name].numpy()[:total].copy() if total else np.zeros(0, dtype=np.float64)
