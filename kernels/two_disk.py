@@ -484,15 +484,22 @@ def compact_events(out: TwoDiskOutputs, event_capacity: int, offsets: wp.array(d
         event_kind[start + wp.int64(k)] = out.event_kind[i, k]
 
 
+def event_offsets(collision_count: np.ndarray, event_capacity: int) -> np.ndarray:
+    """The first row of each case's logged events in the compacted log, int64, shape (cases + 1,):
+    each case logs min(collision_count, event_capacity) of them."""
+    logged = np.minimum(collision_count.astype(np.int64), event_capacity)
+    offsets = np.zeros(len(logged) + 1, dtype=np.int64)
+    np.cumsum(logged, out=offsets[1:])
+    return offsets
+
+
 def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, device) -> dict:
     """The per-case outputs of one launch as numpy arrays, shape (count,), and its logged events
     compacted on the device (``compact_events``): event_time, event_velocity_1/2, event_kind flat in case
     order, event_offset (int64, shape (count + 1,)) the first row of each case's events."""
     raw = {name: getattr(out, name).numpy() for name in TwoDiskOutputs.vars
            if name not in EVENT_FIELDS + SCRATCH_FIELDS and name not in ("trajectory", "trajectory_slot")}
-    logged = np.minimum(raw["collision_count"].astype(np.int64), event_capacity)
-    offsets = np.zeros(count + 1, dtype=np.int64)
-    np.cumsum(logged, out=offsets[1:])
+    offsets = event_offsets(raw["collision_count"], event_capacity)
     total = int(offsets[-1])
     flat = {name: wp.empty(max(total, 1), dtype=TwoDiskOutputs.vars[name].type.dtype, device=device)
             for name in EVENT_FIELDS}
@@ -547,9 +554,7 @@ def start_download(out: TwoDiskOutputs, count: int, event_capacity: int, device,
     # Only the collision counts are read before the next launch (they place the events); the rest
     # is copied out of the pinned buffers by finish_download, while that kernel runs.
     raw = {"collision_count": pinned.fields["collision_count"].numpy()[:count].copy()}
-    logged = np.minimum(raw["collision_count"].astype(np.int64), event_capacity)
-    offsets = np.zeros(count + 1, dtype=np.int64)
-    np.cumsum(logged, out=offsets[1:])
+    offsets = event_offsets(raw["collision_count"], event_capacity)
     total = int(offsets[-1])
     copies = {}
     if total:
