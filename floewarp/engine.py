@@ -537,12 +537,12 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
         events = None
         if device.is_cuda:
             events = (wp.Event(device, enable_timing=True), wp.Event(device, enable_timing=True))
-            wp.record_event(events[0])
+            wp.get_stream(device).record_event(events[0])
         # The leanest build every case of the shard can take (fewer branches, the same physics: kernel_for).
         kernel = kernels.kernel_for(packed, rows)
         wp.launch(kernel, dim=stop - start, inputs=[cases, settings, out], device=device)
         if events is not None:
-            wp.record_event(events[1])
+            wp.get_stream(device).record_event(events[1])
         return start, stop, out, keep, events
 
     def collect(launched):

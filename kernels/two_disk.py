@@ -570,7 +570,7 @@ def start_download(out: TwoDiskOutputs, count: int, event_capacity: int, device,
         copies["_keep"] = (out, flat, device_offsets)
     raw["event_offset"] = offsets
     raw["trajectory"] = out.trajectory.numpy() if traced else np.zeros((0,) + tuple(out.trajectory.shape[1:]) + (4,))
-    return raw, pinned, count, copies, total, wp.record_event()
+    return raw, pinned, count, copies, total, wp.get_stream(device).record_event()
 
 
 def finish_download(pending) -> dict:
