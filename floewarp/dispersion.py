@@ -21,20 +21,27 @@ def wavenumber_from_frequency(frequency, depth, gravity=9.81):
                                                     np.asarray(depth, dtype=np.float64),
                                                     np.asarray(gravity, dtype=np.float64))
     if frequency.size > DISTINCT_FROM:
-        first, inverse = _distinct_rows(frequency.ravel(), depth.ravel(), gravity.ravel())
-        if len(first) < frequency.size // 2:
+        found = _distinct_rows(frequency.ravel(), depth.ravel(), gravity.ravel(), most=frequency.size // 2)
+        if found is not None:
+            first, inverse = found
             distinct = _newton_wavenumber(frequency.ravel()[first], depth.ravel()[first], gravity.ravel()[first])
             return distinct[inverse].reshape(frequency.shape)
     return _newton_wavenumber(frequency, depth, gravity)
 
 
-def _distinct_rows(*columns):
+def _distinct_rows(*columns, most: int):
     """(the first row of each distinct row of ``columns``, each row's number among them), by hashing
-    (pandas.factorize, NaN a value of its own), without a sort."""
+    (pandas.factorize, NaN a value of its own), without a sort; None as soon as there are ``most``
+    or more (a table of random frequencies: solving every row costs less than finding them)."""
+    sample = columns[0][:: max(1, len(columns[0]) // 4096)]
+    if len(np.unique(sample)) * len(columns[0]) >= most * len(sample):
+        return None  # as many distinct values in an even sample of the first column
     key = np.zeros(len(columns[0]), dtype=np.int64)
     for column in columns:
         codes, uniques = pd.factorize(column, use_na_sentinel=False)
-        key, _ = pd.factorize(key * len(uniques) + codes)  # renumbered each time: below rows², no overflow
+        key, distinct = pd.factorize(key * len(uniques) + codes)  # renumbered each time: below rows², no overflow
+        if len(distinct) >= most:
+            return None
     inverse, distinct = np.asarray(key), np.arange(int(key.max()) + 1 if len(key) else 0)
     first = np.empty(len(distinct), dtype=np.int64)
     first[inverse[::-1]] = np.arange(len(key) - 1, -1, -1)

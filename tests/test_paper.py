@@ -135,3 +135,7 @@ def test_the_dispersion_relation_of_a_large_table_is_solved_once_per_distinct_ro
     deep = depth * k > 20
     assert deep.any()
     np.testing.assert_allclose(k[deep], omega[deep] ** 2 / gravity[deep], rtol=1e-12)
+    # A table of random frequencies is solved row by row (finding its distinct rows would cost more).
+    scattered = rng.uniform(0.3, 2.5, 10_000)
+    np.testing.assert_array_equal(floewarp.wavenumber_from_frequency(scattered, depth, gravity),
+                                  dispersion._newton_wavenumber(scattered, depth, gravity))
