@@ -768,10 +768,10 @@ def _case_outputs(raw: dict, inputs: dict, event_capacity: int) -> dict:
         }
 
 
-#: Cases per block of ``_ResultAssembly.add`` (at least; blocks go to the host threads): its
-#: arrays of 16 384 doubles stay in a core's cache and below the allocator's mmap threshold, where
-#: whole-shard arrays were fresh pages on every numpy call (a shard of 2.6 × 10⁵ cases took twice
-#: as long in one block).
+#: Cases per block of ``_ResultAssembly.add`` (at least; blocks go to the host threads): enough
+#: that numpy's per-call overhead stays small against its loops, few enough that a chunk of
+#: 2.6 × 10⁵ cases gives each of a GPU host's cores some, and that a block's arrays (128 KB each)
+#: stay in a core's cache.
 BLOCK_CASES = 16384
 
 
