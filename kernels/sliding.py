@@ -90,7 +90,14 @@ FORCING_PAIR = wp.constant(real(2.0))
 @wp.func
 def sigmoid_ramp(t: wp.float64, rate: wp.float64, midpoint: wp.float64):
     """σ(t) = 1 / (1 + exp(−κ (t − t_m))) [-] of Eq. 15 (a function of time: float64, returned as ``real``)."""
-    return real(f64(1.0) / (f64(1.0) + wp.exp(-rate * (t - midpoint))))
+    exponent = rate * (t - midpoint)
+    # Past κ (t − t_m) = 40, exp(−40) = 4e-18 is below half an ulp of 1, so σ is 1.0 to the last bit
+    # without the exp: most of a record, where the pair forcing's drifts take this ramp at every
+    # stage of both disks. A NaN still gives NaN.
+    ramp = f64(1.0)
+    if not (exponent >= f64(40.0)):
+        ramp = f64(1.0) / (f64(1.0) + wp.exp(-exponent))
+    return real(ramp)
 
 
 @wp.func
@@ -147,15 +154,22 @@ PAIR_SLOTS = wp.constant(12)
 
 @wp.func
 def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=real), row: int, node_count: int,
-                    log_gap: real):
-    """``forcing`` with the pair forcing's coefficients at the gap s/D = exp(log_gap) [-]: linear in
-    log s/D between the two nodes of the case's row of the pair table that bracket it (row layout:
-    node_count node positions log s/D, then node_count blocks of PAIR_SLOTS coefficients in the
-    order of PAIR_SLOTS_NAMES), held at the first or last node beyond them (the contact clamp)."""
-    lower = int(0)
-    for k in range(node_count - 2):
-        if log_gap >= table[row, k + 1]:
-            lower = k + 1
+                    log_gap: real, last_lower: int):
+    """(``forcing`` with the pair forcing's coefficients at the gap s/D = exp(log_gap) [-], the
+    bracket's lower node): linear in log s/D between the two nodes of the case's row of the pair
+    table that bracket it (row layout: node_count node positions log s/D, then node_count blocks of
+    PAIR_SLOTS coefficients in the order of PAIR_SLOTS_NAMES), held at the first or last node
+    beyond them (the contact clamp). The bracket is the last node in [1, node_count − 2] at or
+    below log_gap, else node 0, found by walking from ``last_lower`` (the last call's: a running-mean
+    gap crosses a node rarely, so the walk is mostly two reads; a row has up to a hundred nodes).
+    A NaN gap takes node 0, as a scan of the nodes would."""
+    lower = wp.min(wp.max(last_lower, 0), node_count - 2)
+    if log_gap != log_gap:
+        lower = 0
+    while lower > 0 and log_gap < table[row, lower]:
+        lower -= 1
+    while lower < node_count - 2 and log_gap >= table[row, lower + 1]:
+        lower += 1
     low = table[row, lower]
     weight = wp.min(wp.max((log_gap - low) / (table[row, lower + 1] - low), real(0.0)), real(1.0))
     first = node_count + lower * PAIR_SLOTS
@@ -173,7 +187,7 @@ def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=real), row: in
     out.surge_coupling_22 = table[row, first + 9] + weight * (table[row, second + 9] - table[row, first + 9])
     out.M_s = table[row, first + 10] + weight * (table[row, second + 10] - table[row, first + 10])
     out.M_d = table[row, first + 11] + weight * (table[row, second + 11] - table[row, first + 11])
-    return out
+    return out, lower
 
 
 @wp.func

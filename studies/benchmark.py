@@ -65,6 +65,20 @@ def time_floewarp(count: int, device: str, repeats: int, threads: int | None, tr
                 summary=result.summary[["n_collisions", "v_col_mean"]])
 
 
+def time_forcings(count: int, device: str, repeats: int, threads: int | None, tracking_rate: float,
+                  forcings=("slope", "potential", "pair")) -> dict:
+    """forcing -> ``time_floewarp``'s record (without its summary), the forcings timed one after
+    the other in each of ``repeats`` rounds, each keeping its fastest kernel time."""
+    best = {}
+    for _ in range(repeats):
+        for forcing in forcings:
+            row = time_floewarp(count, device, 1, threads, tracking_rate, forcing=forcing)
+            row.pop("summary")
+            if forcing not in best or row["kernel_seconds"] < best[forcing]["kernel_seconds"]:
+                best[forcing] = row
+    return best
+
+
 def time_scipy(count: int):
     from scipy_reference import reference_run  # needs scipy (the bench extra), absent on the GPU machine
 
@@ -166,11 +180,11 @@ def main(argv=None):
     # The potential forcing's kernel cost against the slope forcing's, on the same cases (issue 20:
     # within 1.2x). Adaptive steps differ between the two models, so the cost per disk-step is the
     # kernel's own figure; the kernel time is what a user waits.
-    slope = ordered  # the slope forcing in the cost order, timed just above
-    potential = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, forcing="potential")
     # The pair forcing (issue 28: within 1.5x of slope per case), following each pair's mean gap.
-    pair = time_floewarp(size, args.device, args.repeats, args.threads, args.tracking_rate, forcing="pair")
-    potential.pop("summary"), pair.pop("summary")
+    # The three forcings alternate round by round, so that a slow spell of a shared machine falls on
+    # each of them, and each keeps its best round.
+    timed = time_forcings(size, args.device, args.repeats, args.threads, args.tracking_rate)
+    slope, potential, pair = timed["slope"], timed["potential"], timed["pair"]
     record["forcing"] = dict(cases=size, slope=slope, potential=potential, pair=pair)
     for name, timed in (("potential", potential), ("pair", pair)):
         ratios = dict(kernel_time_ratio=timed["kernel_seconds"] / slope["kernel_seconds"],

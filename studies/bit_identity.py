@@ -9,7 +9,7 @@ by capturing with the code before it and after it, then comparing column by colu
     python studies/bit_identity.py capture DIR --quick          # the two-disk scenarios only (~5 s)
 
 The scenarios: the paper's 22 conditions (with traces), RK4, the extended model, a small grid with
-a short event log, the potential forcing (with barriers and without), the calibrated paper cases, a small sweep, lab chains (periodic, open, moored,
+a short event log, the potential and pair forcings (with barriers and without), the calibrated paper cases, a small sweep, lab chains (periodic, open, moored,
 soft), JONSWAP chains, the coupled attenuation (regular and JONSWAP) and the toolkit on the
 shipped example campaign. Each is pickled as a dict of DataFrames; the comparison names every
 column that differs and its largest relative difference, and columns that appear or vanish.
@@ -62,6 +62,13 @@ def potential():
     return _frames(floewarp.simulate(pd.concat([cases, free]), trajectories=["a20_f1"]))
 
 
+def pair():
+    """The pair forcing on the paper's cases, following each pair's mean gap, with barriers and without."""
+    cases = floewarp.paper_cases().assign(forcing="pair", edge_barrier=True, overwash_damping=0.0)
+    free = cases.assign(edge_barrier=False, overwash_damping=0.3).rename(index=lambda label: f"free_{label}")
+    return _frames(floewarp.simulate(pd.concat([cases, free]), trajectories=["a20_f1"]))
+
+
 def calibrated():
     cases = floewarp.calibrated_paper_cases()
     return {"cases": cases, **_frames(floewarp.simulate(cases))}
@@ -107,9 +114,9 @@ def toolkit():
     return {"runs": experiments.analyze_runs(pd.read_csv(sheet), folder)}
 
 
-SCENARIOS = {f.__name__: f for f in (paper, paper_rk4, extended, grid, potential, calibrated, validation, sweep, chains, attenuation,
+SCENARIOS = {f.__name__: f for f in (paper, paper_rk4, extended, grid, potential, pair, calibrated, validation, sweep, chains, attenuation,
                                      toolkit)}
-QUICK = ("paper", "paper_rk4", "extended", "grid", "potential")
+QUICK = ("paper", "paper_rk4", "extended", "grid", "potential", "pair")
 
 
 def capture(out: Path, names) -> None:

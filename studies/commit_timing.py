@@ -14,6 +14,7 @@ did not change.
     python studies/commit_timing.py                         # a931234 against HEAD, 2000 cases, 5 rounds
     python studies/commit_timing.py --quick                 # 440 cases, 2 rounds
     python studies/commit_timing.py --base a931234 --other a160e1c b3eed9f HEAD --cases 4000 --rounds 7 --threads 1
+    python studies/commit_timing.py --base ca5ec58 --forcing pair --cases 1000   # the pair forcing's cases
 """
 
 from __future__ import annotations
@@ -38,10 +39,12 @@ WORKER = textwrap.dedent("""
     import numpy as np
     import floewarp
     from floewarp.options import SimulateOptions
-    count, repeats, threads = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+    count, repeats, threads, forcing = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
     base = floewarp.paper_cases().reset_index(drop=True)
     cases = base.iloc[np.arange(count) % len(base)].reset_index(drop=True)
     cases["phase"] = np.random.default_rng(0).uniform(0, 2 * np.pi, count)
+    if forcing != "slope":  # a column the commits before the potential forcing do not know
+        cases["forcing"] = forcing
     options = SimulateOptions()
     run = lambda table: floewarp.simulate(table, rtol=options.rtol, atol=options.atol,
                                           max_step_periods=options.max_step_periods, event_capacity=32,
@@ -78,11 +81,11 @@ def build(commit: str, folder: Path) -> Path:
     return site
 
 
-def time_commit(site: Path, count: int, repeats: int, threads: int) -> list[dict]:
+def time_commit(site: Path, count: int, repeats: int, threads: int, forcing: str = "slope") -> list[dict]:
     """One subprocess on ``site``'s floewarp: ``repeats`` timed runs (dicts of WORKER's fields)."""
     environment = {**os.environ, "PYTHONPATH": str(site), "PYTHONSAFEPATH": "1"}
     with tempfile.TemporaryDirectory() as cwd:  # never the checkout's floewarp/ by accident
-        done = subprocess.run([sys.executable, "-c", WORKER, str(count), str(repeats), str(threads)],
+        done = subprocess.run([sys.executable, "-c", WORKER, str(count), str(repeats), str(threads), forcing],
                               env=environment, cwd=cwd, check=True, capture_output=True, text=True)
     return [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
 
@@ -96,6 +99,8 @@ def main(argv=None):
     parser.add_argument("--rounds", type=int, help="alternating rounds [default: 5; quick 2]")
     parser.add_argument("--repeats", type=int, default=2, help="timed runs per subprocess [default: 2]")
     parser.add_argument("--threads", type=int, default=os.cpu_count(), help="Warp CPU threads [default: every core]")
+    parser.add_argument("--forcing", default="slope", choices=("slope", "potential", "pair"),
+                        help="the cases' forcing [default: slope, the paper's; the others need commits that have them]")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--out", type=Path, default=ROOT / "floewarp-output" / "commit_timing")
     args = parser.parse_args(argv)
@@ -109,16 +114,16 @@ def main(argv=None):
     runs = {c: [] for c in commits}
     for round_index in range(rounds):
         for commit in (commits if round_index % 2 == 0 else commits[::-1]):  # alternating order
-            timed = time_commit(sites[commit], count, args.repeats, args.threads)
+            timed = time_commit(sites[commit], count, args.repeats, args.threads, args.forcing)
             runs[commit] += timed
             kernel_times = ", ".join(f"{r['kernel']:.3f}" for r in timed)
             print(f"round {round_index + 1}/{rounds} {commit} ({resolved[commit]}): kernel {kernel_times} s", flush=True)
     best = {c: min(r["kernel"] for r in runs[c]) for c in commits}
     base = commits[0]
-    record = dict(cases=count, rounds=rounds, repeats=args.repeats, threads=args.threads,
+    record = dict(cases=count, forcing=args.forcing, rounds=rounds, repeats=args.repeats, threads=args.threads,
                   commits={c: resolved[c] for c in commits}, best_kernel_seconds=best,
                   all_kernel_seconds={c: [r["kernel"] for r in runs[c]] for c in commits}, against_base={})
-    print(f"\n{count} paper cases, {args.threads} threads, best of {rounds * args.repeats} runs each, kernel time:")
+    print(f"\n{count} paper cases ({args.forcing} forcing), {args.threads} threads, best of {rounds * args.repeats} runs each, kernel time:")
     print(f"  {base:>10s} ({resolved[base]}): {best[base]:.3f} s")
     for other in commits[1:]:
         same_collisions = np.array(runs[base][0]["collisions"]) == np.array(runs[other][0]["collisions"])
@@ -130,7 +135,8 @@ def main(argv=None):
               f"same collision count on {same_collisions.mean():.1%} of the cases, same accepted steps on "
               f"{same_steps.mean():.1%}")
     args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / f"{'_'.join(resolved[c] for c in commits)}.json"
+    suffix = "" if args.forcing == "slope" else f"_{args.forcing}"
+    path = args.out / f"{'_'.join(resolved[c] for c in commits)}{suffix}.json"
     path.write_text(json.dumps(record, indent=2) + "\n")
     print(f"wrote {path}")
 
