@@ -1239,7 +1239,8 @@ def forcing_at_mean_gap(case: TwoDiskCase, table: wp.array2d(dtype=real), i: int
     bracket's lower node). The kernel moves the interaction there after every accepted
     step, and the next step starts from a fresh evaluation: reusing the last stage (computed with the
     old interaction) is a jump the error control resolves with ever smaller steps (1.7 times the
-    steps), and holding the interaction for a fraction of a period lags the mean gap (at T/8, V_col
+    steps on the paper's conditions; 4.1 times on 1 000 tiled paper cases, studies/commit_timing.py,
+    2026-12-22), and holding the interaction for a fraction of a period lags the mean gap (at T/8, V_col
     4 % off the continuous reference) for no saving."""
     gap_ratio = wp.max(case.mean_gap / case.diameter, real(1e-9))
     return pair_forcing_at(case.forcing, table, i, case.pair_nodes, wp.log(gap_ratio), last_node)

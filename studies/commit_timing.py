@@ -134,6 +134,12 @@ def main(argv=None):
         print(f"  {other:>10s} ({resolved[other]}): {best[other]:.3f} s, {best[other] / best[base]:.3f} x {base}; "
               f"same collision count on {same_collisions.mean():.1%} of the cases, same accepted steps on "
               f"{same_steps.mean():.1%}")
+    # The work each did: a change that moves the steps moves the kernel time with them.
+    for commit in commits:
+        steps = np.sum(runs[commit][0]["steps"]) / count
+        record.setdefault("accepted_steps_per_case", {})[commit] = float(steps)
+        print(f"  {commit:>10s}: {steps:.0f} accepted steps per case, {1e9 * best[commit] / (steps * count):.0f} ns "
+              f"of kernel time per accepted step")
     args.out.mkdir(parents=True, exist_ok=True)
     suffix = "" if args.forcing == "slope" else f"_{args.forcing}"
     path = args.out / f"{'_'.join(resolved[c] for c in commits)}{suffix}.json"
