@@ -23,6 +23,7 @@ import warp as wp
 from .build_options import MODULE_OPTIONS
 from .chain_sea import component_amplitude, sea_scale
 from .chain_state import ChainLayout, ChainSea, FloeForcing, Floes, pair_of, previous_floe
+from .sliding import gap_node_below
 
 f64 = wp.float64
 
@@ -38,10 +39,7 @@ def neighbour_interaction(sea: ChainSea, chain: int, gap_over_diameter: wp.float
     it, held at the first or last node beyond them (contact, rafting and overlap take the closest)."""
     nodes = sea.pair_nodes[chain]
     log_gap = wp.log(wp.max(gap_over_diameter, f64(1.0e-9)))
-    lower = int(0)
-    for k in range(nodes - 2):
-        if log_gap >= sea.pair_table[chain, k + 1]:
-            lower = k + 1
+    lower = gap_node_below(sea.pair_table, chain, nodes, log_gap)
     low = sea.pair_table[chain, lower]
     weight = wp.min(wp.max((log_gap - low) / (sea.pair_table[chain, lower + 1] - low), f64(0.0)), f64(1.0))
     first = nodes + lower * PAIR_INTERACTION_SLOTS

@@ -153,23 +153,32 @@ PAIR_SLOTS = wp.constant(12)
 
 
 @wp.func
+def gap_node_below(table: wp.array2d(dtype=real), row: int, node_count: int, log_gap: real):
+    """The lower node of the bracket of log_gap among the first node_count values of a row of a
+    pair table (its gap nodes log s/D, increasing): the last node in [1, node_count − 2] at or below
+    log_gap, else node 0 (a NaN compares false, so it takes node 0). By bisection: a table of up to
+    a hundred nodes, where a scan of every node read them all at every step. Shared by the two-disk
+    pair forcing and the chains' (``kernels.chain_pair``)."""
+    lower = int(0)
+    upper = node_count - 2
+    while lower < upper:
+        middle = (lower + upper + 1) // 2
+        if log_gap >= table[row, middle]:
+            lower = middle
+        else:
+            upper = middle - 1
+    return lower
+
+
+@wp.func
 def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=real), row: int, node_count: int,
-                    log_gap: real, last_lower: int):
-    """(``forcing`` with the pair forcing's coefficients at the gap s/D = exp(log_gap) [-], the
-    bracket's lower node): linear in log s/D between the two nodes of the case's row of the pair
-    table that bracket it (row layout: node_count node positions log s/D, then node_count blocks of
+                    log_gap: real):
+    """``forcing`` with the pair forcing's coefficients at the gap s/D = exp(log_gap) [-]: linear in
+    log s/D between the two nodes of the case's row of the pair table that bracket it
+    (``gap_node_below``; row layout: node_count node positions log s/D, then node_count blocks of
     PAIR_SLOTS coefficients in the order of PAIR_SLOTS_NAMES), held at the first or last node
-    beyond them (the contact clamp). The bracket is the last node in [1, node_count − 2] at or
-    below log_gap, else node 0, found by walking from ``last_lower`` (the last call's: a running-mean
-    gap crosses a node rarely, so the walk is mostly two reads; a row has up to a hundred nodes).
-    A NaN gap takes node 0, as a scan of the nodes would."""
-    lower = wp.min(wp.max(last_lower, 0), node_count - 2)
-    if log_gap != log_gap:
-        lower = 0
-    while lower > 0 and log_gap < table[row, lower]:
-        lower -= 1
-    while lower < node_count - 2 and log_gap >= table[row, lower + 1]:
-        lower += 1
+    beyond them (the contact clamp)."""
+    lower = gap_node_below(table, row, node_count, log_gap)
     low = table[row, lower]
     weight = wp.min(wp.max((log_gap - low) / (table[row, lower + 1] - low), real(0.0)), real(1.0))
     first = node_count + lower * PAIR_SLOTS
@@ -187,7 +196,7 @@ def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=real), row: in
     out.surge_coupling_22 = table[row, first + 9] + weight * (table[row, second + 9] - table[row, first + 9])
     out.M_s = table[row, first + 10] + weight * (table[row, second + 10] - table[row, first + 10])
     out.M_d = table[row, first + 11] + weight * (table[row, second + 11] - table[row, first + 11])
-    return out, lower
+    return out
 
 
 @wp.func

@@ -1233,17 +1233,16 @@ def settle_resting_contact(case: TwoDiskCase, out: TwoDiskOutputs, i: int, t_end
 
 
 @wp.func
-def forcing_at_mean_gap(case: TwoDiskCase, table: wp.array2d(dtype=real), i: int, last_node: int):
-    """(``case.forcing`` with the pair forcing's coefficients at the pair's running-mean gap (row i of
-    the pair table, ``pair_forcing_at``, from the bracket of the last call, ``last_node``; the
-    bracket's lower node). The kernel moves the interaction there after every accepted
+def forcing_at_mean_gap(case: TwoDiskCase, table: wp.array2d(dtype=real), i: int):
+    """``case.forcing`` with the pair forcing's coefficients at the pair's running-mean gap (row i of
+    the pair table, ``pair_forcing_at``). The kernel moves the interaction there after every accepted
     step, and the next step starts from a fresh evaluation: reusing the last stage (computed with the
     old interaction) is a jump the error control resolves with ever smaller steps (1.7 times the
     steps on the paper's conditions; 4.1 times on 1 000 tiled paper cases, studies/commit_timing.py,
     2026-12-22), and holding the interaction for a fraction of a period lags the mean gap (at T/8, V_col
     4 % off the continuous reference) for no saving."""
     gap_ratio = wp.max(case.mean_gap / case.diameter, real(1e-9))
-    return pair_forcing_at(case.forcing, table, i, case.pair_nodes, wp.log(gap_ratio), last_node)
+    return pair_forcing_at(case.forcing, table, i, case.pair_nodes, wp.log(gap_ratio))
 
 
 @wp.func
@@ -1362,7 +1361,6 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
         start_log(out, i)
         start_raft_outputs(out, i)
         clock_index = int(0)
-        pair_node = int(0)  # the pair table's bracket of the mean gap, kept from step to step
         steps_accepted = int(0)
         steps_rejected = int(0)
         min_gap = contact_gap(case, t, y)
@@ -1509,8 +1507,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                 if wp.static(not slope):
                     restart = restart or case.pair_nodes > 0
                     if case.pair_nodes > 0:
-                        pair_forcing, pair_node = forcing_at_mean_gap(case, cases.pair_table, i, pair_node)
-                        case.forcing = pair_forcing
+                        case.forcing = forcing_at_mean_gap(case, cases.pair_table, i)
                 if restart:
                     dydt = wp.static(barrier_rhs)(case, t_end, y)
             else:
@@ -1541,8 +1538,7 @@ def _integrate_kernel(barriers: bool, slope: bool, name: str):
                         dydt = two_disk_rhs(case, t_end, y)
 
                 if case.pair_nodes > 0:
-                    pair_forcing, pair_node = forcing_at_mean_gap(case, cases.pair_table, i, pair_node)
-                    case.forcing = pair_forcing
+                    case.forcing = forcing_at_mean_gap(case, cases.pair_table, i)
                     dydt = two_disk_rhs(case, t_end, y)
 
             if settings.method == METHOD_RK4:
