@@ -26,7 +26,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from .cases import INPUT_COLUMNS, InputColumn, boolean_column, check_floating, default_t_m
-from .device import resolve_device, warp
+from .device import load_kernels, resolve_device, warp
 from .dispersion import group_velocity
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_draft, disk_hydrodynamics, shipped_table
 from .pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
@@ -719,6 +719,7 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     device = resolve_device(device)
     threads = (os.cpu_count() or 1) if threads is None else threads
     complete = validate_chains(chains)
+    load_kernels(kernels, device)  # before the groups' threads launch into it (Warp's loads take no lock)
     # Threads pay off only when each has enough floes per step to outweigh Python's launch loop.
     if (device.is_cpu and threads > 1 and len(complete) > 1 and complete["floe_count"].sum() >= 10_000 * threads
             and profiles is None):

@@ -7,6 +7,7 @@ import ctypes
 import functools
 import os
 import sys
+import threading
 
 import warp as wp
 
@@ -56,6 +57,25 @@ def warp():
         with _quiet_stderr():
             wp.init()
     return wp
+
+
+# Serialises floewarp's kernel-module loads (``load_kernels``) across threads.
+_MODULE_LOADING = threading.Lock()
+
+
+def load_kernels(module, device) -> None:
+    """Load the Warp kernel module ``module`` (a Python module of ``floewarp.kernels``) on
+    ``device``, from Warp's kernel cache or compiled, before any of its kernels is launched.
+
+    Warp loads a module at its first launch without a lock. Two threads that each make their
+    module's first launch (the shards of ``simulate`` or the chain groups of ``simulate_chains``
+    on a multi-core CPU, or two calls in a Dask worker's threads) can each load it; the second
+    load replaces the first, whose code is freed while the first thread's kernel runs in it, and
+    the process dies of a segmentation fault (``studies/chain_benchmark.py --forcing-ratio
+    --quick`` on 2 cores: 10 of 14 fresh processes, Warp 1.20.1). Under this lock one thread
+    loads the module and the others find it loaded."""
+    with _MODULE_LOADING:
+        warp().load_module(module, device=device)
 
 
 def available_devices() -> list[str]:

@@ -21,7 +21,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from .cases import INPUT_COLUMNS, forcing_rows, interaction_gap, validate_cases, wave_quantities
-from .device import resolve_device, warp
+from .device import load_kernels, resolve_device, warp
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, disk_draft, disk_hydrodynamics, excitation_sin_cos, mean_drift_force
 from .pair_hydrodynamics import eq15_forces, pair_hydrodynamics, shipped_pair_table
 from .kernels import two_disk
@@ -503,6 +503,7 @@ def _launch(packed, device, options: SimulateOptions, slots, sample_count, timin
     shards' tables, most of it during the run)."""
     wp = warp()
     kernels = kernel_module(options.precision)
+    load_kernels(kernels, device)  # before the shards' threads launch into it (Warp's loads take no lock)
     case_count = len(slots)
     event_capacity = options.event_capacity
     settings = integrator_settings(options)

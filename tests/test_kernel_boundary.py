@@ -369,3 +369,53 @@ def test_the_tracker_only_observes():
     assert off.summary[tracked].isna().all().all()
     collided = on.summary["n_collisions"] > 0
     assert collided.sum() >= 10 and on.summary.loc[collided, tracked].notna().all().all()
+
+
+#: Run in a fresh process (``test_threads_load_each_kernel_module_once``): Warp's first load of a
+#: module is made slow (0.3 s), so that two threads making their first launches into it at once
+#: would both load it, and every load is recorded by module name.
+FIRST_LAUNCHES_IN_THREADS = r"""
+import json, sys, time
+import pandas as pd
+from warp._src import context
+import floewarp
+
+loads = []
+original_load = context.Module.load
+
+def recorded_load(self, device, *args, **kwargs):
+    if not self.execs:  # no build of this module loaded yet: this call loads one
+        loads.append(self.name)
+        time.sleep(0.3)
+    return original_load(self, device, *args, **kwargs)
+
+context.Module.load = recorded_load
+which = sys.argv[1]
+if which == "chains":
+    chains = pd.DataFrame(dict(floe_count=[10_000, 10_000], boundary="periodic", frequency=1.0, amplitude=0.01,
+                               concentration=0.9, duration=0.01))
+    floewarp.simulate_chains(chains, threads=2)
+else:
+    cases = pd.concat([floewarp.paper_cases().assign(duration=2.0)] * 8, ignore_index=True)  # 11 shards
+    floewarp.simulate(cases, threads=2)
+print(json.dumps(loads))
+"""
+
+
+@pytest.mark.parametrize("which, module", [("chains", "floewarp.kernels.chain"), ("two_disk", "floewarp.kernels.two_disk")])
+def test_threads_load_each_kernel_module_once(which, module, tmp_path):
+    """Claim: on a multi-core CPU, the threads of one call (the chain groups of simulate_chains,
+    the shards of simulate) launch into a kernel module that is loaded once, before them. Warp
+    loads a module at its first launch without a lock; when two threads each loaded it, the second
+    load freed the first's code under its running kernel and the process died (a segmentation
+    fault in 11 of 15 fresh processes of ``studies/chain_benchmark.py --forcing-ratio --quick``).
+    In a fresh process whose first loads are slowed down, each module is loaded exactly once."""
+    import json
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", FIRST_LAUNCHES_IN_THREADS, which], capture_output=True, text=True,
+                          timeout=240, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr[-2000:]
+    loads = json.loads(done.stdout.strip().splitlines()[-1])
+    assert loads.count(module) == 1, loads

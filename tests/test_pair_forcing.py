@@ -14,7 +14,7 @@ import floewarp.pair_hydrodynamics as pair_module
 from floewarp.cases import wave_quantities
 from floewarp.hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_hydrodynamics
 from floewarp.pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
-from scipy_reference import LAB, TabulatedPair, assert_events_match, reference_runs
+from scipy_reference import LAB, TabulatedPair, assert_events_match, reference_run, reference_runs
 
 
 def _pair_of(case: pd.DataFrame) -> dict:
@@ -224,3 +224,27 @@ def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(mo
     assert (following.summary["n_collisions"] == fixed.summary["n_collisions"]).all()
     np.testing.assert_allclose(following.events["t"], fixed.events["t"], rtol=0, atol=2e-3)
     np.testing.assert_allclose(following.events["v_col"], fixed.events["v_col"], rtol=1e-3, atol=5e-4)
+
+
+def test_a_pair_far_apart_follows_the_reference_between_the_table_s_last_nodes():
+    """The kernel brackets the running-mean gap among all the table's gap nodes, the last interval
+    included: a pair at rest s/D 5 (between the last two nodes, 3.2 and 6.4), never in contact,
+    follows the scipy reference of the coupled equations (coefficients interpolated in log s/D
+    from the public pair_hydrodynamics at the nodes, the mean gap a continuous state) within
+    0.1 mm over 12 s (21 µm measured: the kernel moves the interaction at each step's end, the
+    reference continuously), against a surge of 11 cm peak to peak; the interaction bracketed by
+    the two nodes below (the mutation pair-gap-bracket-short) puts it 19 mm off."""
+    case = pd.DataFrame({"frequency": [1.2], "amplitude": [0.03], "forcing": "pair", "duration": 12.0, "s0": 2.0},
+                        index=["far"])
+    result = floewarp.simulate(case, rtol=1e-10, atol=1e-12, trajectories=True, sample_rate=50.0)
+    complete = floewarp.validate_cases(case)
+    row = complete.iloc[0]
+    trace = result.trajectories
+    reference = reference_run({**{k: v for k, v in row.items() if k in LAB and k not in ("c_m", "M_s", "M_d")},
+                               "pair_coefficients": _tabulated(case),
+                               "radiation_memory": RADIATION_MEMORY_PERIODS / row["frequency"]},
+                              t_eval=trace["t"].to_numpy())
+    assert result.summary["n_collisions"].iloc[0] == 0 and not reference["events"]
+    assert np.ptp(trace["X1"]) > 0.05
+    np.testing.assert_allclose(trace["X1"].to_numpy(), reference["y"][0], rtol=0, atol=1e-4)
+    np.testing.assert_allclose(trace["X2"].to_numpy(), reference["y"][1], rtol=0, atol=1e-4)
