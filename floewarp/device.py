@@ -72,7 +72,7 @@ def load_kernels(module, device) -> None:
     on a multi-core CPU, or two calls in a Dask worker's threads) can each load it; the second
     load replaces the first, whose code is freed while the first thread's kernel runs in it, and
     the process dies of a segmentation fault (``studies/chain_benchmark.py --forcing-ratio
-    --quick`` on 2 cores: 10 of 14 fresh processes, Warp 1.20.1). Under this lock one thread
+    --quick`` on 2 cores: 11 of 15 fresh processes, Warp 1.20.1). Under this lock one thread
     loads the module and the others find it loaded."""
     with _MODULE_LOADING:
         warp().load_module(module, device=device)
