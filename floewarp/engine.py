@@ -933,8 +933,7 @@ class _ResultAssembly:
     def _events(self) -> pd.DataFrame:
         # Case r's events go to rows offsets[r] + k of the table: the shards' events, each in its
         # launch order, are put in the table's order by one scatter per column.
-        offsets = np.zeros(len(self.logged) + 1, dtype=np.int64)
-        np.cumsum(self.logged, out=offsets[1:])
+        offsets = two_disk.event_offsets(self.logged, self.event_capacity)  # logged: at most the capacity
         names = ("row", "k", "t", "v1", "v2", "v_col", "kind_code")
         if len(self.events) == 1 and self.order is None:
             table = self.events[0]

@@ -493,12 +493,17 @@ def event_offsets(collision_count: np.ndarray, event_capacity: int) -> np.ndarra
     return offsets
 
 
+def _per_case_fields() -> list:
+    """The outputs ``download_outputs`` returns a value of per case."""
+    return [name for name in TwoDiskOutputs.vars
+            if name not in EVENT_FIELDS + SCRATCH_FIELDS and name not in ("trajectory", "trajectory_slot")]
+
+
 def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, device) -> dict:
     """The per-case outputs of one launch as numpy arrays, shape (count,), and its logged events
     compacted on the device (``compact_events``): event_time, event_velocity_1/2, event_kind flat in case
     order, event_offset (int64, shape (count + 1,)) the first row of each case's events."""
-    raw = {name: getattr(out, name).numpy() for name in TwoDiskOutputs.vars
-           if name not in EVENT_FIELDS + SCRATCH_FIELDS and name not in ("trajectory", "trajectory_slot")}
+    raw = {name: getattr(out, name).numpy() for name in _per_case_fields()}
     offsets = event_offsets(raw["collision_count"], event_capacity)
     total = int(offsets[-1])
     flat = {name: wp.empty(max(total, 1), dtype=TwoDiskOutputs.vars[name].type.dtype, device=device)
@@ -512,12 +517,6 @@ def download_outputs(out: TwoDiskOutputs, count: int, event_capacity: int, devic
     raw["event_offset"] = offsets
     raw["trajectory"] = out.trajectory.numpy()
     return raw
-
-
-def _per_case_fields() -> list:
-    """The outputs ``download_outputs`` returns a value of per case."""
-    return [name for name in TwoDiskOutputs.vars
-            if name not in EVENT_FIELDS + SCRATCH_FIELDS and name not in ("trajectory", "trajectory_slot")]
 
 
 class PinnedOutputs:
@@ -581,7 +580,8 @@ def finish_download(pending) -> dict:
             raw[name] = buffer.numpy()[:count].copy()
     wp.synchronize_event(done)
     for name in EVENT_FIELDS:
-        raw[name] = copies[name].numpy()[:total].copy() if total else np.zeros(0, dtype=np.float64)
+        raw[name] = (copies[name].numpy()[:total].copy() if total else
+                     np.zeros(0, dtype=wp.dtype_to_numpy(TwoDiskOutputs.vars[name].type.dtype)))
     return raw
 
 
