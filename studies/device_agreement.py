@@ -7,6 +7,11 @@ Reports the largest differences in collision counts, times and velocities betwee
 (the kernels are identical; only the devices' float64 libm results may differ in the last bit).
 
     python studies/device_agreement.py --device cuda:0 [--quick]
+    python studies/device_agreement.py --device cuda:0 --quick --forcing pair   # the pair forcing on both devices
+
+``--forcing potential`` or ``pair`` runs every case and the regular-sea chains under that forcing
+(M_s and M_d then come from the forcing's potential flow, so the random cases' are dropped; the
+JONSWAP chain is left out under ``pair``, which takes regular seas only).
 """
 
 from __future__ import annotations
@@ -34,30 +39,40 @@ def random_cases(count, seed=1):
     }, index=[f"r{i}" for i in range(count)])
 
 
-def agreement_cases(quick: bool) -> pd.DataFrame:
-    """The 22 paper conditions (inputs only) and 200 or 2 000 random cases."""
+def agreement_cases(quick: bool, forcing: str = "slope") -> pd.DataFrame:
+    """The 22 paper conditions (inputs only) and 200 or 2 000 random cases, under ``forcing``."""
     cases = pd.concat([paper_cases().drop(columns=[c for c in paper_cases().columns if c.startswith("paper_")]),
                        random_cases(200 if quick else 2000)])
-    return cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0, "edge_barrier": True}).astype({"edge_barrier": bool})
+    cases = cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0, "edge_barrier": True}).astype({"edge_barrier": bool})
+    if forcing != "slope":
+        cases = cases.drop(columns=["M_d", "M_s"]).assign(forcing=forcing)
+    return cases
 
 
-def rafting_chains() -> pd.DataFrame:
-    """Periodic chains of lab floes without barriers under steep short waves, and a JONSWAP one."""
-    return pd.DataFrame({"floe_count": 64, "diameter": 0.4, "thickness": 0.015, "frequency": [1.3, 1.1, 1.0],
+def rafting_chains(forcing: str = "slope") -> pd.DataFrame:
+    """Periodic chains of lab floes without barriers under steep short waves, and a JONSWAP one
+    (left out under the pair forcing, which takes regular seas only)."""
+    chains = pd.DataFrame({"floe_count": 64, "diameter": 0.4, "thickness": 0.015, "frequency": [1.3, 1.1, 1.0],
                          "amplitude": [0.04, 0.03, 0.02], "sea": ["regular", "regular", "jonswap"], "hs": 0.06,
                          "tp": 0.9, "edge_barrier": False, "duration": 10.0, "boundary": "periodic"},
                         index=["steep", "mid", "jonswap"])
+    if forcing == "slope":
+        return chains
+    if forcing == "pair":
+        chains = chains.drop(index="jonswap")
+    return chains.assign(forcing=forcing)
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--device", default="cuda:0")
     parser.add_argument("--quick", action="store_true", help="200 random cases instead of 2 000")
+    parser.add_argument("--forcing", default="slope", choices=("slope", "potential", "pair"))
     parser.add_argument("--out", default="floewarp-output/device_agreement.json")
     parser.add_argument("--compare", help="folder with gpu_summary.parquet and gpu_events.parquet from studies/gpu_session.py")
     args = parser.parse_args(argv)
     print(f"reproduce: python studies/device_agreement.py {' '.join(sys.argv[1:])}".strip())
-    cases = agreement_cases(args.quick)
+    cases = agreement_cases(args.quick, args.forcing)
     cpu = floewarp.simulate(cases, device="cpu")
     if args.compare:
         # GPU tables written on a GPU host by studies/gpu_session.py (its warp has no CPU compiler).
@@ -66,7 +81,7 @@ def main(argv=None):
     else:
         gpu = floewarp.simulate(cases, device=args.device)
     same_count = cpu.summary["n_collisions"] == gpu.summary["n_collisions"]
-    record = {"cases": len(cases), "same_collision_count": int(same_count.sum()),
+    record = {"forcing": args.forcing, "cases": len(cases), "same_collision_count": int(same_count.sum()),
               "bit_identical_summary": bool(cpu.summary.equals(gpu.summary))}
     agree = same_count[same_count].index
     a = cpu.events[cpu.events["case"].isin(agree)].reset_index(drop=True)
@@ -82,7 +97,7 @@ def main(argv=None):
     record["max_overwash_fraction_difference"] = float(np.nanmax(np.abs(cpu.summary["overwash_fraction"]
                                                                         - gpu.summary["overwash_fraction"])))
     if not args.compare:
-        chains = rafting_chains()
+        chains = rafting_chains(args.forcing)
         on_cpu = floewarp.simulate_chains(chains, device="cpu").summary
         on_gpu = floewarp.simulate_chains(chains, device=args.device).summary
         record["chains"] = {label: {column: [float(on_cpu.loc[label, column]), float(on_gpu.loc[label, column])]

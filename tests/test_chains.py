@@ -162,6 +162,42 @@ def test_periodic_wrap_around_collides_through_the_boundary():
     np.testing.assert_allclose(np.sum(result.floes["velocity"] ** 2), 0.01, rtol=1e-12)
 
 
+def test_an_odd_ring_has_no_first_floe():
+    """A periodic ring has no preferred floe: five unequal floes with inelastic contacts (ε = 0.5),
+    the last closing on the first through the wrap-around pair, give the same physics as the same
+    ring numbered from that last floe, where the same contact is an ordinary pair (pair 0). Final
+    velocities and positions (on the ring), collisions, the energy dissipated and the largest
+    overlap agree to rounding (1e-12). An odd ring's wrap-around pair shares a floe with pair 0, so
+    it has a contact pass of its own (pass 2); without it, the contact falls to the cluster solve,
+    which settles it differently."""
+    gaps = [0.03, 0.05, 0.02, 0.04]
+    wrap_gap = 0.01
+    diameter = 0.4
+    floes = _floes([0.01, -0.02, 0.0, 0.015, 0.12], gaps, diameter=diameter)
+    floes["mass"] = [1.0, 1.4, 0.8, 1.2, 0.9]
+    length = 5 * diameter + sum(gaps) + wrap_gap
+    # Given floes, a ring closes one gap of D (1/c − 1) past its last floe (floewarp.chains).
+    chains = _free(floe_count=5, boundary="periodic", concentration=diameter / (diameter + wrap_gap), restitution=0.5,
+                   duration=1.5)
+    order = [4, 0, 1, 2, 3]  # the same ring, numbered from its last floe
+    turned = floes.iloc[order].reset_index(drop=True)
+    turned["position"] = np.concatenate([[0.0], floes["position"].to_numpy()[:4] + length - floes["position"].iloc[4]])
+    first = simulate_chains(chains, floes=floes, keep_floes=True, event_capacity=16, dt=1e-3)
+    second = simulate_chains(chains, floes=turned, keep_floes=True, event_capacity=16, dt=1e-3)
+    assert list(first.events["pair"].iloc[:1]) == [4] and list(second.events["pair"].iloc[:1]) == [0]
+    for result in (first, second):
+        assert result.summary["status"].iloc[0] == "ok" and result.summary["unresolved_contacts"].iloc[0] == 0
+    a, b = first.summary.iloc[0], second.summary.iloc[0]
+    assert a["collisions"] == b["collisions"] >= 3
+    np.testing.assert_allclose(first.events[["t", "v_col"]], second.events[["t", "v_col"]], rtol=1e-12, atol=1e-15)
+    for column in ("dissipated_energy", "max_overlap"):
+        np.testing.assert_allclose(a[column], b[column], rtol=1e-12, atol=1e-15, err_msg=column)
+    np.testing.assert_allclose(first.floes["velocity"].to_numpy()[order], second.floes["velocity"], rtol=0, atol=1e-12)
+    on_ring = lambda x: np.mod(x - x[0], length)  # noqa: E731 -- positions from the first floe, round the ring
+    np.testing.assert_allclose(on_ring(first.floes["position"].to_numpy()[order]),
+                               on_ring(second.floes["position"].to_numpy()), rtol=0, atol=1e-12)
+
+
 def test_results_do_not_depend_on_layout_and_repeat_bit_for_bit(forced_chains):
     """Chains laid out in another order give the same per-chain results; reruns are bit-identical."""
     first = simulate_chains(forced_chains).summary

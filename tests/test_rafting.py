@@ -138,9 +138,15 @@ def test_disks_with_barriers_never_raft_and_free_disks_raft_only_in_short_steep_
     contact) needs a wave whose curvature over a diameter lifts one edge past the other's
     thickness: none at λ/D ≥ 4 for a ≤ 40 mm, but some at λ/D = 1.7 (the seed's Bennetts &
     Williams 2015: collisions turn into rafting at large steepness). Every rafting event is
-    counted in n_collisions and logged with kind 'rafting'."""
-    barrier = floewarp.simulate(floewarp.grid(a_over_s0=[0.5, 1, 2], wavelength_over_D=[1.7, 2.7, 4, 6.7, 12]))
+    counted in n_collisions and logged with kind 'rafting'. Disks with barriers and the option
+    overwash_damping take the whole kernel, whose contact classifier (not the barrier build's
+    absence of one) must keep them from rafting: they collide in the short waves, and never raft."""
+    grid = floewarp.grid(a_over_s0=[0.5, 1, 2], wavelength_over_D=[1.7, 2.7, 4, 6.7, 12])
+    barrier = floewarp.simulate(grid)
     assert (barrier.summary["n_rafting"] == 0).all()
+    damped = floewarp.simulate(grid.assign(overwash_damping=0.5)).summary
+    assert (damped["n_rafting"] == 0).all()
+    assert (damped.loc[damped["wavelength_over_D"] == 1.7, "n_collisions"] > 0).all()
     s = free_grid.summary
     long = s["wavelength_over_D"] >= 4
     assert (s.loc[long, "n_rafting"] == 0).all()
