@@ -167,7 +167,8 @@ def test_an_odd_ring_has_no_first_floe():
     the last closing on the first through the wrap-around pair, give the same physics as the same
     ring numbered from that last floe, where the same contact is an ordinary pair (pair 0). Final
     velocities and positions (on the ring), collisions, the energy dissipated and the largest
-    overlap agree to rounding (1e-12). An odd ring's wrap-around pair shares a floe with pair 0, so
+    overlap agree to rounding (1e-9: the two rings' positions differ by a ring's length, so their
+    roundings do; without the pass below they part by 1-2 µm and 91 µs). An odd ring's wrap-around pair shares a floe with pair 0, so
     it has a contact pass of its own (pass 2); without it, the contact falls to the cluster solve,
     which settles it differently."""
     gaps = [0.03, 0.05, 0.02, 0.04]
@@ -189,13 +190,13 @@ def test_an_odd_ring_has_no_first_floe():
         assert result.summary["status"].iloc[0] == "ok" and result.summary["unresolved_contacts"].iloc[0] == 0
     a, b = first.summary.iloc[0], second.summary.iloc[0]
     assert a["collisions"] == b["collisions"] >= 3
-    np.testing.assert_allclose(first.events[["t", "v_col"]], second.events[["t", "v_col"]], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(first.events[["t", "v_col"]], second.events[["t", "v_col"]], rtol=1e-9, atol=1e-12)
     for column in ("dissipated_energy", "max_overlap"):
-        np.testing.assert_allclose(a[column], b[column], rtol=1e-12, atol=1e-15, err_msg=column)
-    np.testing.assert_allclose(first.floes["velocity"].to_numpy()[order], second.floes["velocity"], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(a[column], b[column], rtol=1e-9, atol=1e-12, err_msg=column)
+    np.testing.assert_allclose(first.floes["velocity"].to_numpy()[order], second.floes["velocity"], rtol=0, atol=1e-9)
     on_ring = lambda x: np.mod(x - x[0], length)  # noqa: E731 -- positions from the first floe, round the ring
     np.testing.assert_allclose(on_ring(first.floes["position"].to_numpy()[order]),
-                               on_ring(second.floes["position"].to_numpy()), rtol=0, atol=1e-12)
+                               on_ring(second.floes["position"].to_numpy()), rtol=0, atol=1e-9)
 
 
 def test_results_do_not_depend_on_layout_and_repeat_bit_for_bit(forced_chains):
