@@ -7,11 +7,14 @@ Reports the largest differences in collision counts, times and velocities betwee
 (the kernels are identical; only the devices' float64 libm results may differ in the last bit).
 
     python studies/device_agreement.py --device cuda:0 [--quick]
-    python studies/device_agreement.py --device cuda:0 --quick --forcing pair   # the pair forcing on both devices
+    python studies/device_agreement.py --device cuda:0 --quick --forcing pair --sensitivity   # the pair forcing
 
 ``--forcing potential`` or ``pair`` runs every case and the regular-sea chains under that forcing
 (M_s and M_d then come from the forcing's potential flow, so the random cases' are dropped; the
-JONSWAP chain is left out under ``pair``, which takes regular seas only).
+JONSWAP chain is left out under ``pair``, which takes regular seas only). ``--sensitivity`` also
+runs the cases on the CPU with every phase moved by 1e-12 rad, and counts the cases whose
+collision count that changes: the devices' differences in the last bits (libm, fused
+multiply-adds) can do no more than that.
 """
 
 from __future__ import annotations
@@ -29,6 +32,11 @@ import floewarp
 from floewarp.paper import paper_cases
 
 
+#: The change of every case's phase [rad] of ``--sensitivity``: far below anything physical, about
+#: a thousand times a float64 rounding of a phase of order 1.
+PHASE_NUDGE = 1e-12
+
+
 def random_cases(count, seed=1):
     rng = np.random.default_rng(seed)
     return pd.DataFrame({
@@ -43,7 +51,9 @@ def agreement_cases(quick: bool, forcing: str = "slope") -> pd.DataFrame:
     """The 22 paper conditions (inputs only) and 200 or 2 000 random cases, under ``forcing``."""
     cases = pd.concat([paper_cases().drop(columns=[c for c in paper_cases().columns if c.startswith("paper_")]),
                        random_cases(200 if quick else 2000)])
-    cases = cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0, "edge_barrier": True}).astype({"edge_barrier": bool})
+    barrier = cases["edge_barrier"]
+    cases = cases.fillna({"phase": 0.0, "M_d": 0.0, "M_s": 0.0}).assign(
+        edge_barrier=barrier.where(barrier.notna(), True).astype(bool))
     if forcing != "slope":
         cases = cases.drop(columns=["M_d", "M_s"]).assign(forcing=forcing)
     return cases
@@ -68,6 +78,8 @@ def main(argv=None):
     parser.add_argument("--device", default="cuda:0")
     parser.add_argument("--quick", action="store_true", help="200 random cases instead of 2 000")
     parser.add_argument("--forcing", default="slope", choices=("slope", "potential", "pair"))
+    parser.add_argument("--sensitivity", action="store_true",
+                        help="also count the cases a 1e-12 rad change of phase moves on the CPU alone")
     parser.add_argument("--out", default="floewarp-output/device_agreement.json")
     parser.add_argument("--compare", help="folder with gpu_summary.parquet and gpu_events.parquet from studies/gpu_session.py")
     args = parser.parse_args(argv)
@@ -91,6 +103,12 @@ def main(argv=None):
     record["regime_agreement"] = float((cpu.summary["regime"] == gpu.summary["regime"]).mean())
     record["paper_regimes_gpu"] = gpu.summary.loc[paper_cases().index, "regime"].tolist()
     record["differing_cases"] = list(same_count[~same_count].index[:20])
+    if args.sensitivity:
+        nudged = floewarp.simulate(cases.assign(phase=cases["phase"] + PHASE_NUDGE), device="cpu").summary
+        moved = cpu.summary.index[cpu.summary["n_collisions"] != nudged["n_collisions"]]
+        record["cpu_phase_nudge_rad"] = PHASE_NUDGE
+        record["cpu_cases_the_nudge_moves"] = int(len(moved))
+        record["cpu_nudged_cases"] = list(moved[:20])
     free = ~cases["edge_barrier"].to_numpy(dtype=bool)
     record["cases_without_barriers"] = int(free.sum())
     record["same_rafting_count"] = int((cpu.summary["n_rafting"] == gpu.summary["n_rafting"])[free].sum())
