@@ -27,7 +27,7 @@ from tqdm import tqdm
 
 from .cases import INPUT_COLUMNS, InputColumn, boolean_column, check_floating, default_t_m
 from .device import load_kernels, resolve_device, warp
-from .dispersion import group_velocity
+from .dispersion import angular_frequency, group_velocity
 from .hydrodynamics import RADIATION_MEMORY_PERIODS, TableRangeError, disk_draft, disk_hydrodynamics, shipped_table
 from .pair_hydrodynamics import pair_hydrodynamics, shipped_pair_table
 from .measures import MERGE_RADIUS
@@ -112,7 +112,7 @@ CHAIN_COLUMNS: dict[str, InputColumn] = {
         meaning="surge model of the floes: 'slope' (Eq. 5), 'potential' (linear potential flow, each sea "
                 "component's excitation; uniform floes only) or 'pair' (the potential forcing with each floe's "
                 "excitation and mean drift changed by its two neighbours at their running-mean gaps, through the "
-                "pair table; uniform floes, regular seas, no M_d)"),
+                "pair table, each sea component's at its own kD; uniform floes, no M_d)"),
 }
 #: Chain columns of earlier versions and their names now: ``resting_speed`` (the two-disk model's
 #: option of that name is another threshold, 1 µm/s below which a contact is not counted) and
@@ -196,12 +196,6 @@ def validate_chains(chains: pd.DataFrame) -> pd.DataFrame:
             raise ValueError(f"forcing '{forcing}' with diameter_spread > 0 in row(s) {_bad(out, spread.to_numpy())}: the "
                              f"{forcing} forcing packs one floe's coefficients per sea component, so its floes must be "
                              "alike (diameter_spread = 0)")
-    pair_spectral = (out["forcing"] == "pair") & (out["sea"] == "jonswap")
-    if pair_spectral.any():
-        raise ValueError(f"forcing 'pair' with sea 'jonswap' in row(s) {_bad(out, pair_spectral.to_numpy())}: the pair "
-                         "forcing is built for regular seas (each component's interaction at every RK4 stage would "
-                         "read the pair table once per component and stage, docs/pair.md); use sea 'regular', or "
-                         "forcing 'potential' for a JONSWAP sea")
     pair_drift = (out["forcing"] == "pair") & (out["M_d"] != 0)
     if pair_drift.any():
         raise ValueError(f"column 'M_d' nonzero with forcing 'pair' in row(s) {_bad(out, pair_drift.to_numpy())}: under "
@@ -400,32 +394,61 @@ def potential_coefficients(row, floes, components: SeaComponents, label) -> dict
 
 
 def pair_coefficients(row, floes, components: SeaComponents, label) -> dict:
-    """The pair forcing of one chain of alike floes under a regular wave: the potential forcing of a
-    lone floe (``potential_coefficients``), and the pair's interaction at every gap node of the pair
-    table (``floewarp.pair_hydrodynamics``, free disks): the ratio of the back (up-wave) and of the
-    front disk's folded surge excitation to the lone floe's (complex), and each one's mean drift
-    coefficient less the lone floe's [N/m²]. ``kernels.chain_pair`` composes a floe's forcing from
-    the two pairs it belongs to. Returns the potential forcing's dict with ``pair_nodes`` (log s/D)
-    and ``pair_row`` (the kernel's row of the chain's pair table) and ``drift_coefficient`` (the
-    lone floe's); TableRangeError names the chain past either table."""
+    """The pair forcing of one chain of alike floes: the potential forcing of a lone floe
+    (``potential_coefficients``), and, for each sea component m at its own kD, the pair's
+    interaction at every gap node of the pair table (``floewarp.pair_hydrodynamics``, free disks):
+    the ratio of the back (up-wave) and of the front disk's folded surge excitation to the lone
+    floe's (complex), and each one's mean drift coefficient less the lone floe's [N/m²].
+    ``kernels.chain_pair`` composes a floe's forcing from the two pairs it belongs to, component
+    by component; its mean drift is the sum of the components' drifts (the mean of a quadratic
+    force in a sea of many components is the sum of each component's, the slow drift of their
+    differences left out).
+
+    A regular wave, or a JONSWAP sea's peak, outside the pair table's kD range is refused
+    (TableRangeError names the chain). A JONSWAP sea's other components outside it take the
+    interaction of the table's nearest kD node (held, as the gap is held beyond the table's last
+    gap node), and its lone drift coefficient at the lone table's nearest node where they are past
+    that table too (their excitation is zero there, ``potential_coefficients``); the summary's
+    ``components_beyond_table`` counts the components outside the pair table's kD range, and the
+    domain says ``table_edge``. Returns the potential forcing's dict with ``pair_nodes`` (log
+    s/D), ``pair_rows`` (one row of the kernel's pair table per component) and
+    ``drift_coefficient`` (the lone floe's, per component)."""
     coefficients = potential_coefficients(row, floes, components, label)
     diameter, mass = float(floes[0][0]), float(floes[1][0])
-    _amplitude, wavenumber, omega, _phase = components
-    lone = disk_hydrodynamics(wavenumber[:1], omega[:1], row["depth"], diameter, mass, row["thickness"],
-                              row["water_density"], row["gravity"])
-    nodes = shipped_pair_table().gap
+    amplitude, wavenumber, omega, _phase = components
+    table = shipped_pair_table()
+    nodes = table.gap
+    count = len(wavenumber)
+    kd = wavenumber * diameter
+    peak = int(np.argmax(amplitude))
+    held = ((kd < table.kd[0]) | (kd > table.kd[-1])) & (np.arange(count) != peak)
+    # Held components: the wavenumber of the nearest kD node, and its frequency on this water.
+    held_wavenumber = np.where(held, np.clip(kd, table.kd[0], table.kd[-1]) / diameter, wavenumber)
+    held_omega = np.where(held, angular_frequency(held_wavenumber, row["depth"], row["gravity"]), omega)
+    lone_kd = shipped_table().ranges()["kD"]
+    past_lone = (kd < lone_kd[0]) | (kd > lone_kd[1])
+    lone_wavenumber = np.where(past_lone, np.clip(kd, *lone_kd) / diameter, wavenumber)
+    lone_omega = np.where(past_lone, angular_frequency(lone_wavenumber, row["depth"], row["gravity"]), omega)
+    properties = (row["depth"], diameter, mass, row["thickness"], row["water_density"], row["gravity"])
+    lone_drift = disk_hydrodynamics(lone_wavenumber, lone_omega, *properties)["drift_coefficient"]
+    lone = disk_hydrodynamics(held_wavenumber, held_omega, *properties)
     try:
-        pair = pair_hydrodynamics(np.full(nodes.size, wavenumber[0]), np.full(nodes.size, omega[0]), row["depth"], diameter,
-                                  mass, row["thickness"], row["water_density"], row["gravity"], nodes,
-                                  labels=[f"{label}, s/D {gap:g}" for gap in nodes])
+        pair = pair_hydrodynamics(np.repeat(held_wavenumber, nodes.size), np.repeat(held_omega, nodes.size), *properties,
+                                  np.tile(nodes, count),
+                                  labels=[f"{label}{f', component {m}' if count > 1 else ''}, s/D {gap:g}"
+                                          for m in range(count) for gap in nodes])
     except TableRangeError as error:
         raise TableRangeError(f"chain {label!r} (forcing 'pair'): {error}") from None
-    ratio = pair["folded_surge_excitation"] / lone["folded_surge_excitation"][0]
-    drift_change = pair["drift_coefficient"] - lone["drift_coefficient"][0]
-    slots = np.stack([ratio[:, 0].real, ratio[:, 0].imag, ratio[:, 1].real, ratio[:, 1].imag,
-                      drift_change[:, 0], drift_change[:, 1]], axis=1)
-    return {**coefficients, "pair_nodes": np.log(nodes), "pair_row": np.concatenate([np.log(nodes), slots.ravel()]),
-            "drift_coefficient": float(lone["drift_coefficient"][0])}
+    folded = pair["folded_surge_excitation"].reshape(count, nodes.size, 2)
+    ratio = folded / np.asarray(lone["folded_surge_excitation"]).reshape(count, 1, 1)
+    drift_change = pair["drift_coefficient"].reshape(count, nodes.size, 2) - np.asarray(
+        lone["drift_coefficient"]).reshape(count, 1, 1)
+    slots = np.stack([ratio[..., 0].real, ratio[..., 0].imag, ratio[..., 1].real, ratio[..., 1].imag,
+                      drift_change[..., 0], drift_change[..., 1]], axis=-1)
+    rows = np.concatenate([np.broadcast_to(np.log(nodes), (count, nodes.size)), slots.reshape(count, -1)], axis=1)
+    return {**coefficients, "pair_nodes": np.log(nodes), "pair_rows": rows,
+            "drift_coefficient": np.asarray(lone_drift, dtype=np.float64).reshape(count),
+            "components_beyond_table": int(held.sum())}
 
 
 def initial_mean_gaps(problem: ChainProblem) -> np.ndarray:
@@ -435,7 +458,7 @@ def initial_mean_gaps(problem: ChainProblem) -> np.ndarray:
     gaps = []
     for (label, row), (diameter, _mass, position, _velocity, length) in zip(problem.complete.iterrows(), problem.per_chain):
         gap = np.zeros(len(position))
-        if label in problem.potential and "pair_row" in problem.potential[label] and len(position) >= 2:
+        if label in problem.potential and "pair_rows" in problem.potential[label] and len(position) >= 2:
             gap[:-1] = np.diff(position) - 0.5 * (diameter[1:] + diameter[:-1])
             if row["boundary"] == "periodic":
                 gap[-1] = position[0] + length - position[-1] - 0.5 * (diameter[0] + diameter[-1])
@@ -492,16 +515,18 @@ def pack_chains(problem: ChainProblem, device, wp, event_capacity: int = 0, reso
     peak_periods = np.array([2 * np.pi / c[2][np.argmax(c[0])] for c in components])
     sea.radiation_memory = f64(RADIATION_MEMORY_PERIODS * peak_periods)
     sea.forcing_model = i32([FORCING_MODELS[f] for f in complete["forcing"]])
-    # The pair forcing's rows of the pair table (kernels.chain_pair); one column of zeros without.
-    rows = {label: coefficients["pair_row"] for label, coefficients in problem.potential.items() if "pair_row" in coefficients}
-    pair_table = np.zeros((len(per_chain), max([len(r) for r in rows.values()], default=1)))
+    # The pair forcing's rows of the pair table, one per sea component (kernels.chain_pair); one
+    # column of zeros without.
+    rows = {label: coefficients["pair_rows"] for label, coefficients in problem.potential.items() if "pair_rows" in coefficients}
+    pair_table = np.zeros((len(wavenumber), max([r.shape[1] for r in rows.values()], default=1)))
     pair_nodes = np.zeros(len(per_chain), dtype=np.int32)
-    drift_coefficient = np.zeros(len(per_chain))
-    for label, row in rows.items():
+    drift_coefficient = np.zeros(len(wavenumber))
+    for label, chain_rows in rows.items():
         c = complete.index.get_loc(label)
-        pair_table[c, :len(row)] = row
+        run = slice(component_offset[c], component_offset[c] + component_count[c])
+        pair_table[run, :chain_rows.shape[1]] = chain_rows
         pair_nodes[c] = len(problem.potential[label]["pair_nodes"])
-        drift_coefficient[c] = problem.potential[label]["drift_coefficient"]
+        drift_coefficient[run] = problem.potential[label]["drift_coefficient"]
     sea.pair_table = wp.array(pair_table, dtype=wp.float64, device=device)
     sea.pair_nodes, sea.drift_coefficient = i32(pair_nodes), f64(drift_coefficient)
     sea.origin = f64(position[offsets])

@@ -49,10 +49,10 @@ from .build_options import MODULE_OPTIONS
 from .chain_clusters import find_cluster, solve_cluster
 from .chain_contacts import classify_pair, detect_pair, resolve_pair, unresolved_pair
 from .chain_flight import free_flight_potential, free_flight_regular, free_flight_spectral
-from .chain_pair import follow_mean_gap, pair_floe_forcing
+from .chain_pair import follow_mean_gap, neighbour_brackets, pair_floe_forcing, spectral_pair_drift
 from .chain_sea import floe_draft, surface_at
-from .chain_state import (ChainLayout, ChainSea, FORCING_PAIR, FORCING_POTENTIAL, FORCING_SLOPE, Floes, REGION_FLOES,
-                          floe_forcing, pair_of)
+from .chain_state import (ChainLayout, ChainSea, FORCING_PAIR, FORCING_SLOPE, Floes, NeighbourBrackets,
+                          REGION_FLOES, floe_forcing, pair_of)
 from .chain_statistics import PairStatistics, accumulate_power
 from .rafting import edge_water
 
@@ -91,8 +91,13 @@ def _advance_floes_kernel(many_components: bool):
             v = floes.velocity[start, f]
             forcing = floe_forcing(layout, floes, sea, chain, f)
             forcing.mean_time = t
-            if wp.static(not many_components):
-                if forcing.forcing_model == FORCING_PAIR:
+            brackets = NeighbourBrackets()
+            if forcing.forcing_model == FORCING_PAIR:
+                if wp.static(many_components):
+                    # Each component's interaction at its own kD, at the two brackets found here.
+                    brackets = neighbour_brackets(sea, layout, floes, chain, f, start)
+                    forcing.pair_drift = spectral_pair_drift(sea, forcing, chain, brackets, x, t)
+                else:
                     forcing = pair_floe_forcing(sea, layout, floes, forcing, chain, f, start, x, t)
             x_new = f64(0.0)
             v_new = f64(0.0)
@@ -100,9 +105,9 @@ def _advance_floes_kernel(many_components: bool):
             slope = f64(0.0)
             water = f64(0.0)
             if wp.static(many_components):
-                if forcing.forcing_model == FORCING_POTENTIAL:
+                if forcing.forcing_model != FORCING_SLOPE:
                     x_new, v_new, half_extent, slope, water = free_flight_potential(sea, forcing, floes, chain, f, t,
-                                                                                    x, v, dt)
+                                                                                    x, v, dt, brackets)
                 else:
                     x_new, v_new, half_extent, slope, water = free_flight_spectral(sea, forcing, floes, chain, f, t,
                                                                                    x, v, dt)

@@ -6,7 +6,7 @@ of a regular sea, and a spectral sea's moments about a floe (the shifted stages 
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-from .chain_state import ChainSea, FORCING_SLOPE, FloeForcing, Floes, QUARTER_PI
+from .chain_state import ChainSea, FORCING_SLOPE, FloeForcing, Floes, NeighbourBrackets, QUARTER_PI
 from .sliding import sigmoid_ramp, sliding_force
 from .waves import C10, C12, C14, C2, C4, C6, C8, S11, S13, S3, S5, S7, S9, sin_cos, wave_envelope
 
@@ -142,30 +142,89 @@ def regular_acceleration(forcing: FloeForcing, amplitude: wp.float64, wavenumber
     return acceleration_in_sea(forcing, t, x, v, scaled * wavenumber * cos_phase, omega * scaled * sin_phase * coth_kh)
 
 
+#: Values per gap node of a component's row of a chain's pair table: the back disk's excitation
+#: ratio (real, imaginary), the front disk's (real, imaginary), the back disk's and the front disk's
+#: drift change [N/m², per a²] (``floewarp.chains.pair_coefficients``).
+PAIR_INTERACTION_SLOTS = wp.constant(6)
+
+
 @wp.func
-def potential_sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.float64, t: wp.float64):
+def complex_product(a_re: wp.float64, a_im: wp.float64, b_re: wp.float64, b_im: wp.float64):
+    """(real, imaginary) of (a_re + i a_im)(b_re + i b_im)."""
+    return a_re * b_re - a_im * b_im, a_re * b_im + a_im * b_re
+
+
+@wp.func
+def interaction_slot(sea: ChainSea, component: int, nodes: int, lower: int, weight: wp.float64, slot: int):
+    """Value ``slot`` (PAIR_INTERACTION_SLOTS) of component ``component``'s row of the pair table
+    between gap node ``lower`` and the next, at ``weight`` [-] of the way (linear in log s/D)."""
+    first = nodes + lower * PAIR_INTERACTION_SLOTS + slot
+    low = sea.pair_table[component, first]
+    return low + weight * (sea.pair_table[component, first + PAIR_INTERACTION_SLOTS] - low)
+
+
+@wp.func
+def component_interaction(sea: ChainSea, chain: int, component: int, brackets: NeighbourBrackets,
+                          drift: wp.float64):
+    """(ratio re, ratio im [-], drift [N/m²]) of a floe among its neighbours at sea component
+    ``component`` (``kernels.chain_pair``): the ratio (pair / lone) of its folded surge excitation,
+    the front disk's of its up-wave pair times the back disk's of its down-wave pair, and
+    ``drift`` (the lone floe's coefficient) plus the two pairs' changes of it, each at that pair's
+    bracket (``brackets``). No neighbour: (1, 0, drift)."""
+    nodes = sea.pair_nodes[chain]
+    ratio_re = f64(1.0)
+    ratio_im = f64(0.0)
+    if brackets.up != 0:
+        # The floe is the front (down-wave) disk of its up-wave pair.
+        lower = brackets.up_lower
+        weight = brackets.up_weight
+        ratio_re, ratio_im = complex_product(ratio_re, ratio_im, interaction_slot(sea, component, nodes, lower, weight, 2),
+                                             interaction_slot(sea, component, nodes, lower, weight, 3))
+        drift += interaction_slot(sea, component, nodes, lower, weight, 5)
+    if brackets.down != 0:
+        # The floe is the back (up-wave) disk of its down-wave pair.
+        lower = brackets.down_lower
+        weight = brackets.down_weight
+        ratio_re, ratio_im = complex_product(ratio_re, ratio_im, interaction_slot(sea, component, nodes, lower, weight, 0),
+                                             interaction_slot(sea, component, nodes, lower, weight, 1))
+        drift += interaction_slot(sea, component, nodes, lower, weight, 4)
+    return ratio_re, ratio_im, drift
+
+
+@wp.func
+def potential_sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.float64, t: wp.float64,
+                     brackets: NeighbourBrackets):
     """(excitation [N], surface slope ∂η/∂x [-], water velocity V_w [m/s]) of the chain's sea at x, t
     under the potential forcing: Σ_m a_m (F_s,m sin θ_m + F_c,m cos θ_m) with each component's own
     coefficients, and the slope and V_w of Eqs. 6–7b (the pitched edges and the drag), envelope and
-    attenuation included."""
+    attenuation included. Under the pair forcing (a floe with neighbours in ``brackets``) each
+    component's coefficients are the floe's own among its neighbours at that component's kD
+    (``component_interaction``)."""
     scale = sea_scale(forcing, x, t)
     excitation = f64(0.0)
     slope = f64(0.0)
     water_velocity = f64(0.0)
     start = sea.component_offset[chain]
+    among_neighbours = brackets.up != 0 or brackets.down != 0
     for m in range(start, start + sea.component_count[chain]):
         amplitude = scale * component_amplitude(sea, chain, m, x)
         sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
-        excitation += amplitude * (sea.excitation_sin[m] * sin_theta + sea.excitation_cos[m] * cos_theta)
+        excitation_sin = sea.excitation_sin[m]
+        excitation_cos = sea.excitation_cos[m]
+        if among_neighbours:
+            ratio_re, ratio_im, _drift = component_interaction(sea, chain, m, brackets, f64(0.0))
+            excitation_sin, excitation_cos = complex_product(excitation_sin, excitation_cos, ratio_re, ratio_im)
+        excitation += amplitude * (excitation_sin * sin_theta + excitation_cos * cos_theta)
         slope += amplitude * sea.wavenumber[m] * cos_theta
         water_velocity += sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
     return excitation, slope, water_velocity
 
 
 @wp.func
-def potential_stage(sea: ChainSea, forcing: FloeForcing, chain: int, t: wp.float64, x: wp.float64, v: wp.float64):
+def potential_stage(sea: ChainSea, forcing: FloeForcing, chain: int, t: wp.float64, x: wp.float64, v: wp.float64,
+                    brackets: NeighbourBrackets):
     """Ẍ [m/s²] of a floe under the potential forcing at one RK4 stage (t, x, v): a direct sum."""
-    excitation, _slope, water_velocity = potential_sea_at(sea, forcing, chain, x, t)
+    excitation, _slope, water_velocity = potential_sea_at(sea, forcing, chain, x, t, brackets)
     return potential_acceleration(forcing, t, x, v, excitation, water_velocity)
 
 

@@ -42,11 +42,12 @@ class ChainSea:
     radiated power B₁₁ (V − V̄) V in the per-component energy books (zero under the slope forcing);
     radiation_memory τ [s] per chain, over which a floe's running mean velocity V̄ is taken (the
     damping acts on V − V̄: a drifting body does not radiate).
-    The pair forcing (FORCING_PAIR, regular seas; ``kernels.chain_pair``): the potential forcing's
-    constants, and per chain pair_nodes (the gap nodes of its row of pair_table, 0 otherwise),
-    pair_table (chain_count, nodes × (1 + PAIR_SLOTS)): the nodes' log(s/D), then per node the
-    interaction a floe takes from a neighbour at that gap (``chain_pair``), and drift_coefficient
-    [N/m²], a lone floe's mean drift per a².
+    The pair forcing (FORCING_PAIR; ``kernels.chain_pair``): the potential forcing's constants, and
+    per chain pair_nodes (the gap nodes of its components' rows of pair_table, 0 otherwise); per
+    component, pair_table (component_count, nodes × (1 + PAIR_INTERACTION_SLOTS)): the nodes'
+    log(s/D), then per node the interaction a floe takes from a neighbour at that gap at the
+    component's kD (``chain_sea.component_interaction``), and drift_coefficient [N/m²], a lone
+    floe's mean drift per a² at the component's kD.
     """
 
     component_offset: wp.array(dtype=wp.int32)
@@ -80,6 +81,23 @@ class ChainSea:
     pair_nodes: wp.array(dtype=wp.int32)
     pair_table: wp.array2d(dtype=wp.float64)
     drift_coefficient: wp.array(dtype=wp.float64)
+
+
+@wp.struct
+class NeighbourBrackets:
+    """A floe's two pairs under the pair forcing, for one step (``kernels.chain_pair``): for the
+    pair up-wave of it (the floe its front disk) and the pair down-wave (the floe its back disk),
+    whether there is one (up, down: 1 or 0), the lower gap node of the bracket of that pair's
+    running-mean gap and the weight of the node above it [-] (linear in log s/D). The same for every
+    sea component: each component's row of the pair table has the chain's gap nodes. All zero (no
+    neighbour): the potential forcing's, which the pair's interaction leaves as it is."""
+
+    up: int
+    up_lower: int
+    up_weight: wp.float64
+    down: int
+    down_lower: int
+    down_weight: wp.float64
 
 
 # The forcing models of a chain (floewarp.chains.FORCING_MODELS).

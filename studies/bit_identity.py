@@ -10,7 +10,7 @@ by capturing with the code before it and after it, then comparing column by colu
 
 The scenarios: the paper's 22 conditions (with traces), RK4, the extended model, a small grid with
 a short event log, the potential and pair forcings (with barriers and without), the calibrated paper cases, a small sweep, lab chains (periodic, open, moored,
-soft), pair-forced chains, JONSWAP chains, the coupled attenuation (regular and JONSWAP) and the toolkit on the
+soft), pair-forced chains (regular and JONSWAP), JONSWAP chains, the coupled attenuation (regular and JONSWAP) and the toolkit on the
 shipped example campaign. Each is pickled as a dict of DataFrames; the comparison names every
 column that differs and its largest relative difference, and columns that appear or vanish.
 """
@@ -97,9 +97,13 @@ def chains():
     # The pair forcing along open chains (each floe among its neighbours, through the pair table).
     pair = pd.DataFrame(dict(floe_count=6, boundary="open", frequency=[1.3, 1.0], amplitude=[0.02, 0.01], t_s=2.0,
                              c_d=0.05, concentration=[0.95, 0.8], forcing="pair", duration=10.0), index=["p1", "p2"])
+    # And in a JONSWAP sea, each component's interaction at its own kD.
+    pair_jonswap = pd.DataFrame(dict(floe_count=6, boundary="open", sea="jonswap", hs=0.03, tp=0.9, t_s=2.0, c_d=0.05,
+                                     concentration=0.9, forcing="pair", duration=6.0), index=["pj"])
     return {"lab": _frames(floewarp.simulate_chains(lab, event_capacity=16, keep_floes=True)),
             "jonswap": _frames(floewarp.simulate_chains(field, dt=0.01, keep_floes=True)),
-            "pair": _frames(floewarp.simulate_chains(pair, event_capacity=16, keep_floes=True))}
+            "pair": _frames(floewarp.simulate_chains(pair, event_capacity=16, keep_floes=True)),
+            "pair_jonswap": _frames(floewarp.simulate_chains(pair_jonswap, event_capacity=16, keep_floes=True))}
 
 
 def attenuation():

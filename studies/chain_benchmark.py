@@ -13,7 +13,7 @@ then even/odd restitution passes of whole arrays, no time-of-impact correction),
     python studies/chain_benchmark.py --device cuda    # GPU
     python studies/chain_benchmark.py --quick          # a tenth of the steps
     python studies/chain_benchmark.py --device cuda --profile
-    python studies/chain_benchmark.py --forcing-ratio  # slope against potential (and pair) forcing, side by side
+    python studies/chain_benchmark.py --forcing-ratio  # slope against the potential and pair forcings, side by side
 """
 
 import argparse
@@ -144,8 +144,7 @@ def main():
         size = floes // max(2, os.cpu_count() or 1) if args.device == "cpu" else 100_000
         records = []
         for sea, steps in (("regular", 2_000 // scale), ("jonswap", 500 // scale)):
-            # The pair forcing is built for regular seas only (floewarp.chains.validate_chains).
-            forcings = ("slope", "potential", "pair") if sea == "regular" else ("slope", "potential")
+            forcings = ("slope", "potential", "pair")
             timed = {forcing: run(floes, size, steps, args.device, sea, args.floes_per_thread, True, forcing)
                      for forcing in forcings}
             ratios = {f"{forcing}_over_slope": timed[forcing]["seconds"] / timed["slope"]["seconds"] for forcing in forcings[1:]}

@@ -110,6 +110,115 @@ def test_a_pair_chain_follows_a_numpy_rk4_of_each_floe_among_its_neighbours():
     assert np.isnan(floes["mean_gap"].iloc[-1])
 
 
+def test_a_pair_chain_in_a_jonswap_sea_follows_a_numpy_rk4_component_by_component():
+    """Three free floes at s/D 0.25 in a weak JONSWAP sea of 32 components (T_p 0.9 s: the peak at
+    kD 2.0), no contact: each component m takes the pair's interaction at its own kD, so floe i
+    obeys (m + A₁₁) Ẍ_i = Σ_m a_m(t) Re-part of F̂_m r_{i,m} e^{iθ_m} − B₁₁ (V_i − V̄_i) + drag
+    + Σ_m D_{i,m} a_m(t)², with r_{i,m} and D_{i,m} the regular test's ratio and drift at component
+    m's kD and the pairs' mean gaps, A₁₁ and B₁₁ the lone floe's at the peak, and the components
+    outside the pair table's kD range (0.5–6) held at its nearest kD node (those past the lone table
+    have no excitation, and the lone drift of its nearest node). The reference integrates that in
+    plain numpy float64 (direct sums over the components at every stage): positions within 1e-11 m
+    and velocities within 1e-10 m/s after 6 s; the components' ratios differ from one another, the
+    summary counts the held components and its domain says table_edge."""
+    chain = _pair_chain(sea="jonswap", hs=0.012, tp=0.9, duration=6.0)
+    dt = 1e-3
+    result = floewarp.simulate_chains(chain, dt=dt, keep_floes=True)
+    summary = result.summary.iloc[0]
+    assert summary["status"] == "ok" and summary["collisions"] == 0
+    row = floewarp.validate_chains(chain).iloc[0]
+    diameter, depth, gravity = row["diameter"], row["depth"], row["gravity"]
+    area = np.pi * diameter**2 / 4
+    mass = row["ice_density"] * area * row["thickness"]
+    amplitude, wavenumber, omega, phase = sea_components(row)
+    count = len(wavenumber)
+    assert count == 32
+    properties = (depth, diameter, mass, row["thickness"], row["water_density"], gravity)
+    table = shipped_pair_table()
+    nodes = table.gap
+    kd = wavenumber * diameter
+    peak = int(np.argmax(amplitude))
+    outside = ((kd < table.kd[0]) | (kd > table.kd[-1])) & (np.arange(count) != peak)
+    assert 0 < outside.sum() < count and summary["components_beyond_table"] == outside.sum()
+    assert "table_edge" in summary["domain"].split("|")
+
+    def at_kd(kd_values):
+        k = kd_values / diameter
+        return k, np.sqrt(gravity * k * np.tanh(k * depth))
+
+    k_pair, w_pair = at_kd(np.clip(kd, table.kd[0], table.kd[-1]))
+    k_pair, w_pair = np.where(outside, k_pair, wavenumber), np.where(outside, w_pair, omega)
+    lone_range = floewarp.hydrodynamics.shipped_table().ranges()["kD"]
+    past_lone = (kd < lone_range[0]) | (kd > lone_range[1])
+    k_lone, w_lone = at_kd(np.clip(kd, *lone_range))
+    k_lone, w_lone = np.where(past_lone, k_lone, wavenumber), np.where(past_lone, w_lone, omega)
+    lone_drift = disk_hydrodynamics(k_lone, w_lone, *properties)["drift_coefficient"]
+    lone_held = disk_hydrodynamics(k_pair, w_pair, *properties)
+    solved = ~past_lone
+    excitation = np.zeros(count, dtype=complex)
+    excitation[solved] = disk_hydrodynamics(wavenumber[solved], omega[solved], *properties)["folded_surge_excitation"]
+    pair = pair_hydrodynamics(np.repeat(k_pair, nodes.size), np.repeat(w_pair, nodes.size), *properties,
+                              np.tile(nodes, count))
+    folded = pair["folded_surge_excitation"].reshape(count, nodes.size, 2)
+    back_ratio = folded[..., 0] / lone_held["folded_surge_excitation"][:, None]
+    front_ratio = folded[..., 1] / lone_held["folded_surge_excitation"][:, None]
+    drifts = pair["drift_coefficient"].reshape(count, nodes.size, 2) - lone_held["drift_coefficient"][:, None, None]
+    at_peak = disk_hydrodynamics(wavenumber[peak:peak + 1], omega[peak:peak + 1], *properties)
+    inertia = mass + float(at_peak["surge_added_mass"][0])
+    damping = float(at_peak["surge_damping"][0])
+    coth = 1 / np.tanh(wavenumber * depth)
+    memory = RADIATION_MEMORY_PERIODS * 2 * np.pi / omega[peak]
+    weight = 1 - np.exp(-dt / memory)
+
+    def at(values, gap):
+        """Each component's value at the gap (values: components x nodes), linear in log s/D."""
+        log_gap = np.log(max(gap / diameter, 1e-9))
+        interpolate = lambda part: np.array([np.interp(log_gap, np.log(nodes), line) for line in part])  # noqa: E731
+        return interpolate(values.real) + 1j * interpolate(values.imag) if np.iscomplexobj(values) else interpolate(values)
+
+    n = 3
+    gap_at_rest = diameter * (1 / row["concentration"] - 1)
+    x = np.arange(n) * (diameter + gap_at_rest)
+    v = np.zeros(n)
+    mean_v = np.zeros(n)
+    mean_gap = np.full(n - 1, gap_at_rest)
+    seen = []
+    for step in range(int(round(row["duration"] / dt))):
+        t = step * dt
+        envelope = 1.0 if t >= row["t_s"] else (t / row["t_s"]) ** row["beta"]
+        x_new, v_new = np.empty(n), np.empty(n)
+        for i in range(n):
+            ratio, drift = np.ones(count, dtype=complex), lone_drift.copy()
+            if i > 0:
+                ratio, drift = ratio * at(front_ratio, mean_gap[i - 1]), drift + at(drifts[..., 1], mean_gap[i - 1])
+            if i < n - 1:
+                ratio, drift = ratio * at(back_ratio, mean_gap[i]), drift + at(drifts[..., 0], mean_gap[i])
+            force_drift = np.sum(drift * (envelope * amplitude) ** 2)
+            if step == 0 and i == 1:
+                seen = ratio
+
+            def acceleration(s, position, velocity, ratio=ratio, force_drift=force_drift, i=i, start=t):
+                grown = 1.0 if s >= row["t_s"] else (s / row["t_s"]) ** row["beta"]
+                theta = wavenumber * position - omega * s + phase
+                wave = grown * amplitude
+                force = np.sum(np.real(excitation * ratio * (-1j * wave) * np.exp(1j * theta)))
+                relative = np.sum(wave * omega * coth * np.sin(theta)) - velocity
+                running = mean_v[i] + (s - start) / memory * (velocity - mean_v[i])
+                force += -damping * (velocity - running) + row["water_density"] * row["c_d"] * area * abs(relative) * relative
+                return (force + force_drift) / inertia
+
+            x_new[i], v_new[i] = rk4_step(acceleration, t, x[i], v[i], dt)
+        mean_gap += weight * ((x[1:] - x[:-1] - diameter) - mean_gap)
+        mean_v += weight * ((x_new - x) / dt - mean_v)
+        x, v = x_new, v_new
+    floes = result.floes.sort_values("index")
+    assert np.ptp(seen[~outside].real) > 0.05  # the middle floe's ratio depends on each component's kD
+    assert np.abs(x - np.arange(n) * (diameter + gap_at_rest)).max() > 1e-3
+    np.testing.assert_allclose(floes["position"], x, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(floes["velocity"], v, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(floes["mean_gap"].iloc[:-1], mean_gap, rtol=0, atol=1e-11)
+
+
 def test_a_held_two_floe_chain_feels_the_two_disk_pairs_drifts():
     """Two floes held at a gap (their mean gap stays the rest gap) feel, once the wave is up, the
     drift forces the two-disk engine's pair forcing reports for the same disks at the same gap
@@ -132,14 +241,12 @@ def test_a_held_two_floe_chain_feels_the_two_disk_pairs_drifts():
 
 
 @pytest.mark.parametrize("columns, message", [
-    ({"sea": "jonswap", "hs": 0.02, "tp": 1.0}, r"forcing 'pair' with sea 'jonswap'.*regular"),
     ({"M_d": 0.01}, r"column 'M_d' nonzero with forcing 'pair'.*drift_force"),
     ({"diameter_spread": 0.1}, r"forcing 'pair' with diameter_spread > 0"),
 ])
 def test_pair_chains_refuse_what_the_forcing_does_not_model(columns, message):
-    """A JONSWAP sea (the interaction is carried for one component), a drift force given (it is the
-    table's) and unlike floes (one floe's coefficients per chain) are refused before anything runs,
-    naming the column and the row."""
+    """A drift force given (it is the table's) and unlike floes (one floe's coefficients per chain)
+    are refused before anything runs, naming the column and the row."""
     with pytest.raises(ValueError, match=message):
         floewarp.simulate_chains(_pair_chain(**columns))
 
