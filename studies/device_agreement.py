@@ -10,8 +10,7 @@ Reports the largest differences in collision counts, times and velocities betwee
     python studies/device_agreement.py --device cuda:0 --quick --forcing pair --sensitivity   # the pair forcing
 
 ``--forcing potential`` or ``pair`` runs every case and the regular-sea chains under that forcing
-(M_s and M_d then come from the forcing's potential flow, so the random cases' are dropped; the
-JONSWAP chain is left out under ``pair``, which takes regular seas only). ``--sensitivity`` also
+(M_s and M_d then come from the forcing's potential flow, so the random cases' are dropped). ``--sensitivity`` also
 runs the cases on the CPU with every phase moved by 1e-12 rad, and counts the cases whose
 collision count that changes: the devices' differences in the last bits (libm, fused
 multiply-adds) can do no more than that.
@@ -60,16 +59,13 @@ def agreement_cases(quick: bool, forcing: str = "slope") -> pd.DataFrame:
 
 
 def rafting_chains(forcing: str = "slope") -> pd.DataFrame:
-    """Periodic chains of lab floes without barriers under steep short waves, and a JONSWAP one
-    (left out under the pair forcing, which takes regular seas only)."""
+    """Periodic chains of lab floes without barriers under steep short waves, and a JONSWAP one."""
     chains = pd.DataFrame({"floe_count": 64, "diameter": 0.4, "thickness": 0.015, "frequency": [1.3, 1.1, 1.0],
                          "amplitude": [0.04, 0.03, 0.02], "sea": ["regular", "regular", "jonswap"], "hs": 0.06,
                          "tp": 0.9, "edge_barrier": False, "duration": 10.0, "boundary": "periodic"},
                         index=["steep", "mid", "jonswap"])
     if forcing == "slope":
         return chains
-    if forcing == "pair":
-        chains = chains.drop(index="jonswap")
     return chains.assign(forcing=forcing)
 
 
