@@ -21,18 +21,79 @@ def _pair_chain(**columns):
     return pd.DataFrame([{**base, **columns}], index=["pair"])
 
 
+def _reference_chain(row, dt, sea, excitation, interaction, lone_drift, inertia, damping, memory, floes=3):
+    """A plain numpy float64 RK4 of an open chain of ``floes`` free floes under the pair forcing,
+    written from the docstrings of ``kernels.chain_pair`` (direct sums over the components at
+    every stage). Floe i obeys (m + A₁₁) Ẍ_i = Σ_m a_m(t) Re-part of F̂_m r_{i,m} e^{iθ_m}
+    − B₁₁ (V_i − V̄_i) + drag + Σ_m D_{i,m} a_m(t₀)², with r_{i,m} the front-disk ratio at the mean
+    gap of (i − 1, i) times the back-disk ratio at the mean gap of (i, i + 1) and D_{i,m} the lone
+    drift coefficient plus the two pairs' changes, each linear in log s/D between the gap nodes
+    (np.interp), a_m(t₀) the enveloped amplitude at the step's start, V̄ following
+    dV̄/dt = (V − V̄)/τ inside a step from its running mean, and each pair's mean gap following
+    ds̄/dt = (s − s̄)/τ by the exponential weight of V̄, fed the gap at each step's start.
+
+    sea: (amplitude, wavenumber, omega, phase), arrays over the components; excitation F̂_m [N/m];
+    interaction: (back ratio, front ratio, back drift change, front drift change), each of shape
+    (components, gap nodes); lone_drift per component. Returns the final positions, velocities and
+    mean gaps, and each floe's ratios (per component) at the first step."""
+    amplitude, wavenumber, omega, phase = (np.atleast_1d(np.asarray(value, dtype=float)) for value in sea)
+    back_ratio, front_ratio, back_drift, front_drift = interaction
+    diameter = row["diameter"]
+    area = np.pi * diameter**2 / 4
+    coth = 1 / np.tanh(wavenumber * row["depth"])
+    weight = 1 - np.exp(-dt / memory)
+    log_nodes = np.log(shipped_pair_table().gap)
+
+    def at(values, gap):
+        log_gap = np.log(max(gap / diameter, 1e-9))
+        interpolate = lambda part: np.array([np.interp(log_gap, log_nodes, line) for line in part])  # noqa: E731
+        return interpolate(values.real) + 1j * interpolate(values.imag) if np.iscomplexobj(values) else interpolate(values)
+
+    gap_at_rest = diameter * (1 / row["concentration"] - 1)
+    x = np.arange(floes) * (diameter + gap_at_rest)
+    v = np.zeros(floes)
+    mean_v = np.zeros(floes)
+    mean_gap = np.full(floes - 1, gap_at_rest)
+    first_ratios = []
+    for step in range(int(round(row["duration"] / dt))):
+        t = step * dt
+        envelope = 1.0 if t >= row["t_s"] else (t / row["t_s"]) ** row["beta"]
+        x_new, v_new = np.empty(floes), np.empty(floes)
+        for i in range(floes):
+            ratio, drift = np.ones(len(wavenumber), dtype=complex), np.array(lone_drift, dtype=float)
+            if i > 0:
+                ratio, drift = ratio * at(front_ratio, mean_gap[i - 1]), drift + at(front_drift, mean_gap[i - 1])
+            if i < floes - 1:
+                ratio, drift = ratio * at(back_ratio, mean_gap[i]), drift + at(back_drift, mean_gap[i])
+            force_drift = np.sum(drift * (envelope * amplitude) ** 2)
+            if step == 0:
+                first_ratios.append(ratio)
+
+            def acceleration(s, position, velocity, ratio=ratio, force_drift=force_drift, i=i, start=t):
+                grown = 1.0 if s >= row["t_s"] else (s / row["t_s"]) ** row["beta"]
+                theta = wavenumber * position - omega * s + phase
+                wave = grown * amplitude
+                force = np.sum(np.real(excitation * ratio * (-1j * wave) * np.exp(1j * theta)))
+                relative = np.sum(wave * omega * coth * np.sin(theta)) - velocity
+                running = mean_v[i] + (s - start) / memory * (velocity - mean_v[i])
+                force += -damping * (velocity - running) + row["water_density"] * row["c_d"] * area * abs(relative) * relative
+                return (force + force_drift) / inertia
+
+            x_new[i], v_new[i] = rk4_step(acceleration, t, x[i], v[i], dt)
+        mean_gap += weight * ((x[1:] - x[:-1] - diameter) - mean_gap)
+        mean_v += weight * ((x_new - x) / dt - mean_v)
+        x, v = x_new, v_new
+    return x, v, mean_gap, first_ratios
+
+
 def test_a_pair_chain_follows_a_numpy_rk4_of_each_floe_among_its_neighbours():
-    """Three free floes at λ/D 2.3, gaps s/D 0.25 at rest, in a wave too weak for contact: each
-    floe i obeys (m + A₁₁) Ẍ_i = a Re-part of F̂ r_i e^{iθ} − B₁₁ (V_i − V̄_i) + drag + D_i a(t)², with
-    F̂ the lone floe's folded excitation, r_i the pair table's front-disk ratio at the mean gap of
-    (i − 1, i) times its back-disk ratio at the mean gap of (i, i + 1) (linear in log s/D between
-    the nodes, np.interp), D_i the lone drift coefficient plus the two pairs' changes, a(t) the
-    enveloped amplitude at the step's start, and each pair's mean gap following
-    ds̄/dt = (s − s̄)/τ by the same exponential weight as V̄, fed the gap at each step's start.
-    The reference integrates that in plain numpy float64 (direct sin/cos at every stage): the
-    kernel's positions within 1e-11 m and velocities within 1e-10 m/s after 8 s; the three floes'
-    excitations differ (the middle floe is sheltered on one side, reflected on the other) and the
-    energy books close within 0.2 %."""
+    """Three free floes at λ/D 2.3, gaps s/D 0.25 at rest, in a wave too weak for contact, against
+    the numpy RK4 of ``_reference_chain`` with one component: F̂ the lone floe's folded excitation,
+    each floe's ratio the pair table's front-disk ratio at its up-wave pair's mean gap times its
+    back-disk ratio at its down-wave pair's, its drift the lone floe's plus the two pairs' changes.
+    The kernel's positions within 1e-11 m and velocities within 1e-10 m/s after 8 s; the three
+    floes' excitations differ (the middle floe is sheltered on one side, reflected on the other)
+    and the energy books close within 0.2 %."""
     chain = _pair_chain()
     dt = 1e-3
     result = floewarp.simulate_chains(chain, dt=dt, keep_floes=True)
@@ -58,51 +119,15 @@ def test_a_pair_chain_follows_a_numpy_rk4_of_each_floe_among_its_neighbours():
     front_drift = pair["drift_coefficient"][:, 1] - lone_drift
     inertia = mass + float(np.ravel(lone["surge_added_mass"])[0])
     damping = float(np.ravel(lone["surge_damping"])[0])
-    coth = 1 / np.tanh(wavenumber * depth)
     memory = RADIATION_MEMORY_PERIODS * 2 * np.pi / omega
-    weight = 1 - np.exp(-dt / memory)
-
-    def at(values, gap):
-        log_gap = np.log(max(gap / diameter, 1e-9))
-        return np.interp(log_gap, np.log(nodes), values.real) + 1j * np.interp(log_gap, np.log(nodes), values.imag)
-
+    x, v, mean_gap, seen_ratios = _reference_chain(
+        row, dt, (row["amplitude"], wavenumber, omega, phase), excitation,
+        (back_ratio[None], front_ratio[None], back_drift[None], front_drift[None]), [lone_drift], inertia, damping, memory)
     n = 3
     gap_at_rest = diameter * (1 / row["concentration"] - 1)
-    x = np.arange(n) * (diameter + gap_at_rest)
-    v = np.zeros(n)
-    mean_v = np.zeros(n)
-    mean_gap = np.full(n - 1, gap_at_rest)
-    seen_ratios = []
-    for step in range(int(round(row["duration"] / dt))):
-        t = step * dt
-        envelope = 1.0 if t >= row["t_s"] else (t / row["t_s"]) ** row["beta"]
-        x_new, v_new = np.empty(n), np.empty(n)
-        for i in range(n):
-            ratio, drift = 1.0 + 0j, lone_drift
-            if i > 0:
-                ratio, drift = ratio * at(front_ratio, mean_gap[i - 1]), drift + at(front_drift, mean_gap[i - 1]).real
-            if i < n - 1:
-                ratio, drift = ratio * at(back_ratio, mean_gap[i]), drift + at(back_drift, mean_gap[i]).real
-            force_drift = drift * (envelope * row["amplitude"]) ** 2
-            if step == 0:
-                seen_ratios.append(ratio)
-
-            def acceleration(s, position, velocity, ratio=ratio, force_drift=force_drift, i=i, start=t):
-                grown = 1.0 if s >= row["t_s"] else (s / row["t_s"]) ** row["beta"]
-                theta = wavenumber * position - omega * s + phase
-                wave = grown * row["amplitude"]
-                force = np.real(excitation * ratio * (-1j * wave) * np.exp(1j * theta))
-                relative = wave * omega * coth * np.sin(theta) - velocity
-                running = mean_v[i] + (s - start) / memory * (velocity - mean_v[i])
-                force += -damping * (velocity - running) + row["water_density"] * row["c_d"] * area * abs(relative) * relative
-                return (force + force_drift) / inertia
-
-            x_new[i], v_new[i] = rk4_step(acceleration, t, x[i], v[i], dt)
-        mean_gap += weight * ((x[1:] - x[:-1] - diameter) - mean_gap)
-        mean_v += weight * ((x_new - x) / dt - mean_v)
-        x, v = x_new, v_new
     floes = result.floes.sort_values("index")
     assert np.ptp(x) > 2 * diameter and np.abs(x - np.arange(n) * (diameter + gap_at_rest)).max() > 1e-3
+    seen_ratios = [complex(r[0]) for r in seen_ratios]
     assert abs(seen_ratios[0] - seen_ratios[1]) > 0.05 and abs(seen_ratios[1] - seen_ratios[2]) > 0.05
     np.testing.assert_allclose(floes["position"], x, rtol=0, atol=1e-11)
     np.testing.assert_allclose(floes["velocity"], v, rtol=0, atol=1e-10)
@@ -112,15 +137,13 @@ def test_a_pair_chain_follows_a_numpy_rk4_of_each_floe_among_its_neighbours():
 
 def test_a_pair_chain_in_a_jonswap_sea_follows_a_numpy_rk4_component_by_component():
     """Three free floes at s/D 0.25 in a weak JONSWAP sea of 32 components (T_p 0.9 s: the peak at
-    kD 2.0), no contact: each component m takes the pair's interaction at its own kD, so floe i
-    obeys (m + A₁₁) Ẍ_i = Σ_m a_m(t) Re-part of F̂_m r_{i,m} e^{iθ_m} − B₁₁ (V_i − V̄_i) + drag
-    + Σ_m D_{i,m} a_m(t)², with r_{i,m} and D_{i,m} the regular test's ratio and drift at component
-    m's kD and the pairs' mean gaps, A₁₁ and B₁₁ the lone floe's at the peak, and the components
-    outside the pair table's kD range (0.5–6) held at its nearest kD node (those past the lone table
-    have no excitation, and the lone drift of its nearest node). The reference integrates that in
-    plain numpy float64 (direct sums over the components at every stage): positions within 1e-11 m
-    and velocities within 1e-10 m/s after 6 s; the components' ratios differ from one another, the
-    summary counts the held components and its domain says table_edge."""
+    kD 2.0), no contact, against the numpy RK4 of ``_reference_chain``: each component m takes the
+    pair's interaction (ratios r_{i,m}, drifts D_{i,m}) at its own kD, A₁₁ and B₁₁ are the lone
+    floe's at the peak, and the components outside the pair table's kD range (0.5–6) take its
+    nearest kD node's interaction (those past the lone table have no excitation, and the lone drift
+    of its nearest node). Positions within 1e-11 m and velocities within 1e-10 m/s after 6 s; the
+    components' ratios differ from one another, the summary counts the held components and its
+    domain says table_edge."""
     chain = _pair_chain(sea="jonswap", hs=0.012, tp=0.9, duration=6.0)
     dt = 1e-3
     result = floewarp.simulate_chains(chain, dt=dt, keep_floes=True)
@@ -166,51 +189,13 @@ def test_a_pair_chain_in_a_jonswap_sea_follows_a_numpy_rk4_component_by_componen
     at_peak = disk_hydrodynamics(wavenumber[peak:peak + 1], omega[peak:peak + 1], *properties)
     inertia = mass + float(at_peak["surge_added_mass"][0])
     damping = float(at_peak["surge_damping"][0])
-    coth = 1 / np.tanh(wavenumber * depth)
     memory = RADIATION_MEMORY_PERIODS * 2 * np.pi / omega[peak]
-    weight = 1 - np.exp(-dt / memory)
-
-    def at(values, gap):
-        """Each component's value at the gap (values: components x nodes), linear in log s/D."""
-        log_gap = np.log(max(gap / diameter, 1e-9))
-        interpolate = lambda part: np.array([np.interp(log_gap, np.log(nodes), line) for line in part])  # noqa: E731
-        return interpolate(values.real) + 1j * interpolate(values.imag) if np.iscomplexobj(values) else interpolate(values)
-
+    x, v, mean_gap, ratios = _reference_chain(row, dt, (amplitude, wavenumber, omega, phase), excitation,
+                                              (back_ratio, front_ratio, drifts[..., 0], drifts[..., 1]), lone_drift,
+                                              inertia, damping, memory)
+    seen = ratios[1]
     n = 3
     gap_at_rest = diameter * (1 / row["concentration"] - 1)
-    x = np.arange(n) * (diameter + gap_at_rest)
-    v = np.zeros(n)
-    mean_v = np.zeros(n)
-    mean_gap = np.full(n - 1, gap_at_rest)
-    seen = []
-    for step in range(int(round(row["duration"] / dt))):
-        t = step * dt
-        envelope = 1.0 if t >= row["t_s"] else (t / row["t_s"]) ** row["beta"]
-        x_new, v_new = np.empty(n), np.empty(n)
-        for i in range(n):
-            ratio, drift = np.ones(count, dtype=complex), lone_drift.copy()
-            if i > 0:
-                ratio, drift = ratio * at(front_ratio, mean_gap[i - 1]), drift + at(drifts[..., 1], mean_gap[i - 1])
-            if i < n - 1:
-                ratio, drift = ratio * at(back_ratio, mean_gap[i]), drift + at(drifts[..., 0], mean_gap[i])
-            force_drift = np.sum(drift * (envelope * amplitude) ** 2)
-            if step == 0 and i == 1:
-                seen = ratio
-
-            def acceleration(s, position, velocity, ratio=ratio, force_drift=force_drift, i=i, start=t):
-                grown = 1.0 if s >= row["t_s"] else (s / row["t_s"]) ** row["beta"]
-                theta = wavenumber * position - omega * s + phase
-                wave = grown * amplitude
-                force = np.sum(np.real(excitation * ratio * (-1j * wave) * np.exp(1j * theta)))
-                relative = np.sum(wave * omega * coth * np.sin(theta)) - velocity
-                running = mean_v[i] + (s - start) / memory * (velocity - mean_v[i])
-                force += -damping * (velocity - running) + row["water_density"] * row["c_d"] * area * abs(relative) * relative
-                return (force + force_drift) / inertia
-
-            x_new[i], v_new[i] = rk4_step(acceleration, t, x[i], v[i], dt)
-        mean_gap += weight * ((x[1:] - x[:-1] - diameter) - mean_gap)
-        mean_v += weight * ((x_new - x) / dt - mean_v)
-        x, v = x_new, v_new
     floes = result.floes.sort_values("index")
     assert np.ptp(seen[~outside].real) > 0.05  # the middle floe's ratio depends on each component's kD
     assert np.abs(x - np.arange(n) * (diameter + gap_at_rest)).max() > 1e-3
