@@ -142,13 +142,14 @@ def test_a_pair_chain_in_a_jonswap_sea_follows_a_numpy_rk4_component_by_componen
     floe's at the peak, and the components outside the pair table's kD range (0.5–6) take its
     nearest kD node's interaction (those past the lone table have no excitation, and the lone drift
     of its nearest node). Positions within 1e-11 m and velocities within 1e-10 m/s after 6 s; the
-    components' ratios differ from one another, the summary counts the held components and its
-    domain says table_edge."""
+    components' ratios differ from one another, the energy books close within 0.2 %, the summary
+    counts the held components and its domain says table_edge."""
     chain = _pair_chain(sea="jonswap", hs=0.012, tp=0.9, duration=6.0)
     dt = 1e-3
     result = floewarp.simulate_chains(chain, dt=dt, keep_floes=True)
     summary = result.summary.iloc[0]
     assert summary["status"] == "ok" and summary["collisions"] == 0
+    assert abs(summary["energy_residual"]) < 2e-3  # the books close with each component's excitation
     row = floewarp.validate_chains(chain).iloc[0]
     diameter, depth, gravity = row["diameter"], row["depth"], row["gravity"]
     area = np.pi * diameter**2 / 4
