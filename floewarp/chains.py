@@ -973,7 +973,8 @@ def past_table(wavenumber, diameter) -> np.ndarray:
 def sea_domain(row, components: SeaComponents, beyond_table: int = 0) -> dict:
     """Where one chain's physics holds (``floewarp.validity.physics_domain``): a regular wave by its
     amplitude, a JONSWAP sea by H_s and its peak wavenumber, against the chain's mean diameter;
-    ``table_edge`` when ``beyond_table`` of its components lie past the potential forcing's table."""
+    ``table_edge`` when ``beyond_table`` of its components lie past its forcing's table (the lone
+    disk's kD range under ``"potential"``, the pair table's under ``"pair"``)."""
     peak = int(np.argmax(components.amplitude))
     if row["sea"] == "jonswap":
         amplitude, height = 0.5 * row["hs"], row["hs"]

@@ -145,8 +145,9 @@ CHAIN_SUMMARY_COLUMNS = {
     "surge_added_mass": ("kg", "potential forcing: a floe's surge added mass A11 at the peak frequency (c_m = A11 / m); "
                                "NaN under the slope forcing"),
     "surge_damping": ("N s/m", "potential forcing: a floe's surge radiation damping B11 at the peak frequency; NaN under slope"),
-    "components_beyond_table": ("-", "potential forcing: sea components past the hydrodynamic table's kD, given no excitation "
-                                     "(domain 'table_edge')"),
+    "components_beyond_table": ("-", "potential forcing: sea components past the hydrodynamic table's kD, given no excitation; "
+                                     "pair forcing: sea components outside the pair table's kD range, given its nearest "
+                                     "node's interaction (domain 'table_edge')"),
     "unresolved_contacts": ("-", "pair-steps left overlapping and approaching after the contact passes"),
     "events_dropped": ("-", "collisions past event_capacity (counted, not logged)"),
     **DOMAIN_COLUMNS,
