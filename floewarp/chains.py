@@ -744,6 +744,12 @@ def simulate_chains(chains: pd.DataFrame, floes: pd.DataFrame | None = None, dev
     device = resolve_device(device)
     threads = (os.cpu_count() or 1) if threads is None else threads
     complete = validate_chains(chains)
+    spectral_pair = (complete["forcing"] == "pair") & (complete["sea"] == "jonswap") & (complete["components"] > 1)
+    if resolve_components and spectral_pair.any():
+        raise ValueError(f"resolve_components with forcing 'pair' and sea 'jonswap' in row(s) "
+                         f"{_bad(complete, spectral_pair.to_numpy())}: the pair forcing's per-component power books "
+                         "are kept for a regular sea only (each component's excitation changes with the neighbours' "
+                         "gaps at its own kD, and its drifts are not booked per component)")
     load_kernels(kernels, device)  # before the groups' threads launch into it (Warp's loads take no lock)
     # Threads pay off only when each has enough floes per step to outweigh Python's launch loop.
     if (device.is_cpu and threads > 1 and len(complete) > 1 and complete["floe_count"].sum() >= 10_000 * threads

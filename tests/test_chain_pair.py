@@ -245,6 +245,15 @@ def test_a_pair_chain_of_floes_the_pair_table_was_not_solved_for_says_so():
     assert summary["status"] == "ok" and "pair_interaction_carried" in summary["domain"].split("|"), summary["domain"]
 
 
+def test_per_component_books_of_a_pair_chain_in_a_jonswap_sea_are_refused():
+    """The per-component power books (``resolve_components``, the coupled attenuation's) take each
+    component's excitation from the sea's arrays; under the pair forcing in a JONSWAP sea each
+    component's excitation is the floe's own among its neighbours at its kD, which those books do
+    not see, so the call is refused before anything runs, naming the row."""
+    with pytest.raises(ValueError, match=r"resolve_components with forcing 'pair' and sea 'jonswap' in row\(s\) 'pair'"):
+        floewarp.simulate_chains(_pair_chain(sea="jonswap", hs=0.01, tp=0.9, duration=0.1), resolve_components=True)
+
+
 def test_the_coupled_attenuation_refuses_the_pair_forcing():
     """The coupled attenuation balances each sea component's energy against what the floes take
     from it; the pair forcing's drift forces are not booked per component (as a given M_d is not),
