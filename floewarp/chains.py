@@ -666,8 +666,11 @@ def schedule_passes(problem: ChainProblem, device, wp, floes_per_thread) -> Pass
     back_floes = wp.array(np.flatnonzero(across).astype(np.int32) if run > 1 else np.zeros(1, dtype=np.int32),
                           dtype=wp.int32, device=device)
     component_count = np.array([len(c[0]) for c in problem.components])
-    advance_kernels = [kernel for kernel, present in ((kernels.advance_regular_floes, np.any(component_count == 1)),
-                                                      (kernels.advance_spectral_floes, np.any(component_count > 1))) if present]
+    spectral_pair = (problem.complete["forcing"] == "pair").to_numpy() & (component_count > 1)
+    advance_kernels = [kernel for kernel, present in (
+        (kernels.advance_regular_floes, np.any(component_count == 1)),
+        (kernels.advance_spectral_floes, np.any((component_count > 1) & ~spectral_pair)),
+        (kernels.advance_spectral_pair_floes, np.any(spectral_pair))) if present]
     regions = -(-total // int(kernels.REGION_FLOES))
     return PassSchedule(run=run, back_floes=back_floes, detect_dim=int(across.sum()) if run > 1 else total,
                         parities=parities, advance_kernels=advance_kernels, regions=regions,

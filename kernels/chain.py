@@ -9,8 +9,9 @@ flight (``chain_flight``), contacts (``chain_contacts``), rafting
 (``chain_rafting``), clusters (``chain_clusters``) and what a chain records (``chain_statistics``).
 A step is:
 
-1. ``advance_regular_floes`` / ``advance_spectral_floes``: fixed-step RK4 of every floe's free
-   motion (no contact), one kernel per kind of sea. The state is double-buffered, shape
+1. ``advance_regular_floes`` / ``advance_spectral_floes`` / ``advance_spectral_pair_floes``:
+   fixed-step RK4 of every floe's free motion (no contact), one kernel per kind of sea (and, in a
+   sea of many components, for the pair forcing's chains). The state is double-buffered, shape
    (2, floe_count): row ``step % 2`` holds the state at the start of the step and is left
    untouched, the other row receives the end of the step. A thread takes a run of floes (one
    on a GPU) and classifies the pairs inside its run;
@@ -48,10 +49,10 @@ import warp as wp
 from .build_options import MODULE_OPTIONS
 from .chain_clusters import find_cluster, solve_cluster
 from .chain_contacts import classify_pair, detect_pair, resolve_pair, unresolved_pair
-from .chain_flight import free_flight_potential, free_flight_regular, free_flight_spectral
+from .chain_flight import free_flight_pair, free_flight_potential, free_flight_regular, free_flight_spectral
 from .chain_pair import follow_mean_gap, neighbour_brackets, pair_floe_forcing, spectral_pair_drift
 from .chain_sea import floe_draft, surface_at
-from .chain_state import (ChainLayout, ChainSea, FORCING_PAIR, FORCING_SLOPE, Floes, NeighbourBrackets,
+from .chain_state import (ChainLayout, ChainSea, FORCING_PAIR, FORCING_POTENTIAL, FORCING_SLOPE, Floes, NeighbourBrackets,
                           REGION_FLOES, floe_forcing, pair_of)
 from .chain_statistics import PairStatistics, accumulate_power
 from .rafting import edge_water
@@ -61,9 +62,11 @@ f64 = wp.float64
 wp.set_module_options(MODULE_OPTIONS)
 
 
-def _advance_floes_kernel(many_components: bool):
-    """The RK4 kernel for the floes of one kind of sea (one component, or many): two kernels, so
-    that the one-component kernel keeps the few registers it needs on a GPU."""
+def _advance_floes_kernel(many_components: bool, pair: bool = False):
+    """The RK4 kernel for the floes of one kind of sea (one component, or many) and, in a sea of
+    many components, of the pair forcing or not: three kernels, so that the one-component kernel
+    keeps the few registers it needs on a GPU, and the many-component one of the other forcings
+    does not hold what the pair forcing's per-component interaction needs."""
 
     def advance_floes(sea: ChainSea, layout: ChainLayout, floes: Floes, stats: PairStatistics,
                       clock: wp.array(dtype=wp.int32), dt: wp.float64, floes_per_thread: int, energy_flows: int):
@@ -85,6 +88,9 @@ def _advance_floes_kernel(many_components: bool):
             chain = layout.floe_chain[f]
             if (sea.component_count[chain] > 1) != wp.static(many_components):
                 continue
+            if wp.static(many_components):
+                if (sea.forcing_model[chain] == FORCING_PAIR) != wp.static(pair):
+                    continue
             if floes.contact_stamp[f] == step:
                 stats.floe_contact_steps[f] = stats.floe_contact_steps[f] + 1
             x = floes.position[start, f]
@@ -92,26 +98,29 @@ def _advance_floes_kernel(many_components: bool):
             forcing = floe_forcing(layout, floes, sea, chain, f)
             forcing.mean_time = t
             brackets = NeighbourBrackets()
-            if forcing.forcing_model == FORCING_PAIR:
-                if wp.static(many_components):
-                    # Each component's interaction at its own kD, at the two brackets found here.
-                    brackets = neighbour_brackets(sea, layout, floes, chain, f, start)
-                    forcing.pair_drift = spectral_pair_drift(sea, forcing, chain, brackets, x, t)
-                else:
+            if wp.static(pair):
+                # Each component's interaction at its own kD, at the two brackets found here.
+                brackets = neighbour_brackets(sea, layout, floes, chain, f, start)
+                forcing.pair_drift = spectral_pair_drift(sea, forcing, chain, brackets, x, t)
+            if wp.static(not many_components):
+                if forcing.forcing_model == FORCING_PAIR:
                     forcing = pair_floe_forcing(sea, layout, floes, forcing, chain, f, start, x, t)
             x_new = f64(0.0)
             v_new = f64(0.0)
             half_extent = f64(0.0)
             slope = f64(0.0)
             water = f64(0.0)
-            if wp.static(many_components):
-                if forcing.forcing_model != FORCING_SLOPE:
+            if wp.static(pair):
+                x_new, v_new, half_extent, slope, water = free_flight_pair(sea, forcing, floes, chain, f, t, x, v, dt,
+                                                                           brackets)
+            if wp.static(many_components and not pair):
+                if forcing.forcing_model == FORCING_POTENTIAL:
                     x_new, v_new, half_extent, slope, water = free_flight_potential(sea, forcing, floes, chain, f, t,
                                                                                     x, v, dt, brackets)
                 else:
                     x_new, v_new, half_extent, slope, water = free_flight_spectral(sea, forcing, floes, chain, f, t,
                                                                                    x, v, dt)
-            else:
+            if wp.static(not many_components):
                 x_new, v_new, half_extent, slope, water = free_flight_regular(sea, forcing, floes, chain, f, t, x, v, dt)
             if layout.held[chain] != 0:
                 x_new = x
@@ -142,11 +151,13 @@ def _advance_floes_kernel(many_components: bool):
             back_v = v_new
             back_edge = x_new + half_extent
 
-    return wp.kernel(advance_floes, name="advance_spectral_floes" if many_components else "advance_regular_floes")
+    name = "advance_spectral_pair_floes" if pair else ("advance_spectral_floes" if many_components else "advance_regular_floes")
+    return wp.kernel(advance_floes, name=name)
 
 
 advance_regular_floes = _advance_floes_kernel(False)
 advance_spectral_floes = _advance_floes_kernel(True)
+advance_spectral_pair_floes = _advance_floes_kernel(True, pair=True)
 
 
 @wp.kernel

@@ -7,9 +7,9 @@ slope and water velocity at the step's start (for the energy books)."""
 import warp as wp
 
 from .build_options import MODULE_OPTIONS
-from .chain_sea import (MOMENT_SHIFT_LIMIT, acceleration_in_sea, add_angle, component_amplitude, potential_acceleration,
-                        potential_sea_at, potential_stage, regular_acceleration, rotate, sea_at, sea_moments, sea_scale,
-                        shifted_acceleration, shifted_slope, sincos_small)
+from .chain_sea import (MOMENT_SHIFT_LIMIT, acceleration_in_sea, add_angle, component_amplitude, pair_sea_at,
+                        pair_stage, potential_acceleration, potential_sea_at, potential_stage, regular_acceleration, rotate,
+                        sea_at, sea_moments, sea_scale, shifted_acceleration, shifted_slope, sincos_small)
 from .chain_state import ChainSea, FORCING_SLOPE, FloeForcing, Floes, NeighbourBrackets
 from .contact import half_chord
 from .waves import sin_cos
@@ -19,32 +19,43 @@ f64 = wp.float64
 wp.set_module_options(MODULE_OPTIONS)
 
 
-@wp.func
-def free_flight_potential(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain: int, f: int, t: wp.float64,
-                          x: wp.float64, v: wp.float64, dt: wp.float64, brackets: NeighbourBrackets):
-    """``free_flight_regular`` under the potential forcing (the same five values, any number of
-    components): four direct sums over the components, one per RK4 stage, not the slope forcing's
-    in-step rotations and moments. Under the pair forcing each component's excitation is the floe's
-    own among the neighbours in ``brackets`` (``chain_sea.potential_sea_at``; all zero: none). The
-    stage-1 "slope" it returns is the slope whose Eq. 5 force −m g ∂η/∂x equals the potential wave
-    force, excitation − B₁₁ (V − V̄), which the energy books then charge to the sea (the radiated
-    power B₁₁ (V − V̄) V goes back to it)."""
-    half = f64(0.5) * dt
-    sixth = dt / f64(6.0)
-    excitation, _slope, water = potential_sea_at(sea, forcing, chain, x, t, brackets)
-    a1 = potential_acceleration(forcing, t, x, v, excitation, water)
-    v2 = v + half * a1
-    a2 = potential_stage(sea, forcing, chain, t + half, x + half * v, v2, brackets)
-    v3 = v + half * a2
-    a3 = potential_stage(sea, forcing, chain, t + half, x + half * v2, v3, brackets)
-    v4 = v + dt * a3
-    a4 = potential_stage(sea, forcing, chain, t + dt, x + dt * v3, v4, brackets)
-    x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
-    v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
-    end_slope, _end_water = sea_at(sea, forcing, chain, x_new, t + dt)  # the pitched edges need no excitation
-    equivalent_slope = -(excitation - forcing.radiation_damping * (v - forcing.mean_velocity)) / (
-        forcing.mass * forcing.gravity)
-    return x_new, v_new, half_chord(floes.diameter[f], end_slope), equivalent_slope, water
+def _potential_flight(sums_at, stage_at):
+    """``free_flight_potential`` built on a build of the potential sums (``chain_sea._potential_sums``)."""
+
+    @wp.func
+    def free_flight_potential(sea: ChainSea, forcing: FloeForcing, floes: Floes, chain: int, f: int, t: wp.float64,
+                              x: wp.float64, v: wp.float64, dt: wp.float64, brackets: NeighbourBrackets):
+        """``free_flight_regular`` under the potential forcing (the same five values, any number of
+        components): four direct sums over the components, one per RK4 stage, not the slope
+        forcing's in-step rotations and moments. In the pair forcing's build each component's
+        excitation is the floe's own among the neighbours in ``brackets``. The stage-1 "slope" it
+        returns is the slope whose Eq. 5 force −m g ∂η/∂x equals the potential wave force,
+        excitation − B₁₁ (V − V̄), which the energy books then charge to the sea (the radiated power
+        B₁₁ (V − V̄) V goes back to it)."""
+        half = f64(0.5) * dt
+        sixth = dt / f64(6.0)
+        excitation, _slope, water = sums_at(sea, forcing, chain, x, t, brackets)
+        a1 = potential_acceleration(forcing, t, x, v, excitation, water)
+        v2 = v + half * a1
+        a2 = stage_at(sea, forcing, chain, t + half, x + half * v, v2, brackets)
+        v3 = v + half * a2
+        a3 = stage_at(sea, forcing, chain, t + half, x + half * v2, v3, brackets)
+        v4 = v + dt * a3
+        a4 = stage_at(sea, forcing, chain, t + dt, x + dt * v3, v4, brackets)
+        x_new = x + sixth * (v + f64(2.0) * (v2 + v3) + v4)
+        v_new = v + sixth * (a1 + f64(2.0) * (a2 + a3) + a4)
+        end_slope, _end_water = sea_at(sea, forcing, chain, x_new, t + dt)  # the pitched edges need no excitation
+        equivalent_slope = -(excitation - forcing.radiation_damping * (v - forcing.mean_velocity)) / (
+            forcing.mass * forcing.gravity)
+        return x_new, v_new, half_chord(floes.diameter[f], end_slope), equivalent_slope, water
+
+    return free_flight_potential
+
+
+#: The potential forcing's free flight in any sea, and the pair forcing's in a sea of many components
+#: (each component's interaction at its kD: ``chain_sea._potential_sums``).
+free_flight_potential = _potential_flight(potential_sea_at, potential_stage)
+free_flight_pair = _potential_flight(pair_sea_at, pair_stage)
 
 
 @wp.func

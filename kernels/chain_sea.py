@@ -191,41 +191,52 @@ def component_interaction(sea: ChainSea, chain: int, component: int, brackets: N
     return ratio_re, ratio_im, drift
 
 
-@wp.func
-def potential_sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.float64, t: wp.float64,
-                     brackets: NeighbourBrackets):
-    """(excitation [N], surface slope ∂η/∂x [-], water velocity V_w [m/s]) of the chain's sea at x, t
-    under the potential forcing: Σ_m a_m (F_s,m sin θ_m + F_c,m cos θ_m) with each component's own
-    coefficients, and the slope and V_w of Eqs. 6–7b (the pitched edges and the drag), envelope and
-    attenuation included. Under the pair forcing (a floe with neighbours in ``brackets``) each
-    component's coefficients are the floe's own among its neighbours at that component's kD
-    (``component_interaction``)."""
-    scale = sea_scale(forcing, x, t)
-    excitation = f64(0.0)
-    slope = f64(0.0)
-    water_velocity = f64(0.0)
-    start = sea.component_offset[chain]
-    among_neighbours = brackets.up != 0 or brackets.down != 0
-    for m in range(start, start + sea.component_count[chain]):
-        amplitude = scale * component_amplitude(sea, chain, m, x)
-        sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
-        excitation_sin = sea.excitation_sin[m]
-        excitation_cos = sea.excitation_cos[m]
-        if among_neighbours:
-            ratio_re, ratio_im, _drift = component_interaction(sea, chain, m, brackets, f64(0.0))
-            excitation_sin, excitation_cos = complex_product(excitation_sin, excitation_cos, ratio_re, ratio_im)
-        excitation += amplitude * (excitation_sin * sin_theta + excitation_cos * cos_theta)
-        slope += amplitude * sea.wavenumber[m] * cos_theta
-        water_velocity += sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
-    return excitation, slope, water_velocity
+def _potential_sums(pair: bool):
+    """``(sea_at, stage)``, the potential forcing's direct sums over a chain's sea components, built
+    without (``pair`` False) or with (True) each component's interaction among a floe's neighbours:
+    two builds, so that the potential forcing's spectral kernel does not hold what the pair's needs
+    (on a GPU its stack grew from 32 to 240 B with both in one)."""
+
+    @wp.func
+    def sea_at(sea: ChainSea, forcing: FloeForcing, chain: int, x: wp.float64, t: wp.float64,
+               brackets: NeighbourBrackets):
+        """(excitation [N], surface slope ∂η/∂x [-], water velocity V_w [m/s]) of the chain's sea at
+        x, t under the potential forcing: Σ_m a_m (F_s,m sin θ_m + F_c,m cos θ_m) with each
+        component's own coefficients, and the slope and V_w of Eqs. 6–7b (the pitched edges and the
+        drag), envelope and attenuation included. In the pair forcing's build each component's
+        coefficients are the floe's own among the neighbours of ``brackets`` at that component's kD
+        (``component_interaction``; unused in the other build)."""
+        scale = sea_scale(forcing, x, t)
+        excitation = f64(0.0)
+        slope = f64(0.0)
+        water_velocity = f64(0.0)
+        start = sea.component_offset[chain]
+        for m in range(start, start + sea.component_count[chain]):
+            amplitude = scale * component_amplitude(sea, chain, m, x)
+            sin_theta, cos_theta = sin_cos(sea.wavenumber[m] * x - sea.omega[m] * t + sea.phase[m])
+            excitation_sin = sea.excitation_sin[m]
+            excitation_cos = sea.excitation_cos[m]
+            if wp.static(pair):
+                ratio_re, ratio_im, _drift = component_interaction(sea, chain, m, brackets, f64(0.0))
+                excitation_sin, excitation_cos = complex_product(excitation_sin, excitation_cos, ratio_re, ratio_im)
+            excitation += amplitude * (excitation_sin * sin_theta + excitation_cos * cos_theta)
+            slope += amplitude * sea.wavenumber[m] * cos_theta
+            water_velocity += sea.omega[m] * amplitude * sin_theta * sea.coth_kh[m]
+        return excitation, slope, water_velocity
+
+    @wp.func
+    def stage(sea: ChainSea, forcing: FloeForcing, chain: int, t: wp.float64, x: wp.float64, v: wp.float64,
+              brackets: NeighbourBrackets):
+        """Ẍ [m/s²] of a floe under the potential forcing at one RK4 stage (t, x, v): a direct sum."""
+        excitation, _slope, water_velocity = sea_at(sea, forcing, chain, x, t, brackets)
+        return potential_acceleration(forcing, t, x, v, excitation, water_velocity)
+
+    return sea_at, stage
 
 
-@wp.func
-def potential_stage(sea: ChainSea, forcing: FloeForcing, chain: int, t: wp.float64, x: wp.float64, v: wp.float64,
-                    brackets: NeighbourBrackets):
-    """Ẍ [m/s²] of a floe under the potential forcing at one RK4 stage (t, x, v): a direct sum."""
-    excitation, _slope, water_velocity = potential_sea_at(sea, forcing, chain, x, t, brackets)
-    return potential_acceleration(forcing, t, x, v, excitation, water_velocity)
+#: The potential forcing's sums (``brackets`` unused), and the pair forcing's in a sea of many components.
+potential_sea_at, potential_stage = _potential_sums(pair=False)
+pair_sea_at, pair_stage = _potential_sums(pair=True)
 
 
 # Largest in-step phase shift k_m E [rad] for which the moment series (through E³) of SeaMoments
