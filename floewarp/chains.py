@@ -421,14 +421,17 @@ def pair_coefficients(row, floes, components: SeaComponents, label) -> dict:
     count = len(wavenumber)
     kd = wavenumber * diameter
     peak = int(np.argmax(amplitude))
+
+    def at_nearest_node(low, high, moved):
+        """Each component's (wavenumber, frequency), the ``moved`` ones at the nearest of kD = low,
+        high (the frequency of that wavenumber on this water)."""
+        nearest = np.where(moved, np.clip(kd, low, high) / diameter, wavenumber)
+        return nearest, np.where(moved, angular_frequency(nearest, row["depth"], row["gravity"]), omega)
+
     held = ((kd < table.kd[0]) | (kd > table.kd[-1])) & (np.arange(count) != peak)
-    # Held components: the wavenumber of the nearest kD node, and its frequency on this water.
-    held_wavenumber = np.where(held, np.clip(kd, table.kd[0], table.kd[-1]) / diameter, wavenumber)
-    held_omega = np.where(held, angular_frequency(held_wavenumber, row["depth"], row["gravity"]), omega)
+    held_wavenumber, held_omega = at_nearest_node(table.kd[0], table.kd[-1], held)
     lone_kd = shipped_table().ranges()["kD"]
-    past_lone = (kd < lone_kd[0]) | (kd > lone_kd[1])
-    lone_wavenumber = np.where(past_lone, np.clip(kd, *lone_kd) / diameter, wavenumber)
-    lone_omega = np.where(past_lone, angular_frequency(lone_wavenumber, row["depth"], row["gravity"]), omega)
+    lone_wavenumber, lone_omega = at_nearest_node(*lone_kd, (kd < lone_kd[0]) | (kd > lone_kd[1]))
     properties = (row["depth"], diameter, mass, row["thickness"], row["water_density"], row["gravity"])
     lone_drift = disk_hydrodynamics(lone_wavenumber, lone_omega, *properties)["drift_coefficient"]
     lone = disk_hydrodynamics(held_wavenumber, held_omega, *properties)

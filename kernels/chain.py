@@ -97,11 +97,13 @@ def _advance_floes_kernel(many_components: bool, pair: bool = False):
             v = floes.velocity[start, f]
             forcing = floe_forcing(layout, floes, sea, chain, f)
             forcing.mean_time = t
-            brackets = NeighbourBrackets()
-            if wp.static(pair):
-                # Each component's interaction at its own kD, at the two brackets found here.
-                brackets = neighbour_brackets(sea, layout, floes, chain, f, start)
-                forcing.pair_drift = spectral_pair_drift(sea, forcing, chain, brackets, x, t)
+            if wp.static(many_components):
+                # No neighbours (all zero) for the potential forcing's sums; the pair forcing's
+                # interaction of each component at its own kD, at the two brackets found here.
+                brackets = NeighbourBrackets()
+                if wp.static(pair):
+                    brackets = neighbour_brackets(sea, layout, floes, chain, f, start)
+                    forcing.pair_drift = spectral_pair_drift(sea, forcing, chain, brackets, x, t)
             if wp.static(not many_components):
                 if forcing.forcing_model == FORCING_PAIR:
                     forcing = pair_floe_forcing(sea, layout, floes, forcing, chain, f, start, x, t)

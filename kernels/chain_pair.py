@@ -25,25 +25,20 @@ import warp as wp
 from .build_options import MODULE_OPTIONS
 from .chain_sea import complex_product, component_amplitude, component_interaction, sea_scale
 from .chain_state import ChainLayout, ChainSea, FloeForcing, Floes, NeighbourBrackets, pair_of, previous_floe
-from .sliding import gap_node_below
+from .sliding import gap_bracket
 
 f64 = wp.float64
 
 wp.set_module_options(MODULE_OPTIONS)
 
 @wp.func
-def gap_bracket(sea: ChainSea, chain: int, gap_over_diameter: wp.float64):
+def mean_gap_bracket(sea: ChainSea, chain: int, gap_over_diameter: wp.float64):
     """(lower gap node, weight [-] of the node above) of the gap s/D [-] among the chain's gap nodes
     (its first component's row of the pair table; every component's has them): linear in log s/D
     between the two nodes that bracket it, held at the first or last node beyond them (contact,
     rafting and overlap take the closest)."""
-    nodes = sea.pair_nodes[chain]
-    row = sea.component_offset[chain]
     log_gap = wp.log(wp.max(gap_over_diameter, f64(1.0e-9)))
-    lower = gap_node_below(sea.pair_table, row, nodes, log_gap)
-    low = sea.pair_table[row, lower]
-    weight = wp.min(wp.max((log_gap - low) / (sea.pair_table[row, lower + 1] - low), f64(0.0)), f64(1.0))
-    return lower, weight
+    return gap_bracket(sea.pair_table, sea.component_offset[chain], sea.pair_nodes[chain], log_gap)
 
 
 @wp.func
@@ -55,14 +50,14 @@ def neighbour_brackets(sea: ChainSea, layout: ChainLayout, floes: Floes, chain: 
     previous = previous_floe(layout, f)
     if previous >= 0:
         # f is the front (down-wave) disk of the pair (previous, f).
-        lower, weight = gap_bracket(sea, chain, floes.mean_gap[row, previous] / diameter)
+        lower, weight = mean_gap_bracket(sea, chain, floes.mean_gap[row, previous] / diameter)
         brackets.up = 1
         brackets.up_lower = lower
         brackets.up_weight = weight
     j, _wrap, _parity = pair_of(layout, f)
     if j >= 0:
         # f is the back (up-wave) disk of the pair (f, j).
-        lower, weight = gap_bracket(sea, chain, floes.mean_gap[row, f] / diameter)
+        lower, weight = mean_gap_bracket(sea, chain, floes.mean_gap[row, f] / diameter)
         brackets.down = 1
         brackets.down_lower = lower
         brackets.down_weight = weight

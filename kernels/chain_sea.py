@@ -164,6 +164,19 @@ def interaction_slot(sea: ChainSea, component: int, nodes: int, lower: int, weig
 
 
 @wp.func
+def with_neighbour(sea: ChainSea, component: int, nodes: int, lower: int, weight: wp.float64, ratio_slot: int,
+                   drift_slot: int, ratio_re: wp.float64, ratio_im: wp.float64, drift: wp.float64):
+    """(ratio re, ratio im, drift) times one neighbour's excitation ratio (slots ratio_slot and
+    ratio_slot + 1 of component ``component``'s row, at the bracket lower, weight) and plus its drift
+    change (slot drift_slot): the back disk's slots of a pair for the floe up-wave in it, the front
+    disk's for the floe down-wave."""
+    ratio_re, ratio_im = complex_product(ratio_re, ratio_im,
+                                         interaction_slot(sea, component, nodes, lower, weight, ratio_slot),
+                                         interaction_slot(sea, component, nodes, lower, weight, ratio_slot + 1))
+    return ratio_re, ratio_im, drift + interaction_slot(sea, component, nodes, lower, weight, drift_slot)
+
+
+@wp.func
 def component_interaction(sea: ChainSea, chain: int, component: int, brackets: NeighbourBrackets,
                           drift: wp.float64):
     """(ratio re, ratio im [-], drift [N/m²]) of a floe among its neighbours at sea component
@@ -175,19 +188,13 @@ def component_interaction(sea: ChainSea, chain: int, component: int, brackets: N
     ratio_re = f64(1.0)
     ratio_im = f64(0.0)
     if brackets.up != 0:
-        # The floe is the front (down-wave) disk of its up-wave pair.
-        lower = brackets.up_lower
-        weight = brackets.up_weight
-        ratio_re, ratio_im = complex_product(ratio_re, ratio_im, interaction_slot(sea, component, nodes, lower, weight, 2),
-                                             interaction_slot(sea, component, nodes, lower, weight, 3))
-        drift += interaction_slot(sea, component, nodes, lower, weight, 5)
+        # The floe is the front (down-wave) disk of its up-wave pair: slots 2, 3 and 5.
+        ratio_re, ratio_im, drift = with_neighbour(sea, component, nodes, brackets.up_lower, brackets.up_weight, 2, 5,
+                                                   ratio_re, ratio_im, drift)
     if brackets.down != 0:
-        # The floe is the back (up-wave) disk of its down-wave pair.
-        lower = brackets.down_lower
-        weight = brackets.down_weight
-        ratio_re, ratio_im = complex_product(ratio_re, ratio_im, interaction_slot(sea, component, nodes, lower, weight, 0),
-                                             interaction_slot(sea, component, nodes, lower, weight, 1))
-        drift += interaction_slot(sea, component, nodes, lower, weight, 4)
+        # The floe is the back (up-wave) disk of its down-wave pair: slots 0, 1 and 4.
+        ratio_re, ratio_im, drift = with_neighbour(sea, component, nodes, brackets.down_lower, brackets.down_weight, 0,
+                                                   4, ratio_re, ratio_im, drift)
     return ratio_re, ratio_im, drift
 
 

@@ -157,8 +157,7 @@ def gap_node_below(table: wp.array2d(dtype=real), row: int, node_count: int, log
     """The lower node of the bracket of log_gap among the first node_count values of a row of a
     pair table (its gap nodes log s/D, increasing): the last node in [1, node_count − 2] at or below
     log_gap, else node 0 (a NaN compares false, so it takes node 0). By bisection: a table of up to
-    a hundred nodes, where a scan of every node read them all at every step. Shared by the two-disk
-    pair forcing and the chains' (``kernels.chain_pair``)."""
+    a hundred nodes, where a scan of every node read them all at every step (``gap_bracket``)."""
     lower = int(0)
     upper = node_count - 2
     while lower < upper:
@@ -171,16 +170,26 @@ def gap_node_below(table: wp.array2d(dtype=real), row: int, node_count: int, log
 
 
 @wp.func
+def gap_bracket(table: wp.array2d(dtype=real), row: int, node_count: int, log_gap: real):
+    """(lower node, weight [-] of the node above it) of log_gap among the gap nodes of a row of a
+    pair table (``gap_node_below``): linear in log s/D between the two nodes, the weight clamped to
+    [0, 1] beyond them (held at the first or last node: the contact clamp). Shared by the two-disk
+    pair forcing and the chains' (``kernels.chain_pair``)."""
+    lower = gap_node_below(table, row, node_count, log_gap)
+    low = table[row, lower]
+    weight = wp.min(wp.max((log_gap - low) / (table[row, lower + 1] - low), real(0.0)), real(1.0))
+    return lower, weight
+
+
+@wp.func
 def pair_forcing_at(forcing: DiskForcing, table: wp.array2d(dtype=real), row: int, node_count: int,
                     log_gap: real):
     """``forcing`` with the pair forcing's coefficients at the gap s/D = exp(log_gap) [-]: linear in
     log s/D between the two nodes of the case's row of the pair table that bracket it
-    (``gap_node_below``; row layout: node_count node positions log s/D, then node_count blocks of
+    (``gap_bracket``; row layout: node_count node positions log s/D, then node_count blocks of
     PAIR_SLOTS coefficients in the order of PAIR_SLOTS_NAMES), held at the first or last node
     beyond them (the contact clamp)."""
-    lower = gap_node_below(table, row, node_count, log_gap)
-    low = table[row, lower]
-    weight = wp.min(wp.max((log_gap - low) / (table[row, lower + 1] - low), real(0.0)), real(1.0))
+    lower, weight = gap_bracket(table, row, node_count, log_gap)
     first = node_count + lower * PAIR_SLOTS
     second = first + PAIR_SLOTS
     out = forcing

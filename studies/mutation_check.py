@@ -264,14 +264,10 @@ MUTATIONS = [
              ("tests/test_pair_forcing.py",), "the pair's heave and pitch are not folded out of its surge"),
     # --- the pair forcing along a chain (issue 28 §4) ----------------------------------------------
     Mutation("chain-pair-back-ratio-is-front", "kernels/chain_sea.py",
-             "interaction_slot(sea, component, nodes, lower, weight, 0),\n"
-             "                                             interaction_slot(sea, component, nodes, lower, weight, 1))",
-             "interaction_slot(sea, component, nodes, lower, weight, 2),\n"
-             "                                             interaction_slot(sea, component, nodes, lower, weight, 3))",
+             "brackets.down_lower, brackets.down_weight, 0,", "brackets.down_lower, brackets.down_weight, 2,",
              ("tests/test_chain_pair.py",), "a floe takes its down-wave pair's front-disk ratio as the back disk"),
     Mutation("chain-pair-front-drift-is-back", "kernels/chain_sea.py",
-             "drift += interaction_slot(sea, component, nodes, lower, weight, 5)",
-             "drift += interaction_slot(sea, component, nodes, lower, weight, 4)",
+             "brackets.up_lower, brackets.up_weight, 2, 5,", "brackets.up_lower, brackets.up_weight, 2, 4,",
              ("tests/test_chain_pair.py",), "a floe takes its up-wave pair's back-disk drift change"),
     Mutation("chain-pair-spectral-peak-interaction", "kernels/chain_sea.py",
              "ratio_re, ratio_im, _drift = component_interaction(sea, chain, m, brackets, f64(0.0))",
