@@ -1,0 +1,59 @@
+#!/bin/bash
+# The pair table's BEM nodes (studies/pair_table.py) on the device tool's GPU host: its 16 CPU
+# cores solve 16 nodes side by side (one thread each, about 300-350 s a node on 2026-12-22's host).
+# The host has Python 3.12 with numpy, scipy, xarray and h5py, but no package index: capytaine
+# 3.0.0 (the version the shipped nodes were solved with: a node resumes only on its own mesh, and
+# the table keeps one capytaine version) and the rest ride along as wheels.
+#
+#   here:   bash studies/device_pair_table.sh prepare
+#           -> .bem/ (ignored, about 22 MB): capytaine, pandas, h5netcdf, rich and its
+#              dependencies, as cp312 manylinux wheels
+#   device: carry [".bem"]:
+#           bash studies/device_pair_table.sh solve d0.06_h2.08 16 480 --draft 0.06 --gap 0.2 0.4 0.8
+#           (NAME WORKERS BUDGET_S, then pair_table.py's arguments, without --nodes): the nodes go
+#           to /root/bem-nodes/NAME, which later calls on the warm machine resume, and the whole
+#           folder comes back as $OUT/NAME.tgz (one file: the tool returns a few files per call).
+#           Keep BUDGET_S about two nodes' time under the call's limit: a worker starts no node it
+#           expects to end past it, but a call killed at its limit returns nothing.
+#   here:   tar xzf <files_at>/NAME.tgz -C /tmp and copy the nodes that are not yet in
+#           studies/pair_table_nodes/NAME/ (add the host to their `solved_on` attribute), then
+#           run tests/test_pair_table.py.
+set -eu
+mode=${1:-}
+here=$(cd "$(dirname "$0")/.." && pwd)
+case "$mode" in
+  prepare)
+    mkdir -p "$here/.bem"
+    python -m pip download -q --no-deps --python-version 3.12 --only-binary=:all: \
+      --platform manylinux_2_28_x86_64 -d "$here/.bem" capytaine==3.0.0 pandas==3.1.1 h5netcdf==1.9.0 \
+      rich markdown-it-py mdurl pygments
+    grep -qx "/.bem/" "$here/.git/info/exclude" 2>/dev/null || echo "/.bem/" >> "$here/.git/info/exclude"
+    du -sh "$here/.bem"
+    ;;
+  solve)
+    shift
+    name=$1; workers=$2; budget=$3; shift 3
+    wheels="$here/.bem"
+    [ -d "$wheels" ] || { echo "no .bem/ here: run 'prepare' on the development machine and carry .bem" >&2; exit 1; }
+    mkdir -p /tmp/bem-site
+    for pair in capytaine:capytaine pandas:pandas h5netcdf:h5netcdf rich:rich markdown_it:markdown_it_py \
+                mdurl:mdurl pygments:pygments; do
+      module=${pair%%:*}; wheel=${pair##*:}
+      PYTHONPATH=/tmp/bem-site python3 -c "import $module" 2>/dev/null || \
+        python3 -m pip install -q --no-index --no-deps --no-compile --target /tmp/bem-site "$wheels"/${wheel}-*.whl
+    done
+    # pair_table.py imports its sibling disk_bodies: the studies folder on the path, and no
+    # PYTHONSAFEPATH (.gpu2/install.sh sets it, which drops the script's own folder from sys.path).
+    unset PYTHONSAFEPATH
+    export PYTHONPATH=/tmp/bem-site:$here/studies
+    python3 -c "import sys, capytaine, numpy, scipy, xarray, pandas; print('python', sys.version.split()[0], 'capytaine', capytaine.__version__, 'numpy', numpy.__version__, 'scipy', scipy.__version__, 'xarray', xarray.__version__, 'pandas', pandas.__version__)"
+    echo "$(nproc) cores: $(lscpu | grep -m1 'Model name' | sed 's/.*: *//')"
+    mkdir -p "/root/bem-nodes/$name"
+    python3 "$here/studies/pair_table.py" --workers "$workers" --time-budget "$budget" --nodes "/root/bem-nodes/$name" "$@"
+    tar czf "${OUT:-/tmp}/$name.tgz" -C /root/bem-nodes "$name"
+    echo "$(ls /root/bem-nodes/$name | wc -l) nodes in /root/bem-nodes/$name -> ${OUT:-/tmp}/$name.tgz"
+    ;;
+  *)
+    sed -n '2,22p' "$0"; exit 2
+    ;;
+esac
