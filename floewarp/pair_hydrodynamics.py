@@ -3,26 +3,29 @@
 A floe beside another does not feel the waves as a floe alone: the up-wave (back) disk shelters
 the down-wave (front) one, the radiated waves of each move the other (cross added mass and
 damping), and each has its own mean drift (issue 28). ``studies/pair_table.py`` solves the
-two-disk boundary-element problem with capytaine over kD × s/D (for the lab's disks, d/D 0.0225,
-h/D 2.08) and ``--assemble`` writes ``floewarp/data/pair_table.nc``; this module reads and
-interpolates it (h5py, as ``floewarp.hydrodynamics``).
+two-disk boundary-element problem with capytaine over d/D × kD × s/D (the lab's disks, d/D 0.0225,
+and thick floes, d/D 0.06, on the lab's h/D 2.08) and ``--assemble`` writes
+``floewarp/data/pair_table.nc``; this module reads and interpolates it (h5py, as
+``floewarp.hydrodynamics``).
 
 The table enters as the pair's **interaction**, on top of a lone disk's coefficients at the case's
 own kD, kh and d/D (``floewarp.hydrodynamics``), so that the pair forcing covers the lone table's
 depths and drafts:
 
 - each disk's complex excitation (surge, heave, pitch) is the lone disk's times the table's ratio
-  pair / lone at (kD, s/D), each referred to the incident wave at its own centre;
+  pair / lone at (d/D, kD, s/D), each referred to the incident wave at its own centre;
 - the 6 × 6 added mass and radiation damping (disk 1's surge, heave, pitch, then disk 2's) are the
   lone disk's on each diagonal block plus the table's change pair − lone (cross-disk terms whole);
 - each disk's mean drift force is the lone disk's plus the table's change (ρ g a² D units).
 
-The interaction is taken from thin lab disks in deep-ish water: a draft or depth far from d/D
-0.0225, h/D 2.08 (at kD below about 1.5, where that depth is not deep) carries the table's
-interaction over unchanged: such a case's ``domain`` says ``pair_interaction_carried``
-(``floewarp.validity.pair_interaction_carried``; docs/pair.md measures how far off it is).
+The interaction is taken from disks of d/D 0.0225-0.06 in deep-ish water: a draft beyond those,
+or a depth far from h/D 2.08 (at kD below about 1.5, where that depth is not deep), carries the
+nearest slice's interaction over unchanged: such a case's ``domain`` says
+``pair_interaction_carried`` (``floewarp.validity.pair_interaction_carried``; docs/pair.md
+measures how far off it is).
 
-Interpolation is bilinear in log kD and log s/D. The gap is clamped into the table's range: below
+Interpolation is linear in d/D (clamped into the drafts' range) and bilinear in log kD and log
+s/D; a d/D 0.04 solve checks the first (docs/pair.md). The gap is clamped into the table's range: below
 its first node (the BEM's closest, s/D 0.02, or a pair in contact or rafted) the first node's
 interaction; beyond its last (s/D 6.4 at this writing) the last node's (the waves reflected between the disks have
 not faded there; far apart pairs are better run as two lone disks). A kD outside the table's
@@ -45,7 +48,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .hydrodynamics import TableRangeError, _attribute, _cases, disk_matrices, shipped_table
+from .hydrodynamics import TableRangeError, _attribute, _cases, disk_draft, disk_matrices, shipped_table
 
 #: The shipped pair table, in the package's data folder.
 PAIR_TABLE_FILE = "pair_table.nc"
@@ -56,13 +59,14 @@ _PITCH_POWER = np.array([0, 0, 1])
 
 @dataclass(frozen=True)
 class PairTable:
-    """The pair's interaction on its nodes: ``kd`` and ``gap`` (s/D), increasing; per node
-    ``excitation_ratio`` (kD, gap, disk, dof) complex, the pair's excitation over the lone disk's;
-    ``added_mass_change`` and ``damping_change`` (kD, gap, 6, 6), the pair's less the lone disk's
-    on each diagonal block (dimensionless as the table stores them); ``drift_change`` (kD, gap,
-    disk), each disk's mean drift less the lone disk's [ρ g a² D]; disk 0 is the back (up-wave)
-    one. NaN at unsolved nodes. ``attrs``: the file's metadata."""
+    """The pair's interaction on its nodes: ``draft`` (d/D), ``kd`` and ``gap`` (s/D), increasing;
+    per node ``excitation_ratio`` (draft, kD, gap, disk, dof) complex, the pair's excitation over
+    the lone disk's; ``added_mass_change`` and ``damping_change`` (draft, kD, gap, 6, 6), the
+    pair's less the lone disk's on each diagonal block (dimensionless as the table stores them);
+    ``drift_change`` (draft, kD, gap, disk), each disk's mean drift less the lone disk's [ρ g a²
+    D]; disk 0 is the back (up-wave) one. NaN at unsolved nodes. ``attrs``: the file's metadata."""
 
+    draft: np.ndarray
     kd: np.ndarray
     gap: np.ndarray
     excitation_ratio: np.ndarray
@@ -75,12 +79,15 @@ class PairTable:
     def read(cls, path) -> "PairTable":
         """A table from the NetCDF-4 file ``studies/pair_table.py --assemble`` writes."""
         with h5py.File(path, "r") as file:
+            attrs = {key: _attribute(value) for key, value in file.attrs.items()}
             kd = np.asarray(file["kD"][...], dtype=np.float64)
             gap = np.asarray(file["gap_over_diameter"][...], dtype=np.float64)
+            draft = np.asarray(file["draft_over_diameter"][...], dtype=np.float64)
 
             def read(name, dims):
                 data = file[name]
                 order = [list(scale.keys())[0] for scale in data.dims]
+                dims = ("draft_over_diameter",) + dims
                 return np.transpose(np.asarray(data[...], dtype=np.float64), [order.index(d) for d in dims])
 
             pair_dims = ("kD", "gap_over_diameter", "body", "dof")
@@ -89,7 +96,7 @@ class PairTable:
             excitation = read("excitation_real", pair_dims) + 1j * read("excitation_imag", pair_dims)
             lone_excitation = read("lone_excitation_real", pair_dims[:2] + ("dof",)) \
                 + 1j * read("lone_excitation_imag", pair_dims[:2] + ("dof",))
-            shape = (len(kd), len(gap), 6, 6)
+            shape = (len(draft), len(kd), len(gap), 6, 6)
 
             def change(name):
                 pair = read(name, matrix_dims).reshape(shape)
@@ -99,42 +106,41 @@ class PairTable:
             drift = read("drift_force", ("kD", "gap_over_diameter", "body"))
             lone_drift = read("lone_drift_force", ("kD", "gap_over_diameter"))
             added_mass_change, damping_change = change("added_mass"), change("radiation_damping")
-            attrs = {key: _attribute(value) for key, value in file.attrs.items()}
         with np.errstate(invalid="ignore"):  # unsolved nodes: NaN / NaN
-            ratio = excitation / lone_excitation[:, :, None, :]
-        return cls(kd=kd, gap=gap, excitation_ratio=ratio, added_mass_change=added_mass_change,
+            ratio = excitation / lone_excitation[..., None, :]
+        return cls(draft=draft, kd=kd, gap=gap, excitation_ratio=ratio, added_mass_change=added_mass_change,
                    damping_change=damping_change, drift_change=drift - lone_drift[..., None], attrs=attrs)
 
     def solved_nodes(self) -> int:
-        """How many (kD, s/D) nodes the table has solved."""
+        """How many (d/D, kD, s/D) nodes the table has solved."""
         return int(np.isfinite(self.drift_change).all(axis=-1).sum())
 
-    def interpolate(self, kd, gap_over_diameter) -> tuple[dict, np.ndarray]:
-        """The interaction at points (kD, s/D) [-] (arrays broadcast), bilinear in log kD and log
-        s/D, s/D clamped into the table's range (module docstring). Returns (values, inside):
-        NaN and ``inside`` False where kD lies outside its nodes or the cell has an unsolved node."""
-        kd, gap = np.broadcast_arrays(np.asarray(kd, dtype=np.float64), np.asarray(gap_over_diameter, dtype=np.float64))
+    def interpolate(self, kd, gap_over_diameter, draft_over_diameter) -> tuple[dict, np.ndarray]:
+        """The interaction at points (kD, s/D, d/D) [-] (arrays broadcast): bilinear in log kD and
+        log s/D, linear in d/D; s/D clamped into the table's range (module docstring) and d/D into
+        its drafts' (beyond them the nearest draft's interaction, carried over). Returns (values,
+        inside): NaN and ``inside`` False where kD lies outside its nodes or the cell has an
+        unsolved node."""
+        kd, gap, draft = np.broadcast_arrays(*(np.asarray(value, dtype=np.float64)
+                                               for value in (kd, gap_over_diameter, draft_over_diameter)))
         gap = np.clip(np.nan_to_num(gap, nan=self.gap[0]), self.gap[0], self.gap[-1])
         inside = (kd >= self.kd[0]) & (kd <= self.kd[-1])
-        corners = []
+        corners = [_bracket(self.draft, draft, log=False)]
         for nodes, point in ((self.kd, kd), (self.gap, gap)):
-            log_nodes, log_point = np.log(nodes), np.log(np.clip(point, nodes[0], nodes[-1]))
-            lower = np.clip(np.searchsorted(log_nodes, log_point, side="right") - 1, 0, len(nodes) - 2)
-            weight = (log_point - log_nodes[lower]) / (log_nodes[lower + 1] - log_nodes[lower])
-            # A point on a node up to round-off (s0 / D = 0.02 / 0.4) is on it: the cell's far side
-            # (which may be unsolved) gets no weight.
-            weight = np.where(weight < 1e-9, 0.0, np.where(weight > 1 - 1e-9, 1.0, weight))
-            corners.append((lower, weight))
-        (i, wi), (j, wj) = corners
+            corners.append(_bracket(nodes, point, log=True))
+        (h, wh), (i, wi), (j, wj) = corners
         values = {}
         for name in ("excitation_ratio", "added_mass_change", "damping_change", "drift_change"):
             table = getattr(self, name)
-            total = np.zeros(kd.shape + table.shape[2:], dtype=table.dtype)
-            for di, fi in ((0, 1 - wi), (1, wi)):
-                for dj, fj in ((0, 1 - wj), (1, wj)):
-                    weight = (fi * fj).reshape(kd.shape + (1,) * (table.ndim - 2))
-                    # A node of zero weight adds nothing, even where it is unsolved (NaN).
-                    total = total + np.where(weight > 0, weight * table[i + di, j + dj], 0)
+            total = np.zeros(kd.shape + table.shape[3:], dtype=table.dtype)
+            for dh, fh in ((0, 1 - wh), (1, wh)):
+                for di, fi in ((0, 1 - wi), (1, wi)):
+                    for dj, fj in ((0, 1 - wj), (1, wj)):
+                        weight = (fh * fi * fj).reshape(kd.shape + (1,) * (table.ndim - 3))
+                        # A node of zero weight adds nothing, even where it is unsolved (NaN) or
+                        # past a one-draft table's only slice.
+                        node = table[np.minimum(h + dh, len(self.draft) - 1), i + di, j + dj]
+                        total = total + np.where(weight > 0, weight * node, 0)
             values[name] = total
         inside &= np.all(np.isfinite(values["added_mass_change"]), axis=(-1, -2)) & \
             np.all(np.isfinite(values["excitation_ratio"]), axis=(-1, -2)) & np.all(np.isfinite(values["drift_change"]), axis=-1)
@@ -142,6 +148,20 @@ class PairTable:
             mask = inside.reshape(inside.shape + (1,) * (values[name].ndim - inside.ndim))
             values[name] = np.where(mask, values[name], np.nan)
         return values, inside
+
+
+def _bracket(nodes, point, log: bool):
+    """Each point's lower node (index) and its weight toward the next one, the point clamped into
+    the nodes' range (in log where ``log``); one node: index 0, weight 0."""
+    if len(nodes) == 1:
+        return np.zeros(point.shape, dtype=np.intp), np.zeros(point.shape)
+    scale = np.log if log else np.asarray
+    scaled_nodes, scaled_point = scale(nodes), scale(np.clip(point, nodes[0], nodes[-1]))
+    lower = np.clip(np.searchsorted(scaled_nodes, scaled_point, side="right") - 1, 0, len(nodes) - 2)
+    weight = (scaled_point - scaled_nodes[lower]) / (scaled_nodes[lower + 1] - scaled_nodes[lower])
+    # A point on a node up to round-off (s0 / D = 0.02 / 0.4) is on it: the cell's far side
+    # (which may be unsolved) gets no weight.
+    return lower, np.where(weight < 1e-9, 0.0, np.where(weight > 1 - 1e-9, 1.0, weight))
 
 
 def eq15_forces(drift) -> tuple[np.ndarray, np.ndarray]:
@@ -179,7 +199,9 @@ def pair_hydrodynamics(wavenumber, omega, depth, diameter, mass, thickness, wate
     k, D, rho, g = lone["wavenumber"], lone["diameter"], lone["water_density"], lone["gravity"]
     omega = lone["omega"]
     kd = k * D
-    interaction, inside = pair_table.interpolate(kd, np.asarray(gap_over_diameter, dtype=np.float64))
+    draft_over_diameter = disk_draft(mass, D, rho) / D
+    interaction, inside = pair_table.interpolate(kd, np.asarray(gap_over_diameter, dtype=np.float64),
+                                                 draft_over_diameter)
     if not inside.all():
         outside = ~inside
         gap = np.broadcast_to(np.asarray(gap_over_diameter, dtype=np.float64), kd.shape)
@@ -187,7 +209,7 @@ def pair_hydrodynamics(wavenumber, omega, depth, diameter, mass, thickness, wate
             f"{_cases(labels, outside)} lie outside the pair table of the pair forcing (kD = "
             f"{np.round(kd[outside][:3], 4).tolist()}, s/D = {np.round(gap[outside][:3], 4).tolist()}): it covers kD "
             f"in [{pair_table.kd[0]:g}, {pair_table.kd[-1]:g}] and s/D at its nodes {pair_table.gap.tolist()} (clamped "
-            f"beyond them), where solved ({pair_table.solved_nodes()} of {pair_table.kd.size * pair_table.gap.size} "
+            f"beyond them), where solved ({pair_table.solved_nodes()} of {pair_table.draft.size * pair_table.kd.size * pair_table.gap.size} "
             "nodes); use forcing='potential' or 'slope' there, or solve the missing nodes (studies/pair_table.py)")
     pair_power = np.tile(_PITCH_POWER[:, None] + _PITCH_POWER[None, :], (2, 2))
     dimension = D[..., None, None] ** (3 + pair_power)

@@ -36,7 +36,7 @@ table (CF-style NetCDF).
     pip install ".[hydro]"
     python studies/pair_table.py --quick                   # 2 kD x 2 s/D on a coarse mesh, ~5 min on 2 cores
     python studies/pair_table.py                           # the table's nodes, resuming; ~1-2 min a node
-    python studies/pair_table.py --assemble                # nodes -> floewarp/data/pair_table.nc
+    python studies/pair_table.py --assemble                # the d/D slices' nodes -> floewarp/data/pair_table.nc
     python studies/pair_table.py --kd 4.0 --gap 0.05       # one node
     python studies/pair_table.py --report                  # the solved nodes as a table
     python studies/pair_table.py --workers 16 --time-budget 540   # a 16-core host, whole nodes by 9 min
@@ -55,6 +55,7 @@ import datetime
 import itertools
 import multiprocessing
 import os
+import platform
 import sys
 import time
 from pathlib import Path
@@ -66,12 +67,15 @@ from disk_bodies import DOFS, GRAVITY, MESH, REFINED_MESH, THETA, WATER_DENSITY,
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The table's axes: kD over the lab's and the barrier-free campaign's waves (λ/D 12.6-1.05), the
-#: gap from nearly touching to beyond a wavelength, the lab's depth (h/D ≈ 2; deep water above
-#: kD ≈ 1.5) and the lab disks' draft. kh is one node for now: kh = 2.08 kD is the lab's.
+#: gap from nearly touching to beyond a wavelength (and s/D 6.4, solved with ``--gap 6.4``), the
+#: lab's depth (h/D ≈ 2; deep water above kD ≈ 1.5) and two drafts: the lab disks' (DRAFT, whose
+#: nodes are in the main folder) and thick floes' (each other draft a folder of its own). kh is
+#: one node for now: kh = 2.08 kD is the lab's.
 KD_NODES = np.array([0.5, 1.0, 1.6, 2.3, 3.0, 3.6, 4.2, 4.8, 5.4, 6.0])
 GAP_NODES = np.array([0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2])
 DEPTH_OVER_DIAMETER = 2.08
 DRAFT = 0.0225
+DRAFT_NODES = (DRAFT, 0.06)
 QUICK = dict(kd=np.array([2.3, 4.2]), gap=np.array([0.05, 0.8]),
              mesh={"radial": 10, "around": 40, "wall_per_D": 40, "wall_min": 2})
 DENSITY_RATIO = 0.636
@@ -262,6 +266,18 @@ def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT, mirror: 
     return node
 
 
+#: The table's nodes: those of the lab disks (DRAFT) on the table's depth and mesh here, every
+#: other draft, depth or mesh in a folder of its own beside them (``node_folder``).
+TABLE_FOLDER = ROOT / "studies" / "pair_table_nodes"
+
+
+def node_folder(draft: float = DRAFT, depth: float = DEPTH_OVER_DIAMETER, refined: bool = False) -> Path:
+    """The folder of the nodes of disks of d/D ``draft`` on h/D ``depth`` (on the refined mesh)."""
+    if (draft, depth, refined) == (DRAFT, DEPTH_OVER_DIAMETER, False):
+        return TABLE_FOLDER
+    return TABLE_FOLDER / f"d{draft:g}_h{depth:g}{'_refined' if refined else ''}"
+
+
 def node_path(folder: Path, kd: float, gap: float) -> Path:
     return folder / f"kD{kd:.3f}_gap{gap:.3f}.nc"
 
@@ -343,6 +359,10 @@ def solve_and_write(kd: float, gap: float, mesh: dict, folder: Path, finish_by: 
         return None
     node = solve_node(kd, gap, mesh, draft=draft, depth=depth)
     node.attrs["capytaine_version"] = cpt.__version__
+    import scipy  # noqa: PLC0415  (the solve's LAPACK: two machines' nodes agree to 5e-4, not round-off)
+
+    node.attrs["solved_on"] = (f"{platform.node()} ({os.cpu_count()} cores; Python {platform.python_version()}, "
+                               f"numpy {np.__version__}, scipy {scipy.__version__})")
     write_node(node, folder)
     _longest_node_s = max(_longest_node_s, node.attrs["elapsed_s"])
     return (f"kD {kd:.2f} s/D {gap:.3f}: {summary_line(node.isel(kD=0, gap_over_diameter=0))}; "
@@ -420,8 +440,8 @@ VARIABLE_ATTRIBUTES = {
 }
 
 
-def assemble(folder: Path, out: Path, whole_gaps: bool = True) -> xr.Dataset:
-    """The nodes of ``folder`` merged into one table, with the checks. ``whole_gaps``: only the
+def assemble_slice(folder: Path, whole_gaps: bool = True) -> xr.Dataset:
+    """The nodes of ``folder`` (one draft and depth) merged over kD × s/D. ``whole_gaps``: only the
     gaps solved at every kD node (the pair forcing follows a pair's gap through all of them, so
     a gap with a hole would refuse those cases); else every node, NaN where one is missing."""
     nodes = [parts_to_complex(xr.open_dataset(path)) for path in sorted(folder.glob("*.nc"))]
@@ -433,16 +453,50 @@ def assemble(folder: Path, out: Path, whole_gaps: bool = True) -> xr.Dataset:
         whole = set(counts.index[counts == solved["kD"].nunique()])
         left = sorted(set(counts.index) - whole)
         if left:
-            print(f"gaps left out of the table (not solved at every kD yet): {left}")
+            print(f"{folder.name}: gaps left out of the table (not solved at every kD yet): {left}")
         nodes = [n for n in nodes if float(n.gap_over_diameter[0]) in whole]
+    mirrored = sum(node.attrs.get("symmetry") == "y-mirror" for node in nodes)
     # Nodes solved before a check was added lack its variables: NaN there, so that every node merges.
     names = set().union(*(node.data_vars for node in nodes))
     for index, node in enumerate(nodes):
         for name in names - set(node.data_vars):
             like = next(n[name] for n in nodes if name in n.data_vars)
             nodes[index][name] = xr.full_like(like.reindex_like(node, method=None), np.nan)
-        nodes[index].attrs = {key: value for key, value in node.attrs.items() if key not in ("omega", "elapsed_s")}
+        nodes[index].attrs = {key: value for key, value in node.attrs.items()
+                              if key not in ("omega", "elapsed_s", "symmetry", "solved_on")}
     table = xr.combine_by_coords(nodes, combine_attrs="drop_conflicts")
+    table.attrs["symmetry"] = f"y-mirror on {mirrored} of {len(nodes)} nodes, none on the others"
+    table.attrs["nodes"] = len(nodes)
+    return table
+
+
+def assemble(folders, out: Path, whole_gaps: bool = True) -> xr.Dataset:
+    """The nodes of ``folders`` (one folder per draft d/D, every one at the same depth h/D and on
+    the same mesh) merged into one table over d/D × kD × s/D, with the checks, written to ``out``
+    (CF-style NetCDF). With ``whole_gaps`` the table keeps the gaps solved at every kD of every
+    draft (``assemble_slice``)."""
+    slices = [assemble_slice(Path(folder), whole_gaps) for folder in folders]
+    for key in ("depth_over_diameter", "mesh", "capytaine_version"):
+        values = {str(piece.attrs.get(key)) for piece in slices}
+        if len(values) > 1:
+            raise SystemExit(f"the slices differ in {key} ({sorted(values)}): one table takes one {key}")
+    drafts = [float(piece.attrs["draft_over_diameter"]) for piece in slices]
+    if len(set(drafts)) < len(drafts):
+        raise SystemExit(f"two slices of one draft: d/D {drafts}")
+    kd = [tuple(piece.kD.values) for piece in slices]
+    if len(set(kd)) > 1:
+        raise SystemExit(f"the slices have other kD nodes: {kd}")
+    gaps = sorted(set.intersection(*(set(piece.gap_over_diameter.values.tolist()) for piece in slices)))
+    for draft, piece in zip(drafts, slices):
+        if len(gaps) < piece.gap_over_diameter.size:
+            print(f"d/D {draft:g}: gaps left out of the table (not solved at every draft yet): "
+                  f"{sorted(set(piece.gap_over_diameter.values.tolist()) - set(gaps))}")
+    symmetry = "; ".join(f"d/D {draft:g}: {piece.attrs['symmetry']}" for draft, piece in zip(drafts, slices))
+    count = sum(int(piece.attrs["nodes"]) for piece in slices)
+    pieces = [piece.sel(gap_over_diameter=gaps).expand_dims(draft_over_diameter=[draft]).assign_attrs(
+        {key: value for key, value in piece.attrs.items() if key not in ("draft_over_diameter", "symmetry", "nodes")})
+        for draft, piece in sorted(zip(drafts, slices))]
+    table = xr.concat(pieces, dim="draft_over_diameter", combine_attrs="drop_conflicts")
     table["drift_sum_error"] = (table["drift_force"].sum("body") - table["pair_far_field_drift"]) / \
         np.maximum(abs(table["pair_far_field_drift"]), 1e-6)
     table["lone_drift_error"] = (table["lone_drift_force"] - table["lone_far_field_drift"]) / \
@@ -459,13 +513,14 @@ def assemble(folder: Path, out: Path, whole_gaps: bool = True) -> xr.Dataset:
             table[name].attrs.update(units=units, long_name=meaning)
     table["kD"].attrs.update(units="1", long_name="wavenumber times disk diameter")
     table["gap_over_diameter"].attrs.update(units="1", long_name="gap between the disks' closest edges over the diameter")
+    table["draft_over_diameter"].attrs.update(units="1", long_name="disk draft over diameter (d = m / (rho pi R^2))")
     table.attrs.update(
         title="Linear potential flow of two floating disks in line with the wave (per-disk excitation, coupled "
               "added mass and damping, free motions, each disk's mean drift), dimensionless",
         Conventions="CF-1.10", source="capytaine BEM, studies/pair_table.py",
         history=f"{datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}: assembled from "
-                f"{len(nodes)} nodes",
-        nodes=len(nodes))
+                f"{count} nodes",
+        nodes=count, symmetry=symmetry)
     out.parent.mkdir(parents=True, exist_ok=True)
     complex_to_parts(table).to_netcdf(out, engine="h5netcdf")
     return table
@@ -544,7 +599,10 @@ def main(argv=None):
     parser.add_argument("--gap", type=float, nargs="*", help="s/D nodes (default: the table's)")
     parser.add_argument("--nodes", type=Path, help="folder of the solved nodes (default: studies/pair_table_nodes, "
                                                    "or floewarp-output/pair_table_quick with --quick)")
-    parser.add_argument("--assemble", action="store_true", help="merge the nodes into --out")
+    parser.add_argument("--assemble", action="store_true", help="merge the nodes of --drafts (or the one folder "
+                                                                 "--nodes) into --out")
+    parser.add_argument("--drafts", type=float, nargs="+", default=list(DRAFT_NODES),
+                        help=f"with --assemble: the table's d/D slices (default: {DRAFT_NODES})")
     parser.add_argument("--report", action="store_true", help="print the solved nodes as a table (drifts in rho g a^2 D)")
     parser.add_argument("--out", type=Path, default=ROOT / "floewarp" / "data" / "pair_table.nc")
     parser.add_argument("--every-node", action="store_true", help="with --assemble: every solved node, NaN for the "
@@ -566,11 +624,10 @@ def main(argv=None):
 
     cpt.set_logging("ERROR")
     mesh = QUICK["mesh"] if args.quick else (REFINED_MESH if args.refined else MESH)
-    table_folder = ROOT / "studies" / "pair_table_nodes"
-    variant = "" if (args.draft, args.depth, args.refined) == (DRAFT, DEPTH_OVER_DIAMETER, False) else (
-        f"d{args.draft:g}_h{args.depth:g}{'_refined' if args.refined else ''}")
-    # Nodes of other disks, water or mesh go to a folder of their own beside the table's: never into the table.
-    folder = args.nodes or ((ROOT / "floewarp-output" / "pair_table_quick" if args.quick else table_folder) / variant)
+    table_folder = TABLE_FOLDER
+    # Nodes of other disks, water or mesh go to a folder of their own beside the table's: never into its slices.
+    quick_folder = ROOT / "floewarp-output" / "pair_table_quick" / node_folder(args.draft, args.depth).relative_to(table_folder)
+    folder = args.nodes or (quick_folder if args.quick else node_folder(args.draft, args.depth, args.refined))
     if args.compare:
         print(compare_with_table(folder, table_folder).to_string(float_format="%.4g"))
         return
@@ -578,7 +635,8 @@ def main(argv=None):
         print(report(folder).to_string(float_format="%.4g"))
         return
     if args.assemble:
-        table = assemble(folder, args.out, whole_gaps=not args.every_node)
+        folders = [args.nodes] if args.nodes else [node_folder(draft, args.depth) for draft in args.drafts]
+        table = assemble(folders, args.out, whole_gaps=not args.every_node)
         print(table[["drift_force", "pair_far_field_drift", "drift_sum_error", "lone_drift_error"]].to_dataframe()
               .to_string(float_format="%.4g"))
         print(f"wrote {args.out}")

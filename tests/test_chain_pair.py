@@ -238,10 +238,10 @@ def test_pair_chains_refuse_what_the_forcing_does_not_model(columns, message):
 
 
 def test_a_pair_chain_of_floes_the_pair_table_was_not_solved_for_says_so():
-    """Floes 2.7 times as thick as the table's (d/D 0.061: thickness 38 mm at density 636 kg/m³)
-    carry the pair table's interaction over unchanged, which their summary's domain names
+    """Floes past the pair table's thickest draft (d/D 0.095: thickness 60 mm at density 636
+    kg/m³, against 0.06) carry its interaction over unchanged, which their summary's domain names
     (floewarp.validity.pair_interaction_carried), as a two-disk case's does."""
-    summary = floewarp.simulate_chains(_pair_chain(thickness=0.038, duration=0.5)).summary.iloc[0]
+    summary = floewarp.simulate_chains(_pair_chain(thickness=0.06, duration=0.5)).summary.iloc[0]
     assert summary["status"] == "ok" and "pair_interaction_carried" in summary["domain"].split("|"), summary["domain"]
 
 

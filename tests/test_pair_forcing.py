@@ -106,23 +106,55 @@ def test_the_pairs_fold_is_the_lone_disks_without_interaction(no_interaction):
 
 
 def test_the_table_returns_its_nodes_and_clamps_the_gap():
-    """Interpolation returns a solved node's values at the node (to round-off), a gap below the
-    first node or beyond the last takes that node's interaction (the contact clamp), and a kD
-    outside the nodes is refused."""
+    """Interpolation returns a solved node's values at the node (to round-off) at each of the
+    table's drafts, is linear in d/D between them (a quarter of the way: 3/4 of the thin slice and
+    1/4 of the thick one, to round-off), takes the nearest draft's beyond them; a gap below the first node or beyond the
+    last takes that node's interaction (the contact clamp), and a kD outside the nodes is
+    refused."""
     table = shipped_pair_table()
-    solved = np.argwhere(np.isfinite(table.drift_change).all(axis=-1))
+    assert table.draft.size >= 2
+    solved = np.argwhere(np.isfinite(table.drift_change).all(axis=-1).all(axis=0))
     i, j = solved[len(solved) // 2]
-    values, inside = table.interpolate(table.kd[i], table.gap[j])
-    assert inside
-    np.testing.assert_allclose(values["drift_change"], table.drift_change[i, j], rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(values["excitation_ratio"], table.excitation_ratio[i, j], rtol=1e-12)
+    for h, draft in enumerate(table.draft):
+        values, inside = table.interpolate(table.kd[i], table.gap[j], draft)
+        assert inside
+        np.testing.assert_allclose(values["drift_change"], table.drift_change[h, i, j], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(values["excitation_ratio"], table.excitation_ratio[h, i, j], rtol=1e-12)
+    quarter, _ = table.interpolate(table.kd[i], table.gap[j], 0.75 * table.draft[0] + 0.25 * table.draft[1])
+    for name in ("excitation_ratio", "added_mass_change", "damping_change", "drift_change"):
+        np.testing.assert_allclose(quarter[name], 0.75 * getattr(table, name)[0, i, j] + 0.25 * getattr(table, name)[1, i, j],
+                                   rtol=1e-12, atol=1e-15)
+    thinner, _ = table.interpolate(table.kd[i], table.gap[j], 0.5 * table.draft[0])
+    thicker, _ = table.interpolate(table.kd[i], table.gap[j], 2.0 * table.draft[-1])
+    np.testing.assert_array_equal(thinner["drift_change"], table.drift_change[0, i, j])
+    np.testing.assert_array_equal(thicker["drift_change"], table.drift_change[-1, i, j])
     first = solved[solved[:, 1] == 0]
     if len(first):
         i0 = first[0, 0]
-        below, _ = table.interpolate(table.kd[i0], 0.2 * table.gap[0])
-        np.testing.assert_array_equal(below["drift_change"], table.drift_change[i0, 0])
-    _, outside = table.interpolate(table.kd[-1] * 1.5, table.gap[j])
+        below, _ = table.interpolate(table.kd[i0], 0.2 * table.gap[0], table.draft[0])
+        np.testing.assert_array_equal(below["drift_change"], table.drift_change[0, i0, 0])
+    _, outside = table.interpolate(table.kd[-1] * 1.5, table.gap[j], table.draft[0])
     assert not outside
+
+
+def test_floes_of_each_draft_take_that_slice_of_the_pair_table():
+    """pair_hydrodynamics takes each case's draft from its mass (d = m / (ρ π R²)) to the pair
+    table: floes of the thick slice's d/D (0.06) get that slice's drift changes, the lab-thin
+    disks of d/D 0.0225 the thin slice's, at a node (kD 4.8, s/D 0.05, where the two differ by
+    0.076 ρ g a² D), to round-off: each disk's drift less a lone disk's of the same floe is
+    ρ g D × the slice's change."""
+    table = shipped_pair_table()
+    i, j = int(np.argmin(abs(table.kd - 4.8))), int(np.argmin(abs(table.gap - 0.05)))
+    diameter, rho, g, depth = 0.4, 1000.0, 9.81, 0.832
+    wavenumber = table.kd[i] / diameter
+    omega = np.sqrt(g * wavenumber * np.tanh(wavenumber * depth))
+    for h, draft in enumerate(table.draft):
+        mass = rho * np.pi * (diameter / 2) ** 2 * draft * diameter
+        pair = pair_hydrodynamics(np.array([wavenumber]), np.array([omega]), depth, diameter, mass, 2.5 * draft * diameter,
+                                  rho, g, table.gap[j])
+        change = (pair["drift_coefficient"][0] - pair["lone"]["drift_coefficient"][0]) / (rho * g * diameter)
+        np.testing.assert_allclose(change, table.drift_change[h, i, j], rtol=1e-10, atol=1e-14)
+    assert abs(table.drift_change[1, i, j] - table.drift_change[0, i, j]).max() > 0.05
 
 
 def test_the_drift_forces_are_the_pairs_outputs():
@@ -182,11 +214,12 @@ def test_a_pair_following_its_mean_gap_matches_the_reference():
     the interaction moved to it after every accepted step). Against scipy's DOP853 on the same equations with the
     mean gap as a continuous state, dḡ/dt = ((X₂ − X₁ − D) − ḡ)/τ, and the coefficients
     interpolated from the public pair_hydrodynamics at the table's nodes
-    (tests/scipy_reference.py: TabulatedPair): the same collision count, times within 5 ms and
-    V_col within 2.5 % (the kernel moves the interaction at each step's end, the reference
-    continuously; the difference grows where the interaction changes fast with the gap: with the
-    s/D 1.6 nodes, through which the 1 Hz case's gap now interpolates instead of holding the s/D
-    0.8 node, its third collision differs by 2.06 %, under 2 % before). The cases' first contacts are firm (over 60 mm/s): a grazing or slowly drifting
+    (tests/scipy_reference.py: TabulatedPair): the same collision count; the first two collisions
+    of each case within 2 ms and 1 % in V_col, every one within 10 ms and 5 %. The kernel moves
+    the interaction at each step's end, the reference continuously, and each collision hands the
+    difference on, grown: measured, the first collisions within 0.1 ms, the second within 1.5 ms,
+    the fifth of the 1 Hz case 6.3 ms and 3.9 % off (a 0.5 % heavier disk gives 2.3 ms there and
+    12 ms at the 1.2 Hz case's fourth). The cases' first contacts are firm (over 60 mm/s): a grazing or slowly drifting
     first contact is decided by sub-millimetre details (a 1.4 Hz, 30 mm run at s0 50 mm first
     touches at 5.7 s moving the interaction every step, at 7.1 s moving it every T/8)."""
     cases = pd.DataFrame({"frequency": [1.0, 1.2, 1.4], "amplitude": [0.04, 0.03, 0.04], "forcing": "pair",
@@ -197,7 +230,12 @@ def test_a_pair_following_its_mean_gap_matches_the_reference():
         {**{k: v for k, v in row.items() if k in LAB and k not in ("c_m", "M_s", "M_d")},
          "pair_coefficients": _tabulated(cases.loc[[label]]), "radiation_memory": RADIATION_MEMORY_PERIODS / row["frequency"]}
         for label, row in complete.iterrows()])
-    assert_events_match(result.events, cases.index, references, 5e-3, 2.5e-2, least=8)
+    assert_events_match(result.events, cases.index, references, 1e-2, 5e-2, least=8)
+    for label, reference in zip(cases.index, references):
+        first = result.events[result.events["case"] == label].iloc[:2]
+        np.testing.assert_allclose(first["t"], [event[0] for event in reference["events"][:2]], rtol=0, atol=2e-3)
+        np.testing.assert_allclose(first["v_col"], [0.5 * abs(event[1] - event[2]) for event in reference["events"][:2]],
+                                   rtol=1e-2)
 
 
 def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(monkeypatch):
@@ -213,7 +251,7 @@ def test_following_a_gap_that_does_not_change_the_interaction_changes_nothing(mo
     node = int(np.argmin(abs(table.gap - 0.05)))
 
     def flat(values):
-        return np.repeat(values[:, node:node + 1], table.gap.size, axis=1)
+        return np.repeat(values[:, :, node:node + 1], table.gap.size, axis=2)
     monkeypatch.setattr(pair_module, "shipped_pair_table", lambda: dataclasses.replace(
         table, excitation_ratio=flat(table.excitation_ratio), added_mass_change=flat(table.added_mass_change),
         damping_change=flat(table.damping_change), drift_change=flat(table.drift_change)))

@@ -17,8 +17,12 @@ NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*.nc"))
 #: Nodes of other drafts and depths, each set in a folder of its own (``pair_table.py --draft
 #: --depth``): not in the table, checked beside it. The nodes of the refined mesh (``--refined``)
 #: are the table's nodes solved again, checked against them (the last test).
+#: The nodes of d/D 0.04 check the table's interpolation between its drafts
+#: (studies/pair_draft_axis.py), on a coarser wall (MIDDLE_DRAFT_BOUNDS).
+MIDDLE_DRAFT_FOLDER = "d0.04_h2.08"
 VARIANT_NODES = sorted(path for path in (ROOT / "studies" / "pair_table_nodes").glob("*/*.nc")
-                       if not path.parent.name.endswith("_refined"))
+                       if not path.parent.name.endswith("_refined") and path.parent.name != MIDDLE_DRAFT_FOLDER)
+MIDDLE_DRAFT_NODES = sorted((ROOT / "studies" / "pair_table_nodes" / MIDDLE_DRAFT_FOLDER).glob("*.nc"))
 REFINED_NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*_refined/*.nc"))
 #: What the issue measured with capytaine 3.0 on the same disks (d/D 0.0225, h/D 2.08, s/D 0.05):
 #: kD (from its λ/D) -> (front's surge excitation over a lone disk's, back's).
@@ -40,19 +44,27 @@ def nodes():
 #: s/D 0.05 nodes at kD 4.8 (the closest gap in the shortest waves solved with these checks; the
 #: table's kD 4.8, s/D 0.05 node predates them) miss Haskind by 3.5 % (h/D 0.6) and reciprocity
 #: by 1.2e-3, above the table's 3 % and 1e-3.
-BESIDE_TABLE_BOUNDS = {"haskind": 0.04, "reciprocity": 1.5e-3}
-TABLE_BOUNDS = {"haskind": 0.03, "reciprocity": 1e-3}
+BESIDE_TABLE_BOUNDS = {"haskind": 0.04, "lone_haskind": 0.01, "reciprocity": 1.5e-3}
+TABLE_BOUNDS = {"haskind": 0.03, "lone_haskind": 0.01, "reciprocity": 1e-3}
+#: The d/D 0.04 nodes: the mesh's rule (disk_bodies: ceil(wall_per_D × d/D) wall panels, at least
+#: 2) gives their wall 2 panels, against the d/D 0.06 disks' 4 (50 × 0.06 rounds up past 3), and
+#: there Haskind's relation misses by up to 7.0 % for the pair and 1.6 % for the lone disk, and
+#: reciprocity by 2.1 × 10⁻³ (kD 4.2 and 4.8, s/D 0.05): their excitations are good to about 5 %.
+MIDDLE_DRAFT_BOUNDS = {"haskind": 0.075, "lone_haskind": 0.02, "reciprocity": 2.5e-3}
 
 
-@pytest.fixture(scope="module", params=["table", "other drafts, depths and meshes"])
+@pytest.fixture(scope="module", params=["table", "other drafts, depths and meshes", "the middle draft's check"])
 def solved(request, nodes):
-    """The table's nodes, then the nodes beside it: the identities below hold for every solve.
+    """The table's nodes, then the nodes beside it, then the d/D 0.04 nodes that check the
+    interpolation between the table's drafts: the identities below hold for every solve.
     Returns (nodes, bounds of Haskind's relation and reciprocity)."""
     if request.param == "table":
         return nodes, TABLE_BOUNDS
-    if not VARIANT_NODES:
-        pytest.fail("no nodes beside the table in studies/pair_table_nodes/*/: run pair_table.py --draft ...")
-    return [_node(path) for path in VARIANT_NODES], BESIDE_TABLE_BOUNDS
+    chosen, bounds = ((VARIANT_NODES, BESIDE_TABLE_BOUNDS) if request.param == "other drafts, depths and meshes"
+                      else (MIDDLE_DRAFT_NODES, MIDDLE_DRAFT_BOUNDS))
+    if not chosen:
+        pytest.fail(f"no nodes for '{request.param}' in studies/pair_table_nodes/*/: run pair_table.py --draft ...")
+    return [_node(path) for path in chosen], bounds
 
 
 def test_the_two_drifts_add_up_to_the_pairs_far_field_drift(solved):
@@ -96,7 +108,8 @@ def test_each_drift_does_not_depend_on_where_its_surface_runs(solved):
 #: draft, in short waves: at kD 3.6 the two surfaces' drifts differ by 21 % of the larger one
 #: (0.0072 and 0.0050 ρ g a² D through the midway cylinders, 0.0064 and 0.0065 through the inner
 #: ones), at kD 5.4 by 12 % (0.140 and 0.215 against 0.113 and 0.204); the same row's kD 4.2, 4.8
-#: and 6.0 are within 4.5, 2.9 and 8.8 %, the slice's other nodes within 2 %, the table's within 2 %.
+#: and 6.0 are within 4.5, 2.9 and 8.8 %, the slice's other nodes within 5.2 % (kD 4.2, s/D 3.2;
+#: where the drift is above the floor), the table's within 2 %.
 GAP_FIELD_UNRESOLVED = {(0.06, 3.6, 0.02), (0.06, 5.4, 0.02)}
 
 
@@ -142,7 +155,8 @@ def test_haskinds_relation_holds_for_each_disk(solved):
     from its radiation potential alone, −ρ ∫ φ_j ∂φ_0/∂n dS over both hulls, equals the
     diffraction problem's within 3 % of that dof's excitation for the pair (the error grows with
     kD, to 2.8 % at kD 5.4: the thin wall's panels; 4 % on the nodes beside the table, see
-    BESIDE_TABLE_BOUNDS) and 1 % for the lone disk. Two independent
+    BESIDE_TABLE_BOUNDS; 7.5 % on the d/D 0.04 nodes, MIDDLE_DRAFT_BOUNDS) and 1 % for the lone disk (2 %
+    there). Two independent
     boundary-element solutions agree: the per-disk excitations are the pair's, not an artefact of
     one solve. Nodes solved before the check was added carry NaN and are skipped."""
     nodes, bounds = solved
@@ -153,7 +167,7 @@ def test_haskinds_relation_holds_for_each_disk(solved):
         pair = abs(node["haskind_diffraction_force"] - node["diffraction_force"]) / abs(node["excitation"])
         lone = abs(node["lone_haskind_diffraction_force"] - node["lone_diffraction_force"]) / abs(node["lone_excitation"])
         assert float(pair.max()) <= bounds["haskind"], (float(node.kD), float(node.gap_over_diameter), pair.values)
-        assert float(lone.max()) <= 0.01, (float(node.kD), lone.values)
+        assert float(lone.max()) <= bounds["lone_haskind"], (float(node.kD), lone.values)
         checked += 1
     assert checked >= min(9, len(nodes))
 

@@ -49,30 +49,33 @@ def test_every_two_disk_summary_says_where_its_physics_holds():
 
 
 def test_a_pair_on_floes_or_water_the_pair_table_was_not_solved_for_says_so():
-    """The pair forcing carries the pair table's interaction (thin lab disks, d/D 0.0225 on h/D
-    2.08) to other floes and water unchanged, which a solve shows is far off for thicker floes in
-    short waves (docs/pair.md): such a case's domain names 'pair_interaction_carried'. The lab's
-    disks (d/D 0.024) on the lab's water do not, nor do thick floes under the slope forcing; a
-    depth off the table's counts only where the water is not deep for the wave (kh < π): 1.4 Hz
-    on 2 m (kh 15) passes, 0.6 Hz on 2 m (kh 2.9, the table's 1.2) does not. The bounds: d/D
-    within 25 % of 0.0225, h/D within 10 % of 2.08."""
+    """The pair forcing interpolates the pair table's interaction between its drafts (d/D 0.0225,
+    the lab's thin disks, and 0.06) on h/D 2.08, and carries the nearest slice's over unchanged
+    beyond them, which a solve shows is far off in short waves (docs/pair.md): such a case's domain
+    names 'pair_interaction_carried'. The lab's disks (d/D 0.024) on the lab's water do not, nor
+    do floes of d/D 0.06; floes of d/D 0.1 do, but not under the slope forcing; a depth off the
+    table's counts only where the water is not deep for the wave (kh < π): 1.4 Hz on 2 m (kh 15)
+    passes, 0.6 Hz on 2 m (kh 2.9, the table's 1.2) does not. The bounds: d/D from 25 % below
+    0.0225 to 25 % above 0.06, h/D within 10 % of 2.08."""
     from floewarp.validity import pair_interaction_carried
 
     lab = {"mass": 1.2, "thickness": 0.015, "depth": 0.83}  # the defaults: d/D 0.024 on h/D 2.08
     thick = {**lab, "mass": 3.0, "thickness": 0.04}  # d = m / (ρ π R²) = 23.9 mm, d/D 0.060
+    thicker = {**lab, "mass": 5.0, "thickness": 0.06}  # d = 39.8 mm, d/D 0.099
     cases = pd.DataFrame([
         {"frequency": 1.4, "forcing": "pair", **lab},
         {"frequency": 1.4, "forcing": "pair", **thick},
-        {"frequency": 1.4, "forcing": "slope", **thick},
+        {"frequency": 1.4, "forcing": "pair", **thicker},
+        {"frequency": 1.4, "forcing": "slope", **thicker},
         {"frequency": 1.4, "forcing": "pair", **lab, "depth": 2.0},
         {"frequency": 0.6, "forcing": "pair", **lab, "depth": 2.0},
-    ], index=["lab", "thick", "thick slope", "deep", "long on deeper water"]).assign(duration=2.0)
+    ], index=["lab", "thick", "thicker", "thicker slope", "deep", "long on deeper water"]).assign(duration=2.0)
     summary = floewarp.simulate(cases, event_capacity=0).summary
     carried = summary["domain"].str.split("|").map(lambda words: "pair_interaction_carried" in words)
-    assert list(carried) == [False, True, False, False, True], summary["domain"].to_dict()
+    assert list(carried) == [False, False, True, False, False, True], summary["domain"].to_dict()
     diameter, k_deep = 1.0, 5.0  # kh = 5 × 2.08 > π: the depth does not count
-    drafts = 0.0225 * np.array([0.76, 0.74, 1.24, 1.26])
-    assert list(pair_interaction_carried(k_deep, 2.08, diameter, drafts)) == [False, True, False, True]
+    drafts = np.array([0.0225 * 0.76, 0.0225 * 0.74, 0.04, 0.06 * 1.24, 0.06 * 1.26])
+    assert list(pair_interaction_carried(k_deep, 2.08, diameter, drafts)) == [False, True, False, False, True]
     k_long = 1.0  # kh = 2.08 < π: it does
     depths = 2.08 * np.array([0.89, 0.91, 1.09, 1.11])
     assert list(pair_interaction_carried(k_long, depths, diameter, 0.0225)) == [True, False, False, True]
@@ -80,9 +83,9 @@ def test_a_pair_on_floes_or_water_the_pair_table_was_not_solved_for_says_so():
     from floewarp import validity
     from floewarp.pair_hydrodynamics import shipped_pair_table
 
-    attrs = shipped_pair_table().attrs
-    assert (validity.TABLE_DRAFT_OVER_DIAMETER, validity.TABLE_DEPTH_OVER_DIAMETER) == (
-        float(attrs["draft_over_diameter"]), float(attrs["depth_over_diameter"]))
+    table = shipped_pair_table()
+    assert validity.TABLE_DRAFTS_OVER_DIAMETER == (table.draft[0], table.draft[-1])
+    assert validity.TABLE_DEPTH_OVER_DIAMETER == float(table.attrs["depth_over_diameter"])
 
 
 def test_chains_and_the_attenuation_say_where_their_sea_holds():
@@ -129,16 +132,16 @@ def test_sweep_cells_count_and_maps_hatch_the_cases_outside_their_physics(tmp_pa
 
 
 def test_a_pair_sweep_of_thick_floes_counts_and_hatches_the_carried_interaction(tmp_path):
-    """A sweep under the pair forcing of floes 2.5 times the pair table's draft (d/D 0.060) counts
-    every replicate in 'cases_pair_interaction_carried' and its maps hatch every cell for it; the
-    lab's own disks count none and hatch none."""
+    """A sweep under the pair forcing of floes past the pair table's thickest draft (d/D 0.099
+    against 0.06) counts every replicate in 'cases_pair_interaction_carried' and its maps hatch
+    every cell for it; the lab's own disks count none and hatch none."""
     def cells_of(name, mass, thickness):
         config = SweepConfig(axes={"a_over_s0": {"values": [0.5]}, "wavelength_over_D": {"values": [2.0, 4.0]}},
                              fixed={"forcing": "pair", "mass": mass, "thickness": thickness, "duration": 4.0},
                              uncertain={}, replicates=2, chunk_cells=2, out=str(tmp_path / name), figures=False)
         return run_sweep(config, progress=False, log=lambda *_: None)["cells"]
 
-    thick = cells_of("thick", 3.0, 0.04)
+    thick = cells_of("thick", 5.0, 0.06)
     assert list(thick["cases_pair_interaction_carried"]) == [2, 2]
     np.testing.assert_array_equal(figures.domain_masks(thick)["pair_interaction_carried"], [[True, True]])
     lab = cells_of("lab", 1.2, 0.015)
