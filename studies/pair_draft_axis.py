@@ -7,7 +7,8 @@ disk's excitation over a lone disk's, each disk's drift less a lone disk's) line
 between them. This study
 
 1. sets every node solved at a draft between the two (``studies/pair_table_nodes/d0.04_h2.08/``,
-   ``python studies/pair_table.py --draft 0.04 --gap 0.05 --kd 4.8 4.2 2.3``) beside the
+   ``python studies/pair_table.py --draft 0.04 --gap 0.05 --kd 4.8 4.2 2.3`` and ``--gap 0.4 --kd
+   4.8 5.4``) beside the
    interpolation at its draft: each disk's |surge excitation ratio| and drift change, the largest
    difference of any excitation ratio and of the drift changes, and the slices' own difference
    (what carrying the nearest slice over would miss);
