@@ -17,9 +17,12 @@ the command that resumes) and exit code 130.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import importlib
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from .commands import EXIT_BAD_INPUT, EXIT_INTERRUPTED, say
@@ -227,14 +230,46 @@ def main(argv=None) -> int:
     # The one place a module is imported at run time (docs/architecture.md): the subcommand asked for.
     command = importlib.import_module(f"{__package__}.commands.{args.command}")
     bad_input = importlib.import_module(f"{__package__}.commands.reporting").BAD_INPUT
+    with _remembered_interrupts() as interrupted:
+        args.interrupted = interrupted
+        try:
+            return command.run(args)
+        except KeyboardInterrupt:
+            say(f"floewarp {args.command}: interrupted (Ctrl-C); results not yet written are lost")
+            return EXIT_INTERRUPTED
+        except bad_input as error:
+            say(f"floewarp {args.command}: {error}")
+            return EXIT_BAD_INPUT
+
+
+@contextlib.contextmanager
+def _remembered_interrupts():
+    """Within: Ctrl-C raises KeyboardInterrupt as usual and also sets the event yielded. A Ctrl-C
+    that lands in a finalizer (a Warp array's __del__) cannot raise: Python would print "Exception
+    ignored ... KeyboardInterrupt" with a traceback and go on. Here it goes on quietly, and the event
+    remembers it, so that a long command (the sweep, after each chunk) stops on it all the same.
+    Outside the main thread (where no signal handler can be set) only the event is yielded."""
+    interrupted = threading.Event()
+    if threading.current_thread() is not threading.main_thread():
+        yield interrupted
+        return
+
+    def on_interrupt(signum, frame):
+        interrupted.set()
+        raise KeyboardInterrupt
+
+    def unraisable(info):
+        if info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt):
+            return
+        previous_hook(info)
+
+    previous_handler = signal.signal(signal.SIGINT, on_interrupt)
+    previous_hook, sys.unraisablehook = sys.unraisablehook, unraisable
     try:
-        return command.run(args)
-    except KeyboardInterrupt:
-        say(f"floewarp {args.command}: interrupted (Ctrl-C); results not yet written are lost")
-        return EXIT_INTERRUPTED
-    except bad_input as error:
-        say(f"floewarp {args.command}: {error}")
-        return EXIT_BAD_INPUT
+        yield interrupted
+    finally:
+        signal.signal(signal.SIGINT, previous_handler)
+        sys.unraisablehook = previous_hook
 
 
 if __name__ == "__main__":

@@ -215,6 +215,29 @@ def _interrupt(args, tmp_path, wait_for, settle=0.3):
     return process.returncode, log.read_text(errors="replace")
 
 
+def test_a_ctrl_c_in_a_finalizer_is_remembered_quietly(monkeypatch):
+    """A Ctrl-C that lands in a finalizer (as one did in a Warp array's __del__ while a sweep ran:
+    Python printed "Exception ignored ... KeyboardInterrupt" and the sweep went on to exit 0) sets
+    the CLI's interrupt event and prints nothing; outside the CLI's context Python's own SIGINT
+    handling is back."""
+    from floewarp.cli import _remembered_interrupts
+
+    class Interrupts:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)  # the handler runs here, inside the finalizer
+
+    reported = []  # what would reach Python's "Exception ignored" report
+    monkeypatch.setattr(sys, "unraisablehook", reported.append)
+    before = signal.getsignal(signal.SIGINT)
+    with _remembered_interrupts() as interrupted:
+        Interrupts()
+        time.sleep(0.05)
+        assert interrupted.is_set()
+    assert signal.getsignal(signal.SIGINT) is before and sys.unraisablehook == reported.append
+    assert reported == []
+
+
 def test_ctrl_c_in_a_sweep_prints_how_to_resume(tmp_path):
     """SIGINT mid-sweep: exit 130, no traceback, one line saying how many chunks are saved and the
     exact command that resumes; that command then finishes the sweep."""

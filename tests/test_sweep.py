@@ -140,6 +140,28 @@ def test_resume_after_sigkill_equals_uninterrupted_run(tmp_path):
     pd.testing.assert_frame_equal(pd.read_parquet(out / "cells.parquet"), whole["cells"])
 
 
+def test_an_interrupt_python_swallowed_still_stops_the_sweep_after_its_chunk(tmp_path):
+    """A Ctrl-C that lands in a finalizer (a Warp array's __del__) is printed by Python as
+    "Exception ignored" and the program goes on; floewarp.cli's SIGINT handler also sets an event,
+    which run_sweep checks after each chunk it records. With the event set, the sweep stops after
+    its first chunk as on Ctrl-C (SweepInterrupted, one chunk saved, no cell table), and --resume
+    then finishes it with the tables of an uninterrupted run."""
+    import threading
+
+    from floewarp.sweep import SweepInterrupted
+
+    interrupted = threading.Event()
+    interrupted.set()
+    config = small(tmp_path, "stopped")
+    with pytest.raises(SweepInterrupted) as stopped:
+        run_sweep(config, progress=False, log=quiet, interrupted=interrupted)
+    assert (stopped.value.done, stopped.value.total) == (1, config.chunk_count) and config.chunk_count > 1
+    assert not (tmp_path / "stopped" / "cells.parquet").exists()
+    resumed = run_sweep(config, resume=True, progress=False, log=quiet)
+    whole = run_sweep(small(tmp_path, "whole"), progress=False, log=quiet)
+    pd.testing.assert_frame_equal(read_cases(resumed["out"]), read_cases(whole["out"]))
+
+
 def test_changed_configuration_refuses_to_resume(tmp_path):
     """Resuming (or writing) into a folder made by another configuration is refused, naming what
     changed; the same configuration run again recomputes nothing."""

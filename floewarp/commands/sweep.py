@@ -102,7 +102,8 @@ def sweep_config(args):
 def run(args) -> int:
     config = sweep_config(args)
     try:
-        run_sweep(config, resume=args.resume, progress=not args.quiet, log=print)
+        run_sweep(config, resume=args.resume, progress=not args.quiet, log=print,
+                  interrupted=getattr(args, "interrupted", None))
     except SweepInterrupted as stopped:
         words = list(args.argv)
         if "--resume" not in words:

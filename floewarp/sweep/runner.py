@@ -104,9 +104,13 @@ def _run_on_devices(science: dict, chunks: list[int], devices: list[str]):
         thread.join()
 
 
-def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, log=print) -> dict:
+def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, log=print,
+              interrupted=None) -> dict:
     """Run (or resume) a sweep and write its tables and figures. Returns
     dict(out=folder, cells=per-cell table, cases=case_count, seconds=..., chunks_run=...).
+    ``interrupted``: an event (``threading.Event``) checked after each chunk is recorded; once it
+    is set the sweep stops there as on Ctrl-C (``floewarp.cli`` sets it from its SIGINT handler, so
+    that a Ctrl-C Python swallows, one that lands in a finalizer, still stops the sweep).
 
     Phases: check everything (``validate_sweep``: nothing is written if any check fails);
     prepare or reopen the output folder; run the chunks not yet recorded, locally, on several
@@ -130,6 +134,8 @@ def run_sweep(config: SweepConfig, resume: bool = False, progress: bool = True, 
         record_chunk(out, manifest, chunk, table)
         bar.update(len(table))
         bar.set_postfix_str(f"chunk {len(manifest['chunks'])}/{config.chunk_count}")
+        if interrupted is not None and interrupted.is_set():
+            raise KeyboardInterrupt
 
     try:
         _run_chunks(config, todo, distributed, record)
