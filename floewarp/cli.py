@@ -233,7 +233,11 @@ def main(argv=None) -> int:
     with _remembered_interrupts() as interrupted:
         args.interrupted = interrupted
         try:
-            return command.run(args)
+            code = command.run(args)
+            if interrupted.is_set():
+                say(f"floewarp {args.command}: a Ctrl-C came while Python was cleaning up, too late to stop the "
+                    "run; it finished and wrote its results")
+            return code
         except KeyboardInterrupt:
             say(f"floewarp {args.command}: interrupted (Ctrl-C); results not yet written are lost")
             return EXIT_INTERRUPTED

@@ -616,6 +616,8 @@ def main(argv=None):
     parser.add_argument("--depth", type=float, default=DEPTH_OVER_DIAMETER,
                         help=f"h/D of the water (default: the table's {DEPTH_OVER_DIAMETER})")
     parser.add_argument("--refined", action="store_true", help="solve on the refined mesh (disk_bodies.REFINED_MESH)")
+    parser.add_argument("--wall-per-d", type=float, help="the mesh's wall panels per unit d/D (default: the mesh's "
+                                                          "own; the wall gets ceil(this x d/D), at least its minimum)")
     parser.add_argument("--compare", action="store_true", help="print the nodes of --nodes (or of the --draft, "
                                                                 "--depth, --refined folder) beside the table's")
     args = parser.parse_args(argv)
@@ -624,6 +626,8 @@ def main(argv=None):
 
     cpt.set_logging("ERROR")
     mesh = QUICK["mesh"] if args.quick else (REFINED_MESH if args.refined else MESH)
+    if args.wall_per_d is not None:
+        mesh = {**mesh, "wall_per_D": args.wall_per_d}
     table_folder = TABLE_FOLDER
     # Nodes of other disks, water or mesh go to a folder of their own beside the table's: never into its slices.
     quick_folder = ROOT / "floewarp-output" / "pair_table_quick" / node_folder(args.draft, args.depth).relative_to(table_folder)
