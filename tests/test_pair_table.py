@@ -46,10 +46,10 @@ def nodes():
 #: by 1.2e-3, above the table's 3 % and 1e-3.
 BESIDE_TABLE_BOUNDS = {"haskind": 0.04, "lone_haskind": 0.01, "reciprocity": 1.5e-3}
 TABLE_BOUNDS = {"haskind": 0.03, "lone_haskind": 0.01, "reciprocity": 1e-3}
-#: The d/D 0.04 nodes: the mesh's rule (disk_bodies: ceil(wall_per_D × d/D) wall panels, at least
-#: 2) gives their wall 2 panels, against the d/D 0.06 disks' 4 (50 × 0.06 rounds up past 3), and
-#: there Haskind's relation misses by up to 7.0 % for the pair and 1.6 % for the lone disk, and
-#: reciprocity by 2.1 × 10⁻³ (kD 4.2 and 4.8, s/D 0.05): their excitations are good to about 5 %.
+#: The d/D 0.04 nodes: Haskind's relation misses by up to 7.0 % for the pair and 1.6 % for the
+#: lone disk there, and reciprocity by 2.1 × 10⁻³ (kD 4.2 and 4.8, s/D 0.05): their excitations are
+#: good to about 5 %. Not the wall's 2 panels (ceil(50 × 0.04); the d/D 0.06 disks got 4): on 4 it
+#: misses by 9.9 % (docs/pair.md, "The d/D axis"); the cause is not found.
 MIDDLE_DRAFT_BOUNDS = {"haskind": 0.075, "lone_haskind": 0.02, "reciprocity": 2.5e-3}
 
 
