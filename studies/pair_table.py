@@ -492,11 +492,11 @@ def assemble(folders, out: Path, whole_gaps: bool = True) -> xr.Dataset:
             print(f"d/D {draft:g}: gaps left out of the table (not solved at every draft yet): "
                   f"{sorted(set(piece.gap_over_diameter.values.tolist()) - set(gaps))}")
     symmetry = "; ".join(f"d/D {draft:g}: {piece.attrs['symmetry']}" for draft, piece in zip(drafts, slices))
-    count = sum(int(piece.attrs["nodes"]) for piece in slices)
     pieces = [piece.sel(gap_over_diameter=gaps).expand_dims(draft_over_diameter=[draft]).assign_attrs(
         {key: value for key, value in piece.attrs.items() if key not in ("draft_over_diameter", "symmetry", "nodes")})
         for draft, piece in sorted(zip(drafts, slices))]
     table = xr.concat(pieces, dim="draft_over_diameter", combine_attrs="drop_conflicts")
+    count = int(np.isfinite(table["drift_force"]).all("body").sum())
     table["drift_sum_error"] = (table["drift_force"].sum("body") - table["pair_far_field_drift"]) / \
         np.maximum(abs(table["pair_far_field_drift"]), 1e-6)
     table["lone_drift_error"] = (table["lone_drift_force"] - table["lone_far_field_drift"]) / \
