@@ -234,7 +234,8 @@ def main(argv=None) -> int:
         args.interrupted = interrupted
         try:
             code = command.run(args)
-            if interrupted.is_set():
+            # A command that stopped on the Ctrl-C (the sweep) has said so; one that ran on has not.
+            if interrupted.is_set() and code != EXIT_INTERRUPTED:
                 say(f"floewarp {args.command}: a Ctrl-C came while Python was cleaning up, too late to stop the "
                     "run; it finished and wrote its results")
             return code

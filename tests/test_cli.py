@@ -253,7 +253,7 @@ def test_ctrl_c_in_a_sweep_prints_how_to_resume(tmp_path):
             return False
 
     code, err = _interrupt(args, tmp_path, started)
-    assert code == 130 and "Traceback" not in err, err
+    assert code == 130 and "Traceback" not in err and "too late" not in err, err
     line = [l for l in err.splitlines() if "interrupted" in l][0]
     assert "Resume with: floewarp sweep" in line and "--resume" in line
     assert main([str(a) for a in args] + ["--resume"]) == 0
