@@ -215,7 +215,8 @@ def test_a_pair_following_its_mean_gap_matches_the_reference():
     mean gap as a continuous state, dḡ/dt = ((X₂ − X₁ − D) − ḡ)/τ, and the coefficients
     interpolated from the public pair_hydrodynamics at the table's nodes
     (tests/scipy_reference.py: TabulatedPair): the same collision count; the first two collisions
-    of each case within 2 ms and 1 % in V_col, every one within 10 ms and 5 %. The kernel moves
+    of each case within 2 ms and 1 % in V_col, every one within 10 ms and 5 %, the positions before
+    the first contact within 50 µm. The kernel moves
     the interaction at each step's end, the reference continuously, and each collision hands the
     difference on, grown: measured, the first collisions within 0.1 ms, the second within 1.5 ms,
     the fifth of the 1 Hz case 6.3 ms and 3.9 % off (a 0.5 % heavier disk gives 2.3 ms there and
@@ -226,10 +227,19 @@ def test_a_pair_following_its_mean_gap_matches_the_reference():
                           "duration": 30.0, "s0": 0.03}, index=["f1", "f1.2", "f1.4"])
     result = floewarp.simulate(cases, rtol=1e-10, atol=1e-12, trajectories=True)
     complete = floewarp.validate_cases(cases)
+    trace = result.trajectories
     references = reference_runs([
         {**{k: v for k, v in row.items() if k in LAB and k not in ("c_m", "M_s", "M_d")},
          "pair_coefficients": _tabulated(cases.loc[[label]]), "radiation_memory": RADIATION_MEMORY_PERIODS / row["frequency"]}
-        for label, row in complete.iterrows()])
+        for label, row in complete.iterrows()], t_eval=np.sort(trace["t"].unique()))
+    # Before the first contact the two trajectories, sampled alike, agree within 50 µm (21 µm
+    # measured, against surges of 37-51 mm peak to peak).
+    for label, reference in zip(cases.index, references):
+        samples = reference["y"].shape[1]
+        assert samples > 100, label
+        mine = trace[trace["case"] == label].set_index("t").loc[reference["t"][:samples]]
+        np.testing.assert_allclose(mine["X1"].to_numpy(), reference["y"][0], rtol=0, atol=5e-5, err_msg=str(label))
+        np.testing.assert_allclose(mine["X2"].to_numpy(), reference["y"][1], rtol=0, atol=5e-5, err_msg=str(label))
     assert_events_match(result.events, cases.index, references, 1e-2, 5e-2, least=8)
     for label, reference in zip(cases.index, references):
         first = result.events[result.events["case"] == label].iloc[:2]
