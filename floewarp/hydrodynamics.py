@@ -36,6 +36,7 @@ Arrays broadcast over cases; SI units.
 from __future__ import annotations
 
 import functools
+import itertools
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -116,23 +117,32 @@ class HydrodynamicTable:
             lower = np.clip(np.searchsorted(log_nodes, log_point, side="right") - 1, 0, len(nodes) - 2)
             weight = (log_point - log_nodes[lower]) / (log_nodes[lower + 1] - log_nodes[lower])
             corners.append((lower, weight))
-        (i, wi), (j, wj), (k, wk) = corners
-        result = {}
-        for name, table in self.values.items():
-            total = np.zeros(kd.shape, dtype=table.dtype)
-            for di, fi in ((0, 1 - wi), (1, wi)):
-                for dj, fj in ((0, 1 - wj), (1, wj)):
-                    for dk, fk in ((0, 1 - wk), (1, wk)):
-                        weight = fi * fj * fk
-                        node = table[i + di, j + dj, k + dk]
-                        # A node of zero weight adds nothing, even where it is NaN (a point on a
-                        # cell's face next to the unsolved region).
-                        total = total + np.where(weight > 0, weight * node, 0)
-            result[name] = total
+        result = {name: _corner_sum(table, corners) for name, table in self.values.items()}
         inside &= np.isfinite(result["surge_added_mass"])
         for name in result:
             result[name] = np.where(inside, result[name], np.nan)
         return result, inside
+
+
+def _corner_sum(table: np.ndarray, corners) -> np.ndarray:
+    """Σ over a cell's 2ⁿ corners of weight × node: ``corners`` gives, for each of the first n axes
+    of ``table``, each point's lower node index and its weight toward the next (arrays of the
+    points' shape); the corner's weight is the product of (1 − w) or w over the axes. Returns the
+    points' shape followed by ``table``'s remaining axes. A corner of zero weight adds nothing, even
+    where its node is NaN (a point on a cell's face next to an unsolved node) or past an axis of a
+    single node (its index is held at that node)."""
+    shape = corners[0][0].shape
+    total = np.zeros(shape + table.shape[len(corners):], dtype=table.dtype)
+    for offsets in itertools.product((0, 1), repeat=len(corners)):
+        weight = None
+        index = []
+        for (lower, fraction), offset, size in zip(corners, offsets, table.shape):
+            factor = fraction if offset else 1 - fraction
+            weight = factor if weight is None else weight * factor
+            index.append(np.minimum(lower + offset, size - 1))
+        weight = weight.reshape(shape + (1,) * (table.ndim - len(corners)))
+        total = total + np.where(weight > 0, weight * table[tuple(index)], 0)
+    return total
 
 
 def _attribute(value):

@@ -48,7 +48,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .hydrodynamics import TableRangeError, _attribute, _cases, disk_draft, disk_matrices, shipped_table
+from .hydrodynamics import TableRangeError, _attribute, _cases, _corner_sum, disk_draft, disk_matrices, shipped_table
 
 #: The shipped pair table, in the package's data folder.
 PAIR_TABLE_FILE = "pair_table.nc"
@@ -128,20 +128,8 @@ class PairTable:
         corners = [_bracket(self.draft, draft, log=False)]
         for nodes, point in ((self.kd, kd), (self.gap, gap)):
             corners.append(_bracket(nodes, point, log=True))
-        (h, wh), (i, wi), (j, wj) = corners
-        values = {}
-        for name in ("excitation_ratio", "added_mass_change", "damping_change", "drift_change"):
-            table = getattr(self, name)
-            total = np.zeros(kd.shape + table.shape[3:], dtype=table.dtype)
-            for dh, fh in ((0, 1 - wh), (1, wh)):
-                for di, fi in ((0, 1 - wi), (1, wi)):
-                    for dj, fj in ((0, 1 - wj), (1, wj)):
-                        weight = (fh * fi * fj).reshape(kd.shape + (1,) * (table.ndim - 3))
-                        # A node of zero weight adds nothing, even where it is unsolved (NaN) or
-                        # past a one-draft table's only slice.
-                        node = table[np.minimum(h + dh, len(self.draft) - 1), i + di, j + dj]
-                        total = total + np.where(weight > 0, weight * node, 0)
-            values[name] = total
+        values = {name: _corner_sum(getattr(self, name), corners)
+                  for name in ("excitation_ratio", "added_mass_change", "damping_change", "drift_change")}
         inside &= np.all(np.isfinite(values["added_mass_change"]), axis=(-1, -2)) & \
             np.all(np.isfinite(values["excitation_ratio"]), axis=(-1, -2)) & np.all(np.isfinite(values["drift_change"]), axis=-1)
         for name in values:
