@@ -548,13 +548,15 @@ def interaction(node: xr.Dataset) -> dict:
             "cross_damping": damping[0, 0, 1, 0] / float(node["lone_radiation_damping"].values[0, 0])}
 
 
-def compare_with_table(folder: Path, table_folder: Path) -> pd.DataFrame:
-    """Each node of ``folder`` (other disks, water or mesh) beside the table's node at the same kD and
-    s/D: the surge excitation ratios, the drifts' changes, the cross surge added mass and damping,
-    and the largest change of any excitation ratio (|Δ(pair/lone)|). This measures what carrying the
-    table's interaction over to other drafts and depths, or the table's mesh, leaves out."""
+def compare_with_table(folder: Path, table_folder: Path, pattern: str = "*.nc") -> pd.DataFrame:
+    """Each node of ``folder`` (other disks, water or mesh) whose file name matches ``pattern``
+    (``node_path``'s names: ``"*_gap0.050.nc"`` for one gap) beside the node of ``table_folder`` at
+    the same kD and s/D: the surge excitation ratios, the drifts' changes, the cross surge added
+    mass and damping, and the largest change of any excitation ratio (|Δ(pair/lone)|). This
+    measures what carrying one slice's interaction over to other drafts and depths, or to another
+    mesh, leaves out."""
     rows = []
-    for path in sorted(folder.glob("*.nc")):
+    for path in sorted(folder.glob(pattern)):
         node = parts_to_complex(xr.open_dataset(path)).isel(kD=0, gap_over_diameter=0)
         kd, gap = float(node.kD), float(node.gap_over_diameter)
         reference_path = node_path(table_folder, kd, gap)

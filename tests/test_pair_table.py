@@ -206,16 +206,20 @@ def test_the_mirrored_pair_has_the_rotation_meshs_panels_and_keeps_its_symmetry(
 
 
 def test_the_interaction_moves_with_the_draft_and_with_the_depth_where_the_water_is_not_deep():
-    """What carrying the table's interaction to other floes and water leaves out, measured on the
-    nodes solved beside it (``pair_table.compare_with_table``, s/D 0.05): on h/D 0.6 instead of
+    """What carrying the thin slice's interaction to other floes and water leaves out, measured on
+    the nodes solved beside it (``pair_table.compare_with_table``, s/D 0.05): on h/D 0.6 instead of
     2.08 the excitation ratios pair/lone move by under 0.02 at kD 4.8 (kh 2.9, nearly deep) but by
     over 0.05 at kD 2.3 (kh 1.4); for disks of d/D 0.06 instead of 0.0225 the front disk's surge
     ratio at kD 4.8 moves by over 0.1 (less sheltered) and the two disks' drift changes differ by
-    over twice the table's. Hence a pair case's 'pair_interaction_carried' (floewarp.validity)."""
+    over twice the thin slice's. Hence the table's d/D axis, and a pair case's
+    'pair_interaction_carried' (floewarp.validity) on other water."""
     table_folder = ROOT / "studies" / "pair_table_nodes"
-    at_gap = lambda table: table[np.isclose(table["s_over_D"], 0.05)].set_index("kD")  # noqa: E731 (the slice solves more gaps)
-    deeper = at_gap(pair_table.compare_with_table(table_folder / "d0.0225_h0.6", table_folder))
-    thick = at_gap(pair_table.compare_with_table(table_folder / "d0.06_h2.08", table_folder))
+    at_gap = lambda table: table[np.isclose(table["s_over_D"], 0.05)].set_index("kD")  # noqa: E731 (the slices solve more gaps)
+
+    def compare(folder):  # the s/D 0.05 nodes only: the slices hold 90 nodes each
+        return at_gap(pair_table.compare_with_table(table_folder / folder, table_folder, pattern="*_gap0.050.nc"))
+    deeper = compare("d0.0225_h0.6")
+    thick = compare("d0.06_h2.08")
     assert deeper.loc[4.8, "max |d ratio|"] < 0.02 and deeper.loc[2.3, "max |d ratio|"] > 0.05, deeper["max |d ratio|"]
     assert thick.loc[4.8, "F1_front/lone"] - thick.loc[4.8, "table F1_front/lone"] > 0.1
     spread = thick.loc[4.8, "drift_change_front"] - thick.loc[4.8, "drift_change_back"]
