@@ -21,9 +21,10 @@ depths and drafts:
 The interaction is taken from disks of d/D 0.0225-0.06 on h/D 0.6-2.08: a draft or a depth
 beyond those (a depth only where the water is not deep for the wave) carries the nearest slice's
 interaction over unchanged: such a case's ``domain`` says ``pair_interaction_carried``
-(``floewarp.validity.pair_interaction_carried``; docs/pair.md measures how far off it is). The
-thick floes on shallow water are not solved: that slice is the thick floes' deep one moved by
-the thin disks' change with depth (``PairTable.filled``; docs/pair.md checks it against a solve).
+(``floewarp.validity.pair_interaction_carried``; docs/pair.md measures how far off it is). All
+four (d/D, h/D) slices are solved; a file without one of them (thick floes on other water) has it
+filled on reading, the thick floes' own slice moved by the thin disks' change with depth
+(``PairTable.filled``, ``PairTable.refilled``; docs/pair.md checks the fill against the solves).
 
 Interpolation is linear in d/D (clamped into the drafts' range), linear in tanh(kh/2) between
 the depths (clamped into theirs), and bilinear in log kD and log s/D; solves between the slices check
@@ -42,8 +43,8 @@ two-disk kernel integrates under ``forcing="pair"``).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -59,7 +60,7 @@ PAIR_TABLE_FILE = "pair_table.nc"
 _PITCH_POWER = np.array([0, 0, 1])
 
 
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class PairTable:
     """The pair's interaction on its nodes: ``draft`` (d/D), ``depth`` (h/D), ``kd`` and ``gap``
     (s/D), increasing; per node ``excitation_ratio`` (draft, depth, kD, gap, disk, dof) complex,
@@ -125,6 +126,26 @@ class PairTable:
         filled = _fill_slices(interaction)
         return cls(draft=draft, depth=depth, kd=kd, gap=gap, attrs=attrs,
                    filled=tuple((float(draft[i]), float(depth[j])) for i, j in filled), **interaction)
+
+    def refilled(self, draft_over_diameter: float, depth_over_diameter: float) -> "PairTable":
+        """This table with its (d/D, h/D) slice ``(draft_over_diameter, depth_over_diameter)``
+        (both nodes of its axes) taken out and filled from the others (``_fill_slices``), as a file
+        without that slice reads: what the fill gives where the slice is solved, to measure it
+        against the solves (studies/pair_draft_axis.py, docs/pair.md)."""
+        i = int(np.argmin(np.abs(self.draft - draft_over_diameter)))
+        j = int(np.argmin(np.abs(self.depth - depth_over_diameter)))
+        if not (np.isclose(self.draft[i], draft_over_diameter) and np.isclose(self.depth[j], depth_over_diameter)):
+            raise ValueError(f"(d/D {draft_over_diameter:g}, h/D {depth_over_diameter:g}) is not a slice of the "
+                             f"table: d/D {self.draft.tolist()}, h/D {self.depth.tolist()}")
+        if i == 0:
+            raise ValueError(f"d/D {self.draft[0]:g} is the thinnest draft, which the fill takes its depth change from")
+        interaction = {name: getattr(self, name).copy()
+                       for name in ("excitation_ratio", "added_mass_change", "damping_change", "drift_change")}
+        for values in interaction.values():
+            values[i, j] = np.nan
+        filled = _fill_slices(interaction)
+        refilled = {(float(self.draft[a]), float(self.depth[b])) for a, b in filled}
+        return dataclasses.replace(self, filled=tuple(sorted(set(self.filled) | refilled)), **interaction)
 
     def solved_nodes(self) -> int:
         """How many (d/D, h/D, kD, s/D) nodes the table has solved (the filled slices' not counted)."""

@@ -11,7 +11,8 @@
 #   device: carry [".bem"]:
 #           bash studies/device_pair_table.sh solve d0.06_h2.08 16 480 --draft 0.06 --gap 0.2 0.4 0.8
 #           (NAME WORKERS BUDGET_S, then pair_table.py's arguments, without --nodes): the nodes go
-#           to /root/bem-nodes/NAME, which later calls on the warm machine resume, and the whole
+#           to /root/bem-nodes/NAME, seeded with studies/pair_table_nodes/NAME's (so that a call
+#           on a cold machine solves only what this checkout lacks), and the whole
 #           folder comes back as $OUT/NAME.tgz (one file: the tool returns a few files per call).
 #           A worker starts no node it expects to end past BUDGET_S; the tarball is refreshed every
 #           15 s, so a call killed at its limit returns the nodes finished by then (not the ones in
@@ -50,6 +51,10 @@ case "$mode" in
     python3 -c "import sys, capytaine, numpy, scipy, xarray, pandas; print('python', sys.version.split()[0], 'capytaine', capytaine.__version__, 'numpy', numpy.__version__, 'scipy', scipy.__version__, 'xarray', xarray.__version__, 'pandas', pandas.__version__)"
     echo "$(nproc) cores: $(lscpu | grep -m1 'Model name' | sed 's/.*: *//')"
     mkdir -p "/root/bem-nodes/$name"
+    # The nodes this checkout already holds are not solved again: a cold machine resumes from them.
+    if [ -d "$here/studies/pair_table_nodes/$name" ]; then
+      cp -n "$here/studies/pair_table_nodes/$name"/*.nc "/root/bem-nodes/$name/" 2>/dev/null || true
+    fi
     # The tarball is refreshed every 15 s while the nodes are solved: a call killed at its limit
     # still returns what it leaves under $OUT, and on 2026-12-24 one was, 17 s after its 16th node
     # (503 s in) and before a tarball written only at the end: the 16 nodes were lost.

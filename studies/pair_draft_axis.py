@@ -41,11 +41,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import pair_table  # noqa: E402  (the node layout and readers)
 
 
-def interpolation_check(folder: Path) -> pd.DataFrame:
-    """Each node of ``folder`` (one draft and depth between the table's slices) against the table
+def interpolation_check(folder: Path, table=None) -> pd.DataFrame:
+    """Each node of ``folder`` (one draft and depth between the table's slices, or of a slice
+    ``table`` fills: ``PairTable.refilled``) against ``table`` (default: the shipped one)
     interpolated to its d/D and h/D: one row per node. The slices' difference is taken along d/D
     where the node's draft is none of the table's, else along h/D."""
-    table = shipped_pair_table()
+    table = table or shipped_pair_table()
     rows = []
     for path in sorted(folder.glob("*.nc")):
         node = pair_table.parts_to_complex(xr.open_dataset(path)).isel(kD=0, gap_over_diameter=0)

@@ -77,9 +77,10 @@ DEPTH_OVER_DIAMETER = 2.08
 DRAFT = 0.0225
 THICK_DRAFT = 0.06
 SHALLOW_DEPTH_OVER_DIAMETER = 0.6
-#: The slices (d/D, h/D) the shipped table assembles: the thick floes on shallow water are not
-#: solved yet (floewarp.pair_hydrodynamics fills that slice on reading).
-TABLE_SLICES = ((DRAFT, DEPTH_OVER_DIAMETER), (THICK_DRAFT, DEPTH_OVER_DIAMETER), (DRAFT, SHALLOW_DEPTH_OVER_DIAMETER))
+#: The slices (d/D, h/D) the shipped table assembles: both drafts on both depths (a slice no
+#: folder holds would be NaN in the file, and floewarp.pair_hydrodynamics would fill it on reading).
+TABLE_SLICES = ((DRAFT, DEPTH_OVER_DIAMETER), (THICK_DRAFT, DEPTH_OVER_DIAMETER), (DRAFT, SHALLOW_DEPTH_OVER_DIAMETER),
+                (THICK_DRAFT, SHALLOW_DEPTH_OVER_DIAMETER))
 QUICK = dict(kd=np.array([2.3, 4.2]), gap=np.array([0.05, 0.8]),
              mesh={"radial": 10, "around": 40, "wall_per_D": 40, "wall_min": 2})
 DENSITY_RATIO = 0.636

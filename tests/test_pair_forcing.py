@@ -112,8 +112,9 @@ def test_the_table_returns_its_nodes_and_clamps_the_gap():
     (h/D 1.25 at kD 1.0, where the two depths differ: the weight (t(1.25) − t(0.6)) / (t(2.08) −
     t(0.6)), t(h/D) = tanh(kD h/D / 2)), takes the nearest draft's or depth's beyond them; a gap below
     the first node or beyond the last takes that node's interaction (the contact clamp), and a kD
-    outside the nodes is refused. The slice of thick floes on shallow water, which the file does
-    not hold, is the thick floes' deep slice moved by the thin disks' change with depth."""
+    outside the nodes is refused. Every slice is solved (none filled); a table without its slice of
+    thick floes on shallow water (``refilled``, as a file without it reads) fills it with the thick
+    floes' deep slice moved by the thin disks' change with depth, and keeps the other slices."""
     table = shipped_pair_table()
     assert table.draft.size >= 2 and table.depth.size >= 2
     names = ("excitation_ratio", "added_mass_change", "damping_change", "drift_change")
@@ -157,10 +158,20 @@ def test_the_table_returns_its_nodes_and_clamps_the_gap():
         np.testing.assert_array_equal(below["drift_change"], table.drift_change[0, -1, i0, 0])
     _, outside = table.interpolate(table.kd[-1] * 1.5, table.gap[j], table.draft[0], deep)
     assert not outside
-    assert (float(table.draft[-1]), float(table.depth[0])) in table.filled
+    assert table.filled == ()
+    refilled = table.refilled(float(table.draft[-1]), float(table.depth[0]))
+    assert refilled.filled == ((float(table.draft[-1]), float(table.depth[0])),)
+    assert refilled.solved_nodes() == table.solved_nodes() - table.kd.size * table.gap.size
     for name in names:
-        node = getattr(table, name)
+        node, solved_slices = getattr(refilled, name), getattr(table, name)
         np.testing.assert_allclose(node[-1, 0], node[-1, -1] + node[0, 0] - node[0, -1], rtol=1e-12, atol=1e-15)
+        assert not np.array_equal(node[-1, 0], solved_slices[-1, 0])
+        for a, b in ((0, 0), (0, 1), (1, 1)):
+            np.testing.assert_array_equal(node[a, b], solved_slices[a, b])
+    with pytest.raises(ValueError, match="thinnest draft"):
+        table.refilled(float(table.draft[0]), float(table.depth[0]))
+    with pytest.raises(ValueError, match="not a slice"):
+        table.refilled(0.04, float(table.depth[0]))
 
 
 def test_floes_of_each_draft_and_water_take_that_slice_of_the_pair_table():

@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from floewarp.pair_hydrodynamics import shipped_pair_table
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "studies"))
 import pair_table  # noqa: E402  (its readers and the node layout)
@@ -24,7 +26,7 @@ NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*.nc"))
 #: (SHALLOW_SLICE_BOUNDS).
 MIDDLE_DRAFT_FOLDER = "d0.04_h2.08"
 SHALLOW_FOLDER = "d0.0225_h0.6"
-#: The thick floes on shallow water: the slice the table fills, being solved (THICK_SHALLOW_BOUNDS).
+#: The thick floes on shallow water, the table's fourth slice (THICK_SHALLOW_BOUNDS).
 THICK_SHALLOW_FOLDER = "d0.06_h0.6"
 VARIANT_NODES = sorted(path for path in (ROOT / "studies" / "pair_table_nodes").glob("*/*.nc")
                        if not path.parent.name.endswith("_refined")
@@ -64,10 +66,10 @@ MIDDLE_DRAFT_BOUNDS = {"haskind": 0.075, "lone_haskind": 0.02, "reciprocity": 2.
 #: s/D 0.1; 1.3 × 10⁻⁴ at kD 6.0 on h/D 2.08: the finite-depth Green function), Haskind's
 #: relation holds within 3.8 % for the pair (kD 5.4) and 0.9 % for the lone disk (kD 6.0).
 SHALLOW_SLICE_BOUNDS = {"haskind": 0.04, "lone_haskind": 0.01, "reciprocity": 2e-3}
-#: The thick floes on h/D 0.6 (28 nodes so far, s/D 0.02-0.2): reciprocity grows with kD, 4.6 ×
-#: 10⁻⁴ at kD 2.3, 1.7 × 10⁻³ at 3.6, 3.1 × 10⁻³ at 4.8, 5.7 × 10⁻³ at 6.0 (s/D 0.05; 7.3 × 10⁻⁴ there
-#: on h/D 2.08), Haskind's relation within 3.1 % (pair) and 0.96 % (lone disk): the finite-depth
-#: Green function, worse for the thicker hull.
+#: The thick floes on h/D 0.6 (90 nodes): reciprocity grows with kD, 4.6 × 10⁻⁴ at kD 2.3, 1.7 ×
+#: 10⁻³ at 3.6, 3.1 × 10⁻³ at 4.8, 5.7 × 10⁻³ at 6.0 (s/D 0.05, the slice's largest; 7.3 × 10⁻⁴
+#: there on h/D 2.08), Haskind's relation within 3.1 % (pair, kD 5.4, s/D 0.02) and 0.97 % (lone
+#: disk, kD 6.0): the finite-depth Green function, worse for the thicker hull.
 #: Their drifts' floor is 5 × 10⁻⁵ ρ g a² D: at kD 1.6, s/D 0.05 the two drifts sum to −1.9 × 10⁻⁵
 #: against a far field of 1.0 × 10⁻⁵.
 THICK_SHALLOW_BOUNDS = {"haskind": 0.04, "lone_haskind": 0.01, "reciprocity": 6e-3, "drift_floor": 5e-5}
@@ -91,7 +93,7 @@ def drift_bound(node) -> float:
                                         "thick floes on shallow water", "the middle draft's check"])
 def solved(request, nodes):
     """The table's nodes, then the nodes beside it, the shallow slice and the thick floes on
-    shallow water (being solved), then the d/D 0.04 nodes that check the interpolation between the
+    shallow water, then the d/D 0.04 nodes that check the interpolation between the
     table's drafts: the identities below hold for every solve. Returns (nodes, bounds of Haskind's
     relation, reciprocity and the drifts' floor)."""
     if request.param == "table":
@@ -304,19 +306,23 @@ def test_the_table_interpolates_between_its_slices_as_solves_there_say():
     0.10 (measured: 0.006), and the drift changes within 5 × 10⁻⁴ ρ g a² D; between the drafts (d/D
     0.04) within 0.01 in the ratios (0.009; the drafts up to 0.14 apart) but only 0.07 in the drift
     changes (0.067 at kD 5.4, s/D 0.4, the drafts 0.234 apart: the drift is not linear in d/D). The
-    slice the table fills (thick floes on h/D 0.6) against the solves of that slice so far: the
-    ratios within 0.01 (0.0095 at kD 2.3, s/D 0.2, over 28 solves), the drift changes only within
-    0.0015 + 30 % of the solved change (0.0040 at kD 1.0, s/D 0.02, where the solve's is 0.0094;
-    0.0071 at kD 5.4, s/D 0.02, of 0.061: the thick floes' drift split grows on shallow water, the
-    thin disks' does not, and the fill takes the thin disks'). Each interpolation is also closer to
-    the solve in the ratios than the bracketing slices are to each other."""
+    fill a table without its thick floes on shallow water would take (``PairTable.refilled``: their
+    deep slice moved by the thin disks' change with depth) against that slice's 90 solves: the
+    ratios within 0.015 (0.0138 at kD 5.4, s/D 0.2), the drift changes only within 0.0015 + 30 % of
+    the solved change (0.0040 at kD 1.0, s/D 0.02, where the solve's is 0.0094; 0.0071 at kD 5.4,
+    s/D 0.02, of 0.061: the thick floes' drift split grows on shallow water, the thin disks' does
+    not, and the fill takes the thin disks'). Each interpolation is also closer to the solve in the
+    ratios than the bracketing slices are to each other."""
     import pair_draft_axis
 
-    # folder: (ratio bound, drift bound, drift bound's share of the solved change)
-    folders = {"d0.0225_h0.9": (0.01, 5e-4, 0.0), "d0.0225_h1.25": (0.01, 5e-4, 0.0),
-               THICK_SHALLOW_FOLDER: (0.01, 0.0015, 0.3), MIDDLE_DRAFT_FOLDER: (0.01, 0.07, 0.0)}
-    for folder, (ratio_bound, drift_floor, drift_share) in folders.items():
-        check = pair_draft_axis.interpolation_check(ROOT / "studies" / "pair_table_nodes" / folder)
+    shipped = shipped_pair_table()
+    assert not shipped.filled
+    # folder: (the table, ratio bound, drift bound, drift bound's share of the solved change)
+    folders = {"d0.0225_h0.9": (shipped, 0.01, 5e-4, 0.0), "d0.0225_h1.25": (shipped, 0.01, 5e-4, 0.0),
+               THICK_SHALLOW_FOLDER: (shipped.refilled(0.06, 0.6), 0.015, 0.0015, 0.3),
+               MIDDLE_DRAFT_FOLDER: (shipped, 0.01, 0.07, 0.0)}
+    for folder, (table, ratio_bound, drift_floor, drift_share) in folders.items():
+        check = pair_draft_axis.interpolation_check(ROOT / "studies" / "pair_table_nodes" / folder, table)
         assert len(check) >= 2, folder
         solved_change = check["drift change back, front solved"].map(lambda pair: max(abs(v) for v in pair))
         assert (check["max |ratio error|"] <= ratio_bound).all(), (folder, check["max |ratio error|"].tolist())
