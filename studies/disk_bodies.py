@@ -74,3 +74,41 @@ def disk_mass_properties(draft_over_diameter: float, density_ratio: float):
     pitch = WATER_DENSITY * GRAVITY * np.pi * radius**4 / 4 + mass * GRAVITY * (-0.5 * draft - z_g)
     stiffness = np.diag([0.0, heave, pitch])
     return mass, inertia, stiffness, thickness
+
+
+def maruo_coefficients(omega: float, wavenumber: float, depth: float, rho: float = WATER_DENSITY):
+    """The two constants of the far-field (Maruo) mean drift in surge for a wave along +x, with
+    capytaine's Kochin function H(θ) = (1/4π) ∫ σ cosh k(ζ+h)/cosh kh e^{−ik(ξ cos θ + η sin θ)} dS:
+    F_x = −c₁ Im H̃(0) − c₂ ∫ |H̃|² cos θ dθ, H̃ = i H of the total scattered field [N per m² of wave
+    amplitude]. Returns (c₁, c₂).
+
+    Deep water: c₁ = 2πρω, c₂ = 2πρk² (capytaine's). Depth h: the far field of the finite-depth
+    Green function is 2πi C₀ cosh k(z+h) cosh k(ζ+h) H₀(kR), C₀ = (k² − ν²)/(h(k² − ν²) + ν),
+    ν = ω²/g, so a scattered wave's amplitude carries C₀ cosh² kh / k = 1/(2n tanh kh) of its
+    deep-water value (n = ½(1 + 2kh/sinh 2kh), the group over the phase velocity), and the depth
+    integral of the product of two waves 2n tanh kh of its deep value; with the incident wave's
+    potential g a/ω and ω² = g k tanh kh this gives c₁ = 2πρω / tanh kh and
+    c₂ = 2πρk² / (2n tanh kh). capytaine 3.0.0's ``far_field_mean_drift_force`` takes c₁ = 2πρω
+    and c₂ = 2πρk² tanh kh / (2n) at every depth, which is its deep-water pair only as kh → ∞: at
+    kh 1.8 it puts a lone disk's drift 5 % below these constants' (docs/pair.md, "The h/D axis";
+    ``studies/finite_depth_drift.py`` checks them against the energy the disk radiates).
+    """
+    if not np.isfinite(depth) or wavenumber * depth > 20.0:
+        return 2 * np.pi * rho * omega, 2 * np.pi * rho * wavenumber**2
+    kh = wavenumber * depth
+    twice_n = 1.0 + 2.0 * kh / np.sinh(2.0 * kh)
+    return 2 * np.pi * rho * omega / np.tanh(kh), 2 * np.pi * rho * wavenumber**2 / (twice_n * np.tanh(kh))
+
+
+def maruo_surge_drift(kochin_total: np.ndarray, theta: np.ndarray, omega: float, wavenumber: float, depth: float,
+                      rho: float = WATER_DENSITY) -> float:
+    """Mean surge drift [N per m² of wave amplitude] on everything that scatters, for a wave along
+    +x (β = 0): ``maruo_coefficients``' formula on capytaine's Kochin function of the total scattered
+    field (diffraction plus the radiation of the free motions) at the angles ``theta`` (which reach
+    past 0 and 2π, as THETA); H(0) interpolated linearly and the integral by the trapezoidal rule
+    over [0, 2π], as capytaine does."""
+    c1, c2 = maruo_coefficients(omega, wavenumber, depth, rho)
+    total = 1j * np.asarray(kochin_total)
+    forward = np.interp(0.0, theta, total.real) + 1j * np.interp(0.0, theta, total.imag)
+    inside = (theta >= 0.0) & (theta <= 2.0 * np.pi)
+    return float(-c1 * forward.imag - c2 * np.trapezoid(np.abs(total[inside])**2 * np.cos(theta[inside]), theta[inside]))

@@ -4,7 +4,8 @@ For a floating disk of diameter D and draft d in water of depth h, linear potent
 at each wave frequency: the surge, heave and pitch excitation (Froude–Krylov plus diffraction),
 the added mass and radiation damping of those three degrees of freedom with their couplings, the
 free disk's RAOs, and the mean (second-order) drift force, from the far-field (Maruo) formula
-with capytaine's Kochin functions. This script solves them over a grid of kD × kh × d/D and
+with capytaine's Kochin functions and the finite-depth constants of
+``disk_bodies.maruo_coefficients`` (capytaine 3.0.0's own are off in shallow water). This script solves them over a grid of kD × kh × d/D and
 writes them dimensionless to a NetCDF file that floewarp ships (``floewarp/data/``), so that a
 user without capytaine still has the potential forcing: at run time floewarp only interpolates
 (``floewarp.hydrodynamics``).
@@ -47,7 +48,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from disk_bodies import DIAMETER, DOFS, GRAVITY, MESH, REFINED_MESH, THETA, WATER_DENSITY, disk_body
+from disk_bodies import DIAMETER, DOFS, GRAVITY, MESH, REFINED_MESH, THETA, WATER_DENSITY, disk_body, maruo_surge_drift
 
 #: Table axes of the shipped file: kD log-spaced 0.04-12.8 (λ/D from 157 down to 0.49), kh from
 #: shallow (λ/h = 21) to deep (kh beyond the last node is deep water), d/D from plates to pancakes.
@@ -60,7 +61,6 @@ MIN_CLEARANCE = 0.1
 def solve_node(body, inertia, stiffness, kd: float, kh: float):
     """One (kD, kh) node: capytaine's dataset for the three DOFs, its RAOs and the mean drift."""
     import capytaine as cpt  # the [hydro] extra: this study only
-    from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force  # the [hydro] extra
 
     wavenumber = kd / DIAMETER
     depth = kh / wavenumber
@@ -72,7 +72,14 @@ def solve_node(body, inertia, stiffness, kd: float, kh: float):
     dataset["inertia_matrix"] = xr.DataArray(inertia, dims=("influenced_dof", "radiating_dof"), coords=labels)
     dataset["hydrostatic_stiffness"] = xr.DataArray(stiffness, dims=("influenced_dof", "radiating_dof"), coords=labels)
     rao = cpt.post_pro.rao(dataset)
-    drift = far_field_mean_drift_force(rao, dataset)["drift_force_surge"]
+    # The far field's finite-depth constants are disk_bodies.maruo_coefficients' (capytaine 3.0.0's
+    # own far_field_mean_drift_force is off where the water is not deep for the wave).
+    kochin = dataset.kochin_diffraction.isel(omega=0, wave_direction=0, water_depth=0, missing_dims="ignore") + sum(
+        rao.isel(omega=0, wave_direction=0, water_depth=0, missing_dims="ignore").sel(radiating_dof=dof)
+        * dataset.kochin_radiation.isel(omega=0, water_depth=0, missing_dims="ignore").sel(radiating_dof=dof)
+        for dof in DOFS)
+    drift = maruo_surge_drift(np.asarray(kochin.transpose(..., "theta").values).ravel(), np.asarray(THETA), omega,
+                              wavenumber, depth, WATER_DENSITY)
     squeeze = {"omega": 0, "water_depth": 0, "rho": 0, "g": 0, "wave_direction": 0}
 
     def pick(array, **where):
@@ -83,7 +90,7 @@ def solve_node(body, inertia, stiffness, kd: float, kh: float):
     damping = {(i, j): pick(dataset.radiation_damping, influenced_dof=i, radiating_dof=j).real for i in DOFS for j in DOFS}
     excitation = {i: pick(dataset.excitation_force, influenced_dof=i) for i in DOFS}
     motion = {i: pick(rao, radiating_dof=i) for i in DOFS}
-    drift_force = complex(np.asarray(drift.values).ravel()[0]).real
+    drift_force = drift
     return omega, added, damping, excitation, motion, drift_force
 
 

@@ -50,6 +50,7 @@ elevation Re[a e^{i(kx - ωt)}]; dimensionless forms likewise (excitation / (ρ 
 from __future__ import annotations
 
 import argparse
+import ast
 import concurrent.futures
 import datetime
 import itertools
@@ -63,7 +64,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import xarray as xr
-from disk_bodies import DOFS, GRAVITY, MESH, REFINED_MESH, THETA, WATER_DENSITY, disk_body, mirrored_body
+from disk_bodies import (DOFS, GRAVITY, MESH, REFINED_MESH, THETA, WATER_DENSITY, disk_body, maruo_surge_drift,
+                         mirrored_body)
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The table's axes: kD over the lab's and the barrier-free campaign's waves (λ/D 12.6-1.05), the
@@ -128,21 +130,16 @@ def solve(body, inertia, stiffness, omega: float, depth: float, solver=None):
 
 
 def far_field_drift(results, dofs, motion) -> float:
-    """Mean surge drift [N per m² of wave amplitude] of everything in the problem: capytaine's far
-    field (Maruo) with the Kochin functions of the diffraction and of the free motions."""
+    """Mean surge drift [N per m² of wave amplitude] of everything in the problem: the far field
+    (Maruo) with capytaine's Kochin functions of the diffraction and of the free motions, and the
+    finite-depth constants of ``disk_bodies.maruo_coefficients`` (capytaine 3.0.0's own formula is
+    off in water that is not deep for the wave; nodes solved before 2026-12-24 carry it, their
+    ``far_field_formula`` attribute absent)."""
     from capytaine.post_pro.kochin import compute_kochin  # the [hydro] extra: this study only
-    from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force  # the [hydro] extra
 
-    omega = results[0].omega
-    dataset = xr.Dataset(coords={"omega": [omega], "wave_direction": [0.0], "radiating_dof": dofs, "theta": THETA})
-    dataset["kochin_diffraction"] = (("omega", "wave_direction", "theta"), [[compute_kochin(results[0], THETA)]])
-    dataset["kochin_radiation"] = (("omega", "radiating_dof", "theta"), [[compute_kochin(r, THETA) for r in results[1:]]])
-    for name in ("wavenumber", "water_depth", "rho", "g"):
-        dataset[name] = getattr(results[0], name)
-    response = xr.DataArray(motion.reshape(1, 1, -1), dims=("omega", "wave_direction", "radiating_dof"),
-                            coords={"omega": [omega], "wave_direction": [0.0], "radiating_dof": dofs})
-    force = far_field_mean_drift_force(response, dataset)["drift_force_surge"]
-    return float(np.real(np.asarray(force.values).ravel()[0]))
+    first = results[0]
+    kochin = compute_kochin(first, THETA) + sum(x * compute_kochin(r, THETA) for x, r in zip(motion, results[1:]))
+    return maruo_surge_drift(kochin, THETA, first.omega, first.wavenumber, first.water_depth, first.rho)
 
 
 def haskind_diffraction(results) -> np.ndarray:
@@ -269,7 +266,7 @@ def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT, mirror: 
         coords={"body": list(NAMES), "dof": list(DOFS), "other_body": list(NAMES), "other_dof": list(DOFS)},
     ).expand_dims(kD=[kd], gap_over_diameter=[gap])
     node.attrs.update(omega=omega, depth_over_diameter=depth, draft_over_diameter=draft,
-                      mesh=repr(mesh), symmetry="y-mirror" if mirror else "none",
+                      mesh=repr(mesh), symmetry="y-mirror" if mirror else "none", far_field_formula=FAR_FIELD_FORMULA,
                       elapsed_s=round(time.perf_counter() - started, 1))
     return node
 
@@ -377,6 +374,53 @@ def solve_and_write(kd: float, gap: float, mesh: dict, folder: Path, finish_by: 
             f"{node.attrs['elapsed_s']:.0f} s")
 
 
+#: What a node's ``far_field_formula`` attribute says of its far-field drifts: nodes written
+#: before 2026-12-24 lack it (both drifts by capytaine 3.0.0's finite-depth constants).
+FAR_FIELD_FORMULA = "disk_bodies.maruo_coefficients"
+LONE_FAR_FIELD_REFRESHED = "lone: disk_bodies.maruo_coefficients (refreshed 2026-12-24); pair: capytaine 3.0.0's"
+
+
+def refresh_far_field(folder: Path, kd_nodes=None, gap_nodes=None, pair: bool = False) -> int:
+    """Write, into every node of ``folder`` (of ``kd_nodes``, ``gap_nodes`` where given), the lone
+    disk's far-field drift with the finite-depth constants of ``disk_bodies.maruo_coefficients``
+    (the lone disk solved again at the node's kD, draft, depth and mesh: a second or two), and with
+    ``pair`` the pair's too (the pair solved again: a node's time). Nothing else in the node moves,
+    so the table's interaction keeps its bits. Returns the nodes written."""
+    import capytaine as cpt  # the [hydro] extra: this study only
+
+    cpt.set_logging("ERROR")
+    lone_far = {}
+    written = 0
+    for path in sorted(folder.glob("*.nc")):
+        with xr.open_dataset(path, engine="h5netcdf") as stored:
+            node = stored.load()
+        kd, gap = float(node.kD[0]), float(node.gap_over_diameter[0])
+        if (kd_nodes is not None and not np.isclose(kd_nodes, kd).any()) or \
+                (gap_nodes is not None and not np.isclose(gap_nodes, gap).any()):
+            continue
+        mesh = ast.literal_eval(node.attrs["mesh"])
+        draft, depth, omega = (float(node.attrs[key]) for key in ("draft_over_diameter", "depth_over_diameter", "omega"))
+        if kd not in lone_far:
+            lone, inertia, stiffness, _, _ = disk_body(draft, mesh, DENSITY_RATIO)
+            results, dofs, *_, motion = solve(lone, inertia, stiffness, omega, depth)
+            lone_far[kd] = far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY)
+        node["lone_far_field_drift"] = xr.full_like(node["lone_far_field_drift"], lone_far[kd])
+        node.attrs["far_field_formula"] = LONE_FAR_FIELD_REFRESHED
+        if pair:
+            bodies, _, inertia, stiffness = pair_bodies(gap, mesh, draft, node.attrs.get("symmetry") == "y-mirror")
+            results, dofs, *_, motion = solve(bodies, inertia, stiffness, omega, depth)
+            node["pair_far_field_drift"] = xr.full_like(node["pair_far_field_drift"],
+                                                        far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY))
+            node.attrs["far_field_formula"] = FAR_FIELD_FORMULA
+        temporary = path.with_suffix(".tmp")
+        node.to_netcdf(temporary, engine="h5netcdf")
+        temporary.replace(path)
+        written += 1
+        print(f"{path.name}: lone far field {lone_far[kd]:+.6f}"
+              + (f", pair {float(node['pair_far_field_drift'].values.ravel()[0]):+.6f}" if pair else ""), flush=True)
+    return written
+
+
 def build(kd_nodes, gap_nodes, mesh, folder: Path, workers: int = 1, time_budget: float | None = None,
           draft: float = DRAFT, depth: float = DEPTH_OVER_DIAMETER) -> None:
     """Solve every node not already in ``folder`` (matching mesh), writing each as it is done, for
@@ -464,6 +508,7 @@ def assemble_slice(folder: Path, whole_gaps: bool = True) -> xr.Dataset:
             print(f"{folder.name}: gaps left out of the table (not solved at every kD yet): {left}")
         nodes = [n for n in nodes if float(n.gap_over_diameter[0]) in whole]
     mirrored = sum(node.attrs.get("symmetry") == "y-mirror" for node in nodes)
+    pair_far_fields = sum(node.attrs.get("far_field_formula") == FAR_FIELD_FORMULA for node in nodes)
     # Nodes solved before a check was added lack its variables: NaN there, so that every node merges.
     names = set().union(*(node.data_vars for node in nodes))
     for index, node in enumerate(nodes):
@@ -471,9 +516,12 @@ def assemble_slice(folder: Path, whole_gaps: bool = True) -> xr.Dataset:
             like = next(n[name] for n in nodes if name in n.data_vars)
             nodes[index][name] = xr.full_like(like.reindex_like(node, method=None), np.nan)
         nodes[index].attrs = {key: value for key, value in node.attrs.items()
-                              if key not in ("omega", "elapsed_s", "symmetry", "solved_on")}
+                              if key not in ("omega", "elapsed_s", "symmetry", "solved_on", "far_field_formula")}
     table = xr.combine_by_coords(nodes, combine_attrs="drop_conflicts")
     table.attrs["symmetry"] = f"y-mirror on {mirrored} of {len(nodes)} nodes, none on the others"
+    table.attrs["far_field_formula"] = (f"the lone disk's far-field drift by {FAR_FIELD_FORMULA} on every node (a node "
+                                        f"solved before 2026-12-24 refreshed); the pair's on {pair_far_fields} of "
+                                        f"{len(nodes)} nodes, capytaine 3.0.0's on the others")
     table.attrs["nodes"] = len(nodes)
     return table
 
@@ -502,7 +550,9 @@ def assemble(folders, out: Path, whole_gaps: bool = True) -> xr.Dataset:
                   f"{sorted(set(piece.gap_over_diameter.values.tolist()) - set(gaps))}")
     symmetry = "; ".join(f"d/D {draft:g}, h/D {depth:g}: {piece.attrs['symmetry']}"
                          for (draft, depth), piece in sorted(zip(keys, slices)))
-    dropped = ("draft_over_diameter", "depth_over_diameter", "symmetry", "nodes")
+    far_field = "; ".join(f"d/D {draft:g}, h/D {depth:g}: {piece.attrs['far_field_formula']}"
+                          for (draft, depth), piece in sorted(zip(keys, slices)))
+    dropped = ("draft_over_diameter", "depth_over_diameter", "symmetry", "nodes", "far_field_formula")
     pieces = [piece.sel(gap_over_diameter=gaps).expand_dims(draft_over_diameter=[draft], depth_over_diameter=[depth])
               .assign_attrs({key: value for key, value in piece.attrs.items() if key not in dropped})
               for (draft, depth), piece in sorted(zip(keys, slices))]
@@ -534,7 +584,7 @@ def assemble(folders, out: Path, whole_gaps: bool = True) -> xr.Dataset:
         Conventions="CF-1.10", source="capytaine BEM, studies/pair_table.py",
         history=f"{datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}: assembled from "
                 f"{count} nodes",
-        nodes=count, symmetry=symmetry,
+        nodes=count, symmetry=symmetry, far_field_formula=far_field,
         slices="; ".join(f"d/D {draft:g} on h/D {depth:g}" for draft, depth in sorted(keys)))
     out.parent.mkdir(parents=True, exist_ok=True)
     complex_to_parts(table).to_netcdf(out, engine="h5netcdf")
@@ -636,6 +686,12 @@ def main(argv=None):
     parser.add_argument("--refined", action="store_true", help="solve on the refined mesh (disk_bodies.REFINED_MESH)")
     parser.add_argument("--wall-per-d", type=float, help="the mesh's wall panels per unit d/D (default: the mesh's "
                                                           "own; the wall gets ceil(this x d/D), at least its minimum)")
+    parser.add_argument("--refresh-far-field", action="store_true",
+                        help="write the lone disk's far-field drift with disk_bodies.maruo_coefficients into the "
+                             "nodes of --nodes (or of the --draft, --depth, --refined folder), of --kd, --gap where "
+                             "given; nothing else moves")
+    parser.add_argument("--pair", action="store_true", help="with --refresh-far-field: the pair's far field too "
+                                                             "(the pair solved again)")
     parser.add_argument("--compare", action="store_true", help="print the nodes of --nodes (or of the --draft, "
                                                                 "--depth, --refined folder) beside the table's")
     args = parser.parse_args(argv)
@@ -655,6 +711,10 @@ def main(argv=None):
         return
     if args.report:
         print(report(folder).to_string(float_format="%.4g"))
+        return
+    if args.refresh_far_field:
+        written = refresh_far_field(folder, args.kd, args.gap, pair=args.pair)
+        print(f"refreshed the far field of {written} nodes in {folder}")
         return
     if args.assemble:
         folders = [args.nodes] if args.nodes else [node_folder(*map(float, key.split(":"))) for key in args.slices]

@@ -14,6 +14,7 @@ from floewarp.pair_hydrodynamics import shipped_pair_table
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "studies"))
 import pair_table  # noqa: E402  (its readers and the node layout)
+from disk_bodies import maruo_coefficients  # noqa: E402  (the far field's constants)
 
 NODES = sorted((ROOT / "studies" / "pair_table_nodes").glob("*.nc"))
 #: Nodes of other drafts and depths, each set in a folder of its own (``pair_table.py --draft
@@ -76,15 +77,16 @@ THICK_SHALLOW_BOUNDS = {"haskind": 0.04, "lone_haskind": 0.01, "reciprocity": 6e
 
 
 def drift_bound(node) -> float:
-    """The relative bound of the drift identities at a node: the issue's 5 %, or 4 e^{−2kh} where
-    that is larger. In water that is not deep for the wave the control surface's drift runs above
-    the far field's by an error that falls as e^{−2kh}: on h/D 0.6, 7.8 % at kD 3.0 (kh 1.8),
-    2.5 % at kD 3.6, 1.35 % at 4.2, 0.65 % at 4.8, 0.08 % at 6.0 (a lone disk), where on h/D 2.08
-    the same integral is within 0.6 % at every kD above the floor. It is capytaine's finite-depth
-    field near the body, not the integral: a lone disk at kD 3.0, h/D 0.6 gives 3.97 × 10⁻⁴ through
-    a cylinder of radius 0.75 D and 3.89 × 10⁻⁴ through one of 1.5 D against a far field of 3.68 ×
-    10⁻⁴ ρ g a² D (on h/D 2.08: 4.71 and 4.70 against 4.68), the same with the Prony fit in Fortran
-    and with the legacy finite-depth method (docs/pair.md, "The h/D axis")."""
+    """The relative bound of the pair's drift sum against its far field at a node: the issue's
+    5 %, or, where the node's pair far field still carries capytaine 3.0.0's finite-depth
+    constants (its ``far_field_formula`` attribute does not name ``disk_bodies.maruo_coefficients``
+    for the pair), 4 e^{−2kh} where that is larger. Those constants put the far field below the
+    momentum flux through any control surface by an error that falls as e^{−2kh}: a lone disk at
+    kD 3.0, h/D 0.6 (kh 1.8) has 3.68 × 10⁻⁴ ρ g a² D from them, 3.89 × 10⁻⁴ from
+    ``maruo_coefficients``, and 3.97 and 3.89 × 10⁻⁴ through cylinders of 0.75 D and 1.5 D
+    (``studies/finite_depth_drift.py``, docs/pair.md, "The h/D axis")."""
+    if node.attrs.get("far_field_formula") == pair_table.FAR_FIELD_FORMULA:
+        return 0.05
     kh = float(node.kD) * float(node.attrs["depth_over_diameter"])
     return max(0.05, 4 * np.exp(-2 * kh))
 
@@ -120,14 +122,17 @@ def test_the_two_drifts_add_up_to_the_pairs_far_field_drift(solved):
 
 
 def test_a_lone_disks_control_surface_drift_is_its_far_field_drift(solved):
-    """The same momentum-flux integral around a lone disk gives capytaine's far-field drift within
-    5 % over kD (4 e^{−2kh} in water not deep for the wave, ``drift_bound``): the control surface
-    is a faithful near-body measure of drift."""
+    """The same momentum-flux integral around a lone disk gives the far-field drift within 5 % over
+    kD, at every depth (the issue's bound; measured: 2.2 % at kD 3.0 on h/D 0.6, kh 1.8, where
+    capytaine 3.0.0's own finite-depth constants left 7.8 %), or 2 × 10⁻⁵ ρ g a² D where the drift
+    is that small: the control surface is a faithful near-body measure of drift. Every node's lone
+    far field is of ``disk_bodies.maruo_coefficients`` (``pair_table.py --refresh-far-field``)."""
     nodes, bounds = solved
     for node in nodes:
+        assert "maruo_coefficients" in node.attrs.get("far_field_formula", ""), float(node.kD)
         near, far = float(node["lone_drift_force"]), float(node["lone_far_field_drift"])
-        assert abs(near - far) <= max(drift_bound(node) * abs(far), bounds.get("drift_floor", 2e-5)), \
-            (float(node.kD), near, far)
+        assert abs(near - far) <= max(0.05 * abs(far), bounds.get("drift_floor", 2e-5)), \
+            (float(node.kD), float(node.attrs["depth_over_diameter"]), near, far)
 
 
 def test_each_drift_does_not_depend_on_where_its_surface_runs(solved):
@@ -329,3 +334,32 @@ def test_the_table_interpolates_between_its_slices_as_solves_there_say():
         assert (check["max |drift error|"] <= drift_floor + drift_share * solved_change).all(), \
             (folder, check["max |drift error|"].tolist())
         assert (check["max |ratio error|"] < check["slices' max |ratio difference|"]).all(), folder
+
+
+def test_the_far_fields_finite_depth_constants_are_the_green_functions():
+    """disk_bodies.maruo_coefficients, the far-field drift's two constants: in water of depth h the
+    interference term's is 2πρ g k / ω (the incident potential g a/ω, the scattered wave's
+    amplitude and the depth integral of their product), the scattered waves' 2πρ k C₀ cosh² kh,
+    with C₀ = (k² − ν²)/(h(k² − ν²) + ν), ν = ω²/g, John's constant of the finite-depth Green
+    function's far field, 2πi C₀ cosh k(z+h) cosh k(ζ+h) H₀(kR) (an independent form of the same
+    algebra); in deep water capytaine's own 2πρω and 2πρk², which they tend to continuously. In
+    water that is not deep they are not capytaine 3.0.0's 2πρω and 2πρk² tanh kh / (2n): at kh 1.8
+    the scattered waves' constant is tanh⁻² kh = 1.12 times it (docs/pair.md, "The h/D axis")."""
+    rho, g = 1000.0, 9.81
+    for k, depth in ((3.0, 0.6), (1.0, 2.08), (0.5, 0.6), (4.2, 0.6)):
+        omega = np.sqrt(g * k * np.tanh(k * depth))
+        nu = omega**2 / g
+        john = (k**2 - nu**2) / (depth * (k**2 - nu**2) + nu)
+        c1, c2 = maruo_coefficients(omega, k, depth, rho)
+        np.testing.assert_allclose(c1, 2 * np.pi * rho * g * k / omega, rtol=1e-12)
+        np.testing.assert_allclose(c2, 2 * np.pi * rho * k * john * np.cosh(k * depth)**2, rtol=1e-10)
+    k = 3.0
+    deep = maruo_coefficients(np.sqrt(g * k), k, np.inf, rho)
+    assert deep == (2 * np.pi * rho * np.sqrt(g * k), 2 * np.pi * rho * k**2)
+    near_deep = maruo_coefficients(np.sqrt(g * k * np.tanh(19.9)), k, 19.9 / k, rho)
+    np.testing.assert_allclose(near_deep, deep, rtol=1e-12)
+    kh = 1.8
+    omega = np.sqrt(g * k * np.tanh(kh))
+    twice_n = 1 + 2 * kh / np.sinh(2 * kh)
+    _, c2 = maruo_coefficients(omega, k, kh / k, rho)
+    np.testing.assert_allclose(c2 / (2 * np.pi * rho * k**2 * np.tanh(kh) / twice_n), np.tanh(kh)**-2, rtol=1e-12)
