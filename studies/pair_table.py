@@ -405,7 +405,8 @@ def refresh_far_field(folder: Path, kd_nodes=None, gap_nodes=None, pair: bool = 
             results, dofs, *_, motion = solve(lone, inertia, stiffness, omega, depth)
             lone_far[kd] = far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY)
         node["lone_far_field_drift"] = xr.full_like(node["lone_far_field_drift"], lone_far[kd])
-        node.attrs["far_field_formula"] = LONE_FAR_FIELD_REFRESHED
+        if node.attrs.get("far_field_formula") != FAR_FIELD_FORMULA:  # a node solved with it keeps its word
+            node.attrs["far_field_formula"] = LONE_FAR_FIELD_REFRESHED
         if pair:
             bodies, _, inertia, stiffness = pair_bodies(gap, mesh, draft, node.attrs.get("symmetry") == "y-mirror")
             results, dofs, *_, motion = solve(bodies, inertia, stiffness, omega, depth)
