@@ -80,12 +80,9 @@ def energy_balance(results, motion) -> float:
     what their interference with the incident wave takes from it, c₁ (−Im H̃(0)) = c₂ ∫ |H̃|² dθ (the
     drift's two terms with cos → 1). Returns the residual, 1 − c₂ ∫ |H̃|² / (−c₁ Im H̃(0)) [-]
     (2.1 % in deep water at kD 3.0, the BEM's own imbalance)."""
-    from capytaine.post_pro.kochin import compute_kochin  # the [hydro] extra: this study only
-
     first = results[0]
-    kochin = compute_kochin(first, THETA) + sum(x * compute_kochin(r, THETA) for x, r in zip(motion, results[1:]))
     c1, c2 = maruo_coefficients(first.omega, first.wavenumber, first.water_depth, first.rho)
-    total = 1j * kochin
+    total = 1j * pair_table.total_kochin(results, motion)
     forward = np.interp(0.0, THETA, total.imag)
     inside = (THETA >= 0.0) & (THETA <= 2.0 * np.pi)
     return float(1.0 - c2 * np.trapezoid(np.abs(total[inside])**2, THETA[inside]) / (-c1 * forward))

@@ -90,8 +90,7 @@ def solve_node(body, inertia, stiffness, kd: float, kh: float):
     damping = {(i, j): pick(dataset.radiation_damping, influenced_dof=i, radiating_dof=j).real for i in DOFS for j in DOFS}
     excitation = {i: pick(dataset.excitation_force, influenced_dof=i) for i in DOFS}
     motion = {i: pick(rao, radiating_dof=i) for i in DOFS}
-    drift_force = drift
-    return omega, added, damping, excitation, motion, drift_force
+    return omega, added, damping, excitation, motion, drift
 
 
 def dimensionless(kd, kh, omega, added, damping, excitation, motion, drift):

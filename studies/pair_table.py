@@ -135,11 +135,17 @@ def far_field_drift(results, dofs, motion) -> float:
     finite-depth constants of ``disk_bodies.maruo_coefficients`` (capytaine 3.0.0's own formula is
     off in water that is not deep for the wave; nodes solved before 2026-12-24 carry it, their
     ``far_field_formula`` attribute absent)."""
+    first = results[0]
+    return maruo_surge_drift(total_kochin(results, motion), THETA, first.omega, first.wavenumber, first.water_depth,
+                             first.rho)
+
+
+def total_kochin(results, motion) -> np.ndarray:
+    """capytaine's Kochin function of the total scattered field at the angles THETA: diffraction
+    plus Σ ξ_k × radiation k (as ``total_sources``)."""
     from capytaine.post_pro.kochin import compute_kochin  # the [hydro] extra: this study only
 
-    first = results[0]
-    kochin = compute_kochin(first, THETA) + sum(x * compute_kochin(r, THETA) for x, r in zip(motion, results[1:]))
-    return maruo_surge_drift(kochin, THETA, first.omega, first.wavenumber, first.water_depth, first.rho)
+    return compute_kochin(results[0], THETA) + sum(x * compute_kochin(r, THETA) for x, r in zip(motion, results[1:]))
 
 
 def haskind_diffraction(results) -> np.ndarray:
