@@ -17,6 +17,11 @@
 #           A worker starts no node it expects to end past BUDGET_S; the tarball is refreshed every
 #           15 s, so a call killed at its limit returns the nodes finished by then (not the ones in
 #           progress). Nodes took 340-500 s each on 2026-12-24's H200 host, 16 side by side.
+#   device: bash studies/device_pair_table.sh refresh d0.0225_h0.6 16 0 --kd 2.3 --gap 0.02 0.05 ...
+#           (pair_table.py --refresh-far-field --pair on the checkout's nodes of NAME: each pair
+#           solved again for its far-field drift only; one round of WORKERS nodes, BUDGET_S unused)
+#           -> $OUT/NAME.tgz, every node of NAME, the refreshed ones with far_field_formula
+#           "disk_bodies.maruo_coefficients" and a far_field_solved_on attribute.
 #   here:   tar xzf <files_at>/NAME.tgz -C /tmp and copy the nodes that are not yet in
 #           studies/pair_table_nodes/NAME/ (add the host to their `solved_on` attribute), then
 #           run tests/test_pair_table.py.
@@ -32,7 +37,7 @@ case "$mode" in
     grep -qx "/.bem/" "$here/.git/info/exclude" 2>/dev/null || echo "/.bem/" >> "$here/.git/info/exclude"
     du -sh "$here/.bem"
     ;;
-  solve)
+  solve|refresh)
     shift
     name=$1; workers=$2; budget=$3; shift 3
     wheels="$here/.bem"
@@ -51,7 +56,8 @@ case "$mode" in
     python3 -c "import sys, capytaine, numpy, scipy, xarray, pandas; print('python', sys.version.split()[0], 'capytaine', capytaine.__version__, 'numpy', numpy.__version__, 'scipy', scipy.__version__, 'xarray', xarray.__version__, 'pandas', pandas.__version__)"
     echo "$(nproc) cores: $(lscpu | grep -m1 'Model name' | sed 's/.*: *//')"
     mkdir -p "/root/bem-nodes/$name"
-    # The nodes this checkout already holds are not solved again: a cold machine resumes from them.
+    # The nodes this checkout already holds are not solved again: a cold machine resumes from them
+    # (and refresh rewrites them in place).
     if [ -d "$here/studies/pair_table_nodes/$name" ]; then
       cp -n "$here/studies/pair_table_nodes/$name"/*.nc "/root/bem-nodes/$name/" 2>/dev/null || true
     fi
@@ -65,7 +71,12 @@ case "$mode" in
     }
     ( while sleep 15; do pack || true; done ) &
     packer=$!
-    python3 "$here/studies/pair_table.py" --workers "$workers" --time-budget "$budget" --nodes "/root/bem-nodes/$name" "$@"
+    if [ "$mode" = solve ]; then
+      python3 "$here/studies/pair_table.py" --workers "$workers" --time-budget "$budget" --nodes "/root/bem-nodes/$name" "$@"
+    else
+      # BUDGET_S is not used: pass as many nodes as there are workers (one round), --kd and --gap.
+      python3 "$here/studies/pair_table.py" --refresh-far-field --pair --workers "$workers" --nodes "/root/bem-nodes/$name" "$@"
+    fi
     kill "$packer" 2>/dev/null || true
     pack
     echo "$(ls /root/bem-nodes/$name | wc -l) nodes in /root/bem-nodes/$name -> ${OUT:-/tmp}/$name.tgz"

@@ -386,45 +386,81 @@ FAR_FIELD_FORMULA = "disk_bodies.maruo_coefficients"
 LONE_FAR_FIELD_REFRESHED = "lone: disk_bodies.maruo_coefficients (refreshed 2026-12-24); pair: capytaine 3.0.0's"
 
 
-def refresh_far_field(folder: Path, kd_nodes=None, gap_nodes=None, pair: bool = False) -> int:
-    """Write, into every node of ``folder`` (of ``kd_nodes``, ``gap_nodes`` where given), the lone
-    disk's far-field drift with the finite-depth constants of ``disk_bodies.maruo_coefficients``
-    (the lone disk solved again at the node's kD, draft, depth and mesh: a second or two), and with
-    ``pair`` the pair's too (the pair solved again: a node's time). Nothing else in the node moves,
-    so the table's interaction keeps its bits. Returns the nodes written."""
+def refresh_node(path: Path, pair: bool = False) -> str:
+    """Write, into the node at ``path``, the lone disk's far-field drift with the finite-depth
+    constants of ``disk_bodies.maruo_coefficients`` (the lone disk solved again at the node's kD,
+    draft, depth and mesh: a second or two; kept where the node already has it), and with ``pair``
+    the pair's too (the pair solved
+    again: a node's time, recorded in the ``far_field_solved_on`` attribute). Nothing else in the
+    node moves, so the table's interaction keeps its bits. The log line."""
     import capytaine as cpt  # the [hydro] extra: this study only
 
     cpt.set_logging("ERROR")
-    lone_far = {}
-    written = 0
+    started = time.time()
+    with xr.open_dataset(path, engine="h5netcdf") as stored:
+        node = stored.load()
+    mesh = ast.literal_eval(node.attrs["mesh"])
+    kd, gap = float(node.kD[0]), float(node.gap_over_diameter[0])
+    draft, depth, omega = (float(node.attrs[key]) for key in ("draft_over_diameter", "depth_over_diameter", "omega"))
+    if node.attrs.get("far_field_formula") in (FAR_FIELD_FORMULA, LONE_FAR_FIELD_REFRESHED):
+        # Already of these constants: kept (solving it again moves it by LAPACK's last digits only).
+        lone_far = float(node["lone_far_field_drift"].values.ravel()[0])
+    else:
+        lone, inertia, stiffness, _, _ = disk_body(draft, mesh, DENSITY_RATIO)
+        results, dofs, *_, motion = solve(lone, inertia, stiffness, omega, depth)
+        lone_far = far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY)
+        node["lone_far_field_drift"] = xr.full_like(node["lone_far_field_drift"], lone_far)
+        node.attrs["far_field_formula"] = LONE_FAR_FIELD_REFRESHED
+    line = f"{path.name}: lone far field {lone_far:+.6f}"
+    if pair:
+        bodies, _, inertia, stiffness = pair_bodies(gap, mesh, draft, node.attrs.get("symmetry") == "y-mirror")
+        results, dofs, *_, motion = solve(bodies, inertia, stiffness, omega, depth)
+        pair_far = far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY)
+        node["pair_far_field_drift"] = xr.full_like(node["pair_far_field_drift"], pair_far)
+        node.attrs["far_field_formula"] = FAR_FIELD_FORMULA
+        node.attrs["far_field_solved_on"] = f"{platform.node()} ({os.cpu_count()} cores), {time.time() - started:.0f} s"
+        line += f", pair {pair_far:+.6f}"
+    temporary = path.with_suffix(".tmp")
+    node.to_netcdf(temporary, engine="h5netcdf")
+    temporary.replace(path)
+    return f"{line}; kD {kd:g} s/D {gap:g}, {time.time() - started:.0f} s"
+
+
+def refresh_far_field(folder: Path, kd_nodes=None, gap_nodes=None, pair: bool = False, workers: int = 1) -> int:
+    """``refresh_node`` on every node of ``folder`` (of ``kd_nodes``, ``gap_nodes`` where given),
+    ``workers`` nodes side by side (one thread each, as ``build``'s). With ``pair``, a node whose
+    two far fields are already of ``maruo_coefficients`` is left as it is, so a run killed part way
+    resumes. Returns the nodes written."""
+    paths, done = [], 0
     for path in sorted(folder.glob("*.nc")):
         with xr.open_dataset(path, engine="h5netcdf") as stored:
-            node = stored.load()
-        kd, gap = float(node.kD[0]), float(node.gap_over_diameter[0])
-        if (kd_nodes is not None and not np.isclose(kd_nodes, kd).any()) or \
-                (gap_nodes is not None and not np.isclose(gap_nodes, gap).any()):
-            continue
-        mesh = ast.literal_eval(node.attrs["mesh"])
-        draft, depth, omega = (float(node.attrs[key]) for key in ("draft_over_diameter", "depth_over_diameter", "omega"))
-        if kd not in lone_far:
-            lone, inertia, stiffness, _, _ = disk_body(draft, mesh, DENSITY_RATIO)
-            results, dofs, *_, motion = solve(lone, inertia, stiffness, omega, depth)
-            lone_far[kd] = far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY)
-        node["lone_far_field_drift"] = xr.full_like(node["lone_far_field_drift"], lone_far[kd])
-        if node.attrs.get("far_field_formula") != FAR_FIELD_FORMULA:  # a node solved with it keeps its word
-            node.attrs["far_field_formula"] = LONE_FAR_FIELD_REFRESHED
-        if pair:
-            bodies, _, inertia, stiffness = pair_bodies(gap, mesh, draft, node.attrs.get("symmetry") == "y-mirror")
-            results, dofs, *_, motion = solve(bodies, inertia, stiffness, omega, depth)
-            node["pair_far_field_drift"] = xr.full_like(node["pair_far_field_drift"],
-                                                        far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY))
-            node.attrs["far_field_formula"] = FAR_FIELD_FORMULA
-        temporary = path.with_suffix(".tmp")
-        node.to_netcdf(temporary, engine="h5netcdf")
-        temporary.replace(path)
+            kd, gap = float(stored.kD[0]), float(stored.gap_over_diameter[0])
+            formula = stored.attrs.get("far_field_formula")
+        if (kd_nodes is None or np.isclose(kd_nodes, kd).any()) and \
+                (gap_nodes is None or np.isclose(gap_nodes, gap).any()):
+            if pair and formula == FAR_FIELD_FORMULA:  # both far fields already of it: resumes
+                done += 1
+            else:
+                paths.append(path)
+    print(f"refreshing the far field{' (the pair solved again)' if pair else ''} of {len(paths)} nodes in {folder}"
+          f"{f' on {workers} workers' if workers > 1 else ''}{f' ({done} already refreshed)' if done else ''}",
+          flush=True)
+    started = time.time()
+    if workers == 1:
+        lines = (refresh_node(path, pair) for path in paths)
+        pool = None
+    else:
+        for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ[name] = "1"
+        pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        futures = [pool.submit(refresh_node, path, pair) for path in paths]
+        lines = (future.result() for future in concurrent.futures.as_completed(futures))
+    written = 0
+    for line in lines:
         written += 1
-        print(f"{path.name}: lone far field {lone_far[kd]:+.6f}"
-              + (f", pair {float(node['pair_far_field_drift'].values.ravel()[0]):+.6f}" if pair else ""), flush=True)
+        print(f"{line}; {written}/{len(paths)} in {time.time() - started:.0f} s", flush=True)
+    if pool is not None:
+        pool.shutdown()
     return written
 
 
@@ -720,7 +756,7 @@ def main(argv=None):
         print(report(folder).to_string(float_format="%.4g"))
         return
     if args.refresh_far_field:
-        written = refresh_far_field(folder, args.kd, args.gap, pair=args.pair)
+        written = refresh_far_field(folder, args.kd, args.gap, pair=args.pair, workers=args.workers)
         print(f"refreshed the far field of {written} nodes in {folder}")
         return
     if args.assemble:

@@ -363,3 +363,39 @@ def test_the_far_fields_finite_depth_constants_are_the_green_functions():
     twice_n = 1 + 2 * kh / np.sinh(2 * kh)
     _, c2 = maruo_coefficients(omega, k, kh / k, rho)
     np.testing.assert_allclose(c2 / (2 * np.pi * rho * k**2 * np.tanh(kh) / twice_n), np.tanh(kh)**-2, rtol=1e-12)
+
+
+def test_refreshing_a_nodes_far_field_rewrites_only_its_far_field_drifts(tmp_path, monkeypatch):
+    """``pair_table.py --refresh-far-field --pair`` (``refresh_far_field``) rewrites a stored node's
+    two far-field drifts and its ``far_field_formula``, and nothing else bit for bit; a node whose
+    lone far field is already of ``maruo_coefficients`` keeps it, and one whose two far fields are
+    is left alone, so a killed run resumes. (The BEM solve is stood in for by fixed drifts: this
+    checks what is written where, not capytaine.)"""
+    source = sorted((ROOT / "studies" / "pair_table_nodes" / "d0.06_h2.08").glob("*.nc"))[-1]
+    original = xr.open_dataset(source).load()
+    rho_g = pair_table.WATER_DENSITY * pair_table.GRAVITY
+    monkeypatch.setattr(pair_table, "disk_body", lambda *args: ("lone",) * 5)
+    monkeypatch.setattr(pair_table, "pair_bodies", lambda *args: ("pair",) * 4)
+    monkeypatch.setattr(pair_table, "solve", lambda bodies, *args: (bodies, None, None))
+    monkeypatch.setattr(pair_table, "far_field_drift",
+                        lambda results, dofs, motion: rho_g * {"lone": 0.125, "pair": 0.25}[results])
+    for formula, lone_kept in ((None, False), (pair_table.LONE_FAR_FIELD_REFRESHED, True)):
+        folder = tmp_path / str(lone_kept)
+        folder.mkdir()
+        old = original.copy()
+        old.attrs.pop("far_field_formula", None)
+        old.attrs.pop("far_field_solved_on", None)
+        if formula:
+            old.attrs["far_field_formula"] = formula
+        old.to_netcdf(folder / source.name, engine="h5netcdf")
+        assert pair_table.refresh_far_field(folder, pair=True) == 1
+        new = xr.open_dataset(folder / source.name).load()
+        assert float(new["pair_far_field_drift"].values.ravel()[0]) == 0.25
+        lone = float(new["lone_far_field_drift"].values.ravel()[0])
+        assert lone == (float(old["lone_far_field_drift"].values.ravel()[0]) if lone_kept else 0.125)
+        assert new.attrs["far_field_formula"] == pair_table.FAR_FIELD_FORMULA and "far_field_solved_on" in new.attrs
+        for name in set(old.data_vars) - {"pair_far_field_drift", "lone_far_field_drift"}:
+            assert np.array_equal(new[name].values, old[name].values, equal_nan=True), name
+        assert {key: value for key, value in new.attrs.items() if not key.startswith("far_field")} == \
+            {key: value for key, value in old.attrs.items() if not key.startswith("far_field")}
+        assert pair_table.refresh_far_field(folder, pair=True) == 0  # both far fields refreshed: resumes
