@@ -559,12 +559,14 @@ def assemble_slice(folder: Path, whole_gaps: bool = True) -> xr.Dataset:
             like = next(n[name] for n in nodes if name in n.data_vars)
             nodes[index][name] = xr.full_like(like.reindex_like(node, method=None), np.nan)
         nodes[index].attrs = {key: value for key, value in node.attrs.items()
-                              if key not in ("omega", "elapsed_s", "symmetry", "solved_on", "far_field_formula")}
+                              if key not in ("omega", "elapsed_s", "symmetry", "solved_on", "far_field_formula",
+                                             "far_field_solved_on")}
     table = xr.combine_by_coords(nodes, combine_attrs="drop_conflicts")
     table.attrs["symmetry"] = f"y-mirror on {mirrored} of {len(nodes)} nodes, none on the others"
     table.attrs["far_field_formula"] = (f"the lone disk's far-field drift by {FAR_FIELD_FORMULA} on every node (a node "
                                         f"solved before 2026-12-24 refreshed); the pair's on {pair_far_fields} of "
-                                        f"{len(nodes)} nodes, capytaine 3.0.0's on the others")
+                                        f"{len(nodes)} nodes"
+                                        + (", capytaine 3.0.0's on the others" if pair_far_fields < len(nodes) else ""))
     table.attrs["nodes"] = len(nodes)
     return table
 

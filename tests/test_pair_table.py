@@ -70,25 +70,12 @@ SHALLOW_SLICE_BOUNDS = {"haskind": 0.04, "lone_haskind": 0.01, "reciprocity": 2e
 #: The thick floes on h/D 0.6 (90 nodes): reciprocity grows with kD, 4.6 × 10⁻⁴ at kD 2.3, 1.7 ×
 #: 10⁻³ at 3.6, 3.1 × 10⁻³ at 4.8, 5.7 × 10⁻³ at 6.0 (s/D 0.05, the slice's largest; 7.3 × 10⁻⁴
 #: there on h/D 2.08), Haskind's relation within 3.1 % (pair, kD 5.4, s/D 0.02) and 0.97 % (lone
-#: disk, kD 6.0): the finite-depth Green function, worse for the thicker hull.
-#: Their drifts' floor is 5 × 10⁻⁵ ρ g a² D: at kD 1.6, s/D 0.05 the two drifts sum to −1.9 × 10⁻⁵
-#: against a far field of 1.0 × 10⁻⁵.
-THICK_SHALLOW_BOUNDS = {"haskind": 0.04, "lone_haskind": 0.01, "reciprocity": 6e-3, "drift_floor": 5e-5}
-
-
-def drift_bound(node) -> float:
-    """The relative bound of the pair's drift sum against its far field at a node: the issue's
-    5 %, or, where the node's pair far field still carries capytaine 3.0.0's finite-depth
-    constants (its ``far_field_formula`` attribute does not name ``disk_bodies.maruo_coefficients``
-    for the pair), 4 e^{−2kh} where that is larger. Those constants put the far field below the
-    momentum flux through any control surface by an error that falls as e^{−2kh}: a lone disk at
-    kD 3.0, h/D 0.6 (kh 1.8) has 3.68 × 10⁻⁴ ρ g a² D from them, 3.89 × 10⁻⁴ from
-    ``maruo_coefficients``, and 3.97 and 3.89 × 10⁻⁴ through cylinders of 0.75 D and 1.5 D
-    (``studies/finite_depth_drift.py``, docs/pair.md, "The h/D axis")."""
-    if node.attrs.get("far_field_formula") == pair_table.FAR_FIELD_FORMULA:
-        return 0.05
-    kh = float(node.kD) * float(node.attrs["depth_over_diameter"])
-    return max(0.05, 4 * np.exp(-2 * kh))
+#: disk, kD 6.0): the finite-depth Green function, worse for the thicker hull. (Their drifts
+#: needed a floor of 5 × 10⁻⁵ ρ g a² D while the pair's far field carried capytaine's constants;
+#: with ``maruo_coefficients`` they meet the others' 2 × 10⁻⁵: at most 1.2 × 10⁻⁵ off, kD ≤ 1.6.)
+THICK_SHALLOW_BOUNDS = {"haskind": 0.04, "lone_haskind": 0.01, "reciprocity": 6e-3}
+#: ρ g a² D: below it a drift is smaller than the momentum-flux integrals resolve (long waves).
+DRIFT_FLOOR = 2e-5
 
 
 @pytest.fixture(scope="module", params=["table", "other drafts, depths and meshes", "the shallow slice",
@@ -97,7 +84,7 @@ def solved(request, nodes):
     """The table's nodes, then the nodes beside it, the shallow slice and the thick floes on
     shallow water, then the d/D 0.04 nodes that check the interpolation between the
     table's drafts: the identities below hold for every solve. Returns (nodes, bounds of Haskind's
-    relation, reciprocity and the drifts' floor)."""
+    relation and reciprocity)."""
     if request.param == "table":
         return nodes, TABLE_BOUNDS
     chosen, bounds = {"other drafts, depths and meshes": (VARIANT_NODES, BESIDE_TABLE_BOUNDS),
@@ -111,13 +98,19 @@ def solved(request, nodes):
 
 def test_the_two_drifts_add_up_to_the_pairs_far_field_drift(solved):
     """Each disk's mean drift (momentum flux through a cylinder around it alone) summed over the
-    pair equals the far-field (Maruo) drift of the pair, within 5 % (the issue's bound; 4 e^{−2kh}
-    in water not deep for the wave, ``drift_bound``) or 2 × 10⁻⁵ ρ g a² D where the drift itself is
-    that small (long waves; 5 × 10⁻⁵ for the thick floes on shallow water, THICK_SHALLOW_BOUNDS)."""
+    pair equals the far-field (Maruo) drift of the pair, within 5 % (the issue's bound) or 2 × 10⁻⁵
+    ρ g a² D where the drift itself is that small (long waves: kD ≤ 1.6, where the two drifts are up
+    to ±1.4 × 10⁻³ and their sum 10⁻⁵). Measured: within 4.7 % on every node above the floor, at
+    most 1.7 × 10⁻⁵ off below it. Every node's pair far field is of ``maruo_coefficients``
+    (``pair_table.py --refresh-far-field --pair``): capytaine 3.0.0's own finite-depth constants put
+    it below the momentum flux through any control surface by an error falling as e^{−2kh}, up to
+    30 % at kD 2.3 on h/D 0.6 (docs/pair.md, "The h/D axis")."""
     nodes, bounds = solved
     for node in nodes:
+        assert node.attrs.get("far_field_formula") == pair_table.FAR_FIELD_FORMULA, \
+            (float(node.kD), float(node.gap_over_diameter), node.attrs.get("far_field_formula"))
         total, far = float(node["drift_force"].sum()), float(node["pair_far_field_drift"])
-        assert abs(total - far) <= max(drift_bound(node) * abs(far), bounds.get("drift_floor", 2e-5)), \
+        assert abs(total - far) <= max(0.05 * abs(far), DRIFT_FLOOR), \
             (float(node.kD), float(node.gap_over_diameter), total, far)
 
 
@@ -131,7 +124,7 @@ def test_a_lone_disks_control_surface_drift_is_its_far_field_drift(solved):
     for node in nodes:
         assert "maruo_coefficients" in node.attrs.get("far_field_formula", ""), float(node.kD)
         near, far = float(node["lone_drift_force"]), float(node["lone_far_field_drift"])
-        assert abs(near - far) <= max(0.05 * abs(far), bounds.get("drift_floor", 2e-5)), \
+        assert abs(near - far) <= max(0.05 * abs(far), DRIFT_FLOOR), \
             (float(node.kD), float(node.attrs["depth_over_diameter"]), near, far)
 
 
