@@ -19,7 +19,9 @@
 #           progress). Nodes took 340-500 s each on 2026-12-24's H200 host, 16 side by side.
 #   device: bash studies/device_pair_table.sh refresh d0.0225_h0.6 16 0 --kd 2.3 --gap 0.02 0.05 ...
 #           (pair_table.py --refresh-far-field --pair on the checkout's nodes of NAME: each pair
-#           solved again for its far-field drift only; one round of WORKERS nodes, BUDGET_S unused)
+#           solved again for its far-field drift only, 12-50 s a node on the development machine;
+#           BUDGET_S unused: a call killed at its limit returns what it refreshed, and the next
+#           skips those). Not yet run on a device (none came on 2026-12-24).
 #           -> $OUT/NAME.tgz, every node of NAME, the refreshed ones with far_field_formula
 #           "disk_bodies.maruo_coefficients" and a far_field_solved_on attribute.
 #   here:   tar xzf <files_at>/NAME.tgz -C /tmp and copy the nodes that are not yet in
@@ -74,7 +76,7 @@ case "$mode" in
     if [ "$mode" = solve ]; then
       python3 "$here/studies/pair_table.py" --workers "$workers" --time-budget "$budget" --nodes "/root/bem-nodes/$name" "$@"
     else
-      # BUDGET_S is not used: pass as many nodes as there are workers (one round), --kd and --gap.
+      # BUDGET_S is not used: a refreshed node is skipped on the next call (--kd, --gap narrow it).
       python3 "$here/studies/pair_table.py" --refresh-far-field --pair --workers "$workers" --nodes "/root/bem-nodes/$name" "$@"
     fi
     kill "$packer" 2>/dev/null || true

@@ -41,6 +41,7 @@ table (CF-style NetCDF).
     python studies/pair_table.py --report                  # the solved nodes as a table
     python studies/pair_table.py --workers 16 --time-budget 540   # a 16-core host, whole nodes by 9 min
     python studies/pair_table.py --mirror-check --kd 4.2 --gap 0.2 --quick   # the y-mirror's saving and agreement
+    python studies/pair_table.py --refresh-far-field --pair --workers 2 --draft 0.06   # a slice's far-field drifts
 
 Conventions as studies/hydrodynamic_table.py: complex amplitudes q(t) = Re[q e^{-iωt}], incident
 elevation Re[a e^{i(kx - ωt)}]; dimensionless forms likewise (excitation / (ρ g a D²), drift /
@@ -390,9 +391,9 @@ def refresh_node(path: Path, pair: bool = False) -> str:
     """Write, into the node at ``path``, the lone disk's far-field drift with the finite-depth
     constants of ``disk_bodies.maruo_coefficients`` (the lone disk solved again at the node's kD,
     draft, depth and mesh: a second or two; kept where the node already has it), and with ``pair``
-    the pair's too (the pair solved
-    again: a node's time, recorded in the ``far_field_solved_on`` attribute). Nothing else in the
-    node moves, so the table's interaction keeps its bits. The log line."""
+    the pair's too (the pair solved again for its far field alone: 12-50 s a node on 2026-12-24's
+    2-core machine, recorded in the ``far_field_solved_on`` attribute). Nothing else in the node
+    moves, so the table's interaction keeps its bits. The log line."""
     import capytaine as cpt  # the [hydro] extra: this study only
 
     cpt.set_logging("ERROR")
