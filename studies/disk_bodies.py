@@ -108,7 +108,16 @@ def maruo_surge_drift(kochin_total: np.ndarray, theta: np.ndarray, omega: float,
     past 0 and 2π, as THETA); H(0) interpolated linearly and the integral by the trapezoidal rule
     over [0, 2π], as capytaine does."""
     c1, c2 = maruo_coefficients(omega, wavenumber, depth, rho)
+    forward, scattered = maruo_terms(kochin_total, theta, np.cos)
+    return float(-c1 * forward - c2 * scattered)
+
+
+def maruo_terms(kochin_total: np.ndarray, theta: np.ndarray, weight=np.cos) -> tuple[float, float]:
+    """The far field's two terms from capytaine's Kochin function of the total scattered field at
+    the angles ``theta`` (past 0 and 2π, as THETA), H̃ = i H: (Im H̃(0), H(0) interpolated linearly;
+    ∫ |H̃|² weight(θ) dθ over [0, 2π] by the trapezoidal rule, as capytaine does). ``weight``: cos for
+    the surge drift (``maruo_surge_drift``), 1 for the energy the scattered waves carry."""
     total = 1j * np.asarray(kochin_total)
-    forward = np.interp(0.0, theta, total.real) + 1j * np.interp(0.0, theta, total.imag)
     inside = (theta >= 0.0) & (theta <= 2.0 * np.pi)
-    return float(-c1 * forward.imag - c2 * np.trapezoid(np.abs(total[inside])**2 * np.cos(theta[inside]), theta[inside]))
+    return (float(np.interp(0.0, theta, total.imag)),
+            float(np.trapezoid(np.abs(total[inside])**2 * weight(theta[inside]), theta[inside])))

@@ -41,7 +41,7 @@ import xarray as xr
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import pair_table  # noqa: E402  (the solve and the two drift integrals)
-from disk_bodies import MESH, REFINED_MESH, THETA, disk_body, maruo_coefficients  # noqa: E402
+from disk_bodies import MESH, REFINED_MESH, THETA, disk_body, maruo_coefficients, maruo_terms  # noqa: E402
 
 GREEN_FUNCTIONS = ("delhommeau", "fortran-prony", "legacy", "fingreen")
 RADII = (0.75, 1.5)
@@ -82,10 +82,8 @@ def energy_balance(results, motion) -> float:
     (2.1 % in deep water at kD 3.0, the BEM's own imbalance)."""
     first = results[0]
     c1, c2 = maruo_coefficients(first.omega, first.wavenumber, first.water_depth, first.rho)
-    total = 1j * pair_table.total_kochin(results, motion)
-    forward = np.interp(0.0, THETA, total.imag)
-    inside = (THETA >= 0.0) & (THETA <= 2.0 * np.pi)
-    return float(1.0 - c2 * np.trapezoid(np.abs(total[inside])**2, THETA[inside]) / (-c1 * forward))
+    forward, scattered = maruo_terms(pair_table.total_kochin(results, motion), THETA, np.ones_like)
+    return float(1.0 - c2 * scattered / (-c1 * forward))
 
 
 def lone_drifts(kd: float, depth: float, name: str, mesh: dict = MESH) -> dict:
@@ -104,7 +102,7 @@ def lone_drifts(kd: float, depth: float, name: str, mesh: dict = MESH) -> dict:
            "h/D": depth, "kh": kd * depth,
            "surge excitation": abs(excitation[0]) / scale,
            "far field, capytaine's": capytaine_far_field_drift(results, dofs, motion) / scale,
-           "far field": pair_table.far_field_drift(results, dofs, motion) / scale}
+           "far field": pair_table.far_field_drift(results, motion) / scale}
     row["energy balance"] = energy_balance(results, motion)
     for radius in RADII:
         row[f"cylinder {radius:g} D"] = pair_table.control_surface_drift(results, motion, 0.0, radius,

@@ -130,7 +130,7 @@ def solve(body, inertia, stiffness, omega: float, depth: float, solver=None):
     return results, dofs, added, damping, excitation, motion
 
 
-def far_field_drift(results, dofs, motion) -> float:
+def far_field_drift(results, motion) -> float:
     """Mean surge drift [N per m² of wave amplitude] of everything in the problem: the far field
     (Maruo) with capytaine's Kochin functions of the diffraction and of the free motions, and the
     finite-depth constants of ``disk_bodies.maruo_coefficients`` (capytaine 3.0.0's own formula is
@@ -230,8 +230,8 @@ def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT, mirror: 
     wavenumber = kd
     omega = float(np.sqrt(GRAVITY * wavenumber * np.tanh(wavenumber * depth)))
     pair, lone, inertia, stiffness = pair_bodies(gap, mesh, draft, mirror)
-    results, dofs, added, damping, excitation, motion = solve(pair, inertia, stiffness, omega, depth)
-    lone_results, lone_dofs, lone_added, lone_damping, lone_excitation, lone_motion = solve(
+    results, _, added, damping, excitation, motion = solve(pair, inertia, stiffness, omega, depth)
+    lone_results, _, lone_added, lone_damping, lone_excitation, lone_motion = solve(
         lone, inertia, stiffness, omega, depth)
     # The drift inside a control surface does not depend on where it runs (only the body inside
     # matters): each disk's drift through a cylinder midway through the gap, and through one a
@@ -239,9 +239,9 @@ def solve_node(kd: float, gap: float, mesh: dict, draft: float = DRAFT, mirror: 
     centres = (0.0, 1.0 + gap)
     drift = np.array([control_surface_drift(results, motion, centre, 0.5 + 0.5 * gap) for centre in centres])
     inner = np.array([control_surface_drift(results, motion, centre, 0.5 + 0.25 * gap) for centre in centres])
-    pair_far = far_field_drift(results, dofs, motion)
+    pair_far = far_field_drift(results, motion)
     lone_near = control_surface_drift(lone_results, lone_motion, 0.0, 0.75)
-    lone_far = far_field_drift(lone_results, lone_dofs, lone_motion)
+    lone_far = far_field_drift(lone_results, lone_motion)
     haskind, lone_haskind = haskind_diffraction(results), haskind_diffraction(lone_results)
     diffraction, lone_diffraction = diffraction_forces(results), diffraction_forces(lone_results)
     rho, g = WATER_DENSITY, GRAVITY
@@ -408,15 +408,15 @@ def refresh_node(path: Path, pair: bool = False) -> str:
         lone_far = float(node["lone_far_field_drift"].values.ravel()[0])
     else:
         lone, inertia, stiffness, _, _ = disk_body(draft, mesh, DENSITY_RATIO)
-        results, dofs, *_, motion = solve(lone, inertia, stiffness, omega, depth)
-        lone_far = far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY)
+        results, *_, motion = solve(lone, inertia, stiffness, omega, depth)
+        lone_far = far_field_drift(results, motion) / (WATER_DENSITY * GRAVITY)
         node["lone_far_field_drift"] = xr.full_like(node["lone_far_field_drift"], lone_far)
         node.attrs["far_field_formula"] = LONE_FAR_FIELD_REFRESHED
     line = f"{path.name}: lone far field {lone_far:+.6f}"
     if pair:
         bodies, _, inertia, stiffness = pair_bodies(gap, mesh, draft, node.attrs.get("symmetry") == "y-mirror")
-        results, dofs, *_, motion = solve(bodies, inertia, stiffness, omega, depth)
-        pair_far = far_field_drift(results, dofs, motion) / (WATER_DENSITY * GRAVITY)
+        results, *_, motion = solve(bodies, inertia, stiffness, omega, depth)
+        pair_far = far_field_drift(results, motion) / (WATER_DENSITY * GRAVITY)
         node["pair_far_field_drift"] = xr.full_like(node["pair_far_field_drift"], pair_far)
         node.attrs["far_field_formula"] = FAR_FIELD_FORMULA
         node.attrs["far_field_solved_on"] = f"{platform.node()} ({os.cpu_count()} cores), {time.time() - started:.0f} s"
@@ -425,6 +425,22 @@ def refresh_node(path: Path, pair: bool = False) -> str:
     node.to_netcdf(temporary, engine="h5netcdf")
     temporary.replace(path)
     return f"{line}; kD {kd:g} s/D {gap:g}, {time.time() - started:.0f} s"
+
+
+def side_by_side(task, calls, workers: int = 1):
+    """``task(*call)`` for each of ``calls``, yielding its results: here, in order, with one worker;
+    else in ``workers`` spawned processes with one BLAS/OpenMP thread each (a GPU host's 16 cores:
+    16 workers), as they finish."""
+    if workers == 1:
+        yield from (task(*call) for call in calls)
+        return
+    # One BLAS/OpenMP thread per worker: spawned workers read these when they load numpy.
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[name] = "1"
+    with concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = [pool.submit(task, *call) for call in calls]
+        for future in concurrent.futures.as_completed(futures):
+            yield future.result()
 
 
 def refresh_far_field(folder: Path, kd_nodes=None, gap_nodes=None, pair: bool = False, workers: int = 1) -> int:
@@ -447,21 +463,10 @@ def refresh_far_field(folder: Path, kd_nodes=None, gap_nodes=None, pair: bool = 
           f"{f' on {workers} workers' if workers > 1 else ''}{f' ({done} already refreshed)' if done else ''}",
           flush=True)
     started = time.time()
-    if workers == 1:
-        lines = (refresh_node(path, pair) for path in paths)
-        pool = None
-    else:
-        for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-            os.environ[name] = "1"
-        pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
-        futures = [pool.submit(refresh_node, path, pair) for path in paths]
-        lines = (future.result() for future in concurrent.futures.as_completed(futures))
     written = 0
-    for line in lines:
+    for line in side_by_side(refresh_node, [(path, pair) for path in paths], workers):
         written += 1
         print(f"{line}; {written}/{len(paths)} in {time.time() - started:.0f} s", flush=True)
-    if pool is not None:
-        pool.shutdown()
     return written
 
 
@@ -484,25 +489,14 @@ def build(kd_nodes, gap_nodes, mesh, folder: Path, workers: int = 1, time_budget
           f"{f' on {workers} workers' if workers > 1 else ''}", flush=True)
     started = time.time()
     finish_by = started + time_budget if time_budget else float("inf")
-    if workers == 1:
-        lines = (solve_and_write(kd, gap, mesh, folder, finish_by, draft, depth) for kd, gap in todo)
-        pool = None
-    else:
-        # One BLAS/OpenMP thread per worker: spawned workers read these when they load numpy.
-        for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-            os.environ[name] = "1"
-        pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
-        futures = [pool.submit(solve_and_write, kd, gap, mesh, folder, finish_by, draft, depth) for kd, gap in todo]
-        lines = (future.result() for future in concurrent.futures.as_completed(futures))
     solved = 0
-    for line in lines:
+    for line in side_by_side(solve_and_write, [(kd, gap, mesh, folder, finish_by, draft, depth) for kd, gap in todo],
+                             workers):
         if line is None:
             continue
         solved += 1
         elapsed = time.time() - started
         print(f"{line}; {solved}/{len(todo)} in {elapsed:.0f} s", flush=True)
-    if pool is not None:
-        pool.shutdown()
     print(f"solved {solved} of {len(todo)} nodes in {time.time() - started:.0f} s"
           f"{'; the rest did not fit the time budget: rerun to resume' if solved < len(todo) else ''}", flush=True)
 

@@ -371,7 +371,7 @@ def test_refreshing_a_nodes_far_field_rewrites_only_its_far_field_drifts(tmp_pat
     monkeypatch.setattr(pair_table, "pair_bodies", lambda *args: ("pair",) * 4)
     monkeypatch.setattr(pair_table, "solve", lambda bodies, *args: (bodies, None, None))
     monkeypatch.setattr(pair_table, "far_field_drift",
-                        lambda results, dofs, motion: rho_g * {"lone": 0.125, "pair": 0.25}[results])
+                        lambda results, motion: rho_g * {"lone": 0.125, "pair": 0.25}[results])
     for formula, lone_kept in ((None, False), (pair_table.LONE_FAR_FIELD_REFRESHED, True)):
         folder = tmp_path / str(lone_kept)
         folder.mkdir()
